@@ -1,0 +1,460 @@
+"""Collision and contact queries on a state: the arm's configuration plus every object's pose.
+
+A state is valid (in the free state space X_free of the paper, Sec. II-A) when
+
+* the arm is within its joint limits,
+* nothing penetrates anything else by more than ``penetration_tolerance``: arm links
+  against the table, static obstacles and movable objects; movable objects against each
+  other and against obstacles; arm links against non-adjacent arm links;
+* every movable object's centre of mass is over the table top.
+
+Touching (zero depth) is valid: manipulation needs contact. Movable objects stand on the
+table, so object–table contact is not a collision.
+
+Geometry: arm links come from the robot's Pinocchio collision model (primitive shapes, or
+meshes as their convex hull), objects and obstacles from the scene; all are python-fcl
+objects. A vectorised broad phase (numpy bounding spheres against axis-aligned boxes)
+sends only pairs that may touch to FCL's narrow phase.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Iterator, Sequence
+
+import coal
+import fcl
+import numpy as np
+
+from .errors import RobotModelError
+from .robot import Robot
+from .scene import Scene, build_robot
+from .shapes import load_mesh
+
+__all__ = ["CollisionSettings", "Contact", "Violation", "CollisionWorld", "DEFAULT_PENETRATION_TOLERANCE"]
+
+DEFAULT_PENETRATION_TOLERANCE = 1e-3
+"""Largest penetration depth (m) still counted as contact rather than collision."""
+
+
+@dataclass(frozen=True)
+class CollisionSettings:
+    """Settings of the validity check.
+
+    Attributes:
+        penetration_tolerance: penetration depth in metres up to which two bodies count as
+            touching, not colliding (default 1 mm). Pushing steps leave small overlaps; the
+            tolerance keeps them from making every contact state invalid.
+        max_contacts: contact points FCL returns per pair (the deepest is used for validity).
+    """
+
+    penetration_tolerance: float = DEFAULT_PENETRATION_TOLERANCE
+    max_contacts: int = 4
+
+
+@dataclass(frozen=True)
+class Contact:
+    """A contact between two bodies, in the world frame.
+
+    Attributes:
+        kind: ``"link-object"``, ``"object-object"``, ``"link-table"``, ``"link-obstacle"``,
+            ``"object-obstacle"`` or ``"link-link"``.
+        a, b: names of the two bodies (for ``link-object``: the link, then the object).
+        point: (3,) a point of the contact.
+        normal: (3,) unit normal pointing from ``a`` into ``b``.
+        depth: penetration depth in metres (> 0 overlapping, 0 touching, < 0 the gap of a
+            near pair within the query's margin).
+    """
+
+    kind: str
+    a: str
+    b: str
+    point: np.ndarray
+    normal: np.ndarray
+    depth: float
+
+
+@dataclass(frozen=True)
+class Violation:
+    """Why a state is not valid: the offending pair and how deep it penetrates."""
+
+    kind: str
+    a: str
+    b: str
+    depth: float = 0.0
+
+    def describe(self, tolerance: float = DEFAULT_PENETRATION_TOLERANCE) -> str:
+        """Return a one-line, human-readable reason."""
+        if self.kind == "joint-limit":
+            return f"joint {self.a} is outside its limits ({self.b})"
+        if self.kind == "off-table":
+            return f"object {self.a!r} has its centre of mass off the table"
+        names = {"link": "link", "object": "object", "table": "the table", "obstacle": "obstacle"}
+        ka, kb = self.kind.split("-")
+        left = f"{names[ka]} {self.a!r}"
+        right = "the table" if kb == "table" else f"{names[kb]} {self.b!r}"
+        return f"{left} penetrates {right} by {self.depth * 1000:.1f} mm (tolerance {tolerance * 1000:.1f} mm)"
+
+
+def _rotz(theta: float) -> np.ndarray:
+    c, s = math.cos(theta), math.sin(theta)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _fcl_from_coal(shape: object, mesh_path: str, scale: np.ndarray, where: str) -> tuple[fcl.CollisionGeometry, float]:
+    """Return a python-fcl geometry equal to a Pinocchio (coal) one, and its bounding radius."""
+    if isinstance(shape, coal.Sphere):
+        return fcl.Sphere(shape.radius), shape.radius
+    if isinstance(shape, coal.Cylinder):
+        return fcl.Cylinder(shape.radius, 2 * shape.halfLength), math.hypot(shape.radius, shape.halfLength)
+    if isinstance(shape, coal.Capsule):
+        return fcl.Capsule(shape.radius, 2 * shape.halfLength), shape.radius + shape.halfLength
+    if isinstance(shape, coal.Box):
+        h = np.asarray(shape.halfSide, dtype=float)
+        return fcl.Box(*(2 * h)), float(np.linalg.norm(h))
+    if mesh_path:
+        try:
+            mesh = load_mesh(mesh_path)
+        except Exception as exc:
+            raise RobotModelError(mesh_path, f"cannot load the mesh of {where} ({exc})") from None
+        mesh.apply_scale(np.asarray(scale, dtype=float))
+        hull = mesh.convex_hull
+        faces = np.hstack([np.full((len(hull.faces), 1), 3), hull.faces]).astype(np.int32).ravel()
+        return (fcl.Convex(np.ascontiguousarray(hull.vertices, dtype=float), len(hull.faces), faces),
+                float(np.max(np.linalg.norm(hull.vertices, axis=1))))
+    raise RobotModelError(None, f"collision geometry of {where} has an unsupported type {type(shape).__name__}")
+
+
+class CollisionWorld:
+    """The collision geometry of one scene, answering validity and contact queries on states.
+
+    A state is ``(q, poses)``: ``q`` the arm configuration ``(nq,)``, ``poses`` the movable
+    objects' poses ``(M, 3)`` as ``[x, y, θ]`` in the world, in the scene's object order.
+
+    The world holds one FCL object per arm collision geometry, movable object, obstacle and
+    the table (a solid box from the floor to the table top). Queries move them; the scene
+    itself is never changed.
+    """
+
+    def __init__(self, scene: Scene, robot: Robot | None = None, settings: CollisionSettings = CollisionSettings()) -> None:
+        self.scene = scene
+        self.robot = robot if robot is not None else build_robot(scene)
+        self.settings = settings
+        self._tol = float(settings.penetration_tolerance)
+        self._request = fcl.CollisionRequest(num_max_contacts=settings.max_contacts, enable_contact=True)
+        self._build_robot_geometry()
+        self._build_statics()
+        self._build_objects()
+
+    # ------------------------------------------------------------------ construction
+    def _build_robot_geometry(self) -> None:
+        robot = self.robot
+        model = robot.model
+        objs, joints, placements, radii, links = [], [], [], [], []
+        for g in robot.collision_model.geometryObjects:
+            link = model.frames[g.parentFrame].name
+            geom, radius = _fcl_from_coal(g.geometry, g.meshPath, np.asarray(g.meshScale), f"link {link!r}")
+            objs.append(fcl.CollisionObject(geom, fcl.Transform()))
+            joints.append(g.parentJoint)
+            placements.append(g.placement.homogeneous)
+            radii.append(radius)
+            links.append(link)
+        self.link_geometry_names: tuple[str, ...] = tuple(links)
+        self._link_objs = objs
+        self._link_joint = np.array(joints, dtype=int)
+        self._link_placement = np.array(placements).reshape(-1, 4, 4)
+        self._link_radius = np.array(radii, dtype=float)
+        # Self-collision pairs: geometries on different, non-adjacent bodies not disabled.
+        parents = list(model.parents)
+        disabled = {frozenset(p) for p in robot.disable_collisions}
+        pairs = []
+        for i in range(len(objs)):
+            for j in range(i + 1, len(objs)):
+                ji, jj = joints[i], joints[j]
+                if ji == jj or parents[ji] == jj or parents[jj] == ji:
+                    continue
+                if frozenset((links[i], links[j])) in disabled or links[i] == links[j]:
+                    continue
+                pairs.append((i, j))
+        self._self_pairs = np.array(pairs, dtype=int).reshape(-1, 2)
+
+    def _build_statics(self) -> None:
+        scene = self.scene
+        table = scene.table
+        sx, sy = table.size
+        T = fcl.Transform(np.array([table.position[0], table.position[1], table.height / 2]))
+        names, objs, lo, hi = ["table"], [fcl.CollisionObject(fcl.Box(sx, sy, table.height), T)], [], []
+        lo.append([table.position[0] - sx / 2, table.position[1] - sy / 2, 0.0])
+        hi.append([table.position[0] + sx / 2, table.position[1] + sy / 2, table.height])
+        for ob in scene.obstacles:
+            geometry = ob.geometry()
+            R = _rotz(ob.pose[3])
+            t = np.asarray(ob.pose[:3], dtype=float)
+            centre = R @ geometry.collision_offset + t
+            objs.append(fcl.CollisionObject(geometry.fcl_geometry(), fcl.Transform(R, centre)))
+            corners = geometry.mesh.vertices @ R.T + t
+            lo.append(corners.min(axis=0))
+            hi.append(corners.max(axis=0))
+            names.append(ob.name)
+        self.static_names: tuple[str, ...] = tuple(names)
+        self._static_objs = objs
+        self._static_lo = np.array(lo, dtype=float)
+        self._static_hi = np.array(hi, dtype=float)
+
+    def _build_objects(self) -> None:
+        scene = self.scene
+        geoms = [o.geometry() for o in scene.objects]
+        self.object_names: tuple[str, ...] = scene.object_names
+        self._object_geometry = geoms
+        self._object_objs = [fcl.CollisionObject(g.fcl_geometry(), fcl.Transform()) for g in geoms]
+        M = len(geoms)
+        self._obj_offset = np.array([g.collision_offset for g in geoms], dtype=float).reshape(M, 3)
+        self._obj_box_center = np.array([g.box_center for g in geoms], dtype=float).reshape(M, 3)
+        self._obj_half = np.array([g.half_extents for g in geoms], dtype=float).reshape(M, 3)
+        self._obj_com = np.array([g.com_xy for g in geoms], dtype=float).reshape(M, 2)
+        self._obj_pairs = np.array([(i, j) for i in range(M) for j in range(i + 1, M)], dtype=int).reshape(-1, 2)
+        self._table_z = scene.table.height
+        self._table_lo = np.asarray(scene.table.position) - np.asarray(scene.table.size) / 2
+        self._table_hi = np.asarray(scene.table.position) + np.asarray(scene.table.size) / 2
+        # Preallocated hot-path arrays: joint poses, bounding boxes of statics then objects.
+        self._H_joint = np.tile(np.eye(4), (self.robot.model.njoints, 1, 1))
+        self._H_joint[0] = self.robot.data.oMi[0].homogeneous
+        self._link_centre_h = self._link_placement[:, :, 3].copy()
+        self._link_radius2 = self._link_radius ** 2
+        # Self-collision reach as a (G, G) matrix; -1 where a pair is never checked.
+        G = len(self._link_objs)
+        self._self_mask = np.zeros((G, G), dtype=bool)
+        self._self_mask[self._self_pairs[:, 0], self._self_pairs[:, 1]] = True
+        self._self_reach = np.where(self._self_mask, (self._link_radius[:, None] + self._link_radius[None]) ** 2, -1.0)
+        self._lower_list = (self.robot.lower - 1e-9).tolist()
+        self._upper_list = (self.robot.upper + 1e-9).tolist()
+        self._box_lo = np.vstack([self._static_lo, np.zeros((M, 3))])
+        self._box_hi = np.vstack([self._static_hi, np.zeros((M, 3))])
+        self._box_centre = (self._box_lo + self._box_hi) / 2
+        self._box_half = (self._box_hi - self._box_lo) / 2
+        self._poses_key: bytes | None = None
+        self._object_pairs_near: list[tuple[str, int, int]] = []
+        self._object_violations: list[Violation] | None = None
+        self._off_table = np.zeros(0, dtype=int)
+
+    # ------------------------------------------------------------------ state update
+    def _update_robot(self, q: np.ndarray) -> np.ndarray:
+        """Run forward kinematics; store joint poses; return the geometries' sphere centres (G, 3)."""
+        robot = self.robot
+        robot.forward(q)
+        oMi = robot.data.oMi
+        H = self._H_joint
+        H[1:] = [oMi[j].homogeneous for j in range(1, len(H))]
+        return np.einsum("gij,gj->gi", H[self._link_joint], self._link_centre_h)[:, :3]
+
+    def _place_link(self, g: int) -> fcl.CollisionObject:
+        T = self._H_joint[self._link_joint[g]] @ self._link_placement[g]
+        obj = self._link_objs[g]
+        obj.setRotation(T[:3, :3])
+        obj.setTranslation(T[:3, 3])
+        return obj
+
+    def _update_objects(self, poses: np.ndarray) -> None:
+        """Place every object's FCL geometry and bounding box for ``poses`` (cached on their value)."""
+        key = poses.tobytes()
+        if key == self._poses_key:
+            return
+        M = len(poses)
+        c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+        bc = self._obj_box_center
+        lo, hi = self._box_lo, self._box_hi
+        centre = np.empty((M, 3))
+        centre[:, 0] = c * bc[:, 0] - s * bc[:, 1] + poses[:, 0]
+        centre[:, 1] = s * bc[:, 0] + c * bc[:, 1] + poses[:, 1]
+        centre[:, 2] = bc[:, 2] + self._table_z
+        ac, as_ = np.abs(c), np.abs(s)
+        h = self._obj_half
+        half = np.empty((M, 3))
+        half[:, 0] = ac * h[:, 0] + as_ * h[:, 1]
+        half[:, 1] = as_ * h[:, 0] + ac * h[:, 1]
+        half[:, 2] = h[:, 2]
+        S = len(self._static_objs)
+        lo[S:] = centre - half
+        hi[S:] = centre + half
+        self._box_centre[S:] = centre
+        self._box_half[S:] = half
+        com_x = poses[:, 0] + c * self._obj_com[:, 0] - s * self._obj_com[:, 1]
+        com_y = poses[:, 1] + s * self._obj_com[:, 0] + c * self._obj_com[:, 1]
+        self._off_table = np.nonzero((com_x < self._table_lo[0]) | (com_x > self._table_hi[0])
+                                     | (com_y < self._table_lo[1]) | (com_y > self._table_hi[1]))[0]
+        for i in range(M):
+            R = _rotz(poses[i, 2])
+            obj = self._object_objs[i]
+            obj.setRotation(R)
+            obj.setTranslation(R @ self._obj_offset[i] + np.array([poses[i, 0], poses[i, 1], self._table_z]))
+        # Object-only pairs depend on the poses alone: find them once per poses.
+        pairs: list[tuple[str, int, int]] = []
+        if len(self._obj_pairs):
+            a, b = self._obj_pairs[:, 0], self._obj_pairs[:, 1]
+            olo, ohi = lo[S:], hi[S:]
+            overlap = np.all((olo[a] <= ohi[b]) & (olo[b] <= ohi[a]), axis=1)
+            pairs += [("object-object", int(a[k]), int(b[k])) for k in np.nonzero(overlap)[0]]
+        if S > 1:
+            overlap = np.all((lo[S:, None] <= hi[None, 1:S]) & (lo[None, 1:S] <= hi[S:, None]), axis=2)
+            pairs += [("object-obstacle", int(m), int(k) + 1) for m, k in zip(*np.nonzero(overlap))]
+        self._object_pairs_near = pairs
+        self._object_violations: list[Violation] | None = None
+        self._poses_key = key
+
+    def _object_only_violations(self) -> list[Violation]:
+        """Violations among objects, obstacles and the table edge for the current poses (cached)."""
+        if self._object_violations is None:
+            found = [Violation("off-table", self.object_names[m], "table") for m in self._off_table]
+            for kind, i, j in self._object_pairs_near:
+                o1, o2, a, b = self._pair_objects(kind, i, j)
+                depth = self._depth(o1, o2)
+                if depth > self._tol:
+                    found.append(Violation(kind, a, b, float(depth)))
+            self._object_violations = found
+        return self._object_violations
+
+    # ------------------------------------------------------------------ narrow phase
+    def _depth(self, o1: fcl.CollisionObject, o2: fcl.CollisionObject) -> float:
+        """Return the deepest penetration between two placed objects, or -1 if they are apart."""
+        result = fcl.CollisionResult()
+        if fcl.collide(o1, o2, self._request, result) == 0:
+            return -1.0
+        return max(c.penetration_depth for c in result.contacts)
+
+    # ------------------------------------------------------------------ candidate pairs
+    def _robot_candidates(self, centres: np.ndarray, margin: float) -> list[tuple[str, int, int]]:
+        """Return (kind, i, j) pairs involving the arm whose bounding volumes come within ``margin``.
+
+        Each arm geometry's bounding sphere is tested against the axis-aligned boxes of the
+        table, the obstacles and the objects, and against the spheres of the other geometries.
+        """
+        if margin == 0.0:
+            r2, reach = self._link_radius2, self._self_reach
+        else:
+            r = self._link_radius + margin
+            r2 = r * r
+            reach = np.where(self._self_mask, (r[:, None] + r[None] - margin) ** 2, -1.0)
+        d = np.abs(centres[:, None] - self._box_centre)
+        d -= self._box_half
+        np.maximum(d, 0.0, out=d)
+        near_g, near_b = np.nonzero(np.einsum("gbk,gbk->gb", d, d) < r2[:, None])
+        S = len(self._static_objs)
+        out = [("link-table" if b == 0 else "link-obstacle" if b < S else "link-object", g, b if b < S else b - S)
+               for g, b in zip(near_g.tolist(), near_b.tolist())]
+        if len(self._self_pairs):
+            d = centres[:, None] - centres[None]
+            ga, gb = np.nonzero(np.einsum("abk,abk->ab", d, d) < reach)
+            out += [("link-link", a, b) for a, b in zip(ga.tolist(), gb.tolist())]
+        return out
+
+    def _pair_objects(self, kind: str, i: int, j: int) -> tuple[fcl.CollisionObject, fcl.CollisionObject, str, str]:
+        """Return the two placed FCL objects of a candidate pair and the bodies' names."""
+        if kind == "link-link":
+            return self._place_link(i), self._place_link(j), self.link_geometry_names[i], self.link_geometry_names[j]
+        if kind in ("link-table", "link-obstacle"):
+            return self._place_link(i), self._static_objs[j], self.link_geometry_names[i], self.static_names[j]
+        if kind == "link-object":
+            return self._place_link(i), self._object_objs[j], self.link_geometry_names[i], self.object_names[j]
+        if kind == "object-object":
+            return self._object_objs[i], self._object_objs[j], self.object_names[i], self.object_names[j]
+        return self._object_objs[i], self._static_objs[j], self.object_names[i], self.static_names[j]
+
+    def _candidates(self, q: np.ndarray, poses: np.ndarray, margin: float) -> list[tuple[str, int, int]]:
+        self._update_objects(poses)
+        out = self._robot_candidates(self._update_robot(q), margin)
+        if margin == 0.0:
+            return out + self._object_pairs_near
+        # Object-only pairs within a margin: widen the cached boxes.
+        S, lo, hi = len(self._static_objs), self._box_lo, self._box_hi
+        olo, ohi = lo[S:] - margin, hi[S:] + margin
+        if len(self._obj_pairs):
+            a, b = self._obj_pairs[:, 0], self._obj_pairs[:, 1]
+            overlap = np.all((olo[a] <= ohi[b]) & (olo[b] <= ohi[a]), axis=1)
+            out += [("object-object", int(a[k]), int(b[k])) for k in np.nonzero(overlap)[0]]
+        if S > 1:
+            overlap = np.all((olo[:, None] <= hi[None, 1:S]) & (lo[None, 1:S] <= ohi[:, None]), axis=2)
+            out += [("object-obstacle", int(m), int(k) + 1) for m, k in zip(*np.nonzero(overlap))]
+        return out
+
+    # ------------------------------------------------------------------ public queries
+    def _checked(self, q: Sequence[float], poses: Sequence[Sequence[float]]) -> tuple[np.ndarray, np.ndarray]:
+        q = np.asarray(q, dtype=float)
+        poses = np.asarray(poses, dtype=float).reshape(-1, 3)
+        if q.shape != (self.robot.nq,):
+            raise ValueError(f"q needs shape ({self.robot.nq},), got {q.shape}")
+        if len(poses) != len(self.object_names):
+            raise ValueError(f"poses needs shape ({len(self.object_names)}, 3), got {poses.shape}")
+        return q, poses
+
+    def violations(self, q: Sequence[float], poses: Sequence[Sequence[float]], *, first: bool = False) -> list[Violation]:
+        """Return every reason the state is invalid (empty when it is valid).
+
+        With ``first=True`` return at the first reason found: the fast path of :meth:`is_valid`.
+        Pairs are reported once per pair of bodies (links, objects), with the deepest penetration.
+        """
+        q, poses = self._checked(q, poses)
+        robot = self.robot
+        found: dict[tuple[str, str, str], Violation] = {}
+        if not all(lo <= v <= hi for lo, v, hi in zip(self._lower_list, q.tolist(), self._upper_list)):
+            for k in np.nonzero((q < robot.lower - 1e-9) | (q > robot.upper + 1e-9))[0]:
+                v = Violation("joint-limit", robot.joint_names[k], f"{q[k]:g} not in [{robot.lower[k]:g}, {robot.upper[k]:g}]")
+                if first:
+                    return [v]
+                found[(v.kind, v.a, v.b)] = v
+        self._update_objects(poses)
+        for v in self._object_only_violations():
+            if first:
+                return [v]
+            found[(v.kind, v.a, v.b)] = v
+        for kind, i, j in self._robot_candidates(self._update_robot(q), 0.0):
+            o1, o2, a, b = self._pair_objects(kind, i, j)
+            depth = self._depth(o1, o2)
+            if depth > self._tol:
+                v = Violation(kind, a, b, float(depth))
+                if first:
+                    return [v]
+                key = (kind, a, b)
+                if key not in found or found[key].depth < depth:
+                    found[key] = v
+        return list(found.values())
+
+    def is_valid(self, q: Sequence[float], poses: Sequence[Sequence[float]]) -> bool:
+        """Return whether the state is in the free state space (see the module docstring)."""
+        return not self.violations(q, poses, first=True)
+
+    def first_violation(self, q: Sequence[float], poses: Sequence[Sequence[float]]) -> Violation | None:
+        """Return one reason the state is invalid, or ``None`` when it is valid."""
+        v = self.violations(q, poses, first=True)
+        return v[0] if v else None
+
+    def contacts(self, q: Sequence[float], poses: Sequence[Sequence[float]], *, margin: float = 0.0,
+                 kinds: Sequence[str] | None = None) -> list[Contact]:
+        """Return the contacts of a state: every pair touching, overlapping, or within ``margin``.
+
+        Each FCL contact point of an overlapping pair is one :class:`Contact`; a pair apart by
+        at most ``margin`` gives one contact at the midpoint of its nearest points, with a
+        negative depth. ``kinds`` limits the query to some contact kinds (e.g.
+        ``("link-object", "object-object")`` for pushing).
+        """
+        q, poses = self._checked(q, poses)
+        out: list[Contact] = []
+        distance_request = fcl.DistanceRequest(enable_nearest_points=True)
+        for kind, i, j in self._candidates(q, poses, float(margin)):
+            if kinds is not None and kind not in kinds:
+                continue
+            o1, o2, a, b = self._pair_objects(kind, i, j)
+            result = fcl.CollisionResult()
+            if fcl.collide(o1, o2, self._request, result):
+                for c in result.contacts:
+                    out.append(Contact(kind, a, b, np.array(c.pos, dtype=float), np.array(c.normal, dtype=float),
+                                       float(c.penetration_depth)))
+            elif margin > 0:
+                dres = fcl.DistanceResult()
+                d = fcl.distance(o1, o2, distance_request, dres)
+                if d <= margin:
+                    p1, p2 = (np.array(p, dtype=float) for p in dres.nearest_points)
+                    n = p2 - p1
+                    norm = np.linalg.norm(n)
+                    out.append(Contact(kind, a, b, (p1 + p2) / 2, n / norm if norm > 0 else n, -float(d)))
+        return out

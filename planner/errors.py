@@ -1,0 +1,51 @@
+"""The project's own exception types.
+
+Every error a user can cause (a bad scene file, an unknown robot, an invalid start state)
+is raised as a :class:`RearrangementError` subclass whose message is one line naming the
+file, the field and the bad value. The command line prints that line and exits with 2.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+__all__ = ["RearrangementError", "SceneError", "RobotModelError", "InvalidStateError"]
+
+
+class RearrangementError(Exception):
+    """Base class of every error this package raises for a user's mistake."""
+
+
+def _where(source: str | Path | None, field: str | None) -> str:
+    parts = [str(p) for p in (source, field) if p not in (None, "")]
+    return ": ".join(parts)
+
+
+class SceneError(RearrangementError):
+    """A scene file or scene value is malformed.
+
+    The message reads ``FILE: FIELD: what is wrong, got VALUE``; ``source`` and ``field``
+    are kept as attributes so callers (the workbench) can point at the field.
+    """
+
+    def __init__(self, source: str | Path | None, field: str | None, message: str) -> None:
+        self.source = None if source is None else str(source)
+        self.field = field
+        self.reason = message
+        where = _where(source, field)
+        super().__init__(f"{where}: {message}" if where else message)
+
+
+class RobotModelError(RearrangementError):
+    """A robot model (URDF, frame name, joint vector) cannot be used."""
+
+    def __init__(self, source: str | Path | None, message: str, field: str | None = None) -> None:
+        self.source = None if source is None else str(source)
+        self.field = field
+        self.reason = message
+        where = _where(source, field)
+        super().__init__(f"{where}: {message}" if where else message)
+
+
+class InvalidStateError(RearrangementError):
+    """A state (arm configuration plus object poses) is not in the free state space."""

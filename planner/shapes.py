@@ -1,0 +1,151 @@
+"""Solid shapes of scene objects and obstacles: display meshes, FCL geometry, footprints.
+
+A shape is described by plain values (``shape``, ``size``, ``mesh`` path, ``scale``) as in a
+scene file. This module turns them into geometry, in the shape's own frame:
+
+* movable objects stand on the table, so their frame has its origin **on the table top**
+  below the object's reference point, z up: a box of height h spans z in [0, h];
+* a mesh keeps its own x, y origin and is lifted so its lowest vertex is at z = 0
+  (after scaling); collision uses its convex hull, as FCL's GJK needs convex shapes.
+
+Static obstacles use the same geometry with the origin at the shape's centre instead
+(see :func:`shape_geometry`'s ``centred``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import fcl
+import numpy as np
+import trimesh
+
+__all__ = ["ShapeGeometry", "shape_geometry", "load_mesh", "MeshLoadError"]
+
+
+class MeshLoadError(ValueError):
+    """A mesh file is missing, unreadable or holds no triangles."""
+
+
+@dataclass(frozen=True, eq=False)
+class ShapeGeometry:
+    """Geometry of one solid, in its own frame.
+
+    Attributes:
+        mesh: a triangle mesh for display (and the hull for meshes), in the shape frame.
+        collision_offset: (3,) where FCL's geometry is centred in the shape frame (FCL boxes
+            and cylinders are centred on their origin).
+        footprint: (N, 2) counter-clockwise polygon of the shape's projection on the table.
+        height: extent along z.
+        com_xy: (2,) centre of mass projected on the table, in the shape frame.
+        bounding_radius: radius of a sphere about ``box_center`` that holds the shape.
+        box_center, half_extents: (3,) centre and half sizes of the shape's axis-aligned
+            bounding box in its own frame.
+    """
+
+    kind: str
+    mesh: trimesh.Trimesh
+    collision_offset: np.ndarray
+    footprint: np.ndarray
+    height: float
+    com_xy: np.ndarray
+    bounding_radius: float
+    box_center: np.ndarray
+    half_extents: np.ndarray
+    _fcl_args: tuple
+
+    def fcl_geometry(self) -> fcl.CollisionGeometry:
+        """Return a new FCL geometry of the shape, centred at ``collision_offset``."""
+        kind, args = self._fcl_args[0], self._fcl_args[1:]
+        if kind == "box":
+            return fcl.Box(*args)
+        if kind == "cylinder":
+            return fcl.Cylinder(*args)
+        vertices, faces = args
+        flat = np.hstack([np.full((len(faces), 1), 3), faces]).astype(np.int32).ravel()
+        return fcl.Convex(vertices, len(faces), flat)
+
+
+@lru_cache(maxsize=64)
+def _load_mesh_cached(path: str, mtime: float) -> trimesh.Trimesh:
+    try:
+        mesh = trimesh.load(path, force="mesh")
+    except Exception as exc:  # trimesh raises many types for unreadable files
+        raise MeshLoadError(f"not a mesh file trimesh can read ({type(exc).__name__})") from None
+    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
+        raise MeshLoadError("the file holds no triangles")
+    return mesh
+
+
+def load_mesh(path: str | Path) -> trimesh.Trimesh:
+    """Return the triangle mesh in ``path`` (cached by path and modification time)."""
+    p = Path(path)
+    if not p.is_file():
+        raise MeshLoadError("mesh file not found")
+    return _load_mesh_cached(str(p.resolve()), p.stat().st_mtime).copy()
+
+
+def _ccw(poly: np.ndarray) -> np.ndarray:
+    area2 = np.sum(poly[:, 0] * np.roll(poly[:, 1], -1) - np.roll(poly[:, 0], -1) * poly[:, 1])
+    return poly if area2 > 0 else poly[::-1].copy()
+
+
+def shape_geometry(
+    shape: str, size: tuple[float, ...] | None = None, mesh: str | Path | None = None, scale: float = 1.0,
+    *, centred: bool = False,
+) -> ShapeGeometry:
+    """Return the geometry of a box, cylinder or mesh.
+
+    Args:
+        shape: ``"box"`` (size: sx, sy, sz), ``"cylinder"`` (size: radius, height) or ``"mesh"``.
+        size: the shape's dimensions in metres (not used for meshes).
+        mesh: path of the mesh file (meshes only).
+        scale: uniform scale applied to the mesh's vertices.
+        centred: put the origin at the shape's centre (obstacles) instead of on its base.
+    """
+    if shape == "box":
+        sx, sy, sz = (float(v) for v in size)  # type: ignore[union-attr]
+        display = trimesh.creation.box(extents=(sx, sy, sz))
+        offset = np.array([0.0, 0.0, 0.0 if centred else sz / 2])
+        display.apply_translation(offset)
+        hx, hy = sx / 2, sy / 2
+        footprint = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
+        return ShapeGeometry("box", display, offset, footprint, sz, np.zeros(2),
+                             float(np.linalg.norm([sx, sy, sz]) / 2), offset, np.array([hx, hy, sz / 2]),
+                             ("box", sx, sy, sz))
+    if shape == "cylinder":
+        r, h = (float(v) for v in size)  # type: ignore[union-attr]
+        display = trimesh.creation.cylinder(radius=r, height=h, sections=48)
+        offset = np.array([0.0, 0.0, 0.0 if centred else h / 2])
+        display.apply_translation(offset)
+        angles = np.linspace(0.0, 2 * np.pi, 48, endpoint=False)
+        footprint = np.column_stack([r * np.cos(angles), r * np.sin(angles)])
+        return ShapeGeometry("cylinder", display, offset, footprint, h, np.zeros(2),
+                             float(np.hypot(r, h / 2)), offset, np.array([r, r, h / 2]), ("cylinder", r, h))
+    if shape == "mesh":
+        source = load_mesh(mesh)  # type: ignore[arg-type]
+        source.apply_scale(float(scale))
+        hull = source.convex_hull
+        lo, hi = hull.bounds
+        if centred:
+            shift = -(lo + hi) / 2
+        else:
+            shift = np.array([0.0, 0.0, -lo[2]])
+        source.apply_translation(shift)
+        hull.apply_translation(shift)
+        lo, hi = hull.bounds
+        centre = (lo + hi) / 2
+        from scipy.spatial import ConvexHull  # trimesh's convex hull needs scipy too
+
+        xy = hull.vertices[:, :2]
+        footprint = _ccw(xy[ConvexHull(xy).vertices])
+        com = hull.center_mass if hull.is_volume else hull.vertices.mean(axis=0)
+        radius = float(np.max(np.linalg.norm(hull.vertices - centre, axis=1)))
+        # FCL's Convex keeps its vertices in the shape frame: no offset.
+        return ShapeGeometry("mesh", source, np.zeros(3), footprint, float(hi[2] - lo[2]), np.asarray(com[:2]),
+                             radius, centre, (hi - lo) / 2,
+                             ("mesh", np.ascontiguousarray(hull.vertices, dtype=float),
+                              np.ascontiguousarray(hull.faces, dtype=np.int64)))
+    raise ValueError(f"unknown shape {shape!r}")
