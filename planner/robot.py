@@ -11,11 +11,14 @@ the link pairs never checked for self-collision (like an SRDF's ``disable_collis
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import sys
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
-from typing import Sequence
+from typing import Iterator, Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -103,11 +106,30 @@ def base_transform(base: Sequence[float]) -> np.ndarray:
     return T
 
 
+@contextlib.contextmanager
+def _silenced_stderr() -> Iterator[None]:
+    """Keep C++ libraries (urdfdom, assimp) from printing to file descriptor 2 meanwhile."""
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError):  # no real descriptor 2 (embedded interpreters)
+        yield
+        return
+    try:
+        with open(os.devnull, "w") as devnull:
+            os.dup2(devnull.fileno(), 2)
+            yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
 def _load_pinocchio_models(urdf: Path) -> tuple[pin.Model, pin.GeometryModel, pin.GeometryModel]:
     if not urdf.is_file():
         raise RobotModelError(urdf, "URDF file not found")
     try:
-        return pin.buildModelsFromUrdf(str(urdf), str(urdf.parent))
+        with _silenced_stderr():
+            return pin.buildModelsFromUrdf(str(urdf), str(urdf.parent))
     except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with multi-line text
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise RobotModelError(urdf, f"not a URDF Pinocchio can load ({first})") from None

@@ -335,7 +335,7 @@ def _parse_robot(r: _Reader, raw: Any, base_dir: Path) -> tuple[RobotSpec, Robot
     try:
         robot = _robot_for_checks(urdf, None)
     except RobotModelError as exc:
-        raise r.fail("robot.urdf" if model is None else "robot.model", exc.reason + f" ({urdf})") from None
+        raise r.fail("robot.urdf" if model is None else "robot.model", f"{urdf.name}: {exc.reason}") from None
     if end_effector is None:
         end_effector = robot.end_effector_name
     elif not robot.model.existFrame(end_effector):

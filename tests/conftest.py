@@ -1,0 +1,65 @@
+"""Shared helpers: scene dictionaries to edit, files to write, and the real `rearrange` command."""
+
+from __future__ import annotations
+
+import copy
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENES = ROOT / "scenes"
+BOWL = ROOT / "static" / "meshes" / "bowl.stl"
+
+
+def base_scene_dict() -> dict:
+    """A small valid scene (two objects, wam7), as parsed YAML, for tests to break."""
+    return {
+        "format": "rearrangement-scene/1",
+        "name": "test_scene",
+        "robot": {"model": "wam7"},
+        "table": {"position": [0.5, 0.0], "size": [0.6, 0.8], "height": 0.74},
+        "push_height": 0.08,
+        "objects": [
+            {"name": "target", "shape": "box", "size": [0.08, 0.08, 0.18], "pose": [0.62, 0.1, 0.0]},
+            {"name": "can", "shape": "cylinder", "size": [0.033, 0.12], "pose": [0.7, -0.2, 0.0]},
+        ],
+        "goal": {"object": "target", "position": [0.32, -0.22], "radius": 0.1},
+    }
+
+
+@pytest.fixture
+def scene_dict() -> dict:
+    return copy.deepcopy(base_scene_dict())
+
+
+@pytest.fixture
+def write_scene(tmp_path: Path):
+    """Write a scene dict (or raw text) to a YAML file in tmp_path; return its path."""
+
+    def write(data: dict | str, name: str = "scene.yaml") -> Path:
+        path = tmp_path / name
+        path.write_text(data if isinstance(data, str) else yaml.safe_dump(data, sort_keys=False))
+        return path
+
+    return write
+
+
+def rearrange_command() -> list[str]:
+    """The installed console script next to this Python, else the module."""
+    script = Path(sys.executable).with_name("rearrange")
+    return [str(script)] if script.exists() else [sys.executable, "-m", "planner.cli"]
+
+
+@pytest.fixture
+def run_cli():
+    def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+        env = dict(os.environ)
+        return subprocess.run(rearrange_command() + [str(a) for a in args], capture_output=True, text=True,
+                              cwd=cwd or ROOT, env=env, timeout=120)
+
+    return run
