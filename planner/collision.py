@@ -234,6 +234,10 @@ class CollisionWorld:
         self._box_centre = (self._box_lo + self._box_hi) / 2
         self._box_half = (self._box_hi - self._box_lo) / 2
         self._poses_key: bytes | None = None
+        self._last_poses: np.ndarray | None = None
+        self._obj_R = np.tile(np.eye(3), (M, 1, 1))
+        self._obj_base = np.zeros((M, 3))
+        self._obj_base[:, 2] = self._table_z
         self._object_pairs_near: list[tuple[str, int, int]] = []
         self._object_violations: list[Violation] | None = None
         self._off_table = np.zeros(0, dtype=int)
@@ -256,50 +260,55 @@ class CollisionWorld:
         return obj
 
     def _update_objects(self, poses: np.ndarray) -> None:
-        """Place every object's FCL geometry and bounding box for ``poses`` (cached on their value)."""
+        """Place the objects' FCL geometry and bounding boxes for ``poses`` (cached on their value).
+
+        Only objects whose pose changed since the last call are moved in FCL: a pushing step
+        usually moves one or two objects and leaves the rest bit for bit where they were.
+        """
         key = poses.tobytes()
         if key == self._poses_key:
             return
-        M = len(poses)
-        c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
-        bc = self._obj_box_center
-        lo, hi = self._box_lo, self._box_hi
-        centre = np.empty((M, 3))
-        centre[:, 0] = c * bc[:, 0] - s * bc[:, 1] + poses[:, 0]
-        centre[:, 1] = s * bc[:, 0] + c * bc[:, 1] + poses[:, 1]
-        centre[:, 2] = bc[:, 2] + self._table_z
-        ac, as_ = np.abs(c), np.abs(s)
-        h = self._obj_half
-        half = np.empty((M, 3))
-        half[:, 0] = ac * h[:, 0] + as_ * h[:, 1]
-        half[:, 1] = as_ * h[:, 0] + ac * h[:, 1]
-        half[:, 2] = h[:, 2]
         S = len(self._static_objs)
-        lo[S:] = centre - half
-        hi[S:] = centre + half
+        c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+        R = self._obj_R
+        R[:, 0, 0] = c
+        R[:, 0, 1] = -s
+        R[:, 1, 0] = s
+        R[:, 1, 1] = c
+        base = self._obj_base
+        base[:, :2] = poses[:, :2]
+        centre = np.einsum("mij,mj->mi", R, self._obj_box_center) + base
+        half = np.einsum("mij,mj->mi", np.abs(R), self._obj_half)
         self._box_centre[S:] = centre
         self._box_half[S:] = half
-        com_x = poses[:, 0] + c * self._obj_com[:, 0] - s * self._obj_com[:, 1]
-        com_y = poses[:, 1] + s * self._obj_com[:, 0] + c * self._obj_com[:, 1]
-        self._off_table = np.nonzero((com_x < self._table_lo[0]) | (com_x > self._table_hi[0])
-                                     | (com_y < self._table_lo[1]) | (com_y > self._table_hi[1]))[0]
-        for i in range(M):
-            R = _rotz(poses[i, 2])
-            obj = self._object_objs[i]
-            obj.setRotation(R)
-            obj.setTranslation(R @ self._obj_offset[i] + np.array([poses[i, 0], poses[i, 1], self._table_z]))
+        lo, hi = self._box_lo, self._box_hi
+        np.subtract(centre, half, out=lo[S:])
+        np.add(centre, half, out=hi[S:])
+        com = np.einsum("mij,mj->mi", R[:, :2, :2], self._obj_com) + poses[:, :2]
+        self._off_table = np.nonzero(((com < self._table_lo) | (com > self._table_hi)).any(axis=1))[0]
+        if self._last_poses is None:
+            changed = range(len(poses))
+        else:
+            changed = np.nonzero((poses != self._last_poses).any(axis=1))[0].tolist()
+        if changed:
+            t = np.einsum("mij,mj->mi", R, self._obj_offset) + base
+            for i in changed:
+                obj = self._object_objs[i]
+                obj.setRotation(R[i])
+                obj.setTranslation(t[i])
+        self._last_poses = poses.copy()
         # Object-only pairs depend on the poses alone: find them once per poses.
         pairs: list[tuple[str, int, int]] = []
         if len(self._obj_pairs):
             a, b = self._obj_pairs[:, 0], self._obj_pairs[:, 1]
             olo, ohi = lo[S:], hi[S:]
-            overlap = np.all((olo[a] <= ohi[b]) & (olo[b] <= ohi[a]), axis=1)
+            overlap = ((olo[a] <= ohi[b]) & (olo[b] <= ohi[a])).all(axis=1)
             pairs += [("object-object", int(a[k]), int(b[k])) for k in np.nonzero(overlap)[0]]
         if S > 1:
-            overlap = np.all((lo[S:, None] <= hi[None, 1:S]) & (lo[None, 1:S] <= hi[S:, None]), axis=2)
+            overlap = ((lo[S:, None] <= hi[None, 1:S]) & (lo[None, 1:S] <= hi[S:, None])).all(axis=2)
             pairs += [("object-obstacle", int(m), int(k) + 1) for m, k in zip(*np.nonzero(overlap))]
         self._object_pairs_near = pairs
-        self._object_violations: list[Violation] | None = None
+        self._object_violations = None
         self._poses_key = key
 
     def _object_only_violations(self) -> list[Violation]:

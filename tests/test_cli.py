@@ -1,0 +1,92 @@
+"""The `rearrange` command: `check` accepts the shipped scenes and rejects bad input with one line, exit 2."""
+
+from __future__ import annotations
+
+import pytest
+import yaml
+
+from conftest import SCENES, base_scene_dict
+
+SHIPPED = ["low_clutter", "table_edge", "high_clutter", "seven_objects"]
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_check_accepts_each_shipped_scene(run_cli, name):
+    result = run_cli("check", SCENES / f"{name}.yaml")
+    assert result.returncode == 0, result.stderr
+    out = result.stdout
+    assert "robot      wam7: 7 joints" in out
+    assert "start      valid" in out
+    assert f"({name})" in out
+    assert result.stderr == ""
+
+
+def _assert_one_line_error(result, *words):
+    assert result.returncode == 2, (result.stdout, result.stderr)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    assert "Traceback" not in result.stderr
+    assert lines[0].startswith("error: ")
+    for w in words:
+        assert w in lines[0], lines[0]
+
+
+def test_check_rejects_a_bad_value(run_cli, tmp_path):
+    d = base_scene_dict()
+    d["objects"][1]["size"] = [0.1, -0.2, 0.1]
+    path = tmp_path / "x.yaml"
+    path.write_text(yaml.safe_dump(d))
+    result = run_cli("check", path)
+    _assert_one_line_error(result, str(path), "objects[1].size", "[0.1, -0.2, 0.1]")
+
+
+@pytest.mark.parametrize(
+    "text,words",
+    [
+        ("", ["the file is empty"]),
+        ("format: rearrangement-scene/1\nobjects: [\n", ["line ", "YAML syntax error"]),
+        ("format: rearrangement-scene/0\n", ["format", "another format version"]),
+    ],
+    ids=["empty", "syntax", "version"],
+)
+def test_check_rejects_broken_files(run_cli, tmp_path, text, words):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    _assert_one_line_error(run_cli("check", path), str(path), *words)
+
+
+def test_check_rejects_a_missing_path(run_cli, tmp_path):
+    _assert_one_line_error(run_cli("check", tmp_path / "nope.yaml"), "nope.yaml", "no such file")
+
+
+def test_check_rejects_a_urdf_that_does_not_parse_without_noise(run_cli, tmp_path):
+    (tmp_path / "arm.urdf").write_text("<robot name='x'><link name='a'>")
+    d = base_scene_dict()
+    d["robot"] = {"urdf": "arm.urdf"}
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(d))
+    _assert_one_line_error(run_cli("check", path), "robot.urdf", "not a URDF Pinocchio can load")
+
+
+def test_check_rejects_an_unknown_end_effector(run_cli, tmp_path):
+    d = base_scene_dict()
+    d["robot"]["end_effector"] = "palm"
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(d))
+    _assert_one_line_error(run_cli("check", path), "robot.end_effector", "no frame named 'palm'")
+
+
+def test_check_reports_an_invalid_start_and_the_pair(run_cli, tmp_path):
+    d = base_scene_dict()
+    d["objects"][1]["pose"] = [0.63, 0.12, 0.0]  # the can inside the target box
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(d))
+    result = run_cli("check", path)
+    _assert_one_line_error(result, "robot.start", "start state is invalid", "object 'target' penetrates object 'can'")
+    assert "start      INVALID" in result.stdout
+
+
+def test_check_without_arguments_is_a_usage_error(run_cli):
+    result = run_cli("check")
+    assert result.returncode == 2
+    assert "usage:" in result.stderr
