@@ -21,11 +21,11 @@ def _where(source: str | Path | None, field: str | None) -> str:
     return ": ".join(parts)
 
 
-class SceneError(RearrangementError):
-    """A scene file or scene value is malformed.
+class _LocatedError(RearrangementError):
+    """An error about one field of one file: ``FILE: FIELD: what is wrong``.
 
-    The message reads ``FILE: FIELD: what is wrong, got VALUE``; ``source`` and ``field``
-    are kept as attributes so callers (the workbench) can point at the field.
+    ``source``, ``field`` and ``reason`` are kept as attributes so callers (the workbench) can
+    point at the field.
     """
 
     def __init__(self, source: str | Path | None, field: str | None, message: str) -> None:
@@ -36,15 +36,15 @@ class SceneError(RearrangementError):
         super().__init__(f"{where}: {message}" if where else message)
 
 
-class RobotModelError(RearrangementError):
+class SceneError(_LocatedError):
+    """A scene file or scene value is malformed: ``FILE: FIELD: what is wrong, got VALUE``."""
+
+
+class RobotModelError(_LocatedError):
     """A robot model (URDF, frame name, joint vector) cannot be used."""
 
     def __init__(self, source: str | Path | None, message: str, field: str | None = None) -> None:
-        self.source = None if source is None else str(source)
-        self.field = field
-        self.reason = message
-        where = _where(source, field)
-        super().__init__(f"{where}: {message}" if where else message)
+        super().__init__(source, field, message)
 
 
 class InvalidStateError(RearrangementError):
