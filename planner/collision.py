@@ -234,6 +234,8 @@ class CollisionWorld:
         self._box_centre = (self._box_lo + self._box_hi) / 2
         self._box_half = (self._box_hi - self._box_lo) / 2
         self._poses_key: bytes | None = None
+        self._q_key: bytes | None = None
+        self._centres = np.zeros((len(self._link_objs), 3))
         self._last_poses: np.ndarray | None = None
         self._obj_R = np.tile(np.eye(3), (M, 1, 1))
         self._obj_base = np.zeros((M, 3))
@@ -244,13 +246,22 @@ class CollisionWorld:
 
     # ------------------------------------------------------------------ state update
     def _update_robot(self, q: np.ndarray) -> np.ndarray:
-        """Run forward kinematics; store joint poses; return the geometries' sphere centres (G, 3)."""
+        """Run forward kinematics; store joint poses; return the geometries' sphere centres (G, 3).
+
+        Cached on the value of ``q``: a validity check right after a contact query at the same
+        configuration (a pushing step) runs forward kinematics once.
+        """
+        key = q.tobytes()
+        if key == self._q_key:
+            return self._centres
         robot = self.robot
         robot.forward(q)
         oMi = robot.data.oMi
         H = self._H_joint
         H[1:] = [oMi[j].homogeneous for j in range(1, len(H))]
-        return np.einsum("gij,gj->gi", H[self._link_joint], self._link_centre_h)[:, :3]
+        self._centres = np.einsum("gij,gj->gi", H[self._link_joint], self._link_centre_h)[:, :3]
+        self._q_key = key
+        return self._centres
 
     def _place_link(self, g: int) -> fcl.CollisionObject:
         T = self._H_joint[self._link_joint[g]] @ self._link_placement[g]

@@ -1,0 +1,31 @@
+"""Quasistatic planar pushing: the physics inside the planner (the paper's Sec. III-A).
+
+* :class:`LimitSurface`: an object's ellipsoidal limit surface (characteristic length ``c``).
+* :class:`Contact`, :func:`object_twist`: one object pushed at any number of contacts, in its
+  own frame; :func:`motion_cone_twist`: the closed form for a single contact.
+* :func:`solve_quasistatic`: several objects, coupled through object–object contacts.
+* :class:`PushingModel`, :class:`PhysicsSettings`: one physics step of the whole arm.
+"""
+
+from .lcp import LCPFailure, solve_lcp
+from .limit_surface import GRAVITY, LimitSurface, polygon_mean_distance
+from .pushing import PhysicsSettings, PushingModel, StepResult
+from .quasistatic import Contact, Jammed, PlanarContact, motion_cone_twist, object_twist, object_twist_and_forces, solve_quasistatic
+
+__all__ = [
+    "GRAVITY",
+    "LimitSurface",
+    "polygon_mean_distance",
+    "Contact",
+    "PlanarContact",
+    "Jammed",
+    "object_twist",
+    "object_twist_and_forces",
+    "motion_cone_twist",
+    "solve_quasistatic",
+    "solve_lcp",
+    "LCPFailure",
+    "PhysicsSettings",
+    "PushingModel",
+    "StepResult",
+]

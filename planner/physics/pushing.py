@@ -1,0 +1,240 @@
+"""The arm pushes: one physics step of the whole arm against the movable objects.
+
+:meth:`PushingModel.step` takes an arm step ``q → q_new`` and the current object poses and
+returns the poses after it, or why the step is invalid:
+
+1. contacts between every arm link and every object, between objects and between objects
+   and obstacles, found with python-fcl at ``q_new`` with the objects where they were (pairs
+   up to ``contact_margin`` apart count, with their gap);
+2. each contact projected into the table plane; the pusher's motion at the contact point from
+   the link's motion between ``q`` and ``q_new`` (Pinocchio frame placements);
+3. the objects' twists from the quasistatic model (:func:`.quasistatic.solve_quasistatic`):
+   any link may push (whole arm), several objects may move at once, and with
+   ``object_contact`` a pushed object pushes the objects it touches;
+4. each touched object moved along its twist (the SE(2) exponential about its centre of
+   pressure); an untouched object keeps its pose bit for bit;
+5. the new state checked by :class:`~planner.collision.CollisionWorld`: a penetration above
+   the tolerance, an object's centre of mass off the table, a jam, or a link pressing an
+   object from above makes the step invalid.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from ..collision import DEFAULT_PENETRATION_TOLERANCE, CollisionSettings, CollisionWorld
+from ..scene import Scene
+from .limit_surface import GRAVITY, LimitSurface
+from .quasistatic import Jammed, PlanarContact, solve_quasistatic
+
+__all__ = ["PhysicsSettings", "PushingModel", "StepResult"]
+
+
+@dataclass(frozen=True)
+class PhysicsSettings:
+    """Named settings of the pushing physics.
+
+    Attributes:
+        step_length: metres of end-effector travel per physics step (default 5 mm). Smaller
+            steps track the continuous motion better; keep it well under the smallest object
+            (a few mm for objects of a few cm) and above the penetration tolerance's scale.
+        step_duration: seconds per physics step (default 0.05 s: a push speed of 0.1 m/s,
+            slow enough to be quasistatic for the shipped objects).
+        penetration_tolerance: penetration depth (m) still counted as contact (default 1 mm).
+        object_contact: with ``True`` a pushed object pushes the objects it touches; with
+            ``False`` the paper's model: a pushed object that runs into another is invalid.
+        max_push_angle: a contact whose normal is steeper than this angle (rad) from the table
+            plane, while the link moves into the object, presses it from above: invalid.
+        contact_margin: pairs this far apart (m) enter the step with their gap; ``None``
+            gives twice ``step_length``, so a contact that closes within a step is seen.
+        gravity: m/s², for the objects' friction forces ``μ m g``.
+    """
+
+    step_length: float = 0.005
+    step_duration: float = 0.05
+    penetration_tolerance: float = DEFAULT_PENETRATION_TOLERANCE
+    object_contact: bool = True
+    max_push_angle: float = math.radians(60.0)
+    contact_margin: float | None = None
+    gravity: float = GRAVITY
+
+    @property
+    def margin(self) -> float:
+        """The contact margin in metres."""
+        return 2.0 * self.step_length if self.contact_margin is None else self.contact_margin
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """The outcome of one physics step.
+
+    Attributes:
+        poses: (M, 3) object poses after the step (the input poses when invalid).
+        valid: whether the new state is in the free state space.
+        reason: why not, else ``""``.
+        contacts: ``(link, object)`` pairs in contact during the step.
+        moved: indices of the objects that moved.
+    """
+
+    poses: np.ndarray
+    valid: bool
+    reason: str = ""
+    contacts: tuple[tuple[str, str], ...] = ()
+    moved: tuple[int, ...] = field(default=())
+
+
+_TOUCH = 1e-6  # a gap this small (m) counts as touching
+
+
+def _rot(theta: float) -> np.ndarray:
+    c, s = math.cos(theta), math.sin(theta)
+    return np.array([[c, -s], [s, c]])
+
+
+def _se2_displacement(v: np.ndarray, omega: float) -> np.ndarray:
+    """Displacement of a point moving for unit time with a constant body twist (v in world axes at t=0)."""
+    if abs(omega) < 1e-9:
+        return v * (1.0 - omega * omega / 6.0) + np.array([-v[1], v[0]]) * (omega / 2.0)
+    s, c = math.sin(omega), math.cos(omega)
+    return np.array([[s, -(1.0 - c)], [1.0 - c, s]]) @ v / omega
+
+
+class PushingModel:
+    """Quasistatic whole-arm pushing in one scene.
+
+    Holds the scene's :class:`~planner.collision.CollisionWorld` (shared, or built here), each
+    object's :class:`~.limit_surface.LimitSurface` with its centre of pressure, and a
+    Pinocchio data of its own for the link motions.
+    """
+
+    def __init__(self, scene: Scene, world: CollisionWorld | None = None, settings: PhysicsSettings = PhysicsSettings()) -> None:
+        self.scene = scene
+        self.settings = settings
+        if world is None:
+            world = CollisionWorld(scene, settings=CollisionSettings(penetration_tolerance=settings.penetration_tolerance))
+        self.world = world
+        self.robot = world.robot
+        self.surfaces = [LimitSurface.for_object(o, settings.gravity) for o in scene.objects]
+        # Centre of pressure in each object's frame: the limit surface's own centre (meshes).
+        self._cop = np.array([ls.centre for ls in self.surfaces], dtype=float).reshape(-1, 2)
+        self._mu_robot = np.array([o.contact_friction for o in scene.objects], dtype=float)
+        self._object_index = {name: i for i, name in enumerate(scene.object_names)}
+        self._obstacle_names = set(world.static_names)
+        model = self.robot.model
+        self._data_old = model.createData()
+        self._data_new = model.createData()
+        self._frame_of_link = {name: model.getFrameId(name) for name in set(world.link_geometry_names)}
+        self._sin_max = math.sin(settings.max_push_angle)
+
+    # ------------------------------------------------------------------ helpers
+    def centres_of_pressure(self, poses: np.ndarray) -> np.ndarray:
+        """Return the (M, 2) world positions of the objects' centres of pressure."""
+        poses = np.asarray(poses, dtype=float).reshape(-1, 3)
+        c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+        return poses[:, :2] + np.column_stack([c * self._cop[:, 0] - s * self._cop[:, 1],
+                                               s * self._cop[:, 0] + c * self._cop[:, 1]])
+
+    def _planar_contacts(self, q: np.ndarray, q_new: np.ndarray, poses: np.ndarray):
+        """Contacts of the step, projected into the plane; or the reason the step is invalid."""
+        settings = self.settings
+        kinds = ("link-object", "object-object", "object-obstacle") if settings.object_contact else ("link-object", "object-obstacle")
+        raw = self.world.contacts(q_new, poses, margin=settings.margin, kinds=kinds)
+        if not raw:
+            return [], [], None
+        model = self.robot.model
+        link_motion: dict[str, np.ndarray] = {}
+        if any(c.kind == "link-object" for c in raw):
+            pin.framesForwardKinematics(model, self._data_old, q)
+            pin.framesForwardKinematics(model, self._data_new, q_new)
+        contacts: list[PlanarContact] = []
+        touching: set[tuple[str, str]] = set()
+        seen: dict[tuple, int] = {}
+        for c in raw:
+            n3 = c.normal
+            gap = -c.depth
+            if c.kind == "link-object":
+                if c.a not in link_motion:
+                    fid = self._frame_of_link[c.a]
+                    M_old, M_new = self._data_old.oMf[fid], self._data_new.oMf[fid]
+                    link_motion[c.a] = (M_old * M_new.inverse()).homogeneous
+                T = link_motion[c.a]
+                motion3 = c.point - (T[:3, :3] @ c.point + T[:3, 3])  # the link point's motion over the step
+                a, b = -1, self._object_index[c.b]
+                mu = float(self._mu_robot[b])
+                pushing_in = gap <= _TOUCH
+                if abs(n3[2]) > self._sin_max:
+                    if pushing_in and float(motion3 @ n3) > 0.0:
+                        return [], [], f"link {c.a!r} presses object {c.b!r} from above"
+                    continue
+                if pushing_in:
+                    touching.add((c.a, c.b))
+                # The link has already moved: its normal motion is in the gap measured at q_new.
+                gap_step = gap
+                motion = motion3[:2]
+                tangential_only = True
+            elif c.kind == "object-object":
+                a, b = self._object_index[c.a], self._object_index[c.b]
+                mu = float((self._mu_robot[a] + self._mu_robot[b]) / 2)
+                motion, gap_step, tangential_only = np.zeros(2), gap, False
+            else:  # object-obstacle: the obstacle is a pusher that does not move
+                a, b = -1, self._object_index[c.a]
+                n3 = -n3
+                mu = float(self._mu_robot[b])
+                motion, gap_step, tangential_only = np.zeros(2), gap, False
+            nxy = n3[:2]
+            norm = math.hypot(nxy[0], nxy[1])
+            if norm < 1e-9:
+                continue
+            nxy = nxy / norm
+            p = c.point[:2]
+            key = (a, b, round(p[0] * 1000), round(p[1] * 1000), round(nxy[0] * 100), round(nxy[1] * 100))
+            if tangential_only:
+                # Normal motion already counted in the gap: pass only the tangential part.
+                tan = np.array([-nxy[1], nxy[0]])
+                motion = tan * float(tan @ motion)
+            pc = PlanarContact(a, b, p.copy(), nxy, mu, motion, gap_step)
+            if key in seen:  # the same planar contact at another height: keep the deeper one
+                k = seen[key]
+                if gap_step < contacts[k].gap:
+                    contacts[k] = pc
+                continue
+            seen[key] = len(contacts)
+            contacts.append(pc)
+        return contacts, sorted(touching), None
+
+    # ------------------------------------------------------------------ the step
+    def step(self, q: np.ndarray, q_new: np.ndarray, poses: np.ndarray) -> StepResult:
+        """Return the object poses after the arm moves from ``q`` to ``q_new`` (one physics step)."""
+        q = np.asarray(q, dtype=float)
+        q_new = np.asarray(q_new, dtype=float)
+        poses = np.asarray(poses, dtype=float).reshape(-1, 3)
+        contacts, touching, problem = self._planar_contacts(q, q_new, poses)
+        if problem:
+            return StepResult(poses, False, problem)
+        new = poses
+        moved: tuple[int, ...] = ()
+        if any(c.gap < 0.0 for c in contacts):  # something overlaps: something must move
+            centres = self.centres_of_pressure(poses)
+            try:
+                twists = solve_quasistatic(centres, self.surfaces, contacts)
+            except Jammed:
+                who = ", ".join(f"{a}-{b}" for a, b in touching) or "contacts"
+                return StepResult(poses, False, f"jammed: no quasistatic motion for {who}", tuple(touching))
+            moving = np.nonzero(np.any(twists != 0.0, axis=1))[0]
+            if len(moving):
+                new = poses.copy()
+                for i in moving:
+                    v, omega = twists[i, :2], float(twists[i, 2])
+                    cop = centres[i] + _se2_displacement(v, omega)
+                    theta = poses[i, 2] + omega
+                    new[i, :2] = cop - _rot(theta) @ self._cop[i]
+                    new[i, 2] = theta
+                moved = tuple(int(i) for i in moving)
+        violation = self.world.first_violation(q_new, new)
+        if violation is not None:
+            return StepResult(poses, False, violation.describe(self.world.settings.penetration_tolerance), tuple(touching), moved)
+        return StepResult(new, True, "", tuple(touching), moved)

@@ -1,0 +1,307 @@
+r"""Quasistatic planar pushing with Coulomb friction: object twists from pusher contacts.
+
+Objects move only while pushed and stop at once (Lynch & Mason 1995; the paper's Sec. III-A).
+An object's twist ``V = (v_x, v_y, ω)`` at its centre of pressure is normal to its limit
+surface (:mod:`.limit_surface`): ``V = λ A w`` with ``w`` the wrench of its contact forces.
+
+Contact ``i`` at ``r_i`` (from the centre of pressure), unit normal ``n_i`` into the object,
+tangent ``t_i = perp(n_i)``, pusher velocity ``v_i``, friction ``μ_i``; ``J_i = [n_x, n_y, r_i × n_i]``
+maps a twist to the object's normal velocity at the contact. Unknowns per contact: normal force
+``f_n ≥ 0``, tangential parts ``f_+, f_- ≥ 0``, slip speed ``λ ≥ 0`` (Stewart & Trinkle 1996;
+Zhou, Bagnell & Mason 2017 for the ellipsoid). The Coulomb conditions are the linear
+complementarity problem
+
+* ``g_i + n_i·(u_i − v_i) ≥ 0 ⊥ f_n ≥ 0``: the contact separates, or it pushes;
+* ``λ_i ± t_i·(u_i − v_i) ≥ 0 ⊥ f_± ≥ 0`` and ``μ_i f_n − f_+ − f_- ≥ 0 ⊥ λ_i ≥ 0``: it sticks, or
+  it slides with its force on the friction cone's edge, opposing the slip;
+
+with ``u_i`` the object's velocity at the contact and ``g_i`` a gap (time-stepping at the
+position level: a contact ``g`` apart closes before it pushes). Solved exactly by Lemke's
+method; a problem with no solution (two links squeezing an object: a jam) raises
+:class:`Jammed`, never invented motion.
+
+Several objects touching each other (beyond the paper) couple through object–object contacts:
+the same conditions, with the force acting on both objects. Each object's wrench must then lie
+*on* its own limit surface when it moves (magnitude matters, not only direction), so the
+problem is solved as a sequence of LCPs: each object ``j`` gets a gain ``s_j`` in
+``V_j = s_j A_j w_j``, and the gains are rescaled until every moving object's wrench has
+``w_jᵀ A_j w_j = 1`` and every resting one ``≤ 1``. The converged answer satisfies all the
+exact conditions (checked); one that does not converge raises :class:`Jammed`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from .lcp import LCPFailure, solve_lcp
+from .limit_surface import LimitSurface
+
+__all__ = ["Contact", "PlanarContact", "Jammed", "object_twist", "object_twist_and_forces", "motion_cone_twist",
+           "solve_quasistatic"]
+
+
+class Jammed(RuntimeError):
+    """The contacts admit no quasistatic motion (e.g. an object squeezed by two links)."""
+
+
+@dataclass(frozen=True)
+class Contact:
+    """A pusher contact on one object, in the object's frame (origin at the centre of pressure).
+
+    Attributes:
+        point: (2,) contact point relative to the centre of pressure (m).
+        normal: (2,) unit normal pointing into the object.
+        velocity: (2,) the pusher's velocity at the point (m/s, or m per step).
+        mu: pusher–object Coulomb friction coefficient.
+    """
+
+    point: Sequence[float]
+    normal: Sequence[float]
+    velocity: Sequence[float]
+    mu: float
+
+
+@dataclass(frozen=True)
+class PlanarContact:
+    """A contact in the world plane between body ``a`` and body ``b`` (indices), for :func:`solve_quasistatic`.
+
+    ``a = -1`` is a kinematic pusher (an arm link, or a static obstacle with zero motion)
+    whose point moves by ``pusher_motion``. ``normal`` points from ``a`` into ``b``; ``gap`` is
+    the separation (negative when overlapping) along it.
+    """
+
+    a: int
+    b: int
+    point: np.ndarray
+    normal: np.ndarray
+    mu: float
+    pusher_motion: np.ndarray
+    gap: float = 0.0
+
+
+def _cross(r: np.ndarray, v: np.ndarray) -> float:
+    return float(r[0] * v[1] - r[1] * v[0])
+
+
+def motion_cone_twist(ls: LimitSurface, contact: Contact) -> np.ndarray:
+    """Return the twist of a single point push, by the motion cone (Lynch, Tanaka & Mason 1992).
+
+    Sticking when the pusher's velocity lies inside the motion cone, else sliding on the
+    violated edge; zero when the pusher moves away from the object.
+    """
+    r = np.asarray(contact.point, dtype=float)
+    n = np.asarray(contact.normal, dtype=float)
+    v = np.asarray(contact.velocity, dtype=float)
+    if v @ n <= 0.0:
+        return np.zeros(3)
+    c2 = ls.c ** 2
+    x, y = r
+    W = np.array([[1.0, 0.0], [0.0, 1.0], [-y, x]])
+    A = np.diag([1.0, 1.0, 1.0 / c2])
+    half = math.atan(contact.mu)
+    edges = []
+    for sign in (+1.0, -1.0):
+        cs, sn = math.cos(sign * half), math.sin(sign * half)
+        f = np.array([cs * n[0] - sn * n[1], sn * n[0] + cs * n[1]])
+        V = A @ (W @ f)
+        edges.append((V, W.T @ V))
+    (VL, vL), (VR, vR) = edges
+    cross_lr = _cross(vL, vR)
+    if contact.mu <= 0.0 or abs(cross_lr) <= 1e-14 * np.linalg.norm(vL) * np.linalg.norm(vR):
+        # The cone is the normal alone: the object moves along the twist of a normal force.
+        Vn = A @ (W @ n)
+        return (v @ n) / ((W.T @ Vn) @ n) * Vn
+    beyond_l = _cross(vL, v) * cross_lr < 0.0   # v is on the far side of v_L from v_R
+    beyond_r = _cross(vR, v) * -cross_lr < 0.0  # v is on the far side of v_R from v_L
+    if not (beyond_l or beyond_r):
+        d = c2 + x * x + y * y
+        vx = ((c2 + x * x) * v[0] + x * y * v[1]) / d
+        vy = (x * y * v[0] + (c2 + y * y) * v[1]) / d
+        return np.array([vx, vy, (x * vy - y * vx) / c2])
+    Vb, vb = (VL, vL) if beyond_l else (VR, vR)
+    return (v @ n) / (vb @ n) * Vb
+
+
+def _lcp_matrices(B_n: np.ndarray, B_t: np.ndarray, Atil: np.ndarray, mu: np.ndarray, c_n: np.ndarray, c_t: np.ndarray):
+    """Assemble the LCP (M, q) in z = [f_n, f_+, f_-, λ] for K contacts."""
+    K = len(mu)
+    P_nn = B_n @ Atil @ B_n.T
+    P_nt = B_n @ Atil @ B_t.T
+    P_tn = P_nt.T
+    P_tt = B_t @ Atil @ B_t.T
+    I, Z = np.eye(K), np.zeros((K, K))
+    M = np.block([
+        [P_nn, P_nt, -P_nt, Z],
+        [P_tn, P_tt, -P_tt, I],
+        [-P_tn, -P_tt, P_tt, I],
+        [np.diag(mu), -I, -I, Z],
+    ])
+    q = np.concatenate([c_n, c_t, -c_t, np.zeros(K)])
+    return M, q
+
+
+def _solve_island(centres: np.ndarray, surfaces: list[LimitSurface], contacts: list[PlanarContact],
+                  gains: np.ndarray, forces: list | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """One LCP for the bodies of an island with fixed gains; returns (twists (n, 3), wrenches (n, 3)).
+
+    With ``forces`` (a list) given, appends the contact forces ``(f_n, f_t)``, each (K,).
+    """
+    n, K = len(surfaces), len(contacts)
+    B_n = np.zeros((K, 3 * n))
+    B_t = np.zeros((K, 3 * n))
+    c_n = np.zeros(K)
+    c_t = np.zeros(K)
+    mu = np.zeros(K)
+    for k, c in enumerate(contacts):
+        nrm = c.normal
+        tan = np.array([-nrm[1], nrm[0]])
+        for body, sign in ((c.b, 1.0), (c.a, -1.0)):
+            if body < 0:
+                continue
+            r = c.point - centres[body]
+            B_n[k, 3 * body:3 * body + 3] += sign * np.array([nrm[0], nrm[1], _cross(r, nrm)])
+            B_t[k, 3 * body:3 * body + 3] += sign * np.array([tan[0], tan[1], _cross(r, tan)])
+        if c.a < 0:
+            c_n[k] = c.gap - nrm @ c.pusher_motion
+            c_t[k] = -(tan @ c.pusher_motion)
+        else:
+            c_n[k] = c.gap
+        mu[k] = c.mu
+    if np.all(c_n >= 0.0):  # no contact closes: no force, no motion (exactly)
+        if forces is not None:
+            forces.extend([np.zeros(K), np.zeros(K)])
+        return np.zeros((n, 3)), np.zeros((n, 3))
+    Atil = np.zeros((3 * n, 3 * n))
+    for j, (ls, s) in enumerate(zip(surfaces, gains)):
+        Atil[3 * j:3 * j + 3, 3 * j:3 * j + 3] = s * ls.A
+    M, q = _lcp_matrices(B_n, B_t, Atil, mu, c_n, c_t)
+    try:
+        z = solve_lcp(M, q)
+    except LCPFailure as exc:
+        raise Jammed(str(exc)) from None
+    f_n, f_t = z[:K], z[K:2 * K] - z[2 * K:3 * K]
+    if forces is not None:
+        forces.extend([f_n, f_t])
+    wrench = B_n.T @ f_n + B_t.T @ f_t
+    return (Atil @ wrench).reshape(n, 3), wrench.reshape(n, 3)
+
+
+def _islands(n: int, contacts: Sequence[PlanarContact]) -> list[list[int]]:
+    parent = list(range(n))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for c in contacts:
+        if c.a >= 0:
+            parent[find(c.a)] = find(c.b)
+    groups: dict[int, list[int]] = {}
+    for i in range(n):
+        groups.setdefault(find(i), []).append(i)
+    return list(groups.values())
+
+
+def solve_quasistatic(centres: np.ndarray, surfaces: Sequence[LimitSurface], contacts: Sequence[PlanarContact],
+                      *, max_iterations: int = 60, tolerance: float = 1e-7) -> np.ndarray:
+    """Return the bodies' twists ``(n, 3)`` (world axes, about each centre of pressure) for one step.
+
+    Args:
+        centres: (n, 2) world positions of the bodies' centres of pressure.
+        surfaces: the bodies' limit surfaces (``f_max`` in newtons matters when bodies touch).
+        contacts: pusher–body, static–body and body–body contacts. Pusher motions and the
+            returned twists are in the same unit (per step, or per second).
+
+    Raises:
+        Jammed: no quasistatic motion satisfies the contacts.
+    """
+    centres = np.asarray(centres, dtype=float).reshape(-1, 2)
+    n = len(surfaces)
+    twists = np.zeros((n, 3))
+    contacts = list(contacts)
+    for island in _islands(n, contacts):
+        local = {j: i for i, j in enumerate(island)}
+        cs = [PlanarContact(-1 if c.a < 0 else local[c.a], local[c.b], c.point, c.normal, c.mu, c.pusher_motion, c.gap)
+              for c in contacts if c.b in local]
+        if not cs or all(c.gap - (c.normal @ c.pusher_motion if c.a < 0 else 0.0) >= 0.0 for c in cs):
+            continue  # nothing closes or overlaps: no force, no motion
+        surf = [surfaces[j] for j in island]
+        cen = centres[island]
+        if len(island) == 1:
+            V, _ = _solve_island(cen, surf, cs, np.ones(1))
+            twists[island] = V
+            continue
+        twists[island] = _coupled(cen, surf, cs, max_iterations, tolerance)
+    return twists
+
+
+def _coupled(centres: np.ndarray, surfaces: list[LimitSurface], contacts: list[PlanarContact],
+             max_iterations: int, tolerance: float) -> np.ndarray:
+    """Twists of touching bodies: rescale per-body gains until every wrench is on (or inside) its limit surface."""
+    n = len(surfaces)
+    gains = np.ones(n)
+    static = np.zeros(n, dtype=bool)
+    for _ in range(max_iterations):
+        active = np.nonzero(~static)[0]
+        V = np.zeros((n, 3))
+        if len(active):
+            remap = {j: i for i, j in enumerate(active)}
+            cs = []
+            for c in contacts:
+                a = -1 if c.a < 0 or static[c.a] else remap[c.a]
+                if static[c.b]:
+                    if a < 0:
+                        continue  # pusher or obstacle against a resting body: its reaction is checked below
+                    # a moving body against a resting one: the resting one acts like an obstacle
+                    cs.append(PlanarContact(-1, a, c.point, -c.normal, c.mu, np.zeros(2), c.gap))
+                    continue
+                cs.append(PlanarContact(a, remap[c.b], c.point, c.normal, c.mu, c.pusher_motion, c.gap))
+            Va, wa = _solve_island(centres[active], [surfaces[j] for j in active], cs, gains[active])
+            V[active] = Va
+            e = np.array([math.sqrt(max(w @ surfaces[j].A @ w, 0.0)) for j, w in zip(active, wa)])
+            moving = np.linalg.norm(Va, axis=1) > 1e-15
+            if np.all(np.abs(e[moving] - 1.0) < tolerance) and np.all(e[~moving] <= 1.0 + tolerance):
+                return V
+            for i, j in enumerate(active):
+                if e[i] > 0:
+                    gains[j] *= e[i]
+                if gains[j] < 1e-9:
+                    static[j] = True
+        else:
+            return V
+    raise Jammed("no consistent quasistatic motion found for the touching objects")
+
+
+def object_twist_and_forces(limit_surface: LimitSurface, contacts: Sequence[Contact]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return ``(twist (3,), f_n (K,), f_t (K,))``: :func:`object_twist` and the contact forces.
+
+    Forces are in the scale of ``A = diag(1, 1, 1/c²)`` (only their ratios are physical):
+    ``f_n`` along each contact's normal, ``f_t`` along its tangent ``perp(n) = (-n_y, n_x)``.
+    """
+    pcs = [PlanarContact(-1, 0, np.asarray(c.point, float), np.asarray(c.normal, float), float(c.mu),
+                         np.asarray(c.velocity, float)) for c in contacts]
+    if not pcs:
+        return np.zeros(3), np.zeros(0), np.zeros(0)
+    forces: list = []
+    V, _ = _solve_island(np.zeros((1, 2)), [LimitSurface(limit_surface.c)], pcs, np.ones(1), forces)
+    return V[0], forces[0], forces[1]
+
+
+def object_twist(limit_surface: LimitSurface, contacts: Sequence[Contact]) -> np.ndarray:
+    """Return the twist ``(v_x, v_y, ω)`` of one object pushed at ``contacts`` (object frame).
+
+    All inputs are in the object's frame with its origin at the centre of pressure. A contact
+    whose pusher moves away (``velocity · normal ≤ 0``) transmits nothing. With one contact the
+    result equals :func:`motion_cone_twist`; with several it solves the Coulomb complementarity
+    problem exactly.
+
+    Raises:
+        Jammed: the contacts admit no motion (e.g. an opposed squeeze).
+    """
+    return object_twist_and_forces(limit_surface, contacts)[0]
