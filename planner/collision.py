@@ -448,6 +448,58 @@ class CollisionWorld:
         v = self.violations(q, poses, first=True)
         return v[0] if v else None
 
+    def _near_contacts(self, kind: str, a: str, b: str, o1: fcl.CollisionObject, o2: fcl.CollisionObject, margin: float,
+                       request: fcl.DistanceRequest) -> list[Contact]:
+        """Contacts of a pair apart by at most ``margin``: the manifold it would touch along.
+
+        FCL's distance query gives one pair of nearest points, which for two parallel faces is
+        an arbitrary corner. To get the whole contact patch, ``o2`` is moved towards ``o1`` along
+        the separating direction until they overlap by a sliver, the overlap's contact points
+        are taken from FCL, and each point's gap is what it lacked of that overlap.
+        """
+        dres = fcl.DistanceResult()
+        d = fcl.distance(o1, o2, request, dres)
+        if d > margin:
+            return []
+        p1, p2 = (np.array(p, dtype=float) for p in dres.nearest_points)
+        n = p2 - p1
+        norm = float(np.linalg.norm(n))
+        sliver = 1e-4
+        t2 = np.array(o2.getTranslation(), dtype=float)
+        if norm < 1e-9 or d <= 0.0:
+            # Touching exactly: the nearest points coincide and give no direction. Probe one:
+            # nudge o2 towards o1 along the line between them and read FCL's contact normal.
+            guess = t2 - np.array(o1.getTranslation(), dtype=float)
+            guess /= max(float(np.linalg.norm(guess)), 1e-12)
+            probe = fcl.CollisionResult()
+            o2.setTranslation(t2 - guess * sliver)
+            try:
+                fcl.collide(o1, o2, self._request, probe)
+            finally:
+                o2.setTranslation(t2)
+            if not probe.contacts:
+                return []
+            n = np.array(probe.contacts[0].normal, dtype=float)
+            d = 0.0
+        else:
+            n /= norm
+        shift = n * (d + sliver)
+        o2.setTranslation(t2 - shift)
+        result = fcl.CollisionResult()
+        try:
+            touching = fcl.collide(o1, o2, self._request, result)
+        finally:
+            o2.setTranslation(t2)
+        if not touching:
+            return [Contact(kind, a, b, (p1 + p2) / 2, n, -float(d))]
+        out = []
+        for c in result.contacts:
+            gap = d + sliver - float(c.penetration_depth)
+            if gap <= margin:
+                # the point on o1's side, back where o2 really is: half the shift undone
+                out.append(Contact(kind, a, b, np.array(c.pos, dtype=float) + shift / 2, n, -gap))
+        return out or [Contact(kind, a, b, (p1 + p2) / 2, n, -float(d))]
+
     def contacts(self, q: Sequence[float], poses: Sequence[Sequence[float]], *, margin: float = 0.0,
                  kinds: Sequence[str] | None = None) -> list[Contact]:
         """Return the contacts of a state: every pair touching, overlapping, or within ``margin``.
@@ -470,11 +522,5 @@ class CollisionWorld:
                     out.append(Contact(kind, a, b, np.array(c.pos, dtype=float), np.array(c.normal, dtype=float),
                                        float(c.penetration_depth)))
             elif margin > 0:
-                dres = fcl.DistanceResult()
-                d = fcl.distance(o1, o2, distance_request, dres)
-                if d <= margin:
-                    p1, p2 = (np.array(p, dtype=float) for p in dres.nearest_points)
-                    n = p2 - p1
-                    norm = np.linalg.norm(n)
-                    out.append(Contact(kind, a, b, (p1 + p2) / 2, n / norm if norm > 0 else n, -float(d)))
+                out.extend(self._near_contacts(kind, a, b, o1, o2, margin, distance_request))
         return out

@@ -63,3 +63,10 @@ def run_cli():
                               cwd=cwd or ROOT, env=env, timeout=120)
 
     return run
+
+
+# Property tests run the same examples every time: CI is deterministic.
+from hypothesis import settings as _hypothesis_settings
+
+_hypothesis_settings.register_profile("deterministic", derandomize=True, database=None)
+_hypothesis_settings.load_profile("deterministic")

@@ -204,9 +204,13 @@ def test_contacts_within_a_margin_report_the_gap():
     q, poses, n = _box_in_front_of_the_paddle(world, 0.01)
     assert [c for c in world.contacts(q, poses) if c.kind == "link-object"] == []
     near = [c for c in world.contacts(q, poses, margin=0.02) if c.kind == "link-object"]
-    assert len(near) == 1 and (near[0].a, near[0].b) == ("hand", "target")
-    assert near[0].depth == pytest.approx(-0.01, abs=1e-4)
-    assert np.dot(near[0].normal, n) == pytest.approx(1.0, abs=1e-3)
+    # parallel faces 1 cm apart: the patch they would touch along, each point with its gap
+    assert len(near) >= 2 and {(c.a, c.b) for c in near} == {("hand", "target")}
+    for c in near:
+        assert c.depth == pytest.approx(-0.01, abs=1e-4)
+        assert np.dot(c.normal, n) == pytest.approx(1.0, abs=1e-3)
+    spread = max(np.linalg.norm(c.point - near[0].point) for c in near)
+    assert spread > 0.05  # the points span the face, not one corner
     only = world.contacts(q, poses, margin=0.05, kinds=("object-object",))
     assert all(c.kind == "object-object" for c in only)
 

@@ -23,6 +23,27 @@ class LCPFailure(RuntimeError):
     """Lemke's method ended on a ray (no solution) or did not converge."""
 
 
+def _lexicographic_row(T: np.ndarray, col: np.ndarray, positive: np.ndarray, basis: np.ndarray, z0: int, n: int) -> int:
+    """The leaving row by the lexicographic minimum ratio test (Cottle, Pang & Stone, Sec. 4.9).
+
+    Rows tie on ``rhs / col``; ties are broken on the columns of the initial basis (``B⁻¹``),
+    one after another, which makes every pivot strict and rules out cycling on degenerate
+    problems (duplicate contacts, zero forces). ``z0`` leaves first whenever it ties.
+    """
+    rows = np.nonzero(positive)[0]
+    for j in [-1] + list(range(n)):
+        ratios = T[rows, j] / col[rows]
+        best = ratios.min()
+        keep = ratios <= best + 1e-11 * max(1.0, abs(best))
+        rows = rows[keep]
+        z0_rows = rows[basis[rows] == z0]
+        if len(z0_rows):
+            return int(z0_rows[0])
+        if len(rows) == 1:
+            return int(rows[0])
+    return int(rows[0])
+
+
 def solve_lcp(M: np.ndarray, q: np.ndarray, *, tol: float = 1e-10, max_pivots: int | None = None) -> np.ndarray:
     """Return ``z`` solving the LCP ``(M, q)``.
 
@@ -65,13 +86,7 @@ def solve_lcp(M: np.ndarray, q: np.ndarray, *, tol: float = 1e-10, max_pivots: i
         positive = col > eps
         if not positive.any():
             raise LCPFailure("ray termination: the LCP has no solution")
-        ratios = np.full(n, np.inf)
-        ratios[positive] = T[positive, -1] / col[positive]
-        best = ratios.min()
-        ties = np.nonzero(ratios <= best + 1e-12 * abs(best))[0]
-        # Prefer letting z0 leave (that ends the path); else the lowest-index tie (Bland-like).
-        z0_rows = ties[basis[ties] == z0]
-        row = int(z0_rows[0]) if len(z0_rows) else int(ties[np.argmin(basis[ties])])
+        row = _lexicographic_row(T, col, positive, basis, z0, n)
         pivot(row, entering)
         leaving = int(basis[row])
         basis[row] = entering

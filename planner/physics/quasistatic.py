@@ -70,8 +70,8 @@ class PlanarContact:
     """A contact in the world plane between body ``a`` and body ``b`` (indices), for :func:`solve_quasistatic`.
 
     ``a = -1`` is a kinematic pusher (an arm link, or a static obstacle with zero motion)
-    whose point moves by ``pusher_motion``. ``normal`` points from ``a`` into ``b``; ``gap`` is
-    the separation (negative when overlapping) along it.
+    whose point moves by ``pusher_motion`` over the step. ``normal`` points from ``a`` into
+    ``b``; ``gap`` is their separation along it before the step (negative when overlapping).
     """
 
     a: int
