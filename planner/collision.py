@@ -235,12 +235,15 @@ class CollisionWorld:
         self._box_half = (self._box_hi - self._box_lo) / 2
         self._poses_key: bytes | None = None
         self._q_key: bytes | None = None
+        self._inflated: dict[float, tuple[np.ndarray, np.ndarray]] = {}
         self._centres = np.zeros((len(self._link_objs), 3))
         self._last_poses: np.ndarray | None = None
         self._obj_R = np.tile(np.eye(3), (M, 1, 1))
         self._obj_base = np.zeros((M, 3))
         self._obj_base[:, 2] = self._table_z
+        self._obj_t = np.zeros((M, 3))
         self._object_pairs_near: list[tuple[str, int, int]] = []
+        self._object_pairs_margin: dict[float, list[tuple[str, int, int]]] = {}
         self._object_violations: list[Violation] | None = None
         self._off_table = np.zeros(0, dtype=int)
 
@@ -273,40 +276,26 @@ class CollisionWorld:
     def _update_objects(self, poses: np.ndarray) -> None:
         """Place the objects' FCL geometry and bounding boxes for ``poses`` (cached on their value).
 
-        Only objects whose pose changed since the last call are moved in FCL: a pushing step
-        usually moves one or two objects and leaves the rest bit for bit where they were.
+        Only objects whose pose changed since the last call are recomputed and moved in FCL: a
+        pushing step usually moves one or two objects and leaves the rest bit for bit.
         """
         key = poses.tobytes()
         if key == self._poses_key:
             return
         S = len(self._static_objs)
-        c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
-        R = self._obj_R
-        R[:, 0, 0] = c
-        R[:, 0, 1] = -s
-        R[:, 1, 0] = s
-        R[:, 1, 1] = c
-        base = self._obj_base
-        base[:, :2] = poses[:, :2]
-        centre = np.einsum("mij,mj->mi", R, self._obj_box_center) + base
-        half = np.einsum("mij,mj->mi", np.abs(R), self._obj_half)
-        self._box_centre[S:] = centre
-        self._box_half[S:] = half
-        lo, hi = self._box_lo, self._box_hi
-        np.subtract(centre, half, out=lo[S:])
-        np.add(centre, half, out=hi[S:])
-        com = np.einsum("mij,mj->mi", R[:, :2, :2], self._obj_com) + poses[:, :2]
-        self._off_table = np.nonzero(((com < self._table_lo) | (com > self._table_hi)).any(axis=1))[0]
-        if self._last_poses is None:
-            changed = range(len(poses))
+        if self._last_poses is None or self._last_poses.shape != poses.shape:
+            changed = list(range(len(poses)))
         else:
             changed = np.nonzero((poses != self._last_poses).any(axis=1))[0].tolist()
-        if changed:
-            t = np.einsum("mij,mj->mi", R, self._obj_offset) + base
-            for i in changed:
-                obj = self._object_objs[i]
-                obj.setRotation(R[i])
-                obj.setTranslation(t[i])
+        lo, hi = self._box_lo, self._box_hi
+        if len(changed) > 2:
+            self._place_objects_vectorised(poses, S)
+        else:
+            self._place_objects_one_by_one(poses, changed, S)
+        for i in changed:
+            obj = self._object_objs[i]
+            obj.setRotation(self._obj_R[i])
+            obj.setTranslation(self._obj_t[i])
         self._last_poses = poses.copy()
         # Object-only pairs depend on the poses alone: find them once per poses.
         pairs: list[tuple[str, int, int]] = []
@@ -319,8 +308,55 @@ class CollisionWorld:
             overlap = ((lo[S:, None] <= hi[None, 1:S]) & (lo[None, 1:S] <= hi[S:, None])).all(axis=2)
             pairs += [("object-obstacle", int(m), int(k) + 1) for m, k in zip(*np.nonzero(overlap))]
         self._object_pairs_near = pairs
+        self._object_pairs_margin = {}
         self._object_violations = None
         self._poses_key = key
+
+    def _place_objects_vectorised(self, poses: np.ndarray, S: int) -> None:
+        """Boxes, FCL placements and the table-edge test of every object, in numpy (many moved)."""
+        c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+        R = self._obj_R
+        R[:, 0, 0] = c
+        R[:, 0, 1] = -s
+        R[:, 1, 0] = s
+        R[:, 1, 1] = c
+        base = self._obj_base
+        base[:, :2] = poses[:, :2]
+        centre = np.einsum("mij,mj->mi", R, self._obj_box_center) + base
+        half = np.einsum("mij,mj->mi", np.abs(R), self._obj_half)
+        self._box_centre[S:] = centre
+        self._box_half[S:] = half
+        np.subtract(centre, half, out=self._box_lo[S:])
+        np.add(centre, half, out=self._box_hi[S:])
+        com = np.einsum("mij,mj->mi", R[:, :2, :2], self._obj_com) + poses[:, :2]
+        self._off_table = np.nonzero(((com < self._table_lo) | (com > self._table_hi)).any(axis=1))[0]
+        self._obj_t[:] = np.einsum("mij,mj->mi", R, self._obj_offset) + base
+
+    def _place_objects_one_by_one(self, poses: np.ndarray, changed: list[int], S: int) -> None:
+        """The same for a few moved objects, in plain floats (cheaper than numpy for one or two)."""
+        z = self._table_z
+        off = set(self._off_table.tolist())
+        for i in changed:
+            x, y, th = poses[i].tolist()
+            c, s = math.cos(th), math.sin(th)
+            R = self._obj_R[i]
+            R[0, 0], R[0, 1], R[1, 0], R[1, 1] = c, -s, s, c
+            bx, by, bz = self._obj_box_center[i]
+            hx, hy, hz = self._obj_half[i]
+            ac, as_ = abs(c), abs(s)
+            centre = (c * bx - s * by + x, s * bx + c * by + y, bz + z)
+            half = (ac * hx + as_ * hy, as_ * hx + ac * hy, hz)
+            self._box_centre[S + i] = centre
+            self._box_half[S + i] = half
+            self._box_lo[S + i] = (centre[0] - half[0], centre[1] - half[1], centre[2] - half[2])
+            self._box_hi[S + i] = (centre[0] + half[0], centre[1] + half[1], centre[2] + half[2])
+            mx, my = self._obj_com[i]
+            com_x, com_y = x + c * mx - s * my, y + s * mx + c * my
+            inside = self._table_lo[0] <= com_x <= self._table_hi[0] and self._table_lo[1] <= com_y <= self._table_hi[1]
+            (off.discard if inside else off.add)(i)
+            ox, oy, oz = self._obj_offset[i]
+            self._obj_t[i] = (c * ox - s * oy + x, s * ox + c * oy + y, oz + z)
+        self._off_table = np.array(sorted(off), dtype=int)
 
     def _object_only_violations(self) -> list[Violation]:
         """Violations among objects, obstacles and the table edge for the current poses (cached)."""
@@ -352,9 +388,12 @@ class CollisionWorld:
         if margin == 0.0:
             r2, reach = self._link_radius2, self._self_reach
         else:
-            r = self._link_radius + margin
-            r2 = r * r
-            reach = np.where(self._self_mask, (r[:, None] + r[None] - margin) ** 2, -1.0)
+            cached = self._inflated.get(margin)
+            if cached is None:
+                r = self._link_radius + margin
+                cached = (r * r, np.where(self._self_mask, (r[:, None] + r[None] - margin) ** 2, -1.0))
+                self._inflated[margin] = cached
+            r2, reach = cached
         d = np.abs(centres[:, None] - self._box_centre)
         d -= self._box_half
         np.maximum(d, 0.0, out=d)
@@ -385,17 +424,21 @@ class CollisionWorld:
         out = self._robot_candidates(self._update_robot(q), margin)
         if margin == 0.0:
             return out + self._object_pairs_near
-        # Object-only pairs within a margin: widen the cached boxes.
-        S, lo, hi = len(self._static_objs), self._box_lo, self._box_hi
-        olo, ohi = lo[S:] - margin, hi[S:] + margin
-        if len(self._obj_pairs):
-            a, b = self._obj_pairs[:, 0], self._obj_pairs[:, 1]
-            overlap = np.all((olo[a] <= ohi[b]) & (olo[b] <= ohi[a]), axis=1)
-            out += [("object-object", int(a[k]), int(b[k])) for k in np.nonzero(overlap)[0]]
-        if S > 1:
-            overlap = np.all((olo[:, None] <= hi[None, 1:S]) & (lo[None, 1:S] <= ohi[:, None]), axis=2)
-            out += [("object-obstacle", int(m), int(k) + 1) for m, k in zip(*np.nonzero(overlap))]
-        return out
+        cached = self._object_pairs_margin.get(margin)
+        if cached is None:
+            # Object-only pairs within a margin: widen the boxes (once per poses and margin).
+            S, lo, hi = len(self._static_objs), self._box_lo, self._box_hi
+            olo, ohi = lo[S:] - margin, hi[S:] + margin
+            cached = []
+            if len(self._obj_pairs):
+                a, b = self._obj_pairs[:, 0], self._obj_pairs[:, 1]
+                overlap = np.all((olo[a] <= ohi[b]) & (olo[b] <= ohi[a]), axis=1)
+                cached += [("object-object", int(a[k]), int(b[k])) for k in np.nonzero(overlap)[0]]
+            if S > 1:
+                overlap = np.all((olo[:, None] <= hi[None, 1:S]) & (lo[None, 1:S] <= ohi[:, None]), axis=2)
+                cached += [("object-obstacle", int(m), int(k) + 1) for m, k in zip(*np.nonzero(overlap))]
+            self._object_pairs_margin[margin] = cached
+        return out + cached
 
     # ------------------------------------------------------------------ public queries
     def _checked(self, q: Sequence[float], poses: Sequence[Sequence[float]]) -> tuple[np.ndarray, np.ndarray]:
@@ -499,6 +542,43 @@ class CollisionWorld:
                 # the point on o1's side, back where o2 really is: half the shift undone
                 out.append(Contact(kind, a, b, np.array(c.pos, dtype=float) + shift / 2, n, -gap))
         return out or [Contact(kind, a, b, (p1 + p2) / 2, n, -float(d))]
+
+    def query(self, q: Sequence[float], poses: Sequence[Sequence[float]], *, margin: float,
+              kinds: Sequence[str]) -> tuple[list[Contact], list[Violation]]:
+        """Return ``(contacts, violations)`` of a state in one pass: what a physics step needs.
+
+        ``contacts`` as :meth:`contacts` for the given ``kinds`` and ``margin``; ``violations``
+        as :meth:`violations` (all of them). One forward kinematics, one broad phase.
+        """
+        q, poses = self._checked(q, poses)
+        robot = self.robot
+        found: list[Violation] = []
+        if not all(lo <= v <= hi for lo, v, hi in zip(self._lower_list, q.tolist(), self._upper_list)):
+            found += [Violation("joint-limit", robot.joint_names[k], f"{q[k]:g}")
+                      for k in np.nonzero((q < robot.lower - 1e-9) | (q > robot.upper + 1e-9))[0]]
+        self._update_objects(poses)
+        found += self._object_only_violations()
+        out: list[Contact] = []
+        request = fcl.DistanceRequest(enable_nearest_points=True)
+        deepest: dict[tuple[str, str, str], float] = {}
+        for kind, i, j in self._candidates(q, poses, float(margin)):
+            wanted = kind in kinds
+            if not wanted and kind in ("object-object", "object-obstacle"):
+                continue  # already in the object-only violations
+            o1, o2, a, b = self._pair_objects(kind, i, j)
+            result = fcl.CollisionResult()
+            if fcl.collide(o1, o2, self._request, result):
+                depth = max(c.penetration_depth for c in result.contacts)
+                if depth > self._tol and kind not in ("object-object", "object-obstacle"):
+                    key = (kind, a, b)
+                    deepest[key] = max(deepest.get(key, 0.0), float(depth))
+                if wanted:
+                    out += [Contact(kind, a, b, np.array(c.pos, dtype=float), np.array(c.normal, dtype=float),
+                                    float(c.penetration_depth)) for c in result.contacts]
+            elif wanted and margin > 0:
+                out.extend(self._near_contacts(kind, a, b, o1, o2, margin, request))
+        found += [Violation(k[0], k[1], k[2], d) for k, d in deepest.items()]
+        return out, found
 
     def contacts(self, q: Sequence[float], poses: Sequence[Sequence[float]], *, margin: float = 0.0,
                  kinds: Sequence[str] | None = None) -> list[Contact]:

@@ -31,6 +31,11 @@ def _lexicographic_row(T: np.ndarray, col: np.ndarray, positive: np.ndarray, bas
     problems (duplicate contacts, zero forces). ``z0`` leaves first whenever it ties.
     """
     rows = np.nonzero(positive)[0]
+    ratios = T[rows, -1] / col[rows]
+    best = ratios.min()
+    keep = ratios <= best + 1e-11 * max(1.0, abs(best))
+    if keep.sum() == 1:  # the usual case: no tie
+        return int(rows[np.argmax(keep)])
     for j in [-1] + list(range(n)):
         ratios = T[rows, j] / col[rows]
         best = ratios.min()

@@ -142,9 +142,14 @@ class PushingModel:
         """Contacts of the step, projected into the plane; or the reason the step is invalid."""
         settings = self.settings
         kinds = ("link-object", "object-object", "object-obstacle") if settings.object_contact else ("link-object", "object-obstacle")
-        raw = self.world.contacts(q_new, poses, margin=settings.margin, kinds=kinds)
+        raw, violations = self.world.query(q_new, poses, margin=settings.margin, kinds=kinds)
+        # The arm's own problems (table, obstacles, itself, joint limits) do not depend on how
+        # the objects move: they end the step now. Links in objects are what pushing resolves.
+        final = [v for v in violations if v.kind != "link-object"]
+        if final:
+            return [], [], final[0].describe(self.world.settings.penetration_tolerance), violations
         if not raw:
-            return [], [], None
+            return [], [], None, violations
         model = self.robot.model
         link_motion: dict[str, np.ndarray] = {}
         if any(c.kind == "link-object" for c in raw):
@@ -168,7 +173,7 @@ class PushingModel:
                 pushing_in = gap <= _TOUCH
                 if abs(n3[2]) > self._sin_max:
                     if pushing_in and float(motion3 @ n3) > 0.0:
-                        return [], [], f"link {c.a!r} presses object {c.b!r} from above"
+                        return [], [], f"link {c.a!r} presses object {c.b!r} from above", violations
                     continue
                 if pushing_in:
                     touching.add((c.a, c.b))
@@ -204,7 +209,7 @@ class PushingModel:
                 continue
             seen[key] = len(contacts)
             contacts.append(pc)
-        return contacts, sorted(touching), None
+        return contacts, sorted(touching), None, violations
 
     # ------------------------------------------------------------------ the step
     def step(self, q: np.ndarray, q_new: np.ndarray, poses: np.ndarray) -> StepResult:
@@ -212,9 +217,9 @@ class PushingModel:
         q = np.asarray(q, dtype=float)
         q_new = np.asarray(q_new, dtype=float)
         poses = np.asarray(poses, dtype=float).reshape(-1, 3)
-        contacts, touching, problem = self._planar_contacts(q, q_new, poses)
+        contacts, touching, problem, violations = self._planar_contacts(q, q_new, poses)
         if problem:
-            return StepResult(poses, False, problem)
+            return StepResult(poses, False, problem, tuple(touching))
         new = poses
         moved: tuple[int, ...] = ()
         if any(c.gap < 0.0 for c in contacts):  # something overlaps: something must move
@@ -234,7 +239,10 @@ class PushingModel:
                     new[i, :2] = cop - _rot(theta) @ self._cop[i]
                     new[i, 2] = theta
                 moved = tuple(int(i) for i in moving)
-        violation = self.world.first_violation(q_new, new)
+        if not moved:  # nothing moved: the one query already judged the new state
+            violation = violations[0] if violations else None
+        else:
+            violation = self.world.first_violation(q_new, new)
         if violation is not None:
             return StepResult(poses, False, violation.describe(self.world.settings.penetration_tolerance), tuple(touching), moved)
         return StepResult(new, True, "", tuple(touching), moved)

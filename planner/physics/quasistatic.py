@@ -129,18 +129,23 @@ def motion_cone_twist(ls: LimitSurface, contact: Contact) -> np.ndarray:
 def _lcp_matrices(B_n: np.ndarray, B_t: np.ndarray, Atil: np.ndarray, mu: np.ndarray, c_n: np.ndarray, c_t: np.ndarray):
     """Assemble the LCP (M, q) in z = [f_n, f_+, f_-, λ] for K contacts."""
     K = len(mu)
-    P_nn = B_n @ Atil @ B_n.T
-    P_nt = B_n @ Atil @ B_t.T
-    P_tn = P_nt.T
-    P_tt = B_t @ Atil @ B_t.T
-    I, Z = np.eye(K), np.zeros((K, K))
-    M = np.block([
-        [P_nn, P_nt, -P_nt, Z],
-        [P_tn, P_tt, -P_tt, I],
-        [-P_tn, -P_tt, P_tt, I],
-        [np.diag(mu), -I, -I, Z],
-    ])
-    q = np.concatenate([c_n, c_t, -c_t, np.zeros(K)])
+    B = np.vstack([B_n, B_t])
+    P = B @ Atil @ B.T  # [[P_nn, P_nt], [P_tn, P_tt]]
+    M = np.zeros((4 * K, 4 * K))
+    M[:2 * K, :2 * K] = P
+    M[:2 * K, 2 * K:3 * K] = -P[:, K:]
+    M[2 * K:3 * K, :2 * K] = -P[K:, :]
+    M[2 * K:3 * K, 2 * K:3 * K] = P[K:, K:]
+    idx = np.arange(K)
+    M[K + idx, 3 * K + idx] = 1.0
+    M[2 * K + idx, 3 * K + idx] = 1.0
+    M[3 * K + idx, idx] = mu
+    M[3 * K + idx, K + idx] = -1.0
+    M[3 * K + idx, 2 * K + idx] = -1.0
+    q = np.zeros(4 * K)
+    q[:K] = c_n
+    q[K:2 * K] = c_t
+    q[2 * K:3 * K] = -c_t
     return M, q
 
 
@@ -208,6 +213,48 @@ def _islands(n: int, contacts: Sequence[PlanarContact]) -> list[list[int]]:
     return list(groups.values())
 
 
+def _closing(c: PlanarContact) -> float:
+    """The contact's normal gap after the step if the bodies stayed put (< 0: it closes)."""
+    return c.gap - float(c.normal @ c.pusher_motion) if c.a < 0 else c.gap
+
+
+def _gap_after(c: PlanarContact, centres: np.ndarray, twists: np.ndarray) -> float:
+    """The contact's normal gap after the step with the bodies moving by ``twists`` (first order)."""
+    def motion(body: int) -> np.ndarray:
+        r = c.point - centres[body]
+        V = twists[body]
+        return np.array([V[0] - V[2] * r[1], V[1] + V[2] * r[0]])
+
+    rel = motion(c.b) - (motion(c.a) if c.a >= 0 else c.pusher_motion)
+    return c.gap + float(c.normal @ rel)
+
+
+def _solve_active(centres: np.ndarray, surfaces: Sequence[LimitSurface], contacts: list[PlanarContact],
+                  max_iterations: int, tolerance: float) -> np.ndarray:
+    """Twists for a set of contacts all taken as active, island by island."""
+    n = len(surfaces)
+    twists = np.zeros((n, 3))
+    for island in _islands(n, contacts):
+        local = {j: i for i, j in enumerate(island)}
+        cs = [PlanarContact(-1 if c.a < 0 else local[c.a], local[c.b], c.point, c.normal, c.mu, c.pusher_motion, c.gap)
+              for c in contacts if c.b in local]
+        if not cs or all(_closing(c) >= 0.0 for c in cs):
+            continue  # nothing closes or overlaps: no force, no motion
+        surf = [surfaces[j] for j in island]
+        cen = centres[island]
+        if len(island) == 1:
+            if len(cs) == 1:  # one pusher contact: the motion cone's closed form
+                c = cs[0]
+                t = np.array([-c.normal[1], c.normal[0]])
+                push = -_closing(c) * c.normal + float(t @ c.pusher_motion) * t
+                twists[island[0]] = motion_cone_twist(surf[0], Contact(c.point - cen[0], c.normal, push, c.mu))
+            else:
+                twists[island[0]] = _solve_island(cen, surf, cs, np.ones(1))[0][0]
+            continue
+        twists[island] = _coupled(cen, surf, cs, max_iterations, tolerance)
+    return twists
+
+
 def solve_quasistatic(centres: np.ndarray, surfaces: Sequence[LimitSurface], contacts: Sequence[PlanarContact],
                       *, max_iterations: int = 60, tolerance: float = 1e-7) -> np.ndarray:
     """Return the bodies' twists ``(n, 3)`` (world axes, about each centre of pressure) for one step.
@@ -218,26 +265,24 @@ def solve_quasistatic(centres: np.ndarray, surfaces: Sequence[LimitSurface], con
         contacts: pusher–body, static–body and body–body contacts. Pusher motions and the
             returned twists are in the same unit (per step, or per second).
 
+    Contacts that are apart and would stay apart if nothing moved are left out at first; a
+    contact that the resulting motion would close is added and the step solved again (an
+    active set), so bodies that merely lie near each other are solved separately.
+
     Raises:
         Jammed: no quasistatic motion satisfies the contacts.
     """
     centres = np.asarray(centres, dtype=float).reshape(-1, 2)
-    n = len(surfaces)
-    twists = np.zeros((n, 3))
-    contacts = list(contacts)
-    for island in _islands(n, contacts):
-        local = {j: i for i, j in enumerate(island)}
-        cs = [PlanarContact(-1 if c.a < 0 else local[c.a], local[c.b], c.point, c.normal, c.mu, c.pusher_motion, c.gap)
-              for c in contacts if c.b in local]
-        if not cs or all(c.gap - (c.normal @ c.pusher_motion if c.a < 0 else 0.0) >= 0.0 for c in cs):
-            continue  # nothing closes or overlaps: no force, no motion
-        surf = [surfaces[j] for j in island]
-        cen = centres[island]
-        if len(island) == 1:
-            V, _ = _solve_island(cen, surf, cs, np.ones(1))
-            twists[island] = V
-            continue
-        twists[island] = _coupled(cen, surf, cs, max_iterations, tolerance)
+    active = [c for c in contacts if _closing(c) < 0.0]
+    pending = [c for c in contacts if _closing(c) >= 0.0]
+    for _ in range(len(pending) + 1):
+        twists = _solve_active(centres, surfaces, active, max_iterations, tolerance)
+        closed = [c for c in pending if _gap_after(c, centres, twists) < -1e-12]
+        if not closed:
+            return twists
+        active += closed
+        closed_ids = {id(c) for c in closed}
+        pending = [c for c in pending if id(c) not in closed_ids]
     return twists
 
 

@@ -1,0 +1,131 @@
+"""Physics steps per second on high_clutter.yaml: the hand pushing two objects at once, and free space.
+
+    .venv/bin/python benchmarks/physics_steps.py [--repeats 7]
+
+One core (BLAS threads pinned to 1), median of the repeats. The arm paths are computed first
+(IK, not timed); each timed call is one ``PushingModel.step``. The floor beside each figure is
+the collision work of the same steps alone, measured in the same run: Pinocchio forward
+kinematics plus the contact query (``CollisionWorld.contacts`` with the step's margin) and the
+validity check of the resulting state. The ratio step/floor is what the physics adds.
+
+* pushing: the paddle pushes a red can and the green box side by side, 4 mm per step, for
+  12 steps (both objects move in every step after the first);
+* free space: the arm moves 4 mm per step near its start pose, touching nothing.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _machine import describe  # noqa: E402
+
+from planner import load_scene, scenes_dir  # noqa: E402
+from planner.physics import PushingModel  # noqa: E402
+
+FACE_PLUS_X = [((1, 0, 0), (0, 0, 1)), ((0, 1, 0), (1, 0, 0))]
+
+
+def line_path(model: PushingModel, q0: np.ndarray, direction, steps: int, step: float) -> list[np.ndarray]:
+    robot = model.robot
+    start = robot.frame_pose("hand", q0)[:3, 3]
+    path, q = [q0], q0
+    for k in range(1, steps + 1):
+        q, ok = robot.inverse_kinematics("hand", start + np.asarray(direction) * step * k, q, axes=FACE_PLUS_X, tolerance=1e-10)
+        if not ok:
+            raise SystemExit(f"IK failed at step {k}")
+        path.append(q)
+    return path
+
+
+def hand_at(model: PushingModel, position, poses) -> np.ndarray:
+    robot = model.robot
+    rng = np.random.default_rng(0)
+    for seed in [np.asarray(model.scene.robot.start)] + [robot.random_configuration(rng) for _ in range(100)]:
+        q, ok = robot.inverse_kinematics("hand", position, seed, axes=FACE_PLUS_X, tolerance=1e-10, max_iterations=400)
+        if ok and model.world.is_valid(q, poses):
+            return q
+    raise SystemExit(f"no configuration reaches {position}")
+
+
+def run_episode(model: PushingModel, path, poses0) -> tuple[int, int]:
+    poses, moved_two = poses0, 0
+    for q, q_new in zip(path[:-1], path[1:]):
+        r = model.step(q, q_new, poses)
+        if not r.valid:
+            raise SystemExit(f"invalid step: {r.reason}")
+        moved_two += len(r.moved) >= 2
+        poses = r.poses
+    return len(path) - 1, moved_two
+
+
+def floor_episode(model: PushingModel, path, poses_along) -> None:
+    world, margin = model.world, model.settings.margin
+    for q_new, poses, after in zip(path[1:], poses_along[:-1], poses_along[1:]):
+        world.contacts(q_new, poses, margin=margin)
+        world.first_violation(q_new, after)
+
+
+def timed(fn, repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--episodes", type=int, default=40)
+    args = parser.parse_args()
+
+    scene = load_scene(scenes_dir() / "high_clutter.yaml")
+    names = scene.object_names
+    poses = scene.start_poses()
+    y = 0.0
+    poses[names.index("red_can")] = [0.5, y - 0.036, 0.0]
+    poses[names.index("target")] = [0.5 + 0.007, y + 0.045, 0.0]
+    poses[names.index("blue_box")] = [0.72, -0.25, 0.3]
+    poses[names.index("bowl")] = [0.7, 0.28, 0.0]
+    scene = scene.with_object_poses(poses)
+    model = PushingModel(scene)
+    q0 = hand_at(model, (0.5 - 0.033 - 0.02 - 0.001, y, scene.push_plane_z), poses)
+    push_path = line_path(model, q0, (1, 0, 0), 12, 0.004)
+
+    free_q0 = np.asarray(scene.robot.start)
+    free_path = [free_q0 + np.array([0.0, -0.004, 0.0, 0.004, 0.0, 0.0, 0.0]) * k for k in range(13)]
+
+    results = {}
+    for label, path in [("pushing two objects", push_path), ("free space", free_path)]:
+        steps, moved_two = run_episode(model, path, poses)
+        along = [poses]
+        for q, q_new in zip(path[:-1], path[1:]):
+            along.append(model.step(q, q_new, along[-1]).poses)
+        t_step = timed(lambda: [run_episode(model, path, poses) for _ in range(args.episodes)], args.repeats)
+        t_floor = timed(lambda: [floor_episode(model, path, along) for _ in range(args.episodes)], args.repeats)
+        n = steps * args.episodes
+        results[label] = (n / t_step, n / t_floor, moved_two, steps)
+
+    print(f"machine: {describe()}")
+    print(f"scene: high_clutter.yaml, 4 objects; 12 steps of 4 mm per episode, {args.episodes} episodes, median of {args.repeats}")
+    print(f"{'case':22s} {'steps/s':>9s} {'us/step':>8s} {'floor steps/s':>14s} {'step/floor':>11s}  notes")
+    for label, (r, f, two, steps) in results.items():
+        note = f"{two}/{steps} steps move two objects" if label.startswith("pushing") else "no contact"
+        print(f"{label:22s} {r:9.0f} {1e6 / r:8.1f} {f:14.0f} {f / r:11.2f}  {note}")
+
+
+if __name__ == "__main__":
+    main()
