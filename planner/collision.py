@@ -580,6 +580,32 @@ class CollisionWorld:
         found += [Violation(k[0], k[1], k[2], d) for k, d in deepest.items()]
         return out, found
 
+    def moved_objects_violation(self, q: np.ndarray, poses: np.ndarray, moved: Sequence[int]) -> Violation | None:
+        """Return a violation involving the objects in ``moved``, or ``None``.
+
+        For the end of a physics step: the arm's own pairs (table, obstacles, itself, joint limits)
+        at ``q`` were judged by :meth:`query` before the objects moved and cannot have changed;
+        what remains are the moved objects against the arm, against each other, the obstacles
+        and the table edge.
+        """
+        q, poses = self._checked(q, poses)
+        self._update_objects(poses)
+        for v in self._object_only_violations():
+            return v
+        centres = self._update_robot(q)
+        S = len(self._static_objs)
+        cols = np.asarray(moved, dtype=int) + S
+        d = np.abs(centres[:, None] - self._box_centre[cols])
+        d -= self._box_half[cols]
+        np.maximum(d, 0.0, out=d)
+        near_g, near_m = np.nonzero(np.einsum("gbk,gbk->gb", d, d) < self._link_radius2[:, None])
+        for g, m in zip(near_g.tolist(), near_m.tolist()):
+            i = int(moved[m])
+            depth = self._depth(self._place_link(g), self._object_objs[i])
+            if depth > self._tol:
+                return Violation("link-object", self.link_geometry_names[g], self.object_names[i], float(depth))
+        return None
+
     def contacts(self, q: Sequence[float], poses: Sequence[Sequence[float]], *, margin: float = 0.0,
                  kinds: Sequence[str] | None = None) -> list[Contact]:
         """Return the contacts of a state: every pair touching, overlapping, or within ``margin``.

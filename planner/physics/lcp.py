@@ -71,6 +71,7 @@ def solve_lcp(M: np.ndarray, q: np.ndarray, *, tol: float = 1e-10, max_pivots: i
     T[:, n:2 * n] = -M
     T[:, 2 * n] = -1.0
     T[:, -1] = q
+    T0 = T.copy()  # [I, -M, -e, q]: the original columns, for the final refinement
     basis = np.arange(n)
     z0 = 2 * n
 
@@ -97,10 +98,9 @@ def solve_lcp(M: np.ndarray, q: np.ndarray, *, tol: float = 1e-10, max_pivots: i
         basis[row] = entering
         if leaving == z0:
             # Refine: solve for the final basis from the original data, free of pivoting round-off.
-            original = np.hstack([np.eye(n), -M, -np.ones((n, 1))])
             x = np.zeros(2 * n + 1)
             try:
-                x[basis] = np.linalg.solve(original[:, basis], q)
+                x[basis] = np.linalg.solve(T0[:, basis], q)
             except np.linalg.LinAlgError:
                 x[basis] = T[:, -1]
             z = np.maximum(x[n:2 * n], 0.0)

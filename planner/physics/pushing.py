@@ -158,57 +158,58 @@ class PushingModel:
         contacts: list[PlanarContact] = []
         touching: set[tuple[str, str]] = set()
         seen: dict[tuple, int] = {}
+        sin_max = self._sin_max
         for c in raw:
-            n3 = c.normal
+            px, py, pz = c.point.tolist()
+            nx, ny, nz = c.normal.tolist()
             gap = -c.depth
             if c.kind == "link-object":
-                if c.a not in link_motion:
+                motion = link_motion.get(c.a)
+                if motion is None:
                     fid = self._frame_of_link[c.a]
-                    M_old, M_new = self._data_old.oMf[fid], self._data_new.oMf[fid]
-                    link_motion[c.a] = (M_old * M_new.inverse()).homogeneous
-                T = link_motion[c.a]
-                motion3 = c.point - (T[:3, :3] @ c.point + T[:3, 3])  # the link point's motion over the step
+                    M = self._data_old.oMf[fid] * self._data_new.oMf[fid].inverse()
+                    motion = link_motion[c.a] = (M.rotation.tolist(), M.translation.tolist())
+                (r0, r1, r2), (t0, t1, t2) = motion
+                # The link point's motion over the step (it sits at p at q_new).
+                mx = px - (r0[0] * px + r0[1] * py + r0[2] * pz + t0)
+                my = py - (r1[0] * px + r1[1] * py + r1[2] * pz + t1)
+                mz = pz - (r2[0] * px + r2[1] * py + r2[2] * pz + t2)
                 a, b = -1, self._object_index[c.b]
                 mu = float(self._mu_robot[b])
                 pushing_in = gap <= _TOUCH
-                if abs(n3[2]) > self._sin_max:
-                    if pushing_in and float(motion3 @ n3) > 0.0:
+                if abs(nz) > sin_max:
+                    if pushing_in and mx * nx + my * ny + mz * nz > 0.0:
                         return [], [], f"link {c.a!r} presses object {c.b!r} from above", violations
                     continue
                 if pushing_in:
                     touching.add((c.a, c.b))
-                # The link has already moved: its normal motion is in the gap measured at q_new.
-                gap_step = gap
-                motion = motion3[:2]
-                tangential_only = True
+                tangential_only = True  # the link has moved: its normal motion is in the gap at q_new
             elif c.kind == "object-object":
                 a, b = self._object_index[c.a], self._object_index[c.b]
                 mu = float((self._mu_robot[a] + self._mu_robot[b]) / 2)
-                motion, gap_step, tangential_only = np.zeros(2), gap, False
+                mx = my = 0.0
+                tangential_only = False
             else:  # object-obstacle: the obstacle is a pusher that does not move
                 a, b = -1, self._object_index[c.a]
-                n3 = -n3
+                nx, ny = -nx, -ny
                 mu = float(self._mu_robot[b])
-                motion, gap_step, tangential_only = np.zeros(2), gap, False
-            nxy = n3[:2]
-            norm = math.hypot(nxy[0], nxy[1])
+                mx = my = 0.0
+                tangential_only = False
+            norm = math.hypot(nx, ny)
             if norm < 1e-9:
                 continue
-            nxy = nxy / norm
-            p = c.point[:2]
-            key = (a, b, round(p[0] * 1000), round(p[1] * 1000), round(nxy[0] * 100), round(nxy[1] * 100))
+            nx, ny = nx / norm, ny / norm
             if tangential_only:
-                # Normal motion already counted in the gap: pass only the tangential part.
-                tan = np.array([-nxy[1], nxy[0]])
-                motion = tan * float(tan @ motion)
-            pc = PlanarContact(a, b, p.copy(), nxy, mu, motion, gap_step)
-            if key in seen:  # the same planar contact at another height: keep the deeper one
-                k = seen[key]
-                if gap_step < contacts[k].gap:
-                    contacts[k] = pc
+                along = -ny * mx + nx * my  # keep only the tangential part of the motion
+                mx, my = -ny * along, nx * along
+            key = (a, b, int(px * 1000.0), int(py * 1000.0), int(nx * 100.0), int(ny * 100.0))
+            k = seen.get(key)
+            if k is not None:  # the same planar contact at another height: keep the deeper one
+                if gap < contacts[k].gap:
+                    contacts[k] = PlanarContact(a, b, np.array((px, py)), np.array((nx, ny)), mu, np.array((mx, my)), gap)
                 continue
             seen[key] = len(contacts)
-            contacts.append(pc)
+            contacts.append(PlanarContact(a, b, np.array((px, py)), np.array((nx, ny)), mu, np.array((mx, my)), gap))
         return contacts, sorted(touching), None, violations
 
     # ------------------------------------------------------------------ the step
@@ -242,7 +243,9 @@ class PushingModel:
         if not moved:  # nothing moved: the one query already judged the new state
             violation = violations[0] if violations else None
         else:
-            violation = self.world.first_violation(q_new, new)
+            # Links left inside objects that did not move are not resolved by this step.
+            still = [v for v in violations if v.kind == "link-object" and self._object_index[v.b] not in moved]
+            violation = still[0] if still else self.world.moved_objects_violation(q_new, new, moved)
         if violation is not None:
             return StepResult(poses, False, violation.describe(self.world.settings.penetration_tolerance), tuple(touching), moved)
         return StepResult(new, True, "", tuple(touching), moved)

@@ -149,40 +149,50 @@ def _lcp_matrices(B_n: np.ndarray, B_t: np.ndarray, Atil: np.ndarray, mu: np.nda
     return M, q
 
 
-def _solve_island(centres: np.ndarray, surfaces: list[LimitSurface], contacts: list[PlanarContact],
-                  gains: np.ndarray, forces: list | None = None) -> tuple[np.ndarray, np.ndarray]:
+def _solve_island(centres: np.ndarray, surfaces: Sequence[LimitSurface], contacts: Sequence[PlanarContact],
+                  gains: np.ndarray, forces: list | None = None, bodies: Sequence[int] | None = None
+                  ) -> tuple[np.ndarray, np.ndarray]:
     """One LCP for the bodies of an island with fixed gains; returns (twists (n, 3), wrenches (n, 3)).
 
-    With ``forces`` (a list) given, appends the contact forces ``(f_n, f_t)``, each (K,).
+    ``bodies`` lists the global indices of the island's bodies (default: all, in order); the
+    contacts' ``a``/``b`` are global indices, ``-1`` a pusher. ``centres``, ``surfaces`` and
+    ``gains`` are indexed globally. With ``forces`` (a list) given, appends the contact forces
+    ``(f_n, f_t)``, each (K,).
     """
-    n, K = len(surfaces), len(contacts)
+    bodies = list(range(len(surfaces))) if bodies is None else list(bodies)
+    local = {j: i for i, j in enumerate(bodies)}
+    n, K = len(bodies), len(contacts)
     B_n = np.zeros((K, 3 * n))
     B_t = np.zeros((K, 3 * n))
     c_n = np.zeros(K)
     c_t = np.zeros(K)
     mu = np.zeros(K)
     for k, c in enumerate(contacts):
-        nrm = c.normal
-        tan = np.array([-nrm[1], nrm[0]])
+        nx, ny = c.normal.tolist()
+        px, py = c.point.tolist()
+        tx, ty = -ny, nx
         for body, sign in ((c.b, 1.0), (c.a, -1.0)):
             if body < 0:
                 continue
-            r = c.point - centres[body]
-            B_n[k, 3 * body:3 * body + 3] += sign * np.array([nrm[0], nrm[1], _cross(r, nrm)])
-            B_t[k, 3 * body:3 * body + 3] += sign * np.array([tan[0], tan[1], _cross(r, tan)])
+            j = 3 * local[body]
+            cx, cy = centres[body].tolist()
+            rx, ry = px - cx, py - cy
+            B_n[k, j:j + 3] += (sign * nx, sign * ny, sign * (rx * ny - ry * nx))
+            B_t[k, j:j + 3] += (sign * tx, sign * ty, sign * (rx * ty - ry * tx))
         if c.a < 0:
-            c_n[k] = c.gap - nrm @ c.pusher_motion
-            c_t[k] = -(tan @ c.pusher_motion)
+            mx, my = c.pusher_motion.tolist()
+            c_n[k] = c.gap - (nx * mx + ny * my)
+            c_t[k] = -(tx * mx + ty * my)
         else:
             c_n[k] = c.gap
         mu[k] = c.mu
-    if np.all(c_n >= 0.0):  # no contact closes: no force, no motion (exactly)
+    if c_n.min() >= 0.0:  # no contact closes: no force, no motion (exactly)
         if forces is not None:
             forces.extend([np.zeros(K), np.zeros(K)])
         return np.zeros((n, 3)), np.zeros((n, 3))
     Atil = np.zeros((3 * n, 3 * n))
-    for j, (ls, s) in enumerate(zip(surfaces, gains)):
-        Atil[3 * j:3 * j + 3, 3 * j:3 * j + 3] = s * ls.A
+    for i, j in enumerate(bodies):
+        Atil[3 * i:3 * i + 3, 3 * i:3 * i + 3] = gains[j] * surfaces[j].A
     M, q = _lcp_matrices(B_n, B_t, Atil, mu, c_n, c_t)
     try:
         z = solve_lcp(M, q)
@@ -235,22 +245,25 @@ def _solve_active(centres: np.ndarray, surfaces: Sequence[LimitSurface], contact
     n = len(surfaces)
     twists = np.zeros((n, 3))
     for island in _islands(n, contacts):
-        local = {j: i for i, j in enumerate(island)}
-        cs = [PlanarContact(-1 if c.a < 0 else local[c.a], local[c.b], c.point, c.normal, c.mu, c.pusher_motion, c.gap)
-              for c in contacts if c.b in local]
+        members = set(island)
+        cs = [c for c in contacts if c.b in members]
         if not cs or all(_closing(c) >= 0.0 for c in cs):
             continue  # nothing closes or overlaps: no force, no motion
-        surf = [surfaces[j] for j in island]
-        cen = centres[island]
         if len(island) == 1:
+            j = island[0]
             if len(cs) == 1:  # one pusher contact: the motion cone's closed form
                 c = cs[0]
                 t = np.array([-c.normal[1], c.normal[0]])
                 push = -_closing(c) * c.normal + float(t @ c.pusher_motion) * t
-                twists[island[0]] = motion_cone_twist(surf[0], Contact(c.point - cen[0], c.normal, push, c.mu))
+                twists[j] = motion_cone_twist(surfaces[j], Contact(c.point - centres[j], c.normal, push, c.mu))
             else:
-                twists[island[0]] = _solve_island(cen, surf, cs, np.ones(1))[0][0]
+                twists[j] = _solve_island(centres, surfaces, cs, np.ones(n), bodies=island)[0][0]
             continue
+        local = {j: i for i, j in enumerate(island)}
+        cs = [PlanarContact(-1 if c.a < 0 else local[c.a], local[c.b], c.point, c.normal, c.mu, c.pusher_motion, c.gap)
+              for c in cs]
+        surf = [surfaces[j] for j in island]
+        cen = centres[island]
         twists[island] = _coupled(cen, surf, cs, max_iterations, tolerance)
     return twists
 
