@@ -1,0 +1,192 @@
+r"""Constrained propagation on the push plane: the paper's Algorithm 2 (ConstrainedProp).
+
+An action is an end-effector velocity in the push plane ``a = (v_x, v_y)`` (m/s) with an
+optional yaw rate ``ω_z`` (rad/s), a duration ``d`` (s), and a nullspace coefficient ``z`` that
+fixes how the arm's redundancy (the elbow) moves while it is applied. Each physics step of
+length ``Δt``:
+
+.. math:: q_{new} = \mathrm{Project}\big(q + Δt\,(J^\dagger(q)\,\dot x + (I - J^\dagger J)\,z)\big)
+
+with ``J`` the hand's 6×7 Jacobian and ``ẋ = (v_x, v_y, 0, 0, 0, ω_z)``. ``Project`` brings the
+hand back onto the plane ``push_height`` above the table with its paddle upright (its local
+``up_axis`` along world z), within ``projection_tolerance``, keeping the joints in their limits.
+The physics of :mod:`planner.physics` then moves the objects; propagation stops at the first
+invalid state (or failed projection) and returns what it reached and the time applied.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from .physics import PhysicsSettings, PushingModel
+from .scene import Scene
+
+__all__ = ["Action", "ActionBounds", "Propagation", "Propagator", "PropagatedStep"]
+
+
+@dataclass(frozen=True)
+class ActionBounds:
+    """Named bounds that actions are sampled from, uniformly.
+
+    Attributes:
+        max_speed: largest end-effector speed in the plane (m/s); ``(v_x, v_y)`` is drawn
+            uniformly from the disc of this radius. With the default physics step (0.05 s) the
+            default 0.1 m/s moves the hand at most the physics ``step_length`` (5 mm) per step.
+        max_yaw_rate: largest yaw rate of the hand (rad/s); 0 holds the hand's yaw.
+        duration: ``(min, max)`` duration of an action (s).
+        nullspace: scale of the nullspace coefficient (rad/s per joint).
+    """
+
+    max_speed: float = 0.1
+    max_yaw_rate: float = 0.0
+    duration: tuple[float, float] = (0.25, 1.5)
+    nullspace: float = 0.5
+
+
+@dataclass(frozen=True)
+class Action:
+    """One control: hand velocity in the plane, yaw rate, duration and nullspace coefficient."""
+
+    velocity: tuple[float, float]
+    yaw_rate: float
+    duration: float
+    nullspace: tuple[float, ...]
+
+    def to_dict(self) -> dict:
+        """Plain values for plan files."""
+        return {"velocity": list(self.velocity), "yaw_rate": self.yaw_rate, "duration": self.duration,
+                "nullspace": list(self.nullspace)}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Action":
+        return cls(tuple(float(v) for v in d["velocity"]), float(d.get("yaw_rate", 0.0)), float(d["duration"]),  # type: ignore[arg-type]
+                   tuple(float(v) for v in d["nullspace"]))
+
+
+@dataclass(frozen=True)
+class PropagatedStep:
+    """The state after one physics step."""
+
+    q: np.ndarray
+    poses: np.ndarray
+    contacts: tuple[tuple[str, str], ...]
+
+
+@dataclass
+class Propagation:
+    """What one action reached: the states after each physics step and why it stopped."""
+
+    steps: list[PropagatedStep] = field(default_factory=list)
+    time: float = 0.0
+    stopped: str = ""
+
+    @property
+    def final(self) -> PropagatedStep | None:
+        return self.steps[-1] if self.steps else None
+
+
+class Propagator:
+    """Applies actions on the push plane through the pushing physics (Alg. 2)."""
+
+    def __init__(self, scene: Scene, model: PushingModel | None = None, *, up_axis: tuple[float, float, float] = (1.0, 0.0, 0.0),
+                 projection_tolerance: float = 1e-4, settings: PhysicsSettings = PhysicsSettings()) -> None:
+        self.scene = scene
+        self.model = model if model is not None else PushingModel(scene, settings=settings)
+        self.settings = self.model.settings
+        self.robot = self.model.robot
+        self.plane_z = scene.push_plane_z
+        self.up_axis = np.asarray(up_axis, dtype=float)
+        self.tolerance = float(projection_tolerance)
+        self.dt = self.settings.step_duration
+        self._data = self.robot.model.createData()
+        self._fid = self.robot.end_effector
+
+    # ------------------------------------------------------------------ kinematics
+    def _hand(self, q: np.ndarray) -> pin.SE3:
+        pin.framesForwardKinematics(self.robot.model, self._data, q)
+        return self._data.oMf[self._fid]
+
+    def _jacobian(self, q: np.ndarray) -> np.ndarray:
+        return pin.computeFrameJacobian(self.robot.model, self._data, q, self._fid, pin.LOCAL_WORLD_ALIGNED)
+
+    def plane_error(self, q: np.ndarray) -> float:
+        """Return how far ``q`` is from the constraint manifold (m for height, rad-ish for tilt)."""
+        M = self._hand(q)
+        up = M.rotation @ self.up_axis
+        return float(max(abs(M.translation[2] - self.plane_z), np.linalg.norm(up - np.array([0.0, 0.0, 1.0]))))
+
+    def project(self, q: np.ndarray, target_xy: np.ndarray, iterations: int = 8) -> tuple[np.ndarray, bool]:
+        """Return ``(q', ok)``: ``q`` moved onto the manifold with the hand at ``target_xy``.
+
+        Gauss–Newton on the hand's position (x, y from the target, z on the plane) and its
+        up-axis, damped, from ``q``; joints clipped to their limits.
+        """
+        lower, upper = self.robot.lower, self.robot.upper
+        target = np.array([target_xy[0], target_xy[1], self.plane_z])
+        ez = np.array([0.0, 0.0, 1.0])
+        for _ in range(iterations):
+            M = self._hand(q)
+            up = M.rotation @ self.up_axis
+            e = np.concatenate([target - M.translation, ez - up])
+            if np.abs(e).max() < self.tolerance:
+                return q, True
+            J = self._jacobian(q)
+            A = np.vstack([J[:3], -pin.skew(up) @ J[3:]])
+            dq = A.T @ np.linalg.solve(A @ A.T + 1e-6 * np.eye(6), e)
+            q = np.clip(q + dq, lower, upper)
+        M = self._hand(q)
+        up = M.rotation @ self.up_axis
+        ok = np.abs(np.concatenate([target - M.translation, ez - up])).max() < self.tolerance
+        return q, bool(ok)
+
+    # ------------------------------------------------------------------ actions
+    def sample_action(self, rng: np.random.Generator, bounds: ActionBounds) -> Action:
+        """Return an action drawn uniformly within ``bounds``."""
+        radius = bounds.max_speed * np.sqrt(rng.uniform())
+        angle = rng.uniform(-np.pi, np.pi)
+        v = radius * np.array([np.cos(angle), np.sin(angle)])
+        yaw = float(rng.uniform(-bounds.max_yaw_rate, bounds.max_yaw_rate)) if bounds.max_yaw_rate > 0 else 0.0
+        d = float(rng.uniform(*bounds.duration))
+        z = rng.uniform(-bounds.nullspace, bounds.nullspace, self.robot.nq)
+        return Action((float(v[0]), float(v[1])), yaw, d, tuple(float(x) for x in z))
+
+    def steps_of(self, action: Action) -> int:
+        """Return the number of physics steps an action spans."""
+        return max(1, int(round(action.duration / self.dt)))
+
+    def next_configuration(self, q: np.ndarray, action: Action) -> tuple[np.ndarray, bool]:
+        """One step of Alg. 2, lines 5–6: the predicted configuration, projected onto the manifold."""
+        M = self._hand(q)
+        J = self._jacobian(q)
+        xdot = np.array([action.velocity[0], action.velocity[1], 0.0, 0.0, 0.0, action.yaw_rate])
+        J_pinv = np.linalg.pinv(J, rcond=1e-4)
+        null = np.eye(self.robot.nq) - J_pinv @ J
+        qdot = J_pinv @ xdot + null @ np.asarray(action.nullspace)
+        q_pred = np.clip(q + self.dt * qdot, self.robot.lower, self.robot.upper)
+        target = M.translation[:2] + self.dt * np.asarray(action.velocity)
+        return self.project(q_pred, target)
+
+    def propagate(self, q: np.ndarray, poses: np.ndarray, action: Action, *, stop=None) -> Propagation:
+        """Apply ``action`` from ``(q, poses)``: Alg. 2. ``stop(step) -> bool`` ends it early (goal reached)."""
+        out = Propagation()
+        q = np.asarray(q, dtype=float)
+        for _ in range(self.steps_of(action)):
+            q_new, ok = self.next_configuration(q, action)
+            if not ok:
+                out.stopped = "projection onto the push plane failed"
+                break
+            result = self.model.step(q, q_new, poses)
+            if not result.valid:
+                out.stopped = result.reason
+                break
+            q, poses = q_new, result.poses
+            step = PropagatedStep(q, poses, result.contacts)
+            out.steps.append(step)
+            out.time += self.dt
+            if stop is not None and stop(step):
+                out.stopped = "goal"
+                break
+        return out
