@@ -4,6 +4,11 @@ Subcommands:
 
 * ``rearrange check SCENE``: validate a scene file and summarise it (robot, joints, objects,
   goal, and whether the start state is valid and, if not, which pair collides).
+* ``rearrange plan SCENE [--algorithm pc_rrt|static_rrt] [--budget S] [--seed N] [--out FILE]``:
+  plan; exit 0 when solved, 1 when not solved within the budget.
+* ``rearrange shortcut PLAN [--budget S] [--seed N] [--out FILE]``: shortcut a plan (Sec. IV).
+* ``rearrange replay PLAN``: forward-propagate a plan's actions and compare with its states;
+  exit 0 when they agree, 1 when they do not.
 
 Exit codes: 0 success, 1 a negative answer (later subcommands: not solved), 2 bad input.
 A user's mistake prints one line, ``error: FILE: FIELD: what is wrong``, and no traceback.
@@ -80,6 +85,117 @@ def _cmd_check(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+class _ProgressLine:
+    """A live one-line progress report on a terminal (stderr); silent when not a terminal."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled = enabled
+        self.width = 0
+
+    def __call__(self, info: dict) -> None:
+        if not self.enabled:
+            return
+        parts = [f"{info['elapsed']:6.1f} s"]
+        for key, label in (("iterations", "iterations"), ("tree_size", "nodes"), ("attempts", "attempts"),
+                           ("accepted", "accepted")):
+            if key in info:
+                parts.append(f"{info[key]} {label}")
+        if "propagations_per_second" in info:
+            parts.append(f"{info['propagations_per_second']:.0f} propagations/s")
+        if "best_goal_distance" in info:
+            parts.append(f"goal {info['best_goal_distance'] * 100:.1f} cm away")
+        if "path_length_joint" in info:
+            parts.append(f"path {info['path_length_joint']:.2f} rad")
+        text = "  ".join(parts)
+        sys.stderr.write("\r" + text.ljust(self.width))
+        sys.stderr.flush()
+        self.width = len(text)
+
+    def done(self) -> None:
+        if self.enabled and self.width:
+            sys.stderr.write("\r" + " " * self.width + "\r")
+            sys.stderr.flush()
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"needs a number of seconds, got {text!r}") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"needs a positive number of seconds, got {text!r}")
+    return value
+
+
+def _default_out(path: Path, suffix: str) -> Path:
+    return path.with_name(path.stem + suffix)
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from .api import plan, save_plan
+
+    scene = load_scene(args.scene)
+    line = _ProgressLine(sys.stderr.isatty())
+    try:
+        result = plan(scene, args.algorithm, time_budget=args.budget, seed=args.seed, progress=line)
+    finally:
+        line.done()
+    out = args.out or _default_out(args.scene, ".plan.json")
+    save_plan(result, out)
+    stats = result.stats
+    if result.success:
+        print(f"solved in {result.plan_time:.1f} s: {len(result.states)} states, {len(result.actions)} actions, "
+              f"{stats['iterations']} iterations, {stats['tree_size']} nodes; hand path {stats['path_length_hand']:.2f} m, "
+              f"objects moved {stats['object_displacement']:.2f} m")
+    else:
+        print(f"not solved ({result.reason}) after {result.plan_time:.1f} s: {stats['iterations']} iterations, "
+              f"{stats['tree_size']} nodes")
+    print(f"plan written to {out}")
+    return EXIT_OK if result.success else EXIT_NO
+
+
+def _cmd_shortcut(args: argparse.Namespace) -> int:
+    from .api import load_plan, save_plan, shortcut
+
+    original = load_plan(args.plan)
+    if not original.success:
+        print(f"error: {args.plan}: success: the plan does not reach its goal; there is nothing to shortcut", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    line = _ProgressLine(sys.stderr.isatty())
+    try:
+        result = shortcut(original.scene, original, time_budget=args.budget, seed=args.seed, progress=line)
+    finally:
+        line.done()
+    out = args.out or _default_out(args.plan, ".short.json")
+    save_plan(result, out)
+    s = result.stats
+    before, after = s.get("path_length_joint_before", 0.0), s.get("path_length_joint", 0.0)
+    change = (after - before) / before * 100 if before else 0.0
+    print(f"manipulator path {before:.2f} -> {after:.2f} rad ({change:+.0f}%), hand {s.get('path_length_hand_before', 0):.2f} -> "
+          f"{s.get('path_length_hand', 0):.2f} m, objects moved {s.get('object_displacement_before', 0):.2f} -> "
+          f"{s.get('object_displacement', 0):.2f} m; {s.get('shortcuts_accepted', 0)} of {s.get('shortcut_attempts', 0)} shortcuts kept")
+    print(f"plan written to {out}")
+    return EXIT_OK
+
+
+def _cmd_replay(args: argparse.Namespace) -> int:
+    from .api import load_plan, replay
+    from .rrt import goal_distance
+
+    stored = load_plan(args.plan)
+    states = replay(stored.scene, stored)
+    n = min(len(states), len(stored.states))
+    error = max((max(float(np.abs(a.q - b.q).max()), float(np.abs(a.poses - b.poses).max(initial=0.0)))
+                 for a, b in zip(states[:n], stored.states[:n])), default=0.0)
+    agree = len(states) == len(stored.states) and error <= args.tolerance
+    reached = goal_distance(stored.scene, states[-1].q, states[-1].poses) == 0.0
+    print(f"replayed {len(states)} of {len(stored.states)} states; largest difference {error:.3g} "
+          f"(tolerance {args.tolerance:g}); goal {'reached' if reached else 'not reached'}")
+    ok = agree and (reached or not stored.success)
+    print("plan confirmed" if ok else "plan NOT confirmed by the physics")
+    return EXIT_OK if ok else EXIT_NO
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of the ``rearrange`` command."""
     parser = argparse.ArgumentParser(
@@ -92,6 +208,30 @@ def build_parser() -> argparse.ArgumentParser:
                                        "Exit 0 when the scene and its start state are valid, 2 otherwise.")
     check.add_argument("scene", type=Path, metavar="SCENE", help="a scene file (YAML, rearrangement-scene/1)")
     check.set_defaults(run=_cmd_check)
+
+    p = sub.add_parser("plan", help="plan a rearrangement for a scene",
+                       description="Plan with PC-RRT (the paper's planner) or Static RRT. Exit 0 when solved, "
+                                   "1 when not solved within the budget, 2 on bad input.")
+    p.add_argument("scene", type=Path, metavar="SCENE")
+    p.add_argument("--algorithm", choices=["pc_rrt", "static_rrt"], default="pc_rrt")
+    p.add_argument("--budget", type=_positive, default=60.0, metavar="SECONDS", help="time budget (default 60)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--out", type=Path, default=None, metavar="FILE", help="plan file (default: SCENE.plan.json)")
+    p.set_defaults(run=_cmd_plan)
+
+    s = sub.add_parser("shortcut", help="shortcut a plan (the paper's Sec. IV)")
+    s.add_argument("plan", type=Path, metavar="PLAN")
+    s.add_argument("--budget", type=_positive, default=15.0, metavar="SECONDS", help="time budget (default 15)")
+    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--out", type=Path, default=None, metavar="FILE", help="output plan (default: PLAN.short.json)")
+    s.set_defaults(run=_cmd_shortcut)
+
+    r = sub.add_parser("replay", help="check a plan against the physics",
+                       description="Forward-propagate a plan's actions and compare with its stored states. "
+                                   "Exit 0 when they agree (and a solved plan still reaches its goal), 1 otherwise.")
+    r.add_argument("plan", type=Path, metavar="PLAN")
+    r.add_argument("--tolerance", type=float, default=1e-9, help="largest allowed difference (default 1e-9)")
+    r.set_defaults(run=_cmd_replay)
     return parser
 
 

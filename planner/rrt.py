@@ -30,7 +30,7 @@ from .physics import PhysicsSettings, PushingModel
 from .propagation import Action, ActionBounds, Propagation, PropagatedStep, Propagator
 from .scene import ObjectGoal, Obstacle, RobotGoal, Scene
 
-__all__ = ["PlannerSettings", "PlanResult", "PlanState", "PlanAction", "Tree", "weighted_distance", "plan_rrt", "static_scene", "goal_distance"]
+__all__ = ["PlannerSettings", "PlanResult", "PlanState", "PlanAction", "Tree", "weighted_distance", "plan_rrt", "make_propagator", "static_scene", "goal_distance"]
 
 
 @dataclass(frozen=True)
@@ -234,6 +234,31 @@ def check_problem(scene: Scene, world: CollisionWorld, propagator: Propagator) -
                                 f"is out of the arm's reach on the push plane")
 
 
+def make_propagator(scene: Scene, algorithm: str, settings: PlannerSettings):
+    """Return ``(propagator, search_scene, to_search, from_search)`` for an algorithm.
+
+    ``search_scene`` is the scene the algorithm searches (Static RRT: the goal object alone);
+    ``to_search``/``from_search`` convert (M, 3) object poses between the two scenes.
+    """
+    if algorithm not in ("pc_rrt", "static_rrt"):
+        raise RearrangementError(f"unknown algorithm {algorithm!r} (pc_rrt, static_rrt)")
+    search_scene = static_scene(scene) if algorithm == "static_rrt" else scene
+    world = CollisionWorld(search_scene, settings=CollisionSettings(penetration_tolerance=settings.physics.penetration_tolerance))
+    model = PushingModel(search_scene, world, settings.physics)
+    propagator = Propagator(search_scene, model)
+    if search_scene is scene:
+        return propagator, search_scene, (lambda poses: poses), (lambda poses: poses)
+    keep = [scene.object_index(n) for n in search_scene.object_names]
+
+    def to_search(poses: np.ndarray) -> np.ndarray:
+        return np.asarray(poses)[keep].copy()
+
+    def from_search(poses: np.ndarray) -> np.ndarray:
+        return _full_poses(scene, search_scene, poses)
+
+    return propagator, search_scene, to_search, from_search
+
+
 def plan_rrt(scene: Scene, *, algorithm: str = "pc_rrt", time_budget: float = 60.0, max_iterations: int | None = None,
              seed: int | None = 0, settings: PlannerSettings = PlannerSettings(),
              progress: Callable[[dict], None] | None = None, cancel: Cancel | None = None) -> PlanResult:
@@ -243,17 +268,13 @@ def plan_rrt(scene: Scene, *, algorithm: str = "pc_rrt", time_budget: float = 60
         InvalidStateError: the start state is invalid or the goal cannot be reached by the arm.
         RearrangementError: a budget is not positive, or the algorithm is unknown.
     """
-    if algorithm not in ("pc_rrt", "static_rrt"):
-        raise RearrangementError(f"unknown algorithm {algorithm!r} (pc_rrt, static_rrt)")
     if not time_budget > 0:
         raise RearrangementError(f"the time budget must be positive, got {time_budget!r}")
     if max_iterations is not None and max_iterations <= 0:
         raise RearrangementError(f"the iteration budget must be positive, got {max_iterations!r}")
     started = time.perf_counter()
-    search_scene = static_scene(scene) if algorithm == "static_rrt" else scene
-    world = CollisionWorld(search_scene, settings=CollisionSettings(penetration_tolerance=settings.physics.penetration_tolerance))
-    model = PushingModel(search_scene, world, settings.physics)
-    propagator = Propagator(search_scene, model)
+    propagator, search_scene, _, _ = make_propagator(scene, algorithm, settings)
+    world = propagator.model.world
     check_problem(search_scene, world, propagator)
 
     rng = np.random.default_rng(seed)

@@ -1,0 +1,148 @@
+"""Plan files: JSON, ``format: rearrangement-plan/1``.
+
+Fields: ``format``, ``scene`` (the whole scene, as in a scene file; paths relative to the plan
+file), ``algorithm``, ``seed``, ``success``, ``plan_time``, ``joint_names``, ``object_names``,
+``states`` (one per physics step: ``{t, q, objects: [[x, y, θ], …], contacts: [[link, object], …]}``),
+``actions`` (``{velocity, yaw_rate, duration, nullspace, start, end}``: the state indices each
+action spans) and ``stats``. Floats are written with full precision (``repr``), so a loaded plan
+replays to the last bit. Saving is atomic; loading rejects a malformed file with one line.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import RearrangementError
+from .propagation import Action
+from .rrt import PlanAction, PlanResult, PlanState
+from .scene import Scene, scene_from_dict, scene_to_dict
+
+__all__ = ["PLAN_FORMAT", "PlanFileError", "save_plan", "load_plan", "plan_to_dict", "plan_from_dict"]
+
+PLAN_FORMAT = "rearrangement-plan/1"
+
+
+class PlanFileError(RearrangementError):
+    """A plan file is missing, not JSON, of another format, or malformed."""
+
+
+def plan_to_dict(plan: PlanResult, base_dir: str | Path | None = None) -> dict:
+    """Return the plan as plain values (the JSON document)."""
+    from .scene import build_robot
+
+    robot = build_robot(plan.scene)
+    return {
+        "format": PLAN_FORMAT,
+        "scene": scene_to_dict(plan.scene, base_dir),
+        "algorithm": plan.algorithm,
+        "seed": plan.seed,
+        "success": bool(plan.success),
+        "reason": plan.reason,
+        "plan_time": float(plan.plan_time),
+        "joint_names": list(robot.joint_names),
+        "object_names": list(plan.scene.object_names),
+        "states": [{"t": float(s.t), "q": np.asarray(s.q, float).tolist(), "objects": np.asarray(s.poses, float).tolist(),
+                    "contacts": [list(c) for c in s.contacts]} for s in plan.states],
+        "actions": [dict(a.action.to_dict(), start=a.start, end=a.end) for a in plan.actions],
+        "stats": {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in plan.stats.items()},
+    }
+
+
+def save_plan(plan: PlanResult, path: str | Path) -> Path:
+    """Write the plan to ``path`` as JSON, atomically; return the path."""
+    p = Path(path)
+    folder = p.parent.resolve()
+    if not folder.is_dir():
+        raise PlanFileError(f"{p}: folder does not exist: {folder}")
+    text = json.dumps(plan_to_dict(plan, folder), indent=1)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, p)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return p
+
+
+def _fail(path: Path, field: str, message: str) -> PlanFileError:
+    return PlanFileError(f"{path}: {field}: {message}")
+
+
+def _numbers(path: Path, field: str, value: Any, n: int | None) -> list[float]:
+    ok = isinstance(value, list) and (n is None or len(value) == n) and all(
+        isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)
+    if not ok:
+        want = f"{n} numbers" if n is not None else "a list of numbers"
+        shown = json.dumps(value)
+        raise _fail(path, field, f"needs {want}, got {shown if len(shown) < 80 else shown[:77] + '...'}")
+    return [float(v) for v in value]
+
+
+def plan_from_dict(data: Any, path: Path) -> PlanResult:
+    """Return the plan in a parsed JSON document, validated."""
+    if not isinstance(data, dict):
+        raise _fail(path, "format", "the file is not a plan (expected a JSON object)")
+    if data.get("format") != PLAN_FORMAT:
+        raise _fail(path, "format", f"needs {PLAN_FORMAT!r}, got {json.dumps(data.get('format'))}")
+    for key in ("scene", "states", "actions", "algorithm", "success"):
+        if key not in data:
+            raise _fail(path, key, "missing")
+    scene: Scene = scene_from_dict(data["scene"], source=path, base_dir=path.parent)
+    nq, m = len(scene.robot.start), len(scene.objects)
+    if not isinstance(data["states"], list) or not data["states"]:
+        raise _fail(path, "states", "needs a non-empty list of states")
+    states = []
+    for i, s in enumerate(data["states"]):
+        where = f"states[{i}]"
+        if not isinstance(s, dict):
+            raise _fail(path, where, "needs an object {t, q, objects, contacts}")
+        t = _numbers(path, f"{where}.t", [s.get("t")], 1)[0]
+        q = _numbers(path, f"{where}.q", s.get("q"), nq)
+        objects = s.get("objects")
+        if not isinstance(objects, list) or len(objects) != m:
+            raise _fail(path, f"{where}.objects", f"needs {m} poses [x, y, theta]")
+        poses = [_numbers(path, f"{where}.objects[{j}]", o, 3) for j, o in enumerate(objects)]
+        contacts = s.get("contacts", [])
+        if not (isinstance(contacts, list) and all(isinstance(c, list) and len(c) == 2 and all(isinstance(x, str) for x in c) for c in contacts)):
+            raise _fail(path, f"{where}.contacts", "needs a list of [link, object] pairs")
+        states.append(PlanState(t, np.array(q), np.array(poses, dtype=float).reshape(m, 3), tuple(tuple(c) for c in contacts)))
+    actions = []
+    for i, a in enumerate(data["actions"] if isinstance(data["actions"], list) else []):
+        where = f"actions[{i}]"
+        if not isinstance(a, dict):
+            raise _fail(path, where, "needs an object")
+        velocity = _numbers(path, f"{where}.velocity", a.get("velocity"), 2)
+        duration = _numbers(path, f"{where}.duration", [a.get("duration")], 1)[0]
+        nullspace = _numbers(path, f"{where}.nullspace", a.get("nullspace"), nq)
+        yaw = _numbers(path, f"{where}.yaw_rate", [a.get("yaw_rate", 0.0)], 1)[0]
+        start, end = a.get("start"), a.get("end")
+        if not (isinstance(start, int) and isinstance(end, int) and 0 <= start < end < len(states)):
+            raise _fail(path, f"{where}.start", f"needs state indices 0 <= start < end < {len(states)}, got {start}, {end}")
+        actions.append(PlanAction(Action((velocity[0], velocity[1]), yaw, duration, tuple(nullspace)), start, end))
+    if not isinstance(data["actions"], list):
+        raise _fail(path, "actions", "needs a list of actions")
+    return PlanResult(bool(data["success"]), str(data.get("reason", "")), float(data.get("plan_time", 0.0)),
+                      str(data["algorithm"]), data.get("seed"), scene, states, actions, dict(data.get("stats", {})))
+
+
+def load_plan(path: str | Path) -> PlanResult:
+    """Return the plan in the JSON file ``path``, validated (one-line :class:`PlanFileError` otherwise)."""
+    p = Path(path)
+    if not p.is_file():
+        raise PlanFileError(f"{p}: no such file" if not p.exists() else f"{p}: is a folder, not a plan file")
+    try:
+        data = json.loads(p.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise PlanFileError(f"{p}: not a text file") from None
+    except json.JSONDecodeError as exc:
+        raise PlanFileError(f"{p}: line {exc.lineno}, column {exc.colno}: not valid JSON ({exc.msg})") from None
+    return plan_from_dict(data, p)
