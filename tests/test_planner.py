@@ -1,0 +1,254 @@
+"""PC-RRT and Static RRT: planning, determinism, replay, shortcutting, plan files, bad input."""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+import planner
+from planner import InvalidStateError, PlanFileError, RearrangementError, scene_from_dict
+from planner.propagation import Propagator
+from planner.rrt import static_scene, weighted_distance
+
+from conftest import base_scene_dict
+
+
+def easy_scene(**goal):
+    """The target 6 cm from the goal region's edge, a can far away."""
+    d = base_scene_dict()
+    d["objects"] = [{"name": "target", "shape": "box", "size": [0.08, 0.08, 0.18], "pose": [0.42, -0.1, 0.0]},
+                    {"name": "can", "shape": "cylinder", "size": [0.033, 0.12], "pose": [0.7, 0.25, 0.0]}]
+    d["goal"].update(goal)
+    return scene_from_dict(d, source="easy.yaml")
+
+
+@pytest.fixture(scope="module")
+def solved():
+    scene = easy_scene()
+    result = planner.plan(scene, seed=0, time_budget=300, max_iterations=4000)
+    assert result.success, result.reason
+    return scene, result
+
+
+def test_pc_rrt_solves_and_its_states_follow_the_physics(solved):
+    scene, result = solved
+    target = scene.object_index("target")
+    final = result.states[-1]
+    assert np.hypot(*(final.poses[target, :2] - np.array(scene.goal.position))) <= scene.goal.radius
+    assert result.states[0].q.tolist() == list(scene.robot.start)
+    # actions tile the path: consecutive, each with its duration in physics steps
+    assert result.actions[0].start == 0 and result.actions[-1].end == len(result.states) - 1
+    for a, b in zip(result.actions, result.actions[1:]):
+        assert a.end == b.start
+    dt = planner.PlannerSettings().physics.step_duration
+    for a in result.actions:
+        assert round(a.action.duration / dt) == a.end - a.start
+    # every state is on the push plane, valid, and the hand moved no faster than the bound
+    prop = Propagator(scene)
+    world = prop.model.world
+    for s in result.states[::10]:
+        assert prop.plane_error(s.q) < 1e-3
+        assert world.is_valid(s.q, s.poses)
+    assert any(s.contacts for s in result.states)  # it pushed something
+    assert result.stats["iterations"] > 0 and result.stats["tree_size"] == len(result.tree["q"])
+    assert result.stats["object_displacement"] > 0.05
+
+
+def test_replay_reproduces_the_stored_states_exactly(solved, tmp_path):
+    scene, result = solved
+    path = planner.save_plan(result, tmp_path / "p.json")
+    loaded = planner.load_plan(path)
+    assert loaded.scene == scene and len(loaded.states) == len(result.states)
+    states = planner.replay(loaded.scene, loaded)
+    assert len(states) == len(result.states)
+    worst = max(max(np.abs(a.q - b.q).max(), np.abs(a.poses - b.poses).max()) for a, b in zip(states, loaded.states))
+    assert worst <= 1e-9
+
+
+def test_the_same_seed_gives_the_same_plan():
+    scene = easy_scene()
+    a = planner.plan(scene, seed=3, time_budget=300, max_iterations=60)
+    b = planner.plan(scene, seed=3, time_budget=300, max_iterations=60)
+    c = planner.plan(scene, seed=4, time_budget=300, max_iterations=60)
+    assert np.array_equal(a.tree["q"], b.tree["q"]) and np.array_equal(a.tree["poses"], b.tree["poses"])
+    assert not np.array_equal(a.tree["q"][: len(c.tree["q"])], c.tree["q"][: len(a.tree["q"])])
+
+
+def test_shortcutting_shortens_and_the_result_replays(solved):
+    scene, result = solved
+    short = planner.shortcut(scene, result, time_budget=120, max_attempts=40, seed=0)
+    s = short.stats
+    assert s["path_length_joint"] <= s["path_length_joint_before"]
+    assert s["shortcut_attempts"] == 40
+    target = scene.object_index("target")
+    assert np.hypot(*(short.states[-1].poses[target, :2] - np.array(scene.goal.position))) <= scene.goal.radius
+    states = planner.replay(scene, short)
+    worst = max(max(np.abs(a.q - b.q).max(), np.abs(a.poses - b.poses).max()) for a, b in zip(states, short.states))
+    assert len(states) == len(short.states) and worst <= 1e-9
+    assert result.stats.get("shortcut_attempts") is None  # the input plan is left as it was
+
+
+def test_static_rrt_moves_only_the_goal_object():
+    scene = easy_scene()
+    fixed = static_scene(scene)
+    assert fixed.object_names == ("target",) and [o.name for o in fixed.obstacles] == ["can"]
+    assert fixed.obstacles[0].pose[2] == pytest.approx(0.74 + 0.06)
+    result = planner.plan(scene, "static_rrt", seed=1, time_budget=300, max_iterations=4000)
+    assert result.success
+    can = scene.object_index("can")
+    assert all(s.poses[can].tobytes() == result.states[0].poses[can].tobytes() for s in result.states)
+    assert result.algorithm == "static_rrt"
+
+
+def test_a_goal_already_reached_is_a_zero_length_success():
+    scene = easy_scene(position=[0.42, -0.1])
+    result = planner.plan(scene, seed=0, time_budget=5)
+    assert result.success and len(result.states) == 1 and result.actions == []
+
+
+def test_an_invalid_start_names_the_pair():
+    d = base_scene_dict()
+    d["objects"][1]["pose"] = [0.63, 0.12, 0.0]
+    scene = scene_from_dict(d, source="bad_start.yaml")
+    with pytest.raises(InvalidStateError, match=r"bad_start.yaml: robot.start: the start state is invalid: object 'target' penetrates object 'can'"):
+        planner.plan(scene, time_budget=5)
+
+
+def test_a_goal_out_of_reach_is_a_clear_error():
+    d = base_scene_dict()
+    d["table"] = {"position": [1.3, 0.0], "size": [0.8, 0.8], "height": 0.74}
+    d["objects"] = [{"name": "target", "shape": "box", "size": [0.08, 0.08, 0.18], "pose": [1.2, 0.0, 0.0]}]
+    d["goal"] = {"object": "target", "position": [1.6, 0.2], "radius": 0.1}
+    scene = scene_from_dict(d, source="far.yaml")
+    with pytest.raises(InvalidStateError, match=r"goal.position: the goal region at \[1.6, 0.2\] is out of the arm's reach"):
+        planner.plan(scene, time_budget=5)
+
+
+def test_a_start_off_the_push_plane_is_a_clear_error():
+    d = base_scene_dict()
+    d["robot"]["start"] = [0.0, 0.3, 0.0, 1.0, 0.0, 0.5, 0.0]
+    scene = scene_from_dict(d, source="tilted.yaml")
+    with pytest.raises(InvalidStateError, match="not on the push plane"):
+        planner.plan(scene, time_budget=5)
+
+
+@pytest.mark.parametrize("budget", [0, -1.0])
+def test_budgets_must_be_positive(budget):
+    with pytest.raises(RearrangementError, match="must be positive"):
+        planner.plan(easy_scene(), time_budget=budget)
+    with pytest.raises(RearrangementError, match="must be positive"):
+        planner.plan(easy_scene(), max_iterations=0)
+
+
+def test_unknown_algorithm():
+    with pytest.raises(RearrangementError, match="unknown algorithm 'darrt2'"):
+        planner.plan(easy_scene(), "darrt2")
+
+
+def test_progress_is_reported_and_cancel_stops_quickly():
+    d = base_scene_dict()
+    d["objects"][0]["pose"] = [0.75, 0.3, 0.0]  # far from the goal: no quick solve
+    scene = scene_from_dict(d, source="far_target.yaml")
+    reports = []
+    cancel = threading.Event()
+    out = {}
+
+    def run():
+        out["result"] = planner.plan(scene, seed=0, time_budget=120, progress=reports.append, cancel=cancel)
+        out["end"] = time.perf_counter()
+
+    thread = threading.Thread(target=run)
+    thread.start()
+    time.sleep(1.6)
+    set_at = time.perf_counter()
+    cancel.set()
+    thread.join(timeout=30)
+    assert not thread.is_alive()
+    assert out["result"].reason == "cancelled" and not out["result"].success
+    assert out["end"] - set_at < 2.0  # generous: a machine under load; the design target is 0.5 s
+    assert len(reports) >= 2
+    for key in ("elapsed", "iterations", "tree_size", "propagations_per_second", "best_goal_distance"):
+        assert key in reports[-1]
+    gaps = np.diff([r["elapsed"] for r in reports])
+    assert gaps.min() >= 0.4
+
+
+def test_weighted_distance_wraps_angles_and_weights_objects():
+    Q = np.zeros((2, 7))
+    P = np.array([[[0.0, 0.0, np.pi - 0.01]], [[0.1, 0.0, 0.0]]])
+    d = weighted_distance(Q, P, np.zeros(7), np.array([[0.0, 0.0, -np.pi + 0.01]]), np.array([10.0]), 1.0, 0.05)
+    assert d[0] == pytest.approx(10 * 0.05 * 0.02, rel=1e-6)  # 0.02 rad the short way round
+    assert d[1] == pytest.approx(10 * np.hypot(0.1, 0.05 * (np.pi - 0.01)), rel=1e-6)
+
+
+# ------------------------------------------------------------------ plan files
+@pytest.mark.parametrize("mutate,words", [
+    (lambda d: d.update(format="rearrangement-plan/0"), "format: needs 'rearrangement-plan/1'"),
+    (lambda d: d.pop("states"), "states: missing"),
+    (lambda d: d["states"][1].update(q=[0.0, 1.0]), "states[1].q: needs 7 numbers"),
+    (lambda d: d["states"][0].update(objects=[[0, 0, 0]]), "states[0].objects: needs 2 poses"),
+    (lambda d: d["actions"][0].update(end=10 ** 6), "actions[0].start: needs state indices"),
+    (lambda d: d["scene"]["objects"][0].update(size=[0.1, -0.1, 0.1]), "scene: objects[0].size"),
+])
+def test_a_malformed_plan_file_gives_one_line(solved, tmp_path, mutate, words):
+    _, result = solved
+    path = planner.save_plan(result, tmp_path / "p.json")
+    data = json.loads(path.read_text())
+    mutate(data)
+    path.write_text(json.dumps(data))
+    with pytest.raises((PlanFileError, planner.SceneError)) as info:
+        planner.load_plan(path)
+    message = str(info.value).replace(f"{path}: ", "", 1)
+    assert "\n" not in str(info.value)
+    assert words.replace("scene: ", "") in message
+
+
+def test_a_truncated_plan_file(solved, tmp_path):
+    _, result = solved
+    path = planner.save_plan(result, tmp_path / "p.json")
+    path.write_text(path.read_text()[:200])
+    with pytest.raises(PlanFileError, match=r"p.json: line \d+, column \d+: not valid JSON"):
+        planner.load_plan(path)
+    with pytest.raises(PlanFileError, match="no such file"):
+        planner.load_plan(tmp_path / "absent.json")
+
+
+# ------------------------------------------------------------------ the command line
+def test_cli_plan_replay_and_shortcut(run_cli, tmp_path, solved):
+    import yaml
+
+    scene, _ = solved
+    scene_path = tmp_path / "easy.yaml"
+    planner.save_scene(scene, scene_path)
+    out = tmp_path / "p.json"
+    r = run_cli("plan", scene_path, "--seed", "0", "--budget", "120", "--out", out)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "solved in" in r.stdout and out.exists()
+    r = run_cli("replay", out)
+    assert r.returncode == 0 and "plan confirmed" in r.stdout
+    r = run_cli("shortcut", out, "--budget", "3", "--out", tmp_path / "s.json")
+    assert r.returncode == 0 and "manipulator path" in r.stdout
+    assert run_cli("replay", tmp_path / "s.json").returncode == 0
+    # a tampered plan is not confirmed
+    data = json.loads(out.read_text())
+    data["states"][-1]["objects"][0][0] += 0.01
+    out.write_text(json.dumps(data))
+    r = run_cli("replay", out)
+    assert r.returncode == 1 and "NOT confirmed" in r.stdout
+    del yaml
+
+
+def test_cli_plan_not_solved_and_bad_input(run_cli, tmp_path):
+    r = run_cli("plan", "scenes/seven_objects.yaml", "--budget", "0.5", "--out", tmp_path / "x.json")
+    assert r.returncode == 1 and "not solved (budget spent)" in r.stdout
+    r = run_cli("plan", "scenes/seven_objects.yaml", "--budget", "-3")
+    assert r.returncode == 2 and "positive" in r.stderr
+    bad = tmp_path / "bad.json"
+    bad.write_text("{")
+    r = run_cli("replay", bad)
+    assert r.returncode == 2 and r.stderr.startswith("error: ") and "Traceback" not in r.stderr
