@@ -1,0 +1,97 @@
+"""Planning benchmark: success rate, plan time and tree size per shipped scene; shortcutting.
+
+    .venv/bin/python benchmarks/planning.py [--seeds 20] [--budget 60] [--shortcut 15] [--workers 2]
+        [--scenes low_clutter,table_edge,high_clutter,seven_objects] [--out results/planning.jsonl]
+
+Each (scene, seed) run plans with PC-RRT for at most ``--budget`` seconds, then shortcuts a
+solution for ``--shortcut`` seconds. Every finished run is appended to ``--out`` as one JSON
+line, so an interrupted benchmark resumes where it stopped (runs already in the file are
+skipped). The summary is printed from the whole file. Runs go to ``--workers`` processes;
+plan times are wall-clock seconds of one process on one core each.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _machine import describe  # noqa: E402
+
+SCENES = ["low_clutter", "table_edge", "high_clutter", "seven_objects"]
+
+
+def run_one(scene_name: str, seed: int, budget: float, shortcut_budget: float) -> dict:
+    import planner
+
+    scene = planner.load_scene(planner.scenes_dir() / f"{scene_name}.yaml")
+    result = planner.plan(scene, "pc_rrt", time_budget=budget, seed=seed)
+    row = {"scene": scene_name, "seed": seed, "budget": budget, "success": result.success, "plan_time": result.plan_time,
+           "iterations": result.stats["iterations"], "tree_size": result.stats["tree_size"],
+           "propagations": result.stats["propagations"], "physics_steps": result.stats["physics_steps"]}
+    if result.success and shortcut_budget > 0:
+        short = planner.shortcut(scene, result, time_budget=shortcut_budget, seed=seed)
+        for key in ("path_length_joint", "path_length_hand", "object_displacement"):
+            row[f"{key}_before"] = short.stats[f"{key}_before"]
+            row[f"{key}_after"] = short.stats[key]
+    return row
+
+
+def summarise(rows: list[dict], budget: float) -> None:
+    print(f"{'scene':15s} {'runs':>4s} {'solved':>7s} {'median s':>9s} {'p90 s':>7s} {'median nodes':>13s} {'path -%':>8s}")
+    for name in SCENES + ["all"]:
+        sel = [r for r in rows if (r["scene"] == name or name == "all") and r["budget"] == budget]
+        if not sel:
+            continue
+        times = sorted(r["plan_time"] if r["success"] else float("inf") for r in sel)
+        solved = sum(r["success"] for r in sel)
+        med = statistics.median(times)
+        p90 = float(np.percentile(np.array(times), 90, method="higher"))
+        nodes = statistics.median(r["tree_size"] for r in sel)
+        red = [1 - r["path_length_joint_after"] / r["path_length_joint_before"] for r in sel if "path_length_joint_after" in r]
+        fmt = lambda t: f"{t:.1f}" if np.isfinite(t) else f">{budget:g}"  # noqa: E731
+        print(f"{name:15s} {len(sel):4d} {solved / len(sel):7.0%} {fmt(med):>9s} {fmt(p90):>7s} {nodes:13.0f} "
+              f"{(100 * statistics.mean(red)) if red else float('nan'):8.1f}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=20)
+    parser.add_argument("--budget", type=float, default=60.0)
+    parser.add_argument("--shortcut", type=float, default=15.0)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--scenes", default=",".join(SCENES))
+    parser.add_argument("--out", type=Path, default=Path("results/planning.jsonl"))
+    args = parser.parse_args()
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    rows = [json.loads(line) for line in args.out.read_text().splitlines() if line.strip()] if args.out.exists() else []
+    done = {(r["scene"], r["seed"], r["budget"]) for r in rows}
+    todo = [(s, seed) for s in args.scenes.split(",") for seed in range(args.seeds) if (s, seed, args.budget) not in done]
+    print(f"machine: {describe()}; {len(todo)} runs to do, {len(rows)} in {args.out}", flush=True)
+    started = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=args.workers) as pool, args.out.open("a") as fh:
+        futures = {pool.submit(run_one, s, seed, args.budget, args.shortcut): (s, seed) for s, seed in todo}
+        for k, future in enumerate(as_completed(futures), 1):
+            row = future.result()
+            fh.write(json.dumps(row) + "\n")
+            fh.flush()
+            rows.append(row)
+            print(f"[{k}/{len(todo)} {time.perf_counter() - started:6.0f} s] {row['scene']} seed {row['seed']}: "
+                  f"{'solved' if row['success'] else 'not solved'} in {row['plan_time']:.1f} s", flush=True)
+    summarise(rows, args.budget)
+
+
+if __name__ == "__main__":
+    main()
