@@ -47,7 +47,7 @@ class PlannerSettings:
         actions: bounds that actions are drawn from.
         physics: the pushing physics' settings.
         max_sample_attempts: rejection-sampling attempts for one valid random state.
-        progress_interval: seconds between progress reports.
+        progress_interval: seconds between progress reports (0.4: at least twice a second).
     """
 
     k: int = 3
@@ -59,7 +59,7 @@ class PlannerSettings:
     actions: ActionBounds = ActionBounds()
     physics: PhysicsSettings = PhysicsSettings()
     max_sample_attempts: int = 1000
-    progress_interval: float = 0.5
+    progress_interval: float = 0.4
 
 
 @dataclass(frozen=True)
@@ -120,6 +120,8 @@ class Tree:
         self.parent = np.full(capacity, -1, dtype=np.int64)
         self.edges: list[tuple[Action, list[PropagatedStep]] | None] = []
         self.size = 0
+        self._scratch_q: np.ndarray | None = None
+        self._scratch_p: np.ndarray | None = None
 
     def add(self, q: np.ndarray, poses: np.ndarray, parent: int, edge: tuple[Action, list[PropagatedStep]] | None) -> int:
         if self.size == len(self.q):
@@ -137,8 +139,34 @@ class Tree:
 
     def distances(self, q: np.ndarray, poses: np.ndarray, weights_objects: np.ndarray, weight_arm: float,
                   angle_scale: float) -> np.ndarray:
-        """Weighted distance from every node to ``(q, poses)``, vectorised over the tree."""
-        return weighted_distance(self.q[:self.size], self.poses[:self.size], q, poses, weights_objects, weight_arm, angle_scale)
+        """Weighted distance from every node to ``(q, poses)``: :func:`weighted_distance`, in place.
+
+        Works in scratch arrays kept with the tree, so a query over 100,000 nodes allocates
+        only its result.
+        """
+        n = self.size
+        if self._scratch_q is None or len(self._scratch_q) < n:
+            self._scratch_q = np.empty_like(self.q)
+            self._scratch_p = np.empty_like(self.poses)
+        dq = self._scratch_q[:n]
+        np.subtract(self.q[:n], q, out=dq)
+        np.multiply(dq, dq, out=dq)
+        d = dq.sum(axis=1)
+        np.sqrt(d, out=d)
+        d *= weight_arm
+        if poses.size:
+            dp = self._scratch_p[:n]
+            np.subtract(self.poses[:n], poses, out=dp)
+            th = dp[:, :, 2]
+            th += np.pi
+            np.mod(th, 2 * np.pi, out=th)
+            th -= np.pi
+            th *= angle_scale
+            np.multiply(dp, dp, out=dp)
+            per_object = dp.sum(axis=2)
+            np.sqrt(per_object, out=per_object)
+            d += per_object @ weights_objects
+        return d
 
 
 def weighted_distance(Q: np.ndarray, P: np.ndarray, q: np.ndarray, poses: np.ndarray, weights_objects: np.ndarray,

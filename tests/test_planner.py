@@ -175,7 +175,7 @@ def test_progress_is_reported_and_cancel_stops_quickly():
     for key in ("elapsed", "iterations", "tree_size", "propagations_per_second", "best_goal_distance"):
         assert key in reports[-1]
     gaps = np.diff([r["elapsed"] for r in reports])
-    assert gaps.min() >= 0.4
+    assert gaps.min() >= 0.35 and np.median(gaps) <= 0.5 + 0.2  # at least about twice a second
 
 
 def test_weighted_distance_wraps_angles_and_weights_objects():

@@ -1,0 +1,95 @@
+"""Constrained-propagation throughput and nearest-neighbour cost at 100,000 nodes.
+
+    .venv/bin/python benchmarks/propagation.py
+
+* steps per second of :meth:`planner.Propagator.propagate` (Alg. 2: Jacobian pseudoinverse,
+  nullspace, projection onto the push plane, pushing physics, validity), in free space (random
+  actions from the start of high_clutter.yaml, touching nothing) and while pushing (the hand
+  driving straight through the green box of low_clutter.yaml);
+* the RRT's nearest-neighbour query (weighted metric over preallocated arrays) at 1,000,
+  10,000 and 100,000 nodes of seven_objects.yaml's state (7 joints, 7 objects).
+
+One core, median of 5 repeats.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _machine import describe  # noqa: E402
+
+from planner import load_scene, scenes_dir  # noqa: E402
+from planner.propagation import Action, ActionBounds, Propagator  # noqa: E402
+from planner.rrt import Tree  # noqa: E402
+
+
+def median_time(fn, repeats=5) -> float:
+    out = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - t0)
+    return statistics.median(out)
+
+
+def main() -> None:
+    print(f"machine: {describe()}")
+    scene = load_scene(scenes_dir() / "high_clutter.yaml")
+    prop = Propagator(scene)
+    q0, p0 = np.asarray(scene.robot.start), scene.start_poses()
+    rng = np.random.default_rng(0)
+    free = []
+    while len(free) < 20:
+        a = prop.sample_action(rng, ActionBounds())
+        r = prop.propagate(q0, p0, a)
+        if len(r.steps) == prop.steps_of(a) and not any(s.contacts for s in r.steps):
+            free.append(a)
+    n_free = sum(prop.steps_of(a) for a in free)
+    t = median_time(lambda: [prop.propagate(q0, p0, a) for a in free])
+    print(f"propagation, free space:   {n_free / t:8.0f} steps/s ({1e6 * t / n_free:.0f} us/step, {n_free} steps)")
+
+    low = load_scene(scenes_dir() / "low_clutter.yaml")
+    lp = Propagator(low)
+    target = low.start_poses()[0]
+    robot = lp.robot
+    start = np.array([target[0] - 0.04 - 0.02 - 0.002, target[1], low.push_plane_z])
+    q = None
+    for seed in [np.asarray(low.robot.start)] + [robot.random_configuration(np.random.default_rng(i)) for i in range(60)]:
+        q, ok = robot.inverse_kinematics("hand", start, seed, axes=[((1, 0, 0), (0, 0, 1)), ((0, 1, 0), (1, 0, 0))],
+                                         tolerance=1e-10, max_iterations=400)
+        if ok and lp.model.world.is_valid(q, low.start_poses()):
+            break
+    push = Action((0.08, 0.0), 0.0, 0.5, (0.0,) * 7)
+    r = lp.propagate(q, low.start_poses(), push)
+    pushing = sum(1 for s in r.steps if s.contacts)
+    t = median_time(lambda: lp.propagate(q, low.start_poses(), push))
+    print(f"propagation, pushing:      {len(r.steps) / t:8.0f} steps/s ({1e6 * t / len(r.steps):.0f} us/step, "
+          f"{len(r.steps)} steps, {pushing} in contact; stopped: {r.stopped or 'duration reached'})")
+
+    seven = load_scene(scenes_dir() / "seven_objects.yaml")
+    m = len(seven.objects)
+    for n in (1_000, 10_000, 100_000):
+        tree = Tree(7, m, capacity=n)
+        tree.q[:] = rng.uniform(-2, 2, (n, 7))
+        tree.poses[:] = rng.uniform(-1, 1, (n, m, 3))
+        tree.size = n
+        w = np.ones(m)
+        qs = [rng.uniform(-2, 2, 7) for _ in range(20)]
+        ps = [rng.uniform(-1, 1, (m, 3)) for _ in range(20)]
+        t = median_time(lambda: [int(np.argmin(tree.distances(a, b, w, 1.0, 0.05))) for a, b in zip(qs, ps)])
+        print(f"nearest neighbour, {n:>7,d} nodes: {1e3 * t / 20:7.2f} ms per query")
+
+
+if __name__ == "__main__":
+    main()
