@@ -105,7 +105,13 @@ def solve_lcp(M: np.ndarray, q: np.ndarray, *, tol: float = 1e-10, max_pivots: i
                 x[basis] = T[:, -1]
             z = np.maximum(x[n:2 * n], 0.0)
             w = M @ z + q
-            if w.min() < -1e-7 * scale or abs(z @ w) > 1e-7 * scale * max(1.0, float(np.abs(z).max())):
-                raise LCPFailure("Lemke's method returned a point that is not a solution (numerical trouble)")
+            # q has unit size here: a true solution leaves only round-off. A larger residual is a
+            # near-solution of a problem that has none (forces growing without bound: a jam).
+            # Likewise a solution of enormous size for a unit q (contact forces 10^6 times what the
+            # pusher's motion calls for): the path ran off along a near-ray.
+            size = max(1.0, float(np.abs(M @ z).max(initial=0.0)))
+            if (float(z.max(initial=0.0)) > 1e6 or w.min() < -1e-10 * size
+                    or abs(z @ w) > 1e-10 * size * max(1.0, float(np.abs(z).max()))):
+                raise LCPFailure("Lemke's method ended on a point that is not a solution: the problem has none")
             return z * q_scale
     raise LCPFailure("Lemke's method did not terminate (cycling)")

@@ -301,38 +301,72 @@ def solve_quasistatic(centres: np.ndarray, surfaces: Sequence[LimitSurface], con
 
 def _coupled(centres: np.ndarray, surfaces: list[LimitSurface], contacts: list[PlanarContact],
              max_iterations: int, tolerance: float) -> np.ndarray:
-    """Twists of touching bodies: rescale per-body gains until every wrench is on (or inside) its limit surface."""
+    """Twists of touching bodies: every moving body's wrench on its limit surface, every resting one's inside.
+
+    Moving bodies get gains ``s_j`` (``V_j = s_j A_j w_j``), rescaled by ``‖w_j‖_A`` until it is 1.
+    A body whose wrench stays well inside its limit surface is taken to rest: it becomes an
+    obstacle for the others, and the wrench they then put on it is checked against its limit
+    surface (a body pushed beyond it, or pushed by a pusher that closes on it, moves again).
+    """
     n = len(surfaces)
     gains = np.ones(n)
     static = np.zeros(n, dtype=bool)
+    calibrated = np.zeros(n, dtype=bool)  # gain rescaled at least once: its e is meaningful
     for _ in range(max_iterations):
         active = np.nonzero(~static)[0]
         V = np.zeros((n, 3))
-        if len(active):
-            remap = {j: i for i, j in enumerate(active)}
-            cs = []
-            for c in contacts:
-                a = -1 if c.a < 0 or static[c.a] else remap[c.a]
-                if static[c.b]:
-                    if a < 0:
-                        continue  # pusher or obstacle against a resting body: its reaction is checked below
-                    # a moving body against a resting one: the resting one acts like an obstacle
-                    cs.append(PlanarContact(-1, a, c.point, -c.normal, c.mu, np.zeros(2), c.gap))
-                    continue
-                cs.append(PlanarContact(a, remap[c.b], c.point, c.normal, c.mu, c.pusher_motion, c.gap))
-            Va, wa = _solve_island(centres[active], [surfaces[j] for j in active], cs, gains[active])
-            V[active] = Va
-            e = np.array([math.sqrt(max(w @ surfaces[j].A @ w, 0.0)) for j, w in zip(active, wa)])
-            moving = np.linalg.norm(Va, axis=1) > 1e-15
-            if np.all(np.abs(e[moving] - 1.0) < tolerance) and np.all(e[~moving] <= 1.0 + tolerance):
-                return V
-            for i, j in enumerate(active):
-                if e[i] > 0:
-                    gains[j] *= e[i]
-                if gains[j] < 1e-9:
-                    static[j] = True
-        else:
+        if not len(active):
             return V
+        remap = {j: i for i, j in enumerate(active)}
+        cs: list[PlanarContact] = []
+        on_static: list[tuple[int, int]] = []  # (index into cs, static body it pushes on)
+        pushed_static = set()
+        for c in contacts:
+            if static[c.b]:
+                if c.a < 0:
+                    if _closing(c) < 0.0:
+                        pushed_static.add(c.b)  # a pusher closes on a resting body: it cannot rest
+                    continue
+                if static[c.a]:
+                    continue
+                # the moving body a runs against the resting body b: b acts as an obstacle for a
+                on_static.append((len(cs), c.b))
+                cs.append(PlanarContact(-1, remap[c.a], c.point, -c.normal, c.mu, np.zeros(2), c.gap))
+                continue
+            if c.a >= 0 and static[c.a]:
+                on_static.append((len(cs), c.a))
+                cs.append(PlanarContact(-1, remap[c.b], c.point, c.normal, c.mu, np.zeros(2), c.gap))
+                continue
+            cs.append(PlanarContact(-1 if c.a < 0 else remap[c.a], remap[c.b], c.point, c.normal, c.mu, c.pusher_motion, c.gap))
+        forces: list = []
+        Va, wa = _solve_island(centres[active], [surfaces[j] for j in active], cs, gains[active], forces)
+        V[active] = Va
+        f_n, f_t = forces
+        # The wrench each resting body receives: the reaction to what it exerts on the moving ones.
+        w_static = {j: np.zeros(3) for j in np.nonzero(static)[0]}
+        for k, j in on_static:
+            nrm = cs[k].normal
+            tan = np.array([-nrm[1], nrm[0]])
+            F = -(f_n[k] * nrm + f_t[k] * tan)
+            r = cs[k].point - centres[j]
+            w_static[j] += np.array([F[0], F[1], _cross(r, F)])
+        e = np.array([math.sqrt(max(w @ surfaces[j].A @ w, 0.0)) for j, w in zip(active, wa)])
+        e_static = {j: math.sqrt(max(w @ surfaces[j].A @ w, 0.0)) for j, w in w_static.items()}
+        moving = np.linalg.norm(Va, axis=1) > 1e-15
+        released = [j for j, ej in e_static.items() if ej > 1.0 + tolerance or j in pushed_static]
+        if (not released and np.all(np.abs(e[moving] - 1.0) < tolerance) and np.all(e[~moving] <= 1.0 + tolerance)):
+            return V
+        for j in released:
+            static[j] = False
+            gains[j] = 1.0 / max(e_static[j], 1e-12) if e_static[j] > 0 else 1.0
+        for i, j in enumerate(active):
+            if calibrated[j] and moving[i] and e[i] < 0.5 and len(active) > 1:
+                static[j] = True  # well inside its limit surface after calibration: try it at rest
+            elif e[i] > 0:
+                gains[j] *= e[i]
+                calibrated[j] = True
+            if gains[j] < 1e-9:
+                static[j] = True
     raise Jammed("no consistent quasistatic motion found for the touching objects")
 
 
