@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from planner import CollisionWorld, scene_from_dict
+from planner import scene_from_dict
 from planner.physics import PhysicsSettings, PushingModel
 
 from conftest import base_scene_dict

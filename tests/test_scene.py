@@ -8,12 +8,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from planner import SceneError, load_scene, save_scene, scene_from_dict, shipped_scenes
 from planner.scene import DEFAULT_CONTACT_FRICTION, DEFAULT_FRICTION, DEFAULT_MASS, PALETTE, dump_scene
 
-from conftest import BOWL, SCENES, base_scene_dict
+from conftest import BOWL, SCENES
 
 SHIPPED = ["low_clutter", "table_edge", "high_clutter", "seven_objects"]
 
