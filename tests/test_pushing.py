@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from planner import scene_from_dict
+from planner import CollisionWorld, scene_from_dict
 from planner.physics import PhysicsSettings, PushingModel
 
 from conftest import base_scene_dict
@@ -222,3 +222,34 @@ def test_settings_have_documented_defaults():
     assert s.step_length == 0.005 and s.step_duration == 0.05
     assert s.penetration_tolerance == 1e-3 and s.object_contact is True
     assert s.max_push_angle == pytest.approx(math.radians(60)) and s.margin == pytest.approx(0.01)
+
+
+def test_every_valid_step_passes_the_full_validity_check():
+    """The step's shortcuts (one query before the objects move, a re-check of the moved ones only)
+    never call a state valid that the full check of CollisionWorld rejects."""
+    from planner import load_scene
+    from planner.propagation import ActionBounds, Propagator
+
+    from conftest import SCENES
+
+    scene = load_scene(SCENES / "high_clutter.yaml")
+    prop = Propagator(scene)
+    world = CollisionWorld(scene)  # a separate world: no shared caches
+    rng = np.random.default_rng(5)
+    q0 = hand_at(prop.model, (0.42, 0.15, scene.push_plane_z))  # in front of the blue box and the red can
+    checked = moved = 0
+    for _ in range(40):
+        q, poses = q0, scene.start_poses()
+        action = prop.sample_action(rng, ActionBounds(duration=(0.5, 1.5)))
+        for _ in range(prop.steps_of(action)):
+            q_new, ok = prop.next_configuration(q, action)
+            if not ok:
+                break
+            r = prop.model.step(q, q_new, poses)
+            if not r.valid:
+                break
+            assert world.violations(q_new, r.poses) == [], r
+            checked += 1
+            moved += bool(r.moved)
+            q, poses = q_new, r.poses
+    assert checked > 200 and moved > 0
