@@ -117,7 +117,9 @@ def shortcut_plan(plan: PlanResult, *, time_budget: float = 15.0, max_attempts: 
         delta = hand_j - hand_i
         distance = float(np.linalg.norm(delta))
         steps = max(1, math.ceil(distance / (speed * propagator.dt)))
-        line = Action(tuple((delta / (steps * propagator.dt)).tolist()), 0.0, steps * propagator.dt, (0.0,) * len(states[i].q))
+        # Drift the redundancy towards the arm configuration at j, so later actions start where they did.
+        drift = (states[j].q - states[i].q) / (steps * propagator.dt)
+        line = Action(tuple((delta / (steps * propagator.dt)).tolist()), 0.0, steps * propagator.dt, tuple(drift.tolist()))
         new_states, new_spans, ok = _rollout(propagator, search_scene, states[i], [line] + _actions_after(actions, j, propagator.dt))
         if not ok:
             continue
