@@ -21,15 +21,13 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
-import statistics
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _machine import describe  # noqa: E402
+from _machine import describe, median_seconds  # noqa: E402
 
 from planner import load_scene, scenes_dir  # noqa: E402
 from planner.physics import PushingModel  # noqa: E402
@@ -77,15 +75,6 @@ def floor_episode(model: PushingModel, path, poses_along) -> None:
         world.first_violation(q_new, after)
 
 
-def timed(fn, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
@@ -114,8 +103,8 @@ def main() -> None:
         along = [poses]
         for q, q_new in zip(path[:-1], path[1:]):
             along.append(model.step(q, q_new, along[-1]).poses)
-        t_step = timed(lambda: [run_episode(model, path, poses) for _ in range(args.episodes)], args.repeats)
-        t_floor = timed(lambda: [floor_episode(model, path, along) for _ in range(args.episodes)], args.repeats)
+        t_step = median_seconds(lambda: [run_episode(model, path, poses) for _ in range(args.episodes)], args.repeats)
+        t_floor = median_seconds(lambda: [floor_episode(model, path, along) for _ in range(args.episodes)], args.repeats)
         n = steps * args.episodes
         results[label] = (n / t_step, n / t_floor, moved_two, steps)
 

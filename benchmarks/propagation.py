@@ -19,28 +19,17 @@ import os
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import statistics
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _machine import describe  # noqa: E402
+from _machine import describe, median_seconds  # noqa: E402
 
 from planner import load_scene, scenes_dir  # noqa: E402
 from planner.propagation import Action, ActionBounds, Propagator  # noqa: E402
 from planner.rrt import Tree  # noqa: E402
-
-
-def median_time(fn, repeats=5) -> float:
-    out = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        out.append(time.perf_counter() - t0)
-    return statistics.median(out)
 
 
 def main() -> None:
@@ -56,7 +45,7 @@ def main() -> None:
         if len(r.steps) == prop.steps_of(a) and not any(s.contacts for s in r.steps):
             free.append(a)
     n_free = sum(prop.steps_of(a) for a in free)
-    t = median_time(lambda: [prop.propagate(q0, p0, a) for a in free])
+    t = median_seconds(lambda: [prop.propagate(q0, p0, a) for a in free], 5)
     print(f"propagation, free space:   {n_free / t:8.0f} steps/s ({1e6 * t / n_free:.0f} us/step, {n_free} steps)")
 
     low = load_scene(scenes_dir() / "low_clutter.yaml")
@@ -73,7 +62,7 @@ def main() -> None:
     push = Action((0.08, 0.0), 0.0, 0.5, (0.0,) * 7)
     r = lp.propagate(q, low.start_poses(), push)
     pushing = sum(1 for s in r.steps if s.contacts)
-    t = median_time(lambda: lp.propagate(q, low.start_poses(), push))
+    t = median_seconds(lambda: lp.propagate(q, low.start_poses(), push), 5)
     print(f"propagation, pushing:      {len(r.steps) / t:8.0f} steps/s ({1e6 * t / len(r.steps):.0f} us/step, "
           f"{len(r.steps)} steps, {pushing} in contact; stopped: {r.stopped or 'duration reached'})")
 
@@ -87,7 +76,7 @@ def main() -> None:
         w = np.ones(m)
         qs = [rng.uniform(-2, 2, 7) for _ in range(20)]
         ps = [rng.uniform(-1, 1, (m, 3)) for _ in range(20)]
-        t = median_time(lambda: [int(np.argmin(tree.distances(a, b, w, 1.0, 0.05))) for a, b in zip(qs, ps)])
+        t = median_seconds(lambda: [int(np.argmin(tree.distances(a, b, w, 1.0, 0.05))) for a, b in zip(qs, ps)], 5)
         print(f"nearest neighbour, {n:>7,d} nodes: {1e3 * t / 20:7.2f} ms per query")
 
 

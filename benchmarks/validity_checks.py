@@ -25,9 +25,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
-import statistics
 import sys
-import time
 from pathlib import Path
 
 import fcl
@@ -35,20 +33,14 @@ import numpy as np
 import pinocchio as pin
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _machine import describe  # noqa: E402
+from _machine import describe, median_seconds  # noqa: E402
 
 from planner import CollisionWorld, load_scene, scenes_dir  # noqa: E402
 
 
 def rate(fn, items, repeats: int) -> float:
     """Median calls per second of ``fn`` over ``items``, ``repeats`` times."""
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        for item in items:
-            fn(item)
-        times.append(time.perf_counter() - t0)
-    return len(items) / statistics.median(times)
+    return len(items) / median_seconds(lambda: [fn(item) for item in items], repeats)
 
 
 def floor_function(world: CollisionWorld):

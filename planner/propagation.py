@@ -105,7 +105,8 @@ class Propagator:
         self._fid = self.robot.end_effector
 
     # ------------------------------------------------------------------ kinematics
-    def _hand(self, q: np.ndarray) -> pin.SE3:
+    def hand_pose(self, q: np.ndarray) -> pin.SE3:
+        """Return the hand frame's world placement at ``q`` (its own Pinocchio data: no shared state)."""
         pin.framesForwardKinematics(self.robot.model, self._data, q)
         return self._data.oMf[self._fid]
 
@@ -114,7 +115,7 @@ class Propagator:
 
     def plane_error(self, q: np.ndarray) -> float:
         """Return how far ``q`` is from the constraint manifold (m for height, rad-ish for tilt)."""
-        M = self._hand(q)
+        M = self.hand_pose(q)
         up = M.rotation @ self.up_axis
         return float(max(abs(M.translation[2] - self.plane_z), np.linalg.norm(up - np.array([0.0, 0.0, 1.0]))))
 
@@ -128,7 +129,7 @@ class Propagator:
         target = np.array([target_xy[0], target_xy[1], self.plane_z])
         ez = np.array([0.0, 0.0, 1.0])
         for _ in range(iterations):
-            M = self._hand(q)
+            M = self.hand_pose(q)
             up = M.rotation @ self.up_axis
             e = np.concatenate([target - M.translation, ez - up])
             if np.abs(e).max() < self.tolerance:
@@ -137,7 +138,7 @@ class Propagator:
             A = np.vstack([J[:3], -pin.skew(up) @ J[3:]])
             dq = A.T @ np.linalg.solve(A @ A.T + 1e-6 * np.eye(6), e)
             q = np.clip(q + dq, lower, upper)
-        M = self._hand(q)
+        M = self.hand_pose(q)
         up = M.rotation @ self.up_axis
         ok = np.abs(np.concatenate([target - M.translation, ez - up])).max() < self.tolerance
         return q, bool(ok)
@@ -159,7 +160,7 @@ class Propagator:
 
     def next_configuration(self, q: np.ndarray, action: Action) -> tuple[np.ndarray, bool]:
         """One step of Alg. 2, lines 5–6: the predicted configuration, projected onto the manifold."""
-        M = self._hand(q)
+        M = self.hand_pose(q)
         J = self._jacobian(q)
         xdot = np.array([action.velocity[0], action.velocity[1], 0.0, 0.0, 0.0, action.yaw_rate])
         J_pinv = np.linalg.pinv(J, rcond=1e-4)

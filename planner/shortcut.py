@@ -112,8 +112,8 @@ def shortcut_plan(plan: PlanResult, *, time_budget: float = 15.0, max_attempts: 
         if j - i < 2:
             continue
         attempts += 1
-        hand_i = propagator._hand(states[i].q).translation[:2].copy()
-        hand_j = propagator._hand(states[j].q).translation[:2].copy()
+        hand_i = propagator.hand_pose(states[i].q).translation[:2].copy()
+        hand_j = propagator.hand_pose(states[j].q).translation[:2].copy()
         delta = hand_j - hand_i
         distance = float(np.linalg.norm(delta))
         steps = max(1, math.ceil(distance / (speed * propagator.dt)))
