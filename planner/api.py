@@ -30,7 +30,9 @@ def plan(scene: Scene, algorithm: str = "pc_rrt", *, time_budget: float = 60.0, 
     """Plan a rearrangement: ``pc_rrt`` (the paper's planner) or ``static_rrt`` (its first baseline).
 
     ``progress`` is called about twice a second with ``elapsed``, ``iterations``, ``tree_size``,
-    ``propagations_per_second`` and ``best_goal_distance``; ``cancel`` (anything with
+    ``propagations_per_second`` and ``best_goal_distance``, and the tree nodes added since the
+    last report: ``new_q`` (N, nq) and ``new_goal_xy`` (N, 2) world positions of the goal object
+    (None for a robot goal); ``cancel`` (anything with
     ``is_set()``, e.g. a ``threading.Event``) stops the search within one extension.
     """
     return plan_rrt(scene, algorithm=algorithm, time_budget=time_budget, max_iterations=max_iterations, seed=seed,

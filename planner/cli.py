@@ -9,6 +9,8 @@ Subcommands:
 * ``rearrange shortcut PLAN [--budget S] [--seed N] [--out FILE]``: shortcut a plan (Sec. IV).
 * ``rearrange replay PLAN``: forward-propagate a plan's actions and compare with its states;
   exit 0 when they agree, 1 when they do not.
+* ``rearrange workbench [SCENE] [--host H] [--port P]``: the browser workbench (package
+  :mod:`workbench`, imported only by this subcommand: the planner core never imports viser).
 
 Exit codes: 0 success, 1 a negative answer (later subcommands: not solved), 2 bad input.
 A user's mistake prints one line, ``error: FILE: FIELD: what is wrong``, and no traceback.
@@ -232,7 +234,49 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("plan", type=Path, metavar="PLAN")
     r.add_argument("--tolerance", type=float, default=1e-9, help="largest allowed difference (default 1e-9)")
     r.set_defaults(run=_cmd_replay)
+
+    w = sub.add_parser("workbench", help="the browser workbench: edit scenes, plan, scrub and shortcut plans",
+                       description="Start the workbench (a viser server) and print its address. Open the address "
+                                   "in a browser. With no SCENE it opens the shipped high_clutter scene.")
+    w.add_argument("scene", type=Path, nargs="?", default=None, metavar="SCENE")
+    w.add_argument("--host", default="127.0.0.1",
+                   help="address to listen on (default 127.0.0.1: this machine only; 0.0.0.0 exposes it)")
+    w.add_argument("--port", type=int, default=8080, help="port (default 8080)")
+    w.add_argument("--scenes", type=Path, default=None, metavar="DIR",
+                   help="the folder the workbench lists, loads and saves scenes in (default: the shipped scenes/)")
+    w.add_argument("--plans", type=Path, default=None, metavar="DIR",
+                   help="the folder it saves and opens plans in (default: plans/ beside the scenes folder)")
+    w.add_argument("--open", action="store_true", help="also open the address in the default browser")
+    w.set_defaults(run=_cmd_workbench)
     return parser
+
+
+def _cmd_workbench(args: argparse.Namespace) -> int:
+    if not 0 < args.port < 65536:
+        raise RearrangementError(f"--port: needs a port number 1-65535, got {args.port}")
+    if args.scene is not None:
+        load_scene(args.scene)  # a bad scene file: one line, exit 2, before any server starts
+    try:
+        from workbench.app import serve
+    except ImportError as exc:
+        raise RearrangementError(f"the workbench needs viser ({exc.name} is missing): "
+                                 "pip install 'whole-arm-rearrangement[workbench]'") from None
+    if args.host not in ("127.0.0.1", "localhost", "::1"):
+        print(f"warning: listening on {args.host}: anyone who can reach port {args.port} can edit scenes "
+              f"and start plans on this machine", file=sys.stderr)
+
+    def ready(app, url: str) -> None:
+        print(f"workbench ready at {url}  (scene: {app.editor.name}; Ctrl-C to stop)", flush=True)
+        if args.open:
+            import webbrowser
+
+            webbrowser.open(url)
+
+    try:
+        serve(args.scene, host=args.host, port=args.port, scenes=args.scenes, plans=args.plans, ready=ready)
+    except OSError as exc:
+        raise RearrangementError(f"--port {args.port}: cannot listen on {args.host}:{args.port} ({exc.strerror or exc})") from None
+    return EXIT_OK
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -143,6 +143,27 @@ class Propagator:
         ok = np.abs(np.concatenate([target - M.translation, ez - up])).max() < self.tolerance
         return q, bool(ok)
 
+    def place_hand(self, q: np.ndarray, target_xy: np.ndarray, *, step: float = 0.02) -> tuple[np.ndarray, bool]:
+        """Return ``(q', ok)``: the hand moved on the push plane to ``target_xy`` from ``q``.
+
+        Walks the hand there in straight steps of at most ``step`` metres, projecting onto the
+        manifold at each (so far targets do not jump to another IK branch). When a step fails
+        (out of reach), returns the last configuration that was on the manifold and ``False``.
+        """
+        q = np.asarray(q, dtype=float)
+        start = self.hand_pose(q).translation[:2].copy()
+        q, ok = self.project(q, start, iterations=30)
+        if not ok:
+            return q, False
+        target = np.asarray(target_xy, dtype=float)
+        n = max(1, int(np.ceil(np.linalg.norm(target - start) / step)))
+        for i in range(1, n + 1):
+            q_next, ok = self.project(q, start + (target - start) * i / n, iterations=30)
+            if not ok:
+                return q, False
+            q = q_next
+        return q, True
+
     # ------------------------------------------------------------------ actions
     def sample_action(self, rng: np.random.Generator, bounds: ActionBounds) -> Action:
         """Return an action drawn uniformly within ``bounds``."""

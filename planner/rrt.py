@@ -321,6 +321,7 @@ def plan_rrt(scene: Scene, *, algorithm: str = "pc_rrt", time_budget: float = 60
     sampler = _Sampler(search_scene, world, settings, rng)
     iterations = propagations = steps_total = 0
     last_report = started
+    reported = 0  # tree nodes already streamed through ``progress``
     goal_node = -1
 
     def reached(step: PropagatedStep) -> bool:
@@ -331,7 +332,9 @@ def plan_rrt(scene: Scene, *, algorithm: str = "pc_rrt", time_budget: float = 60
         if progress is not None and now - last_report >= settings.progress_interval:
             elapsed = now - started
             progress({"elapsed": elapsed, "iterations": iterations, "tree_size": tree.size, "propagations": propagations,
-                      "propagations_per_second": propagations / max(elapsed, 1e-9), "best_goal_distance": best_goal})
+                      "propagations_per_second": propagations / max(elapsed, 1e-9), "best_goal_distance": best_goal,
+                      "new_q": tree.q[reported:tree.size].copy(), "new_goal_xy": _goal_xy(search_scene, tree.poses[reported:tree.size])})
+            reported = tree.size
             last_report = now
         if cancel is not None and cancel.is_set():
             result.reason = "cancelled"
@@ -376,6 +379,13 @@ def plan_rrt(scene: Scene, *, algorithm: str = "pc_rrt", time_budget: float = 60
     if goal_node >= 0:
         _extract(result, tree, goal_node, propagator.dt)
     return _finish(result, scene, search_scene, tree, iterations, propagations, started, steps_total)
+
+
+def _goal_xy(scene: Scene, poses: np.ndarray) -> np.ndarray | None:
+    """The goal object's (N, 2) positions in the world from (N, M, 3) node poses; None without an object goal."""
+    if not isinstance(scene.goal, ObjectGoal):
+        return None
+    return poses[:, scene.object_index(scene.goal.object), :2].copy()
 
 
 def _extract(result: PlanResult, tree: Tree, node: int, dt: float) -> None:

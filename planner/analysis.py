@@ -1,0 +1,90 @@
+"""What happens along a plan: contact intervals per link (the paper's Fig. 2, top), transit and
+transfer segments, and summary statistics.
+
+All functions take the plan's states (one per physics step) as :class:`planner.PlanState`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from .rrt import PlanState, path_metrics
+from .scene import Scene
+
+__all__ = ["ContactInterval", "Segment", "contact_intervals", "segments", "plan_summary"]
+
+
+@dataclass(frozen=True)
+class ContactInterval:
+    """``a`` touches ``b`` (a link and an object, or two objects) over states ``start..end`` (inclusive)."""
+
+    a: str
+    b: str
+    start: int
+    end: int
+    t_start: float
+    t_end: float
+
+
+@dataclass(frozen=True)
+class Segment:
+    """A maximal run of steps in which objects move (``transfer``) or all stay still (``transit``)."""
+
+    kind: str
+    start: int
+    end: int
+    t_start: float
+    t_end: float
+
+
+def contact_intervals(states: Sequence[PlanState]) -> list[ContactInterval]:
+    """Return the maximal runs of consecutive states in which each contact pair persists, by start."""
+    open_: dict[tuple[str, str], int] = {}
+    out: list[ContactInterval] = []
+    for i, s in enumerate(states):
+        now = {tuple(c) for c in s.contacts}
+        for pair in [p for p in open_ if p not in now]:
+            begin = open_.pop(pair)
+            out.append(ContactInterval(pair[0], pair[1], begin, i - 1, states[begin].t, states[i - 1].t))
+        for pair in now:
+            open_.setdefault(pair, i)  # type: ignore[arg-type]
+    last = len(states) - 1
+    for pair, begin in open_.items():
+        out.append(ContactInterval(pair[0], pair[1], begin, last, states[begin].t, states[last].t))
+    return sorted(out, key=lambda c: (c.start, c.a, c.b))
+
+
+def _moving(states: Sequence[PlanState], tolerance: float) -> np.ndarray:
+    """(N-1,) whether any object moves during step i → i+1."""
+    if len(states) < 2 or np.asarray(states[0].poses).size == 0:
+        return np.zeros(max(len(states) - 1, 0), dtype=bool)
+    P = np.array([s.poses for s in states])
+    return np.abs(np.diff(P, axis=0)).max(axis=(1, 2)) > tolerance
+
+
+def segments(states: Sequence[PlanState], tolerance: float = 1e-9) -> list[Segment]:
+    """Return the plan split into transit (no object moves) and transfer (some object moves) segments."""
+    moving = _moving(states, tolerance)
+    out: list[Segment] = []
+    begin = 0
+    for i in range(1, len(moving) + 1):
+        if i == len(moving) or moving[i] != moving[begin]:
+            kind = "transfer" if moving[begin] else "transit"
+            out.append(Segment(kind, begin, i, states[begin].t, states[i].t))
+            begin = i
+    return out
+
+
+def plan_summary(scene: Scene, states: Sequence[PlanState]) -> dict:
+    """Duration (s), manipulator path lengths, object displacement, and the transit/transfer split."""
+    segs = segments(states)
+    summary = {"duration": float(states[-1].t - states[0].t) if states else 0.0, "steps": max(len(states) - 1, 0)}
+    summary.update(path_metrics(scene, list(states)))
+    summary["transit_segments"] = sum(s.kind == "transit" for s in segs)
+    summary["transfer_segments"] = sum(s.kind == "transfer" for s in segs)
+    summary["transfer_time"] = float(sum(s.t_end - s.t_start for s in segs if s.kind == "transfer"))
+    summary["contact_links"] = sorted({c.a for c in contact_intervals(states)})
+    return summary

@@ -1,0 +1,91 @@
+"""Display meshes for the workbench, from the same sources the planner uses.
+
+The arm is drawn from its Pinocchio visual model, one mesh per geometry object, so each link
+can be recoloured on its own (contact highlighting); objects and obstacles from
+:meth:`planner.MovableObject.geometry`, the planner's own shapes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import coal
+import numpy as np
+import pinocchio as pin
+import trimesh
+
+from planner import Robot
+from planner.shapes import load_mesh
+
+__all__ = ["LinkMesh", "robot_link_meshes", "hex_to_rgb", "mix"]
+
+
+@dataclass(frozen=True)
+class LinkMesh:
+    """One visual geometry of the arm: its mesh in the geometry frame, the link it moves with."""
+
+    name: str
+    link: str
+    vertices: np.ndarray
+    faces: np.ndarray
+    color: tuple[int, int, int]
+
+
+def _mesh_of(shape: object, mesh_path: str, scale: np.ndarray) -> trimesh.Trimesh | None:
+    if isinstance(shape, coal.Sphere):
+        return trimesh.creation.icosphere(subdivisions=2, radius=shape.radius)
+    if isinstance(shape, coal.Cylinder):
+        return trimesh.creation.cylinder(radius=shape.radius, height=2 * shape.halfLength, sections=24)
+    if isinstance(shape, coal.Capsule):
+        return trimesh.creation.capsule(radius=shape.radius, height=2 * shape.halfLength, count=[24, 12])
+    if isinstance(shape, coal.Box):
+        return trimesh.creation.box(extents=2 * np.asarray(shape.halfSide, dtype=float))
+    if mesh_path:
+        mesh = load_mesh(mesh_path).copy()
+        mesh.apply_scale(np.asarray(scale, dtype=float))
+        return mesh
+    return None
+
+
+def robot_link_meshes(robot: Robot) -> list[LinkMesh]:
+    """Return a display mesh per visual geometry of the arm (frames: the geometry's own)."""
+    out = []
+    for g in robot.visual_model.geometryObjects:
+        mesh = _mesh_of(g.geometry, g.meshPath, np.asarray(g.meshScale))
+        if mesh is None:
+            continue
+        rgb = tuple(int(round(255 * c)) for c in np.asarray(g.meshColor)[:3])
+        out.append(LinkMesh(g.name, robot.model.frames[g.parentFrame].name, np.asarray(mesh.vertices, dtype=np.float32),
+                            np.asarray(mesh.faces, dtype=np.uint32), rgb))  # type: ignore[arg-type]
+    return out
+
+
+class VisualPlacements:
+    """World placements of the arm's visual geometries for a configuration (its own Pinocchio data)."""
+
+    def __init__(self, robot: Robot) -> None:
+        self.robot = robot
+        self.data = robot.model.createData()
+        self.geom_data = pin.GeometryData(robot.visual_model)
+        self.index = {g.name: i for i, g in enumerate(robot.visual_model.geometryObjects)}
+
+    def __call__(self, q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """``{geometry name: (wxyz (4,), position (3,))}`` in the world at ``q``."""
+        pin.forwardKinematics(self.robot.model, self.data, np.asarray(q, dtype=float))
+        pin.updateGeometryPlacements(self.robot.model, self.data, self.robot.visual_model, self.geom_data)
+        out = {}
+        for name, i in self.index.items():
+            M = self.geom_data.oMg[i]
+            quat = pin.Quaternion(M.rotation)
+            out[name] = (np.array([quat.w, quat.x, quat.y, quat.z]), M.translation.copy())
+        return out
+
+
+def hex_to_rgb(color: str) -> tuple[int, int, int]:
+    c = color.lstrip("#")
+    return int(c[0:2], 16), int(c[2:4], 16), int(c[4:6], 16)
+
+
+def mix(rgb: tuple[int, int, int], other: tuple[int, int, int], amount: float) -> tuple[int, int, int]:
+    """``rgb`` moved ``amount`` (0–1) of the way towards ``other``."""
+    return tuple(int(round(a + (b - a) * amount)) for a, b in zip(rgb, other))  # type: ignore[return-value]

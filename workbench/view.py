@@ -1,0 +1,183 @@
+"""The 3D view: draws a scene, the arm link by link, plan frames, the tree and object paths.
+
+:class:`SceneView` draws into a viser ``SceneApi`` (a live server's, or a recording server's
+for HTML export) and keeps the handles it needs to move and recolour things later. It knows
+nothing about planning: it is given scenes, configurations, poses and sets of names.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Iterable
+
+import numpy as np
+import trimesh
+import viser
+
+from planner import Robot, Scene
+from planner.scene import ObjectGoal
+
+from .geometry import VisualPlacements, hex_to_rgb, mix, robot_link_meshes
+
+__all__ = ["SceneView", "CONTACT_RGB", "INVALID_RGB"]
+
+CONTACT_RGB = (40, 200, 60)
+"""Links in contact (the paper's Fig. 2 green)."""
+INVALID_RGB = (230, 30, 30)
+"""Anything in an invalid placement."""
+WHITE = (255, 255, 255)
+
+
+def _yaw_wxyz(theta: float) -> np.ndarray:
+    return np.array([math.cos(theta / 2), 0.0, 0.0, math.sin(theta / 2)])
+
+
+class SceneView:
+    """Handles of everything drawn for one scene and one arm."""
+
+    def __init__(self, scene_api: viser.SceneApi, robot: Robot) -> None:
+        self.api = scene_api
+        self.robot = robot
+        self.placements = VisualPlacements(robot)
+        self.links: dict[str, list[tuple[viser.MeshHandle, tuple[int, int, int]]]] = {}
+        self.objects: dict[str, viser.MeshHandle] = {}
+        self.object_rgb: dict[str, tuple[int, int, int]] = {}
+        self._tree_chunks = 0
+        self._highlighted_links: frozenset[str] = frozenset()
+        self._invalid_links: frozenset[str] = frozenset()
+        self._object_state: dict[str, tuple[int, int, int]] = {}
+        self.goal_handle: viser.MeshHandle | None = None
+        self.scene: Scene | None = None
+        self._draw_robot()
+
+    # ------------------------------------------------------------------ building
+    def _draw_robot(self) -> None:
+        for mesh in robot_link_meshes(self.robot):
+            h = self.api.add_mesh_simple(f"/robot/{mesh.name}", mesh.vertices, mesh.faces, color=mesh.color,
+                                         flat_shading=False)
+            self.links.setdefault(mesh.link, []).append((h, mesh.color))
+
+    def draw_scene(self, scene: Scene) -> None:
+        """(Re)draw the table, obstacles, objects, goal region and push plane of ``scene``."""
+        self.api.remove_by_name("/scene")
+        self.objects.clear()
+        self.object_rgb.clear()
+        self._object_state.clear()
+        self.scene = scene
+        t = scene.table
+        self.api.add_box("/scene/table", dimensions=(t.size[0], t.size[1], 0.04), color=(200, 180, 150),
+                         position=(t.position[0], t.position[1], t.height - 0.02))
+        for leg, (sx, sy) in enumerate([(-1, -1), (-1, 1), (1, -1), (1, 1)]):
+            self.api.add_box(f"/scene/table_leg{leg}", dimensions=(0.04, 0.04, t.height - 0.04), color=(150, 130, 105),
+                             position=(t.position[0] + sx * (t.size[0] / 2 - 0.04), t.position[1] + sy * (t.size[1] / 2 - 0.04),
+                                       (t.height - 0.04) / 2))
+        self.api.add_box("/scene/push_plane", dimensions=(t.size[0], t.size[1], 0.001), color=(90, 140, 255), opacity=0.10,
+                         position=(t.position[0], t.position[1], scene.push_plane_z), cast_shadow=False, receive_shadow=False)
+        for o in scene.obstacles:
+            g = o.geometry()
+            self.api.add_mesh_simple(f"/scene/obstacles/{o.name}", np.asarray(g.mesh.vertices, np.float32),
+                                     np.asarray(g.mesh.faces, np.uint32), color=hex_to_rgb(o.color),
+                                     position=o.pose[:3], wxyz=_yaw_wxyz(o.pose[3]))
+        for o in scene.objects:
+            g = o.geometry()
+            rgb = hex_to_rgb(o.color)
+            self.object_rgb[o.name] = rgb
+            self.objects[o.name] = self.api.add_mesh_simple(
+                f"/scene/objects/{o.name}", np.asarray(g.mesh.vertices, np.float32), np.asarray(g.mesh.faces, np.uint32),
+                color=rgb, position=(o.pose[0], o.pose[1], t.height), wxyz=_yaw_wxyz(o.pose[2]))
+            self._object_state[o.name] = rgb
+        if isinstance(scene.goal, ObjectGoal):
+            goal = scene.goal
+            disc = trimesh.creation.cylinder(radius=goal.radius, height=0.002, sections=64)
+            colour = self.object_rgb.get(goal.object, CONTACT_RGB)
+            self.goal_handle = self.api.add_mesh_simple(
+                "/scene/goal", np.asarray(disc.vertices, np.float32), np.asarray(disc.faces, np.uint32), color=colour,
+                opacity=0.35, position=(goal.position[0], goal.position[1], t.height + 0.002), cast_shadow=False)
+            height = scene.objects[scene.object_index(goal.object)].geometry().height
+            self.goal_marker = self.api.add_label(f"/scene/objects/{goal.object}/label", "goal object",
+                                                  position=(0.0, 0.0, height + 0.03))
+        else:
+            self.goal_handle = None
+
+    # ------------------------------------------------------------------ updating
+    def set_robot(self, q: np.ndarray, contact: Iterable[str] = (), invalid: Iterable[str] = ()) -> None:
+        """Place the arm at ``q``; colour links in ``contact`` green and in ``invalid`` red."""
+        contact, invalid = frozenset(contact), frozenset(invalid)
+        for name, (wxyz, pos) in self.placements(q).items():
+            h = self._geom_handles.get(name)
+            if h is not None:
+                h.wxyz, h.position = wxyz, pos
+        if contact != self._highlighted_links or invalid != self._invalid_links:
+            for link, handles in self.links.items():
+                for h, base in handles:
+                    h.color = INVALID_RGB if link in invalid else CONTACT_RGB if link in contact else base
+            self._highlighted_links, self._invalid_links = contact, invalid
+
+    @property
+    def _geom_handles(self) -> dict[str, viser.MeshHandle]:
+        if not hasattr(self, "_geom_cache"):
+            self._geom_cache = {h.name.rsplit("/", 1)[-1]: h for handles in self.links.values() for h, _ in handles}
+        return self._geom_cache
+
+    def link_color(self, link: str) -> tuple[int, int, int]:
+        """The colour a link is drawn with now."""
+        return tuple(int(c) for c in self.links[link][0][0].color)  # type: ignore[return-value]
+
+    def set_objects(self, poses: np.ndarray, touched: Iterable[str] = (), invalid: Iterable[str] = ()) -> None:
+        """Move the objects to ``poses`` (M, 3); lighten the ``touched`` ones, redden the ``invalid``."""
+        if self.scene is None:
+            return
+        touched, invalid = frozenset(touched), frozenset(invalid)
+        z = self.scene.table.height
+        for name, pose in zip(self.scene.object_names, np.asarray(poses)):
+            h = self.objects[name]
+            h.position = (float(pose[0]), float(pose[1]), z)
+            h.wxyz = _yaw_wxyz(float(pose[2]))
+            base = self.object_rgb[name]
+            want = INVALID_RGB if name in invalid else mix(base, WHITE, 0.55) if name in touched else base
+            if self._object_state.get(name) != want:
+                h.color = want
+                self._object_state[name] = want
+
+    def set_goal(self, position: tuple[float, float], radius: float, invalid: bool = False) -> None:
+        """Move the goal disc (its radius changes by scaling the unit disc drawn for the scene)."""
+        if self.goal_handle is None or self.scene is None or not isinstance(self.scene.goal, ObjectGoal):
+            return
+        drawn = self.scene.goal.radius
+        self.goal_handle.position = (position[0], position[1], self.scene.table.height + 0.002)
+        self.goal_handle.scale = (radius / drawn, radius / drawn, 1.0)
+        self.goal_handle.color = INVALID_RGB if invalid else self.object_rgb.get(self.scene.goal.object, CONTACT_RGB)
+
+    def clear_tree(self) -> None:
+        self.api.remove_by_name("/tree")
+        self._tree_chunks = 0
+
+    def add_tree_points(self, hand: np.ndarray, goal_xy: np.ndarray | None) -> None:
+        """Add a batch of tree nodes: end-effector positions (N, 3) and goal-object positions (N, 2)."""
+        if len(hand) == 0:
+            return
+        k = self._tree_chunks
+        self._tree_chunks += 1
+        self.api.add_point_cloud(f"/tree/hand/{k}", np.asarray(hand, np.float32), colors=(60, 110, 230), point_size=0.006)
+        if goal_xy is not None and self.scene is not None:
+            z = np.full((len(goal_xy), 1), self.scene.table.height + 0.004, np.float32)
+            pts = np.hstack([np.asarray(goal_xy, np.float32), z])
+            self.api.add_point_cloud(f"/tree/goal/{k}", pts, colors=(255, 140, 0), point_size=0.006)
+
+    def draw_paths(self, paths: np.ndarray, name: str = "/paths", rgb: tuple[int, int, int] | None = None) -> None:
+        """Draw object paths (M, N, 2) on the table, each in its object's colour (or ``rgb``)."""
+        self.api.remove_by_name(name)
+        if self.scene is None:
+            return
+        z = self.scene.table.height + 0.003
+        for obj, path in zip(self.scene.object_names, paths):
+            moved = np.linalg.norm(np.diff(path, axis=0), axis=1) > 1e-9
+            if not moved.any():
+                continue
+            p3 = np.hstack([path, np.full((len(path), 1), z)]).astype(np.float32)
+            segs = np.stack([p3[:-1], p3[1:]], axis=1)[moved]
+            colour = rgb or mix(self.object_rgb[obj], (0, 0, 0), 0.3)
+            self.api.add_line_segments(f"{name}/{obj}", segs, colors=colour, line_width=3.0)
+
+    def clear_paths(self, name: str = "/paths") -> None:
+        self.api.remove_by_name(name)
