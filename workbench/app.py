@@ -78,6 +78,9 @@ class Workbench:
         self._stop = threading.Event()
 
         server.scene.set_up_direction("+z")
+        t = scene.table
+        server.initial_camera.look_at = (t.position[0] - 0.1, t.position[1], t.height)
+        server.initial_camera.position = (t.position[0] + 1.2, t.position[1] - 1.3, t.height + 1.0)
         server.gui.configure_theme(control_width="large")
         self._build_gui()
         self._redraw_scene()
