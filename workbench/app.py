@@ -77,10 +77,7 @@ class Workbench:
         self._gizmos: dict[str, viser.TransformControlsHandle] = {}
         self._stop = threading.Event()
 
-        server.scene.set_up_direction("+z")
-        t = scene.table
-        server.initial_camera.look_at = (t.position[0] - 0.1, t.position[1], t.height)
-        server.initial_camera.position = (t.position[0] + 1.2, t.position[1] - 1.3, t.height + 1.0)
+        frame_camera(server, scene)
         server.gui.configure_theme(control_width="large")
         self._build_gui()
         self._redraw_scene()
@@ -841,6 +838,28 @@ class Workbench:
         client = event.client if event is not None and event.client is not None else None
         (client or self.server).send_file_download(name, html.encode())
 
+    # ================================================================== the same actions, for scripts and tests
+    def plan(self) -> None:
+        """Press **Plan**."""
+        self._guarded(self._on_plan)(None)
+
+    def cancel(self) -> None:
+        """Press **Cancel**."""
+        self._guarded(self._on_cancel)(None)
+
+    def shortcut(self) -> None:
+        """Press **Shortcut**."""
+        self._guarded(self._on_shortcut)(None)
+
+    def undo_shortcut(self) -> None:
+        """Press **Undo shortcut**."""
+        self._guarded(self._on_undo)(None)
+
+    def wait_idle(self, timeout: float = 60.0) -> bool:
+        """Wait until no job runs; return whether that happened within ``timeout``."""
+        job = self.job
+        return job is None or job.wait(timeout)
+
     # ================================================================== lifetime
     def close(self) -> None:
         self._stop.set()
@@ -849,6 +868,14 @@ class Workbench:
 
 
 # ====================================================================== recording
+def frame_camera(server: viser.ViserServer, scene: Scene) -> None:
+    """z up; the initial camera looks at the table from the front right, the arm in view."""
+    server.scene.set_up_direction("+z")
+    t = scene.table
+    server.initial_camera.look_at = (t.position[0] - 0.1, t.position[1], t.height)
+    server.initial_camera.position = (t.position[0] + 1.2, t.position[1] - 1.3, t.height + 1.0)
+
+
 def free_port(host: str = "127.0.0.1") -> int:
     """A TCP port free on ``host`` now."""
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
@@ -865,7 +892,7 @@ def export_recording(plan: PlanResult, rate: float = 20.0) -> str:
 
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
-        server.scene.set_up_direction("+z")
+        frame_camera(server, plan.scene)
         view = SceneView(server.scene, build_robot(plan.scene))
         view.draw_scene(plan.scene)
         pb = Playback(plan, view.robot.link_names)

@@ -52,6 +52,10 @@ class SceneView:
 
     # ------------------------------------------------------------------ building
     def _draw_robot(self) -> None:
+        base = self.robot.T_world_base[:3, 3]
+        if base[2] > 0.05:  # a stand from the floor to the arm's base, for the eye only (not in collision)
+            self.api.add_cylinder("/robot_stand", radius=0.09, height=float(base[2]) - 0.01, color=(110, 112, 118),
+                                  position=(float(base[0]), float(base[1]), (float(base[2]) - 0.01) / 2))
         for mesh in robot_link_meshes(self.robot):
             h = self.api.add_mesh_simple(f"/robot/{mesh.name}", mesh.vertices, mesh.faces, color=mesh.color,
                                          flat_shading=False)
