@@ -688,12 +688,15 @@ class Workbench:
             return
         colors = {o.name: o.color for o in pb.plan.scene.objects}
         data, series = pb.timeline(t, colors)
-        rows = len(series) - 2
-        n_links = len({c.a for c in pb.intervals})
-        self.timeline.series = tuple(series)
-        self.timeline.scales = {"x": {"time": False}, "y": {"range": [0, n_links + 1.5]}}
+        rows = pb.timeline_rows()
+        title = "Contacts per link: " + ", ".join(f"{i + 1} {n}" for i, n in enumerate(rows)) if rows else "No contacts"
+        key = (title, tuple(x["label"] for x in series))
+        if getattr(self, "_timeline_key", None) != key:
+            self._timeline_key = key
+            self.timeline.title = title
+            self.timeline.series = tuple(series)
+            self.timeline.scales = {"x": {"time": False}, "y": {"range": [0, len(rows) + 1.5]}}
         self.timeline.data = data
-        _ = rows
 
     def _set_playing(self, on: bool) -> None:
         if self.playback is None:
@@ -855,6 +858,10 @@ class Workbench:
         """Press **Undo shortcut**."""
         self._guarded(self._on_undo)(None)
 
+    def open_plan(self, plan: PlanResult) -> None:
+        """Open a plan (its scene replaces the edited one) in the player."""
+        self._guarded(lambda e: self._open_plan(plan))(None)
+
     def wait_idle(self, timeout: float = 60.0) -> bool:
         """Wait until no job runs; return whether that happened within ``timeout``."""
         job = self.job
@@ -873,7 +880,7 @@ def frame_camera(server: viser.ViserServer, scene: Scene) -> None:
     server.scene.set_up_direction("+z")
     t = scene.table
     server.initial_camera.look_at = (t.position[0] - 0.1, t.position[1], t.height)
-    server.initial_camera.position = (t.position[0] + 1.2, t.position[1] - 1.3, t.height + 1.0)
+    server.initial_camera.position = (t.position[0] + 0.95, t.position[1] - 1.0, t.height + 0.75)
 
 
 def free_port(host: str = "127.0.0.1") -> int:

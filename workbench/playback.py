@@ -73,13 +73,17 @@ class Playback:
         """(M, N, 2) the objects' positions on the table over the plan."""
         return np.transpose(self.P[:, :, :2], (1, 0, 2)).copy()
 
+    def timeline_rows(self) -> list[str]:
+        """The links that touch something during the plan, in the arm's order (timeline rows 1, 2, …)."""
+        return [n for n in self.link_names if any(c.a == n for c in self.intervals)]
+
     def timeline(self, current: float, colors: dict[str, str]) -> tuple[tuple[np.ndarray, ...], list[dict]]:
         """uPlot data and series: one row per link that ever touches something, coloured by the object.
 
         Row ``k`` (y = k + 1) is drawn where link ``k`` touches the object of the series; the
         last series is the "now" line along the top up to ``current``.
         """
-        rows = [n for n in self.link_names if any(c.a == n for c in self.intervals)]
+        rows = self.timeline_rows()
         pairs = sorted({(c.a, c.b) for c in self.intervals if c.a in rows}, key=lambda p: (rows.index(p[0]), p[1]))
         data: list[np.ndarray] = [self.times]
         series: list[dict] = [{"label": "t (s)"}]
