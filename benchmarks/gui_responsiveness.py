@@ -34,7 +34,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from _machine import describe  # noqa: E402
+from _machine import describe
 
 
 def startup(repeats: int) -> list[float]:
@@ -100,6 +100,7 @@ def plan_times(plan) -> list[float]:
 
 def round_trip(tmp: Path, clicks: int) -> tuple[list[float], bool]:
     from viser_protocol import ViserClient
+
     from workbench.app import free_port, serve
 
     port = free_port()

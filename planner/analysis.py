@@ -6,15 +6,15 @@ All functions take the plan's states (one per physics step) as :class:`planner.P
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
 from .rrt import PlanState, path_metrics
 from .scene import Scene
 
-__all__ = ["ContactInterval", "Segment", "contact_intervals", "segments", "plan_summary"]
+__all__ = ["ContactInterval", "Segment", "contact_intervals", "plan_summary", "segments"]
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ from planner import CollisionWorld, load_scene, scene_to_dict
 from planner.analysis import contact_intervals, plan_summary, segments
 from planner.plan_file import PlanFileError
 from planner.propagation import Propagator
-from planner.rrt import PlanResult, PlanState
+from planner.rrt import PlanState
 from workbench.editor import EditError, SceneEditor
 from workbench.files import Workspace, WorkspaceError, check_name
 from workbench.jobs import BackgroundJob

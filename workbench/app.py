@@ -19,9 +19,10 @@ import math
 import socket
 import threading
 import time
+from collections.abc import Callable, Iterator
 from dataclasses import replace
 from pathlib import Path
-from typing import Any, Callable, Iterator
+from typing import Any
 
 import numpy as np
 import viser
@@ -35,7 +36,7 @@ from .jobs import BackgroundJob
 from .playback import Playback
 from .view import SceneView
 
-__all__ = ["Workbench", "ALGORITHM_LABELS", "serve"]
+__all__ = ["ALGORITHM_LABELS", "Workbench", "serve"]
 
 ALGORITHM_LABELS = {"PC-RRT": "pc_rrt", "Static RRT": "static_rrt"}
 """Planner choices in the Plan tab (DARRT joins them with the experiments, issue #6)."""
@@ -367,8 +368,13 @@ class Workbench:
         pose = self.editor.move_object(name, x, y, _yaw_of(g.wxyz))
         self._leave_player(redraw=False)
         self._show_edit_state()
-        if getattr(event, "phase", "end") == "end" or abs(pose[0] - x) > 1e-9 or abs(pose[1] - y) > 1e-9:
-            self._place_gizmos()  # clamped: put the gizmo back where the object really is
+        clamped = abs(pose[0] - x) > 1e-9 or abs(pose[1] - y) > 1e-9
+        # Put the gizmo back where the object really is (clamped) — unless a newer drag update
+        # has moved it meanwhile (callbacks run on a thread pool, possibly out of order).
+        if (getattr(event, "phase", "end") == "end" or clamped) and tuple(g.position[:2]) == (x, y):
+            with self._silently():
+                g.position = (pose[0], pose[1], self.editor.data["table"]["height"] + 0.02)
+                g.wxyz = _yaw_wxyz(pose[2])
         if self.object_choice.value == name:
             with self._silently():
                 self.object_pose.value = pose

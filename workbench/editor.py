@@ -24,7 +24,7 @@ from planner import CollisionWorld, RearrangementError, Scene, SceneError, build
 from planner.propagation import Propagator
 from planner.scene import PALETTE, PRESSURES
 
-__all__ = ["EditError", "Validity", "SceneEditor", "DEFAULT_SIZES"]
+__all__ = ["DEFAULT_SIZES", "EditError", "SceneEditor", "Validity"]
 
 DEFAULT_SIZES = {"box": [0.08, 0.08, 0.15], "cylinder": [0.04, 0.15]}
 """Sizes of new objects: box ``[sx, sy, sz]``, cylinder ``[radius, height]`` (m)."""

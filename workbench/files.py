@@ -17,7 +17,7 @@ from planner import PlanResult, RearrangementError, Scene, load_plan, load_scene
 from planner.plan_file import PlanFileError, plan_from_dict
 from planner.resources import data_root, scenes_dir
 
-__all__ = ["WorkspaceError", "Workspace", "check_name"]
+__all__ = ["Workspace", "WorkspaceError", "check_name"]
 
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\- ]{0,79}$")
 MAX_UPLOAD_BYTES = 50 * 1024 * 1024
@@ -30,8 +30,7 @@ class WorkspaceError(RearrangementError):
 def check_name(name: str, suffix: str, what: str) -> str:
     """Return ``name`` with ``suffix`` (``.yaml``/``.json``) appended if absent; refuse path-like names."""
     raw = str(name).strip()
-    if raw.endswith(suffix):
-        raw = raw[: -len(suffix)]
+    raw = raw.removesuffix(suffix)
     if not raw or not _NAME.match(raw) or ".." in raw:
         raise WorkspaceError(f"{what} name {name!r}: use letters, digits, '_', '-', '.' and spaces only "
                              f"(no folders, no leading dot)")

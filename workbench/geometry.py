@@ -17,7 +17,7 @@ import trimesh
 from planner import Robot
 from planner.shapes import load_mesh
 
-__all__ = ["LinkMesh", "robot_link_meshes", "hex_to_rgb", "mix"]
+__all__ = ["LinkMesh", "hex_to_rgb", "mix", "robot_link_meshes"]
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,8 @@ import multiprocessing as mp
 import queue as queue_module
 import threading
 import time
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from .worker import child_main
 
@@ -48,7 +49,7 @@ class BackgroundJob:
         self.finished = threading.Event()
         self.final: tuple[str, Any] | None = None
 
-    def start(self) -> "BackgroundJob":
+    def start(self) -> BackgroundJob:
         self.started = time.perf_counter()
         self._process.start()
         self._monitor.start()

@@ -8,7 +8,7 @@ nothing about planning: it is given scenes, configurations, poses and sets of na
 from __future__ import annotations
 
 import math
-from typing import Iterable
+from collections.abc import Iterable
 
 import numpy as np
 import trimesh
@@ -19,7 +19,7 @@ from planner.scene import ObjectGoal
 
 from .geometry import VisualPlacements, hex_to_rgb, mix, robot_link_meshes
 
-__all__ = ["SceneView", "CONTACT_RGB", "INVALID_RGB"]
+__all__ = ["CONTACT_RGB", "INVALID_RGB", "SceneView"]
 
 CONTACT_RGB = (40, 200, 60)
 """Links in contact (the paper's Fig. 2 green)."""
@@ -181,7 +181,7 @@ class SceneView:
             p3 = np.hstack([path, np.full((len(path), 1), z)]).astype(np.float32)
             segs = np.stack([p3[:-1], p3[1:]], axis=1)[moved]
             colour = rgb or mix(self.object_rgb[obj], (0, 0, 0), 0.3)
-            self.api.add_line_segments(f"{name}/{obj}", segs, colors=colour, line_width=3.0)
+            self.api.add_line_segments(f"{name}/{obj}", segs, colors=colour, thickness=3.0, thickness_units="screen")
 
     def clear_paths(self, name: str = "/paths") -> None:
         self.api.remove_by_name(name)

@@ -8,8 +8,9 @@ Pinocchio/FCL objects in the child, streams progress through ``emit`` and return
 from __future__ import annotations
 
 import traceback
+from collections.abc import Callable
 from dataclasses import replace
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -17,7 +18,7 @@ import planner
 from planner import PlannerSettings, RearrangementError, scene_from_dict
 from planner.physics import PhysicsSettings
 
-__all__ = ["run_plan", "run_shortcut", "TASKS", "child_main"]
+__all__ = ["TASKS", "child_main", "run_plan", "run_shortcut"]
 
 Emit = Callable[[str, Any], None]
 

@@ -1,0 +1,187 @@
+"""The workbench's GUI wiring, driven through viser's websocket protocol as a browser would drive it.
+
+Each test starts the app in-process on a free port (scene ``tests/data/first_push.yaml``, scenes
+and plans folders in tmp_path), connects one protocol-level client (``tests/viser_protocol.py``)
+and checks what the server does with the client's clicks, slider moves and gizmo drags.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import shutil
+from pathlib import Path
+
+import pytest
+from viser_protocol import ViserClient, yaw_wxyz
+
+from workbench.app import free_port, serve
+from workbench.view import CONTACT_RGB
+
+SCENE = Path(__file__).resolve().parent / "data" / "first_push.yaml"
+PLAN_TIMEOUT = 60.0
+UI_TIMEOUT = 10.0
+
+
+@pytest.fixture
+def app(tmp_path: Path):
+    scenes, plans = tmp_path / "scenes", tmp_path / "plans"
+    scenes.mkdir()
+    plans.mkdir()
+    shutil.copy(SCENE, scenes / SCENE.name)
+    app = serve(scenes / SCENE.name, host="127.0.0.1", port=free_port(), scenes=scenes, plans=plans, block=False)
+    try:
+        yield app
+    finally:
+        app.close()
+        app.server.stop()
+
+
+@pytest.fixture
+def client(app):
+    with ViserClient(app.server.get_port()) as c:
+        yield c
+
+
+def _scene_status(client: ViserClient) -> str:
+    return client.markdown_uuid(lambda s: s.startswith("Scene **valid**") or "Invalid scene" in s)
+
+
+def _plan_status(client: ViserClient) -> str:
+    return client.markdown_uuid(lambda s: s == "Ready.")
+
+
+def _plan_done(app) -> bool:
+    return any(kind == "plan:done" for kind, _ in app.events)
+
+
+def _gizmo_at(client: ViserClient, name: str, position: tuple[float, float, float]) -> bool:
+    node = client.node(name)
+    return node is not None and node["position"] is not None and math.dist(node["position"], position) < 1e-9
+
+
+def _solve(app, client: ViserClient) -> str:
+    """Click Plan, wait until the plan is solved and shown in the player; return the plan-status uuid."""
+    status = _plan_status(client)
+    client.click("Plan")
+    client.wait_for(lambda: "Solved" in client.markdown(status), PLAN_TIMEOUT, "'Solved' in the plan status")
+    client.wait_for(lambda: _plan_done(app) and app.playback is not None, UI_TIMEOUT, "the plan in the player")
+    return status
+
+
+def test_dragging_an_object_moves_it_and_off_the_table_is_clamped(app, client):
+    status = _scene_status(client)
+    assert client.markdown(status) == "Scene **valid**."
+    table = app.editor.data["table"]
+    (cx, cy), (sx, sy) = table["position"], table["size"]
+    z = table["height"] + 0.02
+    gizmo = "/gizmos/objects/target"
+
+    # A plain drag: the server's pose follows the gizmo (x, y and the yaw). The gizmo is sent 5 cm above
+    # its plane (the browser's axis locks are no guarantee); at the end of the drag the server puts it back.
+    # Waiting for that also tells that the drag's end has been handled: viser runs the start, update and
+    # end callbacks on a thread pool, a second drag sent before the first one's end ran would have its pose
+    # overwritten by that end's re-placing of the gizmo (no human drags that fast), and the editor's state
+    # is only consistent (pose and validity) once the callbacks are done.
+    client.drag(gizmo, (0.6, -0.25, z + 0.05), yaw_wxyz(0.3))
+    client.wait_for(lambda: _gizmo_at(client, gizmo, (0.6, -0.25, z)), UI_TIMEOUT, "the gizmo put back on its plane")
+    assert app.editor.object("target")["pose"] == pytest.approx([0.6, -0.25, 0.3], abs=1e-9)
+    assert app.editor.validity.ok, app.editor.validity.reason
+    assert client.markdown(status) == "Scene **valid**."
+
+    # Far off the table: the centre is clamped onto the table, and the overhang makes the scene invalid.
+    corner = (cx + sx / 2, cy + sy / 2)
+    client.drag(gizmo, (2.0, 1.5, z), yaw_wxyz(0.0))
+    client.wait_for(lambda: _gizmo_at(client, gizmo, (*corner, z)), UI_TIMEOUT, "the gizmo back on the clamped pose")
+    text = client.wait_for(lambda: "Invalid" in client.markdown(status) and client.markdown(status),
+                           UI_TIMEOUT, "'Invalid' in the scene status")
+    x, y, theta = app.editor.object("target")["pose"]
+    assert cx - sx / 2 <= x <= cx + sx / 2 and cy - sy / 2 <= y <= cy + sy / 2, (x, y)
+    assert (x, y) == pytest.approx(corner), "clamped to the nearest table corner"
+    assert theta == pytest.approx(0.0, abs=1e-9)
+    assert not app.editor.validity.ok
+    reason = re.sub(r"<[^>]+>", "", text).split("Invalid scene**", 1)[-1].strip(" —")
+    assert "target" in reason and len(reason) > len("target"), f"the status gives no reason: {text!r}"
+
+
+def test_plan_button_solves(app, client):
+    status = _solve(app, client)
+    assert client.markdown(status).startswith("**Solved**")
+    assert app.events == [("plan:done", True)]
+    assert app.history and app.history[-1].success
+
+
+def test_time_slider_highlights_links_in_contact(app, client):
+    _solve(app, client)
+    pb = app.playback
+    touching = [i for i in range(len(pb)) if "hand" in pb.frame(i).links]
+    assert touching, "the test scene's plan should have the hand touching the target"
+    assert "hand" not in pb.frame(pb.index_at(0.0)).links, "the test needs no contact at time 0"
+    hand_mesh = app.view.links["hand"][0][0].name
+    base = app.view.links["hand"][0][1]
+
+    t = float(pb.times[touching[0]])
+    client.set_value("Time", t)
+    client.wait_for(lambda: app.view.link_color("hand") == CONTACT_RGB, UI_TIMEOUT,
+                    f"the hand in contact colour at t={t}")
+    client.wait_for(lambda: tuple(client.node(hand_mesh)["props"]["color"]) == CONTACT_RGB, UI_TIMEOUT,
+                    "the contact colour sent to the client")
+
+    client.set_value("Time", 0.0)
+    client.wait_for(lambda: app.view.link_color("hand") != CONTACT_RGB, UI_TIMEOUT, "the hand back to normal at t=0")
+    assert app.view.link_color("hand") == tuple(base)
+    client.wait_for(lambda: tuple(client.node(hand_mesh)["props"]["color"]) == tuple(base), UI_TIMEOUT,
+                    "the normal colour sent to the client")
+
+
+def test_two_quick_plan_clicks_start_one_job(app, client):
+    status = _plan_status(client)
+    client.click("Plan")
+    client.click("Plan")
+    client.wait_for(lambda: _plan_done(app) and app.job is not None and not app.job.running, PLAN_TIMEOUT,
+                    "the plan job to finish")
+    assert [kind for kind, _ in app.events] == ["plan:done"]
+    assert any("already running" in s for s in client.markdown_history(status)), client.markdown_history(status)
+    client.wait_for(lambda: "Solved" in client.markdown(status), UI_TIMEOUT, "'Solved' in the plan status")
+
+
+def test_two_tabs_see_the_same_scene_and_state(app, client):
+    with ViserClient(app.server.get_port()) as other:
+        gizmo = "/gizmos/objects/target"
+        z = app.editor.data["table"]["height"] + 0.02
+        client.drag(gizmo, (0.58, -0.2, z), yaw_wxyz(0.0))
+        # The other tab sees the object itself move (the mesh node, not only the gizmo it did not touch).
+        other.wait_for(lambda: (other.node("/scene/objects/target") or {}).get("position") is not None
+                       and math.dist(other.node("/scene/objects/target")["position"][:2], (0.58, -0.2)) < 1e-9,
+                       UI_TIMEOUT, "the other tab's object at the dragged pose")
+        status = _solve(app, client)
+
+        def solved_in_other() -> bool:
+            try:
+                return other.markdown(other.markdown_uuid(lambda s: s.startswith("**Solved**"))) == client.markdown(status)
+            except LookupError:
+                return False
+
+        other.wait_for(solved_in_other, UI_TIMEOUT, "the same 'Solved' status in the other tab")
+
+
+def test_a_killed_planner_process_is_reported_and_the_app_keeps_working(app, client):
+    import os
+    import signal
+
+    status = _plan_status(client)
+    app.budget.value = 300.0
+    app.editor.move_object("target", 0.7, 0.3, 0.0)   # far from the goal: the search runs for a while
+    client.click("Plan")
+    client.wait_for(lambda: app.job is not None and app.job.running and "elapsed" in app.plan_progress.content,
+                    PLAN_TIMEOUT, "the plan running and reporting progress")
+    os.kill(app.job.pid, signal.SIGKILL)
+    client.wait_for(lambda: "failed" in client.markdown(status), UI_TIMEOUT, "the failure in the plan status")
+    assert client.markdown(status).startswith("**Not solved**")
+    assert app.events[-1][0] == "plan:crashed"
+    # The app still plans.
+    app.editor.move_object("target", 0.42, -0.13, 0.0)
+    app.budget.value = 30.0
+    client.click("Plan")
+    client.wait_for(lambda: "Solved" in client.markdown(status) and not client.markdown(status).startswith("**Not"),
+                    PLAN_TIMEOUT, "a second plan solved")
