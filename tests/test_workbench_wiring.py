@@ -185,3 +185,61 @@ def test_a_killed_planner_process_is_reported_and_the_app_keeps_working(app, cli
     client.click("Plan")
     client.wait_for(lambda: "Solved" in client.markdown(status) and not client.markdown(status).startswith("**Not"),
                     PLAN_TIMEOUT, "a second plan solved")
+
+
+def test_saving_a_scene_asks_before_overwriting_and_refuses_paths(app, client, tmp_path: Path):
+    scenes = app.workspace.scenes
+    original = (scenes / "first_push.yaml").read_bytes()
+    app.editor.move_object("target", 0.42, -0.2, 0.0)
+
+    client.set_value("Save as", "../escaped")
+    client.click("Save scene")
+    client.wait_for(lambda: any("no folders" in str(n.get("body", "")) for n in client.notifications), UI_TIMEOUT,
+                    "a notification refusing the name")
+    assert not (scenes.parent / "escaped.yaml").exists() and not list(tmp_path.rglob("escaped*"))
+
+    client.set_value("Save as", "first_push")
+    client.click("Save scene")
+    client.wait_for(lambda: _has_label(client, "Overwrite"), UI_TIMEOUT, "the overwrite question")
+    assert (scenes / "first_push.yaml").read_bytes() == original      # nothing written before the answer
+    client.click("Overwrite")
+    client.wait_for(lambda: (scenes / "first_push.yaml").read_bytes() != original, UI_TIMEOUT, "the file rewritten")
+    saved = app.workspace.load_scene("first_push")
+    assert saved.objects[saved.object_index("target")].pose == pytest.approx((0.42, -0.2, 0.0))
+
+    client.set_value("Save as", "second")
+    client.click("Save scene")
+    client.wait_for(lambda: (scenes / "second.yaml").exists(), UI_TIMEOUT, "a new scene file")
+    # ... and loading it back through the dropdown.
+    app.editor.move_object("target", 0.5, 0.0, 0.0)
+    client.wait_for(lambda: "second.yaml" in client.element(client.uuid("Scene"))["props"]["options"], UI_TIMEOUT,
+                    "the new file in the scene list")
+    client.set_value("Scene", "second.yaml")
+    client.click("Load scene")
+    client.wait_for(lambda: app.editor.object("target")["pose"] == pytest.approx([0.42, -0.2, 0.0]), UI_TIMEOUT,
+                    "the saved scene loaded")
+
+
+def _has_label(client: ViserClient, label: str) -> bool:
+    try:
+        client.uuid(label)
+        return True
+    except LookupError:
+        return False
+
+
+def test_a_plan_saved_to_the_plans_folder_opens_again(app, client):
+    _solve(app, client)
+    states = len(app.history[-1].states)
+    client.set_value("Plan name", "mine")
+    client.click("Save plan")
+    plans = app.workspace.plans
+    client.wait_for(lambda: (plans / "mine.json").exists(), UI_TIMEOUT, "the plan file")
+    app.editor.move_object("target", 0.5, 0.0, 0.0)    # edit: the player is left
+    client.wait_for(lambda: "mine.json" in client.element(client.uuid("Saved plan"))["props"]["options"], UI_TIMEOUT,
+                    "the plan in the list")
+    client.set_value("Saved plan", "mine.json")
+    client.click("Open plan")
+    client.wait_for(lambda: app.history and len(app.history[-1].states) == states
+                    and app.editor.object("target")["pose"] == pytest.approx([0.42, -0.13, 0.0]), UI_TIMEOUT,
+                    "the plan and its scene opened")
