@@ -517,7 +517,8 @@ class Workbench:
             self.plan_status.content = f"A {self.job_kind} is already running: **Cancel** it first."
             return
         if not self.editor.validity.ok:
-            self.plan_status.content = f"**Not solved** — invalid start: {self.editor.validity.reason}"
+            reason = self.editor.validity.reason
+            self.plan_status.content = f"**Not solved** — {reason if reason.startswith('invalid start') else 'invalid start: ' + reason}"
             return
         scene = self.editor.current()
         payload = {"scene": scene_to_dict(scene, self.editor.base_dir), "base_dir": str(self.editor.base_dir),
