@@ -243,3 +243,18 @@ def test_a_plan_saved_to_the_plans_folder_opens_again(app, client):
     client.wait_for(lambda: app.history and len(app.history[-1].states) == states
                     and app.editor.object("target")["pose"] == pytest.approx([0.42, -0.13, 0.0]), UI_TIMEOUT,
                     "the plan and its scene opened")
+
+
+def test_planning_from_an_invalid_placement_is_refused_with_the_reason(app, client):
+    status = _plan_status(client)
+    gizmo = "/gizmos/objects/target"
+    z = app.editor.data["table"]["height"] + 0.02
+    cx, cy, _ = app.editor.object("can")["pose"]
+    client.drag(gizmo, (cx + 0.02, cy, z), yaw_wxyz(0.0))     # onto the can
+    client.wait_for(lambda: not app.editor.validity.ok, UI_TIMEOUT, "the placement judged invalid")
+    client.click("Plan")
+    text = client.wait_for(lambda: "Not solved" in client.markdown(status) and client.markdown(status), UI_TIMEOUT,
+                           "the refusal")
+    assert "invalid start" in text and "penetrates" in text and "can" in text
+    assert text.count("invalid start") == 1
+    assert app.job is None and app.events == []               # no planner process was started
