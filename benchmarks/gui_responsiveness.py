@@ -9,6 +9,7 @@ under 30 ms.
 * **round trip**: a websocket client speaking viser's protocol toggles the "Show tree" checkbox
   while a PC-RRT plan runs in the background process; time from the client's send to the
   server callback (same process clock).
+* **cancel**: from pressing Cancel to the planner process's final answer reaching the app.
 * **scrub**: ``Workbench.render_time`` over every state of a 7-object plan made by random
   pushes in ``scenes/seven_objects.yaml`` (FK of the visual model, 13 link meshes, 7 objects,
   contact colours), median and 95th percentile.
@@ -98,7 +99,7 @@ def plan_times(plan) -> list[float]:
     return [s.t for s in plan.states]
 
 
-def round_trip(tmp: Path, clicks: int) -> tuple[list[float], bool]:
+def round_trip(tmp: Path, clicks: int) -> tuple[list[float], bool, float]:
     from viser_protocol import ViserClient
 
     from workbench.app import free_port, serve
@@ -128,9 +129,10 @@ def round_trip(tmp: Path, clicks: int) -> tuple[list[float], bool]:
             running = running and app.job is not None and app.job.running
         finally:
             client.close()
+        cancelled = time.perf_counter()
         app.cancel()
         app.wait_idle(30)
-        return out, running
+        return out, running, time.perf_counter() - cancelled
     finally:
         app.close()
         app.server.stop()
@@ -148,10 +150,12 @@ def main() -> None:
     print(f"start-up to ready (HTTP answers): median {statistics.median(ready):.2f} s over {len(ready)} "
           f"[{', '.join(f'{t:.2f}' for t in ready)}] (target <= 3 s)")
 
-    rt, running = round_trip(tmp, args.clicks)
+    rt, running, cancel = round_trip(tmp, args.clicks)
     print(f"GUI round trip while planning ({'plan running throughout' if running else 'PLAN NOT RUNNING'}): "
           f"median {1000 * statistics.median(rt):.1f} ms, p95 {1000 * float(np.percentile(rt, 95)):.1f} ms, "
           f"max {1000 * max(rt):.1f} ms over {len(rt)} of {args.clicks} clicks (target < 100 ms)")
+
+    print(f"Cancel to the planner's final answer in the app: {cancel:.2f} s (target < 1 s)")
 
     frames, n, with_contact = scrub(tmp)
     print(f"scrub frame, 7 objects, {n} states ({with_contact} with contact): median {1000 * statistics.median(frames):.2f} ms, "

@@ -29,6 +29,7 @@ import viser
 
 from planner import PlanResult, RearrangementError, Scene, scene_to_dict
 from planner.plan_file import plan_to_dict
+from planner.scene import PRESSURES
 
 from .editor import EditError, SceneEditor
 from .files import Workspace
@@ -168,6 +169,9 @@ class Workbench:
             self.object_contact_friction = gui.add_number("Arm friction", 0.3, min=0.0, step=0.01)
             self.object_contact_friction.on_update(
                 self._guarded(lambda e: self._on_property("contact_friction", self.object_contact_friction.value)))
+            self.object_pressure = gui.add_dropdown("Pressure", PRESSURES, initial_value="uniform",
+                                                    hint="support pressure: uniform, on the rim, or at the corners")
+            self.object_pressure.on_update(self._guarded(lambda e: self._on_property("pressure", self.object_pressure.value)))
             self.make_goal_button = gui.add_button("Make goal object")
             self.make_goal_button.on_click(self._guarded(self._on_make_goal))
             self.delete_button = gui.add_button("Delete object", color="red")
@@ -341,6 +345,7 @@ class Workbench:
                 self.object_mass.value = float(o.get("mass", 0.5))
                 self.object_friction.value = float(o.get("friction", 0.4))
                 self.object_contact_friction.value = float(o.get("contact_friction", 0.3))
+                self.object_pressure.value = str(o.get("pressure", "uniform"))
             goal = self.editor.data["goal"]
             if "radius" in goal or "object" in goal:
                 self.goal_radius.value = float(goal.get("radius", 0.1))
