@@ -90,3 +90,40 @@ def test_check_without_arguments_is_a_usage_error(run_cli):
     result = run_cli("check")
     assert result.returncode == 2
     assert "usage:" in result.stderr
+
+
+def test_workbench_refuses_a_bad_scene_or_port_with_one_line(run_cli, tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("format: rearrangement-scene/1\nrobot: {model: wam7}\n")
+    out = run_cli("workbench", bad, "--port", "8765")
+    assert out.returncode == 2 and "Traceback" not in out.stderr
+    assert out.stderr.strip().count("\n") == 0 and "bad.yaml" in out.stderr and "table" in out.stderr
+    out = run_cli("workbench", "--port", "99999")
+    assert out.returncode == 2 and "--port" in out.stderr and "Traceback" not in out.stderr
+    out = run_cli("workbench", tmp_path / "missing.yaml")
+    assert out.returncode == 2 and "no such file" in out.stderr
+
+
+def test_workbench_warns_when_exposed_and_serves(tmp_path):
+    import socket
+    import subprocess
+    import urllib.request
+
+    from conftest import rearrange_command
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    proc = subprocess.Popen(rearrange_command() + ["workbench", "--host", "0.0.0.0", "--port", str(port)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = ""
+        for line in proc.stdout:  # type: ignore[union-attr]
+            if "workbench ready" in line:
+                break
+        assert f":{port}" in line, line
+        assert urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=10).status == 200
+    finally:
+        proc.terminate()
+        _, err = proc.communicate(timeout=20)
+    assert "warning" in err and "anyone who can reach" in err
