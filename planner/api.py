@@ -21,13 +21,15 @@ from .shortcut import replay_plan, shortcut_plan
 
 __all__ = ["plan", "shortcut", "replay", "save_plan", "load_plan", "ALGORITHMS"]
 
-ALGORITHMS = ("pc_rrt", "static_rrt")
+ALGORITHMS = ("pc_rrt", "static_rrt", "darrt", "ompl_rrt")
+"""``pc_rrt``: the paper's planner; ``static_rrt`` and ``darrt``: its baselines (Sec. V-A1);
+``ompl_rrt``: OMPL's control-based RRT on our physics (optional extra ``peers``)."""
 
 
 def plan(scene: Scene, algorithm: str = "pc_rrt", *, time_budget: float = 60.0, max_iterations: int | None = None,
          seed: int | None = 0, settings: PlannerSettings | None = None, progress: Callable[[dict], None] | None = None,
          cancel: Cancel | None = None) -> PlanResult:
-    """Plan a rearrangement: ``pc_rrt`` (the paper's planner) or ``static_rrt`` (its first baseline).
+    """Plan a rearrangement with one of :data:`ALGORITHMS`.
 
     ``progress`` is called about twice a second with ``elapsed``, ``iterations``, ``tree_size``,
     ``propagations_per_second`` and ``best_goal_distance``, and the tree nodes added since the
@@ -35,8 +37,23 @@ def plan(scene: Scene, algorithm: str = "pc_rrt", *, time_budget: float = 60.0, 
     (None for a robot goal); ``cancel`` (anything with
     ``is_set()``, e.g. a ``threading.Event``) stops the search within one extension.
     """
+    settings = settings or PlannerSettings()
+    if algorithm == "darrt":
+        from .darrt import plan_darrt
+
+        return plan_darrt(scene, time_budget=time_budget, max_iterations=max_iterations, seed=seed, settings=settings,
+                          progress=progress, cancel=cancel)
+    if algorithm == "ompl_rrt":
+        from .peers.ompl_rrt import plan_ompl_rrt
+
+        return plan_ompl_rrt(scene, time_budget=time_budget, max_iterations=max_iterations, seed=seed, settings=settings,
+                             progress=progress, cancel=cancel)
+    if algorithm not in ALGORITHMS:
+        from .errors import RearrangementError
+
+        raise RearrangementError(f"unknown algorithm {algorithm!r} ({', '.join(ALGORITHMS)})")
     return plan_rrt(scene, algorithm=algorithm, time_budget=time_budget, max_iterations=max_iterations, seed=seed,
-                    settings=settings or PlannerSettings(), progress=progress, cancel=cancel)
+                    settings=settings, progress=progress, cancel=cancel)
 
 
 def shortcut(scene: Scene, plan_result: PlanResult, *, time_budget: float = 15.0, max_attempts: int | None = None,

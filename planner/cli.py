@@ -4,11 +4,14 @@ Subcommands:
 
 * ``rearrange check SCENE``: validate a scene file and summarise it (robot, joints, objects,
   goal, and whether the start state is valid and, if not, which pair collides).
-* ``rearrange plan SCENE [--algorithm pc_rrt|static_rrt] [--budget S] [--seed N] [--out FILE]``:
+* ``rearrange plan SCENE [--algorithm pc_rrt|static_rrt|darrt|ompl_rrt] [--budget S] [--seed N] [--out FILE]``:
   plan; exit 0 when solved, 1 when not solved within the budget.
 * ``rearrange shortcut PLAN [--budget S] [--seed N] [--out FILE]``: shortcut a plan (Sec. IV).
 * ``rearrange replay PLAN``: forward-propagate a plan's actions and compare with its states;
   exit 0 when they agree, 1 when they do not.
+* ``rearrange scenes generate --count 35 --objects 1-7 --seed S --out DIR``: a random scene set.
+* ``rearrange bench --scenes DIR --algorithms A,B --runs N --budget S --out DIR [--executor local|dask]
+  [--scheduler tcp://HOST:PORT]``: the experiment, resumable; ``rearrange report RESULTS --out DIR``.
 * ``rearrange workbench [SCENE] [--host H] [--port P]``: the browser workbench (package
   :mod:`workbench`, imported only by this subcommand: the planner core never imports viser).
 
@@ -25,6 +28,7 @@ from typing import Sequence
 
 import numpy as np
 
+from .api import ALGORITHMS
 from .errors import RearrangementError
 from .scene import ObjectGoal, Scene, load_scene
 
@@ -215,7 +219,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Plan with PC-RRT (the paper's planner) or Static RRT. Exit 0 when solved, "
                                    "1 when not solved within the budget, 2 on bad input.")
     p.add_argument("scene", type=Path, metavar="SCENE")
-    p.add_argument("--algorithm", choices=["pc_rrt", "static_rrt"], default="pc_rrt")
+    p.add_argument("--algorithm", choices=list(ALGORITHMS), default="pc_rrt")
     p.add_argument("--budget", type=_positive, default=60.0, metavar="SECONDS", help="time budget (default 60)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--out", type=Path, default=None, metavar="FILE", help="plan file (default: SCENE.plan.json)")
@@ -235,6 +239,43 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--tolerance", type=float, default=1e-9, help="largest allowed difference (default 1e-9)")
     r.set_defaults(run=_cmd_replay)
 
+    g = sub.add_parser("scenes", help="scene sets: rearrange scenes generate ...")
+    gsub = g.add_subparsers(dest="scenes_command", metavar="ACTION", required=True)
+    gen = gsub.add_parser("generate", help="write a random scene set like the paper's 35 scenes",
+                          description="Random scenes: the table, the same goal object at a random start pose, the "
+                                      "goal region at the same place (radius 0.1 m), and N movable objects in all "
+                                      "(the goal object included), every scene valid.")
+    gen.add_argument("--count", type=int, default=35, help="number of scenes (default 35)")
+    gen.add_argument("--objects", default="1-7", metavar="N|LO-HI",
+                     help="movable objects per scene, the goal object included; counts cycle through the range "
+                          "(default 1-7: five scenes of each for 35)")
+    gen.add_argument("--seed", type=int, default=0)
+    gen.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder for the scene files (created)")
+    gen.set_defaults(run=_cmd_scenes_generate)
+
+    b = sub.add_parser("bench", help="run the experiment: every scene x planner x run, resumable",
+                       description="Run every (scene, planner, run) trial; each finished trial is appended to "
+                                   "OUT/trials.jsonl at once, so an interrupted run resumes where it stopped.")
+    b.add_argument("--scenes", type=Path, required=True, metavar="DIR", help="folder of scene files")
+    b.add_argument("--algorithms", default="pc_rrt,static_rrt,darrt", metavar="A,B,...",
+                   help=f"planners, comma-separated (of {', '.join(ALGORITHMS)}; default pc_rrt,static_rrt,darrt)")
+    b.add_argument("--runs", type=int, default=20, help="runs per scene and planner (default 20)")
+    b.add_argument("--budget", type=_positive, default=300.0, metavar="SECONDS", help="time budget per trial (default 300)")
+    b.add_argument("--shortcut", type=float, default=5.0, metavar="SECONDS",
+                   help="shortcut each solution for this long (default 5; 0: no shortcutting)")
+    b.add_argument("--seed", type=int, default=0, help="base seed; trial seeds derive from it (default 0)")
+    b.add_argument("--out", type=Path, required=True, metavar="DIR", help="results folder")
+    b.add_argument("--executor", choices=["local", "dask"], default="local",
+                   help="local: processes on this machine's cores (default); dask: an existing Dask cluster")
+    b.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="the Dask scheduler (with --executor dask)")
+    b.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
+    b.set_defaults(run=_cmd_bench)
+
+    rep = sub.add_parser("report", help="figures and a Markdown summary from benchmark results")
+    rep.add_argument("results", type=Path, metavar="RESULTS", help="a results folder written by rearrange bench")
+    rep.add_argument("--out", type=Path, required=True, metavar="DIR")
+    rep.set_defaults(run=_cmd_report)
+
     w = sub.add_parser("workbench", help="the browser workbench: edit scenes, plan, scrub and shortcut plans",
                        description="Start the workbench (a viser server) and print its address. Open the address "
                                    "in a browser. With no SCENE it opens the shipped high_clutter scene.")
@@ -249,6 +290,40 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--open", action="store_true", help="also open the address in the default browser")
     w.set_defaults(run=_cmd_workbench)
     return parser
+
+
+def _cmd_scenes_generate(args: argparse.Namespace) -> int:
+    from .scene_generator import generate_scenes, parse_range, write_scenes
+
+    objects = parse_range(args.objects)
+    scenes = generate_scenes(args.count, objects, args.seed)
+    paths = write_scenes(scenes, args.out)
+    print(f"wrote {len(paths)} scenes ({objects[0]}-{objects[1]} objects, seed {args.seed}) to {args.out}")
+    return EXIT_OK
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from .bench import run_bench, summarise
+
+    algorithms = args.algorithms.split(",")
+    records = run_bench(args.scenes, algorithms, args.runs, args.budget, args.out, shortcut_budget=args.shortcut,
+                        seed=args.seed, executor=args.executor, scheduler=args.scheduler, workers=args.workers)
+    from .bench import load_trials
+
+    everything, bad = load_trials(args.out)
+    print(f"{len(records)} trials run now; {len(everything)} in {args.out / 'trials.jsonl'}"
+          + (f" ({bad} unreadable lines skipped)" if bad else ""))
+    for line in summarise(everything):
+        print(line)
+    return EXIT_OK
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from .report import make_report
+
+    path = make_report(args.results, args.out)
+    print(f"wrote {path}")
+    return EXIT_OK
 
 
 def _cmd_workbench(args: argparse.Namespace) -> int:

@@ -268,8 +268,8 @@ def make_propagator(scene: Scene, algorithm: str, settings: PlannerSettings):
     ``search_scene`` is the scene the algorithm searches (Static RRT: the goal object alone);
     ``to_search``/``from_search`` convert (M, 3) object poses between the two scenes.
     """
-    if algorithm not in ("pc_rrt", "static_rrt"):
-        raise RearrangementError(f"unknown algorithm {algorithm!r} (pc_rrt, static_rrt)")
+    if algorithm not in ("pc_rrt", "static_rrt", "ompl_rrt"):  # ompl_rrt (planner.peers): the full scene, as pc_rrt
+        raise RearrangementError(f"unknown algorithm {algorithm!r} (pc_rrt, static_rrt, ompl_rrt)")
     search_scene = static_scene(scene) if algorithm == "static_rrt" else scene
     world = CollisionWorld(search_scene, settings=CollisionSettings(penetration_tolerance=settings.physics.penetration_tolerance))
     model = PushingModel(search_scene, world, settings.physics)
@@ -300,6 +300,8 @@ def plan_rrt(scene: Scene, *, algorithm: str = "pc_rrt", time_budget: float = 60
         raise RearrangementError(f"the time budget must be positive, got {time_budget!r}")
     if max_iterations is not None and max_iterations <= 0:
         raise RearrangementError(f"the iteration budget must be positive, got {max_iterations!r}")
+    if algorithm not in ("pc_rrt", "static_rrt"):  # make_propagator also knows ompl_rrt, which plan_rrt does not run
+        raise RearrangementError(f"unknown algorithm {algorithm!r} (pc_rrt, static_rrt)")
     started = time.perf_counter()
     propagator, search_scene, _, _ = make_propagator(scene, algorithm, settings)
     world = propagator.model.world

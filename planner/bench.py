@@ -1,0 +1,355 @@
+"""The benchmark runner: every (scene, planner, run) trial, resumable, on local cores or a Dask cluster.
+
+Results live in one folder:
+
+* ``config.json`` — the settings (``format: rearrangement-bench/1``): planners, runs per scene,
+  time budget, shortcut budget, base seed, and each scene's name, file, object count and content
+  hash. A folder holds the results of one setting only: running again with another budget,
+  shortcut budget, seed or scene set is refused (use another folder); more runs or more
+  planners extend it.
+* ``trials.jsonl`` — one JSON line per finished trial, appended (and flushed to disk) the moment
+  it finishes, so an interrupted run loses nothing and a new one skips what is done.
+
+Seeds are paired: every planner gets the same seed for the same (scene, run), derived from the
+base seed, so planners can be compared trial by trial.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import json
+import math
+import os
+import sys
+import time
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Iterable
+
+from .errors import RearrangementError
+
+__all__ = ["BENCH_FORMAT", "Trial", "plan_trials", "run_trial", "run_bench", "load_trials", "ALGORITHMS"]
+
+BENCH_FORMAT = "rearrangement-bench/1"
+ALGORITHMS = ("pc_rrt", "static_rrt", "darrt", "ompl_rrt")
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One planner run on one scene: everything a worker needs, as plain values."""
+
+    trial: str
+    scene: str
+    scene_file: str
+    scene_text: str
+    objects: int
+    algorithm: str
+    run: int
+    seed: int
+    budget: float
+    shortcut_budget: float
+
+
+def _scene_hash(text: str) -> str:
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _trial_seed(base: int, scene_index: int, run: int) -> int:
+    return (base * 1_000_003 + scene_index * 1_009 + run) % (2**31 - 1)
+
+
+def _machine() -> str:
+    import platform
+
+    cpu = platform.processor() or "cpu"
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return f"{platform.node()}: {cpu}, {os.cpu_count()} cores, Python {platform.python_version()}"
+
+
+def _scenes(scenes_dir: Path) -> list[tuple[str, Path, str, int]]:
+    from .scene import load_scene
+
+    if not scenes_dir.is_dir():
+        raise RearrangementError(f"--scenes {scenes_dir}: no such folder")
+    files = sorted(scenes_dir.glob("*.yaml"))
+    if not files:
+        raise RearrangementError(f"--scenes {scenes_dir}: no scene files (*.yaml) in the folder")
+    out = []
+    for f in files:
+        scene = load_scene(f)  # a bad scene: one line naming the file and field
+        out.append((scene.name, f, f.read_text(encoding="utf-8"), len(scene.objects)))
+    return out
+
+
+def check_algorithms(algorithms: Iterable[str]) -> tuple[str, ...]:
+    algs = tuple(a.strip() for a in algorithms if a.strip())
+    if not algs:
+        raise RearrangementError("--algorithms: name at least one planner")
+    for a in algs:
+        if a not in ALGORITHMS:
+            raise RearrangementError(f"--algorithms: unknown planner {a!r} (known: {', '.join(ALGORITHMS)})")
+    if "ompl_rrt" in algs:
+        try:
+            import ompl  # noqa: F401
+        except ImportError:
+            raise RearrangementError("--algorithms ompl_rrt needs the optional OMPL package: "
+                                     "pip install 'whole-arm-rearrangement[peers]'") from None
+    return algs
+
+
+def plan_trials(scenes_dir: str | Path, algorithms: Iterable[str], runs: int, budget: float, shortcut_budget: float,
+                seed: int = 0) -> tuple[dict, list[Trial]]:
+    """The configuration and every trial of a benchmark (scene-major, then run, then planner)."""
+    if runs < 1:
+        raise RearrangementError(f"--runs: needs at least 1, got {runs}")
+    if not budget > 0:
+        raise RearrangementError(f"--budget: needs a positive number of seconds, got {budget}")
+    if shortcut_budget < 0:
+        raise RearrangementError(f"--shortcut: needs a number of seconds >= 0, got {shortcut_budget}")
+    algs = check_algorithms(algorithms)
+    scenes = _scenes(Path(scenes_dir))
+    config = {
+        "format": BENCH_FORMAT, "algorithms": list(algs), "runs": int(runs), "budget": float(budget),
+        "shortcut_budget": float(shortcut_budget), "seed": int(seed),
+        "scenes": [{"name": n, "file": str(f), "objects": k, "hash": _scene_hash(t)} for n, f, t, k in scenes],
+        "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+    }
+    trials = [Trial(f"{name}|{alg}|{run}", name, str(f), text, k, alg, run, _trial_seed(seed, i, run), float(budget),
+                    float(shortcut_budget))
+              for i, (name, f, text, k) in enumerate(scenes) for run in range(runs) for alg in algs]
+    return config, trials
+
+
+def run_trial(trial: Trial) -> dict:
+    """Plan (and shortcut a solution); return the trial's result record. Never raises for planner errors."""
+    import yaml
+
+    from . import api
+    from .scene import scene_from_dict
+
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    record: dict[str, Any] = {"trial": trial.trial, "scene": trial.scene, "objects": trial.objects,
+                              "algorithm": trial.algorithm, "run": trial.run, "seed": trial.seed, "budget": trial.budget}
+    keys = ("path_length_joint", "path_length_hand", "object_displacement")
+    try:
+        scene = scene_from_dict(yaml.safe_load(trial.scene_text), source=trial.scene_file,
+                                base_dir=Path(trial.scene_file).parent)
+        result = api.plan(scene, trial.algorithm, time_budget=trial.budget, seed=trial.seed)
+        record.update(success=bool(result.success), reason=result.reason, plan_time=float(result.plan_time),
+                      iterations=int(result.stats.get("iterations", 0)), tree_size=int(result.stats.get("tree_size", 0)),
+                      propagations=int(result.stats.get("propagations", 0)))
+        for k in keys:
+            record[k] = float(result.stats[k]) if result.success else None
+        record.update({f"short_{k}": None for k in keys}, shortcut_time=None)
+        if result.success and trial.shortcut_budget > 0 and result.actions:
+            started = time.perf_counter()
+            short = api.shortcut(scene, result, time_budget=trial.shortcut_budget, seed=trial.seed)
+            record["shortcut_time"] = time.perf_counter() - started
+            for k in keys:
+                record[f"short_{k}"] = float(short.stats[k])
+    except RearrangementError as exc:
+        record.update(success=False, reason=f"error: {exc}", plan_time=0.0, iterations=0, tree_size=0, propagations=0,
+                      **{k: None for k in keys}, **{f"short_{k}": None for k in keys}, shortcut_time=None)
+    record["machine"] = _machine()
+    record["finished"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    return record
+
+
+def load_trials(out_dir: str | Path) -> tuple[list[dict], int]:
+    """The finished trials in ``out_dir/trials.jsonl`` and how many unreadable lines were skipped."""
+    path = Path(out_dir) / "trials.jsonl"
+    if not path.exists():
+        return [], 0
+    records, bad = [], 0
+    for line in path.read_text(encoding="utf-8").splitlines():
+        if not line.strip():
+            continue
+        try:
+            records.append(json.loads(line))
+        except json.JSONDecodeError:
+            bad += 1
+    return records, bad
+
+
+def _merge_config(out: Path, config: dict) -> dict:
+    """Refuse results of another setting in ``out``; extend planners and runs; return the stored config."""
+    path = out / "config.json"
+    if not path.exists():
+        return config
+    try:
+        old = json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError:
+        raise RearrangementError(f"{path}: not valid JSON; move the folder away or choose another --out") from None
+    if old.get("format") != BENCH_FORMAT:
+        raise RearrangementError(f"{path}: format {old.get('format')!r}, not {BENCH_FORMAT!r}: choose another --out")
+    for key, flag in (("budget", "--budget"), ("shortcut_budget", "--shortcut"), ("seed", "--seed")):
+        if old.get(key) != config[key]:
+            raise RearrangementError(f"{out}: holds results with {flag} {old.get(key)}, not {config[key]}: "
+                                     "choose another --out (results of different settings are never mixed)")
+    old_scenes = {s["name"]: s["hash"] for s in old.get("scenes", [])}
+    new_scenes = {s["name"]: s["hash"] for s in config["scenes"]}
+    if old_scenes != new_scenes:
+        changed = sorted(set(old_scenes.items()) ^ set(new_scenes.items()))
+        raise RearrangementError(f"{out}: holds results for another scene set (first difference: {changed[0][0]}): "
+                                 "choose another --out")
+    merged = dict(old)
+    merged["algorithms"] = list(dict.fromkeys(old.get("algorithms", []) + config["algorithms"]))
+    merged["runs"] = max(int(old.get("runs", 0)), config["runs"])
+    return merged
+
+
+def _write_config(out: Path, config: dict) -> None:
+    tmp = out / ".config.json.tmp"
+    tmp.write_text(json.dumps(config, indent=1), encoding="utf-8")
+    os.replace(tmp, out / "config.json")
+
+
+class _ProgressBar:
+    """``done 12/280 · running 2 · left 266 · 5:10 elapsed · about 1:55:00 to go`` on one line."""
+
+    def __init__(self, total: int, done: int, parallel: int, stream=sys.stderr) -> None:
+        self.total, self.done, self.parallel, self.stream = total, done, max(1, parallel), stream
+        self.started = time.perf_counter()
+        self.finished_here = 0
+        self.tty = stream.isatty()
+        self.last = 0.0
+
+    @staticmethod
+    def _clock(seconds: float) -> str:
+        s = int(round(seconds))
+        return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60}:{s % 60:02d}"
+
+    def show(self, running: int, force: bool = False) -> None:
+        now = time.perf_counter()
+        if not force and now - self.last < (0.5 if self.tty else 30.0):
+            return
+        self.last = now
+        elapsed = now - self.started
+        left = self.total - self.done
+        eta = ""
+        if self.finished_here:
+            per = elapsed / self.finished_here
+            eta = f" · about {self._clock(per * max(left - running, 0) + per * 0.5 * min(running, left))} to go"
+        width = 24
+        filled = int(width * self.done / max(self.total, 1))
+        line = (f"[{'#' * filled}{'.' * (width - filled)}] done {self.done}/{self.total} · running {running} · "
+                f"left {left - running} · {self._clock(elapsed)} elapsed{eta}")
+        self.stream.write(("\r" + line + "   ") if self.tty else line + "\n")
+        self.stream.flush()
+
+
+def _executor(kind: str, scheduler: str | None, workers: int | None):
+    """``(submit, wait_one, parallel, close)`` for local processes or a Dask cluster."""
+    if kind == "local":
+        import multiprocessing as mp
+
+        n = workers or os.cpu_count() or 1
+        pool = ProcessPoolExecutor(max_workers=n, mp_context=mp.get_context("spawn"))
+
+        def wait_one(futures):
+            done, _ = wait(futures, return_when=FIRST_COMPLETED)
+            return done
+
+        return pool.submit, wait_one, n, lambda: pool.shutdown(wait=False, cancel_futures=True)
+    if kind == "dask":
+        try:
+            from distributed import Client, wait as dask_wait
+        except ImportError:
+            raise RearrangementError("--executor dask needs Dask: pip install 'whole-arm-rearrangement[experiments]'") from None
+        if not scheduler:
+            raise RearrangementError("--executor dask needs --scheduler tcp://HOST:PORT (an existing Dask scheduler)")
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError) as exc:
+            raise RearrangementError(f"--scheduler {scheduler}: cannot reach a Dask scheduler there ({exc})") from None
+        n = max(1, sum(w.get("nthreads", 1) for w in client.scheduler_info().get("workers", {}).values()))
+
+        def submit(fn, arg):
+            return client.submit(fn, arg, pure=False, key=f"trial-{hashlib.sha1(arg.trial.encode()).hexdigest()[:12]}-{time.time_ns()}")
+
+        def wait_one(futures):
+            return dask_wait(list(futures), return_when="FIRST_COMPLETED").done
+
+        return submit, wait_one, n, client.close
+    raise RearrangementError(f"--executor: needs local or dask, got {kind!r}")
+
+
+def run_bench(scenes_dir: str | Path, algorithms: Iterable[str], runs: int, budget: float, out_dir: str | Path, *,
+              shortcut_budget: float = 5.0, seed: int = 0, executor: str = "local", scheduler: str | None = None,
+              workers: int | None = None, progress: bool = True,
+              on_record: Callable[[dict], None] | None = None) -> list[dict]:
+    """Run every unfinished trial; append each result to ``out_dir/trials.jsonl`` as it finishes.
+
+    Returns the records finished by this call. Everything that can be wrong with the input (no
+    scenes, an unknown planner, an unreachable scheduler, results of other settings in
+    ``out_dir``) raises :class:`RearrangementError` before anything is written.
+    """
+    config, trials = plan_trials(scenes_dir, algorithms, runs, budget, shortcut_budget, seed)
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise RearrangementError(f"--out {out}: exists and is not a folder")
+    stored = _merge_config(out, config) if out.exists() else config
+    done_ids = {r.get("trial") for r in load_trials(out)[0]}
+    todo = [t for t in trials if t.trial not in done_ids]
+    submit, wait_one, parallel, close = _executor(executor, scheduler, workers)  # may refuse: nothing written yet
+    out.mkdir(parents=True, exist_ok=True)
+    _write_config(out, stored)
+    bar = _ProgressBar(len(trials), len(trials) - len(todo), parallel) if progress else None
+    finished: list[dict] = []
+    pending: dict[Any, Trial] = {}
+    queue = list(todo)
+    results = out / "trials.jsonl"
+    if results.exists() and results.stat().st_size:
+        with open(results, "rb") as fh:
+            fh.seek(-1, os.SEEK_END)
+            torn = fh.read(1) != b"\n"
+        if torn:  # an interrupted write left half a line: end it, so it stays one unreadable line
+            with open(results, "a", encoding="utf-8") as fh:
+                fh.write("\n")
+    try:
+        with open(results, "a", encoding="utf-8") as fh:
+            while queue or pending:
+                while queue and len(pending) < parallel:
+                    t = queue.pop(0)
+                    pending[submit(run_trial, t)] = t
+                if bar:
+                    bar.show(len(pending))
+                for fut in wait_one(set(pending)):
+                    pending.pop(fut)
+                    record = fut.result()
+                    fh.write(json.dumps(record) + "\n")
+                    fh.flush()
+                    os.fsync(fh.fileno())
+                    finished.append(record)
+                    if on_record is not None:
+                        on_record(record)
+                    if bar:
+                        bar.done += 1
+                        bar.finished_here += 1
+                        bar.show(len(pending), force=True)
+    finally:
+        close()
+        if bar and bar.tty:
+            sys.stderr.write("\n")
+    return finished
+
+
+def summarise(records: list[dict]) -> list[str]:
+    """A few lines: per planner, trials, solved %, median plan time of the solved."""
+    lines = []
+    for alg in dict.fromkeys(r["algorithm"] for r in records):
+        rs = [r for r in records if r["algorithm"] == alg]
+        solved = sorted(r["plan_time"] for r in rs if r["success"])
+        med = solved[len(solved) // 2] if solved else math.nan
+        lines.append(f"{alg:11s} {len(rs):4d} trials  {100 * len(solved) / len(rs):5.1f}% solved  median plan time "
+                     f"{med:6.2f} s")
+    return lines

@@ -1,0 +1,132 @@
+"""Random scene sets like the paper's 35-scene data set (Sec. V).
+
+Every generated scene has the same table (the only static obstacle), the same arm in the same
+start configuration, the same goal object (the green target box) with a random start pose,
+the goal region at the same place (radius 0.1 m), and between 1 and 7 movable objects in all
+(the goal object included) standing in the arm's reach. Every scene is valid: each object's
+footprint lies on the table, nothing penetrates anything at the start, and the goal object
+does not start in the goal region. The same seed gives the same scenes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from .collision import CollisionWorld
+from .errors import RearrangementError
+from .scene import PALETTE, MovableObject, ObjectGoal, RobotSpec, Scene, Table, save_scene
+
+__all__ = ["GeneratorSettings", "random_scene", "generate_scenes", "write_scenes", "parse_range"]
+
+TABLE = Table(position=(0.5, 0.0), size=(0.6, 0.8), height=0.74)
+GOAL = ObjectGoal(object="target", position=(0.32, -0.22), radius=0.1)
+TARGET = MovableObject(name="target", shape="box", size=(0.08, 0.08, 0.18), pose=(0.0, 0.0, 0.0), mass=0.3,
+                       color=PALETTE[0])
+
+
+class GeneratorSettings:
+    """Where things may go. Distances in metres."""
+
+    edge_margin = 0.03          # footprints stay this far inside the table edges
+    target_clearance = 0.05     # the target's centre starts at least goal radius + this from the goal centre
+    gap = 0.005                 # objects start at least this far apart (no touching at the start)
+    max_attempts = 2000         # placements tried per object before the scene is drawn again
+
+
+def parse_range(text: str) -> tuple[int, int]:
+    """``"1-7"`` → (1, 7); ``"3"`` → (3, 3). Raises RearrangementError for anything else."""
+    try:
+        parts = [int(p) for p in str(text).split("-")]
+    except ValueError:
+        parts = []
+    if len(parts) == 1:
+        parts = parts * 2
+    if len(parts) != 2 or not 1 <= parts[0] <= parts[1] <= len(PALETTE):
+        raise RearrangementError(f"--objects: needs a count or a range like 1-7 (1 to {len(PALETTE)}), got {text!r}")
+    return parts[0], parts[1]
+
+
+def _robot() -> RobotSpec:
+    from .robot import load_robot_description
+
+    d = load_robot_description("wam7")
+    return RobotSpec(model="wam7", urdf=None, end_effector=d.end_effector, base=tuple(d.base),  # type: ignore[arg-type]
+                     start=tuple(float(v) for v in d.ready))
+
+
+def _random_object(rng: np.random.Generator, index: int) -> MovableObject:
+    colour = PALETTE[index % len(PALETTE)]
+    if rng.uniform() < 0.5:
+        size = (float(rng.uniform(0.05, 0.12)), float(rng.uniform(0.05, 0.14)), float(rng.uniform(0.10, 0.20)))
+        return MovableObject(name=f"box{index}", shape="box", size=size, pose=(0.0, 0.0, 0.0),
+                             mass=float(rng.uniform(0.2, 0.8)), color=colour)
+    size = (float(rng.uniform(0.03, 0.055)), float(rng.uniform(0.10, 0.20)))
+    return MovableObject(name=f"can{index}", shape="cylinder", size=size, pose=(0.0, 0.0, 0.0),
+                         mass=float(rng.uniform(0.2, 0.8)), color=colour)
+
+
+def _fits(obj: MovableObject, pose: tuple[float, float, float], settings: GeneratorSettings) -> bool:
+    g = obj.geometry()
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    outline = g.footprint @ np.array([[c, s], [-s, c]]) + np.array(pose[:2])
+    return bool(np.all(TABLE.contains(outline, margin=settings.edge_margin)))
+
+
+def random_scene(n_objects: int, rng: np.random.Generator, name: str = "random",
+                 settings: GeneratorSettings = GeneratorSettings()) -> Scene:
+    """One valid scene with ``n_objects`` movable objects (the goal object among them)."""
+    if n_objects < 1:
+        raise RearrangementError(f"a scene needs at least one movable object (the goal object), got {n_objects}")
+    robot = _robot()
+    (cx, cy), (sx, sy) = TABLE.position, TABLE.size
+    for _ in range(50):
+        objects: list[MovableObject] = []
+        wanted = [TARGET] + [_random_object(rng, i) for i in range(1, n_objects)]
+        for obj in wanted:
+            for _attempt in range(settings.max_attempts):
+                pose = (float(rng.uniform(cx - sx / 2, cx + sx / 2)), float(rng.uniform(cy - sy / 2, cy + sy / 2)),
+                        float(rng.uniform(-math.pi, math.pi)))
+                if obj.name == TARGET.name and math.dist(pose[:2], GOAL.position) < GOAL.radius + settings.target_clearance:
+                    continue
+                if not _fits(obj, pose, settings):
+                    continue
+                placed = replace(obj, pose=pose)
+                trial = Scene(name=name, robot=robot, table=TABLE, objects=tuple(objects + [placed]), goal=GOAL)
+                world = CollisionWorld(trial)
+                q, poses = np.asarray(robot.start), trial.start_poses()
+                if world.is_valid(q, poses) and not world.contacts(q, poses, margin=settings.gap):
+                    objects.append(placed)
+                    break
+            else:
+                break  # this object found no place: draw the whole scene again
+        if len(objects) == n_objects:
+            return Scene(name=name, robot=robot, table=TABLE, objects=tuple(objects), goal=GOAL)
+    raise RearrangementError(f"could not place {n_objects} objects on the table without overlaps")
+
+
+def generate_scenes(count: int, objects: tuple[int, int] = (1, 7), seed: int = 0) -> list[Scene]:
+    """``count`` scenes; the object counts cycle through ``objects`` (35 scenes of 1–7: five of each)."""
+    if count < 1:
+        raise RearrangementError(f"--count: needs at least 1, got {count}")
+    lo, hi = objects
+    rng = np.random.default_rng(seed)
+    counts = [lo + i % (hi - lo + 1) for i in range(count)]
+    width = len(str(count))
+    return [random_scene(n, rng, name=f"scene_{i:0{width}d}_{n}obj") for i, n in enumerate(counts)]
+
+
+def write_scenes(scenes: list[Scene], out_dir: str | Path) -> list[Path]:
+    """Save scenes as ``<name>.yaml`` into ``out_dir`` (created); refuse to overwrite existing files."""
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise RearrangementError(f"--out {out}: exists and is not a folder")
+    clashes = [s.name for s in scenes if (out / f"{s.name}.yaml").exists()]
+    if clashes:
+        raise RearrangementError(f"--out {out}: would overwrite {clashes[0]}.yaml (and {len(clashes) - 1} more); "
+                                 "choose an empty folder")
+    out.mkdir(parents=True, exist_ok=True)
+    return [save_scene(s, out / f"{s.name}.yaml") for s in scenes]
