@@ -258,3 +258,19 @@ def test_planning_from_an_invalid_placement_is_refused_with_the_reason(app, clie
     assert "invalid start" in text and "penetrates" in text and "can" in text
     assert text.count("invalid start") == 1
     assert app.job is None and app.events == []               # no planner process was started
+
+
+def test_a_new_random_scene_opens_valid_with_the_chosen_object_count(app, client):
+    client.set_value("Random: objects", 5)
+    client.set_value("Random: seed", 11)
+    client.click("New random scene")
+    client.wait_for(lambda: len(app.editor.object_names) == 5, UI_TIMEOUT, "a five-object scene")
+    assert app.editor.validity.ok, app.editor.validity.reason
+    assert app.editor.name == "random_5obj_seed11"
+
+
+def test_a_darrt_plan_plays_but_cannot_be_shortcut(app, client):
+    client.set_value("Algorithm", "DARRT")
+    status = _solve(app, client)
+    assert app.history[-1].algorithm == "darrt" and "Solved" in client.markdown(status)
+    assert client.element(client.uuid("Shortcut"))["props"]["disabled"] is True

@@ -39,8 +39,8 @@ from .view import SceneView
 
 __all__ = ["ALGORITHM_LABELS", "Workbench", "serve"]
 
-ALGORITHM_LABELS = {"PC-RRT": "pc_rrt", "Static RRT": "static_rrt"}
-"""Planner choices in the Plan tab (DARRT joins them with the experiments, issue #6)."""
+ALGORITHM_LABELS = {"PC-RRT": "pc_rrt", "Static RRT": "static_rrt", "DARRT": "darrt", "OMPL RRT": "ompl_rrt"}
+"""Planner choices in the Plan tab (OMPL RRT needs the optional ``peers`` extra)."""
 PLAY_RATE = 30.0
 """Player frames per second."""
 
@@ -150,7 +150,11 @@ class Workbench:
             self.save_name = gui.add_text("Save as", initial_value=self.editor.name)
             self.save_button = gui.add_button("Save scene")
             self.save_button.on_click(self._guarded(self._on_save_scene))
-            gui.add_markdown("*New random scene*: arrives with the scene generator of the experiments (issue #6).")
+            self.random_objects = gui.add_slider("Random: objects", min=1, max=7, step=1, initial_value=4,
+                                                 hint="movable objects, the goal object included")
+            self.random_seed = gui.add_number("Random: seed", 0, min=0, max=2**31 - 1, step=1)
+            self.random_button = gui.add_button("New random scene")
+            self.random_button.on_click(self._guarded(self._on_random_scene))
         with gui.add_folder("Objects"):
             self.object_choice = gui.add_dropdown("Object", self.editor.object_names or ["(none)"])
             self.object_choice.on_update(self._guarded(lambda e: self._sync_editor_controls()))
@@ -465,6 +469,14 @@ class Workbench:
         scene = self.workspace.load_scene(self.scene_file.value)
         self.open_scene(scene)
 
+    def _on_random_scene(self, _: Any) -> None:
+        from planner.scene_generator import random_scene
+
+        self._refuse_while_running("make a new scene")
+        n, seed = int(self.random_objects.value), int(self.random_seed.value)
+        scene = random_scene(n, np.random.default_rng(seed), name=f"random_{n}obj_seed{seed}")
+        self.open_scene(scene)
+
     def open_scene(self, scene: Scene) -> None:
         """Replace the edited scene (the arm must be the same model)."""
         editor = SceneEditor(scene, base_dir=scene.source.parent if scene.source else self.workspace.scenes)
@@ -603,7 +615,8 @@ class Workbench:
         self.stats.content = "No plan yet: plan one in the Plan tab, or load a plan file."
 
     def _can_shortcut(self) -> bool:
-        return bool(self.history) and self.history[-1].success
+        """Shortcutting re-propagates actions: plans without them (DARRT's primitives) cannot be shortcut."""
+        return bool(self.history) and self.history[-1].success and bool(self.history[-1].actions)
 
     def _enter_player(self, index: int) -> None:
         """Show plan ``history[index]`` in the player, at time 0."""
@@ -760,7 +773,8 @@ class Workbench:
             self.shortcut_status.content = f"A {self.job_kind} is already running."
             return
         if not self._can_shortcut():
-            raise EditError("there is no solved plan to shortcut")
+            raise EditError("there is no solved plan to shortcut" if not self.history or not self.history[-1].success
+                            else f"a {self.history[-1].algorithm} plan has no actions to re-propagate: it cannot be shortcut")
         plan = self.history[-1]
         self._shortcut_from = plan
         self._shortcut_budget = float(self.shortcut_budget.value)
