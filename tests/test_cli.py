@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 import yaml
 
-from conftest import SCENES, base_scene_dict
+from conftest import ROOT, SCENES, base_scene_dict
 
 SHIPPED = ["low_clutter", "table_edge", "high_clutter", "seven_objects"]
 
@@ -127,3 +127,22 @@ def test_workbench_warns_when_exposed_and_serves(tmp_path):
         proc.terminate()
         _, err = proc.communicate(timeout=20)
     assert "warning" in err and "anyone who can reach" in err
+
+
+def test_experiment_commands_refuse_bad_input_with_one_line(run_cli, tmp_path):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    cases = [
+        (["bench", "--scenes", empty, "--out", tmp_path / "r"], "no scene files"),
+        (["bench", "--scenes", ROOT / "scenes", "--algorithms", "pc_rrt,magic", "--out", tmp_path / "r"], "unknown planner"),
+        (["bench", "--scenes", ROOT / "scenes", "--executor", "dask", "--scheduler", "tcp://127.0.0.1:1", "--out",
+          tmp_path / "r"], "cannot reach a Dask scheduler"),
+        (["scenes", "generate", "--count", "0", "--out", tmp_path / "g"], "--count"),
+        (["report", tmp_path / "nothing", "--out", tmp_path / "rep"], "nothing"),
+    ]
+    for args, words in cases:
+        out = run_cli(*args)
+        assert out.returncode == 2, (args, out.stderr)
+        assert words in out.stderr and "Traceback" not in out.stderr, out.stderr
+        assert out.stderr.strip().count("\n") == 0, out.stderr
+    assert not (tmp_path / "r").exists() and not (tmp_path / "g").exists()
