@@ -1,5 +1,8 @@
 """Draw the shipped scenes from above (docs/scenes.png): ``python docs/make_figures.py``.
 
+``python docs/make_figures.py --set results/scenes35 --out results/scenes35.png`` draws a whole
+scene set (e.g. the experiment's 35 scenes) as a grid, seven to a row.
+
 Needs matplotlib (``pip install -e .[docs]``). The arm is drawn in its start configuration as
 the segments between its joint origins, the hand's paddle as its footprint on the table.
 """
@@ -50,7 +53,34 @@ def draw(ax, scene) -> None:
     ax.tick_params(labelsize=6)
 
 
+def draw_set(folder: Path, out: Path, columns: int = 7) -> None:
+    files = sorted(folder.glob("*.yaml"))
+    rows = (len(files) + columns - 1) // columns
+    fig, axes = plt.subplots(rows, columns, figsize=(2.1 * columns, 2.3 * rows), squeeze=False)
+    for ax, f in zip(axes.ravel(), files):
+        draw(ax, load_scene(f))
+        ax.set_xticks([])
+        ax.set_yticks([])
+        for text in ax.texts:
+            text.set_visible(False)
+    for ax in axes.ravel()[len(files):]:
+        ax.axis("off")
+    fig.suptitle(f"{folder.name}: {len(files)} scenes from above (goal object green, goal region dashed)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=90)
+    print(out)
+
+
 def main() -> None:
+    import argparse
+
+    parser = argparse.ArgumentParser(description="Draw scenes from above")
+    parser.add_argument("--set", type=Path, default=None, metavar="DIR", help="draw every scene of a folder instead")
+    parser.add_argument("--out", type=Path, default=None)
+    args = parser.parse_args()
+    if args.set is not None:
+        draw_set(args.set, args.out or args.set.with_suffix(".png"))
+        return
     fig, axes = plt.subplots(1, 4, figsize=(12, 3.6))
     for ax, name in zip(axes, ORDER):
         draw(ax, load_scene(scenes_dir() / f"{name}.yaml"))

@@ -1,0 +1,35 @@
+format: rearrangement-scene/1
+name: scene_01_2obj
+robot:
+  model: wam7
+  end_effector: hand
+  base: [0.0, 0.0, 0.794, 0.0]
+  start: [1.372009, 1.603093, -0.294131, 2.153389, -1.253575, 1.050114, 0.450333]
+table:
+  position: [0.5, 0.0]
+  size: [0.6, 0.8]
+  height: 0.74
+push_height: 0.08
+objects:
+- name: target
+  shape: box
+  size: [0.08, 0.08, 0.18]
+  pose: [0.7189347779886952, -0.16804511968789193, 2.8196815040038095]
+  mass: 0.3
+  friction: 0.4
+  contact_friction: 0.3
+  pressure: uniform
+  color: '#2ca02c'
+- name: can1
+  shape: cylinder
+  size: [0.034069725932991665, 0.11301958204852665]
+  pose: [0.676562351720378, 0.2985636337394456, -3.047654846068751]
+  mass: 0.5848633503664129
+  friction: 0.4
+  contact_friction: 0.3
+  pressure: uniform
+  color: '#1f77b4'
+goal:
+  object: target
+  position: [0.32, -0.22]
+  radius: 0.1

@@ -1,0 +1,35 @@
+format: rearrangement-scene/1
+name: scene_22_2obj
+robot:
+  model: wam7
+  end_effector: hand
+  base: [0.0, 0.0, 0.794, 0.0]
+  start: [1.372009, 1.603093, -0.294131, 2.153389, -1.253575, 1.050114, 0.450333]
+table:
+  position: [0.5, 0.0]
+  size: [0.6, 0.8]
+  height: 0.74
+push_height: 0.08
+objects:
+- name: target
+  shape: box
+  size: [0.08, 0.08, 0.18]
+  pose: [0.7076979782080082, -0.16580091171456104, 1.258208334537044]
+  mass: 0.3
+  friction: 0.4
+  contact_friction: 0.3
+  pressure: uniform
+  color: '#2ca02c'
+- name: can1
+  shape: cylinder
+  size: [0.04581918610901557, 0.17915986233823097]
+  pose: [0.4559473962414285, -0.13251935797412057, 1.786813088425263]
+  mass: 0.5873752189412
+  friction: 0.4
+  contact_friction: 0.3
+  pressure: uniform
+  color: '#1f77b4'
+goal:
+  object: target
+  position: [0.32, -0.22]
+  radius: 0.1
