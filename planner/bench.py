@@ -75,6 +75,29 @@ def _machine() -> str:
     return f"{platform.node()}: {cpu}, {os.cpu_count()} cores, Python {platform.python_version()}"
 
 
+_CODE_VERSION: str | None = None
+
+
+def code_version() -> str:
+    """``<package version>+<git commit>`` of the code running the trial (``+unknown`` outside a checkout)."""
+    global _CODE_VERSION
+    if _CODE_VERSION is None:
+        import subprocess
+
+        from . import __version__
+
+        try:
+            root = Path(__file__).resolve().parent.parent
+            commit = subprocess.run(["git", "-C", str(root), "rev-parse", "--short=12", "HEAD"], capture_output=True,
+                                    text=True, timeout=10).stdout.strip()
+            dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--", "planner"], capture_output=True,
+                                   text=True, timeout=10).stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            commit, dirty = "", ""
+        _CODE_VERSION = f"{__version__}+{commit or 'unknown'}{'.dirty' if dirty else ''}"
+    return _CODE_VERSION
+
+
 def _scenes(scenes_dir: Path) -> list[tuple[str, Path, str, int]]:
     from .scene import load_scene
 
@@ -160,6 +183,7 @@ def run_trial(trial: Trial) -> dict:
         record.update(success=False, reason=f"error: {exc}", plan_time=0.0, iterations=0, tree_size=0, propagations=0,
                       **{k: None for k in keys}, **{f"short_{k}": None for k in keys}, shortcut_time=None)
     record["machine"] = _machine()
+    record["code"] = code_version()
     record["finished"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
     return record
 
