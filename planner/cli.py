@@ -276,6 +276,20 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", type=Path, required=True, metavar="DIR")
     rep.set_defaults(run=_cmd_report)
 
+    x = sub.add_parser("execute", help="execute a plan open-loop in MuJoCo and say whether it still works",
+                       description="Follow the plan's joint trajectory open-loop in MuJoCo (full dynamics), slowly, "
+                                   "N times with optional perturbations. Exit 0 when every trial reached the goal, "
+                                   "1 otherwise, 2 on bad input.")
+    x.add_argument("plan", type=Path, metavar="PLAN")
+    x.add_argument("--engine", choices=["mujoco"], default="mujoco")
+    x.add_argument("--trials", type=int, default=1)
+    x.add_argument("--perturb", default=None, metavar="friction=F,mass=M,pose=P",
+                   help="per trial: friction and mass scaled by 1 +- U(F), U(M); start positions moved by +- U(P) m")
+    x.add_argument("--seed", type=int, default=0)
+    x.add_argument("--slowdown", type=float, default=2.0, help="play the plan this many times slower (default 2)")
+    x.add_argument("--out", type=Path, default=None, metavar="FILE", help="a JSON report")
+    x.set_defaults(run=_cmd_execute)
+
     w = sub.add_parser("workbench", help="the browser workbench: edit scenes, plan, scrub and shortcut plans",
                        description="Start the workbench (a viser server) and print its address. Open the address "
                                    "in a browser. With no SCENE it opens the shipped high_clutter scene.")
@@ -324,6 +338,43 @@ def _cmd_report(args: argparse.Namespace) -> int:
     path = make_report(args.results, args.out)
     print(f"wrote {path}")
     return EXIT_OK
+
+
+def _cmd_execute(args: argparse.Namespace) -> int:
+    import json
+    import os
+    import tempfile
+
+    from .mujoco_execution import ExecutionSettings, parse_perturbation, require_mujoco, run_trials
+    from .plan_file import load_plan
+
+    perturbation = parse_perturbation(args.perturb)
+    if not args.slowdown > 0:
+        raise RearrangementError(f"--slowdown: needs a positive number, got {args.slowdown}")
+    require_mujoco()
+    plan = load_plan(args.plan)
+    if not plan.success:
+        raise RearrangementError(f"{args.plan}: the plan does not reach its goal (success: false); nothing to execute")
+    trials = run_trials(plan, args.trials, perturbation=perturbation, seed=args.seed,
+                        settings=ExecutionSettings(slowdown=args.slowdown))
+    for i, t in enumerate(trials):
+        worst = max(t.object_errors.items(), key=lambda kv: kv[1][0])
+        print(f"trial {i + 1}: {'reached the goal' if t.success else 'MISSED the goal'}"
+              f"{'' if t.success else f' by {t.goal_distance * 100:.1f} cm'}; largest object error {worst[1][0] * 100:.1f} cm "
+              f"({worst[0]}); arm tracking error {t.max_tracking_error:.4f} rad")
+    ok = sum(t.success for t in trials)
+    print(f"{ok} of {len(trials)} trials reached the goal open-loop in MuJoCo")
+    if args.out is not None:
+        report = {"plan": str(args.plan), "engine": args.engine, "perturbation": vars(perturbation), "seed": args.seed,
+                  "slowdown": args.slowdown, "successes": ok, "trials": [t.to_dict() for t in trials]}
+        folder = args.out.resolve().parent
+        if not folder.is_dir():
+            raise RearrangementError(f"--out {args.out}: folder does not exist")
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{args.out.name}.")
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            json.dump(report, fh, indent=1)
+        os.replace(tmp, args.out)
+    return EXIT_OK if ok == len(trials) else EXIT_NO
 
 
 def _cmd_workbench(args: argparse.Namespace) -> int:

@@ -1,0 +1,393 @@
+"""Open-loop execution of plans in MuJoCo: does a quasistatic plan still work under full dynamics?
+
+The paper ran its plans open-loop on the real robot (Table I). Here :func:`execute_plan` builds a
+MuJoCo model of the plan's scene and follows the planned joint trajectory with position servos,
+slowly enough to be quasistatic, then reports whether the goal object ended in the goal region,
+each object's final pose error against the plan, and the arm's largest tracking error.
+
+The model is written from the same sources the planner uses (one truth):
+
+* **the arm** from the Pinocchio model (joint placements, axes, limits, link inertias) and its
+  collision geometry (cylinders, spheres, boxes, capsules), with a position servo per joint and
+  gravity compensation (an arm controller would provide it);
+* **the table** as a box; **obstacles** as fixed geoms;
+* **each movable object** as a free body with its mass, standing on a set of small support
+  spheres laid out as the planner's pressure model assumes (``uniform``: a grid over the
+  footprint; ``rim``: the outline; ``corners``: the footprint's corners). A box resting on its
+  face touches MuJoCo's plane at its corners only (MuJoCo issue #1414), which would change the
+  friction torque; the spheres make the support what the planner assumed. Only the spheres touch
+  the table (friction = the object's ``friction``); the object's solid touches the arm and the
+  other objects (friction = its ``contact_friction``). Elliptic friction cones with a high
+  ``impratio``, as MuJoCo's maintainers advise for sliding friction (issue #449).
+
+``mujoco`` is an optional extra (``pip install 'whole-arm-rearrangement[mujoco]'``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .errors import RearrangementError
+from .rrt import PlanResult
+from .scene import ObjectGoal, Scene, build_robot
+
+__all__ = ["Perturbation", "ExecutionSettings", "TrialResult", "parse_perturbation", "build_mjcf", "execute_plan",
+           "run_trials", "require_mujoco"]
+
+_ARM, _OBJECT, _SUPPORT = 2, 4, 1   # contype bits: arm links, object solids, the table's support contacts
+
+
+def require_mujoco():
+    """Import and return ``mujoco``, or raise a one-line error telling how to install it."""
+    try:
+        import mujoco
+    except ImportError:
+        raise RearrangementError("executing in MuJoCo needs the mujoco package: "
+                                 "pip install 'whole-arm-rearrangement[mujoco]'") from None
+    return mujoco
+
+
+@dataclass(frozen=True)
+class Perturbation:
+    """Relative spreads of friction and mass, and the start-pose spread in metres (uniform, ±)."""
+
+    friction: float = 0.0
+    mass: float = 0.0
+    pose: float = 0.0
+
+    @property
+    def any(self) -> bool:
+        return bool(self.friction or self.mass or self.pose)
+
+
+def parse_perturbation(text: str | None) -> Perturbation:
+    """``"friction=0.2,mass=0.2,pose=0.005"`` → :class:`Perturbation`; one-line error otherwise."""
+    if not text:
+        return Perturbation()
+    values: dict[str, float] = {}
+    for part in str(text).split(","):
+        key, _, value = part.partition("=")
+        key = key.strip()
+        if key not in ("friction", "mass", "pose"):
+            raise RearrangementError(f"--perturb: unknown parameter {key!r} (friction, mass, pose), in {text!r}")
+        try:
+            v = float(value)
+        except ValueError:
+            raise RearrangementError(f"--perturb: {key} needs a number, got {value!r}") from None
+        if not (math.isfinite(v) and v >= 0) or (key != "pose" and v >= 1):
+            raise RearrangementError(f"--perturb: {key} needs a number >= 0{' and < 1' if key != 'pose' else ''}, got {v}")
+        values[key] = v
+    return Perturbation(**values)
+
+
+@dataclass(frozen=True)
+class ExecutionSettings:
+    """How the plan is followed. SI units."""
+
+    slowdown: float = 2.0          # the plan's timing stretched this much (quasistatic: slow)
+    settle: float = 1.0            # seconds held at the end before judging
+    timestep: float = 0.002
+    kp: float = 3000.0             # servo stiffness, N m / rad
+    kv: float = 150.0              # servo damping, N m s / rad
+    support_radius: float = 0.004  # the support spheres, m
+    support_grid: int = 5          # uniform pressure: this many spheres per side of the footprint's box
+
+
+@dataclass
+class TrialResult:
+    """One execution: the verdict and how far things ended from the plan."""
+
+    success: bool
+    goal_distance: float                      # m from the goal region's edge (0 inside)
+    object_errors: dict[str, tuple[float, float]] = field(default_factory=dict)   # name → (position m, heading rad)
+    max_tracking_error: float = 0.0           # rad, largest |q - q_planned| over the run
+    perturbation: dict = field(default_factory=dict)
+    final_poses: np.ndarray | None = None     # (M, 3) in the world
+    paths: np.ndarray | None = None           # (M, K, 2) object positions over the run, subsampled
+
+    def to_dict(self) -> dict:
+        return {"success": self.success, "goal_distance": self.goal_distance,
+                "object_errors": {k: {"position": p, "heading": h} for k, (p, h) in self.object_errors.items()},
+                "max_tracking_error": self.max_tracking_error, "perturbation": self.perturbation,
+                "final_poses": None if self.final_poses is None else self.final_poses.tolist()}
+
+
+# ---------------------------------------------------------------------- the model
+def _f(v: Sequence[float]) -> str:
+    return " ".join(f"{float(x):.9g}" for x in v)
+
+
+def _quat(R: np.ndarray) -> str:
+    import pinocchio as pin
+
+    q = pin.Quaternion(np.asarray(R, dtype=float))
+    return _f((q.w, q.x, q.y, q.z))
+
+
+def _geom_xml(shape: object, placement, name: str, extra: str) -> str | None:
+    import coal
+
+    pos, quat = _f(placement.translation), _quat(placement.rotation)
+    if isinstance(shape, coal.Sphere):
+        return f'<geom name="{name}" type="sphere" size="{shape.radius:.9g}" pos="{pos}" quat="{quat}" {extra}/>'
+    if isinstance(shape, coal.Cylinder):
+        return (f'<geom name="{name}" type="cylinder" size="{shape.radius:.9g} {shape.halfLength:.9g}" pos="{pos}" '
+                f'quat="{quat}" {extra}/>')
+    if isinstance(shape, coal.Capsule):
+        return (f'<geom name="{name}" type="capsule" size="{shape.radius:.9g} {shape.halfLength:.9g}" pos="{pos}" '
+                f'quat="{quat}" {extra}/>')
+    if isinstance(shape, coal.Box):
+        return f'<geom name="{name}" type="box" size="{_f(shape.halfSide)}" pos="{pos}" quat="{quat}" {extra}/>'
+    return None
+
+
+def _arm_xml(scene: Scene, settings: ExecutionSettings) -> tuple[str, list[str]]:
+    """Nested bodies of the arm (joint frames from Pinocchio), and the joint names in order."""
+    robot = build_robot(scene)
+    model = robot.model
+    children: dict[int, list[int]] = {}
+    for j in range(1, model.njoints):
+        children.setdefault(int(model.parents[j]), []).append(j)
+    geoms: dict[int, list] = {}
+    for g in robot.collision_model.geometryObjects:
+        geoms.setdefault(int(g.parentJoint), []).append(g)
+    names = []
+    arm_geom = f'contype="{_ARM}" conaffinity="{_OBJECT}" friction="0 0.005 0.0001" rgba="0.8 0.8 0.8 1"'
+
+    def axis_of(j: int) -> tuple[str, tuple[float, float, float]]:
+        short = model.joints[j].shortname()
+        kind = "slide" if "Prismatic" in short or short.startswith("JointModelP") else "hinge"
+        if short.endswith("X"):
+            return kind, (1.0, 0.0, 0.0)
+        if short.endswith("Y"):
+            return kind, (0.0, 1.0, 0.0)
+        if short.endswith("Z"):
+            return kind, (0.0, 0.0, 1.0)
+        axis = getattr(model.joints[j], "axis", None)
+        if axis is None:
+            raise RearrangementError(f"{robot.urdf}: joint {model.names[j]}: type {short} cannot be executed in MuJoCo")
+        return kind, tuple(float(a) for a in axis)  # type: ignore[return-value]
+
+    def body(j: int) -> str:
+        M = model.jointPlacements[j]
+        kind, axis = axis_of(j)
+        names.append(model.names[j])
+        I = model.inertias[j]
+        inertia = np.asarray(I.inertia)
+        mass = max(float(I.mass), 1e-3)
+        full = _f((max(inertia[0, 0], 1e-5), max(inertia[1, 1], 1e-5), max(inertia[2, 2], 1e-5),
+                   inertia[0, 1], inertia[0, 2], inertia[1, 2]))
+        lo, hi = robot.lower[j - 1], robot.upper[j - 1]
+        parts = [f'<body name="{model.names[j]}_body" pos="{_f(M.translation)}" quat="{_quat(M.rotation)}" gravcomp="1">',
+                 f'<joint name="{model.names[j]}" type="{kind}" axis="{_f(axis)}" range="{lo:.9g} {hi:.9g}" '
+                 f'limited="true" damping="2" armature="0.1"/>',
+                 f'<inertial pos="{_f(I.lever)}" mass="{mass:.9g}" fullinertia="{full}"/>']
+        for g in geoms.get(j, []):
+            xml = _geom_xml(g.geometry, g.placement, f"arm_{g.name}", arm_geom)
+            if xml is not None:
+                parts.append(xml)
+        for c in children.get(j, []):
+            parts.append(body(c))
+        parts.append("</body>")
+        return "\n".join(parts)
+
+    bodies = "\n".join(body(j) for j in children.get(0, []))
+    base = [_geom_xml(g.geometry, g.placement, f"arm_{g.name}", arm_geom) for g in geoms.get(0, [])]
+    return "\n".join([x for x in base if x] + [bodies]), names
+
+
+def _support_points(obj, settings: ExecutionSettings) -> np.ndarray:
+    """(K, 2) support sphere centres in the object frame, laid out as the pressure model assumes."""
+    g = obj.geometry()
+    fp = np.asarray(g.footprint, dtype=float)
+    inset = settings.support_radius
+    centre = fp.mean(axis=0)
+    shrink = lambda p: centre + (p - centre) * max(0.0, 1 - inset / max(np.linalg.norm(p - centre), 1e-9))  # noqa: E731
+    if obj.pressure == "corners" or (obj.pressure == "rim" and len(fp) <= 4):
+        return np.array([shrink(p) for p in fp])
+    step = max(1, len(fp) // 16)  # rim of a round or many-sided footprint: about 16 points on the outline
+    return np.array([shrink(p) for p in fp[::step]])
+
+
+def _grid_support(obj, settings: ExecutionSettings) -> np.ndarray:
+    g = obj.geometry()
+    fp = np.asarray(g.footprint, dtype=float)
+    lo, hi = fp.min(axis=0) + settings.support_radius, fp.max(axis=0) - settings.support_radius
+    n = settings.support_grid
+    xs, ys = np.meshgrid(np.linspace(lo[0], hi[0], n), np.linspace(lo[1], hi[1], n))
+    pts = np.stack([xs.ravel(), ys.ravel()], axis=1)
+    # keep the points inside the (convex) footprint
+    inside = np.ones(len(pts), dtype=bool)
+    for a, b in zip(fp, np.roll(fp, -1, axis=0)):
+        edge = b - a
+        inside &= (edge[0] * (pts[:, 1] - a[1]) - edge[1] * (pts[:, 0] - a[0])) >= -1e-12
+    return pts[inside]
+
+
+def _object_xml(scene: Scene, index: int, pose: np.ndarray, mass_scale: float, friction_scale: float,
+                settings: ExecutionSettings, assets: list[str]) -> str:
+    o = scene.objects[index]
+    g = o.geometry()
+    h = g.height
+    mass = o.mass * mass_scale
+    mu, mu_c = o.friction * friction_scale, o.contact_friction * friction_scale
+    solid = f'contype="{_OBJECT}" conaffinity="{_OBJECT | _ARM}" friction="{mu_c:.9g} 0.005 0.0001" mass="0"'
+    r, gcol = hex_rgba(o.color), settings.support_radius
+    if o.shape == "box":
+        sx, sy, sz = o.size  # type: ignore[misc]
+        shape = f'<geom name="{o.name}" type="box" size="{sx / 2:.9g} {sy / 2:.9g} {sz / 2:.9g}" pos="0 0 {sz / 2:.9g}" rgba="{r}" {solid}/>'
+        inertia = (mass / 12 * (sy**2 + sz**2), mass / 12 * (sx**2 + sz**2), mass / 12 * (sx**2 + sy**2))
+    elif o.shape == "cylinder":
+        rad, height = o.size  # type: ignore[misc]
+        shape = (f'<geom name="{o.name}" type="cylinder" size="{rad:.9g} {height / 2:.9g}" pos="0 0 {height / 2:.9g}" '
+                 f'rgba="{r}" {solid}/>')
+        inertia = (mass * (3 * rad**2 + height**2) / 12, mass * (3 * rad**2 + height**2) / 12, mass * rad**2 / 2)
+    else:
+        hull = g.mesh.convex_hull
+        assets.append(f'<mesh name="mesh_{o.name}" vertex="{_f(np.asarray(hull.vertices).ravel())}" '
+                      f'face="{" ".join(str(int(i)) for i in np.asarray(hull.faces).ravel())}"/>')
+        shape = f'<geom name="{o.name}" type="mesh" mesh="mesh_{o.name}" rgba="{r}" {solid}/>'
+        ext = np.asarray(g.half_extents) * 2
+        inertia = (mass / 12 * (ext[1]**2 + ext[2]**2), mass / 12 * (ext[0]**2 + ext[2]**2), mass / 12 * (ext[0]**2 + ext[1]**2))
+    pts = _grid_support(o, settings) if o.pressure == "uniform" else _support_points(o, settings)
+    support = "\n".join(f'<geom name="{o.name}_support{k}" type="sphere" size="{gcol:.9g}" pos="{p[0]:.9g} {p[1]:.9g} {gcol:.9g}" '
+                        f'contype="0" conaffinity="{_SUPPORT}" friction="{mu:.9g} 0.005 0.0001" mass="0" rgba="0.2 0.2 0.2 1"/>'
+                        for k, p in enumerate(pts))
+    com = np.asarray(g.com_xy, dtype=float)
+    z0 = scene.table.height
+    half = pose[2] / 2
+    return (f'<body name="obj_{o.name}" pos="{pose[0]:.9g} {pose[1]:.9g} {z0:.9g}" quat="{math.cos(half):.9g} 0 0 {math.sin(half):.9g}">\n'
+            f'<freejoint name="free_{o.name}"/>\n'
+            f'<inertial pos="{com[0]:.9g} {com[1]:.9g} {h / 2:.9g}" mass="{mass:.9g}" diaginertia="{_f(inertia)}"/>\n'
+            f'{shape}\n{support}\n</body>')
+
+
+def hex_rgba(color: str) -> str:
+    c = color.lstrip("#")
+    return _f((int(c[0:2], 16) / 255, int(c[2:4], 16) / 255, int(c[4:6], 16) / 255, 1.0))
+
+
+def build_mjcf(scene: Scene, *, poses: np.ndarray | None = None, mass_scales: Sequence[float] | None = None,
+               friction_scales: Sequence[float] | None = None, settings: ExecutionSettings = ExecutionSettings()
+               ) -> tuple[str, list[str]]:
+    """Return the MJCF text of the scene (objects at ``poses``) and the arm's joint names."""
+    m = len(scene.objects)
+    poses = scene.start_poses() if poses is None else np.asarray(poses, dtype=float)
+    mass_scales = [1.0] * m if mass_scales is None else list(mass_scales)
+    friction_scales = [1.0] * m if friction_scales is None else list(friction_scales)
+    arm, joints = _arm_xml(scene, settings)
+    t = scene.table
+    assets: list[str] = []
+    objects = "\n".join(_object_xml(scene, i, poses[i], mass_scales[i], friction_scales[i], settings, assets) for i in range(m))
+    obstacles = []
+    for ob in scene.obstacles:
+        if ob.shape == "box":
+            sx, sy, sz = ob.size  # type: ignore[misc]
+            half = ob.pose[3] / 2
+            obstacles.append(f'<geom name="obstacle_{ob.name}" type="box" size="{sx / 2:.9g} {sy / 2:.9g} {sz / 2:.9g}" '
+                             f'pos="{_f(ob.pose[:3])}" quat="{math.cos(half):.9g} 0 0 {math.sin(half):.9g}" '
+                             f'contype="{_SUPPORT}" conaffinity="{_OBJECT | _ARM}"/>')
+        elif ob.shape == "cylinder":
+            rad, height = ob.size  # type: ignore[misc]
+            obstacles.append(f'<geom name="obstacle_{ob.name}" type="cylinder" size="{rad:.9g} {height / 2:.9g}" '
+                             f'pos="{_f(ob.pose[:3])}" contype="{_SUPPORT}" conaffinity="{_OBJECT | _ARM}"/>')
+        else:
+            raise RearrangementError(f"obstacle {ob.name!r}: a {ob.shape} obstacle is not supported in MuJoCo execution "
+                                     "(boxes and cylinders are)")
+    actuators = "\n".join(f'<position name="servo_{j}" joint="{j}" kp="{settings.kp:.9g}" kv="{settings.kv:.9g}"/>' for j in joints)
+    xml = f"""<mujoco model="{scene.name}">
+<compiler angle="radian" autolimits="true"/>
+<option timestep="{settings.timestep:.9g}" cone="elliptic" impratio="10" integrator="implicitfast"/>
+<asset>{"".join(assets)}</asset>
+<worldbody>
+<light pos="0.5 0 3" dir="0 0 -1"/>
+<geom name="table" type="box" size="{t.size[0] / 2:.9g} {t.size[1] / 2:.9g} 0.02" pos="{t.position[0]:.9g} {t.position[1]:.9g} {t.height - 0.02:.9g}"
+      contype="{_SUPPORT}" conaffinity="0" friction="0 0.005 0.0001" rgba="0.8 0.7 0.6 1"/>
+{chr(10).join(obstacles)}
+{arm}
+{objects}
+</worldbody>
+<actuator>
+{actuators}
+</actuator>
+</mujoco>"""
+    return xml, joints
+
+
+# ---------------------------------------------------------------------- running
+def _yaw(quat: np.ndarray) -> float:
+    w, x, y, z = quat
+    return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
+
+def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(), seed: int | None = 0,
+                 settings: ExecutionSettings = ExecutionSettings(), trial: int = 0,
+                 progress: Callable[[float], None] | None = None) -> TrialResult:
+    """Follow ``plan``'s joint trajectory open-loop in MuJoCo once; return the verdict and errors."""
+    mujoco = require_mujoco()
+    scene = plan.scene
+    if not plan.states:
+        raise RearrangementError("the plan has no states to execute")
+    if not isinstance(scene.goal, ObjectGoal):
+        raise RearrangementError("execution judges object goals only (the goal names an object and a region)")
+    rng = np.random.default_rng(None if seed is None else [seed, trial])
+    m = len(scene.objects)
+    p = perturbation
+    friction = 1 + rng.uniform(-p.friction, p.friction, m) if p.friction else np.ones(m)
+    mass = 1 + rng.uniform(-p.mass, p.mass, m) if p.mass else np.ones(m)
+    offset = np.zeros((m, 3))
+    if p.pose:
+        offset[:, :2] = rng.uniform(-p.pose, p.pose, (m, 2))
+    start = scene.start_poses() + offset
+    xml, joints = build_mjcf(scene, poses=start, mass_scales=mass, friction_scales=friction, settings=settings)
+    try:
+        model = mujoco.MjModel.from_xml_string(xml)
+    except ValueError as exc:
+        raise RearrangementError(f"MuJoCo cannot load the scene {scene.name!r}: {str(exc).splitlines()[0]}") from None
+    data = mujoco.MjData(model)
+    qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in joints])
+    Q = np.array([s.q for s in plan.states], dtype=float)
+    T = np.array([s.t for s in plan.states], dtype=float) * settings.slowdown
+    data.qpos[qadr] = Q[0]
+    data.ctrl[:] = Q[0]
+    mujoco.mj_forward(model, data)
+    bodies = [model.body(f"obj_{o.name}").id for o in scene.objects]
+    duration = float(T[-1]) + settings.settle
+    n_steps = int(math.ceil(duration / settings.timestep))
+    worst = 0.0
+    paths = []
+    every = max(1, int(round(0.05 / settings.timestep)))
+    for k in range(n_steps):
+        t = k * settings.timestep
+        q_ref = np.array([np.interp(t, T, Q[:, i]) for i in range(Q.shape[1])]) if len(T) > 1 else Q[0]
+        data.ctrl[:] = q_ref
+        mujoco.mj_step(model, data)
+        worst = max(worst, float(np.abs(data.qpos[qadr] - q_ref).max()))
+        if k % every == 0:
+            paths.append(data.xpos[bodies, :2].copy())
+            if progress is not None:
+                progress(t / duration)
+    final = np.array([[*data.xpos[b, :2], _yaw(data.xquat[b])] for b in bodies])
+    planned = np.asarray(plan.states[-1].poses, dtype=float)
+    errors = {o.name: (float(np.linalg.norm(final[i, :2] - planned[i, :2])),
+                       float(abs(math.atan2(math.sin(final[i, 2] - planned[i, 2]), math.cos(final[i, 2] - planned[i, 2])))))
+              for i, o in enumerate(scene.objects)}
+    gi = scene.object_index(scene.goal.object)
+    dist = float(np.linalg.norm(final[gi, :2] - np.asarray(scene.goal.position)))
+    return TrialResult(success=dist <= scene.goal.radius, goal_distance=max(0.0, dist - scene.goal.radius),
+                       object_errors=errors, max_tracking_error=worst,
+                       perturbation={"friction_scale": friction.tolist(), "mass_scale": mass.tolist(),
+                                     "pose_offset": offset[:, :2].tolist()},
+                       final_poses=final, paths=np.transpose(np.array(paths), (1, 0, 2)))
+
+
+def run_trials(plan: PlanResult, trials: int, *, perturbation: Perturbation = Perturbation(), seed: int | None = 0,
+               settings: ExecutionSettings = ExecutionSettings()) -> list[TrialResult]:
+    """``trials`` executions (each its own draw of the perturbation from ``seed``)."""
+    if trials < 1:
+        raise RearrangementError(f"--trials: needs at least 1, got {trials}")
+    return [execute_plan(plan, perturbation=perturbation, seed=seed, settings=settings, trial=i) for i in range(trials)]

@@ -1,0 +1,114 @@
+"""Open-loop execution in MuJoCo (issue #7): the model, resting, a straight push, a plan, perturbations, the CLI."""
+
+from __future__ import annotations
+
+import json
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco", reason="the optional mujoco extra is not installed")
+
+import planner  # noqa: E402
+from planner import PlanResult, PlanState, RearrangementError  # noqa: E402
+from planner.mujoco_execution import (  # noqa: E402
+    ExecutionSettings,
+    Perturbation,
+    build_mjcf,
+    execute_plan,
+    parse_perturbation,
+)
+
+ROOT = Path(__file__).resolve().parent.parent
+DATA = Path(__file__).parent / "data"
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+
+@pytest.mark.parametrize("name", ["low_clutter", "high_clutter", "seven_objects", "table_edge"])
+def test_every_shipped_scene_compiles_with_one_free_body_per_object(name: str) -> None:
+    scene = planner.load_scene(ROOT / "scenes" / f"{name}.yaml")
+    xml, joints = build_mjcf(scene)
+    model = mujoco.MjModel.from_xml_string(xml)
+    assert model.nu == len(joints) == 7
+    assert sum(model.jnt_type == mujoco.mjtJoint.mjJNT_FREE) == len(scene.objects)
+    for o in scene.objects:
+        supports = [model.geom(i).name for i in range(model.ngeom) if model.geom(i).name.startswith(f"{o.name}_support")]
+        assert len(supports) >= 3, (o.name, o.pressure)
+        assert model.body(f"obj_{o.name}").mass[0] == pytest.approx(o.mass)
+
+
+def test_objects_rest_still_when_nothing_touches_them() -> None:
+    scene = planner.load_scene(ROOT / "scenes" / "seven_objects.yaml")
+    q = np.asarray(scene.robot.start)
+    plan = PlanResult(True, "", 0.0, "pc_rrt", 0, scene, [PlanState(0.0, q, scene.start_poses(), ()),
+                                                            PlanState(1.0, q, scene.start_poses(), ())], [], {})
+    r = execute_plan(plan, settings=ExecutionSettings(settle=1.0))
+    assert max(e[0] for e in r.object_errors.values()) < 1e-3
+    assert max(e[1] for e in r.object_errors.values()) < 1e-2
+    assert r.max_tracking_error < 0.02
+
+
+def test_a_central_push_moves_the_box_as_the_planner_predicts() -> None:
+    import mujoco_model_check as mc
+
+    plan, xy0 = mc.push_plan("box", (0.08, 0.08, 0.15), 0.0, 0.08)
+    predicted = plan.states[-1].poses[0]
+    assert predicted[0] - xy0[0] == pytest.approx(0.08, abs=0.005)       # the planner pushes it 8 cm
+    r = execute_plan(plan)
+    got = r.final_poses[0]
+    assert np.linalg.norm(got[:2] - predicted[:2]) < 0.05 * 0.08          # within 5% of the push length
+
+
+def test_a_plan_executes_and_the_result_names_every_object() -> None:
+    scene = planner.load_scene(DATA / "first_push.yaml")
+    plan = planner.plan(scene, time_budget=30, seed=0)
+    r = execute_plan(plan)
+    assert set(r.object_errors) == {"target", "can"}
+    assert r.object_errors["can"][0] < 1e-3                              # nothing touches the can
+    assert r.object_errors["target"][0] < 0.03                           # the pushed box ends near the plan's pose
+    assert r.max_tracking_error < 0.03
+    assert r.paths.shape[0] == 2 and r.paths.shape[2] == 2
+    d = r.to_dict()
+    assert json.loads(json.dumps(d))["object_errors"]["target"]["position"] == pytest.approx(r.object_errors["target"][0])
+
+
+def test_perturbations_are_drawn_from_the_seed() -> None:
+    scene = planner.load_scene(DATA / "first_push.yaml")
+    plan = planner.plan(scene, time_budget=30, seed=0)
+    p = Perturbation(friction=0.2, mass=0.2, pose=0.005)
+    a, b = execute_plan(plan, perturbation=p, seed=3), execute_plan(plan, perturbation=p, seed=3)
+    c = execute_plan(plan, perturbation=p, seed=4)
+    assert a.perturbation == b.perturbation and np.array_equal(a.final_poses, b.final_poses)
+    assert a.perturbation != c.perturbation
+    scales = np.array(a.perturbation["friction_scale"])
+    assert np.all((scales >= 0.8) & (scales <= 1.2))
+    assert np.all(np.abs(np.array(a.perturbation["pose_offset"])) <= 0.005)
+
+
+@pytest.mark.parametrize("text, words", [("wind=1", "unknown parameter"), ("mass=x", "needs a number"),
+                                         ("friction=1.5", "< 1"), ("pose=-1", ">= 0")])
+def test_bad_perturbations_are_refused(text: str, words: str) -> None:
+    with pytest.raises(RearrangementError, match=words):
+        parse_perturbation(text)
+
+
+def test_execute_command_exit_codes_and_report(run_cli, tmp_path: Path) -> None:
+    scene = planner.load_scene(DATA / "first_push.yaml")
+    plan = planner.plan(scene, time_budget=30, seed=0)
+    path = planner.save_plan(plan, tmp_path / "p.json")
+    out = run_cli("execute", path, "--trials", "2", "--out", tmp_path / "report.json")
+    assert out.returncode in (0, 1), out.stderr
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert len(report["trials"]) == 2
+    assert out.returncode == (0 if report["successes"] == 2 else 1)
+    bad = tmp_path / "old.json"
+    bad.write_text(json.dumps({"format": "rearrangement-plan/0"}))
+    out = run_cli("execute", bad)
+    assert out.returncode == 2 and "format" in out.stderr and "Traceback" not in out.stderr
+    failed = replace(plan, success=False)
+    planner.save_plan(failed, tmp_path / "failed.json")
+    out = run_cli("execute", tmp_path / "failed.json")
+    assert out.returncode == 2 and "does not reach its goal" in out.stderr
