@@ -91,8 +91,8 @@ class ExecutionSettings:
     slowdown: float = 2.0          # the plan's timing stretched this much (quasistatic: slow)
     settle: float = 1.0            # seconds held at the end before judging
     timestep: float = 0.002
-    kp: float = 3000.0             # servo stiffness, N m / rad
-    kv: float = 150.0              # servo damping, N m s / rad
+    kp: float = 20000.0            # servo stiffness, N m / rad (a stiff position-controlled arm)
+    kv: float = 600.0              # servo damping, N m s / rad
     support_radius: float = 0.004  # the support spheres, m
     support_grid: int = 5          # uniform pressure: this many spheres per side of the footprint's box
 

@@ -274,3 +274,20 @@ def test_a_darrt_plan_plays_but_cannot_be_shortcut(app, client):
     status = _solve(app, client)
     assert app.history[-1].algorithm == "darrt" and "Solved" in client.markdown(status)
     assert client.element(client.uuid("Shortcut"))["props"]["disabled"] is True
+
+
+def test_execute_in_mujoco_shows_the_verdict_and_the_executed_paths(app, client):
+    pytest.importorskip("mujoco")
+    _solve(app, client)
+    client.click("Execute in MuJoCo")
+
+    def verdict() -> str:
+        try:
+            return client.markdown(client.markdown_uuid(lambda s: s.startswith("MuJoCo:")))
+        except LookupError:
+            return ""
+
+    text = client.wait_for(verdict, PLAN_TIMEOUT, "the MuJoCo verdict")
+    assert "the goal" in text and "tracking error" in text
+    assert app.events[-1][0] == "execute:done"
+    client.wait_for(lambda: client.node("/paths_executed/target") is not None, UI_TIMEOUT, "the executed path drawn")

@@ -234,6 +234,12 @@ class Workbench:
                                       scales={"x": {"time": False}, "y": {"range": [0, 1]}},
                                       axes=({"label": "time (s)"}, {"label": "link"}))
         self.stats = gui.add_markdown("No plan yet: plan one in the Plan tab, or load a plan file.")
+        with gui.add_folder("Execute in MuJoCo"):
+            self.execute_perturb = gui.add_checkbox("Perturb (friction, mass ±20%, poses ±5 mm)", False)
+            self.execute_button = gui.add_button("Execute in MuJoCo", disabled=True,
+                                                 hint="follow the plan open-loop under full dynamics (mujoco extra)")
+            self.execute_button.on_click(self._guarded(self._on_execute))
+            self.execute_status = gui.add_markdown("")
         with gui.add_folder("Shortcutting"):
             self.shortcut_budget = gui.add_number("Shortcut budget (s)", 15.0, min=0.5, max=600.0, step=1.0)
             self.shortcut_button = gui.add_button("Shortcut", disabled=True)
@@ -554,6 +560,7 @@ class Workbench:
         self._set_busy(True)
 
     def _set_busy(self, busy: bool) -> None:
+        self.execute_button.disabled = busy or not self._can_execute()
         self.plan_button.disabled = busy
         self.cancel_button.disabled = not busy
         self.shortcut_button.disabled = busy or not self._can_shortcut()
@@ -569,6 +576,8 @@ class Workbench:
         with self._lock:
             if self.job_kind == "plan":
                 self._on_plan_message(kind, value)
+            elif self.job_kind == "execute":
+                self._on_execute_message(kind, value)
             else:
                 self._on_shortcut_message(kind, value)
             if kind != "progress":
@@ -608,7 +617,7 @@ class Workbench:
         self.playback = None
         self.view.clear_tree()
         for b in (self.play_button, self.shortcut_button, self.download_button, self.save_plan_button, self.export_button,
-                  self.undo_button):
+                  self.undo_button, self.execute_button):
             b.disabled = True
         self.time_slider.disabled = True
         self.timeline.visible = False
@@ -635,6 +644,8 @@ class Workbench:
             self.show_plan.disabled = len(self.history) < 2
         for b in (self.play_button, self.download_button, self.save_plan_button, self.export_button):
             b.disabled = False
+        self.execute_button.disabled = not self._can_execute()
+        self.view.clear_paths("/paths_executed")
         self.shortcut_button.disabled = not self._can_shortcut() or (self.job is not None and self.job.running)
         self.undo_button.disabled = len(self.history) < 2
         self.edit_button.disabled = False
@@ -683,6 +694,7 @@ class Workbench:
         self.edit_button.disabled = True
         self.view.clear_paths()
         self.view.clear_paths("/paths_before")
+        self.view.clear_paths("/paths_executed")
         if redraw:
             self._show_edit_state()
         self._place_gizmos()
@@ -805,6 +817,41 @@ class Workbench:
             self.shortcut_status.content = f"Shortcut refused: {value}"
         else:
             self.shortcut_status.content = f"The shortcut process failed: {str(value).strip().splitlines()[-1]}"
+
+    # ================================================================== MuJoCo
+    def _can_execute(self) -> bool:
+        import importlib.util
+
+        return bool(self.history) and self.current_plan().success and importlib.util.find_spec("mujoco") is not None
+
+    def _on_execute(self, _: Any) -> None:
+        if self.job is not None and self.job.running:
+            self.execute_status.content = f"A {self.job_kind} is already running."
+            return
+        if not self._can_execute():
+            raise EditError("there is no solved plan to execute, or the mujoco extra is not installed "
+                            "(pip install 'whole-arm-rearrangement[mujoco]')")
+        payload = {"plan": replace(self.current_plan(), tree=None), "seed": int(self.seed.value),
+                   "perturb": "friction=0.2,mass=0.2,pose=0.005" if self.execute_perturb.value else None}
+        self._start_job("execute", payload)
+        self.execute_status.content = "Executing open-loop in MuJoCo…"
+
+    def _on_execute_message(self, kind: str, value: Any) -> None:
+        if kind == "progress":
+            self.execute_status.content = f"Executing open-loop in MuJoCo… {100 * value['fraction']:.0f}%"
+            return
+        if kind == "done":
+            r = value
+            goal = self.current_plan().scene.goal.object  # type: ignore[union-attr]
+            verdict = "**reached the goal**" if r.success else f"**missed the goal** by {100 * r.goal_distance:.1f} cm"
+            self.execute_status.content = (f"MuJoCo: {verdict}; {goal} ended {100 * r.object_errors[goal][0]:.1f} cm from "
+                                           f"the plan; arm tracking error {r.max_tracking_error:.3f} rad. Executed paths: "
+                                           f"dark lines beside the planned ones.")
+            self.view.draw_paths(r.paths, "/paths_executed", rgb=(40, 40, 40))
+        elif kind == "refused":
+            self.execute_status.content = f"Not executed: {value}"
+        else:
+            self.execute_status.content = f"The MuJoCo process failed: {str(value).strip().splitlines()[-1]}"
 
     def _on_undo(self, _: Any) -> None:
         if len(self.history) < 2:

@@ -52,7 +52,24 @@ def run_shortcut(payload: dict, emit: Emit, cancel) -> planner.PlanResult:
                             settings=_settings(payload), progress=lambda info: emit("progress", info), cancel=cancel)
 
 
-TASKS: dict[str, Callable[[dict, Emit, Any], Any]] = {"plan": run_plan, "shortcut": run_shortcut}
+def run_execute(payload: dict, emit: Emit, cancel) -> Any:
+    """Execute ``payload['plan']`` once open-loop in MuJoCo (``planner.mujoco_execution``)."""
+    from planner.mujoco_execution import execute_plan, parse_perturbation
+
+    started = [0.0]
+
+    def progress(fraction: float) -> None:
+        if fraction - started[0] >= 0.05:
+            started[0] = fraction
+            emit("progress", {"fraction": fraction})
+        if cancel.is_set():
+            raise RearrangementError("cancelled")
+
+    return execute_plan(payload["plan"], perturbation=parse_perturbation(payload.get("perturb")),
+                        seed=payload.get("seed", 0), progress=progress)
+
+
+TASKS: dict[str, Callable[[dict, Emit, Any], Any]] = {"plan": run_plan, "shortcut": run_shortcut, "execute": run_execute}
 
 
 def child_main(task: str, payload: dict, queue, cancel) -> None:
