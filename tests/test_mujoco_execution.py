@@ -112,3 +112,11 @@ def test_execute_command_exit_codes_and_report(run_cli, tmp_path: Path) -> None:
     planner.save_plan(failed, tmp_path / "failed.json")
     out = run_cli("execute", tmp_path / "failed.json")
     assert out.returncode == 2 and "does not reach its goal" in out.stderr
+
+
+def test_a_missing_mujoco_package_says_how_to_install_it(monkeypatch) -> None:
+    from planner.mujoco_execution import require_mujoco
+
+    monkeypatch.setitem(sys.modules, "mujoco", None)   # what an absent package looks like to import
+    with pytest.raises(RearrangementError, match=r"pip install 'whole-arm-rearrangement\[mujoco\]'"):
+        require_mujoco()
