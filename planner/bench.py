@@ -60,19 +60,24 @@ def _trial_seed(base: int, scene_index: int, run: int) -> int:
     return (base * 1_000_003 + scene_index * 1_009 + run) % (2**31 - 1)
 
 
-def _machine() -> str:
+def cpu_name() -> str:
+    """The CPU's model name (from /proc/cpuinfo where there is one)."""
     import platform
 
-    cpu = platform.processor() or "cpu"
     try:
         with open("/proc/cpuinfo") as fh:
             for line in fh:
                 if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
+                    return line.split(":", 1)[1].strip()
     except OSError:
         pass
-    return f"{platform.node()}: {cpu}, {os.cpu_count()} cores, Python {platform.python_version()}"
+    return platform.processor() or "unknown CPU"
+
+
+def _machine() -> str:
+    import platform
+
+    return f"{platform.node()}: {cpu_name()}, {os.cpu_count()} cores, Python {platform.python_version()}"
 
 
 _CODE_VERSION: str | None = None

@@ -70,3 +70,23 @@ from hypothesis import settings as _hypothesis_settings
 
 _hypothesis_settings.register_profile("deterministic", derandomize=True, database=None)
 _hypothesis_settings.load_profile("deterministic")
+
+
+@pytest.fixture
+def workbench_app(tmp_path: Path):
+    """The workbench serving tests/data/first_push.yaml on a free loopback port, scenes and plans in tmp_path."""
+    import shutil
+
+    from workbench.app import free_port, serve
+
+    scene = Path(__file__).resolve().parent / "data" / "first_push.yaml"
+    scenes, plans = tmp_path / "scenes", tmp_path / "plans"
+    scenes.mkdir()
+    plans.mkdir()
+    shutil.copy(scene, scenes / scene.name)
+    app = serve(scenes / scene.name, host="127.0.0.1", port=free_port(), scenes=scenes, plans=plans, block=False)
+    try:
+        yield app
+    finally:
+        app.close()
+        app.server.stop()

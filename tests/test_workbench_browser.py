@@ -7,13 +7,11 @@ in-process on a free port with ``tests/data/first_push.yaml``; a screenshot land
 
 from __future__ import annotations
 
-import shutil
 import time
 from pathlib import Path
 
 import pytest
 
-from workbench.app import free_port, serve
 from workbench.view import CONTACT_RGB
 
 CHROMIUM = Path("/usr/bin/chromium")
@@ -49,17 +47,8 @@ def _labelled_input(page, label: str):
 
 
 @pytest.fixture
-def app(tmp_path: Path):
-    scenes, plans = tmp_path / "scenes", tmp_path / "plans"
-    scenes.mkdir()
-    plans.mkdir()
-    shutil.copy(SCENE, scenes / SCENE.name)
-    app = serve(scenes / SCENE.name, host="127.0.0.1", port=free_port(), scenes=scenes, plans=plans, block=False)
-    try:
-        yield app
-    finally:
-        app.close()
-        app.server.stop()
+def app(workbench_app):
+    return workbench_app
 
 
 def test_plan_scrub_to_contact_and_shortcut_in_chromium(app, tmp_path: Path):

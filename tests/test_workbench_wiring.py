@@ -9,13 +9,11 @@ from __future__ import annotations
 
 import math
 import re
-import shutil
 from pathlib import Path
 
 import pytest
 from viser_protocol import ViserClient, yaw_wxyz
 
-from workbench.app import free_port, serve
 from workbench.view import CONTACT_RGB
 
 SCENE = Path(__file__).resolve().parent / "data" / "first_push.yaml"
@@ -24,17 +22,8 @@ UI_TIMEOUT = 10.0
 
 
 @pytest.fixture
-def app(tmp_path: Path):
-    scenes, plans = tmp_path / "scenes", tmp_path / "plans"
-    scenes.mkdir()
-    plans.mkdir()
-    shutil.copy(SCENE, scenes / SCENE.name)
-    app = serve(scenes / SCENE.name, host="127.0.0.1", port=free_port(), scenes=scenes, plans=plans, block=False)
-    try:
-        yield app
-    finally:
-        app.close()
-        app.server.stop()
+def app(workbench_app):
+    return workbench_app
 
 
 @pytest.fixture
