@@ -26,7 +26,7 @@ The model is written from the same sources the planner uses (one truth):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
 import numpy as np
@@ -324,6 +324,17 @@ def _yaw(quat: np.ndarray) -> float:
     return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
 
 
+def _interpolate(T: np.ndarray, Q: np.ndarray, t: float) -> np.ndarray:
+    """Q (N, nq) sampled at times T (N,), linearly interpolated at t (held at the ends)."""
+    i = int(np.searchsorted(T, t, side="right"))
+    if i <= 0:
+        return Q[0]
+    if i >= len(T):
+        return Q[-1]
+    w = (t - T[i - 1]) / (T[i] - T[i - 1])
+    return Q[i - 1] + w * (Q[i] - Q[i - 1])
+
+
 def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(), seed: int | None = 0,
                  settings: ExecutionSettings = ExecutionSettings(), trial: int = 0,
                  progress: Callable[[float], None] | None = None) -> TrialResult:
@@ -363,7 +374,7 @@ def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(
     every = max(1, int(round(0.05 / settings.timestep)))
     for k in range(n_steps):
         t = k * settings.timestep
-        q_ref = np.array([np.interp(t, T, Q[:, i]) for i in range(Q.shape[1])]) if len(T) > 1 else Q[0]
+        q_ref = _interpolate(T, Q, t)
         data.ctrl[:] = q_ref
         mujoco.mj_step(model, data)
         worst = max(worst, float(np.abs(data.qpos[qadr] - q_ref).max()))

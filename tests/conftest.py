@@ -90,3 +90,15 @@ def workbench_app(tmp_path: Path):
     finally:
         app.close()
         app.server.stop()
+
+
+def assert_actions_tile_states(result) -> None:
+    """A plan's actions are consecutive and each spans its duration in physics steps (one state per step)."""
+    import planner
+
+    assert result.actions[0].start == 0 and result.actions[-1].end == len(result.states) - 1
+    for a, b in zip(result.actions, result.actions[1:]):
+        assert a.end == b.start
+    dt = planner.PlannerSettings().physics.step_duration
+    for a in result.actions:
+        assert round(a.action.duration / dt) == a.end - a.start

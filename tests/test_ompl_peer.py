@@ -12,7 +12,7 @@ import pytest
 
 pytest.importorskip("ompl", reason="the optional OMPL package is not installed (pip install 'whole-arm-rearrangement[peers]')")
 
-from conftest import base_scene_dict
+from conftest import assert_actions_tile_states, base_scene_dict
 
 import planner
 from planner import InvalidStateError, PlannerSettings, RearrangementError, scene_from_dict
@@ -38,13 +38,8 @@ def test_it_solves_first_push_with_a_plan_like_plan_rrts(solved):
     final = result.states[-1]
     assert np.hypot(*(final.poses[target, :2] - np.array(scene.goal.position))) <= scene.goal.radius
     assert result.states[0].q.tolist() == list(scene.robot.start)
-    # the actions tile the path, one state per physics step
-    assert result.actions[0].start == 0 and result.actions[-1].end == len(result.states) - 1
-    for a, b in zip(result.actions, result.actions[1:]):
-        assert a.end == b.start
-    dt = PlannerSettings().physics.step_duration
+    assert_actions_tile_states(result)   # one state per physics step
     for a in result.actions:
-        assert round(a.action.duration / dt) == a.end - a.start
         assert np.hypot(*a.action.velocity) <= PlannerSettings().actions.max_speed + 1e-12
     assert any(s.contacts for s in result.states)  # it pushed the target
     stats = result.stats

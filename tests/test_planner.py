@@ -14,7 +14,7 @@ from planner import InvalidStateError, PlanFileError, RearrangementError, scene_
 from planner.propagation import Propagator
 from planner.rrt import static_scene, weighted_distance
 
-from conftest import base_scene_dict
+from conftest import assert_actions_tile_states, base_scene_dict
 
 
 def easy_scene(**goal):
@@ -40,13 +40,7 @@ def test_pc_rrt_solves_and_its_states_follow_the_physics(solved):
     final = result.states[-1]
     assert np.hypot(*(final.poses[target, :2] - np.array(scene.goal.position))) <= scene.goal.radius
     assert result.states[0].q.tolist() == list(scene.robot.start)
-    # actions tile the path: consecutive, each with its duration in physics steps
-    assert result.actions[0].start == 0 and result.actions[-1].end == len(result.states) - 1
-    for a, b in zip(result.actions, result.actions[1:]):
-        assert a.end == b.start
-    dt = planner.PlannerSettings().physics.step_duration
-    for a in result.actions:
-        assert round(a.action.duration / dt) == a.end - a.start
+    assert_actions_tile_states(result)   # consecutive, each with its duration in physics steps
     # every state is on the push plane, valid, and the hand moved no faster than the bound
     prop = Propagator(scene)
     world = prop.model.world

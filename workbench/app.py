@@ -73,6 +73,7 @@ class Workbench:
         self.history: list[PlanResult] = []   # plans; the last is the current one, the one before it "before shortcut"
         self.showing = -1                     # index into history of the plan in the player
         self.playback: Playback | None = None
+        self._playbacks: dict[int, Playback] = {}  # by id() of a plan in history: summaries cost FK over every state
         self.playing = False
         self.last_status = ""
         self.events: list[tuple[str, Any]] = []  # final job messages, for tests and the soak check
@@ -627,11 +628,20 @@ class Workbench:
         """Shortcutting re-propagates actions: plans without them (DARRT's primitives) cannot be shortcut."""
         return bool(self.history) and self.history[-1].success and bool(self.history[-1].actions)
 
+    def _playback_of(self, plan: PlanResult) -> Playback:
+        """The plan's Playback, made once while the plan is in the history."""
+        live = {id(p) for p in self.history}
+        for key in [k for k in self._playbacks if k not in live]:
+            del self._playbacks[key]
+        if id(plan) not in self._playbacks:
+            self._playbacks[id(plan)] = Playback(plan, self.editor.robot.link_names)
+        return self._playbacks[id(plan)]
+
     def _enter_player(self, index: int) -> None:
         """Show plan ``history[index]`` in the player, at time 0."""
         plan = self.history[index]
         self.showing = index
-        self.playback = Playback(plan, self.editor.robot.link_names)
+        self.playback = self._playback_of(plan)
         pb = self.playback
         with self._silently():
             self.time_slider.max = max(pb.duration, 1e-3)
@@ -661,7 +671,7 @@ class Workbench:
             self.view.draw_paths(self.playback.object_paths())
             if len(self.history) >= 2:
                 other = self.history[-2] if self.showing == len(self.history) - 1 else self.history[-1]
-                paths = Playback(other, self.editor.robot.link_names).object_paths()
+                paths = self._playback_of(other).object_paths()
                 self.view.draw_paths(paths, "/paths_before", rgb=(150, 150, 150))
             else:
                 self.view.clear_paths("/paths_before")
@@ -677,8 +687,8 @@ class Workbench:
                 ("links that push", ", ".join(s["contact_links"]) or "none")]
         text = "| plan | |\n|---|---|\n" + "\n".join(f"| {k} | {v} |" for k, v in rows)
         if len(self.history) >= 2:
-            before = Playback(self.history[-2], self.editor.robot.link_names).summary
-            after = Playback(self.history[-1], self.editor.robot.link_names).summary
+            before = self._playback_of(self.history[-2]).summary
+            after = self._playback_of(self.history[-1]).summary
             change = 100.0 * (after["path_length_joint"] / max(before["path_length_joint"], 1e-12) - 1.0)
             text += (f"\n\n| path length | before | after |\n|---|---|---|\n"
                      f"| joints (rad) | {before['path_length_joint']:.2f} | {after['path_length_joint']:.2f} ({change:+.0f}%) |\n"
@@ -794,7 +804,7 @@ class Workbench:
                    "k": int(self.k.value), "object_contact": bool(self.object_contact.value)}
         self._start_job("shortcut", payload)
         self.shortcut_bar.value = 0.0
-        before = plan.stats.get("path_length_joint") or Playback(plan, self.editor.robot.link_names).summary["path_length_joint"]
+        before = plan.stats.get("path_length_joint") or self._playback_of(plan).summary["path_length_joint"]
         self._shortcut_original = float(before)
         self.shortcut_status.content = f"Shortcutting for {_fmt(self._shortcut_budget)}… original path {before:.2f} rad"
 
