@@ -14,22 +14,22 @@ from __future__ import annotations
 from dataclasses import replace as _replace
 from typing import Callable
 
+from . import darrt as _darrt  # noqa: F401  (registers darrt)
+from . import rrt as _rrt  # noqa: F401  (registers pc_rrt and static_rrt)
+from .errors import RearrangementError
+from .peers import ompl_rrt as _ompl_rrt  # noqa: F401  (registers ompl_rrt; imports ompl only when it runs)
 from .plan_file import load_plan, save_plan
-from .rrt import Cancel, PlannerSettings, PlanResult, PlanState, plan_rrt
+from .registry import planner_info, planner_runner
+from .rrt import Cancel, PlannerSettings, PlanResult, PlanState
 from .scene import Scene
 from .shortcut import replay_plan, shortcut_plan
 
-__all__ = ["plan", "shortcut", "replay", "save_plan", "load_plan", "ALGORITHMS"]
-
-ALGORITHMS = ("pc_rrt", "static_rrt", "darrt", "ompl_rrt")
-"""``pc_rrt``: the paper's planner; ``static_rrt`` and ``darrt``: its baselines (Sec. V-A1);
-``ompl_rrt``: OMPL's control-based RRT on our physics (optional extra ``peers``)."""
-
+__all__ = ["plan", "check_start", "shortcut", "replay", "save_plan", "load_plan"]
 
 def plan(scene: Scene, algorithm: str = "pc_rrt", *, time_budget: float = 60.0, max_iterations: int | None = None,
          seed: int | None = 0, settings: PlannerSettings | None = None, progress: Callable[[dict], None] | None = None,
          cancel: Cancel | None = None) -> PlanResult:
-    """Plan a rearrangement with one of :data:`ALGORITHMS`.
+    """Plan a rearrangement with one of the registered planners (:func:`planner.planners`).
 
     ``progress`` is called about twice a second with ``elapsed``, ``iterations``, ``tree_size``,
     ``propagations_per_second`` and ``best_goal_distance``, and the tree nodes added since the
@@ -37,23 +37,26 @@ def plan(scene: Scene, algorithm: str = "pc_rrt", *, time_budget: float = 60.0, 
     (None for a robot goal); ``cancel`` (anything with
     ``is_set()``, e.g. a ``threading.Event``) stops the search within one extension.
     """
-    settings = settings or PlannerSettings()
-    if algorithm == "darrt":
-        from .darrt import plan_darrt
+    info = planner_info(algorithm)
+    if not info.available():
+        raise RearrangementError(info.missing())
+    return planner_runner(algorithm)(scene, time_budget=time_budget, max_iterations=max_iterations, seed=seed,
+                                     settings=settings or PlannerSettings(), progress=progress, cancel=cancel)
 
-        return plan_darrt(scene, time_budget=time_budget, max_iterations=max_iterations, seed=seed, settings=settings,
-                          progress=progress, cancel=cancel)
-    if algorithm == "ompl_rrt":
-        from .peers.ompl_rrt import plan_ompl_rrt
 
-        return plan_ompl_rrt(scene, time_budget=time_budget, max_iterations=max_iterations, seed=seed, settings=settings,
-                             progress=progress, cancel=cancel)
-    if algorithm not in ALGORITHMS:
-        from .errors import RearrangementError
+def check_start(scene: Scene, settings: PlannerSettings | None = None) -> None:
+    """Run every check :func:`plan` runs on the start before it searches; raise the first failure.
 
-        raise RearrangementError(f"unknown algorithm {algorithm!r} ({', '.join(ALGORITHMS)})")
-    return plan_rrt(scene, algorithm=algorithm, time_budget=time_budget, max_iterations=max_iterations, seed=seed,
-                    settings=settings, progress=progress, cancel=cancel)
+    The start state must be in the free state space, the hand on the push plane with its paddle
+    upright, and the goal region within the arm's reach on the push plane.
+
+    Raises:
+        InvalidStateError: one line naming the scene file, the field and what is wrong.
+    """
+    from .rrt import check_problem, make_propagator
+
+    propagator, search_scene, _, _ = make_propagator(scene, "pc_rrt", settings or PlannerSettings())
+    check_problem(search_scene, propagator.model.world, propagator)
 
 
 def shortcut(scene: Scene, plan_result: PlanResult, *, time_budget: float = 15.0, max_attempts: int | None = None,

@@ -30,10 +30,9 @@ from typing import Any, Callable, Iterable
 
 from .errors import RearrangementError
 
-__all__ = ["BENCH_FORMAT", "Trial", "plan_trials", "run_trial", "run_bench", "load_trials", "ALGORITHMS"]
+__all__ = ["BENCH_FORMAT", "Trial", "plan_trials", "run_trial", "run_bench", "load_trials"]
 
 BENCH_FORMAT = "rearrangement-bench/1"
-ALGORITHMS = ("pc_rrt", "static_rrt", "darrt", "ompl_rrt")
 
 
 @dataclass(frozen=True)
@@ -122,15 +121,15 @@ def check_algorithms(algorithms: Iterable[str]) -> tuple[str, ...]:
     algs = tuple(a.strip() for a in algorithms if a.strip())
     if not algs:
         raise RearrangementError("--algorithms: name at least one planner")
+    from . import api  # noqa: F401  (registers the built-in planners)
+    from .registry import planner_names, planners
+
+    known = {p.name: p for p in planners()}
     for a in algs:
-        if a not in ALGORITHMS:
-            raise RearrangementError(f"--algorithms: unknown planner {a!r} (known: {', '.join(ALGORITHMS)})")
-    if "ompl_rrt" in algs:
-        try:
-            import ompl  # noqa: F401
-        except ImportError:
-            raise RearrangementError("--algorithms ompl_rrt needs the optional OMPL package: "
-                                     "pip install 'whole-arm-rearrangement[peers]'") from None
+        if a not in known:
+            raise RearrangementError(f"--algorithms: unknown planner {a!r} (known: {', '.join(planner_names())})")
+        if not known[a].available():
+            raise RearrangementError(f"--algorithms {a}: {known[a].missing()}")
     return algs
 
 

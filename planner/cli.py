@@ -28,8 +28,8 @@ from typing import Sequence
 
 import numpy as np
 
-from .api import ALGORITHMS
 from .errors import RearrangementError
+from .registry import planner_names
 from .scene import ObjectGoal, Scene, load_scene
 
 __all__ = ["main"]
@@ -219,7 +219,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Plan with PC-RRT (the paper's planner) or Static RRT. Exit 0 when solved, "
                                    "1 when not solved within the budget, 2 on bad input.")
     p.add_argument("scene", type=Path, metavar="SCENE")
-    p.add_argument("--algorithm", choices=list(ALGORITHMS), default="pc_rrt")
+    p.add_argument("--algorithm", choices=list(planner_names()), default="pc_rrt")
     p.add_argument("--budget", type=_positive, default=60.0, metavar="SECONDS", help="time budget (default 60)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--out", type=Path, default=None, metavar="FILE", help="plan file (default: SCENE.plan.json)")
@@ -258,7 +258,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "OUT/trials.jsonl at once, so an interrupted run resumes where it stopped.")
     b.add_argument("--scenes", type=Path, required=True, metavar="DIR", help="folder of scene files")
     b.add_argument("--algorithms", default="pc_rrt,static_rrt,darrt", metavar="A,B,...",
-                   help=f"planners, comma-separated (of {', '.join(ALGORITHMS)}; default pc_rrt,static_rrt,darrt)")
+                   help=f"planners, comma-separated (of {', '.join(planner_names())}; default pc_rrt,static_rrt,darrt)")
     b.add_argument("--runs", type=int, default=20, help="runs per scene and planner (default 20)")
     b.add_argument("--budget", type=_positive, default=300.0, metavar="SECONDS", help="time budget per trial (default 300)")
     b.add_argument("--shortcut", type=float, default=5.0, metavar="SECONDS",

@@ -32,6 +32,7 @@ import numpy as np
 from .collision import CollisionSettings, CollisionWorld
 from .errors import RearrangementError
 from .propagation import Propagator
+from .registry import PlannerInfo, register
 from .rrt import Cancel, PlannerSettings, PlanResult, PlanState, check_problem, goal_distance, path_metrics
 from .scene import ObjectGoal, Scene
 
@@ -344,3 +345,7 @@ def plan_darrt(scene: Scene, *, time_budget: float = 60.0, max_iterations: int |
                     "physics_steps": counters["steps"]}
     result.stats.update(path_metrics(scene, result.states))
     return result
+
+
+register(PlannerInfo("darrt", "DARRT", "the paper's second baseline: an RRT over rigid, caged pushes and transit moves "
+                     "(Barry et al. 2012)", replays=False, shortcuts=False, color="#1f77b4"), plan_darrt)

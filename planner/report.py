@@ -58,8 +58,6 @@ Z95 = 1.959963984540054
 ALPHA = 0.05
 N_BOOT = 2000
 
-LABELS = {"pc_rrt": "PC-RRT", "static_rrt": "Static RRT", "darrt": "DARRT", "ompl_rrt": "OMPL RRT"}
-COLORS = {"pc_rrt": "#2ca02c", "static_rrt": "#9467bd", "darrt": "#1f77b4", "ompl_rrt": "#ff7f0e"}
 _SPARE_COLORS = ["#d62728", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"]
 
 # The paper's numbers (King et al., ICRA 2015, Sec. V), used by the "compare with the paper" table.
@@ -99,8 +97,18 @@ class BenchResults:
     warnings: list[str] = field(default_factory=list)
 
 
+def _registered(algorithm: str):
+    """The registry's entry for a planner, or None (results may name a planner this install lacks)."""
+    from . import api  # noqa: F401  (registers the built-in planners)
+    from .registry import planners
+
+    return next((p for p in planners() if p.name == algorithm), None)
+
+
 def label(algorithm: str) -> str:
-    return LABELS.get(algorithm, algorithm)
+    """The planner's label for people (the registry's), or its name if it is not registered."""
+    info = _registered(algorithm)
+    return info.label if info is not None else algorithm
 
 
 def _is_number(v: Any) -> bool:
@@ -821,7 +829,7 @@ def _num(x: float | None, digits: int = 1) -> str:
 
 def _colors(algorithms: Sequence[str]) -> dict[str, str]:
     spare = iter(_SPARE_COLORS * 3)
-    return {a: COLORS.get(a) or next(spare) for a in algorithms}
+    return {a: (info.color if (info := _registered(a)) is not None else next(spare)) for a in algorithms}
 
 
 def _group_labels(s: dict) -> list[tuple[str, str]]:

@@ -28,6 +28,7 @@ from .collision import CollisionSettings, CollisionWorld
 from .errors import InvalidStateError, RearrangementError
 from .physics import PhysicsSettings, PushingModel
 from .propagation import Action, ActionBounds, Propagation, PropagatedStep, Propagator
+from .registry import PlannerInfo, register
 from .scene import ObjectGoal, Obstacle, RobotGoal, Scene
 
 __all__ = ["PlannerSettings", "PlanResult", "PlanState", "PlanAction", "Tree", "weighted_distance", "plan_rrt", "make_propagator", "static_scene", "goal_distance"]
@@ -443,3 +444,11 @@ def path_metrics(scene: Scene, states: list[PlanState]) -> dict:
         "path_length_hand": float(np.linalg.norm(np.diff(hand, axis=0), axis=1).sum()),
         "object_displacement": float(np.linalg.norm(np.diff(P[:, :, :2], axis=0), axis=2).sum()) if P.size else 0.0,
     }
+
+
+register(PlannerInfo("pc_rrt", "PC-RRT", "the paper's planner: a kinodynamic RRT through the pushing physics (Alg. 1)",
+                     color="#2ca02c"),
+         lambda scene, **kw: plan_rrt(scene, algorithm="pc_rrt", **kw))
+register(PlannerInfo("static_rrt", "Static RRT", "the paper's first baseline: PC-RRT with every object but the goal "
+                     "object static", color="#9467bd"),
+         lambda scene, **kw: plan_rrt(scene, algorithm="static_rrt", **kw))

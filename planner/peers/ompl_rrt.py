@@ -92,6 +92,7 @@ from ..rrt import (
     goal_distance,
     make_propagator,
 )
+from ..registry import PlannerInfo, register
 from ..scene import ObjectGoal, Scene
 
 __all__ = ["OMPL_MISSING", "plan_ompl_rrt"]
@@ -444,3 +445,7 @@ def _ompl_version() -> str:
         return version("ompl")
     except PackageNotFoundError:  # pragma: no cover - a build without metadata
         return "unknown"
+
+
+register(PlannerInfo("ompl_rrt", "OMPL RRT", "OMPL's control-based RRT driven by this package's physics (a peer)",
+                     extra="peers", module="ompl", color="#ff7f0e"), plan_ompl_rrt)

@@ -1,0 +1,91 @@
+"""The planner registry: every planner this package can run, listed once.
+
+Each planner registers a :class:`PlannerInfo` (its name, a label for people, whether its plans
+replay through the physics and can be shortcut, and which optional extra it needs) with the
+function that runs it. :func:`planner.plan`, the command line's ``--algorithm`` choices,
+``rearrange bench``, the report and the workbench's list all read :func:`planners`.
+
+>>> [p.name for p in planners()]                                      # doctest: +SKIP
+['pc_rrt', 'static_rrt', 'darrt', 'ompl_rrt']
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from .errors import RearrangementError
+
+__all__ = ["PlannerInfo", "register", "planners", "planner_info", "planner_names", "planner_runner"]
+
+
+@dataclass(frozen=True)
+class PlannerInfo:
+    """What the rest of the package needs to know about one planner.
+
+    Attributes:
+        name: the name users pass (``--algorithm NAME``); lower case, no spaces.
+        label: the name shown to people (figures, the workbench).
+        description: one line: what it is.
+        replays: its plans hold actions that re-propagate through the physics to the same states.
+        shortcuts: its plans can be shortcut (Sec. IV); implies ``replays``.
+        extra: the optional extra it needs (``pip install 'whole-arm-rearrangement[EXTRA]'``), or None.
+        module: the module that extra provides, imported to tell whether the planner is available.
+        color: its colour in figures (``"#rrggbb"``).
+    """
+
+    name: str
+    label: str
+    description: str
+    replays: bool = True
+    shortcuts: bool = True
+    extra: str | None = None
+    module: str | None = None
+    color: str = "#7f7f7f"
+
+    def available(self) -> bool:
+        """Whether the optional package it needs (if any) is installed."""
+        return self.module is None or importlib.util.find_spec(self.module) is not None
+
+    def missing(self) -> str:
+        """The one-line install hint when it is not available (empty when it is)."""
+        if self.available():
+            return ""
+        return f"{self.name} needs the optional {self.module} package: pip install 'whole-arm-rearrangement[{self.extra}]'"
+
+
+_REGISTRY: dict[str, tuple[PlannerInfo, Callable]] = {}
+
+
+def register(info: PlannerInfo, run: Callable) -> PlannerInfo:
+    """Add a planner; ``run`` is called by :func:`planner.plan`. A name may be registered once."""
+    if info.name in _REGISTRY:
+        raise ValueError(f"a planner called {info.name!r} is already registered")
+    if info.shortcuts and not info.replays:
+        raise ValueError(f"{info.name}: a planner whose plans do not replay cannot shortcut them")
+    _REGISTRY[info.name] = (info, run)
+    return info
+
+
+def planners() -> tuple[PlannerInfo, ...]:
+    """Every registered planner, in registration order (the paper's first)."""
+    return tuple(info for info, _ in _REGISTRY.values())
+
+
+def planner_names() -> tuple[str, ...]:
+    """The names of every registered planner."""
+    return tuple(p.name for p in planners())
+
+
+def planner_info(name: str) -> PlannerInfo:
+    """The registered planner called ``name``; :class:`RearrangementError` naming the known ones otherwise."""
+    if name not in _REGISTRY:
+        raise RearrangementError(f"unknown algorithm {name!r} (known: {', '.join(_REGISTRY)})")
+    return _REGISTRY[name][0]
+
+
+def planner_runner(name: str) -> Callable:
+    """The function that runs the planner called ``name``."""
+    planner_info(name)
+    return _REGISTRY[name][1]
