@@ -1,4 +1,4 @@
-"""`planner.report.make_report`: figures and a Markdown summary from synthetic benchmark results."""
+"""`planner.experiments.report.make_report`: figures and a Markdown summary from synthetic benchmark results."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ import pytest
 pytest.importorskip("matplotlib")
 
 from planner.errors import RearrangementError
-from planner.report import (
+from planner.experiments.report import (
     cochran_q,
     expected_success,
     holm,
@@ -253,6 +253,6 @@ def test_bad_records_are_errors(tmp_path):
 
 
 def test_import_does_not_load_matplotlib():
-    code = "import sys, planner.report; assert 'matplotlib' not in sys.modules, 'matplotlib imported'"
+    code = "import sys, planner.experiments.report; assert 'matplotlib' not in sys.modules, 'matplotlib imported'"
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
     assert result.returncode == 0, result.stderr
