@@ -10,7 +10,7 @@ from typing import Callable
 
 
 def describe() -> str:
-    from planner.bench import cpu_name
+    from planner.experiments.bench import cpu_name
 
     return f"{cpu_name()}, {os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()} {platform.release()}"
 

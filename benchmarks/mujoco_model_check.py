@@ -3,7 +3,7 @@
 For a box and a cylinder, pushed centrally and off-centre by the paddle for ``--length`` metres
 at the planner's push speed, compare the object's final displacement and rotation predicted by
 ``planner.physics`` with what MuJoCo does when the same joint trajectory is executed open-loop
-(``planner.mujoco_execution``). Target: displacement error under 10% of the push length.
+(``planner.execution.mujoco``). Target: displacement error under 10% of the push length.
 
 Usage: ``.venv/bin/python benchmarks/mujoco_model_check.py [--length 0.08] [--slowdown 2]``
 """
@@ -24,8 +24,8 @@ from _machine import describe  # noqa: E402
 
 import planner  # noqa: E402
 from planner import PlanResult, PlanState  # noqa: E402
-from planner.mujoco_execution import ExecutionSettings, execute_plan  # noqa: E402
-from planner.propagation import Action, Propagator  # noqa: E402
+from planner.execution.mujoco import ExecutionSettings, execute_plan  # noqa: E402
+from planner.planning.propagation import Action, Propagator  # noqa: E402
 from planner.scene import MovableObject, ObjectGoal  # noqa: E402
 
 # The paddle's face is 14 cm wide: centred on an 8 cm box it covers the whole face (a stable push,

@@ -21,7 +21,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from _machine import describe  # noqa: E402
 
 import planner  # noqa: E402
-from planner.mujoco_execution import parse_perturbation, run_trials  # noqa: E402
+from planner.execution.mujoco import parse_perturbation, run_trials  # noqa: E402
 
 SCENES = ["low_clutter", "table_edge", "high_clutter", "seven_objects"]
 PERTURB = "friction=0.2,mass=0.2,pose=0.005"

@@ -28,8 +28,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import describe, median_seconds  # noqa: E402
 
 from planner import load_scene, scenes_dir  # noqa: E402
-from planner.propagation import Action, ActionBounds, Propagator  # noqa: E402
-from planner.rrt import Tree  # noqa: E402
+from planner.planning.propagation import Action, ActionBounds, Propagator  # noqa: E402
+from planner.planning.rrt import Tree  # noqa: E402
 
 
 def main() -> None:

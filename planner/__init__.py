@@ -12,18 +12,18 @@ MuJoCo. Everything a user (or the workbench) needs is importable from here:
 ['pc_rrt', 'static_rrt', 'darrt', 'ompl_rrt']
 """
 
-from .analysis import ContactInterval, Segment, contact_intervals, plan_summary, segments
+from .planning.analysis import ContactInterval, Segment, contact_intervals, plan_summary, segments
 from .api import check_start, load_plan, plan, replay, save_plan, shortcut
 from .collision import CollisionSettings, CollisionWorld, Contact, Violation
 from .errors import InvalidStateError, RearrangementError, RobotModelError, SceneError
-from .mujoco_execution import ExecutionSettings, Perturbation, TrialResult, execute_plan, parse_perturbation, run_trials
+from .execution.mujoco import ExecutionSettings, Perturbation, TrialResult, execute_plan, parse_perturbation, run_trials
 from .physics import PhysicsSettings
-from .plan_file import PlanFileError, plan_from_dict, plan_to_dict
-from .propagation import Action, ActionBounds, Propagator
+from .planning.plan_file import PlanFileError, plan_from_dict, plan_to_dict
+from .planning.propagation import Action, ActionBounds, Propagator
 from .registry import PlannerInfo, planner_info, planners, register
 from .resources import data_root, scenes_dir, shipped_scenes, static_dir
-from .robot import Robot, RobotDescription, load_robot_description
-from .rrt import PlannerSettings, PlanResult, PlanState
+from .scene.robot import Robot, RobotDescription, load_robot_description
+from .planning.rrt import PlannerSettings, PlanResult, PlanState
 from .scene import (
     PALETTE,
     PRESSURES,
@@ -40,8 +40,8 @@ from .scene import (
     scene_from_dict,
     scene_to_dict,
 )
-from .scene_generator import random_scene
-from .shapes import load_mesh
+from .experiments.generator import random_scene
+from .scene.shapes import load_mesh
 
 __all__ = [
     # planning

@@ -14,15 +14,15 @@ from __future__ import annotations
 from dataclasses import replace as _replace
 from typing import Callable
 
-from . import darrt as _darrt  # noqa: F401  (registers darrt)
-from . import rrt as _rrt  # noqa: F401  (registers pc_rrt and static_rrt)
+from .planning import darrt as _darrt  # noqa: F401  (registers darrt)
+from .planning import rrt as _rrt  # noqa: F401  (registers pc_rrt and static_rrt)
 from .errors import RearrangementError
-from .peers import ompl_rrt as _ompl_rrt  # noqa: F401  (registers ompl_rrt; imports ompl only when it runs)
-from .plan_file import load_plan, save_plan
+from .planning.peers import ompl_rrt as _ompl_rrt  # noqa: F401  (registers ompl_rrt; imports ompl only when it runs)
+from .planning.plan_file import load_plan, save_plan
 from .registry import planner_info, planner_runner
-from .rrt import Cancel, PlannerSettings, PlanResult, PlanState
+from .planning.rrt import Cancel, PlannerSettings, PlanResult, PlanState
 from .scene import Scene
-from .shortcut import replay_plan, shortcut_plan
+from .planning.shortcut import replay_plan, shortcut_plan
 
 __all__ = ["plan", "check_start", "shortcut", "replay", "save_plan", "load_plan"]
 
@@ -53,7 +53,7 @@ def check_start(scene: Scene, settings: PlannerSettings | None = None) -> None:
     Raises:
         InvalidStateError: one line naming the scene file, the field and what is wrong.
     """
-    from .rrt import check_problem, make_propagator
+    from .planning.rrt import check_problem, make_propagator
 
     propagator, search_scene, _, _ = make_propagator(scene, "pc_rrt", settings or PlannerSettings())
     check_problem(search_scene, propagator.model.world, propagator)

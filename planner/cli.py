@@ -186,7 +186,7 @@ def _cmd_shortcut(args: argparse.Namespace) -> int:
 
 def _cmd_replay(args: argparse.Namespace) -> int:
     from .api import load_plan, replay
-    from .rrt import goal_distance
+    from .planning.rrt import goal_distance
 
     stored = load_plan(args.plan)
     states = replay(stored.scene, stored)
@@ -307,7 +307,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _cmd_scenes_generate(args: argparse.Namespace) -> int:
-    from .scene_generator import generate_scenes, parse_range, write_scenes
+    from .experiments.generator import generate_scenes, parse_range, write_scenes
 
     objects = parse_range(args.objects)
     scenes = generate_scenes(args.count, objects, args.seed)
@@ -317,12 +317,12 @@ def _cmd_scenes_generate(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from .bench import run_bench, summarise
+    from .experiments.bench import run_bench, summarise
 
     algorithms = args.algorithms.split(",")
     records = run_bench(args.scenes, algorithms, args.runs, args.budget, args.out, shortcut_budget=args.shortcut,
                         seed=args.seed, executor=args.executor, scheduler=args.scheduler, workers=args.workers)
-    from .bench import load_trials
+    from .experiments.bench import load_trials
 
     everything, bad = load_trials(args.out)
     print(f"{len(records)} trials run now; {len(everything)} in {args.out / 'trials.jsonl'}"
@@ -333,7 +333,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from .report import make_report
+    from .experiments.report import make_report
 
     path = make_report(args.results, args.out)
     print(f"wrote {path}")
@@ -345,8 +345,8 @@ def _cmd_execute(args: argparse.Namespace) -> int:
     import os
     import tempfile
 
-    from .mujoco_execution import ExecutionSettings, parse_perturbation, require_mujoco, run_trials
-    from .plan_file import load_plan
+    from .execution.mujoco import ExecutionSettings, parse_perturbation, require_mujoco, run_trials
+    from .planning.plan_file import load_plan
 
     perturbation = parse_perturbation(args.perturb)
     if not args.slowdown > 0:

@@ -28,9 +28,9 @@ import fcl
 import numpy as np
 
 from .errors import RobotModelError
-from .robot import Robot
+from .scene.robot import Robot
 from .scene import Scene, build_robot
-from .shapes import load_mesh
+from .scene.shapes import load_mesh
 
 __all__ = ["CollisionSettings", "Contact", "Violation", "CollisionWorld", "DEFAULT_PENETRATION_TOLERANCE"]
 

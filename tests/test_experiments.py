@@ -15,17 +15,17 @@ import yaml
 
 import planner
 from planner import CollisionWorld, RearrangementError, load_scene, scene_to_dict
-from planner.bench import load_trials, run_bench
-from planner.darrt import plan_darrt
-from planner.rrt import goal_distance
-from planner.scene_generator import GOAL, generate_scenes, parse_range, write_scenes
+from planner.experiments.bench import load_trials, run_bench
+from planner.planning.darrt import plan_darrt
+from planner.planning.rrt import goal_distance
+from planner.experiments.generator import GOAL, generate_scenes, parse_range, write_scenes
 
 DATA = Path(__file__).parent / "data"
 
 try:
     import ompl  # noqa: F401
 
-    import planner.peers.ompl_rrt  # noqa: F401
+    import planner.planning.peers.ompl_rrt  # noqa: F401
     PLANNERS = ["pc_rrt", "static_rrt", "darrt", "ompl_rrt"]
 except ImportError:  # the optional peer is not installed: the other planners are still exercised
     PLANNERS = ["pc_rrt", "static_rrt", "darrt"]
@@ -192,14 +192,14 @@ def test_the_same_trials_run_on_a_dask_cluster(small_set: Path, tmp_path: Path) 
         out = tmp_path / "dask"
         records = run_bench(small_set, PLANNERS, 2, 5.0, out, shortcut_budget=1.0, executor="dask",
                             scheduler=cluster.scheduler_address, progress=False)
-    local = {t.trial for t in planner.bench.plan_trials(small_set, PLANNERS, 2, 5.0, 1.0)[1]}
+    local = {t.trial for t in planner.experiments.bench.plan_trials(small_set, PLANNERS, 2, 5.0, 1.0)[1]}
     assert {r["trial"] for r in records} == local
     assert load_trials(out)[0] == records
     assert any(r["success"] for r in records if r["algorithm"] == "pc_rrt")
 
 
 def test_the_report_is_written_from_benchmark_results(local_results: Path, tmp_path: Path) -> None:
-    report = pytest.importorskip("planner.report")
+    report = pytest.importorskip("planner.experiments.report")
     pytest.importorskip("matplotlib")
     summary = report.make_report(local_results, tmp_path / "report")
     text = Path(summary).read_text()

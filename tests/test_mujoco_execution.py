@@ -14,7 +14,7 @@ mujoco = pytest.importorskip("mujoco", reason="the optional mujoco extra is not 
 
 import planner  # noqa: E402
 from planner import PlanResult, PlanState, RearrangementError  # noqa: E402
-from planner.mujoco_execution import (  # noqa: E402
+from planner.execution.mujoco import (  # noqa: E402
     ExecutionSettings,
     Perturbation,
     build_mjcf,
@@ -115,7 +115,7 @@ def test_execute_command_exit_codes_and_report(run_cli, tmp_path: Path) -> None:
 
 
 def test_a_missing_mujoco_package_says_how_to_install_it(monkeypatch) -> None:
-    from planner.mujoco_execution import require_mujoco
+    from planner.execution.mujoco import require_mujoco
 
     monkeypatch.setitem(sys.modules, "mujoco", None)   # what an absent package looks like to import
     with pytest.raises(RearrangementError, match=r"pip install 'whole-arm-rearrangement\[mujoco\]'"):

@@ -16,7 +16,7 @@ from conftest import assert_actions_tile_states, base_scene_dict
 
 import planner
 from planner import InvalidStateError, PlannerSettings, RearrangementError, scene_from_dict
-from planner.peers import OMPL_MISSING, plan_ompl_rrt
+from planner.planning.peers import OMPL_MISSING, plan_ompl_rrt
 
 FIRST_PUSH = Path(__file__).resolve().parent / "data" / "first_push.yaml"
 

@@ -11,8 +11,8 @@ import pytest
 
 import planner
 from planner import InvalidStateError, PlanFileError, RearrangementError, scene_from_dict
-from planner.propagation import Propagator
-from planner.rrt import static_scene, weighted_distance
+from planner.planning.propagation import Propagator
+from planner.planning.rrt import static_scene, weighted_distance
 
 from conftest import assert_actions_tile_states, base_scene_dict
 

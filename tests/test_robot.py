@@ -10,7 +10,7 @@ import pinocchio as pin
 import pytest
 
 from planner import CollisionWorld, Robot, RobotModelError, SceneError, load_scene, scene_from_dict
-from planner.robot import load_robot_description
+from planner.scene.robot import load_robot_description
 
 from conftest import SCENES, base_scene_dict
 

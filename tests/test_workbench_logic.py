@@ -16,10 +16,7 @@ import pytest
 
 import planner
 from planner import CollisionWorld, load_scene, scene_to_dict
-from planner.analysis import contact_intervals, plan_summary, segments
-from planner.plan_file import PlanFileError
-from planner.propagation import Propagator
-from planner.rrt import PlanState
+from planner import PlanFileError, PlanState, Propagator, contact_intervals, plan_summary, segments
 from workbench.editor import EditError, SceneEditor
 from workbench.files import Workspace, WorkspaceError, check_name
 from workbench.jobs import BackgroundJob

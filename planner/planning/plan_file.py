@@ -19,10 +19,10 @@ from typing import Any
 
 import numpy as np
 
-from .errors import RearrangementError
+from ..errors import RearrangementError
 from .propagation import Action
 from .rrt import PlanAction, PlanResult, PlanState
-from .scene import Scene, scene_from_dict, scene_to_dict
+from ..scene import Scene, scene_from_dict, scene_to_dict
 
 __all__ = ["PLAN_FORMAT", "PlanFileError", "save_plan", "load_plan", "plan_to_dict", "plan_from_dict"]
 
@@ -35,7 +35,7 @@ class PlanFileError(RearrangementError):
 
 def plan_to_dict(plan: PlanResult, base_dir: str | Path | None = None) -> dict:
     """Return the plan as plain values (the JSON document)."""
-    from .scene import build_robot
+    from ..scene import build_robot
 
     robot = build_robot(plan.scene)
     return {

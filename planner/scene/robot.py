@@ -24,8 +24,8 @@ import numpy as np
 import pinocchio as pin
 import yaml
 
-from .errors import RobotModelError
-from .resources import robots_dir, shipped_robot_names
+from ..errors import RobotModelError
+from ..resources import robots_dir, shipped_robot_names
 
 __all__ = ["RobotDescription", "Robot", "load_robot_description", "base_transform"]
 

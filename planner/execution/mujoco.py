@@ -31,9 +31,9 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .errors import RearrangementError
-from .rrt import PlanResult
-from .scene import ObjectGoal, Scene, build_robot
+from ..errors import RearrangementError
+from ..planning.rrt import PlanResult
+from ..scene import ObjectGoal, Scene, build_robot
 
 __all__ = ["Perturbation", "ExecutionSettings", "TrialResult", "parse_perturbation", "build_mjcf", "execute_plan",
            "run_trials", "require_mujoco"]

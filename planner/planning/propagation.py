@@ -21,8 +21,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from .physics import PhysicsSettings, PushingModel
-from .scene import Scene
+from ..physics import PhysicsSettings, PushingModel
+from ..scene import Scene
 
 __all__ = ["Action", "ActionBounds", "Propagation", "Propagator", "PropagatedStep"]
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .rrt import PlanState, path_metrics
-from .scene import Scene
+from ..scene import Scene
 
 __all__ = ["ContactInterval", "Segment", "contact_intervals", "plan_summary", "segments"]
 

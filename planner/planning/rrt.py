@@ -24,12 +24,12 @@ from typing import Callable, Protocol
 
 import numpy as np
 
-from .collision import CollisionSettings, CollisionWorld
-from .errors import InvalidStateError, RearrangementError
-from .physics import PhysicsSettings, PushingModel
+from ..collision import CollisionSettings, CollisionWorld
+from ..errors import InvalidStateError, RearrangementError
+from ..physics import PhysicsSettings, PushingModel
 from .propagation import Action, ActionBounds, Propagation, PropagatedStep, Propagator
-from .registry import PlannerInfo, register
-from .scene import ObjectGoal, Obstacle, RobotGoal, Scene
+from ..registry import PlannerInfo, register
+from ..scene import ObjectGoal, Obstacle, RobotGoal, Scene
 
 __all__ = ["PlannerSettings", "PlanResult", "PlanState", "PlanAction", "Tree", "weighted_distance", "plan_rrt", "make_propagator", "static_scene", "goal_distance"]
 
@@ -433,7 +433,7 @@ def path_metrics(scene: Scene, states: list[PlanState]) -> dict:
     """Manipulator path length (joint space, rad; end effector, m) and total object displacement (m)."""
     if len(states) < 2:
         return {"path_length_joint": 0.0, "path_length_hand": 0.0, "object_displacement": 0.0}
-    from .scene import build_robot
+    from ..scene import build_robot
 
     robot = build_robot(scene)
     Q = np.array([s.q for s in states])

@@ -77,7 +77,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..errors import RearrangementError
+from ...errors import RearrangementError
 from ..propagation import Action
 from ..rrt import (
     Cancel,
@@ -92,8 +92,8 @@ from ..rrt import (
     goal_distance,
     make_propagator,
 )
-from ..registry import PlannerInfo, register
-from ..scene import ObjectGoal, Scene
+from ...registry import PlannerInfo, register
+from ...scene import ObjectGoal, Scene
 
 __all__ = ["OMPL_MISSING", "plan_ompl_rrt"]
 
@@ -205,29 +205,30 @@ def _solve(ob, oc, ou, scene, search_scene, propagator, world, model, robot, q0,
         headings.setBounds(real_bounds([-1e4] * m, [1e4] * m))
         space.addSubspace(headings, 0.0)
 
+    # States are read and written through their real values, in the compound's order (the arm's
+    # joints; x, y, yaw of each object; the unwrapped headings), never through ``state[i]``: the
+    # nanobind bindings sometimes hand a component back as the base ``CompoundState`` instead of
+    # its SE(2) type, which has no ``getX`` (a failure seen only now and then, in fresh processes).
+    space.computeLocations()  # where copyFromReals / getValueAddressAtIndex find each value (calling setup() here changed the seeded search)
+    dim = space.getDimension()
+    value = space.getValueAddressAtIndex
+
     def read(state) -> tuple[np.ndarray, np.ndarray]:
-        arm = state[0]
-        q = np.array([arm[i] for i in range(nq)])
+        reals = [value(state, i) for i in range(dim)]
+        q = np.array(reals[:nq])
         poses = np.empty((m, 3))
         if m:
-            raw = state[m + 1]
-            for j in range(m):
-                s = state[1 + j]
-                poses[j, 0], poses[j, 1], poses[j, 2] = s.getX(), s.getY(), raw[j]
+            se2 = np.array(reals[nq:nq + 3 * m]).reshape(m, 3)
+            poses[:, :2] = se2[:, :2]
+            poses[:, 2] = reals[nq + 3 * m:]
         return q, poses
 
     def write(state, q: np.ndarray, poses: np.ndarray) -> None:
-        arm = state[0]
-        for i, v in enumerate(q.tolist()):
-            arm[i] = v
-        if m:
-            raw = state[m + 1]
-            for j, (x, y, th) in enumerate(poses.tolist()):
-                s = state[1 + j]
-                s.setX(x)
-                s.setY(y)
-                s.setYaw(_wrap(th))
-                raw[j] = th
+        reals = q.tolist()
+        for x, y, th in poses.tolist():
+            reals += (x, y, _wrap(th))
+        reals += poses[:, 2].tolist()
+        space.copyFromReals(state, reals)
 
     # ---------------------------------------------------------------- controls
     control_space = oc.RealVectorControlSpace(space, 3 + nq)
@@ -249,8 +250,10 @@ def _solve(ob, oc, ou, scene, search_scene, propagator, world, model, robot, q0,
     def reached(q: np.ndarray, poses: np.ndarray) -> bool:
         return goal_distance(search_scene, q, poses) == 0.0
 
+    nan_state = [math.nan] * dim
+
     def mark_invalid(state) -> None:
-        state[0][0] = math.nan
+        space.copyFromReals(state, nan_state)
         st["last_valid"] = None
 
     def propagate(state, control, duration, out) -> None:

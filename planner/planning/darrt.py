@@ -29,12 +29,12 @@ from typing import Callable
 
 import numpy as np
 
-from .collision import CollisionSettings, CollisionWorld
-from .errors import RearrangementError
+from ..collision import CollisionSettings, CollisionWorld
+from ..errors import RearrangementError
 from .propagation import Propagator
-from .registry import PlannerInfo, register
+from ..registry import PlannerInfo, register
 from .rrt import Cancel, PlannerSettings, PlanResult, PlanState, check_problem, goal_distance, path_metrics
-from .scene import ObjectGoal, Scene
+from ..scene import ObjectGoal, Scene
 
 __all__ = ["DarrtSettings", "plan_darrt", "rrt_connect"]
 

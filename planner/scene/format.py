@@ -45,8 +45,8 @@ from typing import Any, Iterable, Sequence, Union
 import numpy as np
 import yaml
 
-from .errors import RobotModelError, SceneError
-from .resources import robots_dir, shipped_robot_names
+from ..errors import RobotModelError, SceneError
+from ..resources import robots_dir, shipped_robot_names
 from .robot import Robot, RobotDescription, load_robot_description
 from .shapes import MeshLoadError, ShapeGeometry, shape_geometry
 

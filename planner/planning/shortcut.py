@@ -15,7 +15,7 @@ from typing import Callable
 
 import numpy as np
 
-from .errors import RearrangementError
+from ..errors import RearrangementError
 from .propagation import Action, Propagator
 from .rrt import Cancel, PlanAction, PlannerSettings, PlanResult, PlanState, goal_distance, path_metrics, make_propagator
 

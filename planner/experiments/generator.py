@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .collision import CollisionWorld
-from .errors import RearrangementError
-from .scene import PALETTE, MovableObject, ObjectGoal, RobotSpec, Scene, Table, save_scene
+from ..collision import CollisionWorld
+from ..errors import RearrangementError
+from ..scene import PALETTE, MovableObject, ObjectGoal, RobotSpec, Scene, Table, save_scene
 
 __all__ = ["GeneratorSettings", "random_scene", "generate_scenes", "write_scenes", "parse_range"]
 
@@ -51,7 +51,7 @@ def parse_range(text: str) -> tuple[int, int]:
 
 
 def _robot() -> RobotSpec:
-    from .robot import load_robot_description
+    from ..scene.robot import load_robot_description
 
     d = load_robot_description("wam7")
     return RobotSpec(model="wam7", urdf=None, end_effector=d.end_effector, base=tuple(d.base),  # type: ignore[arg-type]

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
-from .errors import RearrangementError
+from ..errors import RearrangementError
 
 __all__ = ["BENCH_FORMAT", "Trial", "plan_trials", "run_trial", "run_bench", "load_trials"]
 
@@ -88,7 +88,7 @@ def code_version() -> str:
     if _CODE_VERSION is None:
         import subprocess
 
-        from . import __version__
+        from .. import __version__
 
         try:
             root = Path(__file__).resolve().parent.parent
@@ -103,7 +103,7 @@ def code_version() -> str:
 
 
 def _scenes(scenes_dir: Path) -> list[tuple[str, Path, str, int]]:
-    from .scene import load_scene
+    from ..scene import load_scene
 
     if not scenes_dir.is_dir():
         raise RearrangementError(f"--scenes {scenes_dir}: no such folder")
@@ -121,8 +121,8 @@ def check_algorithms(algorithms: Iterable[str]) -> tuple[str, ...]:
     algs = tuple(a.strip() for a in algorithms if a.strip())
     if not algs:
         raise RearrangementError("--algorithms: name at least one planner")
-    from . import api  # noqa: F401  (registers the built-in planners)
-    from .registry import planner_names, planners
+    from .. import api  # noqa: F401  (registers the built-in planners)
+    from ..registry import planner_names, planners
 
     known = {p.name: p for p in planners()}
     for a in algs:
@@ -160,8 +160,8 @@ def run_trial(trial: Trial) -> dict:
     """Plan (and shortcut a solution); return the trial's result record. Never raises for planner errors."""
     import yaml
 
-    from . import api
-    from .scene import scene_from_dict
+    from .. import api
+    from ..scene import scene_from_dict
 
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     record: dict[str, Any] = {"trial": trial.trial, "scene": trial.scene, "objects": trial.objects,

@@ -1,0 +1,1 @@
+"""Executing plans under fuller physics: MuJoCo (the paper used a real robot)."""
