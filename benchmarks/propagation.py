@@ -64,7 +64,7 @@ def main() -> None:
     pushing = sum(1 for s in r.steps if s.contacts)
     t = median_seconds(lambda: lp.propagate(q, low.start_poses(), push), 5)
     print(f"propagation, pushing:      {len(r.steps) / t:8.0f} steps/s ({1e6 * t / len(r.steps):.0f} us/step, "
-          f"{len(r.steps)} steps, {pushing} in contact; stopped: {r.stopped or 'duration reached'})")
+          f"{len(r.steps)} steps, {pushing} in contact; ended: {r.reason or r.end})")
 
     seven = load_scene(scenes_dir() / "seven_objects.yaml")
     m = len(seven.objects)

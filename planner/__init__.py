@@ -1,9 +1,11 @@
 """Whole-arm rearrangement planning on physics manifolds (King et al., ICRA 2015).
 
-The headless core: scenes, the robot (Pinocchio), collision and contact (python-fcl), the
-quasistatic pushing physics (:mod:`planner.physics`), constrained propagation on the push plane,
-the kinodynamic RRT and its baselines, shortcutting, plan files, experiments and execution in
-MuJoCo. Everything a user (or the workbench) needs is importable from here:
+The headless core: scenes and the robot (:mod:`planner.scene`), collision and contact
+(:mod:`planner.collision`), the quasistatic pushing physics (:mod:`planner.physics`), planning
+(:mod:`planner.planning`: the problem, propagation on the push plane, the kinodynamic RRT and its
+baselines, shortcutting, plan files), the experiment (:mod:`planner.experiments`) and execution
+in MuJoCo (:mod:`planner.execution`). Everything a user (or the workbench) needs is importable
+from here:
 
 >>> import planner
 >>> scene = planner.load_scene("scenes/high_clutter.yaml")                    # doctest: +SKIP
@@ -12,51 +14,83 @@ MuJoCo. Everything a user (or the workbench) needs is importable from here:
 ['pc_rrt', 'static_rrt', 'darrt', 'ompl_rrt']
 """
 
-from .planning.analysis import ContactInterval, Segment, contact_intervals, plan_summary, segments
 from .api import check_start, load_plan, plan, replay, save_plan, shortcut
-from .collision import CollisionSettings, CollisionWorld, Contact, Violation
+from .collision import CollisionSettings, CollisionWorld, Contact, ContactKind, Violation, ViolationKind
 from .errors import InvalidStateError, RearrangementError, RobotModelError, SceneError
 from .execution.mujoco import ExecutionSettings, Perturbation, TrialResult, execute_plan, parse_perturbation, run_trials
+from .experiments.generator import random_scene
 from .physics import PhysicsSettings
+from .planning.analysis import (
+    ContactInterval,
+    PathMetrics,
+    Segment,
+    SegmentKind,
+    contact_intervals,
+    path_metrics,
+    plan_summary,
+    segments,
+)
+from .planning.metric import Metric
 from .planning.plan_file import PlanFileError, plan_from_dict, plan_to_dict
-from .planning.propagation import Action, ActionBounds, Propagator
-from .registry import PlannerInfo, planner_info, planners, register
+from .planning.problem import PlannerSettings, PlanningProblem, static_scene
+from .planning.propagation import Action, ActionBounds, Propagation, PropagationEnd, Propagator
+from .planning.registry import PlannerInfo, planner_info, planners, register, unregister
+from .planning.search import Budget, Search
+from .planning.types import (
+    PlanAction,
+    PlanResult,
+    PlanState,
+    PlanStats,
+    Progress,
+    SearchTree,
+    ShortcutProgress,
+    ShortcutStats,
+    State,
+    StopReason,
+)
 from .resources import data_root, scenes_dir, shipped_scenes, static_dir
-from .scene.robot import Robot, RobotDescription, load_robot_description
-from .planning.rrt import PlannerSettings, PlanResult, PlanState
 from .scene import (
     PALETTE,
     PRESSURES,
     MovableObject,
     ObjectGoal,
     Obstacle,
+    Robot,
+    RobotDescription,
     RobotGoal,
     RobotSpec,
     Scene,
     Table,
     build_robot,
+    is_hex_color,
+    load_mesh,
+    load_robot_description,
     load_scene,
     save_scene,
     scene_from_dict,
     scene_to_dict,
 )
-from .experiments.generator import random_scene
-from .scene.shapes import load_mesh
 
 __all__ = [
     # planning
-    "plan", "shortcut", "replay", "check_start", "planners", "planner_info", "register", "PlannerInfo",
-    "PlannerSettings", "PhysicsSettings", "PlanResult", "PlanState", "Action", "ActionBounds", "Propagator",
+    "plan", "shortcut", "replay", "check_start", "PlanningProblem", "PlannerSettings", "PhysicsSettings",
+    "Budget", "Search", "Metric", "static_scene",
+    # the planners
+    "planners", "planner_info", "register", "unregister", "PlannerInfo",
+    # what planning passes around
+    "State", "PlanState", "PlanAction", "PlanResult", "PlanStats", "ShortcutStats", "SearchTree", "Progress",
+    "ShortcutProgress", "StopReason", "Action", "ActionBounds", "Propagator", "Propagation", "PropagationEnd",
     # plan files
     "save_plan", "load_plan", "plan_to_dict", "plan_from_dict", "PlanFileError",
     # what happens along a plan
-    "ContactInterval", "Segment", "contact_intervals", "plan_summary", "segments",
+    "PathMetrics", "path_metrics", "ContactInterval", "Segment", "SegmentKind", "contact_intervals", "plan_summary",
+    "segments",
     # scenes and the robot
     "Scene", "RobotSpec", "Table", "MovableObject", "Obstacle", "ObjectGoal", "RobotGoal", "PALETTE", "PRESSURES",
     "load_scene", "save_scene", "scene_from_dict", "scene_to_dict", "random_scene", "build_robot", "Robot",
-    "RobotDescription", "load_robot_description", "load_mesh",
+    "RobotDescription", "load_robot_description", "load_mesh", "is_hex_color",
     # collision
-    "CollisionSettings", "CollisionWorld", "Contact", "Violation",
+    "CollisionSettings", "CollisionWorld", "Contact", "ContactKind", "Violation", "ViolationKind",
     # execution in MuJoCo (the mujoco extra; imported only when run)
     "execute_plan", "run_trials", "parse_perturbation", "Perturbation", "ExecutionSettings", "TrialResult",
     # files shipped with the package

@@ -1,50 +1,86 @@
-"""The Python API: plan, shortcut, replay, and plan files.
+"""The Python API: plan, shortcut, replay, check a start, and plan files.
 
 >>> import planner
 >>> scene = planner.load_scene("scenes/high_clutter.yaml")                       # doctest: +SKIP
->>> result = planner.plan(scene, algorithm="pc_rrt", time_budget=60, seed=0)      # doctest: +SKIP
+>>> result = planner.plan(scene, "pc_rrt", time_budget=60, seed=0)                # doctest: +SKIP
 >>> result.success, result.plan_time, len(result.states)                          # doctest: +SKIP
 >>> short = planner.shortcut(scene, result, time_budget=15, seed=0)               # doctest: +SKIP
 >>> planner.save_plan(short, "plan.json")                                         # doctest: +SKIP
 >>> states = planner.replay(scene, planner.load_plan("plan.json"))                # doctest: +SKIP
+
+Each function takes a :class:`~planner.scene.Scene`, or a
+:class:`~planner.planning.problem.PlanningProblem` already built from one (the benchmark plans
+and shortcuts in one problem, built once).
 """
 
 from __future__ import annotations
 
-from dataclasses import replace as _replace
-from typing import Callable
+import time
+from collections.abc import Callable
+from dataclasses import replace
 
-from .planning import darrt as _darrt  # noqa: F401  (registers darrt)
-from .planning import rrt as _rrt  # noqa: F401  (registers pc_rrt and static_rrt)
 from .errors import RearrangementError
-from .planning.peers import ompl_rrt as _ompl_rrt  # noqa: F401  (registers ompl_rrt; imports ompl only when it runs)
 from .planning.plan_file import load_plan, save_plan
-from .registry import planner_info, planner_runner
-from .planning.rrt import Cancel, PlannerSettings, PlanResult, PlanState
-from .scene import Scene
-from .planning.shortcut import replay_plan, shortcut_plan
+from .planning.problem import PlannerSettings, PlanningProblem
+from .planning.registry import planner_info, planner_runner
+from .planning.replay import replay_plan
+from .planning.search import Budget, Search
+from .planning.shortcut import shortcut_plan
+from .planning.types import Cancel, PlanResult, PlanState, Progress, ShortcutProgress
+from .scene import ObjectGoal, Scene
 
 __all__ = ["plan", "check_start", "shortcut", "replay", "save_plan", "load_plan"]
 
-def plan(scene: Scene, algorithm: str = "pc_rrt", *, time_budget: float = 60.0, max_iterations: int | None = None,
-         seed: int | None = 0, settings: PlannerSettings | None = None, progress: Callable[[dict], None] | None = None,
-         cancel: Cancel | None = None) -> PlanResult:
+
+def _problem(scene: Scene | PlanningProblem, algorithm: str, settings: PlannerSettings | None, *,
+             replaying: bool = False) -> PlanningProblem:
+    """The problem to work in: the one given (it must suit the algorithm), or one built from the scene."""
+    info = planner_info(algorithm)
+    if replaying and not info.replays:
+        raise RearrangementError(f"a {algorithm} plan holds no actions to re-propagate: it cannot be replayed or "
+                                 "shortcut through the physics")
+    if not isinstance(scene, PlanningProblem):
+        return PlanningProblem(scene, settings or PlannerSettings(), static_objects=info.static_objects)
+    if settings is not None and settings != scene.settings:
+        raise RearrangementError("settings: give them when building the PlanningProblem, not again here")
+    if scene.static_objects != info.static_objects:
+        raise RearrangementError(f"this PlanningProblem was built for another search than {algorithm}'s "
+                                 f"(static_objects={scene.static_objects})")
+    return scene
+
+
+def plan(scene: Scene | PlanningProblem, algorithm: str = "pc_rrt", *, time_budget: float = 60.0,
+         max_iterations: int | None = None, seed: int | None = 0, settings: PlannerSettings | None = None,
+         progress: Callable[[Progress], None] | None = None, cancel: Cancel | None = None) -> PlanResult:
     """Plan a rearrangement with one of the registered planners (:func:`planner.planners`).
 
-    ``progress`` is called about twice a second with ``elapsed``, ``iterations``, ``tree_size``,
-    ``propagations_per_second`` and ``best_goal_distance``, and the tree nodes added since the
-    last report: ``new_q`` (N, nq) and ``new_goal_xy`` (N, 2) world positions of the goal object
-    (None for a robot goal); ``cancel`` (anything with
-    ``is_set()``, e.g. a ``threading.Event``) stops the search within one extension.
+    ``progress`` is called about twice a second with a :class:`~planner.Progress` (elapsed time,
+    iterations, tree size, propagations per second, the goal object's best distance, and the tree
+    nodes added since the last report); ``cancel`` (anything with ``is_set()``, e.g. a
+    ``threading.Event``) stops the search within one extension. ``max_iterations`` makes the
+    search reproducible: the same seed gives the same plan.
+
+    Raises:
+        InvalidStateError: the start state is invalid, the hand is off the push plane, or the goal
+            is out of the arm's reach.
+        RearrangementError: an unknown or unavailable planner, a budget that is not positive, or a
+            goal the planner cannot plan for.
     """
     info = planner_info(algorithm)
     if not info.available():
         raise RearrangementError(info.missing())
-    return planner_runner(algorithm)(scene, time_budget=time_budget, max_iterations=max_iterations, seed=seed,
-                                     settings=settings or PlannerSettings(), progress=progress, cancel=cancel)
+    budget = Budget(time_budget, max_iterations)
+    target = scene.scene if isinstance(scene, PlanningProblem) else scene
+    if info.object_goals_only and not isinstance(target.goal, ObjectGoal):
+        raise RearrangementError(f"{algorithm} plans for object goals only (the goal names an object and a region)")
+    started = time.perf_counter()
+    problem = _problem(scene, algorithm, settings)
+    problem.check_start()
+    search = Search(problem, algorithm, seed, budget, progress=progress, cancel=cancel, started=started)
+    return planner_runner(algorithm)(problem, search)
 
 
-def check_start(scene: Scene, settings: PlannerSettings | None = None) -> None:
+def check_start(scene: Scene | PlanningProblem, settings: PlannerSettings | None = None) -> None:
     """Run every check :func:`plan` runs on the start before it searches; raise the first failure.
 
     The start state must be in the free state space, the hand on the push plane with its paddle
@@ -53,21 +89,33 @@ def check_start(scene: Scene, settings: PlannerSettings | None = None) -> None:
     Raises:
         InvalidStateError: one line naming the scene file, the field and what is wrong.
     """
-    from .planning.rrt import check_problem, make_propagator
-
-    propagator, search_scene, _, _ = make_propagator(scene, "pc_rrt", settings or PlannerSettings())
-    check_problem(search_scene, propagator.model.world, propagator)
+    problem = scene if isinstance(scene, PlanningProblem) else PlanningProblem(scene, settings or PlannerSettings())
+    problem.check_start()
 
 
-def shortcut(scene: Scene, plan_result: PlanResult, *, time_budget: float = 15.0, max_attempts: int | None = None,
-             seed: int | None = 0,
-             settings: PlannerSettings | None = None, progress: Callable[[dict], None] | None = None,
-             cancel: Cancel | None = None) -> PlanResult:
-    """Shortcut a successful plan (Sec. IV) for ``time_budget`` seconds; return the new plan."""
-    return shortcut_plan(_replace(plan_result, scene=scene), time_budget=time_budget, max_attempts=max_attempts, seed=seed,
-                         settings=settings or PlannerSettings(), progress=progress, cancel=cancel)
+def shortcut(scene: Scene | PlanningProblem, plan_result: PlanResult, *, time_budget: float = 15.0,
+             max_attempts: int | None = None, seed: int | None = 0, settings: PlannerSettings | None = None,
+             progress: Callable[[ShortcutProgress], None] | None = None, cancel: Cancel | None = None) -> PlanResult:
+    """Shortcut a successful plan (Sec. IV) for ``time_budget`` seconds (at most ``max_attempts`` tries); return the new plan.
+
+    A plan that did not succeed, or is too short to shortcut, is returned as it is.
+
+    Raises:
+        RearrangementError: a budget that is not positive, or a plan whose planner's plans do not
+            replay through the physics (DARRT's rigid pushes).
+    """
+    budget = Budget(time_budget, max_attempts)
+    problem = _problem(scene, plan_result.algorithm, settings, replaying=True)
+    return shortcut_plan(problem, replace(plan_result, scene=problem.scene), budget, seed=seed, progress=progress,
+                         cancel=cancel)
 
 
-def replay(scene: Scene, plan_result: PlanResult, settings: PlannerSettings | None = None) -> list[PlanState]:
-    """Forward-propagate a plan's actions from its start; return the states (one per physics step)."""
-    return replay_plan(_replace(plan_result, scene=scene), settings or PlannerSettings())
+def replay(scene: Scene | PlanningProblem, plan_result: PlanResult, settings: PlannerSettings | None = None
+           ) -> list[PlanState]:
+    """Forward-propagate a plan's actions from its start; return the states (one per physics step).
+
+    Raises:
+        RearrangementError: a plan whose planner's plans do not replay through the physics.
+    """
+    problem = _problem(scene, plan_result.algorithm, settings, replaying=True)
+    return replay_plan(problem, replace(plan_result, scene=problem.scene))

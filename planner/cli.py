@@ -29,7 +29,8 @@ from typing import Sequence
 import numpy as np
 
 from .errors import RearrangementError
-from .registry import planner_names
+from .util import atomic_write_text
+from .planning.registry import planner_names
 from .scene import ObjectGoal, Scene, load_scene
 
 __all__ = ["main"]
@@ -41,12 +42,18 @@ def _fmt(values: Sequence[float]) -> str:
     return "[" + ", ".join(f"{v:.4g}" for v in values) + "]"
 
 
-def summarise(scene: Scene) -> tuple[list[str], str | None]:
-    """Return the summary lines of a scene and, if its start state is invalid, the reason."""
-    from .collision import CollisionWorld  # imported here: building FCL geometry is the slow part
+def describe_scene(scene: Scene) -> tuple[list[str], str | None]:
+    """Return the summary lines of a scene and, if the planner would refuse its start, the reason.
 
-    world = CollisionWorld(scene)
-    robot = world.robot
+    The start is judged by the very checks :func:`planner.plan` runs
+    (:meth:`~planner.planning.problem.PlanningProblem.check_start`): collisions, the hand on the
+    push plane, the goal within reach.
+    """
+    from .errors import InvalidStateError
+    from .planning.problem import PlanningProblem  # imported here: building FCL geometry is the slow part
+
+    problem = PlanningProblem(scene)
+    world, robot = problem.world, problem.robot
     q0 = np.asarray(scene.robot.start)
     poses = scene.start_poses()
     name = scene.robot.model or str(scene.robot.urdf)
@@ -76,17 +83,22 @@ def summarise(scene: Scene) -> tuple[list[str], str | None]:
     if violations:
         tol = world.settings.penetration_tolerance
         lines.append("start      INVALID: " + "; ".join(v.describe(tol) for v in violations))
-        return lines, violations[0].describe(tol)
+    try:
+        problem.check_start()
+    except InvalidStateError as exc:
+        if not violations:
+            lines.append(f"start      INVALID: {exc}")
+        return lines, str(exc)
     lines.append("start      valid" + (f" (touching: {', '.join(f'{a}-{b}' for a, b in touching)})" if touching else ""))
     return lines, None
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
     scene = load_scene(args.scene)
-    lines, problem = summarise(scene)
+    lines, problem = describe_scene(scene)
     print("\n".join(lines))
     if problem is not None:
-        print(f"error: {args.scene}: robot.start: the start state is invalid: {problem}", file=sys.stderr)
+        print(f"error: {problem}", file=sys.stderr)
         return EXIT_BAD_INPUT
     return EXIT_OK
 
@@ -98,21 +110,10 @@ class _ProgressLine:
         self.enabled = enabled
         self.width = 0
 
-    def __call__(self, info: dict) -> None:
+    def __call__(self, report: object) -> None:
         if not self.enabled:
             return
-        parts = [f"{info['elapsed']:6.1f} s"]
-        for key, label in (("iterations", "iterations"), ("tree_size", "nodes"), ("attempts", "attempts"),
-                           ("accepted", "accepted")):
-            if key in info:
-                parts.append(f"{info[key]} {label}")
-        if "propagations_per_second" in info:
-            parts.append(f"{info['propagations_per_second']:.0f} propagations/s")
-        if "best_goal_distance" in info:
-            parts.append(f"goal {info['best_goal_distance'] * 100:.1f} cm away")
-        if "path_length_joint" in info:
-            parts.append(f"path {info['path_length_joint']:.2f} rad")
-        text = "  ".join(parts)
+        text = str(report)  # Progress and ShortcutProgress say themselves in one short line
         sys.stderr.write("\r" + text.ljust(self.width))
         sys.stderr.flush()
         self.width = len(text)
@@ -151,11 +152,14 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     stats = result.stats
     if result.success:
         print(f"solved in {result.plan_time:.1f} s: {len(result.states)} states, {len(result.actions)} actions, "
-              f"{stats['iterations']} iterations, {stats['tree_size']} nodes; hand path {stats['path_length_hand']:.2f} m, "
-              f"objects moved {stats['object_displacement']:.2f} m")
+              f"{stats.iterations} iterations, {stats.tree_size} nodes; hand path {stats.path_length_hand:.2f} m, "
+              f"objects moved {stats.object_displacement:.2f} m")
     else:
-        print(f"not solved ({result.reason}) after {result.plan_time:.1f} s: {stats['iterations']} iterations, "
-              f"{stats['tree_size']} nodes")
+        print(f"not solved ({result.detail or result.reason}) after {result.plan_time:.1f} s: {stats.iterations} iterations, "
+              f"{stats.tree_size} nodes")
+    if stats.sample_failures:
+        print(f"note: {stats.sample_failures} random samples found no valid state in "
+              f"{result.scene.name}'s free space (crowded?); the search used them anyway")
     print(f"plan written to {out}")
     return EXIT_OK if result.success else EXIT_NO
 
@@ -174,27 +178,31 @@ def _cmd_shortcut(args: argparse.Namespace) -> int:
         line.done()
     out = args.out or _default_out(args.plan, ".short.json")
     save_plan(result, out)
-    s = result.stats
-    before, after = s.get("path_length_joint_before", 0.0), s.get("path_length_joint", 0.0)
-    change = (after - before) / before * 100 if before else 0.0
-    print(f"manipulator path {before:.2f} -> {after:.2f} rad ({change:+.0f}%), hand {s.get('path_length_hand_before', 0):.2f} -> "
-          f"{s.get('path_length_hand', 0):.2f} m, objects moved {s.get('object_displacement_before', 0):.2f} -> "
-          f"{s.get('object_displacement', 0):.2f} m; {s.get('shortcuts_accepted', 0)} of {s.get('shortcut_attempts', 0)} shortcuts kept")
+    s, short = result.stats, result.stats.shortcut
+    if short is None:  # a plan too short to shortcut comes back as it was
+        print(f"the plan has {len(result.states)} states: nothing to shortcut")
+    else:
+        before, after = short.path_length_joint_before, s.path_length_joint
+        change = (after - before) / before * 100 if before else 0.0
+        print(f"manipulator path {before:.2f} -> {after:.2f} rad ({change:+.0f}%), hand {short.path_length_hand_before:.2f} -> "
+              f"{s.path_length_hand:.2f} m, objects moved {short.object_displacement_before:.2f} -> "
+              f"{s.object_displacement:.2f} m; {short.accepted} of {short.attempts} shortcuts kept")
     print(f"plan written to {out}")
     return EXIT_OK
 
 
 def _cmd_replay(args: argparse.Namespace) -> int:
     from .api import load_plan, replay
-    from .planning.rrt import goal_distance
+    from .planning.problem import PlanningProblem
 
     stored = load_plan(args.plan)
-    states = replay(stored.scene, stored)
+    problem = PlanningProblem.for_algorithm(stored.scene, stored.algorithm)
+    states = replay(problem, stored)
     n = min(len(states), len(stored.states))
     error = max((max(float(np.abs(a.q - b.q).max()), float(np.abs(a.poses - b.poses).max(initial=0.0)))
                  for a, b in zip(states[:n], stored.states[:n])), default=0.0)
     agree = len(states) == len(stored.states) and error <= args.tolerance
-    reached = goal_distance(stored.scene, states[-1].q, states[-1].poses) == 0.0
+    reached = problem.reached(states[-1].q, problem.to_search(states[-1].poses))
     print(f"replayed {len(states)} of {len(stored.states)} states; largest difference {error:.3g} "
           f"(tolerance {args.tolerance:g}); goal {'reached' if reached else 'not reached'}")
     ok = agree and (reached or not stored.success)
@@ -317,17 +325,15 @@ def _cmd_scenes_generate(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from .experiments.bench import run_bench, summarise
+    from .experiments.bench import load_trials, run_bench, summary_lines
 
     algorithms = args.algorithms.split(",")
     records = run_bench(args.scenes, algorithms, args.runs, args.budget, args.out, shortcut_budget=args.shortcut,
                         seed=args.seed, executor=args.executor, scheduler=args.scheduler, workers=args.workers)
-    from .experiments.bench import load_trials
-
     everything, bad = load_trials(args.out)
     print(f"{len(records)} trials run now; {len(everything)} in {args.out / 'trials.jsonl'}"
           + (f" ({bad} unreadable lines skipped)" if bad else ""))
-    for line in summarise(everything):
+    for line in summary_lines(everything):
         print(line)
     return EXIT_OK
 
@@ -342,8 +348,6 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 def _cmd_execute(args: argparse.Namespace) -> int:
     import json
-    import os
-    import tempfile
 
     from .execution.mujoco import ExecutionSettings, parse_perturbation, require_mujoco, run_trials
     from .planning.plan_file import load_plan
@@ -370,10 +374,10 @@ def _cmd_execute(args: argparse.Namespace) -> int:
         folder = args.out.resolve().parent
         if not folder.is_dir():
             raise RearrangementError(f"--out {args.out}: folder does not exist")
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{args.out.name}.")
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            json.dump(report, fh, indent=1)
-        os.replace(tmp, args.out)
+        try:
+            atomic_write_text(args.out, json.dumps(report, indent=1))
+        except OSError as exc:
+            raise RearrangementError(f"--out {args.out}: cannot write the file ({exc.strerror or type(exc).__name__})") from None
     return EXIT_OK if ok == len(trials) else EXIT_NO
 
 

@@ -28,11 +28,13 @@ import fcl
 import numpy as np
 
 from .errors import RobotModelError
-from .scene.robot import Robot
 from .scene import Scene, build_robot
+from .scene.robot import Robot
 from .scene.shapes import load_mesh
+from .util import StrEnum
 
-__all__ = ["CollisionSettings", "Contact", "Violation", "CollisionWorld", "DEFAULT_PENETRATION_TOLERANCE"]
+__all__ = ["CollisionSettings", "ContactKind", "ViolationKind", "Contact", "Violation", "CollisionWorld",
+           "DEFAULT_PENETRATION_TOLERANCE"]
 
 DEFAULT_PENETRATION_TOLERANCE = 1e-3
 """Largest penetration depth (m) still counted as contact rather than collision."""
@@ -53,13 +55,43 @@ class CollisionSettings:
     max_contacts: int = 4
 
 
+class ContactKind(StrEnum):
+    """Which kinds of bodies a contact (or a penetration) is between; the first body first."""
+
+    LINK_OBJECT = "link-object"
+    OBJECT_OBJECT = "object-object"
+    LINK_TABLE = "link-table"
+    LINK_OBSTACLE = "link-obstacle"
+    OBJECT_OBSTACLE = "object-obstacle"
+    LINK_LINK = "link-link"
+
+
+class ViolationKind(StrEnum):
+    """Why a state is not in the free state space: a penetrating pair of bodies (as :class:`ContactKind`),
+    a joint outside its limits, or an object whose centre of mass is off the table."""
+
+    LINK_OBJECT = "link-object"
+    OBJECT_OBJECT = "object-object"
+    LINK_TABLE = "link-table"
+    LINK_OBSTACLE = "link-obstacle"
+    OBJECT_OBSTACLE = "object-obstacle"
+    LINK_LINK = "link-link"
+    JOINT_LIMIT = "joint-limit"
+    OFF_TABLE = "off-table"
+
+
+_PENETRATION = {k: ViolationKind(k.value) for k in ContactKind}
+_LINK_OBJECT, _OBJECT_OBJECT, _LINK_TABLE = ContactKind.LINK_OBJECT, ContactKind.OBJECT_OBJECT, ContactKind.LINK_TABLE
+_LINK_OBSTACLE, _OBJECT_OBSTACLE, _LINK_LINK = ContactKind.LINK_OBSTACLE, ContactKind.OBJECT_OBSTACLE, ContactKind.LINK_LINK
+_OBJECT_ONLY = (_OBJECT_OBJECT, _OBJECT_OBSTACLE)
+
+
 @dataclass(frozen=True)
 class Contact:
     """A contact between two bodies, in the world frame.
 
     Attributes:
-        kind: ``"link-object"``, ``"object-object"``, ``"link-table"``, ``"link-obstacle"``,
-            ``"object-obstacle"`` or ``"link-link"``.
+        kind: the kinds of the two bodies.
         a, b: names of the two bodies (for ``link-object``: the link, then the object).
         point: (3,) a point of the contact.
         normal: (3,) unit normal pointing from ``a`` into ``b``.
@@ -67,7 +99,7 @@ class Contact:
             near pair within the query's margin).
     """
 
-    kind: str
+    kind: ContactKind
     a: str
     b: str
     point: np.ndarray
@@ -77,18 +109,27 @@ class Contact:
 
 @dataclass(frozen=True)
 class Violation:
-    """Why a state is not valid: the offending pair and how deep it penetrates."""
+    """Why a state is not valid.
 
-    kind: str
+    Attributes:
+        kind: what is wrong.
+        a, b: the penetrating bodies' names (link, object, obstacle, ``"table"``); for a joint
+            limit ``a`` is the joint and ``b`` empty; for an object off the table ``b`` is ``"table"``.
+        depth: the penetration depth (m), for penetrations.
+        detail: for a joint limit, its value and limits.
+    """
+
+    kind: ViolationKind
     a: str
     b: str
     depth: float = 0.0
+    detail: str = ""
 
     def describe(self, tolerance: float = DEFAULT_PENETRATION_TOLERANCE) -> str:
         """Return a one-line, human-readable reason."""
-        if self.kind == "joint-limit":
-            return f"joint {self.a} is outside its limits ({self.b})"
-        if self.kind == "off-table":
+        if self.kind == ViolationKind.JOINT_LIMIT:
+            return f"joint {self.a} is outside its limits ({self.detail})"
+        if self.kind == ViolationKind.OFF_TABLE:
             return f"object {self.a!r} has its centre of mass off the table"
         names = {"link": "link", "object": "object", "table": "the table", "obstacle": "obstacle"}
         ka, kb = self.kind.split("-")
@@ -303,10 +344,10 @@ class CollisionWorld:
             a, b = self._obj_pairs[:, 0], self._obj_pairs[:, 1]
             olo, ohi = lo[S:], hi[S:]
             overlap = ((olo[a] <= ohi[b]) & (olo[b] <= ohi[a])).all(axis=1)
-            pairs += [("object-object", int(a[k]), int(b[k])) for k in np.nonzero(overlap)[0]]
+            pairs += [(_OBJECT_OBJECT, int(a[k]), int(b[k])) for k in np.nonzero(overlap)[0]]
         if S > 1:
             overlap = ((lo[S:, None] <= hi[None, 1:S]) & (lo[None, 1:S] <= hi[S:, None])).all(axis=2)
-            pairs += [("object-obstacle", int(m), int(k) + 1) for m, k in zip(*np.nonzero(overlap))]
+            pairs += [(_OBJECT_OBSTACLE, int(m), int(k) + 1) for m, k in zip(*np.nonzero(overlap))]
         self._object_pairs_near = pairs
         self._object_pairs_margin = {}
         self._object_violations = None
@@ -361,12 +402,12 @@ class CollisionWorld:
     def _object_only_violations(self) -> list[Violation]:
         """Violations among objects, obstacles and the table edge for the current poses (cached)."""
         if self._object_violations is None:
-            found = [Violation("off-table", self.object_names[m], "table") for m in self._off_table]
+            found = [Violation(ViolationKind.OFF_TABLE, self.object_names[m], "table") for m in self._off_table]
             for kind, i, j in self._object_pairs_near:
                 o1, o2, a, b = self._pair_objects(kind, i, j)
                 depth = self._depth(o1, o2)
                 if depth > self._tol:
-                    found.append(Violation(kind, a, b, float(depth)))
+                    found.append(Violation(_PENETRATION[kind], a, b, float(depth)))
             self._object_violations = found
         return self._object_violations
 
@@ -399,23 +440,23 @@ class CollisionWorld:
         np.maximum(d, 0.0, out=d)
         near_g, near_b = np.nonzero(np.einsum("gbk,gbk->gb", d, d) < r2[:, None])
         S = len(self._static_objs)
-        out = [("link-table" if b == 0 else "link-obstacle" if b < S else "link-object", g, b if b < S else b - S)
+        out = [(_LINK_TABLE if b == 0 else _LINK_OBSTACLE if b < S else _LINK_OBJECT, g, b if b < S else b - S)
                for g, b in zip(near_g.tolist(), near_b.tolist())]
         if len(self._self_pairs):
             d = centres[:, None] - centres[None]
             ga, gb = np.nonzero(np.einsum("abk,abk->ab", d, d) < reach)
-            out += [("link-link", a, b) for a, b in zip(ga.tolist(), gb.tolist())]
+            out += [(_LINK_LINK, a, b) for a, b in zip(ga.tolist(), gb.tolist())]
         return out
 
-    def _pair_objects(self, kind: str, i: int, j: int) -> tuple[fcl.CollisionObject, fcl.CollisionObject, str, str]:
+    def _pair_objects(self, kind: ContactKind, i: int, j: int) -> tuple[fcl.CollisionObject, fcl.CollisionObject, str, str]:
         """Return the two placed FCL objects of a candidate pair and the bodies' names."""
-        if kind == "link-link":
+        if kind is _LINK_LINK:
             return self._place_link(i), self._place_link(j), self.link_geometry_names[i], self.link_geometry_names[j]
-        if kind in ("link-table", "link-obstacle"):
+        if kind is _LINK_TABLE or kind is _LINK_OBSTACLE:
             return self._place_link(i), self._static_objs[j], self.link_geometry_names[i], self.static_names[j]
-        if kind == "link-object":
+        if kind is _LINK_OBJECT:
             return self._place_link(i), self._object_objs[j], self.link_geometry_names[i], self.object_names[j]
-        if kind == "object-object":
+        if kind is _OBJECT_OBJECT:
             return self._object_objs[i], self._object_objs[j], self.object_names[i], self.object_names[j]
         return self._object_objs[i], self._static_objs[j], self.object_names[i], self.static_names[j]
 
@@ -433,10 +474,10 @@ class CollisionWorld:
             if len(self._obj_pairs):
                 a, b = self._obj_pairs[:, 0], self._obj_pairs[:, 1]
                 overlap = np.all((olo[a] <= ohi[b]) & (olo[b] <= ohi[a]), axis=1)
-                cached += [("object-object", int(a[k]), int(b[k])) for k in np.nonzero(overlap)[0]]
+                cached += [(_OBJECT_OBJECT, int(a[k]), int(b[k])) for k in np.nonzero(overlap)[0]]
             if S > 1:
                 overlap = np.all((olo[:, None] <= hi[None, 1:S]) & (lo[None, 1:S] <= ohi[:, None]), axis=2)
-                cached += [("object-obstacle", int(m), int(k) + 1) for m, k in zip(*np.nonzero(overlap))]
+                cached += [(_OBJECT_OBSTACLE, int(m), int(k) + 1) for m, k in zip(*np.nonzero(overlap))]
             self._object_pairs_margin[margin] = cached
         return out + cached
 
@@ -461,7 +502,8 @@ class CollisionWorld:
         found: dict[tuple[str, str, str], Violation] = {}
         if not all(lo <= v <= hi for lo, v, hi in zip(self._lower_list, q.tolist(), self._upper_list)):
             for k in np.nonzero((q < robot.lower - 1e-9) | (q > robot.upper + 1e-9))[0]:
-                v = Violation("joint-limit", robot.joint_names[k], f"{q[k]:g} not in [{robot.lower[k]:g}, {robot.upper[k]:g}]")
+                v = Violation(ViolationKind.JOINT_LIMIT, robot.joint_names[k], "",
+                              detail=f"{q[k]:g} not in [{robot.lower[k]:g}, {robot.upper[k]:g}]")
                 if first:
                     return [v]
                 found[(v.kind, v.a, v.b)] = v
@@ -474,7 +516,7 @@ class CollisionWorld:
             o1, o2, a, b = self._pair_objects(kind, i, j)
             depth = self._depth(o1, o2)
             if depth > self._tol:
-                v = Violation(kind, a, b, float(depth))
+                v = Violation(_PENETRATION[kind], a, b, float(depth))
                 if first:
                     return [v]
                 key = (kind, a, b)
@@ -491,7 +533,7 @@ class CollisionWorld:
         v = self.violations(q, poses, first=True)
         return v[0] if v else None
 
-    def _near_contacts(self, kind: str, a: str, b: str, o1: fcl.CollisionObject, o2: fcl.CollisionObject, margin: float,
+    def _near_contacts(self, kind: ContactKind, a: str, b: str, o1: fcl.CollisionObject, o2: fcl.CollisionObject, margin: float,
                        request: fcl.DistanceRequest) -> list[Contact]:
         """Contacts of a pair apart by at most ``margin``: the manifold it would touch along.
 
@@ -544,7 +586,7 @@ class CollisionWorld:
         return out or [Contact(kind, a, b, (p1 + p2) / 2, n, -float(d))]
 
     def query(self, q: Sequence[float], poses: Sequence[Sequence[float]], *, margin: float,
-              kinds: Sequence[str]) -> tuple[list[Contact], list[Violation]]:
+              kinds: Sequence[ContactKind]) -> tuple[list[Contact], list[Violation]]:
         """Return ``(contacts, violations)`` of a state in one pass: what a physics step needs.
 
         ``contacts`` as :meth:`contacts` for the given ``kinds`` and ``margin``; ``violations``
@@ -554,7 +596,7 @@ class CollisionWorld:
         robot = self.robot
         found: list[Violation] = []
         if not all(lo <= v <= hi for lo, v, hi in zip(self._lower_list, q.tolist(), self._upper_list)):
-            found += [Violation("joint-limit", robot.joint_names[k], f"{q[k]:g}")
+            found += [Violation(ViolationKind.JOINT_LIMIT, robot.joint_names[k], "", detail=f"{q[k]:g}")
                       for k in np.nonzero((q < robot.lower - 1e-9) | (q > robot.upper + 1e-9))[0]]
         self._update_objects(poses)
         found += self._object_only_violations()
@@ -563,13 +605,13 @@ class CollisionWorld:
         deepest: dict[tuple[str, str, str], float] = {}
         for kind, i, j in self._candidates(q, poses, float(margin)):
             wanted = kind in kinds
-            if not wanted and kind in ("object-object", "object-obstacle"):
+            if not wanted and kind in _OBJECT_ONLY:
                 continue  # already in the object-only violations
             o1, o2, a, b = self._pair_objects(kind, i, j)
             result = fcl.CollisionResult()
             if fcl.collide(o1, o2, self._request, result):
                 depth = max(c.penetration_depth for c in result.contacts)
-                if depth > self._tol and kind not in ("object-object", "object-obstacle"):
+                if depth > self._tol and kind not in _OBJECT_ONLY:
                     key = (kind, a, b)
                     deepest[key] = max(deepest.get(key, 0.0), float(depth))
                 if wanted:
@@ -577,7 +619,7 @@ class CollisionWorld:
                                     float(c.penetration_depth)) for c in result.contacts]
             elif wanted and margin > 0:
                 out.extend(self._near_contacts(kind, a, b, o1, o2, margin, request))
-        found += [Violation(k[0], k[1], k[2], d) for k, d in deepest.items()]
+        found += [Violation(_PENETRATION[k[0]], k[1], k[2], d) for k, d in deepest.items()]
         return out, found
 
     def moved_objects_violation(self, q: np.ndarray, poses: np.ndarray, moved: Sequence[int]) -> Violation | None:
@@ -603,17 +645,17 @@ class CollisionWorld:
             i = int(moved[m])
             depth = self._depth(self._place_link(g), self._object_objs[i])
             if depth > self._tol:
-                return Violation("link-object", self.link_geometry_names[g], self.object_names[i], float(depth))
+                return Violation(ViolationKind.LINK_OBJECT, self.link_geometry_names[g], self.object_names[i], float(depth))
         return None
 
     def contacts(self, q: Sequence[float], poses: Sequence[Sequence[float]], *, margin: float = 0.0,
-                 kinds: Sequence[str] | None = None) -> list[Contact]:
+                 kinds: Sequence[ContactKind] | None = None) -> list[Contact]:
         """Return the contacts of a state: every pair touching, overlapping, or within ``margin``.
 
         Each FCL contact point of an overlapping pair is one :class:`Contact`; a pair apart by
-        at most ``margin`` gives one contact at the midpoint of its nearest points, with a
-        negative depth. ``kinds`` limits the query to some contact kinds (e.g.
-        ``("link-object", "object-object")`` for pushing).
+        at most ``margin`` gives the points of the patch it would touch along, each with its
+        (negative) gap as depth (see :meth:`_near_contacts`). ``kinds`` limits the query to some
+        contact kinds (e.g. ``(ContactKind.LINK_OBJECT, ContactKind.OBJECT_OBJECT)`` for pushing).
         """
         q, poses = self._checked(q, poses)
         out: list[Contact] = []

@@ -72,6 +72,13 @@ _hypothesis_settings.register_profile("deterministic", derandomize=True, databas
 _hypothesis_settings.load_profile("deterministic")
 
 
+# ---------------------------------------------------------------------- the workbench
+WORKBENCH_PLAN_TIMEOUT = 60.0
+"""Seconds a workbench test waits for a plan of tests/data/first_push.yaml (typically 1-3 s)."""
+WORKBENCH_UI_TIMEOUT = 10.0
+"""Seconds a workbench test waits for the server to answer a click, a drag or a typed value."""
+
+
 @pytest.fixture
 def workbench_app(tmp_path: Path):
     """The workbench serving tests/data/first_push.yaml on a free loopback port, scenes and plans in tmp_path."""
@@ -92,6 +99,44 @@ def workbench_app(tmp_path: Path):
         app.server.stop()
 
 
+@pytest.fixture
+def workbench_client(workbench_app):
+    """A protocol-level client (tests/viser_protocol.py) connected to ``workbench_app``."""
+    from viser_protocol import ViserClient
+
+    with ViserClient(workbench_app.server.get_port()) as client:
+        yield client
+
+
+def workbench_plan_status(client) -> str:
+    """The uuid of the Plan tab's status line (it reads "Ready." until the first plan)."""
+    return client.markdown_uuid(lambda s: s == "Ready.")
+
+
+def workbench_scene_status(client) -> str:
+    """The uuid of the scene status line above the tabs."""
+    return client.markdown_uuid(lambda s: s.startswith("Scene **valid**") or "Invalid scene" in s)
+
+
+def workbench_has_label(client, label: str) -> bool:
+    """Whether the client holds exactly one GUI element labelled ``label``."""
+    try:
+        client.uuid(label)
+        return True
+    except LookupError:
+        return False
+
+
+def workbench_solve(app, client) -> str:
+    """Click Plan, wait until the plan is solved and shown in the player; return the plan-status uuid."""
+    status = workbench_plan_status(client)
+    client.click("Plan")
+    client.wait_for(lambda: "Solved" in client.markdown(status), WORKBENCH_PLAN_TIMEOUT, "'Solved' in the plan status")
+    client.wait_for(lambda: any(kind == "plan:done" for kind, _ in app.events) and app.playback is not None,
+                    WORKBENCH_UI_TIMEOUT, "the plan in the player")
+    return status
+
+
 def assert_actions_tile_states(result) -> None:
     """A plan's actions are consecutive and each spans its duration in physics steps (one state per step)."""
     import planner
@@ -102,3 +147,22 @@ def assert_actions_tile_states(result) -> None:
     dt = planner.PlannerSettings().physics.step_duration
     for a in result.actions:
         assert round(a.action.duration / dt) == a.end - a.start
+
+
+class CountingCancel:
+    """A cancel flag (``is_set()``, as a planner reads it) that counts how often it was read after being set."""
+
+    def __init__(self) -> None:
+        import threading
+
+        self.event = threading.Event()
+        self.seen_set = 0
+
+    def set(self) -> None:
+        self.event.set()
+
+    def is_set(self) -> bool:
+        if self.event.is_set():
+            self.seen_set += 1
+            return True
+        return False

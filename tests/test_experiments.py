@@ -16,8 +16,7 @@ import yaml
 import planner
 from planner import CollisionWorld, RearrangementError, load_scene, scene_to_dict
 from planner.experiments.bench import load_trials, run_bench
-from planner.planning.darrt import plan_darrt
-from planner.planning.rrt import goal_distance
+from planner import PlanningProblem, ViolationKind
 from planner.experiments.generator import GOAL, generate_scenes, parse_range, write_scenes
 
 DATA = Path(__file__).parent / "data"
@@ -69,16 +68,16 @@ def test_bad_object_ranges_are_refused(text: str) -> None:
 # ---------------------------------------------------------------------- DARRT
 def test_darrt_solves_a_one_push_scene_with_valid_rigid_pushes() -> None:
     scene = load_scene(DATA / "first_push.yaml")
-    result = plan_darrt(scene, time_budget=60, seed=0)
+    result = planner.plan(scene, "darrt", time_budget=60, seed=0)
     assert result.success and result.algorithm == "darrt"
     states = result.states
-    assert goal_distance(scene, states[-1].q, states[-1].poses) == 0.0
+    assert PlanningProblem(scene).reached(states[-1].q, states[-1].poses)
     world = CollisionWorld(scene)
     robot = world.robot
     pushes = 0
     for prev, s in zip(states[:-1], states[1:]):
         bad = [v for v in world.violations(s.q, s.poses)
-               if not (v.kind == "link-object" and s.contacts and v.b == s.contacts[0][1])]
+               if not (v.kind == ViolationKind.LINK_OBJECT and s.contacts and v.b == s.contacts[0][1])]
         assert not bad, bad[0].describe()
         moved = np.flatnonzero(np.abs(s.poses - prev.poses).max(axis=1) > 1e-12)
         if not s.contacts:
@@ -100,7 +99,7 @@ def test_darrt_refuses_an_invalid_start() -> None:
     scene = load_scene(DATA / "first_push.yaml")
     bad = scene.with_object_poses(np.array([scene.objects[1].pose, scene.objects[1].pose]))
     with pytest.raises(planner.InvalidStateError):
-        plan_darrt(bad, time_budget=5, seed=0)
+        planner.plan(bad, "darrt", time_budget=5, seed=0)
 
 
 # ---------------------------------------------------------------------- the benchmark runner

@@ -30,7 +30,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 @pytest.mark.parametrize("name", ["low_clutter", "high_clutter", "seven_objects", "table_edge"])
 def test_every_shipped_scene_compiles_with_one_free_body_per_object(name: str) -> None:
     scene = planner.load_scene(ROOT / "scenes" / f"{name}.yaml")
-    xml, joints = build_mjcf(scene)
+    xml, joints = build_mjcf(scene, planner.build_robot(scene))
     model = mujoco.MjModel.from_xml_string(xml)
     assert model.nu == len(joints) == 7
     assert sum(model.jnt_type == mujoco.mjtJoint.mjJNT_FREE) == len(scene.objects)

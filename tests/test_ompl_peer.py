@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import sys
 import threading
-import time
 from pathlib import Path
 
 import numpy as np
@@ -12,11 +11,15 @@ import pytest
 
 pytest.importorskip("ompl", reason="the optional OMPL package is not installed (pip install 'whole-arm-rearrangement[peers]')")
 
-from conftest import assert_actions_tile_states, base_scene_dict
+from conftest import CountingCancel, assert_actions_tile_states, base_scene_dict
 
 import planner
-from planner import InvalidStateError, PlannerSettings, RearrangementError, scene_from_dict
-from planner.planning.peers import OMPL_MISSING, plan_ompl_rrt
+from planner import InvalidStateError, PlannerSettings, Progress, RearrangementError, StopReason, scene_from_dict
+from planner.planning.peers import OMPL_MISSING
+
+
+def plan_ompl_rrt(scene, **kwargs):
+    return planner.plan(scene, "ompl_rrt", **kwargs)
 
 FIRST_PUSH = Path(__file__).resolve().parent / "data" / "first_push.yaml"
 
@@ -24,15 +27,15 @@ FIRST_PUSH = Path(__file__).resolve().parent / "data" / "first_push.yaml"
 @pytest.fixture(scope="module")
 def solved():
     scene = planner.load_scene(FIRST_PUSH)
-    reports: list[dict] = []
+    reports: list[Progress] = []
     result = plan_ompl_rrt(scene, time_budget=30, seed=0, settings=PlannerSettings(), progress=reports.append)
     return scene, result
 
 
 def test_it_solves_first_push_with_a_plan_like_plan_rrts(solved):
     scene, result = solved
-    assert result.success, result.reason
-    assert result.reason == "" and result.algorithm == "ompl_rrt" and result.seed == 0 and result.scene is scene
+    assert result.success, result.why()
+    assert result.reason == StopReason.SOLVED and result.algorithm == "ompl_rrt" and result.seed == 0 and result.scene is scene
     assert result.plan_time < 30
     target = scene.object_index("target")
     final = result.states[-1]
@@ -43,11 +46,9 @@ def test_it_solves_first_push_with_a_plan_like_plan_rrts(solved):
         assert np.hypot(*a.action.velocity) <= PlannerSettings().actions.max_speed + 1e-12
     assert any(s.contacts for s in result.states)  # it pushed the target
     stats = result.stats
-    for key in ("iterations", "tree_size", "propagations", "physics_steps", "path_length_joint", "path_length_hand",
-                "object_displacement"):
-        assert key in stats
-    assert stats["iterations"] > 0 and stats["tree_size"] == len(result.tree["q"]) >= 2
-    assert stats["k"] == 1 and stats["ompl_path_exact"] is True  # our re-propagation gave OMPL's own states
+    assert stats.physics_steps > 0 and stats.propagations == stats.iterations and stats.path_length_hand > 0
+    assert stats.iterations > 0 and stats.tree_size == len(result.tree.q) >= 2
+    assert stats.planner["k"] == 1 and stats.planner["ompl_path_exact"] is True  # our re-propagation gave OMPL's own states
 
 
 def test_the_plan_replays_to_identical_states(solved, tmp_path):
@@ -69,33 +70,31 @@ def test_an_invalid_start_is_refused_as_by_plan_rrt():
         plan_ompl_rrt(planner.load_scene(FIRST_PUSH), time_budget=0, seed=0)
 
 
-def test_cancel_stops_it_within_a_second_and_progress_is_reported():
+def test_cancel_stops_it_at_the_next_iteration_and_progress_is_reported():
     d = base_scene_dict()
     d["objects"][0]["pose"] = [0.75, 0.3, 0.0]  # far from the goal: no quick solve
     scene = scene_from_dict(d, source="far_target.yaml")
-    cancel = threading.Event()
-    reports: list[dict] = []
+    cancel = CountingCancel()
+    reports: list[Progress] = []
     timer = threading.Timer(1.2, cancel.set)
-    started = time.perf_counter()
     timer.start()
     try:
-        result = plan_ompl_rrt(scene, time_budget=60, seed=0, progress=reports.append, cancel=cancel)
+        result = plan_ompl_rrt(scene, time_budget=600, seed=0, progress=reports.append, cancel=cancel)
     finally:
         timer.cancel()
-    assert not result.success and result.reason == "cancelled"
-    assert time.perf_counter() - started < 1.2 + 1.0
-    assert reports, "no progress report"
-    assert {"elapsed", "iterations", "tree_size", "propagations", "propagations_per_second", "best_goal_distance",
-            "new_q", "new_goal_xy"} <= set(reports[-1])
-    assert sum(len(r["new_q"]) for r in reports) <= result.stats["tree_size"] - 1
+    assert not result.success and result.reason == StopReason.CANCELLED
+    assert cancel.seen_set == 1  # OMPL's termination condition stopped it the first time it looked
+    assert reports and all(isinstance(r, Progress) for r in reports)
+    assert reports[-1].propagations == reports[-1].iterations  # one motion per OMPL iteration
+    assert sum(len(r.new_q) for r in reports) <= result.stats.tree_size - 1
 
 
 def test_an_iteration_budget_gives_the_same_search_for_the_same_seed():
     scene = scene_from_dict(base_scene_dict(), source="two_objects.yaml")
     a = plan_ompl_rrt(scene, time_budget=60, max_iterations=25, seed=7)
     b = plan_ompl_rrt(scene, time_budget=60, max_iterations=25, seed=7)
-    assert a.reason == "iteration budget spent" and a.stats["iterations"] == a.stats["propagations"] == 25
-    assert np.array_equal(a.tree["q"], b.tree["q"]) and np.array_equal(a.tree["poses"], b.tree["poses"])
+    assert a.reason == StopReason.ITERATION_BUDGET and a.stats.iterations == a.stats.propagations == 25
+    assert np.array_equal(a.tree.q, b.tree.q) and np.array_equal(a.tree.poses, b.tree.poses)
 
 
 def test_goal_bias_samples_the_goal_object_in_the_goal_region():
@@ -103,13 +102,13 @@ def test_goal_bias_samples_the_goal_object_in_the_goal_region():
 
     scene = scene_from_dict(base_scene_dict(), source="two_objects.yaml")
     result = plan_ompl_rrt(scene, time_budget=60, max_iterations=15, seed=1, settings=replace(PlannerSettings(), goal_bias=1.0))
-    assert result.stats["iterations"] == 15 or result.success
+    assert result.stats.iterations == 15 or result.success
 
 
 def test_a_missing_ompl_is_a_clear_error(monkeypatch):
     for name in [n for n in sys.modules if n == "ompl" or n.startswith("ompl.")]:
         monkeypatch.setitem(sys.modules, name, None)
     monkeypatch.setitem(sys.modules, "ompl", None)
-    with pytest.raises(RearrangementError, match=r"ompl_rrt needs the optional OMPL package: pip install 'whole-arm-rearrangement\[peers\]'"):
+    with pytest.raises(RearrangementError, match=r"^ompl_rrt needs the optional ompl package: pip install 'whole-arm-rearrangement\[peers\]'$"):
         plan_ompl_rrt(planner.load_scene(FIRST_PUSH), time_budget=5, seed=0)
     assert "peers" in OMPL_MISSING

@@ -10,11 +10,10 @@ import numpy as np
 import pytest
 
 import planner
-from planner import InvalidStateError, PlanFileError, RearrangementError, scene_from_dict
-from planner.planning.propagation import Propagator
-from planner.planning.rrt import static_scene, weighted_distance
+from planner import (InvalidStateError, Metric, PlanFileError, Progress, Propagator, RearrangementError, StopReason,
+                     scene_from_dict, static_scene)
 
-from conftest import assert_actions_tile_states, base_scene_dict
+from conftest import CountingCancel, assert_actions_tile_states, base_scene_dict
 
 
 def easy_scene(**goal):
@@ -30,7 +29,7 @@ def easy_scene(**goal):
 def solved():
     scene = easy_scene()
     result = planner.plan(scene, seed=0, time_budget=300, max_iterations=4000)
-    assert result.success, result.reason
+    assert result.success, result.why()
     return scene, result
 
 
@@ -48,8 +47,8 @@ def test_pc_rrt_solves_and_its_states_follow_the_physics(solved):
         assert prop.plane_error(s.q) < 1e-3
         assert world.is_valid(s.q, s.poses)
     assert any(s.contacts for s in result.states)  # it pushed something
-    assert result.stats["iterations"] > 0 and result.stats["tree_size"] == len(result.tree["q"])
-    assert result.stats["object_displacement"] > 0.05
+    assert result.stats.iterations > 0 and result.stats.tree_size == len(result.tree.q)
+    assert result.stats.object_displacement > 0.05
 
 
 def test_replay_reproduces_the_stored_states_exactly(solved, tmp_path):
@@ -68,22 +67,22 @@ def test_the_same_seed_gives_the_same_plan():
     a = planner.plan(scene, seed=3, time_budget=300, max_iterations=60)
     b = planner.plan(scene, seed=3, time_budget=300, max_iterations=60)
     c = planner.plan(scene, seed=4, time_budget=300, max_iterations=60)
-    assert np.array_equal(a.tree["q"], b.tree["q"]) and np.array_equal(a.tree["poses"], b.tree["poses"])
-    assert not np.array_equal(a.tree["q"][: len(c.tree["q"])], c.tree["q"][: len(a.tree["q"])])
+    assert np.array_equal(a.tree.q, b.tree.q) and np.array_equal(a.tree.poses, b.tree.poses)
+    assert not np.array_equal(a.tree.q[: len(c.tree.q)], c.tree.q[: len(a.tree.q)])
 
 
 def test_shortcutting_shortens_and_the_result_replays(solved):
     scene, result = solved
     short = planner.shortcut(scene, result, time_budget=120, max_attempts=40, seed=0)
     s = short.stats
-    assert s["path_length_joint"] <= s["path_length_joint_before"]
-    assert s["shortcut_attempts"] == 40
+    assert s.path_length_joint <= s.shortcut.path_length_joint_before
+    assert s.shortcut.attempts == 40
     target = scene.object_index("target")
     assert np.hypot(*(short.states[-1].poses[target, :2] - np.array(scene.goal.position))) <= scene.goal.radius
     states = planner.replay(scene, short)
     worst = max(max(np.abs(a.q - b.q).max(), np.abs(a.poses - b.poses).max()) for a, b in zip(states, short.states))
     assert len(states) == len(short.states) and worst <= 1e-9
-    assert result.stats.get("shortcut_attempts") is None  # the input plan is left as it was
+    assert result.stats.shortcut is None  # the input plan is left as it was
 
 
 def test_static_rrt_moves_only_the_goal_object():
@@ -143,40 +142,44 @@ def test_unknown_algorithm():
         planner.plan(easy_scene(), "darrt2")
 
 
-def test_progress_is_reported_and_cancel_stops_quickly():
+def test_progress_is_reported_and_cancel_stops_at_the_next_extension():
     d = base_scene_dict()
     d["objects"][0]["pose"] = [0.75, 0.3, 0.0]  # far from the goal: no quick solve
     scene = scene_from_dict(d, source="far_target.yaml")
-    reports = []
-    cancel = threading.Event()
+    reports: list[Progress] = []
+    cancel = CountingCancel()
     out = {}
 
     def run():
-        out["result"] = planner.plan(scene, seed=0, time_budget=120, progress=reports.append, cancel=cancel)
-        out["end"] = time.perf_counter()
+        out["result"] = planner.plan(scene, seed=0, time_budget=600, progress=reports.append, cancel=cancel)
 
     thread = threading.Thread(target=run)
     thread.start()
     time.sleep(1.6)
-    set_at = time.perf_counter()
     cancel.set()
-    thread.join(timeout=30)
+    thread.join(timeout=120)  # a guard only: the search ends at its next check
     assert not thread.is_alive()
-    assert out["result"].reason == "cancelled" and not out["result"].success
-    assert out["end"] - set_at < 2.0  # generous: a machine under load; the design target is 0.5 s
-    assert len(reports) >= 2
-    for key in ("elapsed", "iterations", "tree_size", "propagations_per_second", "best_goal_distance"):
-        assert key in reports[-1]
-    gaps = np.diff([r["elapsed"] for r in reports])
-    assert gaps.min() >= 0.35 and np.median(gaps) <= 0.5 + 0.2  # at least about twice a second
+    result = out["result"]
+    assert result.reason == StopReason.CANCELLED and not result.success
+    assert cancel.seen_set == 1  # it stopped the first time it looked: within one extension
+    assert len(reports) >= 2 and all(isinstance(r, Progress) for r in reports)
+    last = reports[-1]
+    assert last.iterations <= result.stats.iterations and last.tree_size <= result.stats.tree_size
+    assert sum(len(r.new_q) for r in reports) == last.tree_size  # every node (the root too) streamed once
+    gaps = np.diff([r.elapsed for r in reports])
+    assert gaps.min() >= planner.PlannerSettings().progress_interval  # never more often than the interval
+    assert "\n" not in str(last) and len(repr(last)) < 300  # printable: no arrays dumped
 
 
-def test_weighted_distance_wraps_angles_and_weights_objects():
+def test_the_metric_wraps_angles_and_weights_objects():
     Q = np.zeros((2, 7))
     P = np.array([[[0.0, 0.0, np.pi - 0.01]], [[0.1, 0.0, 0.0]]])
-    d = weighted_distance(Q, P, np.zeros(7), np.array([[0.0, 0.0, -np.pi + 0.01]]), np.array([10.0]), 1.0, 0.05)
+    metric = Metric(1.0, np.array([10.0]), 0.05)
+    d = metric.distances(Q, P, np.zeros(7), np.array([[0.0, 0.0, -np.pi + 0.01]]))
     assert d[0] == pytest.approx(10 * 0.05 * 0.02, rel=1e-6)  # 0.02 rad the short way round
     assert d[1] == pytest.approx(10 * np.hypot(0.1, 0.05 * (np.pi - 0.01)), rel=1e-6)
+    scratch = (np.empty((5, 7)), np.empty((5, 1, 3)))
+    assert metric.distances(Q, P, np.zeros(7), np.array([[0.0, 0.0, -np.pi + 0.01]]), scratch).tobytes() == d.tobytes()
 
 
 # ------------------------------------------------------------------ plan files

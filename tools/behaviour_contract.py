@@ -39,22 +39,22 @@ def _scenes() -> list[Path]:
 
 
 def _zero_times(result):
-    stats = dict(result.stats)
-    if "shortcut_time" in stats:
-        stats["shortcut_time"] = 0.0
+    stats = result.stats
+    if stats.shortcut is not None:
+        stats = dataclasses.replace(stats, shortcut=dataclasses.replace(stats.shortcut, time=0.0))
     return dataclasses.replace(result, plan_time=0.0, stats=stats)
 
 
 def _tree_digest(result) -> dict:
     """The search tree, which plan files do not hold, as a digest: a failed plan is compared too."""
-    tree = result.tree
+    tree, stats = result.tree, result.stats.to_dict()
     if tree is None:
-        return {"tree": None, "stats": result.stats}
+        return {"tree": None, "stats": stats}
     h = hashlib.sha256()
     for key in ("q", "poses", "parent"):
         h.update(key.encode())
-        h.update(tree[key].tobytes())
-    return {"tree": {"nodes": int(len(tree["parent"])), "sha256": h.hexdigest()}, "stats": result.stats}
+        h.update(getattr(tree, key).tobytes())
+    return {"tree": {"nodes": len(tree), "sha256": h.hexdigest()}, "stats": stats}
 
 
 def write(out: Path) -> None:
@@ -74,7 +74,8 @@ def write(out: Path) -> None:
     short = planner.shortcut(first, solved, time_budget=3600.0, max_attempts=40, seed=SEED)
     planner.save_plan(_zero_times(solved), out / "first_push.solved.json")
     planner.save_plan(_zero_times(short), out / "first_push.shortcut.json")
-    print(f"first_push     shortcut   {short.stats['path_length_joint_before']:.4f} -> {short.stats['path_length_joint']:.4f} rad")
+    print(f"first_push     shortcut   {short.stats.shortcut.path_length_joint_before:.4f} -> "
+          f"{short.stats.path_length_joint:.4f} rad")
 
 
 def compare(a: Path, b: Path) -> int:

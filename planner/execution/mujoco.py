@@ -32,8 +32,10 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..errors import RearrangementError
-from ..planning.rrt import PlanResult
-from ..scene import ObjectGoal, Scene, build_robot
+from ..planning.problem import PlanningProblem
+from ..planning.types import PlanResult
+from ..scene import ObjectGoal, Robot, Scene
+from ..util import wrap_angle
 
 __all__ = ["Perturbation", "ExecutionSettings", "TrialResult", "parse_perturbation", "build_mjcf", "execute_plan",
            "run_trials", "require_mujoco"]
@@ -145,9 +147,8 @@ def _geom_xml(shape: object, placement, name: str, extra: str) -> str | None:
     return None
 
 
-def _arm_xml(scene: Scene, settings: ExecutionSettings) -> tuple[str, list[str]]:
+def _arm_xml(robot: Robot, settings: ExecutionSettings) -> tuple[str, list[str]]:
     """Nested bodies of the arm (joint frames from Pinocchio), and the joint names in order."""
-    robot = build_robot(scene)
     model = robot.model
     children: dict[int, list[int]] = {}
     for j in range(1, model.njoints):
@@ -271,7 +272,7 @@ def hex_rgba(color: str) -> str:
     return _f((int(c[0:2], 16) / 255, int(c[2:4], 16) / 255, int(c[4:6], 16) / 255, 1.0))
 
 
-def build_mjcf(scene: Scene, *, poses: np.ndarray | None = None, mass_scales: Sequence[float] | None = None,
+def build_mjcf(scene: Scene, robot: Robot, *, poses: np.ndarray | None = None, mass_scales: Sequence[float] | None = None,
                friction_scales: Sequence[float] | None = None, settings: ExecutionSettings = ExecutionSettings()
                ) -> tuple[str, list[str]]:
     """Return the MJCF text of the scene (objects at ``poses``) and the arm's joint names."""
@@ -279,7 +280,7 @@ def build_mjcf(scene: Scene, *, poses: np.ndarray | None = None, mass_scales: Se
     poses = scene.start_poses() if poses is None else np.asarray(poses, dtype=float)
     mass_scales = [1.0] * m if mass_scales is None else list(mass_scales)
     friction_scales = [1.0] * m if friction_scales is None else list(friction_scales)
-    arm, joints = _arm_xml(scene, settings)
+    arm, joints = _arm_xml(robot, settings)
     t = scene.table
     assets: list[str] = []
     objects = "\n".join(_object_xml(scene, i, poses[i], mass_scales[i], friction_scales[i], settings, assets) for i in range(m))
@@ -337,8 +338,12 @@ def _interpolate(T: np.ndarray, Q: np.ndarray, t: float) -> np.ndarray:
 
 def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(), seed: int | None = 0,
                  settings: ExecutionSettings = ExecutionSettings(), trial: int = 0,
-                 progress: Callable[[float], None] | None = None) -> TrialResult:
-    """Follow ``plan``'s joint trajectory open-loop in MuJoCo once; return the verdict and errors."""
+                 progress: Callable[[float], None] | None = None, problem: PlanningProblem | None = None) -> TrialResult:
+    """Follow ``plan``'s joint trajectory open-loop in MuJoCo once; return the verdict and errors.
+
+    ``problem``: the plan's scene, already built (its robot gives the MuJoCo arm); built here if absent.
+    ``progress(fraction)`` is called about every 50 ms of simulated time.
+    """
     mujoco = require_mujoco()
     scene = plan.scene
     if not plan.states:
@@ -354,7 +359,8 @@ def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(
     if p.pose:
         offset[:, :2] = rng.uniform(-p.pose, p.pose, (m, 2))
     start = scene.start_poses() + offset
-    xml, joints = build_mjcf(scene, poses=start, mass_scales=mass, friction_scales=friction, settings=settings)
+    robot = (problem or PlanningProblem(scene)).robot
+    xml, joints = build_mjcf(scene, robot, poses=start, mass_scales=mass, friction_scales=friction, settings=settings)
     try:
         model = mujoco.MjModel.from_xml_string(xml)
     except ValueError as exc:
@@ -385,7 +391,7 @@ def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(
     final = np.array([[*data.xpos[b, :2], _yaw(data.xquat[b])] for b in bodies])
     planned = np.asarray(plan.states[-1].poses, dtype=float)
     errors = {o.name: (float(np.linalg.norm(final[i, :2] - planned[i, :2])),
-                       float(abs(math.atan2(math.sin(final[i, 2] - planned[i, 2]), math.cos(final[i, 2] - planned[i, 2])))))
+                       abs(wrap_angle(final[i, 2] - planned[i, 2])))
               for i, o in enumerate(scene.objects)}
     gi = scene.object_index(scene.goal.object)
     dist = float(np.linalg.norm(final[gi, :2] - np.asarray(scene.goal.position)))
@@ -401,4 +407,6 @@ def run_trials(plan: PlanResult, trials: int, *, perturbation: Perturbation = Pe
     """``trials`` executions (each its own draw of the perturbation from ``seed``)."""
     if trials < 1:
         raise RearrangementError(f"--trials: needs at least 1, got {trials}")
-    return [execute_plan(plan, perturbation=perturbation, seed=seed, settings=settings, trial=i) for i in range(trials)]
+    problem = PlanningProblem(plan.scene)
+    return [execute_plan(plan, perturbation=perturbation, seed=seed, settings=settings, trial=i, problem=problem)
+            for i in range(trials)]

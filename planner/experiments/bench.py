@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable
 
 from ..errors import RearrangementError
+from ..util import atomic_write_text
 
 __all__ = ["BENCH_FORMAT", "Trial", "plan_trials", "run_trial", "run_bench", "load_trials"]
 
@@ -121,8 +122,7 @@ def check_algorithms(algorithms: Iterable[str]) -> tuple[str, ...]:
     algs = tuple(a.strip() for a in algorithms if a.strip())
     if not algs:
         raise RearrangementError("--algorithms: name at least one planner")
-    from .. import api  # noqa: F401  (registers the built-in planners)
-    from ..registry import planner_names, planners
+    from ..planning.registry import planner_names, planners
 
     known = {p.name: p for p in planners()}
     for a in algs:
@@ -157,32 +157,39 @@ def plan_trials(scenes_dir: str | Path, algorithms: Iterable[str], runs: int, bu
 
 
 def run_trial(trial: Trial) -> dict:
-    """Plan (and shortcut a solution); return the trial's result record. Never raises for planner errors."""
-    import yaml
+    """Plan (and shortcut a solution); return the trial's result record. Never raises for planner errors.
 
+    The scene is built into one :class:`~planner.planning.problem.PlanningProblem`, which the
+    planner and the shortcutter share.
+    """
     from .. import api
-    from ..scene import scene_from_dict
+    from ..planning.problem import PlanningProblem
+    from ..planning.registry import planner_info
+    from ..scene import parse_yaml, scene_from_dict
 
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     record: dict[str, Any] = {"trial": trial.trial, "scene": trial.scene, "objects": trial.objects,
                               "algorithm": trial.algorithm, "run": trial.run, "seed": trial.seed, "budget": trial.budget}
     keys = ("path_length_joint", "path_length_hand", "object_displacement")
     try:
-        scene = scene_from_dict(yaml.safe_load(trial.scene_text), source=trial.scene_file,
+        scene = scene_from_dict(parse_yaml(trial.scene_text, trial.scene_file), source=trial.scene_file,
                                 base_dir=Path(trial.scene_file).parent)
-        result = api.plan(scene, trial.algorithm, time_budget=trial.budget, seed=trial.seed)
-        record.update(success=bool(result.success), reason=result.reason, plan_time=float(result.plan_time),
-                      iterations=int(result.stats.get("iterations", 0)), tree_size=int(result.stats.get("tree_size", 0)),
-                      propagations=int(result.stats.get("propagations", 0)))
+        info = planner_info(trial.algorithm)
+        problem = PlanningProblem.for_algorithm(scene, trial.algorithm)
+        result = api.plan(problem, trial.algorithm, time_budget=trial.budget, seed=trial.seed)
+        stats = result.stats
+        record.update(success=bool(result.success), reason=result.detail or result.reason.value,
+                      plan_time=float(result.plan_time), iterations=stats.iterations, tree_size=stats.tree_size,
+                      propagations=stats.propagations)
         for k in keys:
-            record[k] = float(result.stats[k]) if result.success else None
+            record[k] = float(getattr(stats, k)) if result.success else None
         record.update({f"short_{k}": None for k in keys}, shortcut_time=None)
-        if result.success and trial.shortcut_budget > 0 and result.actions:
+        if result.success and trial.shortcut_budget > 0 and info.shortcuts and result.actions:
             started = time.perf_counter()
-            short = api.shortcut(scene, result, time_budget=trial.shortcut_budget, seed=trial.seed)
+            short = api.shortcut(problem, result, time_budget=trial.shortcut_budget, seed=trial.seed)
             record["shortcut_time"] = time.perf_counter() - started
             for k in keys:
-                record[f"short_{k}"] = float(short.stats[k])
+                record[f"short_{k}"] = float(getattr(short.stats, k))
     except RearrangementError as exc:
         record.update(success=False, reason=f"error: {exc}", plan_time=0.0, iterations=0, tree_size=0, propagations=0,
                       **{k: None for k in keys}, **{f"short_{k}": None for k in keys}, shortcut_time=None)
@@ -236,9 +243,7 @@ def _merge_config(out: Path, config: dict) -> dict:
 
 
 def _write_config(out: Path, config: dict) -> None:
-    tmp = out / ".config.json.tmp"
-    tmp.write_text(json.dumps(config, indent=1), encoding="utf-8")
-    os.replace(tmp, out / "config.json")
+    atomic_write_text(out / "config.json", json.dumps(config, indent=1))
 
 
 class _ProgressBar:
@@ -371,7 +376,7 @@ def run_bench(scenes_dir: str | Path, algorithms: Iterable[str], runs: int, budg
     return finished
 
 
-def summarise(records: list[dict]) -> list[str]:
+def summary_lines(records: list[dict]) -> list[str]:
     """A few lines: per planner, trials, solved %, median plan time of the solved."""
     lines = []
     for alg in dict.fromkeys(r["algorithm"] for r in records):

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from ..collision import DEFAULT_PENETRATION_TOLERANCE, CollisionSettings, CollisionWorld
+from ..collision import DEFAULT_PENETRATION_TOLERANCE, CollisionSettings, CollisionWorld, ContactKind, ViolationKind
 from ..scene import Scene
 from .limit_surface import GRAVITY, LimitSurface
 from .quasistatic import Jammed, PlanarContact, solve_quasistatic
@@ -88,6 +88,8 @@ class StepResult:
 
 
 _TOUCH = 1e-6  # a gap this small (m) counts as touching
+_KINDS_COUPLED = (ContactKind.LINK_OBJECT, ContactKind.OBJECT_OBJECT, ContactKind.OBJECT_OBSTACLE)
+_KINDS_PAPER = (ContactKind.LINK_OBJECT, ContactKind.OBJECT_OBSTACLE)  # a pushed object may not push another
 
 
 def _rot(theta: float) -> np.ndarray:
@@ -141,18 +143,18 @@ class PushingModel:
     def _planar_contacts(self, q: np.ndarray, q_new: np.ndarray, poses: np.ndarray):
         """Contacts of the step, projected into the plane; or the reason the step is invalid."""
         settings = self.settings
-        kinds = ("link-object", "object-object", "object-obstacle") if settings.object_contact else ("link-object", "object-obstacle")
+        kinds = _KINDS_COUPLED if settings.object_contact else _KINDS_PAPER
         raw, violations = self.world.query(q_new, poses, margin=settings.margin, kinds=kinds)
         # The arm's own problems (table, obstacles, itself, joint limits) do not depend on how
         # the objects move: they end the step now. Links in objects are what pushing resolves.
-        final = [v for v in violations if v.kind != "link-object"]
+        final = [v for v in violations if v.kind != ViolationKind.LINK_OBJECT]
         if final:
             return [], [], final[0].describe(self.world.settings.penetration_tolerance), violations
         if not raw:
             return [], [], None, violations
         model = self.robot.model
         link_motion: dict[str, np.ndarray] = {}
-        if any(c.kind == "link-object" for c in raw):
+        if any(c.kind is ContactKind.LINK_OBJECT for c in raw):
             pin.framesForwardKinematics(model, self._data_old, q)
             pin.framesForwardKinematics(model, self._data_new, q_new)
         contacts: list[PlanarContact] = []
@@ -163,7 +165,7 @@ class PushingModel:
             px, py, pz = c.point.tolist()
             nx, ny, nz = c.normal.tolist()
             gap = -c.depth
-            if c.kind == "link-object":
+            if c.kind is ContactKind.LINK_OBJECT:
                 motion = link_motion.get(c.a)
                 if motion is None:
                     fid = self._frame_of_link[c.a]
@@ -184,7 +186,7 @@ class PushingModel:
                 if pushing_in:
                     touching.add((c.a, c.b))
                 tangential_only = True  # the link has moved: its normal motion is in the gap at q_new
-            elif c.kind == "object-object":
+            elif c.kind is ContactKind.OBJECT_OBJECT:
                 a, b = self._object_index[c.a], self._object_index[c.b]
                 mu = float((self._mu_robot[a] + self._mu_robot[b]) / 2)
                 mx = my = 0.0
@@ -244,7 +246,7 @@ class PushingModel:
             violation = violations[0] if violations else None
         else:
             # Links left inside objects that did not move are not resolved by this step.
-            still = [v for v in violations if v.kind == "link-object" and self._object_index[v.b] not in moved]
+            still = [v for v in violations if v.kind == ViolationKind.LINK_OBJECT and self._object_index[v.b] not in moved]
             violation = still[0] if still else self.world.moved_objects_violation(q_new, new, moved)
         if violation is not None:
             return StepResult(poses, False, violation.describe(self.world.settings.penetration_tolerance), tuple(touching), moved)

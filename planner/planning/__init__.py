@@ -1,1 +1,13 @@
-"""Planning on the physics manifold: the problem, the metric, propagation, the planners, shortcutting, plans."""
+"""Planning on the physics manifold: the problem, the metric, propagation, the planners, shortcutting, plans.
+
+* :mod:`.problem`: :class:`~.problem.PlanningProblem`, a scene made ready to plan in, built once;
+* :mod:`.metric`, :mod:`.sampling`, :mod:`.propagation`: the parts of the paper's Algs. 1 and 2;
+* :mod:`.search`: budgets, cancelling, progress and result assembly, shared by every planner;
+* :mod:`.registry`: the planners; :mod:`.rrt` (``pc_rrt``, ``static_rrt``), :mod:`.darrt`
+  (``darrt``) and :mod:`.peers.ompl_rrt` (``ompl_rrt``) register themselves when imported here;
+* :mod:`.shortcut`, :mod:`.replay`: Sec. IV; :mod:`.plan_file`: plan files; :mod:`.analysis`:
+  what happens along a plan; :mod:`.types`: the values all of these pass around.
+"""
+
+from . import darrt, rrt  # noqa: F401  (register pc_rrt, static_rrt and darrt)
+from .peers import ompl_rrt  # noqa: F401  (registers ompl_rrt; ompl itself is imported only when it runs)

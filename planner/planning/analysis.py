@@ -1,7 +1,7 @@
-"""What happens along a plan: contact intervals per link (the paper's Fig. 2, top), transit and
-transfer segments, and summary statistics.
+"""What happens along a plan: path lengths, contact intervals per link (the paper's Fig. 2, top),
+transit and transfer segments, and a summary.
 
-All functions take the plan's states (one per physics step) as :class:`planner.PlanState`.
+All functions take the plan's states (one per physics step) as :class:`~.types.PlanState`.
 """
 
 from __future__ import annotations
@@ -11,10 +11,43 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .rrt import PlanState, path_metrics
-from ..scene import Scene
+from ..scene import Robot
+from ..util import StrEnum
+from .types import PlanState
 
-__all__ = ["ContactInterval", "Segment", "contact_intervals", "plan_summary", "segments"]
+__all__ = ["PathMetrics", "path_metrics", "ContactInterval", "Segment", "SegmentKind", "contact_intervals",
+           "plan_summary", "segments"]
+
+
+@dataclass(frozen=True)
+class PathMetrics:
+    """The paper's path measures (Fig. 8): the manipulator's path in joint space (rad) and at the
+    end effector (m), and the total distance the objects' positions travelled (m)."""
+
+    path_length_joint: float = 0.0
+    path_length_hand: float = 0.0
+    object_displacement: float = 0.0
+
+
+def path_metrics(robot: Robot, states: Sequence[PlanState]) -> PathMetrics:
+    """Return the path measures of ``states``; ``robot`` gives the end effector's positions (forward kinematics)."""
+    if len(states) < 2:
+        return PathMetrics()
+    Q = np.array([s.q for s in states])
+    P = np.array([s.poses for s in states])
+    hand = np.array([robot.frame_pose(robot.end_effector, q)[:3, 3] for q in Q])
+    return PathMetrics(
+        path_length_joint=float(np.linalg.norm(np.diff(Q, axis=0), axis=1).sum()),
+        path_length_hand=float(np.linalg.norm(np.diff(hand, axis=0), axis=1).sum()),
+        object_displacement=float(np.linalg.norm(np.diff(P[:, :, :2], axis=0), axis=2).sum()) if P.size else 0.0,
+    )
+
+
+class SegmentKind(StrEnum):
+    """A segment in which no object moves (``transit``) or some object moves (``transfer``)."""
+
+    TRANSIT = "transit"
+    TRANSFER = "transfer"
 
 
 @dataclass(frozen=True)
@@ -33,7 +66,7 @@ class ContactInterval:
 class Segment:
     """A maximal run of steps in which objects move (``transfer``) or all stay still (``transit``)."""
 
-    kind: str
+    kind: SegmentKind
     start: int
     end: int
     t_start: float
@@ -72,19 +105,19 @@ def segments(states: Sequence[PlanState], tolerance: float = 1e-9) -> list[Segme
     begin = 0
     for i in range(1, len(moving) + 1):
         if i == len(moving) or moving[i] != moving[begin]:
-            kind = "transfer" if moving[begin] else "transit"
+            kind = SegmentKind.TRANSFER if moving[begin] else SegmentKind.TRANSIT
             out.append(Segment(kind, begin, i, states[begin].t, states[i].t))
             begin = i
     return out
 
 
-def plan_summary(scene: Scene, states: Sequence[PlanState]) -> dict:
-    """Duration (s), manipulator path lengths, object displacement, and the transit/transfer split."""
+def plan_summary(robot: Robot, states: Sequence[PlanState]) -> dict:
+    """Duration (s), steps, manipulator path lengths, object displacement, the transit/transfer split, the links that push."""
     segs = segments(states)
     summary = {"duration": float(states[-1].t - states[0].t) if states else 0.0, "steps": max(len(states) - 1, 0)}
-    summary.update(path_metrics(scene, list(states)))
-    summary["transit_segments"] = sum(s.kind == "transit" for s in segs)
-    summary["transfer_segments"] = sum(s.kind == "transfer" for s in segs)
-    summary["transfer_time"] = float(sum(s.t_end - s.t_start for s in segs if s.kind == "transfer"))
+    summary.update(vars(path_metrics(robot, states)))
+    summary["transit_segments"] = sum(s.kind == SegmentKind.TRANSIT for s in segs)
+    summary["transfer_segments"] = sum(s.kind == SegmentKind.TRANSFER for s in segs)
+    summary["transfer_time"] = float(sum(s.t_end - s.t_start for s in segs if s.kind == SegmentKind.TRANSFER))
     summary["contact_links"] = sorted({c.a for c in contact_intervals(states)})
     return summary

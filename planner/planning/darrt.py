@@ -24,17 +24,17 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
-from ..collision import CollisionSettings, CollisionWorld
-from ..errors import RearrangementError
-from .propagation import Propagator
-from ..registry import PlannerInfo, register
-from .rrt import Cancel, PlannerSettings, PlanResult, PlanState, check_problem, goal_distance, path_metrics
-from ..scene import ObjectGoal, Scene
+from ..collision import ViolationKind
+from ..util import wrap_angle
+from .problem import PlanningProblem
+from .registry import PlannerInfo, register
+from .search import Search
+from .types import PlanResult, PlanState, StopReason
 
 __all__ = ["DarrtSettings", "plan_darrt", "rrt_connect"]
 
@@ -61,7 +61,11 @@ class _Node:
 
 
 class _Stop(Exception):
-    """The budget is spent or the search was cancelled."""
+    """The budget is spent or the search was cancelled (``reason`` says which)."""
+
+    def __init__(self, reason: StopReason) -> None:
+        super().__init__(reason)
+        self.reason = reason
 
 
 def rrt_connect(q_start: np.ndarray, q_goal: np.ndarray, valid: Callable[[np.ndarray], bool], robot, rng: np.random.Generator,
@@ -118,133 +122,127 @@ def rrt_connect(q_start: np.ndarray, q_goal: np.ndarray, valid: Callable[[np.nda
     return None
 
 
-def _wrap(a: float) -> float:
-    return math.atan2(math.sin(a), math.cos(a))
+class _Darrt:
+    """One DARRT search: the tree of primitives and the primitives themselves."""
 
+    FACE_LOCAL = (0.0, 1.0, 0.0)   # the paddle's face normal in the hand frame (its thin axis)
+    HAND_HALF = 0.02               # half the paddle's thickness along its face normal
 
-def plan_darrt(scene: Scene, *, time_budget: float = 60.0, max_iterations: int | None = None, seed: int | None = 0,
-               settings: PlannerSettings = PlannerSettings(), darrt: DarrtSettings = DarrtSettings(),
-               progress: Callable[[dict], None] | None = None, cancel: Cancel | None = None) -> PlanResult:
-    """Plan with DARRT's primitives (see the module docstring); same result type as :func:`planner.rrt.plan_rrt`."""
-    if not time_budget > 0:
-        raise RearrangementError(f"the time budget must be positive, got {time_budget!r}")
-    if not isinstance(scene.goal, ObjectGoal):
-        raise RearrangementError("darrt plans for object goals only (the goal names an object and a region)")
-    started = time.perf_counter()
-    deadline = started + time_budget
-    world = CollisionWorld(scene, settings=CollisionSettings(penetration_tolerance=settings.physics.penetration_tolerance))
-    propagator = Propagator(scene, settings=settings.physics)
-    check_problem(scene, world, propagator)
-    robot = world.robot
-    rng = np.random.default_rng(seed)
-    goal_index = scene.object_index(scene.goal.object)
-    m = len(scene.objects)
-    (cx, cy), (sx, sy) = scene.table.position, scene.table.size
-    footprints = [o.geometry().footprint for o in scene.objects]
-    up_local = tuple(propagator.up_axis)
-    face_local = (0.0, 1.0, 0.0)   # the paddle's face normal in the hand frame (its thin axis)
-    hand_half = 0.02               # half the paddle's thickness along its face normal
+    def __init__(self, problem: PlanningProblem, search: Search, settings: DarrtSettings) -> None:
+        self.problem, self.search, self.settings = problem, search, settings
+        scene = problem.scene
+        self.scene, self.world, self.robot, self.rng = scene, problem.world, problem.robot, search.rng
+        self.deadline = search.started + search.budget.seconds
+        self.goal_index = problem.goal_index
+        self.footprints = [o.geometry().footprint for o in scene.objects]
+        self.up_local = tuple(problem.propagator.up_axis)
+        start = problem.start
+        self.nodes = [_Node(start.q, start.poses, -1)]
+        search.tree_size = 1
 
-    nodes = [_Node(np.asarray(scene.robot.start, float), scene.start_poses(), -1)]
-    result = PlanResult(False, "", 0.0, "darrt", seed, scene)
-    counters = {"iterations": 0, "primitives": 0, "steps": 0}
-    best = [goal_distance(scene, nodes[0].q, nodes[0].poses)]
-    last_report = [started]
+    # ------------------------------------------------------------------ bookkeeping
+    def should_stop(self) -> None:
+        """Report progress when due; raise :class:`_Stop` when cancelled or out of time."""
+        self.search.tree_size = len(self.nodes)
+        reason = self.search.interrupted()
+        if reason is not None:
+            raise _Stop(reason)
 
-    def should_stop() -> None:
-        now = time.perf_counter()
-        if progress is not None and now - last_report[0] >= settings.progress_interval:
-            elapsed = now - started
-            progress({"elapsed": elapsed, "iterations": counters["iterations"], "tree_size": len(nodes),
-                      "propagations": counters["primitives"],
-                      "propagations_per_second": counters["primitives"] / max(elapsed, 1e-9),
-                      "best_goal_distance": best[0]})
-            last_report[0] = now
-        if cancel is not None and cancel.is_set():
-            result.reason = "cancelled"
-            raise _Stop
-        if now >= deadline:
-            result.reason = "budget spent"
-            raise _Stop
+    def add(self, parent: int, qs: list[np.ndarray], poses_seq: list[np.ndarray], contacts: list[tuple]) -> int:
+        edge = [PlanState(0.0, q, p, c) for q, p, c in zip(qs, poses_seq, contacts)]
+        self.nodes.append(_Node(qs[-1], poses_seq[-1], parent, edge))
+        self.search.physics_steps += len(edge)
+        self.search.tree_size = len(self.nodes)
+        return len(self.nodes) - 1
 
-    def arm_valid(poses: np.ndarray) -> Callable[[np.ndarray], bool]:
-        return lambda q: world.is_valid(q, poses)
+    def path_to(self, node: int) -> list[PlanState]:
+        chain = []
+        while node > 0:
+            chain.append(node)
+            node = self.nodes[node].parent
+        states = [PlanState(0.0, self.nodes[0].q.copy(), self.nodes[0].poses.copy(), ())]
+        for k in reversed(chain):
+            for s in self.nodes[k].edge:
+                states.append(PlanState(states[-1].t + self.settings.state_dt, s.q, s.poses, s.contacts))
+        return states
 
-    def joint_segment(a: np.ndarray, b: np.ndarray, poses: np.ndarray) -> list[np.ndarray] | None:
-        n = max(1, int(math.ceil(np.abs(b - a).max() / darrt.joint_step)))
+    # ------------------------------------------------------------------ transit
+    def joint_segment(self, a: np.ndarray, b: np.ndarray, poses: np.ndarray) -> list[np.ndarray] | None:
+        """The states of a straight joint-space line, or None if one collides (Transit)."""
+        n = max(1, int(math.ceil(np.abs(b - a).max() / self.settings.joint_step)))
         out = []
         for i in range(1, n + 1):
             q = a + (b - a) * (i / n)
-            if not world.is_valid(q, poses):
+            if not self.world.is_valid(q, poses):
                 return None
             out.append(q)
         return out
 
-    def transit_states(path: list[np.ndarray], poses: np.ndarray) -> list[np.ndarray]:
+    def transit_states(self, path: list[np.ndarray]) -> list[np.ndarray]:
         qs: list[np.ndarray] = []
         for a, b in zip(path[:-1], path[1:]):
-            n = max(1, int(math.ceil(np.abs(b - a).max() / darrt.joint_step)))
+            n = max(1, int(math.ceil(np.abs(b - a).max() / self.settings.joint_step)))
             qs.extend(a + (b - a) * (i / n) for i in range(1, n + 1))
         return qs
 
-    def add(parent: int, qs: list[np.ndarray], poses_seq: list[np.ndarray], contacts: list[tuple]) -> int:
-        edge = [PlanState(0.0, q, p, c) for q, p, c in zip(qs, poses_seq, contacts)]
-        nodes.append(_Node(qs[-1], poses_seq[-1], parent, edge))
-        counters["steps"] += len(edge)
-        return len(nodes) - 1
-
-    def rrt_transit(parent: int, q_goal: np.ndarray) -> tuple[list[np.ndarray], np.ndarray] | None:
-        node = nodes[parent]
-        cap = min(deadline, time.perf_counter() + darrt.rrt_transit_cap)
-        path = rrt_connect(node.q, q_goal, arm_valid(node.poses), robot, rng, cap, darrt.connect_step, darrt.joint_step,
-                           should_stop)
-        counters["primitives"] += 1
+    def rrt_transit(self, parent: int, q_goal: np.ndarray) -> tuple[list[np.ndarray], np.ndarray] | None:
+        """RRTTransit: an RRT-Connect path from the node's arm configuration to ``q_goal`` (capped)."""
+        node = self.nodes[parent]
+        cap = min(self.deadline, time.perf_counter() + self.settings.rrt_transit_cap)
+        poses = node.poses
+        path = rrt_connect(node.q, q_goal, lambda q: self.world.is_valid(q, poses), self.robot, self.rng, cap,
+                           self.settings.connect_step, self.settings.joint_step, self.should_stop)
+        self.search.propagations += 1
         if path is None:
             return None
-        return transit_states(path, node.poses), node.poses
+        return self.transit_states(path), node.poses
 
-    def support(i: int, theta: float, d: np.ndarray) -> float:
+    # ------------------------------------------------------------------ push
+    def support(self, i: int, theta: float, d: np.ndarray) -> float:
         """Extent of object i's footprint (at heading theta) along world direction d from its centre."""
         c, s = math.cos(theta), math.sin(theta)
-        pts = footprints[i] @ np.array([[c, s], [-s, c]])
+        pts = self.footprints[i] @ np.array([[c, s], [-s, c]])
         return float((pts @ d).max())
 
-    def hand_target(i: int, pose: np.ndarray, d: np.ndarray) -> np.ndarray:
-        r = support(i, pose[2], -d)
-        centre = pose[:2] - d * (r + hand_half + darrt.standoff)
-        return np.array([centre[0], centre[1], scene.push_plane_z])
+    def hand_target(self, i: int, pose: np.ndarray, d: np.ndarray) -> np.ndarray:
+        r = self.support(i, pose[2], -d)
+        centre = pose[:2] - d * (r + self.HAND_HALF + self.settings.standoff)
+        return np.array([centre[0], centre[1], self.scene.push_plane_z])
 
-    def cage(node: _Node, i: int, d: np.ndarray) -> np.ndarray | None:
+    def cage(self, node: _Node, i: int, d: np.ndarray) -> np.ndarray | None:
         """An arm configuration with the paddle behind object i, facing the push direction d."""
-        target = hand_target(i, node.poses[i], d)
+        robot = self.robot
+        target = self.hand_target(i, node.poses[i], d)
         face = (d[0], d[1], 0.0)
         for attempt in range(4):
-            seed_q = node.q if attempt == 0 else robot.random_configuration(rng)
+            seed_q = node.q if attempt == 0 else robot.random_configuration(self.rng)
             for sign in (1.0, -1.0):
                 q, ok = robot.inverse_kinematics(robot.end_effector, target, seed_q,
-                                                 axes=[(up_local, (0, 0, 1)), (tuple(sign * v for v in face_local), face)],
+                                                 axes=[(self.up_local, (0, 0, 1)),
+                                                       (tuple(sign * v for v in self.FACE_LOCAL), face)],
                                                  max_iterations=100, tolerance=1e-4)
-                if ok and world.is_valid(q, node.poses):
+                if ok and self.world.is_valid(q, node.poses):
                     return q
         return None
 
-    def push(parent: int, i: int, q0: np.ndarray, p_goal: np.ndarray, d: np.ndarray) -> int | None:
+    def push(self, parent: int, i: int, q0: np.ndarray, p_goal: np.ndarray, d: np.ndarray) -> int | None:
         """Push object i rigidly with the hand from its pose to p_goal; returns the new node (or None)."""
-        poses = nodes[parent].poses.copy()
+        robot, scene, settings, problem = self.robot, self.scene, self.settings, self.problem
+        poses = self.nodes[parent].poses.copy()
         start = poses[i].copy()
-        dtheta = _wrap(float(p_goal[2] - start[2]))
+        dtheta = wrap_angle(float(p_goal[2] - start[2]))
         length = float(np.linalg.norm(p_goal[:2] - start[:2]))
-        n = max(1, int(math.ceil(max(length / darrt.push_step, abs(dtheta) / darrt.push_turn_step))))
-        hand0 = hand_target(i, start, d)
+        n = max(1, int(math.ceil(max(length / settings.push_step, abs(dtheta) / settings.push_turn_step))))
+        hand0 = self.hand_target(i, start, d)
         offset = hand0[:2] - start[:2]
         qs, seq, contacts = [], [], []
         q = q0
-        counters["primitives"] += 1
+        self.search.propagations += 1
         for k in range(1, n + 1):
-            should_stop()
+            self.should_stop()
             s = k / n
             pose = np.array([start[0] + (p_goal[0] - start[0]) * s, start[1] + (p_goal[1] - start[1]) * s,
-                             _wrap(start[2] + dtheta * s)])
+                             wrap_angle(start[2] + dtheta * s)])
             a = dtheta * s
             c, sn = math.cos(a), math.sin(a)
             rot = np.array([[c, -sn], [sn, c]])
@@ -253,8 +251,8 @@ def plan_darrt(scene: Scene, *, time_budget: float = 60.0, max_iterations: int |
             q_new = None
             for sign in (1.0, -1.0):
                 cand, ok = robot.inverse_kinematics(robot.end_effector, target, q,
-                                                    axes=[(up_local, (0, 0, 1)),
-                                                          (tuple(sign * v for v in face_local), (face[0], face[1], 0.0))],
+                                                    axes=[(self.up_local, (0, 0, 1)),
+                                                          (tuple(sign * v for v in self.FACE_LOCAL), (face[0], face[1], 0.0))],
                                                     max_iterations=30, tolerance=1e-4)
                 if ok and np.abs(cand - q).max() < 0.3:
                     q_new = cand
@@ -263,89 +261,90 @@ def plan_darrt(scene: Scene, *, time_budget: float = 60.0, max_iterations: int |
                 break
             new_poses = poses.copy()
             new_poses[i] = pose
-            bad = [v for v in world.violations(q_new, new_poses)
-                   if not (v.kind == "link-object" and v.b == scene.objects[i].name)]
+            bad = [v for v in self.world.violations(q_new, new_poses)
+                   if not (v.kind == ViolationKind.LINK_OBJECT and v.b == scene.objects[i].name)]
             if bad:
                 break
             q, poses = q_new, new_poses
             qs.append(q)
             seq.append(poses)
             contacts.append(((robot.end_effector_name, scene.objects[i].name),))
-            if i == goal_index and goal_distance(scene, q, poses) == 0.0:
+            if i == self.goal_index and problem.reached(q, poses):
                 break
         if not qs:
             return None
-        node = add(parent, qs, seq, contacts)
-        best[0] = min(best[0], goal_distance(scene, q, poses))
+        node = self.add(parent, qs, seq, contacts)
+        self.search.best_goal_distance = min(self.search.best_goal_distance, problem.goal_distance(q, poses))
         return node
 
+    # ------------------------------------------------------------------ the search
+    def iterate(self) -> int:
+        """One DARRT iteration; returns the node that reached the goal, or -1."""
+        rng, robot, world, nodes, scene = self.rng, self.robot, self.world, self.nodes, self.scene
+        choice = int(rng.integers(3))
+        if choice == 0:  # a new arm configuration: Transit, else RRTTransit
+            q_rand = robot.random_configuration(rng)
+            near = int(np.argmin([np.linalg.norm(n.q - q_rand) for n in nodes]))
+            if not world.is_valid(q_rand, nodes[near].poses):
+                return -1
+            qs = self.joint_segment(nodes[near].q, q_rand, nodes[near].poses)
+            self.search.propagations += 1
+            if qs is None:
+                found = self.rrt_transit(near, q_rand)
+                if found is None:
+                    return -1
+                qs = found[0]
+            poses = nodes[near].poses
+            self.add(near, qs, [poses] * len(qs), [()] * len(qs))
+            return -1
+        m, goal_index = len(scene.objects), self.goal_index
+        (cx, cy), (sx, sy) = scene.table.position, scene.table.size
+        others = [j for j in range(m) if j != goal_index]
+        i = goal_index if choice == 1 or not others else int(rng.choice(others))
+        p_rand = np.array([rng.uniform(cx - sx / 2, cx + sx / 2), rng.uniform(cy - sy / 2, cy + sy / 2),
+                           rng.uniform(-math.pi, math.pi)])
+        angle_scale = self.problem.settings.angle_scale
+        dists = [np.linalg.norm(n.poses[i, :2] - p_rand[:2]) + angle_scale * abs(wrap_angle(n.poses[i, 2] - p_rand[2]))
+                 for n in nodes]
+        near = int(np.argmin(dists))
+        delta = p_rand[:2] - nodes[near].poses[i, :2]
+        if np.linalg.norm(delta) < 1e-6:
+            return -1
+        d = delta / np.linalg.norm(delta)
+        q_cage = self.cage(nodes[near], i, d)
+        if q_cage is None:
+            return -1
+        reach = self.rrt_transit(near, q_cage)
+        if reach is None:
+            return -1
+        qs, poses = reach
+        via = self.add(near, qs, [poses] * len(qs), [()] * len(qs)) if len(qs) else near
+        node = self.push(via, i, q_cage, p_rand, d)
+        if node is not None and self.problem.reached(nodes[node].q, nodes[node].poses):
+            return node
+        return -1
+
+
+def plan_darrt(problem: PlanningProblem, search: Search, settings: DarrtSettings = DarrtSettings()) -> PlanResult:
+    """Plan with DARRT's primitives (see the module docstring) in ``problem``, within ``search``'s budget."""
+    darrt = _Darrt(problem, search, settings)
     goal_node = -1
     try:
         while goal_node < 0:
-            should_stop()
-            if max_iterations is not None and counters["iterations"] >= max_iterations:
-                result.reason = "iteration budget spent"
+            darrt.should_stop()
+            reason = search.exhausted()
+            if reason is not None:
                 break
-            counters["iterations"] += 1
-            choice = int(rng.integers(3))
-            if choice == 0:  # a new arm configuration: Transit, else RRTTransit
-                q_rand = robot.random_configuration(rng)
-                near = int(np.argmin([np.linalg.norm(n.q - q_rand) for n in nodes]))
-                if not world.is_valid(q_rand, nodes[near].poses):
-                    continue
-                qs = joint_segment(nodes[near].q, q_rand, nodes[near].poses)
-                counters["primitives"] += 1
-                if qs is None:
-                    found = rrt_transit(near, q_rand)
-                    if found is None:
-                        continue
-                    qs = found[0]
-                poses = nodes[near].poses
-                add(near, qs, [poses] * len(qs), [()] * len(qs))
-                continue
-            others = [j for j in range(m) if j != goal_index]
-            i = goal_index if choice == 1 or not others else int(rng.choice(others))
-            p_rand = np.array([rng.uniform(cx - sx / 2, cx + sx / 2), rng.uniform(cy - sy / 2, cy + sy / 2),
-                               rng.uniform(-math.pi, math.pi)])
-            dists = [np.linalg.norm(n.poses[i, :2] - p_rand[:2]) + settings.angle_scale * abs(_wrap(n.poses[i, 2] - p_rand[2]))
-                     for n in nodes]
-            near = int(np.argmin(dists))
-            delta = p_rand[:2] - nodes[near].poses[i, :2]
-            if np.linalg.norm(delta) < 1e-6:
-                continue
-            d = delta / np.linalg.norm(delta)
-            q_cage = cage(nodes[near], i, d)
-            if q_cage is None:
-                continue
-            reach = rrt_transit(near, q_cage)
-            if reach is None:
-                continue
-            qs, poses = reach
-            via = add(near, qs, [poses] * len(qs), [()] * len(qs)) if len(qs) else near
-            node = push(via, i, q_cage, p_rand, d)
-            if node is not None and goal_distance(scene, nodes[node].q, nodes[node].poses) == 0.0:
-                goal_node = node
-                result.success = True
-    except _Stop:
-        pass
-
-    if goal_node >= 0:
-        chain = []
-        k = goal_node
-        while k > 0:
-            chain.append(k)
-            k = nodes[k].parent
-        states = [PlanState(0.0, nodes[0].q.copy(), nodes[0].poses.copy(), ())]
-        for k in reversed(chain):
-            for s in nodes[k].edge:
-                states.append(PlanState(states[-1].t + darrt.state_dt, s.q, s.poses, s.contacts))
-        result.states = states
-    result.plan_time = time.perf_counter() - started
-    result.stats = {"iterations": counters["iterations"], "tree_size": len(nodes), "propagations": counters["primitives"],
-                    "physics_steps": counters["steps"]}
-    result.stats.update(path_metrics(scene, result.states))
-    return result
+            search.iterations += 1
+            goal_node = darrt.iterate()
+        else:
+            reason = StopReason.SOLVED
+    except _Stop as stop:
+        reason = stop.reason
+    states = darrt.path_to(goal_node) if goal_node >= 0 else []
+    return search.finish(reason=reason, states=states)
 
 
 register(PlannerInfo("darrt", "DARRT", "the paper's second baseline: an RRT over rigid, caged pushes and transit moves "
-                     "(Barry et al. 2012)", replays=False, shortcuts=False, color="#1f77b4"), plan_darrt)
+                     "(Barry et al. 2012)", replays=False, shortcuts=False, object_goals_only=True, color="#1f77b4"),
+         plan_darrt)

@@ -12,17 +12,16 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..errors import RearrangementError
+from ..scene import Scene, joint_names, scene_from_dict, scene_to_dict
+from ..util import atomic_write_text
 from .propagation import Action
-from .rrt import PlanAction, PlanResult, PlanState
-from ..scene import Scene, scene_from_dict, scene_to_dict
+from .types import PlanAction, PlanResult, PlanState, PlanStats, StopReason
 
 __all__ = ["PLAN_FORMAT", "PlanFileError", "save_plan", "load_plan", "plan_to_dict", "plan_from_dict"]
 
@@ -35,23 +34,20 @@ class PlanFileError(RearrangementError):
 
 def plan_to_dict(plan: PlanResult, base_dir: str | Path | None = None) -> dict:
     """Return the plan as plain values (the JSON document)."""
-    from ..scene import build_robot
-
-    robot = build_robot(plan.scene)
     return {
         "format": PLAN_FORMAT,
         "scene": scene_to_dict(plan.scene, base_dir),
         "algorithm": plan.algorithm,
         "seed": plan.seed,
         "success": bool(plan.success),
-        "reason": plan.reason,
+        "reason": plan.detail or plan.reason.value,
         "plan_time": float(plan.plan_time),
-        "joint_names": list(robot.joint_names),
+        "joint_names": list(joint_names(plan.scene.robot)),
         "object_names": list(plan.scene.object_names),
         "states": [{"t": float(s.t), "q": np.asarray(s.q, float).tolist(), "objects": np.asarray(s.poses, float).tolist(),
                     "contacts": [list(c) for c in s.contacts]} for s in plan.states],
         "actions": [dict(a.action.to_dict(), start=a.start, end=a.end) for a in plan.actions],
-        "stats": {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in plan.stats.items()},
+        "stats": {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in plan.stats.to_dict().items()},
     }
 
 
@@ -62,14 +58,10 @@ def save_plan(plan: PlanResult, path: str | Path) -> Path:
     if not folder.is_dir():
         raise PlanFileError(f"{p}: folder does not exist: {folder}")
     text = json.dumps(plan_to_dict(plan, folder), indent=1)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=folder)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, p)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        atomic_write_text(p, text, fsync=False)
+    except OSError as exc:
+        raise PlanFileError(f"{p}: cannot write the file ({exc.strerror or type(exc).__name__})") from None
     return p
 
 
@@ -130,8 +122,14 @@ def plan_from_dict(data: Any, path: Path) -> PlanResult:
         actions.append(PlanAction(Action((velocity[0], velocity[1]), yaw, duration, tuple(nullspace)), start, end))
     if not isinstance(data["actions"], list):
         raise _fail(path, "actions", "needs a list of actions")
-    return PlanResult(bool(data["success"]), str(data.get("reason", "")), float(data.get("plan_time", 0.0)),
-                      str(data["algorithm"]), data.get("seed"), scene, states, actions, dict(data.get("stats", {})))
+    stats = data.get("stats", {})
+    if not isinstance(stats, dict):
+        raise _fail(path, "stats", "needs an object of statistics")
+    text = str(data.get("reason", ""))
+    known = {r.value: r for r in StopReason}
+    reason, detail = (known[text], "") if text in known else (StopReason.NO_SOLUTION, text)
+    return PlanResult(bool(data["success"]), reason, float(data.get("plan_time", 0.0)), str(data["algorithm"]),
+                      data.get("seed"), scene, states, actions, PlanStats.from_dict(stats), None, detail)
 
 
 def load_plan(path: str | Path) -> PlanResult:

@@ -23,8 +23,9 @@ import pinocchio as pin
 
 from ..physics import PhysicsSettings, PushingModel
 from ..scene import Scene
+from ..util import StrEnum
 
-__all__ = ["Action", "ActionBounds", "Propagation", "Propagator", "PropagatedStep"]
+__all__ = ["Action", "ActionBounds", "Propagation", "PropagationEnd", "Propagator", "PropagatedStep"]
 
 
 @dataclass(frozen=True)
@@ -75,13 +76,27 @@ class PropagatedStep:
     contacts: tuple[tuple[str, str], ...]
 
 
+class PropagationEnd(StrEnum):
+    """Why a propagation ended."""
+
+    COMPLETED = "completed"
+    """The action ran for its whole duration."""
+    GOAL = "goal"
+    """The ``stop`` test held after a step (the goal was reached)."""
+    PROJECTION_FAILED = "projection onto the push plane failed"
+    """The next configuration could not be brought onto the push plane (out of reach, a joint limit)."""
+    INVALID = "invalid"
+    """The next physics step was invalid (``reason`` says why: a collision, a jam, ...)."""
+
+
 @dataclass
 class Propagation:
-    """What one action reached: the states after each physics step and why it stopped."""
+    """What one action reached: the states after each physics step, and why it ended (``end``, ``reason``)."""
 
     steps: list[PropagatedStep] = field(default_factory=list)
     time: float = 0.0
-    stopped: str = ""
+    end: PropagationEnd = PropagationEnd.COMPLETED
+    reason: str = ""
 
     @property
     def final(self) -> PropagatedStep | None:
@@ -107,7 +122,7 @@ class Propagator:
     # ------------------------------------------------------------------ kinematics
     def hand_pose(self, q: np.ndarray) -> pin.SE3:
         """Return the hand frame's world placement at ``q`` (its own Pinocchio data: no shared state)."""
-        pin.framesForwardKinematics(self.robot.model, self._data, q)
+        pin.framesForwardKinematics(self.robot.model, self._data, np.asarray(q, dtype=float))
         return self._data.oMf[self._fid]
 
     def _jacobian(self, q: np.ndarray) -> np.ndarray:
@@ -198,17 +213,17 @@ class Propagator:
         for _ in range(self.steps_of(action)):
             q_new, ok = self.next_configuration(q, action)
             if not ok:
-                out.stopped = "projection onto the push plane failed"
+                out.end = PropagationEnd.PROJECTION_FAILED
                 break
             result = self.model.step(q, q_new, poses)
             if not result.valid:
-                out.stopped = result.reason
+                out.end, out.reason = PropagationEnd.INVALID, result.reason
                 break
             q, poses = q_new, result.poses
             step = PropagatedStep(q, poses, result.contacts)
             out.steps.append(step)
             out.time += self.dt
             if stop is not None and stop(step):
-                out.stopped = "goal"
+                out.end = PropagationEnd.GOAL
                 break
         return out

@@ -23,7 +23,10 @@ from .format import (
     Table,
     build_robot,
     dump_scene,
+    is_hex_color,
+    joint_names,
     load_scene,
+    parse_yaml,
     save_scene,
     scene_from_dict,
     scene_to_dict,
@@ -34,6 +37,6 @@ from .shapes import MeshLoadError, ShapeGeometry, load_mesh, shape_geometry
 __all__ = [
     "FORMAT", "DEFAULT_MASS", "DEFAULT_FRICTION", "DEFAULT_CONTACT_FRICTION", "DEFAULT_PUSH_HEIGHT", "PALETTE", "PRESSURES",
     "RobotSpec", "Table", "MovableObject", "Obstacle", "ObjectGoal", "RobotGoal", "Goal", "Scene",
-    "load_scene", "save_scene", "dump_scene", "scene_from_dict", "scene_to_dict", "build_robot",
+    "load_scene", "save_scene", "dump_scene", "scene_from_dict", "scene_to_dict", "build_robot", "joint_names", "is_hex_color", "parse_yaml",
     "Robot", "RobotDescription", "load_robot_description", "MeshLoadError", "ShapeGeometry", "load_mesh", "shape_geometry",
 ]

@@ -36,7 +36,6 @@ from __future__ import annotations
 import math
 import os
 import re
-import tempfile
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
@@ -47,6 +46,7 @@ import yaml
 
 from ..errors import RobotModelError, SceneError
 from ..resources import robots_dir, shipped_robot_names
+from ..util import atomic_write_text
 from .robot import Robot, RobotDescription, load_robot_description
 from .shapes import MeshLoadError, ShapeGeometry, shape_geometry
 
@@ -70,6 +70,9 @@ __all__ = [
     "scene_from_dict",
     "scene_to_dict",
     "build_robot",
+    "joint_names",
+    "is_hex_color",
+    "parse_yaml",
 ]
 
 FORMAT = "rearrangement-scene/1"
@@ -88,6 +91,11 @@ SHAPES = ("box", "cylinder", "mesh")
 PALETTE = ("#2ca02c", "#1f77b4", "#d62728", "#7f7f7f", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#bcbd22", "#17becf")
 """Default object colours, by index (matplotlib's tab10, goal-green first as in the paper)."""
 _HEX = re.compile(r"^#[0-9a-fA-F]{6}$")
+
+
+def is_hex_color(value: Any) -> bool:
+    """Whether ``value`` is a colour as scene files write it: ``"#rrggbb"``."""
+    return isinstance(value, str) and bool(_HEX.match(value))
 
 
 @dataclass(frozen=True)
@@ -300,6 +308,13 @@ def _robot_for_checks(urdf: Path, end_effector: str | None) -> Robot:
     return _validation_robot(str(urdf), urdf.stat().st_mtime if urdf.is_file() else 0.0, end_effector)
 
 
+def joint_names(spec: RobotSpec) -> tuple[str, ...]:
+    """The arm's joint names, in configuration order (read once per URDF file, not per call)."""
+    urdf = load_robot_description(spec.model).urdf if spec.model is not None else spec.urdf
+    assert urdf is not None
+    return _robot_for_checks(urdf, None).joint_names
+
+
 def build_robot(scene: Scene) -> Robot:
     """Return a new :class:`~planner.robot.Robot` for the scene's arm, placed at its base pose."""
     spec = scene.robot
@@ -387,7 +402,7 @@ def _parse_shape(r: _Reader, raw: dict, where: str, base_dir: Path) -> tuple[str
 
 
 def _parse_color(r: _Reader, value: Any, where: str) -> str:
-    if not isinstance(value, str) or not _HEX.match(value):
+    if not is_hex_color(value):
         raise r.fail(where, f"needs a colour \"#rrggbb\", got {_show(value)}")
     return value.lower()
 
@@ -502,6 +517,44 @@ def _parse_goal(r: _Reader, raw: Any, objects: list[MovableObject], table: Table
     return ObjectGoal(object=obj, position=position, radius=radius)  # type: ignore[arg-type]
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """YAML's safe loader, refusing a mapping that holds the same key twice (YAML keeps the last silently)."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        seen: dict[Any, int] = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            line = key_node.start_mark.line + 1
+            if key in seen:
+                raise _DuplicateKey(key, line, seen[key])
+            seen[key] = line
+        return super().construct_mapping(node, deep)
+
+
+class _DuplicateKey(Exception):
+    def __init__(self, key: Any, line: int, first: int) -> None:
+        super().__init__(key)
+        self.key, self.line, self.first = key, line, first
+
+
+def parse_yaml(text: str, source: str | Path | None = None) -> Any:
+    """Parse YAML text as scene files are read: safe types only, duplicate keys refused.
+
+    Raises:
+        SceneError: ``FILE: line L, column C: YAML syntax error: ...`` or
+            ``FILE: line L: duplicate key 'pose' (first on line K)``.
+    """
+    try:
+        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+    except _DuplicateKey as dup:
+        raise SceneError(source, f"line {dup.line}", f"duplicate key {_show(dup.key)} (first on line {dup.first})") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        problem = getattr(exc, "problem", None) or "invalid YAML"
+        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark is not None else None
+        raise SceneError(source, where, f"YAML syntax error: {problem}") from None
+
+
 def load_scene(path: str | Path) -> Scene:
     """Return the scene in the YAML file ``path``, validated.
 
@@ -518,14 +571,7 @@ def load_scene(path: str | Path) -> Scene:
         text = p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise SceneError(p, None, f"cannot read the file ({type(exc).__name__})") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        problem = getattr(exc, "problem", None) or "invalid YAML"
-        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark is not None else None
-        raise SceneError(p, where, f"YAML syntax error: {problem}") from None
-    return scene_from_dict(data, source=p)
+    return scene_from_dict(parse_yaml(text, p), source=p)
 
 
 # --------------------------------------------------------------------------- writing
@@ -621,17 +667,8 @@ def save_scene(scene: Scene, path: str | Path) -> Path:
         raise SceneError(p, None, f"folder does not exist: {folder}")
     text = dump_scene(scene, folder)
     scene_from_dict(yaml.safe_load(text), source=p, base_dir=folder)  # never write what cannot be read back
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=folder)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, p)
+        atomic_write_text(p, text)
     except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
         raise SceneError(p, None, f"cannot write the file ({exc.strerror or type(exc).__name__})") from None
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
     return p

@@ -259,23 +259,24 @@ class Robot:
                 return f"joint {self.joint_names[i]} = {v:g} is outside its limits [{lo:g}, {hi:g}]"
         return None
 
-    def forward(self, q: np.ndarray) -> None:
-        """Run forward kinematics for ``q`` and update every frame placement (world frame)."""
-        pin.framesForwardKinematics(self.model, self.data, q)
+    def forward(self, q: Sequence[float]) -> None:
+        """Run forward kinematics for ``q`` (any array-like of nq joints) and update every frame placement (world frame)."""
+        pin.framesForwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
 
-    def frame_pose(self, frame: str | int, q: np.ndarray | None = None) -> np.ndarray:
+    def frame_pose(self, frame: str | int, q: Sequence[float] | None = None) -> np.ndarray:
         """Return the (4, 4) world pose of a frame; runs :meth:`forward` first when ``q`` is given."""
         if q is not None:
             self.forward(q)
         return self.data.oMf[self.frame_id(frame)].homogeneous.copy()
 
-    def frame_jacobian(self, frame: str | int, q: np.ndarray) -> np.ndarray:
+    def frame_jacobian(self, frame: str | int, q: Sequence[float]) -> np.ndarray:
         """Return the (6, nq) Jacobian of a frame's origin, linear rows first, in world-aligned axes.
 
         Row block ``[:3]`` maps joint velocities to the frame origin's linear velocity in the
         world frame, ``[3:]`` to its angular velocity in the world frame.
         """
-        return pin.computeFrameJacobian(self.model, self.data, q, self.frame_id(frame), pin.LOCAL_WORLD_ALIGNED)
+        return pin.computeFrameJacobian(self.model, self.data, np.asarray(q, dtype=float), self.frame_id(frame),
+                                        pin.LOCAL_WORLD_ALIGNED)
 
     def joint_poses(self) -> np.ndarray:
         """Return the (njoints, 4, 4) world poses of all joints (index 0: the world) after :meth:`forward`."""

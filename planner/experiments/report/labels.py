@@ -10,7 +10,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from ...registry import PlannerInfo
+    from ...planning.registry import PlannerInfo
 
 __all__ = ["colors", "label"]
 
@@ -19,8 +19,7 @@ _SPARE_COLORS = ["#d62728", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf
 
 def _registered(algorithm: str) -> PlannerInfo | None:
     """The registry's entry for a planner, or None (results may name a planner this install lacks)."""
-    from ... import api  # noqa: F401  (registers the built-in planners)
-    from ...registry import planners
+    from ...planning.registry import planners
 
     return next((p for p in planners() if p.name == algorithm), None)
 

@@ -1,7 +1,7 @@
 """Peer planners: well-kept third-party planners driven by this package's physics, for comparison.
 
 * :func:`plan_ompl_rrt` (``ompl_rrt``): OMPL's control-based RRT (``ompl.control.RRT``) with our
-  :class:`~planner.propagation.Propagator` as its state propagator and our validity check.
+  :class:`~planner.planning.propagation.Propagator` as its state propagator and our validity check.
   Needs the optional ``ompl`` package (``pip install 'whole-arm-rearrangement[peers]'``); it is
   imported only when the planner runs.
 """

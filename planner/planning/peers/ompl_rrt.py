@@ -1,6 +1,6 @@
 r"""``ompl_rrt``: OMPL's control-based RRT (``ompl.control.RRT``) on our physics.
 
-A peer of :func:`planner.rrt.plan_rrt` for comparison: the search is OMPL's own (its sampler,
+A peer of :func:`planner.planning.rrt.plan_rrt` for comparison: the search is OMPL's own (its sampler,
 its nearest-neighbour structure (GNAT), its extension loop), every physics step is ours. The
 same scene, seed and settings go in; a :class:`~planner.rrt.PlanResult` of the same shape comes
 out, with ``algorithm="ompl_rrt"``, and it replays bit for bit with :func:`planner.replay`.
@@ -71,36 +71,22 @@ count of tree vertices.
 from __future__ import annotations
 
 import math
-import time
-from collections.abc import Callable
 from dataclasses import replace
 
 import numpy as np
 
 from ...errors import RearrangementError
-from ..propagation import Action
-from ..rrt import (
-    Cancel,
-    PlanAction,
-    PlannerSettings,
-    PlanResult,
-    PlanState,
-    Tree,
-    _finish,
-    _goal_xy,
-    check_problem,
-    goal_distance,
-    make_propagator,
-)
-from ...registry import PlannerInfo, register
-from ...scene import ObjectGoal, Scene
+from ..problem import PlanningProblem
+from ..propagation import Action, PropagationEnd
+from ..registry import PlannerInfo, register
+from ..rrt import Tree
+from ..search import Search
+from ..types import PlanAction, PlanResult, PlanState, StopReason
 
 __all__ = ["OMPL_MISSING", "plan_ompl_rrt"]
 
-OMPL_MISSING = "ompl_rrt needs the optional OMPL package: pip install 'whole-arm-rearrangement[peers]'"
+OMPL_MISSING = "ompl_rrt needs the optional ompl package: pip install 'whole-arm-rearrangement[peers]'"
 """The message of the :class:`~planner.errors.RearrangementError` raised when ``ompl`` is not installed."""
-
-ALGORITHM = "ompl_rrt"
 
 
 def _import_ompl():
@@ -122,99 +108,118 @@ def _action(values, speed: float, duration: float) -> Action:
 
 
 def _wrap(theta: float) -> float:
+    """The SE(2) yaw OMPL's SO(2) metric needs, in [-π, π] (the physics keeps the unwrapped heading)."""
     return math.remainder(theta, 2.0 * math.pi)
 
 
-def plan_ompl_rrt(scene: Scene, *, time_budget: float = 60.0, max_iterations: int | None = None, seed: int | None = 0,
-                  settings: PlannerSettings = PlannerSettings(), progress: Callable[[dict], None] | None = None,
-                  cancel: Cancel | None = None) -> PlanResult:
+def _real_bounds(ob, lo, hi):
+    b = ob.RealVectorBounds(len(lo))
+    for i, (a, c) in enumerate(zip(lo, hi)):
+        b.setLow(i, float(a))
+        b.setHigh(i, float(c))
+    return b
+
+
+def plan_ompl_rrt(problem: PlanningProblem, search: Search) -> PlanResult:
     """Plan with OMPL's control-based RRT on our propagator and validity check (see the module docstring).
 
-    The same arguments and result as :func:`planner.rrt.plan_rrt` (``reason`` ``"budget spent"``,
-    ``"iteration budget spent"`` or ``"cancelled"`` when not solved; ``max_iterations`` counts
-    OMPL's iterations, one extension each). One control is sampled per extension (k = 1).
+    The search's iteration budget counts OMPL's iterations, one extension each; one control is
+    sampled per extension (k = 1).
 
     Raises:
-        InvalidStateError: the start state is invalid or the goal cannot be reached by the arm.
-        RearrangementError: a budget is not positive, or ``ompl`` is not installed.
+        RearrangementError: ``ompl`` is not installed.
     """
-    if not time_budget > 0:
-        raise RearrangementError(f"the time budget must be positive, got {time_budget!r}")
-    if max_iterations is not None and max_iterations <= 0:
-        raise RearrangementError(f"the iteration budget must be positive, got {max_iterations!r}")
     ob, oc, ou = _import_ompl()
-    started = time.perf_counter()
-    propagator, search_scene, _, _ = make_propagator(scene, ALGORITHM, settings)
-    world, model, robot = propagator.model.world, propagator.model, propagator.robot
-    check_problem(search_scene, world, propagator)
-
-    q0, p0 = np.asarray(search_scene.robot.start, dtype=float), search_scene.start_poses()
-    nq, m = len(q0), len(p0)
-    result = PlanResult(False, "", 0.0, ALGORITHM, seed, scene)
-    if goal_distance(search_scene, q0, p0) == 0.0:
-        tree = Tree(nq, m)
-        tree.add(q0, p0, -1, None)
-        result.success, result.states = True, [PlanState(0.0, q0, p0, ())]
-        return _finish(result, scene, search_scene, tree, 0, 0, started)
-
+    start = problem.start
+    search.tree_size = 1
+    if search.best_goal_distance == 0.0:
+        tree = Tree(len(start.q), len(start.poses))
+        tree.add(start.q, start.poses, -1, None)
+        return search.finish(reason=StopReason.SOLVED, states=[PlanState(0.0, start.q, start.poses, ())],
+                             tree=tree.frozen())
     level = ou.getLogLevel()
     try:
-        return _solve(ob, oc, ou, scene, search_scene, propagator, world, model, robot, q0, p0, nq, m, result, started,
-                      time_budget, max_iterations, seed, settings, progress, cancel)
+        return _OmplRrt(ob, oc, ou, problem, search).solve()
     finally:
         ou.setLogLevel(level)
 
 
-def _solve(ob, oc, ou, scene, search_scene, propagator, world, model, robot, q0, p0, nq, m, result, started,
-           time_budget, max_iterations, seed, settings, progress, cancel) -> PlanResult:
-    dt = propagator.dt
-    bounds_a = settings.actions
-    speed = float(bounds_a.max_speed)
-    (x0, y0), (sx, sy) = search_scene.table.position, search_scene.table.size
-    table_lo, table_hi = (x0 - sx / 2, y0 - sy / 2), (x0 + sx / 2, y0 + sy / 2)
-    goal_index = search_scene.object_index(search_scene.goal.object) if isinstance(search_scene.goal, ObjectGoal) else None
+class _OmplRrt:
+    """The problem set up in OMPL (state and control spaces, propagator, validity, goal) and its solve."""
 
-    # Seeding: OMPL seeds every generator it creates from one process-wide seed generator;
-    # re-seeding it after generators exist works but logs an error, hence the silence here.
-    ou.setLogLevel(ou.LOG_NONE)
-    if seed is not None:
-        ou.RNG.setSeed(int(seed) % 0xFFFFFFFE + 1)  # OMPL refuses 0
-    rng = np.random.default_rng(seed)  # for goal samples only (goal bias)
-    ou.setLogLevel(ou.LOG_WARN)
+    def __init__(self, ob, oc, ou, problem: PlanningProblem, search: Search) -> None:
+        self.ob, self.oc, self.ou, self.problem, self.search = ob, oc, ou, problem, search
+        settings = problem.settings
+        self.propagator, self.physics, self.world, self.robot = problem.propagator, problem.physics, problem.world, problem.robot
+        start = problem.start
+        self.q0, self.p0 = start.q, start.poses
+        self.nq, self.m = len(self.q0), len(self.p0)
+        self.dt = self.propagator.dt
+        bounds_a = settings.actions
+        self.speed = float(bounds_a.max_speed)
+        scene = problem.search_scene
+        (x0, y0), (sx, sy) = scene.table.position, scene.table.size
+        self.table_lo, self.table_hi = (x0 - sx / 2, y0 - sy / 2), (x0 + sx / 2, y0 + sy / 2)
+        self.goal_index = problem.goal_index
+
+        # Seeding: OMPL seeds every generator it creates from one process-wide seed generator;
+        # re-seeding it after generators exist works but logs an error, hence the silence here.
+        ou.setLogLevel(ou.LOG_NONE)
+        if search.seed is not None:
+            ou.RNG.setSeed(int(search.seed) % 0xFFFFFFFE + 1)  # OMPL refuses 0
+        self.rng = search.rng  # for goal samples only (goal bias)
+        ou.setLogLevel(ou.LOG_WARN)
+
+        self.space = self._state_space(settings)
+        self.control_space = oc.RealVectorControlSpace(self.space, 3 + self.nq)
+        yaw, ns = float(bounds_a.max_yaw_rate), float(bounds_a.nullspace)
+        self.control_space.setBounds(_real_bounds(ob, [0.0, -math.pi, -yaw] + [-ns] * self.nq,
+                                                  [1.0, math.pi, yaw] + [ns] * self.nq))
+        self.n_controls = 3 + self.nq
+        self.min_steps = max(1, round(bounds_a.duration[0] / self.dt))
+        self.max_steps = max(self.min_steps, round(bounds_a.duration[1] / self.dt))
+
+        # One iteration of OMPL's RRT = one termination-condition check + one motion of up to
+        # max_steps physics steps; the counters below follow it from the callbacks.
+        self.iter_steps = 0
+        self.iter_final: tuple[np.ndarray, np.ndarray] | None = None
+        self.last_valid: tuple[np.ndarray, np.ndarray] | None = None
+        self.kept = 1  # motions OMPL keeps (by its rule), for the progress reports
+        self.error: BaseException | None = None
+        self.reason: StopReason | None = None
+        self.new_nodes: list[tuple[np.ndarray, np.ndarray]] = []
+        search.new_nodes = self._drain_nodes
 
     # ---------------------------------------------------------------- state space
-    def real_bounds(lo, hi) -> ob.RealVectorBounds:
-        b = ob.RealVectorBounds(len(lo))
-        for i, (a, c) in enumerate(zip(lo, hi)):
-            b.setLow(i, float(a))
-            b.setHigh(i, float(c))
-        return b
+    def _state_space(self, settings):
+        ob = self.ob
+        space = ob.CompoundStateSpace()
+        arm_space = ob.RealVectorStateSpace(self.nq)
+        arm_space.setBounds(_real_bounds(ob, self.robot.lower, self.robot.upper))
+        space.addSubspace(arm_space, float(settings.weight_arm))
+        for j in range(self.m):
+            se2 = ob.SE2StateSpace()
+            se2.setBounds(_real_bounds(ob, self.table_lo, self.table_hi))
+            se2.setSubspaceWeight(1, float(settings.angle_scale))  # metres per radian of the heading
+            w = settings.weight_goal_object if j == self.goal_index else settings.weight_object
+            space.addSubspace(se2, float(w))
+        if self.m:
+            headings = ob.RealVectorStateSpace(self.m)  # unwrapped headings: not in the metric
+            headings.setBounds(_real_bounds(ob, [-1e4] * self.m, [1e4] * self.m))
+            space.addSubspace(headings, 0.0)
+        # States are read and written through their real values, in the compound's order (the arm's
+        # joints; x, y, yaw of each object; the unwrapped headings), never through ``state[i]``: the
+        # nanobind bindings sometimes hand a component back as the base ``CompoundState`` instead of
+        # its SE(2) type, which has no ``getX`` (a failure seen only now and then, in fresh processes).
+        space.computeLocations()  # where copyFromReals / getValueAddressAtIndex find each value (calling setup() here changed the seeded search)
+        self.dim = space.getDimension()
+        self._value = space.getValueAddressAtIndex
+        self._nan_state = [math.nan] * self.dim
+        return space
 
-    space = ob.CompoundStateSpace()
-    arm_space = ob.RealVectorStateSpace(nq)
-    arm_space.setBounds(real_bounds(robot.lower, robot.upper))
-    space.addSubspace(arm_space, float(settings.weight_arm))
-    for j in range(m):
-        se2 = ob.SE2StateSpace()
-        se2.setBounds(real_bounds(table_lo, table_hi))
-        se2.setSubspaceWeight(1, float(settings.angle_scale))  # metres per radian of the heading
-        w = settings.weight_goal_object if j == goal_index else settings.weight_object
-        space.addSubspace(se2, float(w))
-    if m:
-        headings = ob.RealVectorStateSpace(m)  # unwrapped headings: not in the metric
-        headings.setBounds(real_bounds([-1e4] * m, [1e4] * m))
-        space.addSubspace(headings, 0.0)
-
-    # States are read and written through their real values, in the compound's order (the arm's
-    # joints; x, y, yaw of each object; the unwrapped headings), never through ``state[i]``: the
-    # nanobind bindings sometimes hand a component back as the base ``CompoundState`` instead of
-    # its SE(2) type, which has no ``getX`` (a failure seen only now and then, in fresh processes).
-    space.computeLocations()  # where copyFromReals / getValueAddressAtIndex find each value (calling setup() here changed the seeded search)
-    dim = space.getDimension()
-    value = space.getValueAddressAtIndex
-
-    def read(state) -> tuple[np.ndarray, np.ndarray]:
-        reals = [value(state, i) for i in range(dim)]
+    def read(self, state) -> tuple[np.ndarray, np.ndarray]:
+        nq, m = self.nq, self.m
+        reals = [self._value(state, i) for i in range(self.dim)]
         q = np.array(reals[:nq])
         poses = np.empty((m, 3))
         if m:
@@ -223,222 +228,200 @@ def _solve(ob, oc, ou, scene, search_scene, propagator, world, model, robot, q0,
             poses[:, 2] = reals[nq + 3 * m:]
         return q, poses
 
-    def write(state, q: np.ndarray, poses: np.ndarray) -> None:
+    def write(self, state, q: np.ndarray, poses: np.ndarray) -> None:
         reals = q.tolist()
         for x, y, th in poses.tolist():
             reals += (x, y, _wrap(th))
         reals += poses[:, 2].tolist()
-        space.copyFromReals(state, reals)
+        self.space.copyFromReals(state, reals)
 
-    # ---------------------------------------------------------------- controls
-    control_space = oc.RealVectorControlSpace(space, 3 + nq)
-    yaw = float(bounds_a.max_yaw_rate)
-    ns = float(bounds_a.nullspace)
-    control_space.setBounds(real_bounds([0.0, -math.pi, -yaw] + [-ns] * nq, [1.0, math.pi, yaw] + [ns] * nq))
-    n_controls = 3 + nq
-    min_steps = max(1, round(bounds_a.duration[0] / dt))
-    max_steps = max(min_steps, round(bounds_a.duration[1] / dt))
+    def mark_invalid(self, state) -> None:
+        self.space.copyFromReals(state, self._nan_state)
+        self.last_valid = None
 
-    # ---------------------------------------------------------------- search bookkeeping
-    # One iteration of OMPL's RRT = one termination-condition check + one motion of up to
-    # max_steps physics steps; the counters below follow it from the callbacks.
-    st = {"iterations": 0, "physics_steps": 0, "iter_steps": 0, "iter_final": None, "tree_size": 1,
-          "best_goal": goal_distance(search_scene, q0, p0), "reason": "", "error": None, "last_report": started,
-          "last_valid": None}
-    new_nodes: list[tuple[np.ndarray, np.ndarray]] = []
-
-    def reached(q: np.ndarray, poses: np.ndarray) -> bool:
-        return goal_distance(search_scene, q, poses) == 0.0
-
-    nan_state = [math.nan] * dim
-
-    def mark_invalid(state) -> None:
-        space.copyFromReals(state, nan_state)
-        st["last_valid"] = None
-
-    def propagate(state, control, duration, out) -> None:
+    # ---------------------------------------------------------------- OMPL's callbacks
+    def propagate(self, state, control, duration, out) -> None:
         try:
-            q, poses = read(state)
-            if math.isnan(q[0]) or reached(q, poses):  # a goal state ends the motion on it
-                mark_invalid(out)
+            q, poses = self.read(state)
+            if math.isnan(q[0]) or self.problem.reached(q, poses):  # a goal state ends the motion on it
+                self.mark_invalid(out)
                 return
-            action = _action([control[i] for i in range(n_controls)], speed, dt)
-            q_new, ok = propagator.next_configuration(q, action)
+            action = _action([control[i] for i in range(self.n_controls)], self.speed, self.dt)
+            q_new, ok = self.propagator.next_configuration(q, action)
             if ok:
-                step = model.step(q, q_new, poses)
+                step = self.physics.step(q, q_new, poses)
                 ok = step.valid
             if not ok:
-                mark_invalid(out)
+                self.mark_invalid(out)
                 return
-            write(out, q_new, step.poses)
-            st["last_valid"] = (q_new, step.poses)
-            st["physics_steps"] += 1
-            st["iter_steps"] += 1
-            st["iter_final"] = (q_new, step.poses)
+            self.write(out, q_new, step.poses)
+            self.last_valid = (q_new, step.poses)
+            self.search.physics_steps += 1
+            self.iter_steps += 1
+            self.iter_final = (q_new, step.poses)
         except BaseException as e:  # noqa: BLE001 - carried out of OMPL, raised after solve()
-            st["error"] = st["error"] or e
-            mark_invalid(out)
+            self.error = self.error or e
+            self.mark_invalid(out)
 
-    def is_valid(state) -> bool:
+    def is_valid(self, state) -> bool:
         try:
-            q, poses = read(state)
+            q, poses = self.read(state)
             if math.isnan(q[0]):
                 return False
-            last = st["last_valid"]
+            last = self.last_valid
             if last is not None and np.array_equal(q, last[0]) and np.array_equal(poses, last[1]):
                 return True  # the physics step that made it checked it
-            return bool(world.is_valid(q, poses))
+            return bool(self.world.is_valid(q, poses))
         except BaseException as e:  # noqa: BLE001
-            st["error"] = st["error"] or e
+            self.error = self.error or e
             return False
 
-    def end_iteration() -> None:
+    def end_iteration(self) -> None:
         """Account for the motion of the iteration just finished (OMPL keeps it if long enough)."""
-        if st["iter_steps"] >= min_steps and st["iter_final"] is not None:
-            q, poses = st["iter_final"]
-            st["tree_size"] += 1
-            new_nodes.append((q, poses))
-            st["best_goal"] = min(st["best_goal"], goal_distance(search_scene, q, poses))
-        st["iter_steps"], st["iter_final"] = 0, None
+        if self.iter_steps >= self.min_steps and self.iter_final is not None:
+            q, poses = self.iter_final
+            self.kept += 1
+            self.search.tree_size = self.kept
+            self.new_nodes.append((q, poses))
+            self.search.best_goal_distance = min(self.search.best_goal_distance, self.problem.goal_distance(q, poses))
+        self.iter_steps, self.iter_final = 0, None
 
-    def report(now: float) -> None:
-        elapsed = now - started
-        its = st["iterations"]
-        nodes = list(new_nodes)
-        new_nodes.clear()
-        Q = np.array([n[0] for n in nodes]).reshape(len(nodes), nq)
-        P = np.array([n[1] for n in nodes]).reshape(len(nodes), m, 3)
-        progress({"elapsed": elapsed, "iterations": its, "tree_size": st["tree_size"], "propagations": its,
-                  "propagations_per_second": its / max(elapsed, 1e-9), "best_goal_distance": st["best_goal"],
-                  "new_q": Q, "new_goal_xy": _goal_xy(search_scene, P)})
+    def _drain_nodes(self) -> tuple[np.ndarray, np.ndarray]:
+        nodes, self.new_nodes = self.new_nodes, []
+        Q = np.array([n[0] for n in nodes]).reshape(len(nodes), self.nq)
+        P = np.array([n[1] for n in nodes]).reshape(len(nodes), self.m, 3)
+        return Q, P
 
-    def terminate() -> bool:
+    def terminate(self) -> bool:
+        search = self.search
         try:
-            if st["iterations"]:
-                end_iteration()
-            now = time.perf_counter()
-            if progress is not None and now - st["last_report"] >= settings.progress_interval:
-                report(now)
-                st["last_report"] = now
-            if st["error"] is not None:
+            if search.iterations:
+                self.end_iteration()
+            if self.error is not None:
                 return True
-            if cancel is not None and cancel.is_set():
-                st["reason"] = "cancelled"
+            self.reason = search.interrupted() or search.exhausted()
+            if self.reason is not None:
                 return True
-            if now - started >= time_budget:
-                st["reason"] = "budget spent"
-                return True
-            if max_iterations is not None and st["iterations"] >= max_iterations:
-                st["reason"] = "iteration budget spent"
-                return True
-            st["iterations"] += 1
+            search.iterations += 1
+            search.propagations = search.iterations
             return False
         except BaseException as e:  # noqa: BLE001
-            st["error"] = st["error"] or e
+            self.error = self.error or e
             return True
 
-    # ---------------------------------------------------------------- goal
-    goal_radius = search_scene.goal.radius if goal_index is not None else 0.0  # type: ignore[union-attr]
-    goal_centre = np.asarray(search_scene.goal.position, dtype=float) if goal_index is not None else None  # type: ignore[union-attr]
-    threshold_holder: dict = {}
+    def _goal(self, si):
+        ob, problem, rng = self.ob, self.problem, self.rng
+        owner = self
+        goal_index, m = self.goal_index, self.m
+        goal_radius = problem.search_scene.goal.radius if goal_index is not None else 0.0  # type: ignore[union-attr]
+        goal_centre = np.asarray(problem.search_scene.goal.position, dtype=float) if goal_index is not None else None  # type: ignore[union-attr]
+        eps: dict[str, float] = {}
 
-    class _Goal(ob.GoalSampleableRegion):
-        """Satisfied exactly when :func:`goal_distance` is 0 (OMPL tests ``distance < threshold``)."""
+        class _Goal(ob.GoalSampleableRegion):
+            """Satisfied exactly when the problem's goal distance is 0 (OMPL tests ``distance < threshold``)."""
 
-        def distanceGoal(self, state) -> float:
-            try:
-                d = goal_distance(search_scene, *read(state))
-            except BaseException as e:  # noqa: BLE001
-                st["error"] = st["error"] or e
-                return math.inf
-            return d if d == 0.0 else max(d, threshold_holder["eps"])
+            def distanceGoal(self, state) -> float:
+                try:
+                    d = problem.goal_distance(*owner.read(state))
+                except BaseException as e:  # noqa: BLE001
+                    owner.error = owner.error or e
+                    return math.inf
+                return d if d == 0.0 else max(d, eps["threshold"])
 
-        def sampleGoal(self, state) -> None:
-            """A uniform state with the goal object uniform in the goal disc (our sampler's goal bias)."""
-            try:
-                q = rng.uniform(robot.lower, robot.upper)
-                poses = np.column_stack([rng.uniform(table_lo[0], table_hi[0], m), rng.uniform(table_lo[1], table_hi[1], m),
-                                         rng.uniform(-np.pi, np.pi, m)])
-                r = goal_radius * math.sqrt(rng.uniform())
-                a = rng.uniform(-math.pi, math.pi)
-                poses[goal_index, :2] = goal_centre + r * np.array([math.cos(a), math.sin(a)])
-                write(state, q, poses)
-            except BaseException as e:  # noqa: BLE001
-                st["error"] = st["error"] or e
+            def sampleGoal(self, state) -> None:
+                """A uniform state with the goal object uniform in the goal disc (our sampler's goal bias)."""
+                try:
+                    robot, lo, hi = owner.robot, owner.table_lo, owner.table_hi
+                    q = rng.uniform(robot.lower, robot.upper)
+                    poses = np.column_stack([rng.uniform(lo[0], hi[0], m), rng.uniform(lo[1], hi[1], m),
+                                             rng.uniform(-np.pi, np.pi, m)])
+                    r = goal_radius * math.sqrt(rng.uniform())
+                    a = rng.uniform(-math.pi, math.pi)
+                    poses[goal_index, :2] = goal_centre + r * np.array([math.cos(a), math.sin(a)])
+                    owner.write(state, q, poses)
+                except BaseException as e:  # noqa: BLE001
+                    owner.error = owner.error or e
 
-        def maxSampleCount(self) -> int:
-            return 1 if goal_index is not None else 0
+            def maxSampleCount(self) -> int:
+                return 1 if goal_index is not None else 0
+
+        goal = _Goal(si)
+        eps["threshold"] = max(goal.getThreshold(), 1e-300) * 2.0
+        return goal
 
     # ---------------------------------------------------------------- set up and solve
-    ss = oc.SimpleSetup(control_space)
-    ss.setStatePropagator(propagate)
-    ss.setStateValidityChecker(is_valid)
-    si = ss.getSpaceInformation()
-    si.setPropagationStepSize(dt)
-    si.setMinMaxControlDuration(min_steps, max_steps)
-    goal = _Goal(si)
-    threshold_holder["eps"] = max(goal.getThreshold(), 1e-300) * 2.0
-    ss.setGoal(goal)
-    start = space.allocState()
-    write(start, q0, p0)
-    ss.setStartState(start)
-    rrt = oc.RRT(si)
-    rrt.setGoalBias(float(settings.goal_bias))
-    rrt.setIntermediateStates(False)
-    ss.setPlanner(rrt)
-    status = ss.solve(ob.PlannerTerminationCondition(terminate))
-    end_iteration()  # the last iteration (the one that solved) never returns to the termination check
-    if st["error"] is not None:
-        raise st["error"]
-    exact = status.getStatus() == ob.PlannerStatus.EXACT_SOLUTION
+    def solve(self) -> PlanResult:
+        ob, oc = self.ob, self.oc
+        problem, search, settings = self.problem, self.search, self.problem.settings
+        ss = oc.SimpleSetup(self.control_space)
+        ss.setStatePropagator(self.propagate)
+        ss.setStateValidityChecker(self.is_valid)
+        si = ss.getSpaceInformation()
+        si.setPropagationStepSize(self.dt)
+        si.setMinMaxControlDuration(self.min_steps, self.max_steps)
+        ss.setGoal(self._goal(si))
+        start = self.space.allocState()
+        self.write(start, self.q0, self.p0)
+        ss.setStartState(start)
+        rrt = oc.RRT(si)
+        rrt.setGoalBias(float(settings.goal_bias))
+        rrt.setIntermediateStates(False)
+        ss.setPlanner(rrt)
+        status = ss.solve(ob.PlannerTerminationCondition(self.terminate))
+        self.end_iteration()  # the last iteration (the one that solved) never returns to the termination check
+        if self.error is not None:
+            raise self.error
+        exact = status.getStatus() == ob.PlannerStatus.EXACT_SOLUTION
+        tree = self._tree(si, ss)
+        search.tree_size = tree.size
+        extra: dict[str, object] = {"k": 1, "ompl_status": status.asString(), "ompl_version": _ompl_version()}
+        if not exact:
+            reason = self.reason
+            return search.finish(reason=reason or StopReason.NO_SOLUTION, tree=tree.frozen(),
+                                 detail="" if reason else f"OMPL: {status.asString()}", **extra)
+        states, actions, same = self._repropagate(ss.getSolutionPath())
+        extra["ompl_path_exact"] = bool(same)
+        if problem.reached(states[-1].q, states[-1].poses):
+            return search.finish(reason=StopReason.SOLVED, states=states, actions=actions, tree=tree.frozen(), **extra)
+        return search.finish(reason=StopReason.NO_SOLUTION, states=states, actions=actions, tree=tree.frozen(), **extra,
+                             detail="the OMPL solution did not reach the goal when re-propagated")
 
-    # ---------------------------------------------------------------- the tree, for drawing
-    data = ob.PlannerData(si)
-    ss.getPlannerData(data)
-    n = data.numVertices()
-    start_index = data.getStartIndex(0) if data.numStartVertices() else 0
-    order = [start_index] + [v for v in range(n) if v != start_index]
-    position = {v: i for i, v in enumerate(order)}
-    tree = Tree(nq, m, capacity=max(1, n))
-    for v in order:
-        q, poses = read(data.getVertex(v).getState())
-        parents = data.getIncomingEdges(v)
-        tree.add(q, poses, position[parents[0]] if parents else -1, None)
+    def _tree(self, si, ss) -> Tree:
+        """OMPL's tree, for drawing, with the start first."""
+        data = self.ob.PlannerData(si)
+        ss.getPlannerData(data)
+        n = data.numVertices()
+        start_index = data.getStartIndex(0) if data.numStartVertices() else 0
+        order = [start_index] + [v for v in range(n) if v != start_index]
+        position = {v: i for i, v in enumerate(order)}
+        tree = Tree(self.nq, self.m, capacity=max(1, n))
+        for v in order:
+            q, poses = self.read(data.getVertex(v).getState())
+            parents = data.getIncomingEdges(v)
+            tree.add(q, poses, position[parents[0]] if parents else -1, None)
+        return tree
 
-    # ---------------------------------------------------------------- the path, re-propagated by us
-    if exact:
-        path = ss.getSolutionPath()
-        states = [PlanState(0.0, q0, p0, ())]
+    def _repropagate(self, path) -> tuple[list[PlanState], list[PlanAction], bool]:
+        """The solution's controls re-propagated by us (so the states and contacts are ours); and whether
+        the states equal OMPL's path states bit for bit."""
+        dt, propagator, problem = self.dt, self.propagator, self.problem
+        states = [PlanState(0.0, self.q0, self.p0, ())]
         actions: list[PlanAction] = []
         same = True
-        steps_total = 0
         for i in range(path.getControlCount()):
             c = path.getControl(i)
             steps = round(path.getControlDuration(i) / dt)
-            action = _action([c[k] for k in range(n_controls)], speed, steps * dt)
-            prop = propagator.propagate(states[-1].q, states[-1].poses, action,
-                                        stop=lambda s: reached(s.q, s.poses))
+            action = _action([c[k] for k in range(self.n_controls)], self.speed, steps * dt)
+            prop = propagator.propagate(states[-1].q, states[-1].poses, action, stop=lambda s: problem.reached(s.q, s.poses))
             begin = len(states) - 1
             for s in prop.steps:
                 states.append(PlanState(states[-1].t + dt, s.q, s.poses, s.contacts))
-            steps_total += len(prop.steps)
             actions.append(PlanAction(replace(action, duration=len(prop.steps) * dt), begin, len(states) - 1))
-            q_o, p_o = read(path.getState(i + 1))
+            q_o, p_o = self.read(path.getState(i + 1))
             same = same and len(prop.steps) == steps and np.array_equal(states[-1].q, q_o) and np.array_equal(states[-1].poses, p_o)
-            if not prop.steps or prop.stopped == "goal":
+            if not prop.steps or prop.end == PropagationEnd.GOAL:
                 break
-        result.success = reached(states[-1].q, states[-1].poses)
-        result.states, result.actions = states, actions
-        if not result.success:
-            result.reason = "the OMPL solution did not reach the goal when re-propagated"
-    else:
-        result.reason = st["reason"] or f"OMPL: {status.asString()}"
-
-    out = _finish(result, scene, search_scene, tree, st["iterations"], st["iterations"], started, st["physics_steps"])
-    out.stats.update(k=1, ompl_status=status.asString(), ompl_version=_ompl_version())
-    if exact:
-        out.stats["ompl_path_exact"] = bool(same)
-    return out
+        return states, actions, same
 
 
 def _ompl_version() -> str:

@@ -1,9 +1,19 @@
 """The planner registry: every planner this package can run, listed once.
 
 Each planner registers a :class:`PlannerInfo` (its name, a label for people, whether its plans
-replay through the physics and can be shortcut, and which optional extra it needs) with the
-function that runs it. :func:`planner.plan`, the command line's ``--algorithm`` choices,
-``rearrange bench``, the report and the workbench's list all read :func:`planners`.
+replay through the physics and can be shortcut, which scene it searches, and which optional
+extra it needs) with the function that runs it, a :data:`PlannerFn`:
+``run(problem, search) -> PlanResult``. :func:`planner.plan`, the command line's
+``--algorithm`` choices, ``rearrange bench``, the report and the workbench's list all read
+:func:`planners`. Adding a planner is one module and one :func:`register` call:
+
+.. code-block:: python
+
+    def straight_line(problem: PlanningProblem, search: Search) -> PlanResult:
+        ...
+        return search.finish(reason=StopReason.SOLVED, states=states, actions=actions)
+
+    register(PlannerInfo("straight_line", "Straight line", "pushes the goal object straight"), straight_line)
 
 >>> [p.name for p in planners()]                                      # doctest: +SKIP
 ['pc_rrt', 'static_rrt', 'darrt', 'ompl_rrt']
@@ -15,9 +25,20 @@ import importlib.util
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from .errors import RearrangementError
+from typing import TYPE_CHECKING
 
-__all__ = ["PlannerInfo", "register", "planners", "planner_info", "planner_names", "planner_runner"]
+from ..errors import RearrangementError
+
+if TYPE_CHECKING:
+    from .problem import PlanningProblem
+    from .search import Search
+    from .types import PlanResult
+
+__all__ = ["PlannerInfo", "PlannerFn", "register", "unregister", "planners", "planner_info", "planner_names",
+           "planner_runner"]
+
+PlannerFn = Callable[["PlanningProblem", "Search"], "PlanResult"]
+"""A planner: grows its search in the problem, within the search's budget, and returns ``search.finish(...)``."""
 
 
 @dataclass(frozen=True)
@@ -30,6 +51,9 @@ class PlannerInfo:
         description: one line: what it is.
         replays: its plans hold actions that re-propagate through the physics to the same states.
         shortcuts: its plans can be shortcut (Sec. IV); implies ``replays``.
+        static_objects: it searches the scene with every object but the goal object made a
+            static obstacle (Static RRT); its plans replay and shortcut in that scene too.
+        object_goals_only: it plans for goals that place an object, not for arm goals.
         extra: the optional extra it needs (``pip install 'whole-arm-rearrangement[EXTRA]'``), or None.
         module: the module that extra provides, imported to tell whether the planner is available.
         color: its colour in figures (``"#rrggbb"``).
@@ -40,6 +64,8 @@ class PlannerInfo:
     description: str
     replays: bool = True
     shortcuts: bool = True
+    static_objects: bool = False
+    object_goals_only: bool = False
     extra: str | None = None
     module: str | None = None
     color: str = "#7f7f7f"
@@ -55,17 +81,24 @@ class PlannerInfo:
         return f"{self.name} needs the optional {self.module} package: pip install 'whole-arm-rearrangement[{self.extra}]'"
 
 
-_REGISTRY: dict[str, tuple[PlannerInfo, Callable]] = {}
+_REGISTRY: dict[str, tuple[PlannerInfo, PlannerFn]] = {}
 
 
-def register(info: PlannerInfo, run: Callable) -> PlannerInfo:
+def register(info: PlannerInfo, run: PlannerFn) -> PlannerInfo:
     """Add a planner; ``run`` is called by :func:`planner.plan`. A name may be registered once."""
+    if not info.name or not info.name.replace("_", "").isalnum() or info.name != info.name.lower():
+        raise ValueError(f"a planner's name needs lower-case letters, digits and '_', got {info.name!r}")
     if info.name in _REGISTRY:
         raise ValueError(f"a planner called {info.name!r} is already registered")
     if info.shortcuts and not info.replays:
         raise ValueError(f"{info.name}: a planner whose plans do not replay cannot shortcut them")
     _REGISTRY[info.name] = (info, run)
     return info
+
+
+def unregister(name: str) -> None:
+    """Remove a registered planner (for tests and plug-ins that were registered for a while)."""
+    _REGISTRY.pop(name, None)
 
 
 def planners() -> tuple[PlannerInfo, ...]:
@@ -85,7 +118,7 @@ def planner_info(name: str) -> PlannerInfo:
     return _REGISTRY[name][0]
 
 
-def planner_runner(name: str) -> Callable:
+def planner_runner(name: str) -> PlannerFn:
     """The function that runs the planner called ``name``."""
     planner_info(name)
     return _REGISTRY[name][1]

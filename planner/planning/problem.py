@@ -1,0 +1,199 @@
+"""The planning problem: a scene made ready to plan in, built once and shared.
+
+:class:`PlanningProblem` holds everything a planner, the shortcutter, replay, the plan
+metrics, the benchmark and MuJoCo execution need from a scene: the robot (Pinocchio), the
+collision world, the pushing physics, the propagator on the push plane, the metric, the goal
+test, and the scene that is searched (for Static RRT, the scene with every object but the goal
+object made a static obstacle). Nothing else builds these from a scene.
+
+>>> problem = PlanningProblem(load_scene("scenes/high_clutter.yaml"))       # doctest: +SKIP
+>>> problem.check_start()                                                   # doctest: +SKIP
+>>> problem.goal_distance(problem.start)                                    # doctest: +SKIP
+0.43...
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..collision import CollisionSettings, CollisionWorld
+from ..errors import InvalidStateError
+from ..physics import PhysicsSettings, PushingModel
+from ..scene import ObjectGoal, Obstacle, RobotGoal, Scene
+from .analysis import PathMetrics, path_metrics
+from .metric import Metric
+from .propagation import ActionBounds, Propagator
+from .types import PlanState, State
+
+__all__ = ["PlannerSettings", "PlanningProblem", "static_scene"]
+
+
+@dataclass(frozen=True)
+class PlannerSettings:
+    """Named settings of planning, with the paper's values where it gives them.
+
+    Attributes:
+        k: control samples per extension (the paper: 3).
+        weight_arm: ``w_q`` of the distance metric (per radian).
+        weight_object: ``w_i`` of each object but the goal object (per metre).
+        weight_goal_object: ``w_G``, higher: the planner prefers moving the goal object.
+        angle_scale: metres per radian of an object's turn in the metric.
+        goal_bias: probability of sampling the goal object inside the goal region (0: the paper).
+        actions: bounds that actions are drawn from.
+        physics: the pushing physics' settings.
+        max_sample_attempts: rejection-sampling attempts for one valid random state.
+        progress_interval: seconds between progress reports (0.4: at least twice a second).
+    """
+
+    k: int = 3
+    weight_arm: float = 1.0
+    weight_object: float = 1.0
+    weight_goal_object: float = 10.0
+    angle_scale: float = 0.05
+    goal_bias: float = 0.0
+    actions: ActionBounds = ActionBounds()
+    physics: PhysicsSettings = PhysicsSettings()
+    max_sample_attempts: int = 1000
+    progress_interval: float = 0.4
+
+
+def static_scene(scene: Scene) -> Scene:
+    """Return the scene with every object but the goal object made a static obstacle (Static RRT)."""
+    if not isinstance(scene.goal, ObjectGoal):
+        return replace(scene, objects=(), obstacles=scene.obstacles + tuple(_as_obstacle(scene, o) for o in scene.objects))
+    keep = tuple(o for o in scene.objects if o.name == scene.goal.object)
+    fixed = tuple(_as_obstacle(scene, o) for o in scene.objects if o.name != scene.goal.object)
+    return replace(scene, objects=keep, obstacles=scene.obstacles + fixed)
+
+
+def _as_obstacle(scene: Scene, obj) -> Obstacle:
+    g = obj.geometry()
+    x, y, th = obj.pose
+    c, s = math.cos(th), math.sin(th)
+    bx, by, bz = g.box_center
+    return Obstacle(name=obj.name, shape=obj.shape, size=obj.size, mesh=obj.mesh, scale=obj.scale, color=obj.color,
+                    pose=(x + c * bx - s * by, y + s * bx + c * by, scene.table.height + bz, th))
+
+
+class PlanningProblem:
+    """One scene and one set of settings, ready to plan in (see the module docstring).
+
+    Attributes:
+        scene: the scene as given; plans are reported in it (all its objects).
+        settings: the planner settings the parts were built with.
+        static_objects: whether every object but the goal object is a static obstacle.
+        search_scene: the scene that is searched (``scene`` itself unless ``static_objects``).
+        world: the collision world of ``search_scene``.
+        robot: the arm (Pinocchio), placed at the scene's base pose; the world's own.
+        physics: the quasistatic pushing model of ``search_scene``.
+        propagator: actions on the push plane through ``physics`` (Alg. 2).
+        metric: the weighted metric of the search, objects in ``search_scene`` order.
+        goal_index: the goal object's index in ``search_scene``, or None for an arm goal.
+
+    States inside the search (the start, tree nodes) hold the objects of ``search_scene``;
+    :meth:`to_scene` and :meth:`to_search` convert (M, 3) poses between the two scenes.
+    """
+
+    def __init__(self, scene: Scene, settings: PlannerSettings = PlannerSettings(), *, static_objects: bool = False) -> None:
+        self.scene = scene
+        self.settings = settings
+        self.static_objects = static_objects
+        self.search_scene = static_scene(scene) if static_objects else scene
+        search = self.search_scene
+        self.world = CollisionWorld(search, settings=CollisionSettings(penetration_tolerance=settings.physics.penetration_tolerance))
+        self.robot = self.world.robot
+        self.physics = PushingModel(search, self.world, settings.physics)
+        self.propagator = Propagator(search, self.physics)
+        goal = search.goal
+        self.goal_index: int | None = search.object_index(goal.object) if isinstance(goal, ObjectGoal) else None
+        weights = np.full(len(search.objects), settings.weight_object)
+        if self.goal_index is not None:
+            weights[self.goal_index] = settings.weight_goal_object
+        self.metric = Metric(settings.weight_arm, weights, settings.angle_scale)
+        self._keep = [scene.object_index(n) for n in search.object_names]
+
+    @classmethod
+    def for_algorithm(cls, scene: Scene, algorithm: str, settings: PlannerSettings = PlannerSettings()) -> PlanningProblem:
+        """The problem a registered planner searches in ``scene`` (Static RRT's has the other objects static)."""
+        from .registry import planner_info
+
+        return cls(scene, settings, static_objects=planner_info(algorithm).static_objects)
+
+    # ------------------------------------------------------------------ states
+    @property
+    def start(self) -> State:
+        """The start state of the search (a fresh copy)."""
+        return State(np.asarray(self.search_scene.robot.start, dtype=float), self.search_scene.start_poses())
+
+    def to_search(self, poses: np.ndarray) -> np.ndarray:
+        """(M, 3) poses of the scene → those of the search scene (Static RRT keeps the goal object's)."""
+        if self.search_scene is self.scene:
+            return poses
+        return np.asarray(poses)[self._keep].copy()
+
+    def to_scene(self, poses: np.ndarray) -> np.ndarray:
+        """Poses of the search scene → (M, 3) poses of the scene (the static objects where they start)."""
+        if self.search_scene is self.scene:
+            return poses
+        full = self.scene.start_poses()
+        for j, i in enumerate(self._keep):
+            full[i] = poses[j]
+        return full
+
+    # ------------------------------------------------------------------ the goal
+    def goal_distance(self, q: np.ndarray, poses: np.ndarray) -> float:
+        """Return how far a search state is from the goal region (0 inside it): m, or rad for an arm goal."""
+        goal = self.search_scene.goal
+        if isinstance(goal, ObjectGoal):
+            return max(0.0, float(np.hypot(*(poses[self.goal_index, :2] - np.asarray(goal.position)))) - goal.radius)
+        assert isinstance(goal, RobotGoal)
+        return max(0.0, float(np.linalg.norm(np.asarray(q) - np.asarray(goal.configuration))) - goal.tolerance)
+
+    def reached(self, q: np.ndarray, poses: np.ndarray) -> bool:
+        """Whether a search state is in the goal region."""
+        return self.goal_distance(q, poses) == 0.0
+
+    def goal_xy(self, poses: np.ndarray) -> np.ndarray | None:
+        """The goal object's (N, 2) world positions from (N, M, 3) search poses; None without an object goal."""
+        if self.goal_index is None:
+            return None
+        return poses[:, self.goal_index, :2].copy()
+
+    # ------------------------------------------------------------------ checks and metrics
+    def check_start(self) -> None:
+        """Raise :class:`InvalidStateError` for a start state or goal the planner cannot use.
+
+        The start must be in the free state space, the hand on the push plane with its paddle
+        upright, and an object goal's centre within the arm's reach on the push plane.
+        """
+        scene, world, propagator = self.search_scene, self.world, self.propagator
+        q0, p0 = np.asarray(scene.robot.start), scene.start_poses()
+        where = f"{scene.source}: " if scene.source else ""
+        v = world.violations(q0, p0)
+        if v:
+            raise InvalidStateError(f"{where}robot.start: the start state is invalid: "
+                                    f"{v[0].describe(world.settings.penetration_tolerance)}")
+        err = propagator.plane_error(q0)
+        if err > 10 * propagator.tolerance:
+            raise InvalidStateError(f"{where}robot.start: the hand is not on the push plane with its paddle upright "
+                                    f"(off by {err:.3g}); start from a configuration on the plane")
+        if isinstance(scene.goal, ObjectGoal):
+            robot = self.robot
+            target = (scene.goal.position[0], scene.goal.position[1], scene.push_plane_z)
+            rng = np.random.default_rng(0)
+            seeds = [q0] + [robot.random_configuration(rng) for _ in range(30)]
+            for seed in seeds:
+                _, ok = robot.inverse_kinematics(robot.end_effector, target, seed,
+                                                 axes=[(tuple(propagator.up_axis), (0, 0, 1))], max_iterations=100,
+                                                 tolerance=1e-4)
+                if ok:
+                    return
+            raise InvalidStateError(f"{where}goal.position: the goal region at [{scene.goal.position[0]:g}, "
+                                    f"{scene.goal.position[1]:g}] is out of the arm's reach on the push plane")
+
+    def path_metrics(self, states: list[PlanState]) -> PathMetrics:
+        """Path lengths of states of the scene (not the search scene): :func:`~.analysis.path_metrics`."""
+        return path_metrics(self.robot, states)

@@ -1,0 +1,247 @@
+"""The values planning passes around: states, plans, their statistics, progress reports, stop reasons.
+
+Frames and units: configurations ``q`` are ``(nq,)`` joint positions (rad, or m for prismatic
+joints); object poses are ``(M, 3)`` rows ``[x, y, θ]`` in the world (m, m, rad), in the scene's
+object order; times are seconds from the start of a plan.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING, Any, Protocol
+
+import numpy as np
+
+from ..util import StrEnum
+
+if TYPE_CHECKING:
+    from ..scene import Scene
+    from .propagation import Action
+
+__all__ = ["State", "PlanState", "PlanAction", "PlanResult", "PlanStats", "ShortcutStats", "SearchTree", "Progress",
+           "ShortcutProgress", "StopReason", "Cancel"]
+
+
+@dataclass(frozen=True)
+class State:
+    """A point of the state space X = C^R × SE(2)^M: ``q`` (nq,) and ``poses`` (M, 3) in the world."""
+
+    q: np.ndarray
+    poses: np.ndarray
+
+
+@dataclass(frozen=True)
+class PlanState:
+    """One state of a plan: time (s), arm configuration (nq,), object poses (M, 3), contacts ``(link, object)``."""
+
+    t: float
+    q: np.ndarray
+    poses: np.ndarray
+    contacts: tuple[tuple[str, str], ...] = ()
+
+    @property
+    def state(self) -> State:
+        """The state without its time and contacts."""
+        return State(self.q, self.poses)
+
+
+@dataclass(frozen=True)
+class PlanAction:
+    """An action of a plan and the state indices it spans (``start`` to ``end``, inclusive)."""
+
+    action: Action
+    start: int
+    end: int
+
+
+class StopReason(StrEnum):
+    """Why a planner returned. The values are what plan files hold in ``reason``."""
+
+    SOLVED = ""
+    TIME_BUDGET = "budget spent"
+    ITERATION_BUDGET = "iteration budget spent"
+    CANCELLED = "cancelled"
+    NO_SOLUTION = "no solution"
+    """The planner ended without a solution for a reason of its own (the result's ``detail`` says which)."""
+
+    def describe(self) -> str:
+        """A short phrase for people (``"the time budget is spent"``)."""
+        return _REASON_TEXT[self]
+
+
+_REASON_TEXT = {StopReason.SOLVED: "solved", StopReason.TIME_BUDGET: "the time budget is spent",
+                StopReason.ITERATION_BUDGET: "the iteration budget is spent", StopReason.CANCELLED: "cancelled",
+                StopReason.NO_SOLUTION: "no solution"}
+
+
+class Cancel(Protocol):
+    """Anything with ``is_set()``: a ``threading.Event``, a ``multiprocessing.Event``."""
+
+    def is_set(self) -> bool: ...
+
+
+@dataclass(frozen=True)
+class ShortcutStats:
+    """What shortcutting did (Sec. IV): the path before it, and the tries."""
+
+    path_length_joint_before: float
+    path_length_hand_before: float
+    object_displacement_before: float
+    attempts: int
+    accepted: int
+    time: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"path_length_joint_before": self.path_length_joint_before,
+                "path_length_hand_before": self.path_length_hand_before,
+                "object_displacement_before": self.object_displacement_before,
+                "shortcut_attempts": self.attempts, "shortcuts_accepted": self.accepted, "shortcut_time": self.time}
+
+
+_SHORTCUT_KEYS = ("path_length_joint_before", "path_length_hand_before", "object_displacement_before",
+                  "shortcut_attempts", "shortcuts_accepted", "shortcut_time")
+
+
+@dataclass(frozen=True)
+class PlanStats:
+    """A plan's statistics: the search's counters and the path's lengths.
+
+    Attributes:
+        iterations: search iterations (one extension each).
+        tree_size: nodes in the search tree at the end.
+        propagations: actions (or primitives) propagated.
+        physics_steps: physics steps taken over the whole search.
+        path_length_joint: the manipulator's path length in joint space (rad).
+        path_length_hand: the end effector's path length in the world (m).
+        object_displacement: total distance the objects' positions travelled (m).
+        sample_failures: random states for which rejection sampling found no valid state within
+            ``max_sample_attempts`` (the last, invalid, sample was used as the target then).
+        planner: entries a planner adds of its own (OMPL's status and version), by name.
+        shortcut: what shortcutting did, for a shortcut plan.
+    """
+
+    iterations: int = 0
+    tree_size: int = 0
+    propagations: int = 0
+    physics_steps: int = 0
+    path_length_joint: float = 0.0
+    path_length_hand: float = 0.0
+    object_displacement: float = 0.0
+    sample_failures: int = 0
+    planner: dict[str, Any] = field(default_factory=dict)
+    shortcut: ShortcutStats | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain values, as plan files hold them (``sample_failures`` only when there were any)."""
+        out: dict[str, Any] = {f.name: getattr(self, f.name) for f in fields(self)[:7]}
+        if self.sample_failures:
+            out["sample_failures"] = self.sample_failures
+        out.update(self.planner)
+        if self.shortcut is not None:
+            out.update(self.shortcut.to_dict())
+        return out
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> PlanStats:
+        """The statistics in a plan file's ``stats`` (keys it does not know are kept in ``planner``)."""
+        base = {f.name: d[f.name] for f in fields(cls)[:8] if f.name in d}
+        shortcut = None
+        if all(k in d for k in _SHORTCUT_KEYS):
+            shortcut = ShortcutStats(float(d["path_length_joint_before"]), float(d["path_length_hand_before"]),
+                                     float(d["object_displacement_before"]), int(d["shortcut_attempts"]),
+                                     int(d["shortcuts_accepted"]), float(d["shortcut_time"]))
+        known = set(base) | (set(_SHORTCUT_KEYS) if shortcut else set())
+        return cls(**base, planner={k: v for k, v in d.items() if k not in known}, shortcut=shortcut)
+
+
+@dataclass(frozen=True)
+class SearchTree:
+    """A planner's search tree, for drawing: ``q`` (N, nq), ``poses`` (N, M, 3), ``parent`` (N,) (-1: the root)."""
+
+    q: np.ndarray
+    poses: np.ndarray
+    parent: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.parent)
+
+
+@dataclass
+class PlanResult:
+    """What a planner returns.
+
+    Attributes:
+        success: whether the goal was reached.
+        reason: why the planner returned (:attr:`StopReason.SOLVED` when it succeeded).
+        plan_time: seconds spent planning.
+        algorithm: the registered planner's name.
+        seed: the random seed it ran with.
+        scene: the scene planned in.
+        states: the path, one state per physics step (the start first).
+        actions: the actions along the path, with the states they span.
+        stats: counters and path lengths.
+        tree: the search tree, for drawing (None once dropped, and for planners without one).
+        detail: what a :attr:`StopReason.NO_SOLUTION` means in this case.
+    """
+
+    success: bool
+    reason: StopReason
+    plan_time: float
+    algorithm: str
+    seed: int | None
+    scene: Scene
+    states: list[PlanState] = field(default_factory=list)
+    actions: list[PlanAction] = field(default_factory=list)
+    stats: PlanStats = field(default_factory=PlanStats)
+    tree: SearchTree | None = None
+    detail: str = ""
+
+    def why(self) -> str:
+        """Why it was not solved, for people (the detail, else the reason's phrase)."""
+        return self.detail or self.reason.describe()
+
+
+def _shape(a: Any) -> str:
+    return "None" if a is None else "x".join(map(str, np.shape(a)))
+
+
+@dataclass(frozen=True)
+class Progress:
+    """A planner's progress report (about twice a second).
+
+    ``new_q`` (N, nq) and ``new_goal_xy`` (N, 2) are the tree nodes added since the last report:
+    their configurations and the goal object's world positions (None: no object goal, or a
+    planner that does not stream its tree).
+    """
+
+    elapsed: float
+    iterations: int
+    tree_size: int
+    propagations: int
+    propagations_per_second: float
+    best_goal_distance: float
+    new_q: np.ndarray | None = None
+    new_goal_xy: np.ndarray | None = None
+
+    def __str__(self) -> str:
+        return (f"{self.elapsed:.1f} s · {self.iterations} iterations · {self.tree_size} nodes · "
+                f"{self.propagations_per_second:.0f} propagations/s · goal {self.best_goal_distance * 100:.1f} cm away")
+
+    def __repr__(self) -> str:
+        return (f"Progress(elapsed={self.elapsed:.3f}, iterations={self.iterations}, tree_size={self.tree_size}, "
+                f"propagations={self.propagations}, best_goal_distance={self.best_goal_distance:.4f}, "
+                f"new_q={_shape(self.new_q)}, new_goal_xy={_shape(self.new_goal_xy)})")
+
+
+@dataclass(frozen=True)
+class ShortcutProgress:
+    """The shortcutter's progress report: tries so far and the path length now (rad)."""
+
+    elapsed: float
+    attempts: int
+    accepted: int
+    path_length_joint: float
+
+    def __str__(self) -> str:
+        return (f"{self.elapsed:.1f} s · {self.attempts} attempts · {self.accepted} accepted · "
+                f"path {self.path_length_joint:.2f} rad")

@@ -1,0 +1,74 @@
+"""Small helpers every module shares: atomic file writes, angle wrapping, string-valued enums.
+
+One of each, so that a fix reaches every caller.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import overload
+
+import numpy as np
+
+__all__ = ["atomic_write_text", "wrap_angle", "StrEnum"]
+
+
+def atomic_write_text(path: str | Path, text: str, *, fsync: bool = True) -> Path:
+    """Write ``text`` to ``path`` atomically: a temporary file in the same folder, renamed over it.
+
+    A reader never sees a half-written file, and a failure (a full disk, an interrupt) leaves the
+    old file as it was. Raises ``OSError`` from the file system (callers turn it into their own
+    one-line error); the temporary file is removed on any failure.
+    """
+    p = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            if fsync:
+                fh.flush()
+                os.fsync(fh.fileno())
+        os.replace(tmp, p)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return p
+
+
+@overload
+def wrap_angle(theta: float) -> float: ...
+@overload
+def wrap_angle(theta: np.ndarray, out: np.ndarray | None = None) -> np.ndarray: ...
+
+
+def wrap_angle(theta, out=None):
+    """Return ``theta`` (rad) wrapped to [-π, π): ``(θ + π) mod 2π − π``, for a float or an array.
+
+    With an array and ``out`` (which may be ``theta`` itself) the result is written in place,
+    allocating nothing: the metric wraps (N, M) heading differences this way on every query.
+    """
+    if isinstance(theta, np.ndarray):
+        if out is None:
+            out = np.empty_like(theta)
+        np.add(theta, np.pi, out=out)
+        np.mod(out, 2 * np.pi, out=out)
+        out -= np.pi
+        return out
+    return (float(theta) + math.pi) % (2 * math.pi) - math.pi
+
+
+class StrEnum(str, enum.Enum):
+    """An enum whose members are their string values: in f-strings, ``str()`` and JSON alike.
+
+    (``enum.StrEnum`` needs Python 3.11; this package supports 3.10.)
+    """
+
+    def __str__(self) -> str:
+        return str(self.value)
+
+    def __format__(self, spec: str) -> str:
+        return format(str(self.value), spec)
