@@ -86,6 +86,19 @@ def test_check_reports_an_invalid_start_and_the_pair(run_cli, tmp_path):
     assert "start      INVALID" in result.stdout
 
 
+def test_check_refuses_every_start_that_plan_refuses(run_cli, tmp_path):
+    # With the push plane 1 cm higher the start's hand is off the plane: plan refuses it, so must check.
+    d = base_scene_dict()
+    d["push_height"] = 0.09
+    path = tmp_path / "high_plane.yaml"
+    path.write_text(yaml.safe_dump(d))
+    checked, planned = run_cli("check", path), run_cli("plan", path, "--budget", "5", "--out", tmp_path / "p.json")
+    assert checked.returncode == planned.returncode == 2
+    assert checked.stderr == planned.stderr
+    _assert_one_line_error(checked, "robot.start", "the hand is not on the push plane")
+    assert "start      INVALID" in checked.stdout and not (tmp_path / "p.json").exists()
+
+
 def test_check_without_arguments_is_a_usage_error(run_cli):
     result = run_cli("check")
     assert result.returncode == 2

@@ -112,3 +112,31 @@ def test_a_missing_ompl_is_a_clear_error(monkeypatch):
     with pytest.raises(RearrangementError, match=r"^ompl_rrt needs the optional ompl package: pip install 'whole-arm-rearrangement\[peers\]'$"):
         plan_ompl_rrt(planner.load_scene(FIRST_PUSH), time_budget=5, seed=0)
     assert "peers" in OMPL_MISSING
+
+
+def _ompl_runs_in_a_fresh_process(seed: int) -> list[str]:
+    """Three OMPL plans in one freshly spawned process, in a worker thread (as a Dask worker runs them)."""
+    import hashlib
+    from concurrent.futures import ThreadPoolExecutor
+
+    import planner as fresh
+
+    def run(k: int) -> str:
+        scene = fresh.load_scene(FIRST_PUSH.parent.parent.parent / "scenes" / "seven_objects.yaml")
+        r = fresh.plan(scene, "ompl_rrt", time_budget=600, max_iterations=20, seed=seed + k)
+        return hashlib.sha256(r.tree.q.tobytes() + r.tree.poses.tobytes()).hexdigest()
+
+    with ThreadPoolExecutor(1) as pool:
+        return [pool.submit(run, k).result() for k in range(3)]
+
+
+def test_the_peer_reads_its_states_reliably_in_freshly_spawned_processes():
+    # OMPL's nanobind bindings sometimes handed a state's SE(2) part back as a bare CompoundState
+    # (no getX) in Dask workers; states are now read through their real values. Eight fresh
+    # processes, three plans each: none may fail, and the same seeds give the same trees.
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(2, mp_context=mp.get_context("spawn"), max_tasks_per_child=1) as pool:
+        results = list(pool.map(_ompl_runs_in_a_fresh_process, [5] * 8))
+    assert len(results) == 8 and len({tuple(r) for r in results}) == 1

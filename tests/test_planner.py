@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 import threading
 import time
 
@@ -248,3 +249,47 @@ def test_cli_plan_not_solved_and_bad_input(run_cli, tmp_path):
     bad.write_text("{")
     r = run_cli("replay", bad)
     assert r.returncode == 2 and r.stderr.startswith("error: ") and "Traceback" not in r.stderr
+
+
+# ------------------------------------------------------------------ plan files written before the typed statistics
+V1 = Path(__file__).resolve().parent / "data" / "plans_v1"
+
+
+@pytest.mark.parametrize("name", ["first_push.shortcut.json", "first_push.ompl_rrt.json"])
+def test_plan_files_written_before_still_load_and_save_to_the_same_bytes(name, tmp_path):
+    # Written by the code of 22d88e1 (before PlanStats, StopReason and SearchTree), with plan_time set to 0.
+    old = V1 / name
+    plan = planner.load_plan(old)
+    assert plan.success and plan.reason == StopReason.SOLVED and plan.stats.iterations > 0
+    if "shortcut" in name:
+        assert plan.stats.shortcut is not None and plan.stats.shortcut.attempts == 40
+    else:
+        assert plan.stats.planner["ompl_status"] == "Exact solution" and plan.stats.shortcut is None
+    again = planner.save_plan(plan, tmp_path / name)
+    assert again.read_bytes() == old.read_bytes()
+    states = planner.replay(plan.scene, plan)
+    assert all(np.array_equal(a.q, b.q) and np.array_equal(a.poses, b.poses) for a, b in zip(states, plan.states))
+
+
+def test_free_text_reasons_of_old_files_are_kept_as_detail(tmp_path):
+    data = json.loads((V1 / "first_push.ompl_rrt.json").read_text())
+    data.update(success=False, reason="OMPL: Approximate solution", states=data["states"][:1], actions=[])
+    path = tmp_path / "old.json"
+    path.write_text(json.dumps(data, indent=1))
+    plan = planner.load_plan(path)
+    assert plan.reason == StopReason.NO_SOLUTION and plan.detail == "OMPL: Approximate solution"
+    assert json.loads(planner.save_plan(plan, tmp_path / "new.json").read_text())["reason"] == "OMPL: Approximate solution"
+
+
+def test_a_crowded_table_makes_the_sampler_say_so():
+    # Seven objects on a 40 x 30 cm table: almost every uniform sample overlaps something.
+    d = base_scene_dict()
+    d["table"] = {"position": [0.5, 0.0], "size": [0.4, 0.3], "height": 0.74}
+    d["objects"] = [{"name": f"box{i}", "shape": "box", "size": [0.09, 0.09, 0.1],
+                     "pose": [0.35 + 0.1 * (i % 4), -0.08 + 0.15 * (i // 4), 0.0]} for i in range(7)]
+    d["goal"] = {"object": "box0", "position": [0.4, -0.05], "radius": 0.05}
+    scene = scene_from_dict(d, source="crowded.yaml")
+    settings = planner.PlannerSettings(max_sample_attempts=2)
+    result = planner.plan(scene, seed=0, time_budget=300, max_iterations=30, settings=settings)
+    assert 0 < result.stats.sample_failures <= result.stats.iterations
+    assert planner.plan_to_dict(result)["stats"]["sample_failures"] == result.stats.sample_failures

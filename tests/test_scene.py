@@ -222,6 +222,23 @@ def test_yaml_syntax_error_names_the_line(write_scene):
     assert "\n" not in str(info.value)
 
 
+def test_a_duplicate_key_is_refused_with_the_key_and_its_line(write_scene):
+    text = ("format: rearrangement-scene/1\nname: dup\nrobot: {model: wam7}\n"
+            "table: {position: [0.5, 0.0], size: [0.6, 0.8], height: 0.74}\n"
+            "objects:\n  - {name: target, shape: box, size: [0.08, 0.08, 0.18], pose: [0.62, 0.1, 0.0],\n"
+            "     pose: [0.5, 0.1, 0.0]}\n"
+            "goal: {object: target, position: [0.32, -0.22]}\n"
+            "push_height: 0.08\npush_height: 0.09\n")
+    path = write_scene(text)
+    with pytest.raises(SceneError) as info:
+        load_scene(path)
+    assert str(info.value) == f"{path}: line 7: duplicate key 'pose' (first on line 6)"
+    fixed = text.replace("\n     pose: [0.5, 0.1, 0.0]}", "}")
+    with pytest.raises(SceneError, match=r": line 9: duplicate key 'push_height' \(first on line 8\)$"):
+        load_scene(write_scene(fixed))
+    assert load_scene(write_scene(fixed.replace("push_height: 0.09\n", ""))).push_height == 0.08
+
+
 def test_a_list_instead_of_a_mapping(write_scene):
     with pytest.raises(SceneError, match="needs a mapping"):
         load_scene(write_scene("- 1\n- 2\n"))

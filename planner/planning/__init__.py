@@ -9,5 +9,7 @@
   what happens along a plan; :mod:`.types`: the values all of these pass around.
 """
 
-from . import darrt, rrt  # noqa: F401  (register pc_rrt, static_rrt and darrt)
-from .peers import ompl_rrt  # noqa: F401  (registers ompl_rrt; ompl itself is imported only when it runs)
+# The built-in planners register themselves on import, in this order (the paper's first).
+from . import rrt  # noqa: F401, I001  (pc_rrt, static_rrt)
+from . import darrt  # noqa: F401, I001  (darrt)
+from .peers import ompl_rrt  # noqa: F401  (ompl_rrt; ompl itself is imported only when it runs)

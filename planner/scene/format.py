@@ -518,17 +518,32 @@ def _parse_goal(r: _Reader, raw: Any, objects: list[MovableObject], table: Table
 
 
 class _UniqueKeyLoader(yaml.SafeLoader):
-    """YAML's safe loader, refusing a mapping that holds the same key twice (YAML keeps the last silently)."""
+    """YAML's safe loader, refusing a mapping that holds the same key twice (YAML keeps the last silently).
 
-    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
-        seen: dict[Any, int] = {}
-        for key_node, _ in node.value:
-            key = self.construct_object(key_node, deep=True)
-            line = key_node.start_mark.line + 1
-            if key in seen:
-                raise _DuplicateKey(key, line, seen[key])
-            seen[key] = line
-        return super().construct_mapping(node, deep)
+    The whole document is checked before anything is built, so the first duplicate in the file is the one named.
+    """
+
+    def construct_document(self, node: yaml.Node) -> Any:
+        duplicates: list[tuple[int, str, int]] = []
+        stack = [node]
+        while stack:
+            n = stack.pop()
+            if isinstance(n, yaml.MappingNode):
+                seen: dict[str, int] = {}
+                for key_node, value_node in n.value:
+                    if isinstance(key_node, yaml.ScalarNode):
+                        line = key_node.start_mark.line + 1
+                        if key_node.value in seen:
+                            duplicates.append((line, key_node.value, seen[key_node.value]))
+                        else:
+                            seen[key_node.value] = line
+                    stack.append(value_node)
+            elif isinstance(n, yaml.SequenceNode):
+                stack.extend(n.value)
+        if duplicates:
+            line, key, first = min(duplicates)
+            raise _DuplicateKey(key, line, first)
+        return super().construct_document(node)
 
 
 class _DuplicateKey(Exception):
