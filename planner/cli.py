@@ -22,9 +22,12 @@ A user's mistake prints one line, ``error: FILE: FIELD: what is wrong``, and no 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import signal
 import sys
+import threading
 from pathlib import Path
-from typing import Sequence
+from typing import Iterator, Sequence
 
 import numpy as np
 
@@ -409,12 +412,34 @@ def _cmd_workbench(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+@contextlib.contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """Treat SIGTERM (what service managers and containers send) as Ctrl-C while a command runs.
+
+    Every command then ends the processes it started (a benchmark's workers, the workbench's
+    planner) through the same ``finally`` blocks as for Ctrl-C, and exits with 130.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return its exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.run(args))
+        with _sigterm_as_interrupt():
+            return int(args.run(args))
     except RearrangementError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -9,12 +9,14 @@ import enum
 import math
 import os
 import tempfile
+import threading
+import time
 from pathlib import Path
 from typing import overload
 
 import numpy as np
 
-__all__ = ["atomic_write_text", "wrap_angle", "StrEnum"]
+__all__ = ["atomic_write_text", "wrap_angle", "StrEnum", "exit_with_parent"]
 
 
 def atomic_write_text(path: str | Path, text: str, *, fsync: bool = True) -> Path:
@@ -72,3 +74,23 @@ class StrEnum(str, enum.Enum):
 
     def __format__(self, spec: str) -> str:
         return format(str(self.value), spec)
+
+
+def exit_with_parent(interval: float = 0.2) -> None:
+    """Make this (child) process exit soon after the process that started it is gone.
+
+    A worker started by ``rearrange bench`` or the workbench calls this first: if its parent is
+    killed (SIGTERM from a service manager, SIGKILL, a crash), the worker notices within
+    ``interval`` seconds that it has been re-parented and exits at once, instead of computing
+    on, unseen, until its budget runs out. Polling ``os.getppid()`` works for any way the
+    parent ends and any thread it started the child from.
+    """
+    parent = os.getppid()
+
+    def watch() -> None:
+        while True:
+            time.sleep(interval)
+            if os.getppid() != parent:
+                os._exit(143)  # as if terminated: nothing of the parent's is left to report to
+
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()

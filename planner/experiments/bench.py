@@ -23,13 +23,12 @@ import math
 import os
 import sys
 import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
 from ..errors import RearrangementError
-from ..util import atomic_write_text
+from ..util import atomic_write_text, exit_with_parent
 
 __all__ = ["BENCH_FORMAT", "Trial", "plan_trials", "run_trial", "run_bench", "load_trials"]
 
@@ -280,39 +279,84 @@ class _ProgressBar:
         self.stream.flush()
 
 
-def _executor(kind: str, scheduler: str | None, workers: int | None):
-    """``(submit, wait_one, parallel, close)`` for local processes or a Dask cluster."""
-    if kind == "local":
+class _LocalPool:
+    """Trials in spawned processes on this machine; ``close(interrupted=True)`` kills the running ones."""
+
+    def __init__(self, workers: int | None) -> None:
         import multiprocessing as mp
 
-        n = workers or os.cpu_count() or 1
-        pool = ProcessPoolExecutor(max_workers=n, mp_context=mp.get_context("spawn"))
+        self.parallel = workers or os.cpu_count() or 1
+        # Each worker exits by itself if this process dies without closing the pool (SIGKILL, a crash).
+        self._pool = mp.get_context("spawn").Pool(self.parallel, initializer=exit_with_parent)
 
-        def wait_one(futures):
-            done, _ = wait(futures, return_when=FIRST_COMPLETED)
-            return done
+    def submit(self, fn: Callable, arg: Any) -> Any:
+        return self._pool.apply_async(fn, (arg,))
 
-        return pool.submit, wait_one, n, lambda: pool.shutdown(wait=False, cancel_futures=True)
-    if kind == "dask":
+    def wait_one(self, pending: Iterable[Any]) -> list[Any]:
+        pending = list(pending)
+        while True:
+            done = [r for r in pending if r.ready()]
+            if done:
+                return done
+            time.sleep(0.05)
+
+    @staticmethod
+    def result(handle: Any) -> dict:
+        return handle.get()
+
+    def close(self, interrupted: bool) -> None:
+        if interrupted:
+            self._pool.terminate()
+        else:
+            self._pool.close()
+        self._pool.join()
+
+
+class _DaskPool:
+    """Trials on an existing Dask cluster; ``close(interrupted=True)`` cancels the unfinished ones there."""
+
+    def __init__(self, scheduler: str | None) -> None:
         try:
-            from distributed import Client, wait as dask_wait
+            from distributed import Client
         except ImportError:
             raise RearrangementError("--executor dask needs Dask: pip install 'whole-arm-rearrangement[experiments]'") from None
         if not scheduler:
             raise RearrangementError("--executor dask needs --scheduler tcp://HOST:PORT (an existing Dask scheduler)")
         try:
-            client = Client(scheduler, timeout="10s")
+            self._client = Client(scheduler, timeout="10s")
         except (OSError, TimeoutError) as exc:
             raise RearrangementError(f"--scheduler {scheduler}: cannot reach a Dask scheduler there ({exc})") from None
-        n = max(1, sum(w.get("nthreads", 1) for w in client.scheduler_info().get("workers", {}).values()))
+        workers = self._client.scheduler_info().get("workers", {}).values()
+        self.parallel = max(1, sum(w.get("nthreads", 1) for w in workers))
+        self._futures: list[Any] = []
 
-        def submit(fn, arg):
-            return client.submit(fn, arg, pure=False, key=f"trial-{hashlib.sha1(arg.trial.encode()).hexdigest()[:12]}-{time.time_ns()}")
+    def submit(self, fn: Callable, arg: Any) -> Any:
+        key = f"trial-{hashlib.sha1(arg.trial.encode()).hexdigest()[:12]}-{time.time_ns()}"
+        future = self._client.submit(fn, arg, pure=False, key=key)
+        self._futures.append(future)
+        return future
 
-        def wait_one(futures):
-            return dask_wait(list(futures), return_when="FIRST_COMPLETED").done
+    def wait_one(self, pending: Iterable[Any]) -> list[Any]:
+        from distributed import wait as dask_wait
 
-        return submit, wait_one, n, client.close
+        return list(dask_wait(list(pending), return_when="FIRST_COMPLETED").done)
+
+    @staticmethod
+    def result(handle: Any) -> dict:
+        return handle.result()
+
+    def close(self, interrupted: bool) -> None:
+        if interrupted:
+            self._client.cancel([f for f in self._futures if not f.done()])
+        self._client.close()
+
+
+def _executor(kind: str, scheduler: str | None, workers: int | None) -> _LocalPool | _DaskPool:
+    """The pool that runs the trials: local processes or a Dask cluster."""
+    if kind == "local":
+        return _LocalPool(workers)
+    if kind == "dask":
+        return _DaskPool(scheduler)
     raise RearrangementError(f"--executor: needs local or dask, got {kind!r}")
 
 
@@ -333,10 +377,10 @@ def run_bench(scenes_dir: str | Path, algorithms: Iterable[str], runs: int, budg
     stored = _merge_config(out, config) if out.exists() else config
     done_ids = {r.get("trial") for r in load_trials(out)[0]}
     todo = [t for t in trials if t.trial not in done_ids]
-    submit, wait_one, parallel, close = _executor(executor, scheduler, workers)  # may refuse: nothing written yet
+    pool = _executor(executor, scheduler, workers)  # may refuse: nothing written yet
     out.mkdir(parents=True, exist_ok=True)
     _write_config(out, stored)
-    bar = _ProgressBar(len(trials), len(trials) - len(todo), parallel) if progress else None
+    bar = _ProgressBar(len(trials), len(trials) - len(todo), pool.parallel) if progress else None
     finished: list[dict] = []
     pending: dict[Any, Trial] = {}
     queue = list(todo)
@@ -348,17 +392,18 @@ def run_bench(scenes_dir: str | Path, algorithms: Iterable[str], runs: int, budg
         if torn:  # an interrupted write left half a line: end it, so it stays one unreadable line
             with open(results, "a", encoding="utf-8") as fh:
                 fh.write("\n")
+    interrupted = True  # until the loop finishes: Ctrl-C, SIGTERM (the CLI makes it Ctrl-C) or an error
     try:
         with open(results, "a", encoding="utf-8") as fh:
             while queue or pending:
-                while queue and len(pending) < parallel:
+                while queue and len(pending) < pool.parallel:
                     t = queue.pop(0)
-                    pending[submit(run_trial, t)] = t
+                    pending[pool.submit(run_trial, t)] = t
                 if bar:
                     bar.show(len(pending))
-                for fut in wait_one(set(pending)):
-                    pending.pop(fut)
-                    record = fut.result()
+                for handle in pool.wait_one(pending):
+                    pending.pop(handle)
+                    record = pool.result(handle)
                     fh.write(json.dumps(record) + "\n")
                     fh.flush()
                     os.fsync(fh.fileno())
@@ -369,8 +414,9 @@ def run_bench(scenes_dir: str | Path, algorithms: Iterable[str], runs: int, budg
                         bar.done += 1
                         bar.finished_here += 1
                         bar.show(len(pending), force=True)
+        interrupted = False
     finally:
-        close()
+        pool.close(interrupted)
         if bar and bar.tty:
             sys.stderr.write("\n")
     return finished
