@@ -23,13 +23,12 @@ import math
 from dataclasses import dataclass
 from typing import Sequence
 
-import coal
 import fcl
 import numpy as np
 
 from .errors import RobotModelError
 from .scene import Scene, build_robot
-from .scene.robot import Robot
+from .scene.robot import LinkShape, PrimitiveKind, Robot, link_shape
 from .scene.shapes import load_mesh
 from .util import StrEnum
 
@@ -143,28 +142,28 @@ def _rotz(theta: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def _fcl_from_coal(shape: object, mesh_path: str, scale: np.ndarray, where: str) -> tuple[fcl.CollisionGeometry, float]:
-    """Return a python-fcl geometry equal to a Pinocchio (coal) one, and its bounding radius."""
-    if isinstance(shape, coal.Sphere):
+def _fcl_geometry(shape: LinkShape | None, where: str) -> tuple[fcl.CollisionGeometry, float]:
+    """Return the python-fcl geometry of a link's shape, and its bounding radius (m)."""
+    if shape is None:
+        raise RobotModelError(None, f"collision geometry of {where} has an unsupported type")
+    if shape.kind is PrimitiveKind.SPHERE:
         return fcl.Sphere(shape.radius), shape.radius
-    if isinstance(shape, coal.Cylinder):
-        return fcl.Cylinder(shape.radius, 2 * shape.halfLength), math.hypot(shape.radius, shape.halfLength)
-    if isinstance(shape, coal.Capsule):
-        return fcl.Capsule(shape.radius, 2 * shape.halfLength), shape.radius + shape.halfLength
-    if isinstance(shape, coal.Box):
-        h = np.asarray(shape.halfSide, dtype=float)
+    if shape.kind is PrimitiveKind.CYLINDER:
+        return fcl.Cylinder(shape.radius, 2 * shape.half_length), math.hypot(shape.radius, shape.half_length)
+    if shape.kind is PrimitiveKind.CAPSULE:
+        return fcl.Capsule(shape.radius, 2 * shape.half_length), shape.radius + shape.half_length
+    if shape.kind is PrimitiveKind.BOX:
+        h = np.asarray(shape.half_extents, dtype=float)
         return fcl.Box(*(2 * h)), float(np.linalg.norm(h))
-    if mesh_path:
-        try:
-            mesh = load_mesh(mesh_path)
-        except Exception as exc:
-            raise RobotModelError(mesh_path, f"cannot load the mesh of {where} ({exc})") from None
-        mesh.apply_scale(np.asarray(scale, dtype=float))
-        hull = mesh.convex_hull
-        faces = np.hstack([np.full((len(hull.faces), 1), 3), hull.faces]).astype(np.int32).ravel()
-        return (fcl.Convex(np.ascontiguousarray(hull.vertices, dtype=float), len(hull.faces), faces),
-                float(np.max(np.linalg.norm(hull.vertices, axis=1))))
-    raise RobotModelError(None, f"collision geometry of {where} has an unsupported type {type(shape).__name__}")
+    try:
+        mesh = load_mesh(shape.mesh_path)
+    except Exception as exc:
+        raise RobotModelError(shape.mesh_path, f"cannot load the mesh of {where} ({exc})") from None
+    mesh.apply_scale(np.asarray(shape.mesh_scale, dtype=float))
+    hull = mesh.convex_hull
+    faces = np.hstack([np.full((len(hull.faces), 1), 3), hull.faces]).astype(np.int32).ravel()
+    return (fcl.Convex(np.ascontiguousarray(hull.vertices, dtype=float), len(hull.faces), faces),
+            float(np.max(np.linalg.norm(hull.vertices, axis=1))))
 
 
 class CollisionWorld:
@@ -195,7 +194,7 @@ class CollisionWorld:
         objs, joints, placements, radii, links = [], [], [], [], []
         for g in robot.collision_model.geometryObjects:
             link = model.frames[g.parentFrame].name
-            geom, radius = _fcl_from_coal(g.geometry, g.meshPath, np.asarray(g.meshScale), f"link {link!r}")
+            geom, radius = _fcl_geometry(link_shape(g), f"link {link!r}")
             objs.append(fcl.CollisionObject(geom, fcl.Transform()))
             joints.append(g.parentJoint)
             placements.append(g.placement.homogeneous)

@@ -10,7 +10,8 @@ import pinocchio as pin
 import pytest
 
 from planner import CollisionSettings, CollisionWorld, load_scene, scene_from_dict
-from planner.collision import _fcl_from_coal, _rotz
+from planner.collision import _fcl_geometry, _rotz
+from planner.scene.robot import link_shape
 
 from conftest import SCENES, base_scene_dict
 
@@ -30,7 +31,7 @@ def brute_force(world: CollisionWorld, q: np.ndarray, poses: np.ndarray) -> dict
     pin.updateGeometryPlacements(model, data, gm, gd)
     links = []
     for k, g in enumerate(gm.geometryObjects):
-        geom, _ = _fcl_from_coal(g.geometry, g.meshPath, np.asarray(g.meshScale), g.name)
+        geom, _ = _fcl_geometry(link_shape(g), g.name)
         M = gd.oMg[k]
         links.append((model.frames[g.parentFrame].name, g.parentJoint, fcl.CollisionObject(geom, fcl.Transform(M.rotation, M.translation))))
     t = scene.table

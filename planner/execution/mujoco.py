@@ -35,6 +35,7 @@ from ..errors import RearrangementError
 from ..planning.problem import PlanningProblem
 from ..planning.types import PlanResult
 from ..scene import ObjectGoal, Robot, Scene
+from ..scene.robot import LinkShape, PrimitiveKind, link_shape
 from ..util import wrap_angle
 
 __all__ = ["Perturbation", "ExecutionSettings", "TrialResult", "parse_perturbation", "build_mjcf", "execute_plan",
@@ -130,21 +131,18 @@ def _quat(R: np.ndarray) -> str:
     return _f((q.w, q.x, q.y, q.z))
 
 
-def _geom_xml(shape: object, placement, name: str, extra: str) -> str | None:
-    import coal
-
+def _geom_xml(shape: LinkShape | None, placement, name: str, extra: str) -> str | None:
+    """The MJCF geom of a link's shape (meshes are not executed: None)."""
+    if shape is None or shape.kind is PrimitiveKind.MESH:
+        return None
     pos, quat = _f(placement.translation), _quat(placement.rotation)
-    if isinstance(shape, coal.Sphere):
-        return f'<geom name="{name}" type="sphere" size="{shape.radius:.9g}" pos="{pos}" quat="{quat}" {extra}/>'
-    if isinstance(shape, coal.Cylinder):
-        return (f'<geom name="{name}" type="cylinder" size="{shape.radius:.9g} {shape.halfLength:.9g}" pos="{pos}" '
-                f'quat="{quat}" {extra}/>')
-    if isinstance(shape, coal.Capsule):
-        return (f'<geom name="{name}" type="capsule" size="{shape.radius:.9g} {shape.halfLength:.9g}" pos="{pos}" '
-                f'quat="{quat}" {extra}/>')
-    if isinstance(shape, coal.Box):
-        return f'<geom name="{name}" type="box" size="{_f(shape.halfSide)}" pos="{pos}" quat="{quat}" {extra}/>'
-    return None
+    if shape.kind is PrimitiveKind.SPHERE:
+        size = f"{shape.radius:.9g}"
+    elif shape.kind is PrimitiveKind.BOX:
+        size = _f(shape.half_extents)
+    else:  # cylinder, capsule: radius and half length, along z
+        size = f"{shape.radius:.9g} {shape.half_length:.9g}"
+    return f'<geom name="{name}" type="{shape.kind}" size="{size}" pos="{pos}" quat="{quat}" {extra}/>'
 
 
 def _arm_xml(robot: Robot, settings: ExecutionSettings) -> tuple[str, list[str]]:
@@ -188,7 +186,7 @@ def _arm_xml(robot: Robot, settings: ExecutionSettings) -> tuple[str, list[str]]
                  f'limited="true" damping="2" armature="0.1"/>',
                  f'<inertial pos="{_f(I.lever)}" mass="{mass:.9g}" fullinertia="{full}"/>']
         for g in geoms.get(j, []):
-            xml = _geom_xml(g.geometry, g.placement, f"arm_{g.name}", arm_geom)
+            xml = _geom_xml(link_shape(g), g.placement, f"arm_{g.name}", arm_geom)
             if xml is not None:
                 parts.append(xml)
         for c in children.get(j, []):
@@ -197,7 +195,7 @@ def _arm_xml(robot: Robot, settings: ExecutionSettings) -> tuple[str, list[str]]
         return "\n".join(parts)
 
     bodies = "\n".join(body(j) for j in children.get(0, []))
-    base = [_geom_xml(g.geometry, g.placement, f"arm_{g.name}", arm_geom) for g in geoms.get(0, [])]
+    base = [_geom_xml(link_shape(g), g.placement, f"arm_{g.name}", arm_geom) for g in geoms.get(0, [])]
     return "\n".join([x for x in base if x] + [bodies]), names
 
 
