@@ -246,7 +246,6 @@ class CollisionWorld:
         scene = self.scene
         geoms = [o.geometry() for o in scene.objects]
         self.object_names: tuple[str, ...] = scene.object_names
-        self._object_geometry = geoms
         self._object_objs = [fcl.CollisionObject(g.fcl_geometry(), fcl.Transform()) for g in geoms]
         M = len(geoms)
         self._obj_offset = np.array([g.collision_offset for g in geoms], dtype=float).reshape(M, 3)

@@ -125,7 +125,6 @@ class PushingModel:
         self._cop = np.array([ls.centre for ls in self.surfaces], dtype=float).reshape(-1, 2)
         self._mu_robot = np.array([o.contact_friction for o in scene.objects], dtype=float)
         self._object_index = {name: i for i, name in enumerate(scene.object_names)}
-        self._obstacle_names = set(world.static_names)
         model = self.robot.model
         self._data_old = model.createData()
         self._data_new = model.createData()

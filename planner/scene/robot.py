@@ -280,10 +280,6 @@ class Robot:
         return pin.computeFrameJacobian(self.model, self.data, np.asarray(q, dtype=float), self.frame_id(frame),
                                         pin.LOCAL_WORLD_ALIGNED)
 
-    def joint_poses(self) -> np.ndarray:
-        """Return the (njoints, 4, 4) world poses of all joints (index 0: the world) after :meth:`forward`."""
-        return np.stack([M.homogeneous for M in self.data.oMi])
-
     def random_configuration(self, rng: np.random.Generator) -> np.ndarray:
         """Return a configuration drawn uniformly within the joint limits."""
         return rng.uniform(self.lower, self.upper)

@@ -40,7 +40,6 @@ class ShapeGeometry:
         footprint: (N, 2) counter-clockwise polygon of the shape's projection on the table.
         height: extent along z.
         com_xy: (2,) centre of mass projected on the table, in the shape frame.
-        bounding_radius: radius of a sphere about ``box_center`` that holds the shape.
         box_center, half_extents: (3,) centre and half sizes of the shape's axis-aligned
             bounding box in its own frame.
     """
@@ -51,7 +50,6 @@ class ShapeGeometry:
     footprint: np.ndarray
     height: float
     com_xy: np.ndarray
-    bounding_radius: float
     box_center: np.ndarray
     half_extents: np.ndarray
     _fcl_args: tuple
@@ -112,8 +110,7 @@ def shape_geometry(
         display.apply_translation(offset)
         hx, hy = sx / 2, sy / 2
         footprint = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
-        return ShapeGeometry("box", display, offset, footprint, sz, np.zeros(2),
-                             float(np.linalg.norm([sx, sy, sz]) / 2), offset, np.array([hx, hy, sz / 2]),
+        return ShapeGeometry("box", display, offset, footprint, sz, np.zeros(2), offset, np.array([hx, hy, sz / 2]),
                              ("box", sx, sy, sz))
     if shape == "cylinder":
         r, h = (float(v) for v in size)  # type: ignore[union-attr]
@@ -122,8 +119,8 @@ def shape_geometry(
         display.apply_translation(offset)
         angles = np.linspace(0.0, 2 * np.pi, 48, endpoint=False)
         footprint = np.column_stack([r * np.cos(angles), r * np.sin(angles)])
-        return ShapeGeometry("cylinder", display, offset, footprint, h, np.zeros(2),
-                             float(np.hypot(r, h / 2)), offset, np.array([r, r, h / 2]), ("cylinder", r, h))
+        return ShapeGeometry("cylinder", display, offset, footprint, h, np.zeros(2), offset, np.array([r, r, h / 2]),
+                             ("cylinder", r, h))
     if shape == "mesh":
         source = load_mesh(mesh)  # type: ignore[arg-type]
         source.apply_scale(float(scale))
@@ -142,10 +139,9 @@ def shape_geometry(
         xy = hull.vertices[:, :2]
         footprint = _ccw(xy[ConvexHull(xy).vertices])
         com = hull.center_mass if hull.is_volume else hull.vertices.mean(axis=0)
-        radius = float(np.max(np.linalg.norm(hull.vertices - centre, axis=1)))
         # FCL's Convex keeps its vertices in the shape frame: no offset.
         return ShapeGeometry("mesh", source, np.zeros(3), footprint, float(hi[2] - lo[2]), np.asarray(com[:2]),
-                             radius, centre, (hi - lo) / 2,
+                             centre, (hi - lo) / 2,
                              ("mesh", np.ascontiguousarray(hull.vertices, dtype=float),
                               np.ascontiguousarray(hull.faces, dtype=np.int64)))
     raise ValueError(f"unknown shape {shape!r}")
