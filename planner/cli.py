@@ -205,7 +205,7 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     error = max((max(float(np.abs(a.q - b.q).max()), float(np.abs(a.poses - b.poses).max(initial=0.0)))
                  for a, b in zip(states[:n], stored.states[:n])), default=0.0)
     agree = len(states) == len(stored.states) and error <= args.tolerance
-    reached = problem.reached(states[-1].q, problem.to_search(states[-1].poses))
+    reached = bool(states) and problem.reached(states[-1].q, problem.to_search(states[-1].poses))
     print(f"replayed {len(states)} of {len(stored.states)} states; largest difference {error:.3g} "
           f"(tolerance {args.tolerance:g}); goal {'reached' if reached else 'not reached'}")
     ok = agree and (reached or not stored.success)

@@ -293,3 +293,13 @@ def test_a_crowded_table_makes_the_sampler_say_so():
     result = planner.plan(scene, seed=0, time_budget=300, max_iterations=30, settings=settings)
     assert 0 < result.stats.sample_failures <= result.stats.iterations
     assert planner.plan_to_dict(result)["stats"]["sample_failures"] == result.stats.sample_failures
+
+
+def test_an_unsolved_plan_file_loads_and_replays_to_nothing(tmp_path, run_cli):
+    scene = easy_scene()
+    result = planner.plan(scene, seed=0, time_budget=300, max_iterations=1)
+    assert not result.success and result.states == []
+    loaded = planner.load_plan(planner.save_plan(result, tmp_path / "unsolved.json"))
+    assert not loaded.success and loaded.reason == StopReason.ITERATION_BUDGET and planner.replay(scene, loaded) == []
+    r = run_cli("replay", tmp_path / "unsolved.json")
+    assert r.returncode == 0 and "replayed 0 of 0 states" in r.stdout and "Traceback" not in r.stderr

@@ -90,8 +90,8 @@ def plan_from_dict(data: Any, path: Path) -> PlanResult:
             raise _fail(path, key, "missing")
     scene: Scene = scene_from_dict(data["scene"], source=path, base_dir=path.parent)
     nq, m = len(scene.robot.start), len(scene.objects)
-    if not isinstance(data["states"], list) or not data["states"]:
-        raise _fail(path, "states", "needs a non-empty list of states")
+    if not isinstance(data["states"], list) or (data.get("success") and not data["states"]):
+        raise _fail(path, "states", "needs a non-empty list of states (the plan says it succeeded)")
     states = []
     for i, s in enumerate(data["states"]):
         where = f"states[{i}]"

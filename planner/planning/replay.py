@@ -50,8 +50,11 @@ def rollout(problem: PlanningProblem, start: PlanState, actions: list[Action], *
 def replay_plan(problem: PlanningProblem, plan: PlanResult) -> list[PlanState]:
     """Forward-propagate the plan's actions from its first state; return the states reached (in the scene).
 
-    ``problem`` is the one the plan was made in (:meth:`PlanningProblem.for_replay`).
+    ``problem`` is the one the plan was made in (for its algorithm); a plan without states (an
+    unsolved search) replays to none.
     """
+    if not plan.states:
+        return []
     first = plan.states[0]
     start = replace(first, poses=problem.to_search(first.poses))
     states, _, _ = rollout(problem, start, [span.action for span in plan.actions], stop_at_goal=False)

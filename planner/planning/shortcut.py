@@ -56,7 +56,7 @@ def shortcut_plan(problem: PlanningProblem, plan: PlanResult, budget: Budget, *,
                   progress: Callable[[ShortcutProgress], None] | None = None, cancel: Cancel | None = None) -> PlanResult:
     """Return a shortcut copy of a successful plan; the input is not changed.
 
-    ``problem`` is the one the plan was made in (:meth:`PlanningProblem.for_replay`);
+    ``problem`` is the one the plan was made in (for its algorithm);
     ``budget.iterations`` bounds the number of shortcuts tried: with it (and a time budget that
     does not run out first) the result depends on the seed alone. The result's
     ``stats.shortcut`` holds the path before and the tries; its path measures are the new path's.
