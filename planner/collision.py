@@ -66,20 +66,13 @@ class ContactKind(StrEnum):
 
 
 class ViolationKind(StrEnum):
-    """Why a state is not in the free state space: a penetrating pair of bodies (as :class:`ContactKind`),
-    a joint outside its limits, or an object whose centre of mass is off the table."""
+    """Why a state is not in the free state space, when it is not a penetration (which a
+    :class:`Violation` gives as the :class:`ContactKind` of the pair)."""
 
-    LINK_OBJECT = "link-object"
-    OBJECT_OBJECT = "object-object"
-    LINK_TABLE = "link-table"
-    LINK_OBSTACLE = "link-obstacle"
-    OBJECT_OBSTACLE = "object-obstacle"
-    LINK_LINK = "link-link"
     JOINT_LIMIT = "joint-limit"
     OFF_TABLE = "off-table"
 
 
-_PENETRATION = {k: ViolationKind(k.value) for k in ContactKind}
 _LINK_OBJECT, _OBJECT_OBJECT, _LINK_TABLE = ContactKind.LINK_OBJECT, ContactKind.OBJECT_OBJECT, ContactKind.LINK_TABLE
 _LINK_OBSTACLE, _OBJECT_OBSTACLE, _LINK_LINK = ContactKind.LINK_OBSTACLE, ContactKind.OBJECT_OBSTACLE, ContactKind.LINK_LINK
 _OBJECT_ONLY = (_OBJECT_OBJECT, _OBJECT_OBSTACLE)
@@ -111,14 +104,14 @@ class Violation:
     """Why a state is not valid.
 
     Attributes:
-        kind: what is wrong.
+        kind: what is wrong: the :class:`ContactKind` of a penetrating pair, or a :class:`ViolationKind`.
         a, b: the penetrating bodies' names (link, object, obstacle, ``"table"``); for a joint
             limit ``a`` is the joint and ``b`` empty; for an object off the table ``b`` is ``"table"``.
         depth: the penetration depth (m), for penetrations.
         detail: for a joint limit, its value and limits.
     """
 
-    kind: ViolationKind
+    kind: ContactKind | ViolationKind
     a: str
     b: str
     depth: float = 0.0
@@ -405,7 +398,7 @@ class CollisionWorld:
                 o1, o2, a, b = self._pair_objects(kind, i, j)
                 depth = self._depth(o1, o2)
                 if depth > self._tol:
-                    found.append(Violation(_PENETRATION[kind], a, b, float(depth)))
+                    found.append(Violation(kind, a, b, float(depth)))
             self._object_violations = found
         return self._object_violations
 
@@ -514,7 +507,7 @@ class CollisionWorld:
             o1, o2, a, b = self._pair_objects(kind, i, j)
             depth = self._depth(o1, o2)
             if depth > self._tol:
-                v = Violation(_PENETRATION[kind], a, b, float(depth))
+                v = Violation(kind, a, b, float(depth))
                 if first:
                     return [v]
                 key = (kind, a, b)
@@ -617,7 +610,7 @@ class CollisionWorld:
                                     float(c.penetration_depth)) for c in result.contacts]
             elif wanted and margin > 0:
                 out.extend(self._near_contacts(kind, a, b, o1, o2, margin, request))
-        found += [Violation(_PENETRATION[k[0]], k[1], k[2], d) for k, d in deepest.items()]
+        found += [Violation(k[0], k[1], k[2], d) for k, d in deepest.items()]
         return out, found
 
     def moved_objects_violation(self, q: np.ndarray, poses: np.ndarray, moved: Sequence[int]) -> Violation | None:
@@ -643,7 +636,7 @@ class CollisionWorld:
             i = int(moved[m])
             depth = self._depth(self._place_link(g), self._object_objs[i])
             if depth > self._tol:
-                return Violation(ViolationKind.LINK_OBJECT, self.link_geometry_names[g], self.object_names[i], float(depth))
+                return Violation(_LINK_OBJECT, self.link_geometry_names[g], self.object_names[i], float(depth))
         return None
 
     def contacts(self, q: Sequence[float], poses: Sequence[Sequence[float]], *, margin: float = 0.0,

@@ -16,7 +16,7 @@ import yaml
 import planner
 from planner import CollisionWorld, RearrangementError, load_scene, scene_to_dict
 from planner.experiments.bench import load_trials, run_bench
-from planner import PlanningProblem, ViolationKind
+from planner import ContactKind, PlanningProblem
 from planner.experiments.generator import GOAL, generate_scenes, parse_range, write_scenes
 
 DATA = Path(__file__).parent / "data"
@@ -77,7 +77,7 @@ def test_darrt_solves_a_one_push_scene_with_valid_rigid_pushes() -> None:
     pushes = 0
     for prev, s in zip(states[:-1], states[1:]):
         bad = [v for v in world.violations(s.q, s.poses)
-               if not (v.kind == ViolationKind.LINK_OBJECT and s.contacts and v.b == s.contacts[0][1])]
+               if not (v.kind == ContactKind.LINK_OBJECT and s.contacts and v.b == s.contacts[0][1])]
         assert not bad, bad[0].describe()
         moved = np.flatnonzero(np.abs(s.poses - prev.poses).max(axis=1) > 1e-12)
         if not s.contacts:

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from ..collision import DEFAULT_PENETRATION_TOLERANCE, CollisionSettings, CollisionWorld, ContactKind, ViolationKind
+from ..collision import DEFAULT_PENETRATION_TOLERANCE, CollisionSettings, CollisionWorld, ContactKind
 from ..scene import Scene
 from .limit_surface import GRAVITY, LimitSurface
 from .quasistatic import Jammed, PlanarContact, solve_quasistatic
@@ -146,7 +146,7 @@ class PushingModel:
         raw, violations = self.world.query(q_new, poses, margin=settings.margin, kinds=kinds)
         # The arm's own problems (table, obstacles, itself, joint limits) do not depend on how
         # the objects move: they end the step now. Links in objects are what pushing resolves.
-        final = [v for v in violations if v.kind != ViolationKind.LINK_OBJECT]
+        final = [v for v in violations if v.kind != ContactKind.LINK_OBJECT]
         if final:
             return [], [], final[0].describe(self.world.settings.penetration_tolerance), violations
         if not raw:
@@ -245,7 +245,7 @@ class PushingModel:
             violation = violations[0] if violations else None
         else:
             # Links left inside objects that did not move are not resolved by this step.
-            still = [v for v in violations if v.kind == ViolationKind.LINK_OBJECT and self._object_index[v.b] not in moved]
+            still = [v for v in violations if v.kind == ContactKind.LINK_OBJECT and self._object_index[v.b] not in moved]
             violation = still[0] if still else self.world.moved_objects_violation(q_new, new, moved)
         if violation is not None:
             return StepResult(poses, False, violation.describe(self.world.settings.penetration_tolerance), tuple(touching), moved)

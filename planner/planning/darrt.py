@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..collision import ViolationKind
+from ..collision import ContactKind
 from ..util import wrap_angle
 from .problem import PlanningProblem
 from .registry import PlannerInfo, register
@@ -262,7 +262,7 @@ class _Darrt:
             new_poses = poses.copy()
             new_poses[i] = pose
             bad = [v for v in self.world.violations(q_new, new_poses)
-                   if not (v.kind == ViolationKind.LINK_OBJECT and v.b == scene.objects[i].name)]
+                   if not (v.kind == ContactKind.LINK_OBJECT and v.b == scene.objects[i].name)]
             if bad:
                 break
             q, poses = q_new, new_poses

@@ -401,6 +401,16 @@ def _parse_shape(r: _Reader, raw: dict, where: str, base_dir: Path) -> tuple[str
     return shape, size, mesh, scale, geometry
 
 
+def _named_item(r: _Reader, item: Any, where: str, keys: Sequence[str], seen: dict[str, str]) -> tuple[dict, str]:
+    """An object's or obstacle's mapping and its name, unique among both (``seen``: name -> where)."""
+    o = r.mapping(item, where, keys, required=("name", "shape", "pose"))
+    name = r.string(o["name"], f"{where}.name")
+    if name in seen:
+        raise r.fail(f"{where}.name", f"duplicate name {_show(name)} (also {seen[name]})")
+    seen[name] = where
+    return o, name
+
+
 def _parse_color(r: _Reader, value: Any, where: str) -> str:
     if not is_hex_color(value):
         raise r.fail(where, f"needs a colour \"#rrggbb\", got {_show(value)}")
@@ -454,11 +464,7 @@ def scene_from_dict(data: Any, *, source: str | Path | None = None, base_dir: st
     seen: dict[str, str] = {}
     for i, item in enumerate(raw["objects"]):
         where = f"objects[{i}]"
-        o = r.mapping(item, where, _OBJECT_KEYS, required=("name", "shape", "pose"))
-        oname = r.string(o["name"], f"{where}.name")
-        if oname in seen:
-            raise r.fail(f"{where}.name", f"duplicate name {_show(oname)} (also {seen[oname]})")
-        seen[oname] = where
+        o, oname = _named_item(r, item, where, _OBJECT_KEYS, seen)
         shape, size, mesh, scale, geometry = _parse_shape(r, o, where, base)
         pose = r.vector(o["pose"], f"{where}.pose", 3, "needs 3 numbers [x, y, theta]")
         outline = _footprint_world(geometry, pose)
@@ -480,11 +486,7 @@ def scene_from_dict(data: Any, *, source: str | Path | None = None, base_dir: st
         raise r.fail("obstacles", f"needs a list of obstacles, got {_show(raw_obstacles)}")
     for i, item in enumerate(raw_obstacles):
         where = f"obstacles[{i}]"
-        o = r.mapping(item, where, _OBSTACLE_KEYS, required=("name", "shape", "pose"))
-        oname = r.string(o["name"], f"{where}.name")
-        if oname in seen:
-            raise r.fail(f"{where}.name", f"duplicate name {_show(oname)} (also {seen[oname]})")
-        seen[oname] = where
+        o, oname = _named_item(r, item, where, _OBSTACLE_KEYS, seen)
         shape, size, mesh, scale, _ = _parse_shape(r, o, where, base)
         obstacles.append(Obstacle(
             name=oname, shape=shape, size=size, mesh=mesh, scale=scale,
