@@ -71,7 +71,7 @@ def push_plan(shape: str, size: tuple, offset: float, length: float) -> tuple[Pl
     states = [PlanState(0.0, q0, scene.start_poses(), ())]
     for s in prop.steps:
         states.append(PlanState(states[-1].t + propagator.dt, s.q, s.poses, s.contacts))
-    return PlanResult(True, "", 0.0, "pc_rrt", 0, scene, states, [], {}), obj_xy
+    return PlanResult(True, planner.StopReason.SOLVED, 0.0, "pc_rrt", 0, scene, states), obj_xy
 
 
 def main() -> None:

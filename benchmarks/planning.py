@@ -39,17 +39,17 @@ def run_one(scene_name: str, seed: int, budget: float, shortcut_budget: float) -
     scene = planner.load_scene(planner.scenes_dir() / f"{scene_name}.yaml")
     result = planner.plan(scene, "pc_rrt", time_budget=budget, seed=seed)
     row = {"scene": scene_name, "seed": seed, "budget": budget, "success": result.success, "plan_time": result.plan_time,
-           "iterations": result.stats["iterations"], "tree_size": result.stats["tree_size"],
-           "propagations": result.stats["propagations"], "physics_steps": result.stats["physics_steps"]}
+           "iterations": result.stats.iterations, "tree_size": result.stats.tree_size,
+           "propagations": result.stats.propagations, "physics_steps": result.stats.physics_steps}
     if result.success and shortcut_budget > 0:
         short = planner.shortcut(scene, result, time_budget=shortcut_budget, seed=seed)
         for key in ("path_length_joint", "path_length_hand", "object_displacement"):
-            row[f"{key}_before"] = short.stats[f"{key}_before"]
-            row[f"{key}_after"] = short.stats[key]
+            row[f"{key}_before"] = getattr(short.stats.shortcut, f"{key}_before")
+            row[f"{key}_after"] = getattr(short.stats, key)
     return row
 
 
-def summarise(rows: list[dict], budget: float) -> None:
+def print_summary(rows: list[dict], budget: float) -> None:
     print(f"{'scene':15s} {'runs':>4s} {'solved':>7s} {'median s':>9s} {'p90 s':>7s} {'median nodes':>13s} {'path -%':>8s}")
     for name in SCENES + ["all"]:
         sel = [r for r in rows if (r["scene"] == name or name == "all") and r["budget"] == budget]
@@ -90,7 +90,7 @@ def main() -> None:
             rows.append(row)
             print(f"[{k}/{len(todo)} {time.perf_counter() - started:6.0f} s] {row['scene']} seed {row['seed']}: "
                   f"{'solved' if row['success'] else 'not solved'} in {row['plan_time']:.1f} s", flush=True)
-    summarise(rows, args.budget)
+    print_summary(rows, args.budget)
 
 
 if __name__ == "__main__":
