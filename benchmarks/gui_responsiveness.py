@@ -62,8 +62,7 @@ def startup(repeats: int) -> list[float]:
 
 def random_push_plan(scene, steps: int = 400, seed: int = 0):
     """A plan-shaped sequence of states from random actions (pushing whatever they meet)."""
-    from planner import PlanResult, PlanState
-    from planner.propagation import ActionBounds, Propagator
+    from planner import ActionBounds, PlanResult, PlanState, Propagator
 
     propagator = Propagator(scene)
     rng = np.random.default_rng(seed)
@@ -107,9 +106,9 @@ def round_trip(tmp: Path, clicks: int) -> tuple[list[float], bool, float]:
     port = free_port()
     app = serve(ROOT / "scenes" / "high_clutter.yaml", port=port, plans=tmp / "plans", block=False)
     fired: list[float] = []
-    app.show_tree.on_update(lambda _: fired.append(time.perf_counter()))
+    app.plan_tab.show_tree.on_update(lambda _: fired.append(time.perf_counter()))
     try:
-        app.budget.value = 120.0
+        app.plan_tab.budget.value = 120.0
         app.plan()
         client = ViserClient(port)
         try:

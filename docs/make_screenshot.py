@@ -43,7 +43,7 @@ def main() -> None:
             page.goto(f"http://127.0.0.1:{port}")
             page.get_by_role("tab", name="Player").wait_for(timeout=30000)
             page.get_by_role("tab", name="Player").click()
-            app.time_slider.value = t
+            app.render_time(t)
             page.wait_for_timeout(2500)
             for close in page.locator(".mantine-Notification-root button").all():  # viser's software-WebGL notice
                 close.click()

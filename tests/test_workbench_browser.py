@@ -71,10 +71,10 @@ def test_plan_scrub_to_contact_and_shortcut_in_chromium(app, tmp_path: Path):
                 page.get_by_role("tab", name="Plan", exact=True).click()
                 page.get_by_role("button", name="Plan", exact=True).click()
                 expect(page.get_by_text("Solved", exact=True)).to_be_visible(timeout=60_000)
-                _wait(lambda: app.playback is not None and not app.time_slider.disabled, 10, "the plan in the player")
+                _wait(lambda: app.playback is not None and not app.player.time_slider.disabled, 10, "the plan in the player")
 
                 # Scrub to a time where the hand touches the target, through the number box beside the slider.
-                pb, digits = app.playback, int(app.time_slider.precision)
+                pb, digits = app.playback, int(app.player.time_slider.precision)
                 times = [round(float(pb.times[i]), digits) for i in range(len(pb)) if "hand" in pb.frame(i).links]
                 times = [t for t in times if "hand" in pb.frame(pb.index_at(t)).links]
                 assert times, "the test scene's plan should have the hand touching the target"
@@ -84,7 +84,7 @@ def test_plan_scrub_to_contact_and_shortcut_in_chromium(app, tmp_path: Path):
                 expect(box).to_have_count(1)
                 expect(box).to_be_enabled()
                 box.fill(f"{t:.{digits}f}")
-                _wait(lambda: abs(float(app.time_slider.value) - t) < 1e-9, 10, f"the server's Time slider at {t}")
+                _wait(lambda: abs(float(app.player.time_slider.value) - t) < 1e-9, 10, f"the server's Time slider at {t}")
                 page.wait_for_function(
                     """([name, rgb]) => {
                         const node = window.__viserSceneTree.getState()[name];
@@ -97,7 +97,7 @@ def test_plan_scrub_to_contact_and_shortcut_in_chromium(app, tmp_path: Path):
                 budget = _labelled_input(page, "Shortcut budget (s)")
                 expect(budget).to_have_count(1)
                 budget.fill("2")
-                _wait(lambda: float(app.shortcut_budget.value) == 2.0, 10, "the server's shortcut budget at 2 s")
+                _wait(lambda: float(app.player.shortcut_budget.value) == 2.0, 10, "the server's shortcut budget at 2 s")
                 page.get_by_role("button", name="Shortcut", exact=True).click()
                 expect(page.get_by_text("Shortcut done")).to_be_visible(timeout=60_000)
                 _wait(lambda: len(app.events) >= 2, 10, "the shortcut's final message handled")

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 import planner
-from workbench.app import export_recording
+from workbench.recording import export_recording
 
 DATA = Path(__file__).parent / "data"
 CHROMIUM = Path("/usr/bin/chromium")

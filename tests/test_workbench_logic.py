@@ -19,8 +19,9 @@ from planner import CollisionWorld, load_scene, scene_to_dict
 from planner import PlanFileError, PlanState, Propagator, contact_intervals, plan_summary, segments
 from workbench.editor import EditError, SceneEditor
 from workbench.files import Workspace, WorkspaceError, check_name
-from workbench.jobs import BackgroundJob
+from workbench.jobs import BackgroundJob, Report
 from workbench.playback import Playback
+from workbench.state import JobKind
 
 DATA = Path(__file__).parent / "data"
 FIRST_PUSH = DATA / "first_push.yaml"
@@ -194,7 +195,7 @@ def test_plans_round_trip_through_the_plans_folder_and_uploads(tmp_path: Path) -
 def test_an_upload_cannot_make_the_server_read_outside_the_project(tmp_path: Path) -> None:
     ws = Workspace(DATA, tmp_path / "plans")
     plan = planner.plan(load_scene(FIRST_PUSH), time_budget=30, seed=0)
-    doc = json.loads(json.dumps(planner.plan_file.plan_to_dict(plan)))
+    doc = json.loads(json.dumps(planner.plan_to_dict(plan)))
     doc["scene"]["objects"][1] = {"name": "can", "shape": "mesh", "mesh": "/etc/passwd", "pose": [0.66, 0.2, 0.0]}
     with pytest.raises(PlanFileError, match="outside the project"):
         ws.plan_from_upload("evil.json", json.dumps(doc).encode())
@@ -221,7 +222,7 @@ def test_contact_intervals_and_segments_of_a_known_sequence() -> None:
 def test_playback_of_a_real_plan_highlights_the_pushing_link() -> None:
     scene = load_scene(FIRST_PUSH)
     plan = planner.plan(scene, time_budget=30, seed=0)
-    pb = Playback(plan, planner.build_robot(scene).link_names)
+    pb = Playback(plan, planner.build_robot(scene))
     i = pb.first_contact()
     assert i is not None
     f = pb.frame(i)
@@ -231,7 +232,7 @@ def test_playback_of_a_real_plan_highlights_the_pushing_link() -> None:
     assert pb.index_at(pb.times[i] + 1e-9) == i and pb.index_at(-1) == 0 and pb.index_at(1e9) == len(pb) - 1
     data, series = pb.timeline(pb.times[i], {"target": "#2ca02c"})
     assert len(data) == len(series) and all(len(d) == len(pb) for d in data)
-    summary = plan_summary(scene, plan.states)
+    summary = plan_summary(planner.build_robot(scene), plan.states)
     assert summary["transfer_segments"] >= 1 and summary["contact_links"]
 
 
@@ -244,32 +245,35 @@ def _payload(scene_path: Path, budget: float, seed: int = 0) -> dict:
 
 def test_a_plan_job_streams_progress_and_tree_nodes_then_its_result() -> None:
     messages: list = []
-    job = BackgroundJob("plan", _payload(ROOT / "scenes" / "high_clutter.yaml", 2.0), lambda k, v: messages.append((k, v)))
+    job = BackgroundJob(JobKind.PLAN, _payload(ROOT / "scenes" / "high_clutter.yaml", 2.0), lambda k, v: messages.append((k, v)))
     job.start()
     assert job.wait(60)
     kinds = [k for k, _ in messages]
-    assert kinds[-1] == "done" and kinds.count("done") == 1
-    progress = [v for k, v in messages if k == "progress"]
+    assert kinds[-1] is Report.DONE and kinds.count(Report.DONE) == 1
+    progress = [v for k, v in messages if k is Report.PROGRESS]
     assert len(progress) >= 3                               # 2 s at 0.4 s per report
-    assert {"elapsed", "iterations", "tree_size", "propagations_per_second", "best_goal_distance"} <= set(progress[0])
-    streamed = sum(len(v.get("new_hand", ())) for v in progress)
-    assert 0 < streamed <= progress[-1]["tree_size"]
-    assert progress[-1]["new_hand"].shape[1] == 3
+    first = progress[0].progress
+    assert isinstance(first, planner.Progress) and first.new_q is None      # the configurations stay in the child
+    assert first.elapsed > 0 and first.tree_size > 0 and first.iterations >= 0
+    assert first.propagations_per_second >= 0 and math.isfinite(first.best_goal_distance)
+    streamed = sum(len(v.new_hand) for v in progress if v.new_hand is not None)
+    assert 0 < streamed <= progress[-1].progress.tree_size
+    assert progress[-1].new_hand.shape[1] == 3
 
 
 def test_cancel_stops_a_plan_within_a_second() -> None:
     messages: list = []
-    job = BackgroundJob("plan", _payload(ROOT / "scenes" / "high_clutter.yaml", 300.0, seed=5), lambda k, v: messages.append((k, v)))
+    job = BackgroundJob(JobKind.PLAN, _payload(ROOT / "scenes" / "high_clutter.yaml", 300.0, seed=5), lambda k, v: messages.append((k, v)))
     job.start()
     deadline = time.time() + 60
-    while not any(k == "progress" for k, _ in messages) and time.time() < deadline:
+    while not any(k is Report.PROGRESS for k, _ in messages) and time.time() < deadline:
         time.sleep(0.05)
     cancelled = time.perf_counter()
     job.cancel()
     assert job.wait(30)
     took = time.perf_counter() - cancelled
     kind, result = messages[-1]
-    assert kind == "done" and result.reason == "cancelled" and not result.success
+    assert kind is Report.DONE and result.reason == "cancelled" and not result.success
     assert took < 5.0, f"cancel took {took:.2f} s"          # generous on a loaded machine; typically ~0.1 s
 
 
@@ -277,29 +281,30 @@ def test_an_invalid_start_is_refused_with_the_reason(tmp_path: Path) -> None:
     payload = _payload(FIRST_PUSH, 5.0)
     payload["scene"]["objects"][1]["pose"] = list(payload["scene"]["objects"][0]["pose"])  # two objects overlap
     messages: list = []
-    job = BackgroundJob("plan", payload, lambda k, v: messages.append((k, v))).start()
+    job = BackgroundJob(JobKind.PLAN, payload, lambda k, v: messages.append((k, v))).start()
     assert job.wait(60)
     kind, reason = messages[-1]
-    assert kind == "refused" and "invalid" in reason and "penetrates" in reason
+    assert kind is Report.REFUSED and "invalid" in reason and "penetrates" in reason
 
 
 def test_a_killed_planner_process_is_reported_as_crashed() -> None:
     messages: list = []
-    job = BackgroundJob("plan", _payload(ROOT / "scenes" / "high_clutter.yaml", 300.0), lambda k, v: messages.append((k, v)))
+    job = BackgroundJob(JobKind.PLAN, _payload(ROOT / "scenes" / "high_clutter.yaml", 300.0), lambda k, v: messages.append((k, v)))
     job.start()
     deadline = time.time() + 60
-    while not any(k == "progress" for k, _ in messages) and time.time() < deadline:
+    while not any(k is Report.PROGRESS for k, _ in messages) and time.time() < deadline:
         time.sleep(0.05)
     os.kill(job.pid, signal.SIGKILL)
     assert job.wait(30)
     kind, why = messages[-1]
-    assert kind == "crashed" and "exit code -9" in why
+    assert kind is Report.CRASHED and "exit code -9" in why
 
 
 def test_the_workbench_package_imports_no_viser_for_headless_use() -> None:
     import subprocess
 
-    code = ("import sys, workbench.editor, workbench.files, workbench.jobs, workbench.playback, workbench.worker, planner.cli; "
+    code = ("import sys, workbench.editor, workbench.files, workbench.jobs, workbench.playback, workbench.worker, "
+            "workbench.state, workbench.sequencer, planner.cli; "
             "print('viser' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

@@ -26,7 +26,7 @@ def test_memory_stays_flat_over_20_plan_scrub_shortcut_cycles(tmp_path: Path) ->
     shutil.copy(DATA / "first_push.yaml", scenes)
     app = serve(scenes / "first_push.yaml", port=free_port(), scenes=scenes, plans=tmp_path / "plans", block=False)
     try:
-        app.shortcut_budget.value = 0.5
+        app.player.shortcut_budget.value = 0.5
         rss = []
         started = time.monotonic()
         for cycle in range(20):

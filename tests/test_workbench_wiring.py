@@ -12,13 +12,15 @@ import re
 from pathlib import Path
 
 import pytest
+from conftest import WORKBENCH_PLAN_TIMEOUT as PLAN_TIMEOUT
+from conftest import WORKBENCH_UI_TIMEOUT as UI_TIMEOUT
+from conftest import workbench_has_label as _has_label
+from conftest import workbench_plan_status as _plan_status
+from conftest import workbench_scene_status as _scene_status
+from conftest import workbench_solve as _solve
 from viser_protocol import ViserClient, yaw_wxyz
 
 from workbench.view import CONTACT_RGB
-
-SCENE = Path(__file__).resolve().parent / "data" / "first_push.yaml"
-PLAN_TIMEOUT = 60.0
-UI_TIMEOUT = 10.0
 
 
 @pytest.fixture
@@ -27,17 +29,8 @@ def app(workbench_app):
 
 
 @pytest.fixture
-def client(app):
-    with ViserClient(app.server.get_port()) as c:
-        yield c
-
-
-def _scene_status(client: ViserClient) -> str:
-    return client.markdown_uuid(lambda s: s.startswith("Scene **valid**") or "Invalid scene" in s)
-
-
-def _plan_status(client: ViserClient) -> str:
-    return client.markdown_uuid(lambda s: s == "Ready.")
+def client(workbench_client):
+    return workbench_client
 
 
 def _plan_done(app) -> bool:
@@ -47,15 +40,6 @@ def _plan_done(app) -> bool:
 def _gizmo_at(client: ViserClient, name: str, position: tuple[float, float, float]) -> bool:
     node = client.node(name)
     return node is not None and node["position"] is not None and math.dist(node["position"], position) < 1e-9
-
-
-def _solve(app, client: ViserClient) -> str:
-    """Click Plan, wait until the plan is solved and shown in the player; return the plan-status uuid."""
-    status = _plan_status(client)
-    client.click("Plan")
-    client.wait_for(lambda: "Solved" in client.markdown(status), PLAN_TIMEOUT, "'Solved' in the plan status")
-    client.wait_for(lambda: _plan_done(app) and app.playback is not None, UI_TIMEOUT, "the plan in the player")
-    return status
 
 
 def test_dragging_an_object_moves_it_and_off_the_table_is_clamped(app, client):
@@ -68,10 +52,8 @@ def test_dragging_an_object_moves_it_and_off_the_table_is_clamped(app, client):
 
     # A plain drag: the server's pose follows the gizmo (x, y and the yaw). The gizmo is sent 5 cm above
     # its plane (the browser's axis locks are no guarantee); at the end of the drag the server puts it back.
-    # Waiting for that also tells that the drag's end has been handled: viser runs the start, update and
-    # end callbacks on a thread pool, a second drag sent before the first one's end ran would have its pose
-    # overwritten by that end's re-placing of the gizmo (no human drags that fast), and the editor's state
-    # is only consistent (pose and validity) once the callbacks are done.
+    # Waiting for that also tells that the drag's end has been handled, so the editor's pose and validity
+    # can be read (drags sent back to back are applied in order: tests/test_workbench_drags.py).
     client.drag(gizmo, (0.6, -0.25, z + 0.05), yaw_wxyz(0.3))
     client.wait_for(lambda: _gizmo_at(client, gizmo, (0.6, -0.25, z)), UI_TIMEOUT, "the gizmo put back on its plane")
     assert app.editor.object("target")["pose"] == pytest.approx([0.6, -0.25, 0.3], abs=1e-9)
@@ -159,10 +141,10 @@ def test_a_killed_planner_process_is_reported_and_the_app_keeps_working(app, cli
     import signal
 
     status = _plan_status(client)
-    app.budget.value = 300.0
+    app.plan_tab.budget.value = 300.0
     app.editor.move_object("target", 0.7, 0.3, 0.0)   # far from the goal: the search runs for a while
     client.click("Plan")
-    client.wait_for(lambda: app.job is not None and app.job.running and "elapsed" in app.plan_progress.content,
+    client.wait_for(lambda: app.job is not None and app.job.running and "elapsed" in app.plan_tab.progress.content,
                     PLAN_TIMEOUT, "the plan running and reporting progress")
     os.kill(app.job.pid, signal.SIGKILL)
     client.wait_for(lambda: "failed" in client.markdown(status), UI_TIMEOUT, "the failure in the plan status")
@@ -170,7 +152,7 @@ def test_a_killed_planner_process_is_reported_and_the_app_keeps_working(app, cli
     assert app.events[-1][0] == "plan:crashed"
     # The app still plans.
     app.editor.move_object("target", 0.42, -0.13, 0.0)
-    app.budget.value = 30.0
+    app.plan_tab.budget.value = 30.0
     client.click("Plan")
     client.wait_for(lambda: "Solved" in client.markdown(status) and not client.markdown(status).startswith("**Not"),
                     PLAN_TIMEOUT, "a second plan solved")
@@ -205,16 +187,10 @@ def test_saving_a_scene_asks_before_overwriting_and_refuses_paths(app, client, t
                     "the new file in the scene list")
     client.set_value("Scene", "second.yaml")
     client.click("Load scene")
+    client.wait_for(lambda: _has_label(client, "Discard edits"), UI_TIMEOUT, "the question about the unsaved edit")
+    client.click("Discard edits")
     client.wait_for(lambda: app.editor.object("target")["pose"] == pytest.approx([0.42, -0.2, 0.0]), UI_TIMEOUT,
                     "the saved scene loaded")
-
-
-def _has_label(client: ViserClient, label: str) -> bool:
-    try:
-        client.uuid(label)
-        return True
-    except LookupError:
-        return False
 
 
 def test_a_plan_saved_to_the_plans_folder_opens_again(app, client):
@@ -229,6 +205,8 @@ def test_a_plan_saved_to_the_plans_folder_opens_again(app, client):
                     "the plan in the list")
     client.set_value("Saved plan", "mine.json")
     client.click("Open plan")
+    client.wait_for(lambda: _has_label(client, "Discard edits"), UI_TIMEOUT, "the question about the unsaved edit")
+    client.click("Discard edits")
     client.wait_for(lambda: app.history and len(app.history[-1].states) == states
                     and app.editor.object("target")["pose"] == pytest.approx([0.42, -0.13, 0.0]), UI_TIMEOUT,
                     "the plan and its scene opened")

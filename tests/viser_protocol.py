@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import msgspec.msgpack
@@ -275,7 +275,15 @@ class ViserClient:
     def drag(self, name: str, position: tuple[float, float, float], wxyz: tuple[float, float, float, float],
              *, owner: str = "") -> None:
         """Drag the transform-controls gizmo ``name`` to a pose: drag start, one update, drag end."""
+        self.drag_path(name, [(position, wxyz)], owner=owner)
+
+    def drag_path(self, name: str, poses: Sequence[tuple[Sequence[float], Sequence[float]]], *, owner: str = "") -> None:
+        """Drag the gizmo ``name`` through ``poses`` ((position, wxyz) each): drag start, an update per pose, drag end.
+
+        Sent back to back, with no wait: as fast as a browser could send them.
+        """
         self.send(_messages.TransformControlsDragStartMessage(name=name, owner=owner))
-        self.send(_messages.TransformControlsUpdateMessage(name=name, wxyz=tuple(float(v) for v in wxyz),
-                                                           position=tuple(float(v) for v in position), owner=owner))
+        for position, wxyz in poses:
+            self.send(_messages.TransformControlsUpdateMessage(name=name, wxyz=tuple(float(v) for v in wxyz),
+                                                               position=tuple(float(v) for v in position), owner=owner))
         self.send(_messages.TransformControlsDragEndMessage(name=name, owner=owner))

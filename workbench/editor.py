@@ -3,33 +3,68 @@
 :class:`SceneEditor` holds the scene being edited as a scene-file mapping and applies the
 edits a user makes: it clamps every value it receives (a browser's gizmo limits are no
 guarantee), keeps names unique, and re-validates after each edit with the planner's own scene
-parser and collision checker, so what the workbench calls valid is exactly what the planner
+parser, collision checker and start checks (:func:`planner.check_start`: the hand on the push
+plane, the goal within reach), so what the workbench calls valid is exactly what the planner
 accepts. An invalid edit is kept (the user sees it in red with the reason) but cannot be
 planned from.
+
+The start checks cost up to ~0.15 s (inverse kinematics for the goal's reach), too much for
+every message of a drag: inside :meth:`SceneEditor.quick` an edit runs only the parser and the
+collision checker and leaves the validity *unchecked* (never ok); :meth:`SceneEditor.check`
+(the end of the drag, Plan) finishes it.
+
+Values typed or dragged in the GUI are stored rounded (:func:`rounded`), so saved files hold
+``0.72``, not ``0.7200000000000001``.
 """
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import json
 import math
 import re
-from dataclasses import dataclass, field
+from collections.abc import Iterator
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from planner import CollisionWorld, RearrangementError, Scene, SceneError, build_robot, scene_from_dict, scene_to_dict
-from planner.propagation import Propagator
-from planner.scene import PALETTE, PRESSURES
+from planner import (
+    PALETTE,
+    PRESSURES,
+    CollisionWorld,
+    ContactKind,
+    InvalidStateError,
+    Propagator,
+    RearrangementError,
+    Scene,
+    SceneError,
+    build_robot,
+    check_start,
+    is_hex_color,
+    scene_from_dict,
+    scene_to_dict,
+)
 
-__all__ = ["DEFAULT_SIZES", "EditError", "SceneEditor", "Validity"]
+__all__ = ["DECIMALS", "DEFAULT_SIZES", "EditError", "SceneEditor", "Validity", "rounded"]
 
 DEFAULT_SIZES = {"box": [0.08, 0.08, 0.15], "cylinder": [0.04, 0.15]}
 """Sizes of new objects: box ``[sx, sy, sz]``, cylinder ``[radius, height]`` (m)."""
+DECIMALS = {"length": 4, "angle": 3, "joint": 5, "property": 4}
+"""Decimals values set in the GUI are stored with: lengths 0.1 mm, object angles 1 mrad, masses and
+frictions 1e-4. Joints keep 1e-5 rad: rounded to 1e-3 rad, a hand placed on the push plane ends up to
+1.5 mm off it, beyond the planner's tolerance of 1 mm (measured over 40 placements of the wam7)."""
 _MIN_SIZE, _MAX_SIZE = 0.005, 1.0
+_ARM_FIRST = (ContactKind.LINK_OBJECT, ContactKind.LINK_TABLE, ContactKind.LINK_OBSTACLE, ContactKind.LINK_LINK)
+"""Penetrations whose first body is a link of the arm."""
 _OBJECT_FIELD = re.compile(r"objects\[(\d+)\]")
+
+
+def rounded(value: float, quantity: str) -> float:
+    """``value`` rounded to the stored precision of ``quantity`` (a key of :data:`DECIMALS`); -0.0 becomes 0.0."""
+    return float(round(float(value), DECIMALS[quantity])) + 0.0
 
 
 class EditError(RearrangementError):
@@ -38,13 +73,18 @@ class EditError(RearrangementError):
 
 @dataclass(frozen=True)
 class Validity:
-    """Whether the edited scene can be planned from; if not, why, and which parts to show in red."""
+    """Whether the edited scene can be planned from; if not, why, and which parts to show in red.
+
+    ``checked`` is False while the planner's start checks have not run on the current edit
+    (during a drag): ``ok`` is then False too, with no ``reason``.
+    """
 
     ok: bool
     reason: str = ""
     objects: frozenset[str] = field(default_factory=frozenset)
     links: frozenset[str] = field(default_factory=frozenset)
     goal: bool = False
+    checked: bool = True
 
 
 def _wrap(theta: float) -> float:
@@ -66,7 +106,7 @@ class SceneEditor:
 
     ``data`` is the scene as a scene-file mapping (paths relative to ``base_dir``); ``scene`` the
     last version that parsed (None if the current one does not); ``validity`` is kept current
-    after every edit.
+    after every edit; ``modified`` tells whether ``data`` differs from what was loaded or saved.
     """
 
     def __init__(self, scene: Scene, base_dir: str | Path | None = None) -> None:
@@ -75,6 +115,9 @@ class SceneEditor:
         self._world: CollisionWorld | None = None
         self._propagator_key: str | None = None
         self._propagator: Propagator | None = None
+        self._start_key: str | None = None   # the data the planner's start checks last ran on...
+        self._start_refusal: str | None = None   # ...and what they said (None: accepted)
+        self._quick = 0
         self.load(scene)
 
     # ------------------------------------------------------------------ whole scenes
@@ -84,13 +127,29 @@ class SceneEditor:
         self.scene: Scene | None = scene
         self._last_drawable: Scene = scene
         self.robot = build_robot(scene)
+        self._saved = self._key()
         self.revalidate()
+
+    @property
+    def modified(self) -> bool:
+        """Whether the edited scene differs from the one loaded or last saved."""
+        return self._key() != self._saved
+
+    def mark_saved(self, name: str) -> None:
+        """The edited scene was saved as ``name``: it is the scene's name now, and nothing is unsaved."""
+        self.data["name"] = name
+        if self.scene is not None:
+            self.scene = replace(self.scene, name=name)
+        self._saved = self._key()
 
     def current(self) -> Scene:
         """Return the edited scene, or raise :class:`EditError` with the reason it cannot be used."""
-        if not self.validity.ok or self.scene is None:
+        if not self.check().ok or self.scene is None:
             raise EditError(self.validity.reason)
         return self.scene
+
+    def _key(self) -> str:
+        return json.dumps(self.data, sort_keys=True, default=str)
 
     @property
     def name(self) -> str:
@@ -187,11 +246,11 @@ class SceneEditor:
         """Move the hand on the push plane towards (x, y), paddle upright, with the planner's projection.
 
         Returns whether the hand got there; if not, it stops at the reachable point nearest the
-        path (the arm never leaves the plane).
+        path (the arm never leaves the plane). The joints are stored rounded (:data:`DECIMALS`).
         """
         propagator = self._propagator_for()
         q, ok = propagator.place_hand(self.start, np.array([_finite(x, "hand.x"), _finite(y, "hand.y")]))
-        self.set_start(q)
+        self.set_start(np.array([rounded(v, "joint") for v in q]))
         return ok
 
     def _propagator_for(self) -> Propagator:
@@ -227,13 +286,15 @@ class SceneEditor:
         (cx, cy), (sx, sy) = t["position"], t["size"]
         spots = [(x, y) for y in np.linspace(cy + sy / 2 - 0.08, cy - sy / 2 + 0.08, 7)
                  for x in np.linspace(cx + sx / 2 - 0.08, cx - sx / 2 + 0.08, 5)]
-        for x, y in spots:
-            item["pose"] = [float(x), float(y), 0.0]
-            self.revalidate()
-            if self.validity.ok or name not in self.validity.objects:
-                return name
-        item["pose"] = [float(cx), float(cy), 0.0]
-        self.revalidate()
+        with self.quick():  # collisions decide the spot; the start checks run once, at the end
+            for x, y in spots:
+                item["pose"] = [rounded(x, "length"), rounded(y, "length"), 0.0]
+                if name not in self.revalidate().objects:
+                    break
+            else:
+                item["pose"] = [float(cx), float(cy), 0.0]
+                self.revalidate()
+        self.check()
         return name
 
     def delete_object(self, name: str) -> None:
@@ -295,7 +356,7 @@ class SceneEditor:
             v = value
         elif key == "color":
             v = str(value)
-            if not re.match(r"^#[0-9a-fA-F]{6}$", v):
+            if not is_hex_color(v):
                 raise EditError(f"{name}.color: needs '#rrggbb', got {value!r}")
         else:
             raise EditError(f"unknown object property {key!r}")
@@ -318,8 +379,6 @@ class SceneEditor:
             scene = self._parse(relaxed)
         except SceneError:
             return self._last_drawable
-        from dataclasses import replace
-
         t = self.data["table"]
         return replace(scene, table=replace(scene.table, size=tuple(float(v) for v in t["size"])))
 
@@ -327,8 +386,17 @@ class SceneEditor:
     def _parse(self, data: dict) -> Scene:
         return scene_from_dict(copy.deepcopy(data), source=None, base_dir=self.base_dir)
 
+    @contextlib.contextmanager
+    def quick(self) -> Iterator[None]:
+        """Within: edits run only the parser and the collision checker (a drag's updates); see :meth:`check`."""
+        self._quick += 1
+        try:
+            yield
+        finally:
+            self._quick -= 1
+
     def revalidate(self) -> Validity:
-        """Re-check the edited scene: the scene rules, then collisions at the start state."""
+        """Re-check the edited scene: the scene rules, collisions at the start state, then the planner's start checks."""
         try:
             scene = self._parse(self.data)
         except SceneError as exc:
@@ -341,16 +409,37 @@ class SceneEditor:
         self.scene = self._last_drawable = scene
         world = self._world_for(scene)
         violations = world.violations(np.asarray(scene.robot.start), scene.start_poses())
-        if not violations:
-            self.validity = Validity(True)
+        if violations:
+            objects = {n for v in violations for n in (v.a, v.b) if n in scene.object_names}
+            links = {v.a for v in violations if v.kind in _ARM_FIRST}
+            links |= {v.b for v in violations if v.kind == ContactKind.LINK_LINK}
+            reason = "; ".join(v.describe(world.settings.penetration_tolerance) for v in violations[:3])
+            if len(violations) > 3:
+                reason += f"; and {len(violations) - 3} more"
+            self.validity = Validity(False, f"invalid start: {reason}", frozenset(objects), frozenset(links))
             return self.validity
-        objects = {n for v in violations for n in (v.a, v.b) if n in scene.object_names}
-        links = {n for v in violations if v.kind.startswith("link") for n in (v.a,)}
-        links |= {v.b for v in violations if v.kind == "link-link"}
-        reason = "; ".join(v.describe(world.settings.penetration_tolerance) for v in violations[:3])
-        if len(violations) > 3:
-            reason += f"; and {len(violations) - 3} more"
-        self.validity = Validity(False, f"invalid start: {reason}", frozenset(objects), frozenset(links))
+        self.validity = Validity(False, checked=False)
+        return self.validity if self._quick else self.check()
+
+    def check(self) -> Validity:
+        """Finish the validity of the current edit: run the planner's start checks if they have not run on it."""
+        if self.validity.checked:
+            return self.validity
+        assert self.scene is not None
+        key = self._key()
+        if key != self._start_key:
+            try:
+                check_start(self.scene)
+                self._start_refusal = None
+            except InvalidStateError as exc:
+                self._start_refusal = str(exc)
+            self._start_key = key
+        why = self._start_refusal
+        if why is None:
+            self.validity = Validity(True)
+        else:
+            hand = frozenset({self.robot.end_effector} & set(self.robot.link_names)) if why.startswith("robot.start") else frozenset()
+            self.validity = Validity(False, f"invalid start: {why}", links=hand, goal=why.startswith("goal"))
         return self.validity
 
     def _world_for(self, scene: Scene) -> CollisionWorld:

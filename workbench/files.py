@@ -13,9 +13,19 @@ import re
 from pathlib import Path
 from typing import Any
 
-from planner import PlanResult, RearrangementError, Scene, load_plan, load_scene, save_plan, save_scene
-from planner.plan_file import PlanFileError, plan_from_dict
-from planner.resources import data_root, scenes_dir
+from planner import (
+    PlanFileError,
+    PlanResult,
+    RearrangementError,
+    Scene,
+    data_root,
+    load_plan,
+    load_scene,
+    plan_from_dict,
+    save_plan,
+    save_scene,
+    scenes_dir,
+)
 
 __all__ = ["Workspace", "WorkspaceError", "check_name"]
 

@@ -1,12 +1,14 @@
-"""Display meshes for the workbench, from the same sources the planner uses.
+"""Display geometry for the workbench, from the same sources the planner uses.
 
 The arm is drawn from its Pinocchio visual model, one mesh per geometry object, so each link
 can be recoloured on its own (contact highlighting); objects and obstacles from
-:meth:`planner.MovableObject.geometry`, the planner's own shapes.
+:meth:`planner.MovableObject.geometry`, the planner's own shapes. Also the small conversions
+the view and the gizmos share: yaw angles to and from quaternions, colours.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import coal
@@ -14,10 +16,9 @@ import numpy as np
 import pinocchio as pin
 import trimesh
 
-from planner import Robot
-from planner.shapes import load_mesh
+from planner import Robot, load_mesh
 
-__all__ = ["LinkMesh", "hex_to_rgb", "mix", "robot_link_meshes"]
+__all__ = ["LinkMesh", "VisualPlacements", "hex_to_rgb", "mix", "robot_link_meshes", "yaw_of", "yaw_wxyz"]
 
 
 @dataclass(frozen=True)
@@ -81,7 +82,19 @@ class VisualPlacements:
         return out
 
 
+def yaw_wxyz(theta: float) -> tuple[float, float, float, float]:
+    """The rotation by ``theta`` (rad) about world +z, as a quaternion (w, x, y, z)."""
+    return (math.cos(theta / 2), 0.0, 0.0, math.sin(theta / 2))
+
+
+def yaw_of(wxyz: tuple[float, ...] | np.ndarray) -> float:
+    """The rotation about +z (rad, in (-π, π]) of the quaternion (w, x, y, z); any tilt is ignored."""
+    w, x, y, z = (float(v) for v in wxyz)
+    return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
+
 def hex_to_rgb(color: str) -> tuple[int, int, int]:
+    """``"#rrggbb"`` as (r, g, b), 0-255."""
     c = color.lstrip("#")
     return int(c[0:2], 16), int(c[2:4], 16), int(c[4:6], 16)
 

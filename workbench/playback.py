@@ -11,8 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner import PlanResult
-from planner.analysis import ContactInterval, contact_intervals, plan_summary
+from planner import ContactInterval, PlanResult, Robot, contact_intervals, plan_summary
 
 __all__ = ["Frame", "Playback"]
 
@@ -30,13 +29,13 @@ class Frame:
 
 
 class Playback:
-    """The states of one plan, indexed by time."""
+    """The states of one plan, indexed by time; ``robot`` is the plan's arm (its links, its path lengths)."""
 
-    def __init__(self, plan: PlanResult, link_names: tuple[str, ...]) -> None:
+    def __init__(self, plan: PlanResult, robot: Robot) -> None:
         if not plan.states:
             raise ValueError("a plan with no states cannot be played")
         self.plan = plan
-        self.link_names = tuple(link_names)
+        self.link_names = tuple(robot.link_names)
         self.times = np.array([s.t for s in plan.states], dtype=float)
         self.Q = np.array([s.q for s in plan.states], dtype=float)
         self.P = np.array([s.poses for s in plan.states], dtype=float).reshape(len(plan.states), -1, 3)
@@ -45,7 +44,7 @@ class Playback:
         self._links = [frozenset(n for c in s.contacts for n in c if n in links) for s in plan.states]
         self._objects = [frozenset(n for c in s.contacts for n in c if n in objects) for s in plan.states]
         self.intervals: list[ContactInterval] = contact_intervals(plan.states)
-        self.summary = plan_summary(plan.scene, plan.states)
+        self.summary = plan_summary(robot, plan.states)
 
     @property
     def duration(self) -> float:

@@ -7,17 +7,15 @@ nothing about planning: it is given scenes, configurations, poses and sets of na
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable
 
 import numpy as np
 import trimesh
 import viser
 
-from planner import Robot, Scene
-from planner.scene import ObjectGoal
+from planner import ObjectGoal, Robot, Scene
 
-from .geometry import VisualPlacements, hex_to_rgb, mix, robot_link_meshes
+from .geometry import VisualPlacements, hex_to_rgb, mix, robot_link_meshes, yaw_wxyz
 
 __all__ = ["CONTACT_RGB", "INVALID_RGB", "SceneView"]
 
@@ -26,10 +24,6 @@ CONTACT_RGB = (40, 200, 60)
 INVALID_RGB = (230, 30, 30)
 """Anything in an invalid placement."""
 WHITE = (255, 255, 255)
-
-
-def _yaw_wxyz(theta: float) -> np.ndarray:
-    return np.array([math.cos(theta / 2), 0.0, 0.0, math.sin(theta / 2)])
 
 
 class SceneView:
@@ -49,6 +43,7 @@ class SceneView:
         self.goal_handle: viser.MeshHandle | None = None
         self.scene: Scene | None = None
         self._draw_robot()
+        self._geom_handles = {h.name.rsplit("/", 1)[-1]: h for handles in self.links.values() for h, _ in handles}
 
     # ------------------------------------------------------------------ building
     def _draw_robot(self) -> None:
@@ -81,14 +76,14 @@ class SceneView:
             g = o.geometry()
             self.api.add_mesh_simple(f"/scene/obstacles/{o.name}", np.asarray(g.mesh.vertices, np.float32),
                                      np.asarray(g.mesh.faces, np.uint32), color=hex_to_rgb(o.color),
-                                     position=o.pose[:3], wxyz=_yaw_wxyz(o.pose[3]))
+                                     position=o.pose[:3], wxyz=yaw_wxyz(o.pose[3]))
         for o in scene.objects:
             g = o.geometry()
             rgb = hex_to_rgb(o.color)
             self.object_rgb[o.name] = rgb
             self.objects[o.name] = self.api.add_mesh_simple(
                 f"/scene/objects/{o.name}", np.asarray(g.mesh.vertices, np.float32), np.asarray(g.mesh.faces, np.uint32),
-                color=rgb, position=(o.pose[0], o.pose[1], t.height), wxyz=_yaw_wxyz(o.pose[2]))
+                color=rgb, position=(o.pose[0], o.pose[1], t.height), wxyz=yaw_wxyz(o.pose[2]))
             self._object_state[o.name] = rgb
         if isinstance(scene.goal, ObjectGoal):
             goal = scene.goal
@@ -98,8 +93,7 @@ class SceneView:
                 "/scene/goal", np.asarray(disc.vertices, np.float32), np.asarray(disc.faces, np.uint32), color=colour,
                 opacity=0.35, position=(goal.position[0], goal.position[1], t.height + 0.002), cast_shadow=False)
             height = scene.objects[scene.object_index(goal.object)].geometry().height
-            self.goal_marker = self.api.add_label(f"/scene/objects/{goal.object}/label", "goal object",
-                                                  position=(0.0, 0.0, height + 0.03))
+            self.api.add_label(f"/scene/objects/{goal.object}/label", "goal object", position=(0.0, 0.0, height + 0.03))
         else:
             self.goal_handle = None
 
@@ -117,12 +111,6 @@ class SceneView:
                     h.color = INVALID_RGB if link in invalid else CONTACT_RGB if link in contact else base
             self._highlighted_links, self._invalid_links = contact, invalid
 
-    @property
-    def _geom_handles(self) -> dict[str, viser.MeshHandle]:
-        if not hasattr(self, "_geom_cache"):
-            self._geom_cache = {h.name.rsplit("/", 1)[-1]: h for handles in self.links.values() for h, _ in handles}
-        return self._geom_cache
-
     def link_color(self, link: str) -> tuple[int, int, int]:
         """The colour a link is drawn with now."""
         return tuple(int(c) for c in self.links[link][0][0].color)  # type: ignore[return-value]
@@ -136,7 +124,7 @@ class SceneView:
         for name, pose in zip(self.scene.object_names, np.asarray(poses)):
             h = self.objects[name]
             h.position = (float(pose[0]), float(pose[1]), z)
-            h.wxyz = _yaw_wxyz(float(pose[2]))
+            h.wxyz = yaw_wxyz(float(pose[2]))
             base = self.object_rgb[name]
             want = INVALID_RGB if name in invalid else mix(base, WHITE, 0.55) if name in touched else base
             if self._object_state.get(name) != want:
@@ -153,6 +141,7 @@ class SceneView:
         self.goal_handle.color = INVALID_RGB if invalid else self.object_rgb.get(self.scene.goal.object, CONTACT_RGB)
 
     def clear_tree(self) -> None:
+        """Remove the drawn search tree."""
         self.api.remove_by_name("/tree")
         self._tree_chunks = 0
 
@@ -184,4 +173,5 @@ class SceneView:
             self.api.add_line_segments(f"{name}/{obj}", segs, colors=colour, thickness=3.0, thickness_units="screen")
 
     def clear_paths(self, name: str = "/paths") -> None:
+        """Remove the object paths drawn as ``name``."""
         self.api.remove_by_name(name)

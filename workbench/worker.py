@@ -1,26 +1,66 @@
-"""What runs inside the workbench's background process: planning and shortcutting.
+"""What runs inside the workbench's background process: planning, shortcutting, MuJoCo execution.
 
 This module is imported by a freshly spawned interpreter, so it imports only :mod:`planner`
 (no viser). Each entry point takes plain values, rebuilds the scene and the planner's
 Pinocchio/FCL objects in the child, streams progress through ``emit`` and returns the result.
+The child watches its parent: if the workbench dies without stopping it (SIGKILL, a crash),
+the child ends too instead of spending its budget for nobody.
 """
 
 from __future__ import annotations
 
+import enum
+import os
+import threading
 import traceback
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 import planner
-from planner import PlannerSettings, RearrangementError, scene_from_dict
-from planner.physics import PhysicsSettings
+from planner import PhysicsSettings, PlannerSettings, Progress, RearrangementError, scene_from_dict
 
-__all__ = ["TASKS", "child_main", "run_plan", "run_shortcut"]
+from .state import JobKind
 
-Emit = Callable[[str, Any], None]
+__all__ = ["PARENT_POLL", "Report", "TASKS", "TreeProgress", "child_main", "run_execute", "run_plan", "run_shortcut"]
+
+PARENT_POLL = 0.5
+"""Seconds between the child's looks at whether its parent is still alive."""
+
+
+class Report(enum.Enum):
+    """What a background process sends back: any number of ``PROGRESS``, then one final report."""
+
+    PROGRESS = "progress"
+    DONE = "done"
+    """The result (a plan that did not solve, or was cancelled, is still ``DONE``)."""
+    REFUSED = "refused"
+    """A user's mistake (an invalid start): one line."""
+    CRASHED = "crashed"
+    """Anything else: a traceback, or why the process died."""
+
+    @property
+    def final(self) -> bool:
+        return self is not Report.PROGRESS
+
+
+Emit = Callable[[Report, Any], None]
+
+
+@dataclass(frozen=True)
+class TreeProgress:
+    """A plan's progress as the workbench shows it: the planner's report and the tree nodes to draw.
+
+    ``new_hand`` (N, 3) are the new nodes' hand positions and ``new_goal_xy`` (N, 2) their goal-object
+    positions, in the world (float32; None when there are none). ``progress`` is the planner's
+    :class:`planner.Progress` without its arrays of configurations.
+    """
+
+    progress: Progress
+    new_hand: np.ndarray | None = None
+    new_goal_xy: np.ndarray | None = None
 
 
 def _settings(options: dict) -> PlannerSettings:
@@ -29,61 +69,71 @@ def _settings(options: dict) -> PlannerSettings:
 
 
 def run_plan(payload: dict, emit: Emit, cancel) -> planner.PlanResult:
-    """Plan from ``payload`` = {scene, base_dir, algorithm, time_budget, seed, k, object_contact}."""
+    """Plan from ``payload`` = {scene, base_dir, algorithm, time_budget, seed, k, object_contact}; report :class:`TreeProgress`."""
     scene = scene_from_dict(payload["scene"], base_dir=payload["base_dir"])
     robot = planner.build_robot(scene)
 
-    def progress(info: dict) -> None:
-        new_q = info.pop("new_q", None)
-        goal_xy = info.pop("new_goal_xy", None)
-        if new_q is not None and len(new_q):
-            info["new_hand"] = np.array([robot.frame_pose(robot.end_effector, q)[:3, 3] for q in new_q], dtype=np.float32)
-            info["new_goal_xy"] = None if goal_xy is None else np.asarray(goal_xy, dtype=np.float32)
-        emit("progress", info)
+    def progress(report: Progress) -> None:
+        hand = goal_xy = None
+        if report.new_q is not None and len(report.new_q):
+            hand = np.array([robot.frame_pose(robot.end_effector, q)[:3, 3] for q in report.new_q], dtype=np.float32)
+            goal_xy = None if report.new_goal_xy is None else np.asarray(report.new_goal_xy, dtype=np.float32)
+        emit(Report.PROGRESS, TreeProgress(replace(report, new_q=None, new_goal_xy=None), hand, goal_xy))
 
-    return planner.plan(scene, payload.get("algorithm", "pc_rrt"), time_budget=float(payload["time_budget"]),
+    return planner.plan(scene, payload["algorithm"], time_budget=float(payload["time_budget"]),
                         seed=payload.get("seed"), settings=_settings(payload), progress=progress, cancel=cancel)
 
 
 def run_shortcut(payload: dict, emit: Emit, cancel) -> planner.PlanResult:
-    """Shortcut ``payload['plan']`` (a PlanResult) for ``time_budget`` seconds."""
+    """Shortcut ``payload['plan']`` (a PlanResult) for ``time_budget`` seconds; report :class:`planner.ShortcutProgress`."""
     plan = payload["plan"]
     return planner.shortcut(plan.scene, plan, time_budget=float(payload["time_budget"]), seed=payload.get("seed", 0),
-                            settings=_settings(payload), progress=lambda info: emit("progress", info), cancel=cancel)
+                            settings=_settings(payload), progress=lambda info: emit(Report.PROGRESS, info), cancel=cancel)
 
 
 def run_execute(payload: dict, emit: Emit, cancel) -> Any:
-    """Execute ``payload['plan']`` once open-loop in MuJoCo (``planner.mujoco_execution``)."""
-    from planner.mujoco_execution import execute_plan, parse_perturbation
-
-    started = [0.0]
+    """Execute ``payload['plan']`` once open-loop in MuJoCo (:func:`planner.execute_plan`); report the fraction done."""
+    reported = [0.0]
 
     def progress(fraction: float) -> None:
-        if fraction - started[0] >= 0.05:
-            started[0] = fraction
-            emit("progress", {"fraction": fraction})
+        if fraction - reported[0] >= 0.05:
+            reported[0] = fraction
+            emit(Report.PROGRESS, float(fraction))
         if cancel.is_set():
             raise RearrangementError("cancelled")
 
-    return execute_plan(payload["plan"], perturbation=parse_perturbation(payload.get("perturb")),
-                        seed=payload.get("seed", 0), progress=progress)
+    return planner.execute_plan(payload["plan"], perturbation=planner.parse_perturbation(payload.get("perturb")),
+                                seed=payload.get("seed", 0), progress=progress)
 
 
-TASKS: dict[str, Callable[[dict, Emit, Any], Any]] = {"plan": run_plan, "shortcut": run_shortcut, "execute": run_execute}
+TASKS: dict[JobKind, Callable[[dict, Emit, Any], Any]] = {
+    JobKind.PLAN: run_plan, JobKind.SHORTCUT: run_shortcut, JobKind.EXECUTE: run_execute}
 
 
-def child_main(task: str, payload: dict, queue, cancel) -> None:
-    """The background process's entry point: run ``task``; put ("done"|"refused"|"crashed", value) last."""
-    def emit(kind: str, value: Any) -> None:
-        queue.put((kind, value))
+def _end_with_parent(parent: int) -> None:
+    """End this process as soon as ``parent`` is no longer its parent (it died; the child was re-parented)."""
+    def watch() -> None:
+        while os.getppid() == parent:
+            threading.Event().wait(PARENT_POLL)
+        os._exit(1)  # nobody is listening: no clean-up to do, and the budget must not run on
+
+    threading.Thread(target=watch, daemon=True, name="workbench-parent-watch").start()
+
+
+def child_main(kind: JobKind, payload: dict, queue, cancel, parent: int) -> None:
+    """The background process's entry point: run ``kind``'s task; put a final :class:`Report` last."""
+    _end_with_parent(parent)
+
+    def emit(report: Report, value: Any) -> None:
+        queue.put((report, value))
 
     try:
-        result = TASKS[task](payload, emit, cancel)
+        result = TASKS[kind](payload, emit, cancel)
     except RearrangementError as exc:
-        emit("refused", str(exc))
+        emit(Report.REFUSED, str(exc))
     except BaseException:  # reported to the app, which stays up: anything at all may go wrong in a child
-        emit("crashed", traceback.format_exc(limit=8))
+        emit(Report.CRASHED, traceback.format_exc(limit=8))
     else:
-        if getattr(result, "tree", None) is not None and not payload.get("keep_tree", False):
+        if getattr(result, "tree", None) is not None:  # drawn from the progress reports already; it is large
             result = replace(result, tree=None)
-        emit("done", result)
+        emit(Report.DONE, result)

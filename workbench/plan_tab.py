@@ -1,0 +1,170 @@
+"""The Plan tab: choose a planner and its settings, plan in the background, watch the search, cancel.
+
+The planners offered are those of :func:`planner.planners` (by label); one whose optional
+extra is missing is marked so, and choosing it shows the install line instead of planning.
+While a plan runs, its progress and its growing tree are drawn; a refused, cancelled or crashed
+run leaves no progress line and no tree behind, and a tree stays only while the plan it grew
+is among the plans shown.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+from planner import PlannerInfo, PlanResult, StopReason, planners, scene_to_dict
+
+from .state import JobKind
+from .worker import Report, TreeProgress
+
+if TYPE_CHECKING:
+    from .app import Workbench
+
+__all__ = ["PlanTab", "planner_choices", "seconds"]
+
+UNAVAILABLE = " (not installed)"
+"""Appended to the label of a planner whose optional extra is missing."""
+
+
+def seconds(t: float) -> str:
+    """A duration for people: ``"6.4 s"``."""
+    return f"{t:.1f} s"
+
+
+def planner_choices(infos: tuple[PlannerInfo, ...]) -> dict[str, PlannerInfo]:
+    """The Algorithm dropdown's entries: label (marked when not installed) -> planner, in registry order."""
+    return {info.label + ("" if info.available() else UNAVAILABLE): info for info in infos}
+
+
+class PlanTab:
+    """Controls of the Plan tab, the progress of a running plan and the search tree it draws."""
+
+    def __init__(self, app: Workbench) -> None:
+        self.app = app
+        ui, gui = app.ui, app.server.gui
+        self.choices = planner_choices(planners())
+        first = next((label for label, info in self.choices.items() if info.available()), next(iter(self.choices)))
+        self.algorithm = gui.add_dropdown("Algorithm", tuple(self.choices), initial_value=first,
+                                          hint="the registered planners; those marked 'not installed' need an extra")
+        ui.on_change(self.algorithm, self._on_algorithm)
+        self.budget = gui.add_number("Time budget (s)", 60.0, min=0.5, max=3600.0, step=1.0)
+        self.seed = gui.add_number("Seed", 0, min=0, max=2**31 - 1, step=1)
+        self.k = gui.add_number("k (actions per extension)", 3, min=1, max=20, step=1)
+        self.object_contact = gui.add_checkbox("Object–object contact", True)
+        self.plan_button = gui.add_button("Plan", color="green")
+        ui.on_click(self.plan_button, lambda client: self.plan())
+        self.cancel_button = gui.add_button("Cancel", disabled=True)
+        ui.on_click(self.cancel_button, lambda client: self.cancel())
+        self.show_tree = gui.add_checkbox("Show tree", True)
+        ui.on_change(self.show_tree, lambda value, client: self._set_tree_visible())
+        self.progress_bar = gui.add_progress_bar(0.0, animated=False)
+        self.status = gui.add_markdown("Ready.")
+        self.progress = gui.add_markdown("")
+        self._tree_plan: PlanResult | None = None  # the plan the drawn tree grew (None: no plan of the history)
+
+    @property
+    def settings(self) -> dict[str, Any]:
+        """The seed, k and object contact, as the background tasks take them."""
+        return {"seed": int(self.seed.value), "k": int(self.k.value), "object_contact": bool(self.object_contact.value)}
+
+    def _chosen(self) -> PlannerInfo:
+        return self.choices[self.algorithm.value]
+
+    def _on_algorithm(self, value: Any, _: Any) -> None:
+        info = self.choices[value]
+        if not info.available():
+            self.status.content = f"**{info.label} is not installed** — {info.missing()}"
+
+    # ------------------------------------------------------------------ planning
+    def _refuse(self, why: str) -> None:
+        """Say why Plan did nothing; no line of an earlier run stays under it."""
+        self.status.content = f"**Not solved** — {why}"
+        self.progress.content = ""
+        self.progress_bar.value = 0.0
+
+    def plan(self) -> None:
+        """Press **Plan**: plan from the edited scene in the background, or say why not."""
+        app = self.app
+        if app.state.busy:
+            self.status.content = f"A {app.state.job_kind.label} is already running: **Cancel** it first."  # type: ignore[union-attr]
+            return
+        info = self._chosen()
+        if not info.available():
+            self._refuse(info.missing())
+            return
+        validity = app.editor.check()
+        if not validity.ok:
+            reason = validity.reason
+            self._refuse(reason if reason.startswith("invalid start") else f"invalid start: {reason}")
+            return
+        scene = app.editor.current()
+        budget = float(self.budget.value)
+        payload = {"scene": scene_to_dict(scene, app.editor.base_dir), "base_dir": str(app.editor.base_dir),
+                   "algorithm": info.name, "time_budget": budget, **self.settings}
+        app.player.leave()
+        self._clear_tree()
+        self._set_tree_visible()
+        self.progress.content = ""
+        self.progress_bar.value = 0.0
+        app.start_job(JobKind.PLAN, payload, self._on_message)
+        self.status.content = f"Planning with {info.label} (budget {seconds(budget)})…"
+
+    def cancel(self) -> None:
+        """Press **Cancel**: ask the running job to stop."""
+        if self.app.state.busy and self.app.state.job is not None:
+            self.app.state.job.cancel()
+            self.status.content = "Cancelling…"
+
+    def _on_message(self, report: Report, value: Any) -> None:
+        if report is Report.PROGRESS:
+            tree: TreeProgress = value
+            p = tree.progress
+            self.progress_bar.value = min(100.0, 100.0 * p.elapsed / max(float(self.budget.value), 1e-9))
+            self.progress.content = (
+                f"elapsed **{seconds(p.elapsed)}** · iterations {p.iterations} · tree {p.tree_size} nodes  \n"
+                f"{p.propagations_per_second:.0f} propagations/s · best goal distance {p.best_goal_distance * 100:.1f} cm")
+            if tree.new_hand is not None:
+                self.app.view.add_tree_points(tree.new_hand, tree.new_goal_xy)
+            return
+        self.progress_bar.value = 100.0
+        if report is Report.DONE:
+            result: PlanResult = value
+            if result.success:
+                self.status.content = f"**Solved** in {seconds(result.plan_time)} ({len(result.states)} steps)."
+                self._tree_plan = result
+                self.app.show_plans([result])
+            else:
+                self.status.content = f"**Not solved** — {result.why()} after {seconds(result.plan_time)}."
+                if result.reason is StopReason.CANCELLED:
+                    self._clear_tree()
+        elif report is Report.REFUSED:
+            self._refuse(f"invalid start: {value}")
+            self._clear_tree()
+        else:
+            self.status.content = f"**Not solved** — the planner process failed: {str(value).strip().splitlines()[-1]}"
+            self._clear_tree()
+
+    # ------------------------------------------------------------------ the tree
+    def _clear_tree(self) -> None:
+        self.app.view.clear_tree()
+        self._tree_plan = None
+
+    def _set_tree_visible(self) -> None:
+        handle = self.app.server.scene.get_handle_by_name("/tree")
+        if handle is not None:
+            handle.visible = bool(self.show_tree.value)
+
+    def keep_tree_for(self, history: list[PlanResult]) -> None:
+        """The player shows plans of ``history``: remove the tree unless it grew one of them."""
+        if self._tree_plan is None or not any(p is self._tree_plan for p in history):
+            self._clear_tree()
+
+    def forget(self) -> None:
+        """A new scene: no status, progress or tree of the previous one."""
+        self.status.content = "Ready."
+        self.progress.content = ""
+        self.progress_bar.value = 0.0
+        self._clear_tree()
+
+    def set_busy(self, busy: bool) -> None:
+        self.plan_button.disabled = busy
+        self.cancel_button.disabled = not busy

@@ -1,0 +1,375 @@
+"""The Player tab: scrub or play a plan, compare it with its shortcut, shortcut it, execute it in MuJoCo.
+
+What is shown and at what time lives in :class:`~workbench.state.WorkbenchState`; the slider
+and the 3D view only mirror it. **Time** always goes where the user put it: typed or clicked
+while editing, it brings the player back at that time (never at 0).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import threading
+import time
+from dataclasses import replace
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from planner import PlanResult, RearrangementError, ShortcutProgress, planner_info
+
+from .editor import EditError
+from .playback import Playback
+from .plan_tab import seconds
+from .state import JobKind, Mode
+from .worker import Report
+
+if TYPE_CHECKING:
+    from .app import Workbench
+
+__all__ = ["PLAY_RATE", "PlayerTab"]
+
+PLAY_RATE = 30.0
+"""Player frames per second."""
+NO_PLAN = "No plan yet: plan one in the Plan tab, or load a plan file."
+AFTER, BEFORE, CURRENT = "After shortcut", "Before shortcut", "Current"
+"""The entries of the **Show** dropdown."""
+PERTURBATION = "friction=0.2,mass=0.2,pose=0.005"
+"""What *Perturb* perturbs in a MuJoCo execution (``planner.parse_perturbation``)."""
+
+
+class PlayerTab:
+    """Controls of the Player tab, the plans' :class:`Playback` objects and the play loop's thread."""
+
+    def __init__(self, app: Workbench) -> None:
+        self.app = app
+        ui, gui = app.ui, app.server.gui
+        self.time_slider = gui.add_slider("Time", min=0.0, max=1.0, step=0.05, initial_value=0.0, disabled=True)
+        ui.on_change(self.time_slider, lambda value, client: self.scrub(float(value)))
+        self.play_button = gui.add_button("Play", disabled=True)
+        ui.on_click(self.play_button, lambda client: self.set_playing(True))
+        self.pause_button = gui.add_button("Pause", visible=False)
+        ui.on_click(self.pause_button, lambda client: self.set_playing(False))
+        self.speed = gui.add_slider("Speed", min=0.25, max=4.0, step=0.25, initial_value=1.0)
+        self.show_plan = gui.add_dropdown("Show", (CURRENT,), initial_value=CURRENT, disabled=True)
+        ui.on_change(self.show_plan, self._on_show_plan)
+        self.edit_button = gui.add_button("Back to editing", disabled=True)
+        ui.on_click(self.edit_button, lambda client: self.leave())
+        self.timeline = gui.add_uplot((np.zeros(2), np.zeros(2)), ({"label": "t (s)"}, {"label": "contacts"}),
+                                      title="Contacts per link", aspect=2.0, visible=False,
+                                      scales={"x": {"time": False}, "y": {"range": [0, 1]}},
+                                      axes=({"label": "time (s)"}, {"label": "link"}))
+        self._timeline_key: tuple | None = None
+        self.stats = gui.add_markdown(NO_PLAN)
+        with gui.add_folder("Execute in MuJoCo"):
+            self.execute_perturb = gui.add_checkbox("Perturb (friction, mass ±20%, poses ±5 mm)", False)
+            self.execute_button = gui.add_button("Execute in MuJoCo", disabled=True,
+                                                 hint="follow the plan open-loop under full dynamics (mujoco extra)")
+            ui.on_click(self.execute_button, lambda client: self.execute())
+            self.execute_status = gui.add_markdown("")
+        with gui.add_folder("Shortcutting"):
+            self.shortcut_budget = gui.add_number("Shortcut budget (s)", 15.0, min=0.5, max=600.0, step=1.0)
+            self.shortcut_button = gui.add_button("Shortcut", disabled=True)
+            ui.on_click(self.shortcut_button, lambda client: self.shortcut())
+            self.undo_button = gui.add_button("Undo shortcut", disabled=True)
+            ui.on_click(self.undo_button, lambda client: self.undo_shortcut())
+            self.shortcut_bar = gui.add_progress_bar(0.0, animated=False)
+            self.shortcut_status = gui.add_markdown("")
+        self._playbacks: dict[int, Playback] = {}  # by id() of a plan in the history: summaries cost FK over every state
+        self._shortcut_from = (0.0, 0.0)          # budget and path length of the plan being shortcut
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._play_loop, daemon=True, name="workbench-player")
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def close(self) -> None:
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join(timeout=5)
+
+    # ------------------------------------------------------------------ what is shown
+    @property
+    def playback(self) -> Playback | None:
+        """The :class:`Playback` of the plan the player shows (or shows again when back from editing)."""
+        plan = self.app.state.plan
+        return None if plan is None else self._playback_of(plan)
+
+    def _playback_of(self, plan: PlanResult) -> Playback:
+        """The plan's Playback, made once while the plan is in the history."""
+        live = {id(p) for p in self.app.state.history}
+        for key in [k for k in self._playbacks if k not in live]:
+            del self._playbacks[key]
+        if id(plan) not in self._playbacks:
+            self._playbacks[id(plan)] = Playback(plan, self.app.editor.robot)
+        return self._playbacks[id(plan)]
+
+    def show(self, index: int | None = None, t: float | None = None) -> None:
+        """Show ``history[index]`` (default: the plan shown last) at time ``t`` (default: where it was) in the player."""
+        app, st = self.app, self.app.state
+        st.show(st.showing if index is None else index, t)
+        pb = self.playback
+        assert pb is not None
+        st.time = float(np.clip(st.time, 0.0, pb.duration))
+        self.time_slider.max = max(pb.duration, 1e-3)
+        self.time_slider.step = float(np.median(np.diff(pb.times))) if len(pb) > 1 else 0.05
+        self.time_slider.value = st.time
+        self.time_slider.disabled = False
+        labels = [CURRENT] if len(st.history) < 2 else [AFTER, BEFORE]
+        self.show_plan.options = labels
+        self.show_plan.value = labels[0] if st.showing == len(st.history) - 1 else labels[-1]
+        self.show_plan.disabled = len(st.history) < 2
+        self.play_button.disabled = False
+        self.edit_button.disabled = False
+        self.undo_button.disabled = len(st.history) < 2
+        self.set_busy(st.busy)
+        self.timeline.visible = True
+        app.files.set_plan_available(True)
+        app.plan_tab.keep_tree_for(st.history)
+        app.view.clear_paths("/paths_executed")
+        self._draw_plan_paths()
+        self._write_stats()
+        app.scene_tab.place_gizmos()
+        self._render(st.time)
+
+    def leave(self) -> None:
+        """Back to editing: the edited scene's start state and the gizmos (the player keeps its plan and time)."""
+        app, st = self.app, self.app.state
+        self._set_play_buttons(False)
+        if not st.in_player:
+            return
+        st.edit()
+        self.edit_button.disabled = True
+        app.view.clear_paths()
+        app.view.clear_paths("/paths_before")
+        app.view.clear_paths("/paths_executed")
+        app.scene_tab.show_edit_state()
+        app.scene_tab.place_gizmos()
+
+    def forget(self) -> None:
+        """No plans any more (a new scene): the player is empty and says so."""
+        self.leave()
+        self.app.state.forget_plans()
+        self._playbacks.clear()
+        for b in (self.play_button, self.shortcut_button, self.undo_button, self.execute_button, self.edit_button):
+            b.disabled = True
+        self.app.files.set_plan_available(False)
+        self.time_slider.disabled = True
+        self.show_plan.options = [CURRENT]
+        self.show_plan.disabled = True
+        self.timeline.visible = False
+        self.stats.content = NO_PLAN
+        self.shortcut_status.content = self.execute_status.content = ""
+        self.shortcut_bar.value = 0.0
+
+    def _on_show_plan(self, value: Any, _: Any) -> None:
+        n = len(self.app.state.history)
+        if n >= 2:
+            self.show(n - 1 if value == AFTER else n - 2)
+
+    # ------------------------------------------------------------------ time
+    def scrub(self, t: float) -> float:
+        """Show the plan at time ``t`` (entering the player if need be); return the seconds the frame took."""
+        if self.playback is None:
+            return 0.0
+        started = time.perf_counter()
+        if self.app.state.in_player:
+            self.app.state.time = float(np.clip(t, 0.0, self.playback.duration))
+            self.time_slider.value = self.app.state.time
+            self._render(self.app.state.time)
+        else:
+            self.show(t=t)
+        return time.perf_counter() - started
+
+    def _render(self, t: float, timeline: bool = True) -> None:
+        """Draw the shown plan at ``t``: arm, objects, contact highlights (and the timeline's now line)."""
+        pb = self.playback
+        assert pb is not None
+        f = pb.frame(pb.index_at(t))
+        with self.app.server.atomic():
+            self.app.view.set_robot(f.q, f.links)
+            self.app.view.set_objects(f.poses, f.objects)
+        if timeline:
+            self._update_timeline(f.t)
+
+    def _update_timeline(self, t: float) -> None:
+        pb = self.playback
+        assert pb is not None
+        colors = {o.name: o.color for o in pb.plan.scene.objects}
+        data, series = pb.timeline(t, colors)
+        rows = pb.timeline_rows()
+        title = "Contacts per link: " + ", ".join(f"{i + 1} {n}" for i, n in enumerate(rows)) if rows else "No contacts"
+        key = (title, tuple(x["label"] for x in series))
+        if self._timeline_key != key:
+            self._timeline_key = key
+            self.timeline.title = title
+            self.timeline.series = tuple(series)
+            self.timeline.scales = {"x": {"time": False}, "y": {"range": [0, len(rows) + 1.5]}}
+        self.timeline.data = data
+
+    def _set_play_buttons(self, playing: bool) -> None:
+        self.play_button.visible, self.pause_button.visible = not playing, playing
+
+    def set_playing(self, on: bool) -> None:
+        """Press **Play** or **Pause**."""
+        st, pb = self.app.state, self.playback
+        if pb is None:
+            return
+        if on and not st.in_player:
+            self.show()
+        if on and st.time >= pb.duration - 1e-9:
+            st.time = 0.0
+        st.play(on)
+        self._set_play_buttons(st.mode is Mode.PLAYING)
+
+    def _play_loop(self) -> None:
+        last_timeline = 0.0
+        while not self._stop.wait(1.0 / PLAY_RATE):
+            if self.app.state.mode is not Mode.PLAYING:
+                continue
+            with self.app.lock:
+                st, pb = self.app.state, self.playback
+                if st.mode is not Mode.PLAYING or pb is None:
+                    continue
+                st.time = min(st.time + float(self.speed.value) / PLAY_RATE, pb.duration)
+                self.time_slider.value = st.time
+                now = time.perf_counter()
+                ended = st.time >= pb.duration
+                timeline = ended or now - last_timeline > 0.25
+                self._render(st.time, timeline=timeline)
+                if timeline:
+                    last_timeline = now
+                if ended:
+                    self.set_playing(False)
+
+    # ------------------------------------------------------------------ drawing a plan
+    def _draw_plan_paths(self) -> None:
+        st, pb = self.app.state, self.playback
+        assert pb is not None
+        with self.app.server.atomic():
+            self.app.view.draw_paths(pb.object_paths())
+            if len(st.history) >= 2:
+                other = st.history[-2] if st.showing == len(st.history) - 1 else st.history[-1]
+                self.app.view.draw_paths(self._playback_of(other).object_paths(), "/paths_before", rgb=(150, 150, 150))
+            else:
+                self.app.view.clear_paths("/paths_before")
+
+    def _write_stats(self) -> None:
+        st, pb = self.app.state, self.playback
+        assert pb is not None
+        s = pb.summary
+        rows = [("duration", seconds(s["duration"])), ("steps", str(s["steps"])),
+                ("manipulator path (joints)", f"{s['path_length_joint']:.2f} rad"),
+                ("manipulator path (hand)", f"{s['path_length_hand']:.2f} m"),
+                ("object displacement", f"{s['object_displacement']:.3f} m"),
+                ("segments", f"{s['transit_segments']} transit · {s['transfer_segments']} transfer"),
+                ("links that push", ", ".join(s["contact_links"]) or "none")]
+        text = "| plan | |\n|---|---|\n" + "\n".join(f"| {k} | {v} |" for k, v in rows)
+        if len(st.history) >= 2:
+            before = self._playback_of(st.history[-2]).summary
+            after = self._playback_of(st.history[-1]).summary
+            change = 100.0 * (after["path_length_joint"] / max(before["path_length_joint"], 1e-12) - 1.0)
+            text += (f"\n\n| path length | before | after |\n|---|---|---|\n"
+                     f"| joints (rad) | {before['path_length_joint']:.2f} | {after['path_length_joint']:.2f} ({change:+.0f}%) |\n"
+                     f"| hand (m) | {before['path_length_hand']:.2f} | {after['path_length_hand']:.2f} |\n"
+                     f"| objects (m) | {before['object_displacement']:.3f} | {after['object_displacement']:.3f} |")
+        self.stats.content = text
+
+    # ------------------------------------------------------------------ shortcutting
+    def can_shortcut(self) -> bool:
+        """Whether the last plan can be shortcut: it solved, and its planner's plans shortcut (the registry says)."""
+        history = self.app.state.history
+        if not history or not history[-1].success:
+            return False
+        try:
+            return planner_info(history[-1].algorithm).shortcuts
+        except RearrangementError:  # a plan file from a planner this installation does not know
+            return False
+
+    def shortcut(self) -> None:
+        """Press **Shortcut**: shortcut the last plan in the background."""
+        app = self.app
+        if app.state.busy:
+            self.shortcut_status.content = f"A {app.state.job_kind.label} is already running."  # type: ignore[union-attr]
+            return
+        if not self.can_shortcut():
+            history = app.state.history
+            raise EditError("there is no solved plan to shortcut" if not history or not history[-1].success
+                            else f"{history[-1].algorithm} plans cannot be shortcut (their steps are not re-propagated actions)")
+        plan = app.state.history[-1]
+        budget = float(self.shortcut_budget.value)
+        before = float(plan.stats.path_length_joint or self._playback_of(plan).summary["path_length_joint"])
+        self._shortcut_from = (budget, before)
+        app.start_job(JobKind.SHORTCUT, {"plan": replace(plan, tree=None), "time_budget": budget, **app.plan_tab.settings},
+                      self._on_shortcut_message)
+        self.shortcut_bar.value = 0.0
+        self.shortcut_status.content = f"Shortcutting for {seconds(budget)}… original path {before:.2f} rad"
+
+    def _on_shortcut_message(self, report: Report, value: Any) -> None:
+        budget, before = self._shortcut_from
+        if report is Report.PROGRESS:
+            p: ShortcutProgress = value
+            self.shortcut_bar.value = min(100.0, 100.0 * p.elapsed / max(budget, 1e-9))
+            self.shortcut_status.content = (f"Shortcutting… **{p.path_length_joint:.2f} rad** against {before:.2f} rad "
+                                            f"original · {p.accepted} of {p.attempts} shortcuts accepted")
+            return
+        self.shortcut_bar.value = 100.0
+        if report is Report.DONE:
+            result: PlanResult = value
+            length = result.stats.path_length_joint
+            self.shortcut_status.content = (f"Shortcut done: **{length:.2f} rad** against {before:.2f} rad "
+                                            f"({100 * (length / max(before, 1e-12) - 1):+.0f}%).")
+            self.app.state.add_shortcut(result)
+            self.show()
+        elif report is Report.REFUSED:
+            self.shortcut_status.content = f"Shortcut refused: {value}"
+        else:
+            self.shortcut_status.content = f"The shortcut process failed: {str(value).strip().splitlines()[-1]}"
+
+    def undo_shortcut(self) -> None:
+        """Press **Undo shortcut**: drop the last shortcut, show the plan before it."""
+        if self.app.state.undo_shortcut():
+            self.shortcut_status.content = "Shortcut undone."
+            self.show()
+
+    # ------------------------------------------------------------------ MuJoCo
+    def can_execute(self) -> bool:
+        plan = self.app.state.plan
+        return plan is not None and plan.success and importlib.util.find_spec("mujoco") is not None
+
+    def execute(self) -> None:
+        """Press **Execute in MuJoCo**: run the shown plan open-loop in MuJoCo in the background."""
+        app = self.app
+        if app.state.busy:
+            self.execute_status.content = f"A {app.state.job_kind.label} is already running."  # type: ignore[union-attr]
+            return
+        if not self.can_execute():
+            raise EditError("there is no solved plan to execute, or the mujoco extra is not installed "
+                            "(pip install 'whole-arm-rearrangement[mujoco]')")
+        plan = app.state.plan
+        assert plan is not None
+        payload = {"plan": replace(plan, tree=None), "seed": int(app.plan_tab.seed.value),
+                   "perturb": PERTURBATION if self.execute_perturb.value else None}
+        app.start_job(JobKind.EXECUTE, payload, lambda report, value: self._on_execute_message(plan, report, value))
+        self.execute_status.content = "Executing open-loop in MuJoCo…"
+
+    def _on_execute_message(self, plan: PlanResult, report: Report, value: Any) -> None:
+        if report is Report.PROGRESS:
+            self.execute_status.content = f"Executing open-loop in MuJoCo… {100 * value:.0f}%"
+            return
+        if report is Report.DONE:
+            r = value
+            goal = plan.scene.goal.object  # type: ignore[union-attr]
+            verdict = "**reached the goal**" if r.success else f"**missed the goal** by {100 * r.goal_distance:.1f} cm"
+            self.execute_status.content = (f"MuJoCo: {verdict}; {goal} ended {100 * r.object_errors[goal][0]:.1f} cm from "
+                                           f"the plan; arm tracking error {r.max_tracking_error:.3f} rad. Executed paths: "
+                                           f"dark lines beside the planned ones.")
+            if self.app.state.plan is plan and self.app.state.in_player:
+                self.app.view.draw_paths(r.paths, "/paths_executed", rgb=(40, 40, 40))
+        elif report is Report.REFUSED:
+            self.execute_status.content = f"Not executed: {value}"
+        else:
+            self.execute_status.content = f"The MuJoCo process failed: {str(value).strip().splitlines()[-1]}"
+
+    def set_busy(self, busy: bool) -> None:
+        self.execute_button.disabled = busy or not self.can_execute()
+        self.shortcut_button.disabled = busy or not self.can_shortcut()
