@@ -62,7 +62,7 @@ def startup(repeats: int) -> list[float]:
 
 def random_push_plan(scene, steps: int = 400, seed: int = 0):
     """A plan-shaped sequence of states from random actions (pushing whatever they meet)."""
-    from planner import ActionBounds, PlanResult, PlanState, Propagator
+    from planner import ActionBounds, PlanResult, PlanState, Propagator, StopReason
 
     propagator = Propagator(scene)
     rng = np.random.default_rng(seed)
@@ -74,7 +74,7 @@ def random_push_plan(scene, steps: int = 400, seed: int = 0):
             states.append(PlanState(states[-1].t + propagator.dt, s.q, s.poses, s.contacts))
         if prop.steps:
             q, poses = prop.steps[-1].q, prop.steps[-1].poses
-    return PlanResult(True, "", 0.0, "pc_rrt", seed, scene, states, [], {})
+    return PlanResult(True, StopReason.SOLVED, 0.0, "pc_rrt", seed, scene, states)
 
 
 def scrub(tmp: Path) -> tuple[list[float], int, int]:

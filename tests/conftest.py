@@ -80,7 +80,7 @@ WORKBENCH_UI_TIMEOUT = 10.0
 
 
 @pytest.fixture
-def workbench_app(tmp_path: Path):
+def app(tmp_path: Path):
     """The workbench serving tests/data/first_push.yaml on a free loopback port, scenes and plans in tmp_path."""
     import shutil
 
@@ -100,12 +100,12 @@ def workbench_app(tmp_path: Path):
 
 
 @pytest.fixture
-def workbench_client(workbench_app):
-    """A protocol-level client (tests/viser_protocol.py) connected to ``workbench_app``."""
+def client(app):
+    """A protocol-level client (tests/viser_protocol.py) connected to the workbench ``app``, as one browser tab."""
     from viser_protocol import ViserClient
 
-    with ViserClient(workbench_app.server.get_port()) as client:
-        yield client
+    with ViserClient(app.server.get_port()) as tab:
+        yield tab
 
 
 def workbench_plan_status(client) -> str:

@@ -46,11 +46,6 @@ def _labelled_input(page, label: str):
                         "//input[not(@type='hidden')]")
 
 
-@pytest.fixture
-def app(workbench_app):
-    return workbench_app
-
-
 def test_plan_scrub_to_contact_and_shortcut_in_chromium(app, tmp_path: Path):
     from playwright.sync_api import expect, sync_playwright
 

@@ -33,16 +33,6 @@ DATA = Path(__file__).resolve().parent / "data"
 HAND_MESH = "/robot/hand_0"
 
 
-@pytest.fixture
-def app(workbench_app):
-    return workbench_app
-
-
-@pytest.fixture
-def client(workbench_client):
-    return workbench_client
-
-
 # ---------------------------------------------------------------------- helpers
 def _hand_placement(app, t: float) -> np.ndarray:
     """Where the hand's mesh is drawn when the shown plan is at time ``t`` (world, (3,))."""

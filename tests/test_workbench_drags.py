@@ -21,16 +21,6 @@ DRAGS = 250
 
 
 @pytest.fixture
-def app(workbench_app):
-    return workbench_app
-
-
-@pytest.fixture
-def client(workbench_client):
-    return workbench_client
-
-
-@pytest.fixture
 def other(app):
     """A second browser tab on the same workbench."""
     with ViserClient(app.server.get_port()) as c:

@@ -223,7 +223,7 @@ def test_playback_of_a_real_plan_highlights_the_pushing_link() -> None:
     scene = load_scene(FIRST_PUSH)
     plan = planner.plan(scene, time_budget=30, seed=0)
     pb = Playback(plan, planner.build_robot(scene))
-    i = pb.first_contact()
+    i = next((i for i in range(len(pb)) if pb.frame(i).links), None)   # the first state with a link in contact
     assert i is not None
     f = pb.frame(i)
     assert f.links and f.links <= set(planner.build_robot(scene).link_names)

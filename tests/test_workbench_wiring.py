@@ -23,16 +23,6 @@ from viser_protocol import ViserClient, yaw_wxyz
 from workbench.view import CONTACT_RGB
 
 
-@pytest.fixture
-def app(workbench_app):
-    return workbench_app
-
-
-@pytest.fixture
-def client(workbench_client):
-    return workbench_client
-
-
 def _plan_done(app) -> bool:
     return any(kind == "plan:done" for kind, _ in app.events)
 
@@ -40,6 +30,16 @@ def _plan_done(app) -> bool:
 def _gizmo_at(client: ViserClient, name: str, position: tuple[float, float, float]) -> bool:
     node = client.node(name)
     return node is not None and node["position"] is not None and math.dist(node["position"], position) < 1e-9
+
+
+def _choose_then_discard_the_edit(client: ViserClient, dropdown: str, filename: str, button: str) -> None:
+    """Pick ``filename`` in ``dropdown`` once it is listed, press ``button``, and discard the unsaved edit when asked."""
+    client.wait_for(lambda: filename in client.element(client.uuid(dropdown))["props"]["options"], UI_TIMEOUT,
+                    f"{filename} in the list")
+    client.set_value(dropdown, filename)
+    client.click(button)
+    client.wait_for(lambda: _has_label(client, "Discard edits"), UI_TIMEOUT, "the question about the unsaved edit")
+    client.click("Discard edits")
 
 
 def test_dragging_an_object_moves_it_and_off_the_table_is_clamped(app, client):
@@ -183,12 +183,7 @@ def test_saving_a_scene_asks_before_overwriting_and_refuses_paths(app, client, t
     client.wait_for(lambda: (scenes / "second.yaml").exists(), UI_TIMEOUT, "a new scene file")
     # ... and loading it back through the dropdown.
     app.editor.move_object("target", 0.5, 0.0, 0.0)
-    client.wait_for(lambda: "second.yaml" in client.element(client.uuid("Scene"))["props"]["options"], UI_TIMEOUT,
-                    "the new file in the scene list")
-    client.set_value("Scene", "second.yaml")
-    client.click("Load scene")
-    client.wait_for(lambda: _has_label(client, "Discard edits"), UI_TIMEOUT, "the question about the unsaved edit")
-    client.click("Discard edits")
+    _choose_then_discard_the_edit(client, "Scene", "second.yaml", "Load scene")
     client.wait_for(lambda: app.editor.object("target")["pose"] == pytest.approx([0.42, -0.2, 0.0]), UI_TIMEOUT,
                     "the saved scene loaded")
 
@@ -201,12 +196,7 @@ def test_a_plan_saved_to_the_plans_folder_opens_again(app, client):
     plans = app.workspace.plans
     client.wait_for(lambda: (plans / "mine.json").exists(), UI_TIMEOUT, "the plan file")
     app.editor.move_object("target", 0.5, 0.0, 0.0)    # edit: the player is left
-    client.wait_for(lambda: "mine.json" in client.element(client.uuid("Saved plan"))["props"]["options"], UI_TIMEOUT,
-                    "the plan in the list")
-    client.set_value("Saved plan", "mine.json")
-    client.click("Open plan")
-    client.wait_for(lambda: _has_label(client, "Discard edits"), UI_TIMEOUT, "the question about the unsaved edit")
-    client.click("Discard edits")
+    _choose_then_discard_the_edit(client, "Saved plan", "mine.json", "Open plan")
     client.wait_for(lambda: app.history and len(app.history[-1].states) == states
                     and app.editor.object("target")["pose"] == pytest.approx([0.42, -0.13, 0.0]), UI_TIMEOUT,
                     "the plan and its scene opened")
@@ -258,3 +248,38 @@ def test_execute_in_mujoco_shows_the_verdict_and_the_executed_paths(app, client)
     assert "the goal" in text and "tracking error" in text
     assert app.events[-1][0] == "execute:done"
     client.wait_for(lambda: client.node("/paths_executed/target") is not None, UI_TIMEOUT, "the executed path drawn")
+
+
+def test_the_algorithm_list_follows_the_planner_registry(tmp_path: Path):
+    """A registered planner appears in the list; one whose extra is missing is marked and refused with the install line."""
+    import shutil
+
+    import planner
+    from workbench.app import free_port, serve
+
+    info = planner.PlannerInfo("wiring_test_planner", "Wiring test planner", "needs a package nobody has",
+                               extra="nowhere", module="no_such_module_for_the_workbench_test")
+    planner.register(info, lambda problem, search: None)
+    try:
+        scenes = tmp_path / "scenes"
+        scenes.mkdir()
+        shutil.copy(Path(__file__).parent / "data" / "first_push.yaml", scenes)
+        app = serve(scenes / "first_push.yaml", port=free_port(), scenes=scenes, plans=tmp_path / "plans", block=False)
+        try:
+            with ViserClient(app.server.get_port()) as client:
+                options = client.element(client.uuid("Algorithm"))["props"]["options"]
+                assert options[:len(planner.planners()) - 1] == [p.label for p in planner.planners()][:-1]
+                assert options[-1] == "Wiring test planner (not installed)"
+                assert client.value("Algorithm") == planner.planners()[0].label
+                status = _plan_status(client)
+                client.set_value("Algorithm", "Wiring test planner (not installed)")
+                client.wait_for(lambda: "pip install" in client.markdown(status), UI_TIMEOUT, "the install line")
+                client.click("Plan")
+                client.wait_for(lambda: client.markdown(status).startswith("**Not solved**"), UI_TIMEOUT, "the refusal")
+                assert info.missing() in client.markdown(status)
+                assert app.job is None and app.events == []
+        finally:
+            app.close()
+            app.server.stop()
+    finally:
+        planner.unregister(info.name)

@@ -34,14 +34,13 @@ from .net import free_port
 from .plan_tab import PlanTab
 from .playback import Playback
 from .player_tab import PlayerTab
-from .recording import export_recording
 from .scene_tab import SceneTab
 from .state import JobKind, WorkbenchState
 from .ui import Ui
 from .view import SceneView
 from .worker import Report
 
-__all__ = ["Workbench", "export_recording", "free_port", "serve"]
+__all__ = ["Workbench", "free_port", "serve"]
 
 
 class Workbench:

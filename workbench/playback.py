@@ -61,13 +61,6 @@ class Playback:
         i = int(np.clip(index, 0, len(self.times) - 1))
         return Frame(i, float(self.times[i]), self.Q[i], self.P[i], self._links[i], self._objects[i])
 
-    def first_contact(self) -> int | None:
-        """The first state index with a link in contact, or None."""
-        for i, links in enumerate(self._links):
-            if links:
-                return i
-        return None
-
     def object_paths(self) -> np.ndarray:
         """(M, N, 2) the objects' positions on the table over the plan."""
         return np.transpose(self.P[:, :, :2], (1, 0, 2)).copy()

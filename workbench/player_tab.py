@@ -75,7 +75,6 @@ class PlayerTab:
             self.shortcut_bar = gui.add_progress_bar(0.0, animated=False)
             self.shortcut_status = gui.add_markdown("")
         self._playbacks: dict[int, Playback] = {}  # by id() of a plan in the history: summaries cost FK over every state
-        self._shortcut_from = (0.0, 0.0)          # budget and path length of the plan being shortcut
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._play_loop, daemon=True, name="workbench-player")
 
@@ -275,6 +274,13 @@ class PlayerTab:
         self.stats.content = text
 
     # ------------------------------------------------------------------ shortcutting
+    def _say_busy(self, status: Any) -> bool:
+        """Whether a background job runs; if one does, say so in the markdown ``status``."""
+        st = self.app.state
+        if st.busy:
+            status.content = f"A {st.job_kind.label} is already running."  # type: ignore[union-attr]
+        return st.busy
+
     def can_shortcut(self) -> bool:
         """Whether the last plan can be shortcut: it solved, and its planner's plans shortcut (the registry says)."""
         history = self.app.state.history
@@ -288,8 +294,7 @@ class PlayerTab:
     def shortcut(self) -> None:
         """Press **Shortcut**: shortcut the last plan in the background."""
         app = self.app
-        if app.state.busy:
-            self.shortcut_status.content = f"A {app.state.job_kind.label} is already running."  # type: ignore[union-attr]
+        if self._say_busy(self.shortcut_status):
             return
         if not self.can_shortcut():
             history = app.state.history
@@ -298,14 +303,13 @@ class PlayerTab:
         plan = app.state.history[-1]
         budget = float(self.shortcut_budget.value)
         before = float(plan.stats.path_length_joint or self._playback_of(plan).summary["path_length_joint"])
-        self._shortcut_from = (budget, before)
         app.start_job(JobKind.SHORTCUT, {"plan": replace(plan, tree=None), "time_budget": budget, **app.plan_tab.settings},
-                      self._on_shortcut_message)
+                      lambda report, value: self._on_shortcut_message(budget, before, report, value))
         self.shortcut_bar.value = 0.0
         self.shortcut_status.content = f"Shortcutting for {seconds(budget)}… original path {before:.2f} rad"
 
-    def _on_shortcut_message(self, report: Report, value: Any) -> None:
-        budget, before = self._shortcut_from
+    def _on_shortcut_message(self, budget: float, before: float, report: Report, value: Any) -> None:
+        """A message of the shortcut job: ``budget`` (s) it was given, ``before`` the path length (rad) it started from."""
         if report is Report.PROGRESS:
             p: ShortcutProgress = value
             self.shortcut_bar.value = min(100.0, 100.0 * p.elapsed / max(budget, 1e-9))
@@ -339,8 +343,7 @@ class PlayerTab:
     def execute(self) -> None:
         """Press **Execute in MuJoCo**: run the shown plan open-loop in MuJoCo in the background."""
         app = self.app
-        if app.state.busy:
-            self.execute_status.content = f"A {app.state.job_kind.label} is already running."  # type: ignore[union-attr]
+        if self._say_busy(self.execute_status):
             return
         if not self.can_execute():
             raise EditError("there is no solved plan to execute, or the mujoco extra is not installed "

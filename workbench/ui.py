@@ -97,6 +97,7 @@ class Ui:
         return self.sequencer.join(timeout)
 
     def close(self) -> None:
+        """Stop handling user events (those still queued are dropped)."""
         self.sequencer.close()
 
     # ------------------------------------------------------------------ gizmos
@@ -111,9 +112,10 @@ class Ui:
         handle = self.server.scene.add_transform_controls(name, position=pose[0], wxyz=pose[1], **options)
 
         async def dragged(event: viser.TransformControlsEvent) -> None:
-            if event.phase == "start":
-                return
             count = self._drag_count[name] = self._drag_count.get(name, 0) + 1
+            if event.phase == "start":  # a new drag: an end without updates keeps the gizmo's pose, not an old drag's
+                self._dragged.pop(name, None)
+                return
             if event.phase == "update":
                 self._dragged[name] = (tuple(float(v) for v in event.target.position),   # type: ignore[assignment]
                                        tuple(float(v) for v in event.target.wxyz))
@@ -126,11 +128,13 @@ class Ui:
         self._gizmos[name] = handle
 
     def remove_gizmo(self, name: str) -> None:
+        """Remove gizmo ``name`` (if there is one)."""
         handle = self._gizmos.pop(name, None)
         if handle is not None:
             handle.remove()
 
     def gizmo_names(self) -> list[str]:
+        """The names of the gizmos added and not removed."""
         return list(self._gizmos)
 
     def place_gizmo(self, name: str, pose: Pose | None = None, *, visible: bool | None = None,
