@@ -13,8 +13,9 @@ every message of a drag: inside :meth:`SceneEditor.quick` an edit runs only the 
 collision checker and leaves the validity *unchecked* (never ok); :meth:`SceneEditor.check`
 (the end of the drag, Plan) finishes it.
 
-Values typed or dragged in the GUI are stored rounded (:func:`rounded`), so saved files hold
-``0.72``, not ``0.7200000000000001``.
+The workbench rounds what it is sent with :func:`rounded` before it edits (and the editor rounds
+the joints it solves for when the hand is dragged), so saved files hold ``0.72``, not
+``0.7200000000000001``; the editor's own methods store what they are given.
 """
 
 from __future__ import annotations
