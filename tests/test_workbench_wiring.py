@@ -7,6 +7,7 @@ and checks what the server does with the client's clicks, slider moves and gizmo
 
 from __future__ import annotations
 
+import json
 import math
 import re
 from pathlib import Path
@@ -80,6 +81,9 @@ def test_plan_button_solves(app, client):
     assert client.markdown(status).startswith("**Solved**")
     assert app.events == [("plan:done", True)]
     assert app.history and app.history[-1].success
+    assert app.current_plan() is app.history[-1]
+    doc = json.loads(app.plan_bytes())                       # what Download plan sends
+    assert doc["format"] == "rearrangement-plan/1" and len(doc["states"]) == len(app.history[-1].states)
 
 
 def test_time_slider_highlights_links_in_contact(app, client):

@@ -14,16 +14,18 @@ Interface labels used by tests and docs: **Plan**, **Cancel**, **Solved**, **Not
 
 from __future__ import annotations
 
+import json
 import signal
 import threading
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import viser
 
-from planner import PlanResult, Scene, load_scene, scenes_dir
+from planner import PlanResult, Scene, load_scene, plan_to_dict, scenes_dir
 
 from .camera import frame_camera
 from .editor import EditError, SceneEditor
@@ -98,6 +100,17 @@ class Workbench:
     def job(self) -> BackgroundJob | None:
         """The last background job started (running or not)."""
         return self.state.job
+
+    def current_plan(self) -> PlanResult:
+        """The plan in the player (the last solved or opened one, or the one *Show* picks); EditError if none."""
+        plan = self.state.plan
+        if plan is None:
+            raise EditError("there is no plan yet")
+        return plan
+
+    def plan_bytes(self) -> bytes:
+        """The plan in the player as a plan file (JSON, ``rearrangement-plan/1``), without its search tree."""
+        return json.dumps(plan_to_dict(replace(self.current_plan(), tree=None), self.workspace.plans), indent=1).encode()
 
     # ------------------------------------------------------------------ what the tabs share
     def refuse_while_busy(self, what: str) -> None:

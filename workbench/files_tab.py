@@ -7,15 +7,13 @@ asks first when that scene has unsaved edits.
 
 from __future__ import annotations
 
-import json
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 import viser
 
-from planner import PlanResult, plan_to_dict
+from planner import PlanResult
 
-from .editor import EditError
 from .recording import export_recording
 
 if TYPE_CHECKING:
@@ -52,17 +50,13 @@ class FilesTab:
 
     def _plan(self) -> PlanResult:
         """The plan the player shows, without its search tree."""
-        plan = self.app.state.plan
-        if plan is None:
-            raise EditError("there is no plan yet")
-        return replace(plan, tree=None)
+        return replace(self.app.current_plan(), tree=None)
 
     def _send(self, client: viser.ClientHandle | None, name: str, data: bytes) -> None:
         (client or self.app.server).send_file_download(name, data)
 
     def _on_download(self, client: viser.ClientHandle | None) -> None:
-        data = json.dumps(plan_to_dict(self._plan(), self.app.workspace.plans), indent=1).encode()
-        self._send(client, f"{self.app.editor.name}_plan.json", data)
+        self._send(client, f"{self.app.editor.name}_plan.json", self.app.plan_bytes())
 
     def _on_export(self, client: viser.ClientHandle | None) -> None:
         self._send(client, f"{self.app.editor.name}_plan.html", export_recording(self._plan()).encode())
