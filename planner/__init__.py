@@ -34,7 +34,7 @@ from .planning.metric import Metric
 from .planning.plan_file import PlanFileError, plan_from_dict, plan_to_dict
 from .planning.problem import PlannerSettings, PlanningProblem, static_scene
 from .planning.propagation import Action, ActionBounds, Propagation, PropagationEnd, Propagator
-from .planning.registry import PlannerInfo, planner_info, planners, register, unregister
+from .planning.registry import PlannerInfo, planner_info, planner_names, planner_runner, planners, register, unregister
 from .planning.search import Budget, Search
 from .planning.types import (
     PlanAction,
@@ -49,6 +49,7 @@ from .planning.types import (
     StopReason,
 )
 from .resources import data_root, scenes_dir, shipped_scenes, static_dir
+from .util import exit_with_parent, wrap_angle
 from .scene import (
     PALETTE,
     PRESSURES,
@@ -70,13 +71,14 @@ from .scene import (
     scene_from_dict,
     scene_to_dict,
 )
+from .scene.robot import LinkShape, PrimitiveKind, link_shape
 
 __all__ = [
     # planning
     "plan", "shortcut", "replay", "check_start", "PlanningProblem", "PlannerSettings", "PhysicsSettings",
     "Budget", "Search", "Metric", "static_scene",
     # the planners
-    "planners", "planner_info", "register", "unregister", "PlannerInfo",
+    "planners", "planner_names", "planner_info", "planner_runner", "register", "unregister", "PlannerInfo",
     # what planning passes around
     "State", "PlanState", "PlanAction", "PlanResult", "PlanStats", "ShortcutStats", "SearchTree", "Progress",
     "ShortcutProgress", "StopReason", "Action", "ActionBounds", "Propagator", "Propagation", "PropagationEnd",
@@ -88,11 +90,13 @@ __all__ = [
     # scenes and the robot
     "Scene", "RobotSpec", "Table", "MovableObject", "Obstacle", "ObjectGoal", "RobotGoal", "PALETTE", "PRESSURES",
     "load_scene", "save_scene", "scene_from_dict", "scene_to_dict", "random_scene", "build_robot", "Robot",
-    "RobotDescription", "load_robot_description", "load_mesh", "is_hex_color",
+    "RobotDescription", "load_robot_description", "load_mesh", "is_hex_color", "LinkShape", "PrimitiveKind", "link_shape",
     # collision
     "CollisionSettings", "CollisionWorld", "Contact", "ContactKind", "Violation", "ViolationKind",
     # execution in MuJoCo (the mujoco extra; imported only when run)
     "execute_plan", "run_trials", "parse_perturbation", "Perturbation", "ExecutionSettings", "TrialResult",
+    # small helpers the workbench shares
+    "wrap_angle", "exit_with_parent",
     # files shipped with the package
     "data_root", "scenes_dir", "shipped_scenes", "static_dir",
     # errors

@@ -47,5 +47,6 @@ class RobotModelError(_LocatedError):
         super().__init__(source, field, message)
 
 
-class InvalidStateError(RearrangementError):
-    """A state (arm configuration plus object poses) is not in the free state space."""
+class InvalidStateError(_LocatedError):
+    """A start the planner cannot use: the state is not in the free state space, the hand is off the
+    push plane, or the goal is out of reach. ``field`` is ``robot.start`` or ``goal.position``."""

@@ -76,7 +76,7 @@ class StrEnum(str, enum.Enum):
         return format(str(self.value), spec)
 
 
-def exit_with_parent(interval: float = 0.2) -> None:
+def exit_with_parent(interval: float = 0.2, parent: int | None = None) -> None:
     """Make this (child) process exit soon after the process that started it is gone.
 
     A worker started by ``rearrange bench`` or the workbench calls this first: if its parent is
@@ -88,9 +88,8 @@ def exit_with_parent(interval: float = 0.2) -> None:
     parent = os.getppid()
 
     def watch() -> None:
-        while True:
+        while os.getppid() == parent:
             time.sleep(interval)
-            if os.getppid() != parent:
-                os._exit(143)  # as if terminated: nothing of the parent's is left to report to
+        os._exit(143)  # as if terminated: nothing of the parent's is left to report to
 
     threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()

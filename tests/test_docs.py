@@ -47,11 +47,12 @@ EXAMPLES = {
     "03_bring_your_own_urdf.py": ["--budget", "30"],
     "04_small_benchmark.py": ["--scenes", "2", "--objects", "2", "--runs", "1", "--budget", "2", "--shortcut", "0.5",
                               "--workers", "2"],
+    "05_workbench_from_python.py": ["--timeout", "120"],
 }
 
 
 def test_every_example_is_run_here():
-    assert sorted(EXAMPLES) + ["05_workbench_from_python.py"] == sorted(p.name for p in (ROOT / "examples").glob("*.py"))
+    assert sorted(EXAMPLES) == sorted(p.name for p in (ROOT / "examples").glob("*.py"))
 
 
 @pytest.mark.parametrize("name", sorted(EXAMPLES))

@@ -6,7 +6,10 @@ from __future__ import annotations
 import copy
 import json
 import math
+import os
 import shutil
+import signal
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -205,3 +208,43 @@ def test_the_report_is_written_from_benchmark_results(local_results: Path, tmp_p
     for alg in PLANNERS:
         assert alg in text
     assert list((tmp_path / "report").glob("*.png"))
+
+
+# ---------------------------------------------------------------------- stopping a run
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="walks /proc for the process tree")
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT, signal.SIGKILL], ids=["SIGTERM", "SIGINT", "SIGKILL"])
+def test_a_stopped_bench_leaves_no_process_behind_and_keeps_what_finished(small_set: Path, tmp_path: Path, sig) -> None:
+    from conftest import rearrange_command
+    from process_tree import alive, cmdline, descendants, wait
+
+    hard = tmp_path / "hard"  # scenes that take the whole budget: the trials are running when the signal comes
+    hard.mkdir()
+    for name in ("seven_objects", "high_clutter"):
+        planner.save_scene(load_scene(planner.scenes_dir() / f"{name}.yaml"), hard / f"{name}.yaml")
+    out = tmp_path / "out"
+    proc = subprocess.Popen(rearrange_command() + ["bench", "--scenes", str(hard), "--algorithms", "pc_rrt", "--runs", "2",
+                                                   "--budget", "600", "--shortcut", "0", "--workers", "2", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    tree: dict[int, int] = {}
+
+    def two_workers() -> list[int] | None:
+        workers = [p for p in descendants(proc.pid) if "spawn_main" in cmdline(p)]
+        return workers if len(workers) >= 2 else None
+
+    try:
+        workers = wait(two_workers, 120, "two workers")
+        tree = descendants(proc.pid)
+        assert set(workers) <= set(tree)
+        proc.send_signal(sig)
+        code = proc.wait(60)
+        assert code == (-signal.SIGKILL if sig == signal.SIGKILL else 130)
+        for pid, start in tree.items():
+            wait(lambda: not alive(pid, start), 60, f"process {pid} ({cmdline(pid)[:80]}) to end")
+        assert json.loads((out / "config.json").read_text())["budget"] == 600.0  # the folder is intact
+        assert load_trials(out) == ([], 0)                                      # no trial finished, none torn
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        for pid, start in tree.items():
+            if alive(pid, start):
+                os.kill(pid, signal.SIGKILL)

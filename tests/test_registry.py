@@ -6,9 +6,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from toy_planner import INFO, straight_push
 
 import planner
-from planner import PlannerInfo, PlanningProblem, PlanResult, PlanState, Search, StopReason
+from planner import PlannerInfo, PlanningProblem
 from planner.cli import build_parser, main
 from planner.experiments.bench import check_algorithms
 from planner.experiments.report.labels import colors, label
@@ -16,25 +17,9 @@ from planner.experiments.report.labels import colors, label
 FIRST_PUSH = Path(__file__).resolve().parent / "data" / "first_push.yaml"
 
 
-def straight_push(problem: PlanningProblem, search: Search) -> PlanResult:
-    """A trivial planner: push straight along +x for one second, then report what happened."""
-    start = problem.start
-    action = planner.Action((0.05, 0.0), 0.0, 1.0, (0.0,) * len(start.q))
-    search.iterations = search.propagations = 1
-    prop = problem.propagator.propagate(start.q, start.poses, action)
-    search.physics_steps = len(prop.steps)
-    states = [PlanState(0.0, start.q, start.poses)]
-    for s in prop.steps:
-        states.append(PlanState(states[-1].t + problem.propagator.dt, s.q, s.poses, s.contacts))
-    reached = problem.reached(states[-1].q, states[-1].poses)
-    return search.finish(reason=StopReason.SOLVED if reached else StopReason.NO_SOLUTION, states=states,
-                         detail="" if reached else "one straight push did not reach the goal")
-
-
 @pytest.fixture
 def registered():
-    info = planner.register(PlannerInfo("straight_push", "Straight push", "one push along +x", color="#123456"),
-                            straight_push)
+    info = planner.register(INFO, straight_push)
     try:
         yield info
     finally:

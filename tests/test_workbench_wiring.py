@@ -287,3 +287,32 @@ def test_the_algorithm_list_follows_the_planner_registry(tmp_path: Path):
             app.server.stop()
     finally:
         planner.unregister(info.name)
+
+
+def test_a_planner_registered_at_run_time_is_listed_and_plans_in_the_background(tmp_path: Path):
+    """The background process registers the chosen planner too, so a plug-in registered here really runs."""
+    import shutil
+
+    import planner
+    from toy_planner import INFO, MISSED, straight_push
+    from workbench.app import free_port, serve
+
+    planner.register(INFO, straight_push)
+    try:
+        scenes = tmp_path / "scenes"
+        scenes.mkdir()
+        shutil.copy(Path(__file__).parent / "data" / "first_push.yaml", scenes)
+        app = serve(scenes / "first_push.yaml", port=free_port(), scenes=scenes, plans=tmp_path / "plans", block=False)
+        try:
+            with ViserClient(app.server.get_port()) as client:
+                assert INFO.label in client.element(client.uuid("Algorithm"))["props"]["options"]
+                status = _plan_status(client)
+                client.set_value("Algorithm", INFO.label)
+                client.click("Plan")
+                client.wait_for(lambda: MISSED in client.markdown(status), PLAN_TIMEOUT, "the toy planner's verdict")
+                assert app.events == [("plan:done", False)]
+        finally:
+            app.close()
+            app.server.stop()
+    finally:
+        planner.unregister(INFO.name)

@@ -47,6 +47,7 @@ from planner import (
     is_hex_color,
     scene_from_dict,
     scene_to_dict,
+    wrap_angle,
 )
 
 __all__ = ["DECIMALS", "DEFAULT_SIZES", "EditError", "SceneEditor", "Validity", "rounded"]
@@ -88,8 +89,6 @@ class Validity:
     checked: bool = True
 
 
-def _wrap(theta: float) -> float:
-    return float(math.atan2(math.sin(theta), math.cos(theta)))
 
 
 def _finite(value: Any, what: str) -> float:
@@ -117,7 +116,7 @@ class SceneEditor:
         self._propagator_key: str | None = None
         self._propagator: Propagator | None = None
         self._start_key: str | None = None   # the data the planner's start checks last ran on...
-        self._start_refusal: str | None = None   # ...and what they said (None: accepted)
+        self._start_refusal: InvalidStateError | None = None   # ...and what they said (None: accepted)
         self._quick = 0
         self.load(scene)
 
@@ -191,7 +190,7 @@ class SceneEditor:
         """Move an object; its centre is clamped onto the table and θ wrapped to (-π, π]. Returns the pose."""
         o = self.object(name)
         cx, cy = self._clamp_xy(_finite(x, f"{name}.x"), _finite(y, f"{name}.y"))
-        o["pose"] = [cx, cy, _wrap(_finite(theta, f"{name}.theta"))]
+        o["pose"] = [cx, cy, wrap_angle(_finite(theta, f"{name}.theta"))]
         self.revalidate()
         return tuple(o["pose"])  # type: ignore[return-value]
 
@@ -433,14 +432,15 @@ class SceneEditor:
                 check_start(self.scene)
                 self._start_refusal = None
             except InvalidStateError as exc:
-                self._start_refusal = str(exc)
+                self._start_refusal = exc
             self._start_key = key
-        why = self._start_refusal
-        if why is None:
+        refusal = self._start_refusal
+        if refusal is None:
             self.validity = Validity(True)
         else:
-            hand = frozenset({self.robot.end_effector} & set(self.robot.link_names)) if why.startswith("robot.start") else frozenset()
-            self.validity = Validity(False, f"invalid start: {why}", links=hand, goal=why.startswith("goal"))
+            on_start = refusal.field == "robot.start"
+            hand = frozenset({self.robot.end_effector} & set(self.robot.link_names)) if on_start else frozenset()
+            self.validity = Validity(False, f"invalid start: {refusal}", links=hand, goal=refusal.field == "goal.position")
         return self.validity
 
     def _world_for(self, scene: Scene) -> CollisionWorld:

@@ -11,12 +11,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import coal
 import numpy as np
 import pinocchio as pin
 import trimesh
 
-from planner import Robot, load_mesh
+from planner import LinkShape, PrimitiveKind, Robot, link_shape, load_mesh
 
 __all__ = ["LinkMesh", "VisualPlacements", "hex_to_rgb", "mix", "robot_link_meshes", "yaw_of", "yaw_wxyz"]
 
@@ -32,27 +31,28 @@ class LinkMesh:
     color: tuple[int, int, int]
 
 
-def _mesh_of(shape: object, mesh_path: str, scale: np.ndarray) -> trimesh.Trimesh | None:
-    if isinstance(shape, coal.Sphere):
+def _mesh_of(shape: LinkShape | None) -> trimesh.Trimesh | None:
+    """A display mesh of a link's shape (in its geometry frame), or None for one this package does not use."""
+    if shape is None:
+        return None
+    if shape.kind is PrimitiveKind.SPHERE:
         return trimesh.creation.icosphere(subdivisions=2, radius=shape.radius)
-    if isinstance(shape, coal.Cylinder):
-        return trimesh.creation.cylinder(radius=shape.radius, height=2 * shape.halfLength, sections=24)
-    if isinstance(shape, coal.Capsule):
-        return trimesh.creation.capsule(radius=shape.radius, height=2 * shape.halfLength, count=[24, 12])
-    if isinstance(shape, coal.Box):
-        return trimesh.creation.box(extents=2 * np.asarray(shape.halfSide, dtype=float))
-    if mesh_path:
-        mesh = load_mesh(mesh_path).copy()
-        mesh.apply_scale(np.asarray(scale, dtype=float))
-        return mesh
-    return None
+    if shape.kind is PrimitiveKind.CYLINDER:
+        return trimesh.creation.cylinder(radius=shape.radius, height=2 * shape.half_length, sections=24)
+    if shape.kind is PrimitiveKind.CAPSULE:
+        return trimesh.creation.capsule(radius=shape.radius, height=2 * shape.half_length, count=[24, 12])
+    if shape.kind is PrimitiveKind.BOX:
+        return trimesh.creation.box(extents=2 * np.asarray(shape.half_extents, dtype=float))
+    mesh = load_mesh(shape.mesh_path).copy()
+    mesh.apply_scale(np.asarray(shape.mesh_scale, dtype=float))
+    return mesh
 
 
 def robot_link_meshes(robot: Robot) -> list[LinkMesh]:
     """Return a display mesh per visual geometry of the arm (frames: the geometry's own)."""
     out = []
     for g in robot.visual_model.geometryObjects:
-        mesh = _mesh_of(g.geometry, g.meshPath, np.asarray(g.meshScale))
+        mesh = _mesh_of(link_shape(g))
         if mesh is None:
             continue
         rgb = tuple(int(round(255 * c)) for c in np.asarray(g.meshColor)[:3])

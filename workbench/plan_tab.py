@@ -9,9 +9,10 @@ is among the plans shown.
 
 from __future__ import annotations
 
+import pickle
 from typing import TYPE_CHECKING, Any
 
-from planner import PlannerInfo, PlanResult, StopReason, planners, scene_to_dict
+from planner import PlannerInfo, PlanResult, StopReason, planner_runner, planners, scene_to_dict
 
 from .state import JobKind
 from .worker import Report, TreeProgress
@@ -96,10 +97,16 @@ class PlanTab:
             reason = validity.reason
             self._refuse(reason if reason.startswith("invalid start") else f"invalid start: {reason}")
             return
+        registration = (info, planner_runner(info.name))
+        try:
+            pickle.dumps(registration)  # the background process registers it too: it must travel by reference
+        except (pickle.PicklingError, AttributeError, TypeError):
+            self._refuse(f"{info.label} cannot run in the background process: register a module-level function")
+            return
         scene = app.editor.current()
         budget = float(self.budget.value)
         payload = {"scene": scene_to_dict(scene, app.editor.base_dir), "base_dir": str(app.editor.base_dir),
-                   "algorithm": info.name, "time_budget": budget, **self.settings}
+                   "algorithm": info.name, "registration": registration, "time_budget": budget, **self.settings}
         app.player.leave()
         self._clear_tree()
         self._set_tree_visible()

@@ -10,8 +10,6 @@ the child ends too instead of spending its budget for nobody.
 from __future__ import annotations
 
 import enum
-import os
-import threading
 import traceback
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -69,7 +67,16 @@ def _settings(options: dict) -> PlannerSettings:
 
 
 def run_plan(payload: dict, emit: Emit, cancel) -> planner.PlanResult:
-    """Plan from ``payload`` = {scene, base_dir, algorithm, time_budget, seed, k, object_contact}; report :class:`TreeProgress`."""
+    """Plan from ``payload`` = {scene, base_dir, algorithm, registration, time_budget, seed, k, object_contact}.
+
+    ``registration`` (optional) is the planner's ``(PlannerInfo, function)``: a planner registered
+    in the workbench's process at run time is registered here too (its function travels by
+    reference, so it must be a module-level function). Reports :class:`TreeProgress`.
+    """
+    if payload.get("registration") is not None:
+        info, run = payload["registration"]
+        if info.name not in planner.planner_names():
+            planner.register(info, run)
     scene = scene_from_dict(payload["scene"], base_dir=payload["base_dir"])
     robot = planner.build_robot(scene)
 
@@ -110,19 +117,9 @@ TASKS: dict[JobKind, Callable[[dict, Emit, Any], Any]] = {
     JobKind.PLAN: run_plan, JobKind.SHORTCUT: run_shortcut, JobKind.EXECUTE: run_execute}
 
 
-def _end_with_parent(parent: int) -> None:
-    """End this process as soon as ``parent`` is no longer its parent (it died; the child was re-parented)."""
-    def watch() -> None:
-        while os.getppid() == parent:
-            threading.Event().wait(PARENT_POLL)
-        os._exit(1)  # nobody is listening: no clean-up to do, and the budget must not run on
-
-    threading.Thread(target=watch, daemon=True, name="workbench-parent-watch").start()
-
-
 def child_main(kind: JobKind, payload: dict, queue, cancel, parent: int) -> None:
     """The background process's entry point: run ``kind``'s task; put a final :class:`Report` last."""
-    _end_with_parent(parent)
+    planner.exit_with_parent(PARENT_POLL, parent)  # nobody would listen: the budget must not run on
 
     def emit(report: Report, value: Any) -> None:
         queue.put((report, value))

@@ -171,15 +171,14 @@ class PlanningProblem:
         """
         scene, world, propagator = self.search_scene, self.world, self.propagator
         q0, p0 = np.asarray(scene.robot.start), scene.start_poses()
-        where = f"{scene.source}: " if scene.source else ""
         v = world.violations(q0, p0)
         if v:
-            raise InvalidStateError(f"{where}robot.start: the start state is invalid: "
+            raise InvalidStateError(scene.source, "robot.start", "the start state is invalid: "
                                     f"{v[0].describe(world.settings.penetration_tolerance)}")
         err = propagator.plane_error(q0)
         if err > 10 * propagator.tolerance:
-            raise InvalidStateError(f"{where}robot.start: the hand is not on the push plane with its paddle upright "
-                                    f"(off by {err:.3g}); start from a configuration on the plane")
+            raise InvalidStateError(scene.source, "robot.start", "the hand is not on the push plane with its paddle "
+                                    f"upright (off by {err:.3g}); start from a configuration on the plane")
         if isinstance(scene.goal, ObjectGoal):
             robot = self.robot
             target = (scene.goal.position[0], scene.goal.position[1], scene.push_plane_z)
@@ -191,7 +190,7 @@ class PlanningProblem:
                                                  tolerance=1e-4)
                 if ok:
                     return
-            raise InvalidStateError(f"{where}goal.position: the goal region at [{scene.goal.position[0]:g}, "
+            raise InvalidStateError(scene.source, "goal.position", f"the goal region at [{scene.goal.position[0]:g}, "
                                     f"{scene.goal.position[1]:g}] is out of the arm's reach on the push plane")
 
     def path_metrics(self, states: list[PlanState]) -> PathMetrics:
