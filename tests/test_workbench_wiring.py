@@ -7,6 +7,7 @@ and checks what the server does with the client's clicks, slider moves and gizmo
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import re
@@ -254,65 +255,62 @@ def test_execute_in_mujoco_shows_the_verdict_and_the_executed_paths(app, client)
     client.wait_for(lambda: client.node("/paths_executed/target") is not None, UI_TIMEOUT, "the executed path drawn")
 
 
-def test_the_algorithm_list_follows_the_planner_registry(tmp_path: Path):
-    """A registered planner appears in the list; one whose extra is missing is marked and refused with the install line."""
+@contextlib.contextmanager
+def _served_with_the_registry_as_it_is(tmp_path: Path):
+    """A workbench started now (its planner list read from the registry as it is), and a client of it."""
     import shutil
 
-    import planner
     from workbench.app import free_port, serve
+
+    scenes = tmp_path / "scenes"
+    scenes.mkdir()
+    shutil.copy(Path(__file__).parent / "data" / "first_push.yaml", scenes)
+    app = serve(scenes / "first_push.yaml", port=free_port(), scenes=scenes, plans=tmp_path / "plans", block=False)
+    try:
+        with ViserClient(app.server.get_port()) as client:
+            yield app, client
+    finally:
+        app.close()
+        app.server.stop()
+
+
+def test_the_algorithm_list_follows_the_planner_registry(tmp_path: Path):
+    """A registered planner appears in the list; one whose extra is missing is marked and refused with the install line."""
+    import planner
 
     info = planner.PlannerInfo("wiring_test_planner", "Wiring test planner", "needs a package nobody has",
                                extra="nowhere", module="no_such_module_for_the_workbench_test")
     planner.register(info, lambda problem, search: None)
     try:
-        scenes = tmp_path / "scenes"
-        scenes.mkdir()
-        shutil.copy(Path(__file__).parent / "data" / "first_push.yaml", scenes)
-        app = serve(scenes / "first_push.yaml", port=free_port(), scenes=scenes, plans=tmp_path / "plans", block=False)
-        try:
-            with ViserClient(app.server.get_port()) as client:
-                options = client.element(client.uuid("Algorithm"))["props"]["options"]
-                assert options[:len(planner.planners()) - 1] == [p.label for p in planner.planners()][:-1]
-                assert options[-1] == "Wiring test planner (not installed)"
-                assert client.value("Algorithm") == planner.planners()[0].label
-                status = _plan_status(client)
-                client.set_value("Algorithm", "Wiring test planner (not installed)")
-                client.wait_for(lambda: "pip install" in client.markdown(status), UI_TIMEOUT, "the install line")
-                client.click("Plan")
-                client.wait_for(lambda: client.markdown(status).startswith("**Not solved**"), UI_TIMEOUT, "the refusal")
-                assert info.missing() in client.markdown(status)
-                assert app.job is None and app.events == []
-        finally:
-            app.close()
-            app.server.stop()
+        with _served_with_the_registry_as_it_is(tmp_path) as (app, client):
+            options = client.element(client.uuid("Algorithm"))["props"]["options"]
+            assert options[:len(planner.planners()) - 1] == [p.label for p in planner.planners()][:-1]
+            assert options[-1] == "Wiring test planner (not installed)"
+            assert client.value("Algorithm") == planner.planners()[0].label
+            status = _plan_status(client)
+            client.set_value("Algorithm", "Wiring test planner (not installed)")
+            client.wait_for(lambda: "pip install" in client.markdown(status), UI_TIMEOUT, "the install line")
+            client.click("Plan")
+            client.wait_for(lambda: client.markdown(status).startswith("**Not solved**"), UI_TIMEOUT, "the refusal")
+            assert info.missing() in client.markdown(status)
+            assert app.job is None and app.events == []
     finally:
         planner.unregister(info.name)
 
 
 def test_a_planner_registered_at_run_time_is_listed_and_plans_in_the_background(tmp_path: Path):
     """The background process registers the chosen planner too, so a plug-in registered here really runs."""
-    import shutil
-
     import planner
     from toy_planner import INFO, MISSED, straight_push
-    from workbench.app import free_port, serve
 
     planner.register(INFO, straight_push)
     try:
-        scenes = tmp_path / "scenes"
-        scenes.mkdir()
-        shutil.copy(Path(__file__).parent / "data" / "first_push.yaml", scenes)
-        app = serve(scenes / "first_push.yaml", port=free_port(), scenes=scenes, plans=tmp_path / "plans", block=False)
-        try:
-            with ViserClient(app.server.get_port()) as client:
-                assert INFO.label in client.element(client.uuid("Algorithm"))["props"]["options"]
-                status = _plan_status(client)
-                client.set_value("Algorithm", INFO.label)
-                client.click("Plan")
-                client.wait_for(lambda: MISSED in client.markdown(status), PLAN_TIMEOUT, "the toy planner's verdict")
-                assert app.events == [("plan:done", False)]
-        finally:
-            app.close()
-            app.server.stop()
+        with _served_with_the_registry_as_it_is(tmp_path) as (app, client):
+            assert INFO.label in client.element(client.uuid("Algorithm"))["props"]["options"]
+            status = _plan_status(client)
+            client.set_value("Algorithm", INFO.label)
+            client.click("Plan")
+            client.wait_for(lambda: MISSED in client.markdown(status), PLAN_TIMEOUT, "the toy planner's verdict")
+            assert app.events == [("plan:done", False)]
     finally:
         planner.unregister(INFO.name)
