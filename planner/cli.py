@@ -4,7 +4,7 @@ Subcommands:
 
 * ``rearrange check SCENE``: validate a scene file and summarise it (robot, joints, objects,
   goal, and whether the start state is valid and, if not, which pair collides).
-* ``rearrange plan SCENE [--algorithm pc_rrt|static_rrt|darrt|ompl_rrt] [--budget S] [--seed N] [--out FILE]``:
+* ``rearrange plan SCENE [--algorithm NAME] [--budget S] [--seed N] [--out FILE]``: any registered planner;
   plan; exit 0 when solved, 1 when not solved within the budget.
 * ``rearrange shortcut PLAN [--budget S] [--seed N] [--out FILE]``: shortcut a plan (Sec. IV).
 * ``rearrange replay PLAN``: forward-propagate a plan's actions and compare with its states;
@@ -33,7 +33,7 @@ import numpy as np
 
 from .errors import RearrangementError
 from .util import atomic_write_text
-from .planning.registry import planner_names
+from .planning.registry import planner_names, planners
 from .scene import ObjectGoal, Scene, load_scene
 
 __all__ = ["main"]
@@ -268,8 +268,9 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Run every (scene, planner, run) trial; each finished trial is appended to "
                                    "OUT/trials.jsonl at once, so an interrupted run resumes where it stopped.")
     b.add_argument("--scenes", type=Path, required=True, metavar="DIR", help="folder of scene files")
-    b.add_argument("--algorithms", default="pc_rrt,static_rrt,darrt", metavar="A,B,...",
-                   help=f"planners, comma-separated (of {', '.join(planner_names())}; default pc_rrt,static_rrt,darrt)")
+    paper = ",".join(p.name for p in planners() if p.in_paper)
+    b.add_argument("--algorithms", default=paper, metavar="A,B,...",
+                   help=f"planners, comma-separated (of {', '.join(planner_names())}; default the paper's: {paper})")
     b.add_argument("--runs", type=int, default=20, help="runs per scene and planner (default 20)")
     b.add_argument("--budget", type=_positive, default=300.0, metavar="SECONDS", help="time budget per trial (default 300)")
     b.add_argument("--shortcut", type=float, default=5.0, metavar="SECONDS",

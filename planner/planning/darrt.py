@@ -346,5 +346,5 @@ def plan_darrt(problem: PlanningProblem, search: Search, settings: DarrtSettings
 
 
 register(PlannerInfo("darrt", "DARRT", "the paper's second baseline: an RRT over rigid, caged pushes and transit moves "
-                     "(Barry et al. 2012)", replays=False, shortcuts=False, object_goals_only=True, color="#1f77b4"),
+                     "(Barry et al. 2012)", replays=False, shortcuts=False, object_goals_only=True, in_paper=True, color="#1f77b4"),
          plan_darrt)

@@ -54,6 +54,7 @@ class PlannerInfo:
         static_objects: it searches the scene with every object but the goal object made a
             static obstacle (Static RRT); its plans replay and shortcut in that scene too.
         object_goals_only: it plans for goals that place an object, not for arm goals.
+        in_paper: one of the paper's planners (Sec. V): what ``rearrange bench`` runs by default.
         extra: the optional extra it needs (``pip install 'whole-arm-rearrangement[EXTRA]'``), or None.
         module: the module that extra provides, imported to tell whether the planner is available.
         color: its colour in figures (``"#rrggbb"``).
@@ -66,6 +67,7 @@ class PlannerInfo:
     shortcuts: bool = True
     static_objects: bool = False
     object_goals_only: bool = False
+    in_paper: bool = False
     extra: str | None = None
     module: str | None = None
     color: str = "#7f7f7f"

@@ -152,6 +152,6 @@ def plan_rrt(problem: PlanningProblem, search: Search) -> PlanResult:
 
 
 register(PlannerInfo("pc_rrt", "PC-RRT", "the paper's planner: a kinodynamic RRT through the pushing physics (Alg. 1)",
-                     color="#2ca02c"), plan_rrt)
+                     in_paper=True, color="#2ca02c"), plan_rrt)
 register(PlannerInfo("static_rrt", "Static RRT", "the paper's first baseline: PC-RRT with every object but the goal "
-                     "object static", static_objects=True, color="#9467bd"), plan_rrt)
+                     "object static", static_objects=True, in_paper=True, color="#9467bd"), plan_rrt)

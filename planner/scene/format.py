@@ -316,7 +316,7 @@ def joint_names(spec: RobotSpec) -> tuple[str, ...]:
 
 
 def build_robot(scene: Scene) -> Robot:
-    """Return a new :class:`~planner.robot.Robot` for the scene's arm, placed at its base pose."""
+    """Return a new :class:`~planner.scene.robot.Robot` for the scene's arm, placed at its base pose."""
     spec = scene.robot
     if spec.model is not None:
         description = load_robot_description(spec.model)

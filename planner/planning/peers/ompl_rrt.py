@@ -2,7 +2,7 @@ r"""``ompl_rrt``: OMPL's control-based RRT (``ompl.control.RRT``) on our physics
 
 A peer of :func:`planner.planning.rrt.plan_rrt` for comparison: the search is OMPL's own (its sampler,
 its nearest-neighbour structure (GNAT), its extension loop), every physics step is ours. The
-same scene, seed and settings go in; a :class:`~planner.rrt.PlanResult` of the same shape comes
+same scene, seed and settings go in; a :class:`~planner.planning.types.PlanResult` of the same shape comes
 out, with ``algorithm="ompl_rrt"``, and it replays bit for bit with :func:`planner.replay`.
 
 How the problem maps to OMPL (``ompl`` 2.0.1, nanobind bindings):
@@ -22,13 +22,13 @@ How the problem maps to OMPL (``ompl`` 2.0.1, nanobind bindings):
 * **Controls**: a ``RealVectorControlSpace`` of ``(u, α, ω_z, z_1 … z_n)``, drawn uniformly in a
   box by OMPL: ``u ∈ [0, 1]``, ``α ∈ [-π, π]`` give the hand velocity
   ``max_speed·√u·(cos α, sin α)``, uniform on the speed disc exactly as
-  :meth:`~planner.propagation.Propagator.sample_action` draws it (no rejection, no scaling);
+  :meth:`~planner.planning.propagation.Propagator.sample_action` draws it (no rejection, no scaling);
   ``ω_z`` within ``±max_yaw_rate``, ``z`` within ``±nullspace`` per joint.
 * **Propagation**: OMPL's propagation step is our physics step (``Propagator.dt``); the state
   propagator is a plain Python function running one step of Alg. 2
-  (:meth:`~planner.propagation.Propagator.next_configuration` then
+  (:meth:`~planner.planning.propagation.Propagator.next_configuration` then
   :meth:`~planner.physics.PushingModel.step`) — exactly the loop body of
-  :meth:`~planner.propagation.Propagator.propagate`. Control durations are whole steps between
+  :meth:`~planner.planning.propagation.Propagator.propagate`. Control durations are whole steps between
   ``round(duration_min / dt)`` and ``round(duration_max / dt)`` (5–30 steps by default), drawn
   uniformly by OMPL (ours draws a continuous duration and rounds it: the end counts have half
   the weight there).
@@ -38,16 +38,16 @@ How the problem maps to OMPL (``ompl`` 2.0.1, nanobind bindings):
   :meth:`~planner.collision.CollisionWorld.is_valid`. A state in the goal region cannot be
   propagated further either, so a motion that reaches the goal ends on it (our RRT checks the
   goal after every physics step; OMPL's RRT checks the end of each motion).
-* **Goal**: a ``GoalSampleableRegion`` whose distance is :func:`planner.rrt.goal_distance`
+* **Goal**: a ``GoalSampleableRegion`` whose distance is :meth:`~planner.planning.problem.PlanningProblem.goal_distance`
   (satisfied exactly when it is 0). With ``settings.goal_bias > 0`` OMPL's goal bias draws a
   uniform state with the goal object in the goal disc, as our sampler's goal bias does; 0 (the
   paper) turns it off — OMPL's own default of 0.05 is overridden.
 * **Extraction**: the solution ``PathControl``'s controls and durations are re-propagated from
-  the start with :meth:`~planner.propagation.Propagator.propagate`, so the states (with their
+  the start with :meth:`~planner.planning.propagation.Propagator.propagate`, so the states (with their
   contacts) are ours; ``stats["ompl_path_exact"]`` records that they equal OMPL's path states
   bit for bit.
 
-Differences from :func:`planner.rrt.plan_rrt` that remain (OMPL's RRT as shipped):
+Differences from :func:`planner.planning.rrt.plan_rrt` that remain (OMPL's RRT as shipped):
 
 * **k = 1**: OMPL's ``SimpleDirectedControlSampler`` samples one control per extension (its
   k is not settable from Python, nor can the sampler be replaced); ``settings.k`` is ignored.
