@@ -18,7 +18,7 @@ import numpy as np
 
 from ..collision import CollisionWorld
 from ..errors import RearrangementError
-from ..scene import PALETTE, MovableObject, ObjectGoal, RobotSpec, Scene, Table, save_scene
+from ..scene import PALETTE, MovableObject, ObjectGoal, RobotSpec, Scene, Table, build_robot, save_scene
 
 __all__ = ["GeneratorSettings", "random_scene", "generate_scenes", "write_scenes", "parse_range"]
 
@@ -82,6 +82,7 @@ def random_scene(n_objects: int, rng: np.random.Generator, name: str = "random",
     if n_objects < 1:
         raise RearrangementError(f"a scene needs at least one movable object (the goal object), got {n_objects}")
     robot = _robot()
+    arm = None  # the arm's Pinocchio model, built once for every placement's collision check
     (cx, cy), (sx, sy) = TABLE.position, TABLE.size
     for _ in range(50):
         objects: list[MovableObject] = []
@@ -96,7 +97,8 @@ def random_scene(n_objects: int, rng: np.random.Generator, name: str = "random",
                     continue
                 placed = replace(obj, pose=pose)
                 trial = Scene(name=name, robot=robot, table=TABLE, objects=tuple(objects + [placed]), goal=GOAL)
-                world = CollisionWorld(trial)
+                arm = arm or build_robot(trial)
+                world = CollisionWorld(trial, robot=arm)
                 q, poses = np.asarray(robot.start), trial.start_poses()
                 if world.is_valid(q, poses) and not world.contacts(q, poses, margin=settings.gap):
                     objects.append(placed)
