@@ -50,8 +50,10 @@ def wrap_angle(theta: np.ndarray, out: np.ndarray | None = None) -> np.ndarray: 
 def wrap_angle(theta, out=None):
     """Return ``theta`` (rad) wrapped to [-π, π): ``(θ + π) mod 2π − π``, for a float or an array.
 
-    With an array and ``out`` (which may be ``theta`` itself) the result is written in place,
-    allocating nothing: the metric wraps (N, M) heading differences this way on every query.
+    A float already in [-π, π) comes back unchanged (the formula would move it by a rounding
+    error: 0.3 to 0.2999999999999998). With an array and ``out`` (which may be ``theta`` itself)
+    the formula is applied in place to every element, allocating nothing: the metric wraps (N, M)
+    heading differences this way on every query.
     """
     if isinstance(theta, np.ndarray):
         if out is None:
@@ -60,7 +62,10 @@ def wrap_angle(theta, out=None):
         np.mod(out, 2 * np.pi, out=out)
         out -= np.pi
         return out
-    return (float(theta) + math.pi) % (2 * math.pi) - math.pi
+    theta = float(theta)
+    if -math.pi <= theta < math.pi:
+        return theta
+    return (theta + math.pi) % (2 * math.pi) - math.pi
 
 
 class StrEnum(str, enum.Enum):

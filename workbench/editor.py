@@ -187,7 +187,7 @@ class SceneEditor:
         return float(np.clip(x, cx - hx, cx + hx)), float(np.clip(y, cy - hy, cy + hy))
 
     def move_object(self, name: str, x: float, y: float, theta: float) -> tuple[float, float, float]:
-        """Move an object; its centre is clamped onto the table and θ wrapped to (-π, π]. Returns the pose."""
+        """Move an object; its centre is clamped onto the table and θ wrapped to [-π, π). Returns the pose."""
         o = self.object(name)
         cx, cy = self._clamp_xy(_finite(x, f"{name}.x"), _finite(y, f"{name}.y"))
         o["pose"] = [cx, cy, wrap_angle(_finite(theta, f"{name}.theta"))]
