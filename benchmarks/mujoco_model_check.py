@@ -1,11 +1,17 @@
-"""Single straight pushes: the planner's quasistatic physics against MuJoCo (issue #7, model check).
+"""Single straight pushes: the planner's quasistatic physics against MuJoCo (issues #7 and #12, model check).
 
-For a box and a cylinder, pushed centrally and off-centre by the paddle for ``--length`` metres
-at the planner's push speed, compare the object's final displacement and rotation predicted by
-``planner.physics`` with what MuJoCo does when the same joint trajectory is executed open-loop
-(``planner.execution.mujoco``). Target: displacement error under 10% of the push length.
+Each case is one straight push along +x by the paddle at the planner's push speed, ``--length``
+metres long, planned by ``planner.physics`` and then executed open-loop in MuJoCo
+(``planner.execution.mujoco``) with the same joint trajectory. For every object the final
+displacement and rotation are compared; the worst object of a case is reported. Targets
+(issue #12): displacement error within 10% of the push length, rotation within 5°.
 
-Usage: ``.venv/bin/python benchmarks/mujoco_model_check.py [--length 0.08] [--slowdown 2]``
+Cases: central pushes (the paddle's face covers the object's face), pushes with only the paddle's
+edge on the object (2 cm off its centre line), the paddle turned by 30° so that its corner leads,
+a box pushing a second box (object–object contact), and both contact-normal models of the
+planner (``--normals footprint`` is the default physics; ``collision`` the one before issue #12).
+
+Usage: ``.venv/bin/python benchmarks/mujoco_model_check.py [--length 0.08] [--slowdown 2] [--normals footprint]``
 """
 
 from __future__ import annotations
@@ -13,6 +19,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -23,77 +30,90 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from _machine import describe  # noqa: E402
 
 import planner  # noqa: E402
-from planner import PlanResult, PlanState  # noqa: E402
+from planner import ContactNormals, MovableObject, ObjectGoal, PhysicsSettings, PlanResult, PlanState  # noqa: E402
 from planner.execution.mujoco import ExecutionSettings, execute_plan  # noqa: E402
-from planner.planning.propagation import Action, Propagator  # noqa: E402
-from planner.scene import MovableObject, ObjectGoal  # noqa: E402
+
+BOX, CAN = ("box", (0.08, 0.08, 0.15)), ("cylinder", (0.04, 0.15))
+
+
+@dataclass(frozen=True)
+class Case:
+    """A push: objects ``(shape, size, (x, y))`` in a row, the paddle's centre ``offset`` m off the
+    first object's centre line (+y), its face turned ``yaw`` rad from facing +x."""
+
+    label: str
+    objects: tuple
+    offset: float = 0.0
+    yaw: float = 0.0
+
 
 # The paddle's face is 14 cm wide: centred on an 8 cm box it covers the whole face (a stable push,
-# no turning). Offsets of 9 cm leave only the paddle's edge on the object, 2 cm off its centre line:
-# the box turns, the cylinder slides sideways.
+# no turning). Offsets of 9 cm leave only the paddle's edge on the object, 2 cm off its centre line.
 CASES = [
-    ("box, central", "box", (0.08, 0.08, 0.15), 0.0),
-    ("box, paddle edge 2 cm off", "box", (0.08, 0.08, 0.15), 0.09),
-    ("cylinder, central", "cylinder", (0.04, 0.15), 0.0),
-    ("cylinder, paddle edge 2 cm off", "cylinder", (0.04, 0.15), 0.09),
+    Case("box, central", ((*BOX, (0.50, 0.0)),)),
+    Case("box, paddle edge 2 cm off", ((*BOX, (0.50, 0.0)),), offset=0.09),
+    Case("box, paddle turned 30°", ((*BOX, (0.50, 0.0)),), offset=0.03, yaw=math.radians(30)),
+    Case("cylinder, central", ((*CAN, (0.50, 0.0)),)),
+    Case("cylinder, paddle edge 2 cm off", ((*CAN, (0.50, 0.0)),), offset=0.09),
+    Case("box pushing a box", ((*BOX, (0.50, 0.0)), (*BOX, (0.585, 0.01)))),
 ]
 
 
-def push_plan(shape: str, size: tuple, offset: float, length: float) -> tuple[PlanResult, np.ndarray]:
-    """A one-action plan: the paddle starts 1 cm behind the object and pushes along +x."""
+def push_plan(case: Case, length: float, settings: PhysicsSettings) -> PlanResult:
+    """A one-action plan: the paddle starts 1 cm behind the first object and pushes along +x."""
     base = planner.load_scene(ROOT / "tests" / "data" / "first_push.yaml")
-    obj_xy = np.array([0.50, 0.0])
-    obj = MovableObject(name="pushed", shape=shape, size=size, pose=(obj_xy[0], obj_xy[1], 0.0), mass=0.4, color="#2ca02c")
-    scene = planner.Scene(name="push", robot=base.robot, table=base.table, objects=(obj,),
-                          goal=ObjectGoal("pushed", (0.75, 0.3), 0.02))
-    propagator = Propagator(scene)
-    half = size[0] / 2 if shape == "box" else size[0]
-    start_xy = np.array([obj_xy[0] - half - 0.02 - 0.01, obj_xy[1] + offset])
-    q0, ok = propagator.place_hand(np.asarray(base.robot.start), start_xy)
-    # Turn the paddle to face +x: find the yaw by IK with the face normal along x.
-    robot = propagator.robot
-    for face in ((1, 0, 0), (-1, 0, 0)):  # the paddle is symmetric: either face may push
-        q_try, ok2 = robot.inverse_kinematics(robot.end_effector, (*start_xy, scene.push_plane_z), q0,
-                                              axes=[((1, 0, 0), (0, 0, 1)), ((0, 1, 0), face)], max_iterations=300,
-                                              tolerance=1e-6)
-        if ok2:
-            q0 = q_try
-            break
-    if not (ok and ok2):
-        raise RuntimeError("could not place the paddle behind the object")
-    scene = planner.Scene(name="push", robot=planner.RobotSpec(base.robot.model, None, base.robot.end_effector,
-                                                               base.robot.base, tuple(float(v) for v in q0)),
-                          table=base.table, objects=(obj,), goal=scene.goal)
-    propagator = Propagator(scene)
+    objects = tuple(MovableObject(name=f"pushed{i}", shape=shape, size=size, pose=(x, y, 0.0), mass=0.4, color="#2ca02c")
+                    for i, (shape, size, (x, y)) in enumerate(case.objects))
+    goal = ObjectGoal("pushed0", (0.75, 0.3), 0.02)
+    scene = planner.Scene(name="push", robot=base.robot, table=base.table, objects=objects, goal=goal)
+    first_shape, first_size, first_xy = case.objects[0]
+    half = first_size[0] / 2 if first_shape == "box" else first_size[0]
+    # The paddle's half thickness is 2 cm; turned, its leading corner reaches further forward.
+    reach = 0.02 * math.cos(case.yaw) + 0.07 * math.sin(abs(case.yaw))
+    start = np.array([first_xy[0] - half - reach - 0.01, first_xy[1] + case.offset])
+    problem = planner.PlanningProblem(scene, planner.PlannerSettings(physics=settings))
+    q0, ok = problem.propagator.place_paddle(np.asarray(base.robot.start), start,
+                                             (math.cos(case.yaw), math.sin(case.yaw)))
+    if not ok:
+        raise RuntimeError(f"{case.label}: could not place the paddle behind the object")
+    robot = planner.RobotSpec(base.robot.model, None, base.robot.end_effector, base.robot.base, tuple(map(float, q0)))
+    problem = planner.PlanningProblem(planner.Scene(name="push", robot=robot, table=base.table, objects=objects, goal=goal),
+                                      planner.PlannerSettings(physics=settings))
     speed = 0.1
-    action = Action((speed, 0.0), 0.0, (length + 0.01) / speed, tuple([0.0] * robot.nq))
-    prop = propagator.propagate(q0, scene.start_poses(), action)
-    states = [PlanState(0.0, q0, scene.start_poses(), ())]
+    action = planner.Action((speed, 0.0), 0.0, (length + 0.01) / speed, (0.0,) * len(q0))
+    prop = problem.propagator.propagate(q0, problem.start.poses, action)
+    states = [PlanState(0.0, q0, problem.start.poses, ())]
     for s in prop.steps:
-        states.append(PlanState(states[-1].t + propagator.dt, s.q, s.poses, s.contacts))
-    return PlanResult(True, planner.StopReason.SOLVED, 0.0, "pc_rrt", 0, scene, states), obj_xy
+        states.append(PlanState(states[-1].t + problem.propagator.dt, s.q, s.poses, s.contacts))
+    return PlanResult(True, planner.StopReason.SOLVED, 0.0, "pc_rrt", 0, problem.scene, states,
+                      settings=problem.settings)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--length", type=float, default=0.08)
     parser.add_argument("--slowdown", type=float, default=2.0)
+    parser.add_argument("--normals", choices=[c.value for c in ContactNormals], default=ContactNormals.FOOTPRINT.value)
     args = parser.parse_args()
+    settings = PhysicsSettings(contact_normals=ContactNormals(args.normals))
     print(describe())
     print(f"push length {args.length * 100:.0f} cm at {0.1 / args.slowdown * 100:.0f} cm/s in MuJoCo "
-          f"(planner: 10 cm/s quasistatic); object 0.4 kg, mu table 0.4, mu paddle 0.3")
-    print(f"{'case':28s} {'planner dx, dy (cm)':>20s} {'rot (deg)':>9s} {'MuJoCo dx, dy (cm)':>20s} {'rot (deg)':>9s} "
+          f"(planner: 10 cm/s quasistatic, contact normals: {args.normals}); objects 0.4 kg, mu table 0.4, mu paddle 0.3")
+    print(f"{'case':32s} {'planner dx, dy (cm)':>20s} {'rot (deg)':>9s} {'MuJoCo dx, dy (cm)':>20s} {'rot (deg)':>9s} "
           f"{'disp. err / length':>18s} {'rot err (deg)':>13s}")
-    for label, shape, size, offset in CASES:
-        plan, xy0 = push_plan(shape, size, offset, args.length)
-        predicted = plan.states[-1].poses[0]
-        r = execute_plan(plan, settings=ExecutionSettings(slowdown=args.slowdown))
-        got = r.final_poses[0]
-        err = np.linalg.norm(got[:2] - predicted[:2]) / args.length
-        rot_err = math.degrees(abs(math.atan2(math.sin(got[2] - predicted[2]), math.cos(got[2] - predicted[2]))))
-        print(f"{label:28s} {100 * (predicted[0] - xy0[0]):9.2f} {100 * (predicted[1] - xy0[1]):9.2f} "
-              f"{math.degrees(predicted[2]):9.2f} {100 * (got[0] - xy0[0]):9.2f} {100 * (got[1] - xy0[1]):9.2f} "
-              f"{math.degrees(got[2]):9.2f} {100 * err:17.1f}% {rot_err:13.2f}")
+    worst_disp = worst_rot = 0.0
+    for case in CASES:
+        plan = push_plan(case, args.length, settings)
+        start, predicted = plan.states[0].poses, plan.states[-1].poses
+        got = execute_plan(plan, settings=ExecutionSettings(slowdown=args.slowdown)).final_poses
+        errors = np.linalg.norm(got[:, :2] - predicted[:, :2], axis=1) / args.length
+        rot_errors = np.degrees(np.abs([planner.wrap_angle(float(a - b)) for a, b in zip(got[:, 2], predicted[:, 2])]))
+        i = int(np.argmax(errors + rot_errors / 50.0))  # the worse object of the case
+        worst_disp, worst_rot = max(worst_disp, float(errors.max())), max(worst_rot, float(rot_errors.max()))
+        print(f"{case.label:32s} {100 * (predicted[i, 0] - start[i, 0]):9.2f} {100 * (predicted[i, 1] - start[i, 1]):9.2f} "
+              f"{math.degrees(predicted[i, 2]):9.2f} {100 * (got[i, 0] - start[i, 0]):9.2f} {100 * (got[i, 1] - start[i, 1]):9.2f} "
+              f"{math.degrees(got[i, 2]):9.2f} {100 * errors[i]:17.1f}% {rot_errors[i]:13.2f}")
+    print(f"worst: displacement error {100 * worst_disp:.1f}% of the push (target 10%), rotation {worst_rot:.1f}° (target 5°)")
 
 
 if __name__ == "__main__":

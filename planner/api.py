@@ -42,7 +42,8 @@ def _problem(scene: Scene | PlanningProblem, algorithm: str, settings: PlannerSe
     if not isinstance(scene, PlanningProblem):
         return PlanningProblem(scene, settings or PlannerSettings(), static_objects=info.static_objects)
     if settings is not None and settings != scene.settings:
-        raise RearrangementError("settings: give them when building the PlanningProblem, not again here")
+        raise RearrangementError("settings: they differ from the PlanningProblem's (a plan replays under the settings "
+                                 "it was made with): build the problem with them")
     if scene.static_objects != info.static_objects:
         raise RearrangementError(f"this PlanningProblem was built for another search than {algorithm}'s "
                                  f"(static_objects={scene.static_objects})")
@@ -98,14 +99,15 @@ def shortcut(scene: Scene | PlanningProblem, plan_result: PlanResult, *, time_bu
              progress: Callable[[ShortcutProgress], None] | None = None, cancel: Cancel | None = None) -> PlanResult:
     """Shortcut a successful plan (Sec. IV) for ``time_budget`` seconds (at most ``max_attempts`` tries); return the new plan.
 
-    A plan that did not succeed, or is too short to shortcut, is returned as it is.
+    A plan that did not succeed, or is too short to shortcut, is returned as it is. It is shortcut
+    under the settings it was made with (``plan_result.settings``) unless ``settings`` are given.
 
     Raises:
         RearrangementError: a budget that is not positive, or a plan whose planner's plans do not
             replay through the physics (DARRT's rigid pushes).
     """
     budget = Budget(time_budget, max_attempts)
-    problem = _problem(scene, plan_result.algorithm, settings, replaying=True)
+    problem = _problem(scene, plan_result.algorithm, settings or plan_result.settings, replaying=True)
     return shortcut_plan(problem, replace(plan_result, scene=problem.scene), budget, seed=seed, progress=progress,
                          cancel=cancel)
 
@@ -114,8 +116,10 @@ def replay(scene: Scene | PlanningProblem, plan_result: PlanResult, settings: Pl
            ) -> list[PlanState]:
     """Forward-propagate a plan's actions from its start; return the states (one per physics step).
 
+    Under the settings the plan was made with (``plan_result.settings``) unless ``settings`` are given.
+
     Raises:
         RearrangementError: a plan whose planner's plans do not replay through the physics.
     """
-    problem = _problem(scene, plan_result.algorithm, settings, replaying=True)
+    problem = _problem(scene, plan_result.algorithm, settings or plan_result.settings, replaying=True)
     return replay_plan(problem, replace(plan_result, scene=problem.scene))

@@ -33,10 +33,12 @@ from .scene.shapes import load_mesh
 from .util import StrEnum
 
 __all__ = ["CollisionSettings", "ContactKind", "ViolationKind", "Contact", "Violation", "CollisionWorld",
-           "DEFAULT_PENETRATION_TOLERANCE"]
+           "DEFAULT_PENETRATION_TOLERANCE", "TOUCHING_DEPTH"]
 
 DEFAULT_PENETRATION_TOLERANCE = 1e-3
 """Largest penetration depth (m) still counted as contact rather than collision."""
+TOUCHING_DEPTH = 1e-5
+"""An overlap this shallow (m) counts as touching: :meth:`CollisionWorld.query` can give its whole patch."""
 
 
 @dataclass(frozen=True)
@@ -577,11 +579,16 @@ class CollisionWorld:
         return out or [Contact(kind, a, b, (p1 + p2) / 2, n, -float(d))]
 
     def query(self, q: Sequence[float], poses: Sequence[Sequence[float]], *, margin: float,
-              kinds: Sequence[ContactKind]) -> tuple[list[Contact], list[Violation]]:
+              kinds: Sequence[ContactKind], touching_patches: bool = False) -> tuple[list[Contact], list[Violation]]:
         """Return ``(contacts, violations)`` of a state in one pass: what a physics step needs.
 
         ``contacts`` as :meth:`contacts` for the given ``kinds`` and ``margin``; ``violations``
         as :meth:`violations` (all of them). One forward kinematics, one broad phase.
+
+        ``touching_patches``: a pair that overlaps by no more than :data:`TOUCHING_DEPTH` gets its
+        whole contact patch (as a pair within the margin does) instead of the collision library's
+        points, of which there is often one: two boxes face to face then touch at a corner only,
+        and the one pushed turns.
         """
         q, poses = self._checked(q, poses)
         robot = self.robot
@@ -605,7 +612,9 @@ class CollisionWorld:
                 if depth > self._tol and kind not in _OBJECT_ONLY:
                     key = (kind, a, b)
                     deepest[key] = max(deepest.get(key, 0.0), float(depth))
-                if wanted:
+                if wanted and touching_patches and depth <= TOUCHING_DEPTH and margin > 0:
+                    out.extend(self._near_contacts(kind, a, b, o1, o2, margin, request))
+                elif wanted:
                     out += [Contact(kind, a, b, np.array(c.pos, dtype=float), np.array(c.normal, dtype=float),
                                     float(c.penetration_depth)) for c in result.contacts]
             elif wanted and margin > 0:

@@ -43,8 +43,8 @@ def test_every_shipped_scene_compiles_with_one_free_body_per_object(name: str) -
 def test_objects_rest_still_when_nothing_touches_them() -> None:
     scene = planner.load_scene(ROOT / "scenes" / "seven_objects.yaml")
     q = np.asarray(scene.robot.start)
-    plan = PlanResult(True, "", 0.0, "pc_rrt", 0, scene, [PlanState(0.0, q, scene.start_poses(), ()),
-                                                            PlanState(1.0, q, scene.start_poses(), ())], [], {})
+    plan = PlanResult(True, planner.StopReason.SOLVED, 0.0, "pc_rrt", 0, scene,
+                      [PlanState(0.0, q, scene.start_poses(), ()), PlanState(1.0, q, scene.start_poses(), ())])
     r = execute_plan(plan, settings=ExecutionSettings(settle=1.0))
     assert max(e[0] for e in r.object_errors.values()) < 1e-3
     assert max(e[1] for e in r.object_errors.values()) < 1e-2
@@ -54,8 +54,9 @@ def test_objects_rest_still_when_nothing_touches_them() -> None:
 def test_a_central_push_moves_the_box_as_the_planner_predicts() -> None:
     import mujoco_model_check as mc
 
-    plan, xy0 = mc.push_plan("box", (0.08, 0.08, 0.15), 0.0, 0.08)
-    predicted = plan.states[-1].poses[0]
+    plan = mc.push_plan(mc.CASES[0], 0.08, planner.PhysicsSettings())
+    assert mc.CASES[0].label == "box, central"
+    xy0, predicted = plan.states[0].poses[0], plan.states[-1].poses[0]
     assert predicted[0] - xy0[0] == pytest.approx(0.08, abs=0.005)       # the planner pushes it 8 cm
     r = execute_plan(plan)
     got = r.final_poses[0]

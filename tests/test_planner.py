@@ -256,8 +256,8 @@ V1 = Path(__file__).resolve().parent / "data" / "plans_v1"
 
 
 @pytest.mark.parametrize("name", ["first_push.shortcut.json", "first_push.ompl_rrt.json"])
-def test_plan_files_written_before_still_load_and_save_to_the_same_bytes(name, tmp_path):
-    # Written by the code of 22d88e1 (before PlanStats, StopReason and SearchTree), with plan_time set to 0.
+def test_plan_files_written_before_still_load_replay_and_keep_their_content(name, tmp_path):
+    # Written by the code of 22d88e1 (before PlanStats, StopReason, SearchTree and recorded settings), plan_time 0.
     old = V1 / name
     plan = planner.load_plan(old)
     assert plan.success and plan.reason == StopReason.SOLVED and plan.stats.iterations > 0
@@ -265,10 +265,17 @@ def test_plan_files_written_before_still_load_and_save_to_the_same_bytes(name, t
         assert plan.stats.shortcut is not None and plan.stats.shortcut.attempts == 40
     else:
         assert plan.stats.planner["ompl_status"] == "Exact solution" and plan.stats.shortcut is None
-    again = planner.save_plan(plan, tmp_path / name)
-    assert again.read_bytes() == old.read_bytes()
+    # No settings recorded: the physics of then (the collision library's normals), under which it replays bit for bit.
+    assert plan.settings == planner.LEGACY_SETTINGS
     states = planner.replay(plan.scene, plan)
+    assert len(states) == len(plan.states)
     assert all(np.array_equal(a.q, b.q) and np.array_equal(a.poses, b.poses) for a, b in zip(states, plan.states))
+    # Saved again, everything it held is byte for byte the same, and the settings are now recorded.
+    again = json.loads(planner.save_plan(plan, tmp_path / name).read_text())
+    recorded = again.pop("settings")
+    assert json.dumps(again, indent=1) == old.read_text()
+    assert recorded["physics"]["contact_normals"] == "collision"
+    assert planner.load_plan(tmp_path / name).settings == plan.settings
 
 
 def test_free_text_reasons_of_old_files_are_kept_as_detail(tmp_path):

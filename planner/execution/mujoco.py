@@ -212,6 +212,18 @@ def _support_points(obj, settings: ExecutionSettings) -> np.ndarray:
     return np.array([shrink(p) for p in fp[::step]])
 
 
+def _matched_support(obj, points: np.ndarray) -> np.ndarray:
+    """The support points moved radially about the centre of pressure so that their mean distance
+    from it is the planner's ``c`` (a 5 × 5 grid on an 8 cm box has c 10% above the continuous
+    uniform pressure's): MuJoCo's object then resists turning exactly as the planner's does."""
+    from ..physics import LimitSurface
+
+    ls = LimitSurface.for_object(obj)
+    centre = np.asarray(ls.centre, dtype=float)
+    mean = float(np.linalg.norm(points - centre, axis=1).mean())
+    return centre + (points - centre) * (ls.c / mean) if mean > 1e-9 else points
+
+
 def _grid_support(obj, settings: ExecutionSettings) -> np.ndarray:
     g = obj.geometry()
     fp = np.asarray(g.footprint, dtype=float)
@@ -252,7 +264,7 @@ def _object_xml(scene: Scene, index: int, pose: np.ndarray, mass_scale: float, f
         shape = f'<geom name="{o.name}" type="mesh" mesh="mesh_{o.name}" rgba="{r}" {solid}/>'
         ext = np.asarray(g.half_extents) * 2
         inertia = (mass / 12 * (ext[1]**2 + ext[2]**2), mass / 12 * (ext[0]**2 + ext[2]**2), mass / 12 * (ext[0]**2 + ext[1]**2))
-    pts = _grid_support(o, settings) if o.pressure == "uniform" else _support_points(o, settings)
+    pts = _matched_support(o, _grid_support(o, settings) if o.pressure == "uniform" else _support_points(o, settings))
     support = "\n".join(f'<geom name="{o.name}_support{k}" type="sphere" size="{gcol:.9g}" pos="{p[0]:.9g} {p[1]:.9g} {gcol:.9g}" '
                         f'contype="0" conaffinity="{_SUPPORT}" friction="{mu:.9g} 0.005 0.0001" mass="0" rgba="0.2 0.2 0.2 1"/>'
                         for k, p in enumerate(pts))

@@ -9,7 +9,8 @@
 
 from .lcp import LCPFailure, solve_lcp
 from .limit_surface import GRAVITY, LimitSurface, polygon_mean_distance
-from .pushing import PhysicsSettings, PushingModel, StepResult
+from ..scene.footprint import Feature, Footprint, FootprintError
+from .pushing import ContactNormals, PhysicsSettings, PushingModel, StepResult
 from .quasistatic import Contact, Jammed, PlanarContact, motion_cone_twist, object_twist, object_twist_and_forces, solve_quasistatic
 
 __all__ = [
@@ -26,6 +27,10 @@ __all__ = [
     "solve_lcp",
     "LCPFailure",
     "PhysicsSettings",
+    "ContactNormals",
+    "Footprint",
+    "FootprintError",
+    "Feature",
     "PushingModel",
     "StepResult",
 ]

@@ -28,10 +28,25 @@ import pinocchio as pin
 
 from ..collision import DEFAULT_PENETRATION_TOLERANCE, CollisionSettings, CollisionWorld, ContactKind
 from ..scene import Scene
+from ..util import StrEnum
+from ..scene.footprint import Footprint
 from .limit_surface import GRAVITY, LimitSurface
 from .quasistatic import Jammed, PlanarContact, solve_quasistatic
 
-__all__ = ["PhysicsSettings", "PushingModel", "StepResult"]
+__all__ = ["ContactNormals", "PhysicsSettings", "PushingModel", "StepResult"]
+
+
+class ContactNormals(StrEnum):
+    """Where a planar contact's normal comes from."""
+
+    FOOTPRINT = "footprint"
+    """The object's footprint: a box's face normal, radial on a cylinder, a convex footprint's edge
+    normal; at a corner, the collision normal clamped into the corner's cone
+    (:mod:`planner.scene.footprint`). Pairs that touch give their whole contact patch."""
+    COLLISION = "collision"
+    """The collision library's 3-D normals projected into the plane, and its contact points (before
+    issue #12: off by up to 23° at a paddle's edge on a cylinder; two boxes touching face to face
+    met at one corner). Plans made before record no setting and replay with it."""
 
 
 @dataclass(frozen=True)
@@ -52,6 +67,7 @@ class PhysicsSettings:
         contact_margin: pairs this far apart (m) enter the step with their gap; ``None``
             gives twice ``step_length``, so a contact that closes within a step is seen.
         gravity: m/s², for the objects' friction forces ``μ m g``.
+        contact_normals: where planar contact normals come from (:class:`ContactNormals`).
     """
 
     step_length: float = 0.005
@@ -61,6 +77,7 @@ class PhysicsSettings:
     max_push_angle: float = math.radians(60.0)
     contact_margin: float | None = None
     gravity: float = GRAVITY
+    contact_normals: ContactNormals = ContactNormals.FOOTPRINT
 
     @property
     def margin(self) -> float:
@@ -130,6 +147,8 @@ class PushingModel:
         self._data_new = model.createData()
         self._frame_of_link = {name: model.getFrameId(name) for name in set(world.link_geometry_names)}
         self._sin_max = math.sin(settings.max_push_angle)
+        self._footprints = [Footprint.of(o.shape, o.geometry().footprint, o.size[0] if o.shape == "cylinder" else 0.0)
+                            for o in scene.objects] if settings.contact_normals == ContactNormals.FOOTPRINT else None
 
     # ------------------------------------------------------------------ helpers
     def centres_of_pressure(self, poses: np.ndarray) -> np.ndarray:
@@ -139,11 +158,19 @@ class PushingModel:
         return poses[:, :2] + np.column_stack([c * self._cop[:, 0] - s * self._cop[:, 1],
                                                s * self._cop[:, 0] + c * self._cop[:, 1]])
 
+    def planar_contacts(self, q: np.ndarray, q_new: np.ndarray, poses: np.ndarray) -> list[PlanarContact]:
+        """The planar contacts an arm step ``q → q_new`` acts on, with the objects at ``poses`` (for inspection).
+
+        Empty when there are none, or when the step is invalid before anything moves.
+        """
+        return self._planar_contacts(np.asarray(q, float), np.asarray(q_new, float), np.asarray(poses, float))[0]
+
     def _planar_contacts(self, q: np.ndarray, q_new: np.ndarray, poses: np.ndarray):
         """Contacts of the step, projected into the plane; or the reason the step is invalid."""
         settings = self.settings
         kinds = _KINDS_COUPLED if settings.object_contact else _KINDS_PAPER
-        raw, violations = self.world.query(q_new, poses, margin=settings.margin, kinds=kinds)
+        raw, violations = self.world.query(q_new, poses, margin=settings.margin, kinds=kinds,
+                                           touching_patches=settings.contact_normals == ContactNormals.FOOTPRINT)
         # The arm's own problems (table, obstacles, itself, joint limits) do not depend on how
         # the objects move: they end the step now. Links in objects are what pushing resolves.
         final = [v for v in violations if v.kind != ContactKind.LINK_OBJECT]
@@ -200,6 +227,8 @@ class PushingModel:
             if norm < 1e-9:
                 continue
             nx, ny = nx / norm, ny / norm
+            if self._footprints is not None:
+                nx, ny = self._footprint_normal(a, b, px, py, nx, ny, -gap, poses)
             if tangential_only:
                 along = -ny * mx + nx * my  # keep only the tangential part of the motion
                 mx, my = -ny * along, nx * along
@@ -212,6 +241,32 @@ class PushingModel:
             seen[key] = len(contacts)
             contacts.append(PlanarContact(a, b, np.array((px, py)), np.array((nx, ny)), mu, np.array((mx, my)), gap))
         return contacts, sorted(touching), None, violations
+
+    def _footprint_normal(self, a: int, b: int, px: float, py: float, nx: float, ny: float, depth: float,
+                          poses: np.ndarray) -> tuple[float, float]:
+        """The planar normal from ``a`` into object ``b`` at world point (px, py), from the footprints.
+
+        ``a`` is a pusher (-1: a link or an obstacle: only ``b``'s footprint counts) or another
+        object (then the feature with one normal wins: an edge over a circle over a corner).
+        ``(nx, ny)`` is the collision normal, kept at corners; ``depth`` the overlap (m).
+        """
+        n_b, feature_b = self._local_normal(b, px, py, nx, ny, depth, poses)
+        if a < 0:
+            return n_b
+        n_a, feature_a = self._local_normal(a, px, py, -nx, -ny, depth, poses)
+        if feature_a.rank > feature_b.rank:
+            return -n_a[0], -n_a[1]
+        return n_b
+
+    def _local_normal(self, i: int, px: float, py: float, nx: float, ny: float, depth: float, poses: np.ndarray):
+        """Object i's inward footprint normal at a world point, in world axes, and the feature it is on."""
+        x, y, th = poses[i]
+        c, s = math.cos(th), math.sin(th)
+        dx, dy = px - x, py - y
+        p_local = (c * dx + s * dy, -s * dx + c * dy)
+        hint_local = (c * nx + s * ny, -s * nx + c * ny)
+        lx, ly, feature = self._footprints[i].normal(p_local, hint_local, depth)  # type: ignore[index]
+        return (c * lx - s * ly, s * lx + c * ly), feature
 
     # ------------------------------------------------------------------ the step
     def step(self, q: np.ndarray, q_new: np.ndarray, poses: np.ndarray) -> StepResult:

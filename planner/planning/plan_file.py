@@ -4,7 +4,9 @@ Fields: ``format``, ``scene`` (the whole scene, as in a scene file; paths relati
 file), ``algorithm``, ``seed``, ``success``, ``plan_time``, ``joint_names``, ``object_names``,
 ``states`` (one per physics step: ``{t, q, objects: [[x, y, θ], …], contacts: [[link, object], …]}``),
 ``actions`` (``{velocity, yaw_rate, duration, nullspace, start, end}``: the state indices each
-action spans) and ``stats``. Floats are written with full precision (``repr``), so a loaded plan
+action spans), ``stats`` and ``settings`` (the planner settings, physics included, that the plan
+was made with: it replays and is shortcut under them; a file without them was written before
+they were recorded and replays under :data:`~.problem.LEGACY_SETTINGS`). Floats are written with full precision (``repr``), so a loaded plan
 replays to the last bit. Saving is atomic; loading rejects a malformed file with one line.
 """
 
@@ -21,6 +23,7 @@ from ..errors import RearrangementError
 from ..scene import Scene, joint_names, scene_from_dict, scene_to_dict
 from ..util import atomic_write_text
 from .propagation import Action
+from .problem import LEGACY_SETTINGS, settings_from_dict, settings_to_dict
 from .types import PlanAction, PlanResult, PlanState, PlanStats, StopReason
 
 __all__ = ["PLAN_FORMAT", "PlanFileError", "save_plan", "load_plan", "plan_to_dict", "plan_from_dict"]
@@ -48,6 +51,7 @@ def plan_to_dict(plan: PlanResult, base_dir: str | Path | None = None) -> dict:
                     "contacts": [list(c) for c in s.contacts]} for s in plan.states],
         "actions": [dict(a.action.to_dict(), start=a.start, end=a.end) for a in plan.actions],
         "stats": {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in plan.stats.to_dict().items()},
+        **({"settings": settings_to_dict(plan.settings)} if plan.settings is not None else {}),
     }
 
 
@@ -128,8 +132,15 @@ def plan_from_dict(data: Any, path: Path) -> PlanResult:
     text = str(data.get("reason", ""))
     known = {r.value: r for r in StopReason}
     reason, detail = (known[text], "") if text in known else (StopReason.NO_SOLUTION, text)
+    if "settings" in data:
+        try:
+            settings = settings_from_dict(data["settings"])
+        except (ValueError, TypeError) as exc:
+            raise _fail(path, "settings", str(exc).removeprefix("settings")) from None
+    else:  # written before plan files recorded their settings: the physics of then
+        settings = LEGACY_SETTINGS
     return PlanResult(bool(data["success"]), reason, float(data.get("plan_time", 0.0)), str(data["algorithm"]),
-                      data.get("seed"), scene, states, actions, PlanStats.from_dict(stats), None, detail)
+                      data.get("seed"), scene, states, actions, PlanStats.from_dict(stats), None, detail, settings)
 
 
 def load_plan(path: str | Path) -> PlanResult:

@@ -15,20 +15,22 @@ object made a static obstacle). Nothing else builds these from a scene.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, fields, replace
+from typing import Any
 
 import numpy as np
 
 from ..collision import CollisionSettings, CollisionWorld
 from ..errors import InvalidStateError
-from ..physics import PhysicsSettings, PushingModel
+from ..physics import ContactNormals, PhysicsSettings, PushingModel
 from ..scene import ObjectGoal, Obstacle, RobotGoal, Scene
 from .analysis import PathMetrics, path_metrics
 from .metric import Metric
 from .propagation import ActionBounds, Propagator
 from .types import PlanState, State
 
-__all__ = ["PlannerSettings", "PlanningProblem", "static_scene"]
+__all__ = ["PlannerSettings", "PlanningProblem", "static_scene", "settings_to_dict", "settings_from_dict",
+           "LEGACY_SETTINGS"]
 
 
 @dataclass(frozen=True)
@@ -58,6 +60,55 @@ class PlannerSettings:
     physics: PhysicsSettings = PhysicsSettings()
     max_sample_attempts: int = 1000
     progress_interval: float = 0.4
+
+
+LEGACY_SETTINGS = PlannerSettings(physics=PhysicsSettings(contact_normals=ContactNormals.COLLISION))
+"""The settings of plans whose file records none: written before issue #12, with the collision
+library's contact normals and every other setting at its default then (the defaults now)."""
+
+
+def settings_to_dict(settings: PlannerSettings) -> dict[str, Any]:
+    """The settings as plain values (plan files record them, so a plan replays under its own physics)."""
+    return asdict(settings)
+
+
+def settings_from_dict(data: Any, where: str = "settings") -> PlannerSettings:
+    """The settings of :func:`settings_to_dict`'s values; keys left out take their defaults.
+
+    Raises:
+        ValueError: ``where.key: ...`` for an unknown key or a value of the wrong kind.
+    """
+
+    def build(cls, raw: Any, at: str):
+        if not isinstance(raw, dict):
+            raise ValueError(f"{at}: needs a mapping of settings, got {raw!r}")
+        known = {f.name: f for f in fields(cls)}
+        values: dict[str, Any] = {}
+        for key, value in raw.items():
+            if key not in known:
+                raise ValueError(f"{at}.{key}: unknown setting (known: {', '.join(known)})")
+            default = getattr(cls(), key)
+            if isinstance(default, (ActionBounds, PhysicsSettings)):
+                values[key] = build(type(default), value, f"{at}.{key}")
+            elif isinstance(default, ContactNormals):
+                try:
+                    values[key] = ContactNormals(value)
+                except ValueError:
+                    raise ValueError(f"{at}.{key}: needs one of {', '.join(c.value for c in ContactNormals)}, "
+                                     f"got {value!r}") from None
+            elif isinstance(default, tuple):
+                values[key] = tuple(float(v) for v in value)
+            elif isinstance(default, bool) or default is None:
+                values[key] = value
+            elif isinstance(default, (int, float)):
+                if not isinstance(value, (int, float)) or isinstance(value, bool):
+                    raise ValueError(f"{at}.{key}: needs a number, got {value!r}")
+                values[key] = type(default)(value)
+            else:
+                values[key] = value
+        return cls(**values)
+
+    return build(PlannerSettings, data, where)
 
 
 def static_scene(scene: Scene) -> Scene:

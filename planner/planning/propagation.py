@@ -107,13 +107,15 @@ class Propagator:
     """Applies actions on the push plane through the pushing physics (Alg. 2)."""
 
     def __init__(self, scene: Scene, model: PushingModel | None = None, *, up_axis: tuple[float, float, float] = (1.0, 0.0, 0.0),
-                 projection_tolerance: float = 1e-4, settings: PhysicsSettings = PhysicsSettings()) -> None:
+                 face_axis: tuple[float, float, float] = (0.0, 1.0, 0.0), projection_tolerance: float = 1e-4,
+                 settings: PhysicsSettings = PhysicsSettings()) -> None:
         self.scene = scene
         self.model = model if model is not None else PushingModel(scene, settings=settings)
         self.settings = self.model.settings
         self.robot = self.model.robot
         self.plane_z = scene.push_plane_z
         self.up_axis = np.asarray(up_axis, dtype=float)
+        self.face_axis = np.asarray(face_axis, dtype=float)
         self.tolerance = float(projection_tolerance)
         self.dt = self.settings.step_duration
         self._data = self.robot.model.createData()
@@ -178,6 +180,28 @@ class Propagator:
                 return q, False
             q = q_next
         return q, True
+
+    def place_paddle(self, q: np.ndarray, target_xy: np.ndarray, direction: np.ndarray) -> tuple[np.ndarray, bool]:
+        """Return ``(q', ok)``: the hand at ``target_xy`` on the push plane, paddle upright, its face towards ``direction``.
+
+        ``direction`` (2,) is a world direction on the table (a push direction); the paddle pushes
+        with either face (its local ``face_axis`` is its thin axis), whichever is reachable from
+        ``q``. Walks the hand there first (:meth:`place_hand`), then turns it by damped least squares.
+        """
+        q, ok = self.place_hand(q, target_xy)
+        if not ok:
+            return q, False
+        d = np.asarray(direction, dtype=float)
+        d = d / np.linalg.norm(d)
+        target = (float(target_xy[0]), float(target_xy[1]), self.plane_z)
+        robot = self.robot
+        for sign in (1.0, -1.0):
+            face = tuple(float(sign * v) for v in d) + (0.0,)
+            q_turned, ok = robot.inverse_kinematics(robot.end_effector, target, q, axes=[(tuple(self.up_axis), (0, 0, 1)),
+                                                    (tuple(self.face_axis), face)], max_iterations=300, tolerance=1e-6)
+            if ok:
+                return q_turned, True
+        return q, False
 
     # ------------------------------------------------------------------ actions
     def sample_action(self, rng: np.random.Generator, bounds: ActionBounds) -> Action:

@@ -135,4 +135,4 @@ class Search(Run):
                           self.physics_steps, metrics.path_length_joint, metrics.path_length_hand,
                           metrics.object_displacement, self.sample_failures, dict(planner_stats))
         return PlanResult(reason == StopReason.SOLVED, reason, plan_time, self.algorithm, self.seed, problem.scene,
-                          states, list(actions or []), stats, tree, detail)
+                          states, list(actions or []), stats, tree, detail, problem.settings)

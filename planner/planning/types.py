@@ -16,6 +16,7 @@ from ..util import StrEnum
 
 if TYPE_CHECKING:
     from ..scene import Scene
+    from .problem import PlannerSettings
     from .propagation import Action
 
 __all__ = ["State", "PlanState", "PlanAction", "PlanResult", "PlanStats", "ShortcutStats", "SearchTree", "Progress",
@@ -182,6 +183,8 @@ class PlanResult:
         stats: counters and path lengths.
         tree: the search tree, for drawing (None once dropped, and for planners without one).
         detail: what a :attr:`StopReason.NO_SOLUTION` means in this case.
+        settings: the settings it was planned with (its physics above all: a plan replays and is
+            shortcut under them); None for a result built by hand.
     """
 
     success: bool
@@ -195,6 +198,7 @@ class PlanResult:
     stats: PlanStats = field(default_factory=PlanStats)
     tree: SearchTree | None = None
     detail: str = ""
+    settings: PlannerSettings | None = None
 
     def why(self) -> str:
         """Why it was not solved, for people (the detail, else the reason's phrase)."""

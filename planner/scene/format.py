@@ -48,6 +48,7 @@ from ..errors import RobotModelError, SceneError
 from ..resources import robots_dir, shipped_robot_names
 from ..util import atomic_write_text
 from .robot import Robot, RobotDescription, load_robot_description
+from .footprint import Footprint, FootprintError
 from .shapes import MeshLoadError, ShapeGeometry, shape_geometry
 
 __all__ = [
@@ -466,6 +467,10 @@ def scene_from_dict(data: Any, *, source: str | Path | None = None, base_dir: st
         where = f"objects[{i}]"
         o, oname = _named_item(r, item, where, _OBJECT_KEYS, seen)
         shape, size, mesh, scale, geometry = _parse_shape(r, o, where, base)
+        try:  # a pushed object needs a footprint with a normal everywhere on its outline
+            Footprint.of(shape, geometry.footprint, size[0] if shape == "cylinder" else 0.0)  # type: ignore[index]
+        except FootprintError as exc:
+            raise r.fail(f"{where}.{'mesh' if shape == 'mesh' else 'size'}", f"cannot be pushed: {exc}") from None
         pose = r.vector(o["pose"], f"{where}.pose", 3, "needs 3 numbers [x, y, theta]")
         outline = _footprint_world(geometry, pose)
         if not np.all(table.contains(outline)):
