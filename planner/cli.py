@@ -369,7 +369,8 @@ def _cmd_execute(args: argparse.Namespace) -> int:
         worst = max(t.object_errors.items(), key=lambda kv: kv[1][0])
         print(f"trial {i + 1}: {'reached the goal' if t.success else 'MISSED the goal'}"
               f"{'' if t.success else f' by {t.goal_distance * 100:.1f} cm'}; largest object error {worst[1][0] * 100:.1f} cm "
-              f"({worst[0]}); arm tracking error {t.max_tracking_error:.4f} rad")
+              f"({worst[0]}); arm tracking error median {t.median_tracking_error:.4f} rad, "
+              f"max {t.max_tracking_error:.4f} rad")
     ok = sum(t.success for t in trials)
     print(f"{ok} of {len(trials)} trials reached the goal open-loop in MuJoCo")
     if args.out is not None:

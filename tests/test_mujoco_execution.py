@@ -105,6 +105,9 @@ def test_execute_command_exit_codes_and_report(run_cli, tmp_path: Path) -> None:
     report = json.loads((tmp_path / "report.json").read_text())
     assert len(report["trials"]) == 2
     assert out.returncode == (0 if report["successes"] == 2 else 1)
+    for t in report["trials"]:  # the arm's tracking error: median and maximum over the run
+        assert 0 <= t["median_tracking_error"] <= t["max_tracking_error"] < 0.05
+    assert "arm tracking error median" in out.stdout and "max" in out.stdout
     bad = tmp_path / "old.json"
     bad.write_text(json.dumps({"format": "rearrangement-plan/0"}))
     out = run_cli("execute", bad)

@@ -107,7 +107,8 @@ class TrialResult:
     success: bool
     goal_distance: float                      # m from the goal region's edge (0 inside)
     object_errors: dict[str, tuple[float, float]] = field(default_factory=dict)   # name → (position m, heading rad)
-    max_tracking_error: float = 0.0           # rad, largest |q - q_planned| over the run
+    max_tracking_error: float = 0.0           # rad, largest |q - q_planned| over the run (any joint, any time)
+    median_tracking_error: float = 0.0        # rad, the median over the run of the largest joint error at each step
     perturbation: dict = field(default_factory=dict)
     final_poses: np.ndarray | None = None     # (M, 3) in the world
     paths: np.ndarray | None = None           # (M, K, 2) object positions over the run, subsampled
@@ -115,7 +116,8 @@ class TrialResult:
     def to_dict(self) -> dict:
         return {"success": self.success, "goal_distance": self.goal_distance,
                 "object_errors": {k: {"position": p, "heading": h} for k, (p, h) in self.object_errors.items()},
-                "max_tracking_error": self.max_tracking_error, "perturbation": self.perturbation,
+                "max_tracking_error": self.max_tracking_error, "median_tracking_error": self.median_tracking_error,
+                "perturbation": self.perturbation,
                 "final_poses": None if self.final_poses is None else self.final_poses.tolist()}
 
 
@@ -385,7 +387,7 @@ def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(
     bodies = [model.body(f"obj_{o.name}").id for o in scene.objects]
     duration = float(T[-1]) + settings.settle
     n_steps = int(math.ceil(duration / settings.timestep))
-    worst = 0.0
+    tracking = np.empty(n_steps)
     paths = []
     every = max(1, int(round(0.05 / settings.timestep)))
     for k in range(n_steps):
@@ -393,7 +395,7 @@ def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(
         q_ref = _interpolate(T, Q, t)
         data.ctrl[:] = q_ref
         mujoco.mj_step(model, data)
-        worst = max(worst, float(np.abs(data.qpos[qadr] - q_ref).max()))
+        tracking[k] = np.abs(data.qpos[qadr] - q_ref).max()
         if k % every == 0:
             paths.append(data.xpos[bodies, :2].copy())
             if progress is not None:
@@ -406,7 +408,8 @@ def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(
     gi = scene.object_index(scene.goal.object)
     dist = float(np.linalg.norm(final[gi, :2] - np.asarray(scene.goal.position)))
     return TrialResult(success=dist <= scene.goal.radius, goal_distance=max(0.0, dist - scene.goal.radius),
-                       object_errors=errors, max_tracking_error=worst,
+                       object_errors=errors, max_tracking_error=float(tracking.max()),
+                       median_tracking_error=float(np.median(tracking)),
                        perturbation={"friction_scale": friction.tolist(), "mass_scale": mass.tolist(),
                                      "pose_offset": offset[:, :2].tolist()},
                        final_poses=final, paths=np.transpose(np.array(paths), (1, 0, 2)))
