@@ -76,6 +76,11 @@ class Footprint:
         if width < MIN_FOOTPRINT_WIDTH:
             raise FootprintError(f"its footprint is {1000 * width:.2g} mm thin (flat or needle-like)")
         self.vertices, self._edges, self._lengths, self._outward = v, edges, lengths, outward
+        # Plain floats per edge: a contact's nearest edge is found in a short Python loop, which for
+        # the few edges of a box is several times cheaper than numpy's per-call overhead.
+        self._rows = [(float(vx), float(vy), float(ex), float(ey), float(length))
+                      for (vx, vy), (ex, ey), length in zip(v, edges, lengths)]
+        self._outward_rows = [(float(x), float(y)) for x, y in outward]
 
     @classmethod
     def of(cls, kind: str, footprint: np.ndarray, radius: float = 0.0) -> Footprint:
@@ -100,17 +105,20 @@ class Footprint:
             if d < 1e-9:
                 return float(hint[0]), float(hint[1]), Feature.CIRCLE
             return dx / d, dy / d, Feature.CIRCLE
-        v, edges, lengths, outward = self.vertices, self._edges, self._lengths, self._outward
-        rel = np.array([px, py]) - v
-        t = np.einsum("ij,ij->i", rel, edges) / (lengths * lengths)
-        t = np.clip(t, 0.0, 1.0)
-        nearest = v + t[:, None] * edges
-        i = int(np.argmin(np.einsum("ij,ij->i", nearest - (px, py), nearest - (px, py))))
-        along = t[i] * lengths[i]
+        best, i, along = math.inf, 0, 0.0
+        for k, (vx, vy, ex, ey, length) in enumerate(self._rows):
+            t = ((px - vx) * ex + (py - vy) * ey) / (length * length)
+            t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
+            dx, dy = vx + t * ex - px, vy + t * ey - py
+            d2 = dx * dx + dy * dy
+            if d2 < best:
+                best, i, along = d2, k, t * length
+        length = self._rows[i][4]
+        outward = self._outward_rows
         slack = _EDGE_TOLERANCE + max(depth, 0.0)
-        if slack < along < lengths[i] - slack:
-            return float(-outward[i, 0]), float(-outward[i, 1]), Feature.EDGE
-        corner = i if along <= lengths[i] / 2 else (i + 1) % len(v)
+        if slack < along < length - slack:
+            return -outward[i][0], -outward[i][1], Feature.EDGE
+        corner = i if along <= length / 2 else (i + 1) % len(outward)
         before, after = outward[corner - 1], outward[corner]  # the edges meeting at the corner, ccw
         hx, hy = -float(hint[0]), -float(hint[1])  # the hint, outward
         norm = math.hypot(hx, hy)
@@ -120,6 +128,6 @@ class Footprint:
         return float(-nearer[0]), float(-nearer[1]), Feature.CORNER
 
 
-def _between(hx: float, hy: float, a: np.ndarray, b: np.ndarray) -> bool:
+def _between(hx: float, hy: float, a: tuple[float, float], b: tuple[float, float]) -> bool:
     """Whether direction h lies in the cone from a counter-clockwise to b (a convex corner's: under 180°)."""
     return a[0] * hy - a[1] * hx >= 0 and hx * b[1] - hy * b[0] >= 0
