@@ -142,12 +142,18 @@ def _default_out(path: Path, suffix: str) -> Path:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
     from .api import plan, save_plan
+    from .planning.problem import PlannerSettings
 
     scene = load_scene(args.scene)
+    settings = PlannerSettings()
+    if args.goal_margin is not None:
+        settings = replace(settings, goal_margin=args.goal_margin)
     line = _ProgressLine(sys.stderr.isatty())
     try:
-        result = plan(scene, args.algorithm, time_budget=args.budget, seed=args.seed, progress=line)
+        result = plan(scene, args.algorithm, time_budget=args.budget, seed=args.seed, settings=settings, progress=line)
     finally:
         line.done()
     out = args.out or _default_out(args.scene, ".plan.json")
@@ -233,6 +239,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--algorithm", choices=list(planner_names()), default="pc_rrt")
     p.add_argument("--budget", type=_positive, default=60.0, metavar="SECONDS", help="time budget (default 60)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--goal-margin", type=float, default=None, metavar="METRES",
+                   help="plan until the goal object is this far inside the goal region (default: the planner "
+                        "settings' goal_margin); success is still judged at the full radius")
     p.add_argument("--out", type=Path, default=None, metavar="FILE", help="plan file (default: SCENE.plan.json)")
     p.set_defaults(run=_cmd_plan)
 

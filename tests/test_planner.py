@@ -310,3 +310,24 @@ def test_an_unsolved_plan_file_loads_and_replays_to_nothing(tmp_path, run_cli):
     assert not loaded.success and loaded.reason == StopReason.ITERATION_BUDGET and planner.replay(scene, loaded) == []
     r = run_cli("replay", tmp_path / "unsolved.json")
     assert r.returncode == 0 and "replayed 0 of 0 states" in r.stdout and "Traceback" not in r.stderr
+
+
+def test_a_goal_margin_makes_the_plan_end_inside_the_shrunk_region_and_is_recorded(tmp_path, run_cli):
+    scene = easy_scene()
+    settings = planner.PlannerSettings(goal_margin=0.04)
+    result = planner.plan(scene, seed=0, time_budget=300, max_iterations=4000, settings=settings)
+    assert result.success, result.why()
+    target = scene.object_index("target")
+    end = np.hypot(*(result.states[-1].poses[target, :2] - np.array(scene.goal.position)))
+    assert end <= scene.goal.radius - 0.04
+    loaded = planner.load_plan(planner.save_plan(result, tmp_path / "m.json"))
+    assert loaded.settings.goal_margin == 0.04
+    states = planner.replay(scene, loaded)  # under its own settings: it reaches the shrunk region again
+    assert np.array_equal(states[-1].poses, result.states[-1].poses)
+    # A margin must leave some goal region: refused with one line, exit 2 at the command line.
+    with pytest.raises(RearrangementError, match=r"goal_margin: needs a number >= 0 and below the goal's radius \(0.1\), got 0.1"):
+        planner.plan(scene, settings=planner.PlannerSettings(goal_margin=0.1))
+    path = tmp_path / "easy.yaml"
+    planner.save_scene(scene, path)
+    r = run_cli("plan", path, "--goal-margin", "-0.01", "--out", tmp_path / "x.json")
+    assert r.returncode == 2 and r.stderr.startswith("error: goal_margin") and not (tmp_path / "x.json").exists()

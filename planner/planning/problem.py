@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from ..collision import CollisionSettings, CollisionWorld
-from ..errors import InvalidStateError
+from ..errors import InvalidStateError, RearrangementError
 from ..physics import ContactNormals, PhysicsSettings, PushingModel
 from ..scene import ObjectGoal, Obstacle, RobotGoal, Scene
 from .analysis import PathMetrics, path_metrics
@@ -48,6 +48,10 @@ class PlannerSettings:
         physics: the pushing physics' settings.
         max_sample_attempts: rejection-sampling attempts for one valid random state.
         progress_interval: seconds between progress reports (0.4: at least twice a second).
+        goal_margin: metres; the search runs until the goal object is inside the goal region
+            shrunk by this much (radius − margin), so that a plan does not end on the region's
+            edge, where any model error misses it. Success is still judged at the full radius.
+            0 (the paper): the search stops as soon as the centre enters the region.
     """
 
     k: int = 3
@@ -60,6 +64,7 @@ class PlannerSettings:
     physics: PhysicsSettings = PhysicsSettings()
     max_sample_attempts: int = 1000
     progress_interval: float = 0.4
+    goal_margin: float = 0.0
 
 
 LEGACY_SETTINGS = PlannerSettings(physics=PhysicsSettings(contact_normals=ContactNormals.COLLISION))
@@ -160,6 +165,10 @@ class PlanningProblem:
         self.propagator = Propagator(search, self.physics)
         goal = search.goal
         self.goal_index: int | None = search.object_index(goal.object) if isinstance(goal, ObjectGoal) else None
+        if not 0.0 <= settings.goal_margin < (goal.radius if isinstance(goal, ObjectGoal) else goal.tolerance):
+            bound = "radius" if isinstance(goal, ObjectGoal) else "tolerance"
+            raise RearrangementError(f"goal_margin: needs a number >= 0 and below the goal's {bound} "
+                                     f"({getattr(goal, bound):g}), got {settings.goal_margin!r}")
         weights = np.full(len(search.objects), settings.weight_object)
         if self.goal_index is not None:
             weights[self.goal_index] = settings.weight_goal_object
@@ -196,12 +205,15 @@ class PlanningProblem:
 
     # ------------------------------------------------------------------ the goal
     def goal_distance(self, q: np.ndarray, poses: np.ndarray) -> float:
-        """Return how far a search state is from the goal region (0 inside it): m, or rad for an arm goal."""
-        goal = self.search_scene.goal
+        """Return how far a search state is from the planning goal (0 inside it): m, or rad for an arm goal.
+
+        The planning goal is the goal region shrunk by ``settings.goal_margin``.
+        """
+        goal, margin = self.search_scene.goal, self.settings.goal_margin
         if isinstance(goal, ObjectGoal):
-            return max(0.0, float(np.hypot(*(poses[self.goal_index, :2] - np.asarray(goal.position)))) - goal.radius)
+            return max(0.0, float(np.hypot(*(poses[self.goal_index, :2] - np.asarray(goal.position)))) - (goal.radius - margin))
         assert isinstance(goal, RobotGoal)
-        return max(0.0, float(np.linalg.norm(np.asarray(q) - np.asarray(goal.configuration))) - goal.tolerance)
+        return max(0.0, float(np.linalg.norm(np.asarray(q) - np.asarray(goal.configuration))) - (goal.tolerance - margin))
 
     def reached(self, q: np.ndarray, poses: np.ndarray) -> bool:
         """Whether a search state is in the goal region."""
