@@ -253,3 +253,27 @@ def test_every_valid_step_passes_the_full_validity_check():
             moved += bool(r.moved)
             q, poses = q_new, r.poses
     assert checked > 200 and moved > 0
+
+
+def test_no_step_moves_a_joint_faster_than_its_velocity_limit():
+    # High clutter, seed 0: near the wrist's singularity the pseudoinverse asked for 12 rad/s of joint 7
+    # (0.62 rad in one 0.05 s step), which MuJoCo's servos could not follow (0.17 rad tracking error).
+    # Random actions from the nodes of a search: no step may exceed the limit; without it some do.
+    import planner
+
+    scene = planner.load_scene(planner.scenes_dir() / "high_clutter.yaml")
+    tree = planner.plan(scene, seed=0, time_budget=600, max_iterations=150).tree
+    fastest = {}
+    for settings in (planner.PlannerSettings(), planner.LEGACY_SETTINGS):
+        problem = planner.PlanningProblem(scene, settings)
+        rng = np.random.default_rng(1)
+        worst = 0.0
+        for node in rng.choice(len(tree), size=60):
+            action = problem.propagator.sample_action(rng, settings.actions)
+            prop = problem.propagator.propagate(tree.q[node], tree.poses[node], action)
+            qs = np.array([tree.q[node]] + [s.q for s in prop.steps])
+            if len(qs) > 1:
+                worst = max(worst, float((np.abs(np.diff(qs, axis=0)) / problem.robot.model.velocityLimit).max()))
+        fastest[settings.physics.joint_speed_limits] = worst / problem.propagator.dt  # as a fraction of the limit
+    assert fastest[True] <= 1.0 + 1e-9
+    assert fastest[False] > 1.0, "the old model should have stepped faster than the limit somewhere"

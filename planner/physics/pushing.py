@@ -68,6 +68,9 @@ class PhysicsSettings:
             gives twice ``step_length``, so a contact that closes within a step is seen.
         gravity: m/s², for the objects' friction forces ``μ m g``.
         contact_normals: where planar contact normals come from (:class:`ContactNormals`).
+        joint_speed_limits: a step that would move a joint faster than the URDF's velocity limit
+            is refused (the arm cannot follow it: near a wrist singularity the pseudoinverse asks for
+            12 rad/s). ``False``: the model before issue #12.
     """
 
     step_length: float = 0.005
@@ -78,6 +81,7 @@ class PhysicsSettings:
     contact_margin: float | None = None
     gravity: float = GRAVITY
     contact_normals: ContactNormals = ContactNormals.FOOTPRINT
+    joint_speed_limits: bool = True
 
     @property
     def margin(self) -> float:

@@ -67,9 +67,11 @@ class PlannerSettings:
     goal_margin: float = 0.0
 
 
-LEGACY_SETTINGS = PlannerSettings(physics=PhysicsSettings(contact_normals=ContactNormals.COLLISION))
+LEGACY_SETTINGS = PlannerSettings(physics=PhysicsSettings(contact_normals=ContactNormals.COLLISION,
+                                                           joint_speed_limits=False))
 """The settings of plans whose file records none: written before issue #12, with the collision
-library's contact normals and every other setting at its default then (the defaults now)."""
+library's contact normals, no joint speed limits, and every other setting at its default then (the
+defaults now)."""
 
 
 def settings_to_dict(settings: PlannerSettings) -> dict[str, Any]:

@@ -85,6 +85,9 @@ class PropagationEnd(StrEnum):
     """The ``stop`` test held after a step (the goal was reached)."""
     PROJECTION_FAILED = "projection onto the push plane failed"
     """The next configuration could not be brought onto the push plane (out of reach, a joint limit)."""
+    TOO_FAST = "a joint would exceed its velocity limit"
+    """The next configuration is on the plane, but a joint would move faster than the arm can
+    (``PhysicsSettings.joint_speed_limits``; near singularities the pseudoinverse asks for that)."""
     INVALID = "invalid"
     """The next physics step was invalid (``reason`` says why: a collision, a jam, ...)."""
 
@@ -120,6 +123,10 @@ class Propagator:
         self.dt = self.settings.step_duration
         self._data = self.robot.model.createData()
         self._fid = self.robot.end_effector
+        limits = np.asarray(self.robot.model.velocityLimit, dtype=float)
+        usable = self.settings.joint_speed_limits and bool(np.all(np.isfinite(limits) & (limits > 0)))
+        self.max_joint_step: np.ndarray | None = limits * self.dt if usable else None
+        """Largest joint motion in one physics step (rad or m), from the URDF's velocity limits; None: no limit."""
 
     # ------------------------------------------------------------------ kinematics
     def hand_pose(self, q: np.ndarray) -> pin.SE3:
@@ -228,7 +235,14 @@ class Propagator:
         qdot = J_pinv @ xdot + null @ np.asarray(action.nullspace)
         q_pred = np.clip(q + self.dt * qdot, self.robot.lower, self.robot.upper)
         target = M.translation[:2] + self.dt * np.asarray(action.velocity)
-        return self.project(q_pred, target)
+        q_new, ok = self.project(q_pred, target)
+        if ok and self.too_fast(q, q_new):
+            return q_new, False
+        return q_new, ok
+
+    def too_fast(self, q: np.ndarray, q_new: np.ndarray) -> bool:
+        """Whether going from ``q`` to ``q_new`` in one physics step moves a joint faster than its velocity limit."""
+        return self.max_joint_step is not None and bool(np.any(np.abs(q_new - q) > self.max_joint_step))
 
     def propagate(self, q: np.ndarray, poses: np.ndarray, action: Action, *, stop=None) -> Propagation:
         """Apply ``action`` from ``(q, poses)``: Alg. 2. ``stop(step) -> bool`` ends it early (goal reached)."""
@@ -237,7 +251,7 @@ class Propagator:
         for _ in range(self.steps_of(action)):
             q_new, ok = self.next_configuration(q, action)
             if not ok:
-                out.end = PropagationEnd.PROJECTION_FAILED
+                out.end = PropagationEnd.TOO_FAST if self.too_fast(q, q_new) else PropagationEnd.PROJECTION_FAILED
                 break
             result = self.model.step(q, q_new, poses)
             if not result.valid:
