@@ -240,8 +240,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--budget", type=_positive, default=60.0, metavar="SECONDS", help="time budget (default 60)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--goal-margin", type=float, default=None, metavar="METRES",
-                   help="plan until the goal object is this far inside the goal region (default: the planner "
-                        "settings' goal_margin); success is still judged at the full radius")
+                   help="plan until the goal object is this far inside the goal region (default: 30%% of its "
+                        "radius, 3 cm for the usual 10 cm; 0: the paper's); success is still judged at the full radius")
     p.add_argument("--out", type=Path, default=None, metavar="FILE", help="plan file (default: SCENE.plan.json)")
     p.set_defaults(run=_cmd_plan)
 

@@ -159,10 +159,11 @@ def run_trial(trial: Trial) -> dict:
     """Plan (and shortcut a solution); return the trial's result record. Never raises for planner errors.
 
     The scene is built into one :class:`~planner.planning.problem.PlanningProblem`, which the
-    planner and the shortcutter share.
+    planner and the shortcutter share, with the paper's settings (no goal margin): this is the
+    paper's experiment.
     """
     from .. import api
-    from ..planning.problem import PlanningProblem
+    from ..planning.problem import PAPER_SETTINGS, PlanningProblem
     from ..planning.registry import planner_info
     from ..scene import parse_yaml, scene_from_dict
 
@@ -174,7 +175,7 @@ def run_trial(trial: Trial) -> dict:
         scene = scene_from_dict(parse_yaml(trial.scene_text, trial.scene_file), source=trial.scene_file,
                                 base_dir=Path(trial.scene_file).parent)
         info = planner_info(trial.algorithm)
-        problem = PlanningProblem.for_algorithm(scene, trial.algorithm)
+        problem = PlanningProblem.for_algorithm(scene, trial.algorithm, PAPER_SETTINGS)  # the paper's experiment
         result = api.plan(problem, trial.algorithm, time_budget=trial.budget, seed=trial.seed)
         stats = result.stats
         record.update(success=bool(result.success), reason=result.detail or result.reason.value,

@@ -30,7 +30,7 @@ from .propagation import ActionBounds, Propagator
 from .types import PlanState, State
 
 __all__ = ["PlannerSettings", "PlanningProblem", "static_scene", "settings_to_dict", "settings_from_dict",
-           "LEGACY_SETTINGS"]
+           "PAPER_SETTINGS", "LEGACY_SETTINGS", "DEFAULT_GOAL_MARGIN"]
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,12 @@ class PlannerSettings:
         goal_margin: metres; the search runs until the goal object is inside the goal region
             shrunk by this much (radius − margin), so that a plan does not end on the region's
             edge, where any model error misses it. Success is still judged at the full radius.
-            0 (the paper): the search stops as soon as the centre enters the region.
+            ``None`` (the default): :data:`DEFAULT_GOAL_MARGIN` of the goal's radius (of an arm
+            goal's tolerance), 3 cm for the usual 10 cm region. That default was chosen in MuJoCo
+            (``benchmarks/goal_margin.py``, 10 cm regions): 3 cm took open-loop success from 1 of 8
+            attempted plans to 4 of 8 (perturbed: 6 to 12 of 32 trials) at the cost of one more
+            unsolved search in 8; 5 cm did no better per attempt. 0 is the paper's
+            (:data:`PAPER_SETTINGS`): the search stops as soon as the centre enters the region.
     """
 
     k: int = 3
@@ -64,11 +69,17 @@ class PlannerSettings:
     physics: PhysicsSettings = PhysicsSettings()
     max_sample_attempts: int = 1000
     progress_interval: float = 0.4
-    goal_margin: float = 0.0
+    goal_margin: float | None = None
 
 
-LEGACY_SETTINGS = PlannerSettings(physics=PhysicsSettings(contact_normals=ContactNormals.COLLISION,
-                                                           joint_speed_limits=False))
+DEFAULT_GOAL_MARGIN = 0.3
+"""The default goal margin as a share of the goal region's radius (see ``PlannerSettings.goal_margin``)."""
+
+PAPER_SETTINGS = PlannerSettings(goal_margin=0.0)
+"""The paper's settings, for reproducing its experiment (``rearrange bench``): no goal margin."""
+
+LEGACY_SETTINGS = PlannerSettings(goal_margin=0.0, physics=PhysicsSettings(contact_normals=ContactNormals.COLLISION,
+                                                                           joint_speed_limits=False))
 """The settings of plans whose file records none: written before issue #12, with the collision
 library's contact normals, no joint speed limits, and every other setting at its default then (the
 defaults now)."""
@@ -167,10 +178,14 @@ class PlanningProblem:
         self.propagator = Propagator(search, self.physics)
         goal = search.goal
         self.goal_index: int | None = search.object_index(goal.object) if isinstance(goal, ObjectGoal) else None
-        if not 0.0 <= settings.goal_margin < (goal.radius if isinstance(goal, ObjectGoal) else goal.tolerance):
+        size = goal.radius if isinstance(goal, ObjectGoal) else goal.tolerance
+        margin = DEFAULT_GOAL_MARGIN * size if settings.goal_margin is None else settings.goal_margin
+        if not 0.0 <= margin < size:
             bound = "radius" if isinstance(goal, ObjectGoal) else "tolerance"
             raise RearrangementError(f"goal_margin: needs a number >= 0 and below the goal's {bound} "
-                                     f"({getattr(goal, bound):g}), got {settings.goal_margin!r}")
+                                     f"({size:g}), got {settings.goal_margin!r}")
+        self.goal_margin = float(margin)
+        """The goal margin in use (m, or rad for an arm goal)."""
         weights = np.full(len(search.objects), settings.weight_object)
         if self.goal_index is not None:
             weights[self.goal_index] = settings.weight_goal_object
@@ -211,7 +226,7 @@ class PlanningProblem:
 
         The planning goal is the goal region shrunk by ``settings.goal_margin``.
         """
-        goal, margin = self.search_scene.goal, self.settings.goal_margin
+        goal, margin = self.search_scene.goal, self.goal_margin
         if isinstance(goal, ObjectGoal):
             return max(0.0, float(np.hypot(*(poses[self.goal_index, :2] - np.asarray(goal.position)))) - (goal.radius - margin))
         assert isinstance(goal, RobotGoal)
