@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import sys
-import threading
 from pathlib import Path
 
 import numpy as np
@@ -71,20 +70,21 @@ def test_an_invalid_start_is_refused_as_by_plan_rrt():
 
 
 def test_cancel_stops_it_at_the_next_iteration_and_progress_is_reported():
-    d = base_scene_dict()
-    d["objects"][0]["pose"] = [0.75, 0.3, 0.0]  # far from the goal: no quick solve
-    scene = scene_from_dict(d, source="far_target.yaml")
+    scene = scene_from_dict(base_scene_dict(), source="two_objects.yaml")
     cancel = CountingCancel()
     reports: list[Progress] = []
-    timer = threading.Timer(1.2, cancel.set)
-    timer.start()
-    try:
-        result = plan_ompl_rrt(scene, time_budget=600, seed=0, progress=reports.append, cancel=cancel)
-    finally:
-        timer.cancel()
+
+    def progress(report: Progress) -> None:
+        reports.append(report)
+        if len(reports) == 2:  # cancel after the second report, from inside the search
+            cancel.set()
+
+    # The goal's centre within 0.1 mm: no search ends by itself in the test's time.
+    settings = PlannerSettings(goal_margin=0.0999)
+    result = plan_ompl_rrt(scene, time_budget=600, seed=0, progress=progress, cancel=cancel, settings=settings)
     assert not result.success and result.reason == StopReason.CANCELLED
     assert cancel.seen_set == 1  # OMPL's termination condition stopped it the first time it looked
-    assert reports and all(isinstance(r, Progress) for r in reports)
+    assert len(reports) == 2 and all(isinstance(r, Progress) for r in reports)
     assert reports[-1].propagations == reports[-1].iterations  # one motion per OMPL iteration
     assert sum(len(r.new_q) for r in reports) <= result.stats.tree_size - 1
 

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-import threading
-import time
 
 import numpy as np
 import pytest
@@ -143,29 +141,27 @@ def test_unknown_algorithm():
         planner.plan(easy_scene(), "darrt2")
 
 
+UNREACHABLE_SOON = planner.PlannerSettings(goal_margin=0.0999)
+"""Settings under which no search ends by itself in a test's time: the goal object's centre must come
+within 0.1 mm of the goal's centre. For the tests of cancelling and progress."""
+
+
 def test_progress_is_reported_and_cancel_stops_at_the_next_extension():
-    d = base_scene_dict()
-    d["objects"][0]["pose"] = [0.75, 0.3, 0.0]  # far from the goal: no quick solve
-    scene = scene_from_dict(d, source="far_target.yaml")
+    scene = scene_from_dict(base_scene_dict(), source="two_objects.yaml")
     reports: list[Progress] = []
     cancel = CountingCancel()
-    out = {}
 
-    def run():
-        out["result"] = planner.plan(scene, seed=0, time_budget=600, progress=reports.append, cancel=cancel)
+    def progress(report: Progress) -> None:
+        reports.append(report)
+        if len(reports) == 3:  # cancel after the third report, from inside the search
+            cancel.set()
 
-    thread = threading.Thread(target=run)
-    thread.start()
-    time.sleep(1.6)
-    cancel.set()
-    thread.join(timeout=120)  # a guard only: the search ends at its next check
-    assert not thread.is_alive()
-    result = out["result"]
+    result = planner.plan(scene, seed=0, time_budget=600, progress=progress, cancel=cancel, settings=UNREACHABLE_SOON)
     assert result.reason == StopReason.CANCELLED and not result.success
     assert cancel.seen_set == 1  # it stopped the first time it looked: within one extension
-    assert len(reports) >= 2 and all(isinstance(r, Progress) for r in reports)
+    assert len(reports) == 3 and all(isinstance(r, Progress) for r in reports)
     last = reports[-1]
-    assert last.iterations <= result.stats.iterations and last.tree_size <= result.stats.tree_size
+    assert last.iterations == result.stats.iterations and last.tree_size == result.stats.tree_size
     assert sum(len(r.new_q) for r in reports) == last.tree_size  # every node (the root too) streamed once
     gaps = np.diff([r.elapsed for r in reports])
     assert gaps.min() >= planner.PlannerSettings().progress_interval  # never more often than the interval
