@@ -92,10 +92,11 @@ def run_plan(payload: dict, emit: Emit, cancel) -> planner.PlanResult:
 
 
 def run_shortcut(payload: dict, emit: Emit, cancel) -> planner.PlanResult:
-    """Shortcut ``payload['plan']`` (a PlanResult) for ``time_budget`` seconds; report :class:`planner.ShortcutProgress`."""
+    """Shortcut ``payload['plan']`` (a PlanResult) for ``time_budget`` seconds, under the settings it was made with;
+    report :class:`planner.ShortcutProgress`."""
     plan = payload["plan"]
     return planner.shortcut(plan.scene, plan, time_budget=float(payload["time_budget"]), seed=payload.get("seed", 0),
-                            settings=_settings(payload), progress=lambda info: emit(Report.PROGRESS, info), cancel=cancel)
+                            progress=lambda info: emit(Report.PROGRESS, info), cancel=cancel)
 
 
 def run_execute(payload: dict, emit: Emit, cancel) -> Any:
