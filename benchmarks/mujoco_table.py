@@ -1,17 +1,25 @@
-"""The paper's Table I in simulation: PC-RRT plans for the shipped scenes, executed open-loop in MuJoCo.
+"""The paper's Table I in simulation: PC-RRT plans executed open-loop in MuJoCo (issue #12's protocol).
 
-For each shipped scene, plan with PC-RRT (seeds 0, 1, ... with ``--budget`` each until one
-solves; the plan is kept under ``results/execution/plans/``), then execute it ``--trials`` times
-without perturbations and ``--trials`` times with ``friction=0.2,mass=0.2,pose=0.005``. Writes
-``results/execution/table.json`` and ``table.md``. Resumable: existing plans are reused.
+Plans: PC-RRT (the default settings, goal margin included) on the four shipped scenes with seeds
+0..4, and on six scenes of ``results/scenes35`` (one per object count, 2 to 7) with seeds 0 and 1,
+``--budget`` seconds each. Each solved plan is executed once nominally (nominal runs are
+deterministic) and ``--trials`` times perturbed (friction ±20%, mass ±20%, start positions ±5 mm).
+Success is judged at the goal region's full radius. Reports, per scene: plans solved, nominal and
+perturbed successes, and the arm's tracking error (median and maximum over the runs).
 
-Usage: ``.venv/bin/python benchmarks/mujoco_table.py [--trials 10] [--budget 90]``
+Each finished job is appended to ``results/execution/table_jobs.jsonl``, so an interrupted run
+resumes where it stopped (delete the file to start over); plans are kept under
+``results/execution/plans/``. Writes ``table.json`` and ``table.md`` beside them.
+
+Usage: ``.venv/bin/python benchmarks/mujoco_table.py [--trials 10] [--budget 60] [--workers 1]``
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing as mp
+import statistics
 import sys
 from pathlib import Path
 
@@ -20,60 +28,98 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from _machine import describe  # noqa: E402
 
-import planner  # noqa: E402
-from planner.execution.mujoco import parse_perturbation, run_trials  # noqa: E402
-
-SCENES = ["low_clutter", "table_edge", "high_clutter", "seven_objects"]
+SHIPPED = ["low_clutter", "table_edge", "high_clutter", "seven_objects"]
+SCENES35 = ["scene_01_2obj", "scene_02_3obj", "scene_03_4obj", "scene_04_5obj", "scene_05_6obj", "scene_06_7obj"]
 PERTURB = "friction=0.2,mass=0.2,pose=0.005"
 
 
-def plan_for(name: str, budget: float, out: Path) -> planner.PlanResult:
-    path = out / "plans" / f"{name}.json"
+def scene_path(name: str) -> Path:
+    return ROOT / "scenes" / f"{name}.yaml" if name in SHIPPED else ROOT / "results" / "scenes35" / f"{name}.yaml"
+
+
+def run_job(job: tuple[str, int, float, int, str]) -> dict:
+    import planner
+    from planner.execution.mujoco import parse_perturbation, run_trials
+
+    name, seed, budget, trials, plans_dir = job
+    path = Path(plans_dir) / f"{name}_seed{seed}.json"
     if path.exists():
-        return planner.load_plan(path)
-    scene = planner.load_scene(ROOT / "scenes" / f"{name}.yaml")
-    for seed in range(10):
-        result = planner.plan(scene, "pc_rrt", time_budget=budget, seed=seed)
-        print(f"  {name}: seed {seed}: {'solved' if result.success else 'not solved'} in {result.plan_time:.1f} s", flush=True)
+        result = planner.load_plan(path)
+    else:
+        result = planner.plan(planner.load_scene(scene_path(name)), "pc_rrt", time_budget=budget, seed=seed)
         if result.success:
-            path.parent.mkdir(parents=True, exist_ok=True)
             planner.save_plan(result, path)
-            return planner.load_plan(path)
-    raise SystemExit(f"no plan for {name} in 10 seeds")
+    row = {"scene": name, "seed": seed, "solved": result.success, "plan_time": result.plan_time}
+    if result.success:
+        nominal = run_trials(result, 1, seed=seed)
+        perturbed = run_trials(result, trials, perturbation=parse_perturbation(PERTURB), seed=seed)
+        runs = nominal + perturbed
+        row.update(nominal=sum(t.success for t in nominal), perturbed=sum(t.success for t in perturbed), trials=trials,
+                   nominal_miss_cm=round(100 * nominal[0].goal_distance, 2),
+                   perturbed_miss_cm=[round(100 * t.goal_distance, 2) for t in perturbed],
+                   max_tracking_error=max(t.max_tracking_error for t in runs),
+                   median_tracking_error=statistics.median(t.median_tracking_error for t in runs),
+                   worst_object_error_cm=round(100 * max(max(e[0] for e in t.object_errors.values()) for t in runs), 2))
+    print(f"  {name} seed {seed}: {'solved' if result.success else 'not solved'} in {result.plan_time:.1f} s"
+          + (f"; MuJoCo nominal {row['nominal']}/1, perturbed {row['perturbed']}/{trials}, tracking max "
+             f"{row['max_tracking_error']:.4f} rad" if result.success else ""), flush=True)
+    return row
+
+
+def table(rows: list[dict]) -> list[str]:
+    lines = ["| scene | solved | nominal | perturbed | tracking error, median / max (rad) | nominal misses (cm) |",
+             "|---|---|---|---|---|---|"]
+    for name in SHIPPED + SCENES35:
+        sel = [r for r in rows if r["scene"] == name]
+        if not sel:
+            continue
+        solved = [r for r in sel if r["solved"]]
+        nom = sum(r["nominal"] for r in solved)
+        per = sum(r["perturbed"] for r in solved)
+        per_n = sum(r["trials"] for r in solved)
+        track = (f"{statistics.median(r['median_tracking_error'] for r in solved):.4f} / "
+                 f"{max(r['max_tracking_error'] for r in solved):.4f}") if solved else "–"
+        misses = ", ".join(f"{r['nominal_miss_cm']:g}" for r in solved if r["nominal"] == 0) or "–"
+        lines.append(f"| {name} | {len(solved)}/{len(sel)} | {nom}/{len(solved)} | {per}/{per_n} | {track} | {misses} |")
+    solved = [r for r in rows if r["solved"]]
+    nom, per, per_n = (sum(r["nominal"] for r in solved), sum(r["perturbed"] for r in solved),
+                       sum(r["trials"] for r in solved))
+    pct = (lambda a, b: f" ({100 * a / b:.0f}%)" if b else "")
+    track_max = max((r["max_tracking_error"] for r in solved), default=float("nan"))
+    lines.append(f"| **all** | {len(solved)}/{len(rows)} | {nom}/{len(solved)}{pct(nom, len(solved))} "
+                 f"| {per}/{per_n}{pct(per, per_n)} | max {track_max:.4f} | |")
+    return lines
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=10)
-    parser.add_argument("--budget", type=float, default=90.0)
+    parser.add_argument("--budget", type=float, default=60.0)
+    parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "execution")
     args = parser.parse_args()
-    print(describe())
-    rows = []
-    for name in SCENES:
-        plan = plan_for(name, args.budget, args.out)
-        row = {"scene": name, "plan_seed": plan.seed, "plan_time": plan.plan_time, "plan_steps": len(plan.states)}
-        for label, text in (("nominal", None), ("perturbed", PERTURB)):
-            trials = run_trials(plan, args.trials, perturbation=parse_perturbation(text), seed=0)
-            row[label] = {"successes": sum(t.success for t in trials), "trials": len(trials),
-                          "goal_miss_cm": [round(100 * t.goal_distance, 2) for t in trials],
-                          "median_goal_object_error_cm": round(100 * sorted(t.object_errors[plan.scene.goal.object][0]
-                                                                            for t in trials)[len(trials) // 2], 2),
-                          "max_tracking_error_rad": max(t.max_tracking_error for t in trials)}
-            print(f"  {name} {label}: {row[label]['successes']}/{len(trials)} reached the goal", flush=True)
-        rows.append(row)
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "table.json").write_text(json.dumps({"machine": describe(), "perturbation": PERTURB, "rows": rows}, indent=1))
-    lines = ["| scene | plan (seed, time) | nominal | perturbed | goal object error, median (nominal) | misses by (nominal, cm) |",
-             "|---|---|---|---|---|---|"]
-    for r in rows:
-        lines.append(f"| {r['scene']} | seed {r['plan_seed']}, {r['plan_time']:.1f} s | {r['nominal']['successes']}/{r['nominal']['trials']} "
-                     f"| {r['perturbed']['successes']}/{r['perturbed']['trials']} | {r['nominal']['median_goal_object_error_cm']} cm "
-                     f"| {', '.join(str(x) for x in r['nominal']['goal_miss_cm'] if x > 0) or '–'} |")
-    total_n = sum(r["nominal"]["successes"] for r in rows)
-    total_p = sum(r["perturbed"]["successes"] for r in rows)
-    n = sum(r["nominal"]["trials"] for r in rows)
-    lines.append(f"| all | | {total_n}/{n} | {total_p}/{n} | | |")
+    plans = args.out / "plans"
+    plans.mkdir(parents=True, exist_ok=True)
+    log = args.out / "table_jobs.jsonl"
+    done = {}
+    if log.exists():
+        for line in log.read_text().splitlines():
+            if line.strip():
+                r = json.loads(line)
+                done[(r["scene"], r["seed"])] = r
+    jobs = [(n, s, args.budget, args.trials, str(plans)) for n in SHIPPED for s in range(5)]
+    jobs += [(n, s, args.budget, args.trials, str(plans)) for n in SCENES35 for s in range(2)]
+    todo = [j for j in jobs if (j[0], j[1]) not in done]
+    print(describe(), f"; {len(jobs) - len(todo)} of {len(jobs)} jobs already done", flush=True)
+    with mp.get_context("spawn").Pool(args.workers) as pool:
+        for row in pool.imap_unordered(run_job, todo, chunksize=1):
+            done[(row["scene"], row["seed"])] = row
+            with log.open("a") as f:
+                f.write(json.dumps(row) + "\n")
+    rows = [done[(j[0], j[1])] for j in jobs]
+    lines = table(rows)
+    (args.out / "table.json").write_text(json.dumps({"machine": describe(), "budget": args.budget,
+                                                     "perturbation": PERTURB, "rows": rows}, indent=1))
     (args.out / "table.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 
