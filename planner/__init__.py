@@ -15,7 +15,7 @@ from here:
 """
 
 from .api import check_start, load_plan, plan, replay, save_plan, shortcut
-from .collision import CollisionSettings, CollisionWorld, Contact, ContactKind, Violation, ViolationKind
+from .collision import CollisionBackend, CollisionSettings, CollisionWorld, Contact, ContactKind, Violation, ViolationKind
 from .errors import InvalidStateError, RearrangementError, RobotModelError, SceneError
 from .execution.mujoco import ExecutionSettings, Perturbation, TrialResult, execute_plan, parse_perturbation, run_trials
 from .experiments.generator import random_scene
@@ -92,7 +92,7 @@ __all__ = [
     "load_scene", "save_scene", "scene_from_dict", "scene_to_dict", "random_scene", "build_robot", "Robot",
     "RobotDescription", "load_robot_description", "load_mesh", "is_hex_color", "LinkShape", "PrimitiveKind", "link_shape",
     # collision
-    "CollisionSettings", "CollisionWorld", "Contact", "ContactKind", "Violation", "ViolationKind",
+    "CollisionBackend", "CollisionSettings", "CollisionWorld", "Contact", "ContactKind", "Violation", "ViolationKind",
     # execution in MuJoCo (the mujoco extra; imported only when run)
     "execute_plan", "run_trials", "parse_perturbation", "Perturbation", "ExecutionSettings", "TrialResult",
     # small helpers the workbench shares

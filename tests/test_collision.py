@@ -10,7 +10,7 @@ import pinocchio as pin
 import pytest
 
 from planner import CollisionSettings, CollisionWorld, load_scene, scene_from_dict
-from planner.collision import _fcl_geometry, _rotz
+from planner.collision.fcl_pairs import fcl_link_geometry, rotz as _rotz
 from planner.scene.robot import link_shape
 
 from conftest import SCENES, base_scene_dict
@@ -19,10 +19,10 @@ SHIPPED = ["low_clutter", "table_edge", "high_clutter", "seven_objects"]
 
 
 def brute_force(world: CollisionWorld, q: np.ndarray, poses: np.ndarray) -> dict[tuple[str, str, str], float]:
-    """Every violated pair by testing all pairs with FCL, geometry placed by Pinocchio itself.
+    """Every violated pair by testing all pairs with python-fcl, geometry placed by Pinocchio itself.
 
-    Independent of the world's broad phase and of its own placement arithmetic: it uses
-    pin.updateGeometryPlacements and fresh FCL objects for every pair.
+    Independent of the world's collision library (coal), of its broad phase and of its own
+    placement arithmetic: it uses pin.updateGeometryPlacements and fresh FCL objects for every pair.
     """
     scene, robot, tol = world.scene, world.robot, world.settings.penetration_tolerance
     model, gm = robot.model, robot.collision_model
@@ -31,7 +31,7 @@ def brute_force(world: CollisionWorld, q: np.ndarray, poses: np.ndarray) -> dict
     pin.updateGeometryPlacements(model, data, gm, gd)
     links = []
     for k, g in enumerate(gm.geometryObjects):
-        geom, _ = _fcl_geometry(link_shape(g), g.name)
+        geom = fcl_link_geometry(link_shape(g), g.name)
         M = gd.oMg[k]
         links.append((model.frames[g.parentFrame].name, g.parentJoint, fcl.CollisionObject(geom, fcl.Transform(M.rotation, M.translation))))
     t = scene.table
@@ -115,6 +115,8 @@ def test_validity_agrees_with_brute_force_on_random_states(seven):
     (x0, y0), (sx, sy) = scene.table.position, scene.table.size
     configurations = [seven.robot.random_configuration(rng) for _ in range(60)] + _arm_near_table(seven, rng, 60)
     seen_kinds: set[str] = set()
+    boxes = {o.name for o in scene.objects if o.shape == "box"}
+    compared = 0
     for q in configurations:
         # objects scattered at random (some overlap, some hang off the table edge)
         poses = np.column_stack([x0 + rng.uniform(-0.55, 0.55, 7) * sx, y0 + rng.uniform(-0.55, 0.55, 7) * sy,
@@ -122,13 +124,18 @@ def test_validity_agrees_with_brute_force_on_random_states(seven):
         expected = brute_force(seven, q, poses)
         got = {(v.kind, v.a, v.b): v.depth for v in seven.violations(q, poses)}
         assert set(got) == set(expected), (q, poses)
+        # Depths: the world (coal's EPA) and python-fcl define a deep penetration differently
+        # (python-fcl's cylinders and hulls go through libccd), but agree where both are exact:
+        # box against box, and shallow penetrations (the tolerance's regime) of links in the table.
         for key, d in expected.items():
-            if key[0] != "off-table":
-                assert got[key] == pytest.approx(d, abs=1e-9)
+            if key[0] == "link-table" and d < 0.005 or key[0] == "object-object" and {key[1], key[2]} <= boxes:
+                assert got[key] == pytest.approx(d, abs=1e-6)
+                compared += 1
         assert seven.is_valid(q, poses) == (not expected)
         seen_kinds |= {k[0] for k in expected}
-    # the sample really exercised every kind of pair the scene has
+    # the sample really exercised every kind of pair the scene has, and depths were compared
     assert {"link-table", "link-object", "object-object", "off-table", "link-link"} <= seen_kinds
+    assert compared >= 20
 
 
 def test_brute_force_agreement_with_obstacles():

@@ -9,7 +9,7 @@ import pytest
 import trimesh
 
 import planner
-from planner import ContactNormals, MovableObject, ObjectGoal, PhysicsSettings, PlannerSettings, PlanningProblem
+from planner import CollisionBackend, ContactNormals, MovableObject, ObjectGoal, PhysicsSettings, PlannerSettings, PlanningProblem
 from planner.physics import Feature, Footprint, FootprintError
 
 from conftest import base_scene_dict
@@ -100,12 +100,15 @@ def test_a_paddle_edge_on_a_cylinder_pushes_along_the_radius():
         assert c.normal == pytest.approx(radial / np.linalg.norm(radial), abs=1e-9)
 
 
-@pytest.mark.parametrize("normals, turns", [(ContactNormals.FOOTPRINT, False), (ContactNormals.COLLISION, True)])
-def test_a_frictionless_paddle_edge_turns_a_cylinder_less_than_a_degree(normals, turns):
+@pytest.mark.parametrize("normals, backend, turns", [(ContactNormals.FOOTPRINT, CollisionBackend.COAL, False),
+                                                      (ContactNormals.COLLISION, CollisionBackend.COAL, False),
+                                                      (ContactNormals.COLLISION, CollisionBackend.FCL, True)])
+def test_a_frictionless_paddle_edge_turns_a_cylinder_less_than_a_degree(normals, backend, turns):
     # With no friction at the contact, the push acts along the normal: radial, so no torque about the
-    # can's centre. The collision library's normal (23° off at the paddle's edge) turned it 13.7°.
+    # can's centre. python-fcl's normal (libccd's, 23° off at the paddle's edge) turned it 13.7°; coal's
+    # own normal is radial too, and the footprint's is radial by construction.
     can = MovableObject("can", "cylinder", (0.04, 0.15), (0.5, 0.0, 0.0), contact_friction=0.0)
-    _, poses, _ = _paddle_push([can], 0.09, PhysicsSettings(contact_normals=normals))
+    _, poses, _ = _paddle_push([can], 0.09, PhysicsSettings(contact_normals=normals, collision_backend=backend))
     assert (abs(math.degrees(poses[0, 2])) > 1.0) == turns, math.degrees(poses[0, 2])
     assert poses[0, 0] - 0.5 > 0.005  # it was pushed (off the edge, it slides aside: 9 mm with the old normals)
 

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from ..collision import DEFAULT_PENETRATION_TOLERANCE, CollisionSettings, CollisionWorld, ContactKind
+from ..collision import DEFAULT_PENETRATION_TOLERANCE, CollisionBackend, CollisionSettings, CollisionWorld, ContactKind
 from ..scene import Scene
 from ..util import StrEnum
 from ..scene.footprint import Footprint
@@ -71,6 +71,9 @@ class PhysicsSettings:
         joint_speed_limits: a step that would move a joint faster than the URDF's velocity limit
             is refused (the arm cannot follow it: near a wrist singularity the pseudoinverse asks for
             12 rad/s). ``False``: the model before issue #12.
+        collision_backend: the collision library of the contact and validity queries
+            (:class:`~planner.collision.CollisionBackend`): coal, or python-fcl for plans made
+            before issue #12's collision work, which replay with it bit for bit.
     """
 
     step_length: float = 0.005
@@ -82,7 +85,12 @@ class PhysicsSettings:
     gravity: float = GRAVITY
     contact_normals: ContactNormals = ContactNormals.FOOTPRINT
     joint_speed_limits: bool = True
+    collision_backend: CollisionBackend = CollisionBackend.COAL
 
+    @property
+    def collision(self) -> CollisionSettings:
+        """The collision world's settings these physics need."""
+        return CollisionSettings(penetration_tolerance=self.penetration_tolerance, backend=self.collision_backend)
     @property
     def margin(self) -> float:
         """The contact margin in metres."""
@@ -138,7 +146,7 @@ class PushingModel:
         self.scene = scene
         self.settings = settings
         if world is None:
-            world = CollisionWorld(scene, settings=CollisionSettings(penetration_tolerance=settings.penetration_tolerance))
+            world = CollisionWorld(scene, settings=settings.collision)
         self.world = world
         self.robot = world.robot
         self.surfaces = [LimitSurface.for_object(o, settings.gravity) for o in scene.objects]

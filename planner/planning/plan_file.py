@@ -133,8 +133,13 @@ def plan_from_dict(data: Any, path: Path) -> PlanResult:
     known = {r.value: r for r in StopReason}
     reason, detail = (known[text], "") if text in known else (StopReason.NO_SOLUTION, text)
     if "settings" in data:
+        recorded = data["settings"]
+        if isinstance(recorded, dict) and isinstance(recorded.get("physics"), dict) \
+                and "collision_backend" not in recorded["physics"]:
+            # recorded before the collision back end was a setting: made with python-fcl
+            recorded = {**recorded, "physics": {**recorded["physics"], "collision_backend": "fcl"}}
         try:
-            settings = settings_from_dict(data["settings"])
+            settings = settings_from_dict(recorded)
         except (ValueError, TypeError) as exc:
             raise _fail(path, "settings", str(exc).removeprefix("settings")) from None
     else:  # written before plan files recorded their settings: the physics of then

@@ -20,7 +20,9 @@ from typing import Any
 
 import numpy as np
 
-from ..collision import CollisionSettings, CollisionWorld
+import enum
+
+from ..collision import CollisionBackend, CollisionWorld
 from ..errors import InvalidStateError, RearrangementError
 from ..physics import ContactNormals, PhysicsSettings, PushingModel
 from ..scene import ObjectGoal, Obstacle, RobotGoal, Scene
@@ -78,11 +80,10 @@ DEFAULT_GOAL_MARGIN = 0.3
 PAPER_SETTINGS = PlannerSettings(goal_margin=0.0)
 """The paper's settings, for reproducing its experiment (``rearrange bench``): no goal margin."""
 
-LEGACY_SETTINGS = PlannerSettings(goal_margin=0.0, physics=PhysicsSettings(contact_normals=ContactNormals.COLLISION,
-                                                                           joint_speed_limits=False))
-"""The settings of plans whose file records none: written before issue #12, with the collision
-library's contact normals, no joint speed limits, and every other setting at its default then (the
-defaults now)."""
+LEGACY_SETTINGS = PlannerSettings(goal_margin=0.0, physics=PhysicsSettings(
+    contact_normals=ContactNormals.COLLISION, joint_speed_limits=False, collision_backend=CollisionBackend.FCL))
+"""The settings of plans whose file records none: written before issue #12, with python-fcl and its
+contact normals, no joint speed limits, and every other setting at its default then (the defaults now)."""
 
 
 def settings_to_dict(settings: PlannerSettings) -> dict[str, Any]:
@@ -108,11 +109,12 @@ def settings_from_dict(data: Any, where: str = "settings") -> PlannerSettings:
             default = getattr(cls(), key)
             if isinstance(default, (ActionBounds, PhysicsSettings)):
                 values[key] = build(type(default), value, f"{at}.{key}")
-            elif isinstance(default, ContactNormals):
+            elif isinstance(default, enum.Enum):
+                kind = type(default)
                 try:
-                    values[key] = ContactNormals(value)
+                    values[key] = kind(value)
                 except ValueError:
-                    raise ValueError(f"{at}.{key}: needs one of {', '.join(c.value for c in ContactNormals)}, "
+                    raise ValueError(f"{at}.{key}: needs one of {', '.join(c.value for c in kind)}, "
                                      f"got {value!r}") from None
             elif isinstance(default, tuple):
                 values[key] = tuple(float(v) for v in value)
@@ -172,7 +174,7 @@ class PlanningProblem:
         self.static_objects = static_objects
         self.search_scene = static_scene(scene) if static_objects else scene
         search = self.search_scene
-        self.world = CollisionWorld(search, settings=CollisionSettings(penetration_tolerance=settings.physics.penetration_tolerance))
+        self.world = CollisionWorld(search, settings=settings.physics.collision)
         self.robot = self.world.robot
         self.physics = PushingModel(search, self.world, settings.physics)
         self.propagator = Propagator(search, self.physics)

@@ -54,6 +54,12 @@ class ShapeGeometry:
     half_extents: np.ndarray
     _fcl_args: tuple
 
+    @property
+    def shape_args(self) -> tuple:
+        """The solid as ``(kind, *args)``: ``("box", sx, sy, sz)``, ``("cylinder", r, h)`` or ``("mesh", vertices, faces)``
+        of the convex hull, centred at ``collision_offset``; each collision library builds its own from it."""
+        return self._fcl_args
+
     def fcl_geometry(self) -> fcl.CollisionGeometry:
         """Return a new FCL geometry of the shape, centred at ``collision_offset``."""
         kind, args = self._fcl_args[0], self._fcl_args[1:]

@@ -12,153 +12,56 @@ Touching (zero depth) is valid: manipulation needs contact. Movable objects stan
 table, so object–table contact is not a collision.
 
 Geometry: arm links come from the robot's Pinocchio collision model (primitive shapes, or
-meshes as their convex hull), objects and obstacles from the scene; all are python-fcl
-objects. A vectorised broad phase (numpy bounding spheres against axis-aligned boxes)
-sends only pairs that may touch to FCL's narrow phase.
+meshes as their convex hull), objects and obstacles from the scene. The pair queries run in
+Pinocchio's collision API (coal, C++: :mod:`.coal_pairs`); plans made before issue #12 replay
+with python-fcl (:mod:`.fcl_pairs`), as they were made (:class:`CollisionBackend`).
+
+Which pairs are tested: validity of the arm is one C++ call over all its pairs (coal); contact
+queries, the description of violations and the object-only pairs go through a vectorised broad
+phase (numpy bounding spheres against axis-aligned boxes) that sends only pairs that may touch to
+the narrow phase, one pair per call.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Sequence
 
-import fcl
 import numpy as np
+import pinocchio as pin
 
-from .errors import RobotModelError
-from .scene import Scene, build_robot
-from .scene.robot import LinkShape, PrimitiveKind, Robot, link_shape
-from .scene.shapes import load_mesh
-from .util import StrEnum
+from ..errors import RobotModelError
+from ..scene import Scene, build_robot
+from ..scene.robot import LinkShape, PrimitiveKind, Robot, link_shape
+from ..scene.shapes import load_mesh
+from .types import (DEFAULT_PENETRATION_TOLERANCE, TOUCHING_DEPTH, CollisionBackend, CollisionSettings, Contact,
+                    ContactKind, Violation, ViolationKind)
 
-__all__ = ["CollisionSettings", "ContactKind", "ViolationKind", "Contact", "Violation", "CollisionWorld",
-           "DEFAULT_PENETRATION_TOLERANCE", "TOUCHING_DEPTH"]
-
-DEFAULT_PENETRATION_TOLERANCE = 1e-3
-"""Largest penetration depth (m) still counted as contact rather than collision."""
-TOUCHING_DEPTH = 1e-5
-"""An overlap this shallow (m) counts as touching: :meth:`CollisionWorld.query` can give its whole patch."""
-
-
-@dataclass(frozen=True)
-class CollisionSettings:
-    """Settings of the validity check.
-
-    Attributes:
-        penetration_tolerance: penetration depth in metres up to which two bodies count as
-            touching, not colliding (default 1 mm). Pushing steps leave small overlaps; the
-            tolerance keeps them from making every contact state invalid.
-        max_contacts: contact points FCL returns per pair (the deepest is used for validity).
-    """
-
-    penetration_tolerance: float = DEFAULT_PENETRATION_TOLERANCE
-    max_contacts: int = 4
-
-
-class ContactKind(StrEnum):
-    """Which kinds of bodies a contact (or a penetration) is between; the first body first."""
-
-    LINK_OBJECT = "link-object"
-    OBJECT_OBJECT = "object-object"
-    LINK_TABLE = "link-table"
-    LINK_OBSTACLE = "link-obstacle"
-    OBJECT_OBSTACLE = "object-obstacle"
-    LINK_LINK = "link-link"
-
-
-class ViolationKind(StrEnum):
-    """Why a state is not in the free state space, when it is not a penetration (which a
-    :class:`Violation` gives as the :class:`ContactKind` of the pair)."""
-
-    JOINT_LIMIT = "joint-limit"
-    OFF_TABLE = "off-table"
-
+__all__ = ["CollisionBackend", "CollisionSettings", "ContactKind", "ViolationKind", "Contact", "Violation",
+           "CollisionWorld", "DEFAULT_PENETRATION_TOLERANCE", "TOUCHING_DEPTH"]
 
 _LINK_OBJECT, _OBJECT_OBJECT, _LINK_TABLE = ContactKind.LINK_OBJECT, ContactKind.OBJECT_OBJECT, ContactKind.LINK_TABLE
 _LINK_OBSTACLE, _OBJECT_OBSTACLE, _LINK_LINK = ContactKind.LINK_OBSTACLE, ContactKind.OBJECT_OBSTACLE, ContactKind.LINK_LINK
 _OBJECT_ONLY = (_OBJECT_OBJECT, _OBJECT_OBSTACLE)
 
 
-@dataclass(frozen=True)
-class Contact:
-    """A contact between two bodies, in the world frame.
-
-    Attributes:
-        kind: the kinds of the two bodies.
-        a, b: names of the two bodies (for ``link-object``: the link, then the object).
-        point: (3,) a point of the contact.
-        normal: (3,) unit normal pointing from ``a`` into ``b``.
-        depth: penetration depth in metres (> 0 overlapping, 0 touching, < 0 the gap of a
-            near pair within the query's margin).
-    """
-
-    kind: ContactKind
-    a: str
-    b: str
-    point: np.ndarray
-    normal: np.ndarray
-    depth: float
-
-
-@dataclass(frozen=True)
-class Violation:
-    """Why a state is not valid.
-
-    Attributes:
-        kind: what is wrong: the :class:`ContactKind` of a penetrating pair, or a :class:`ViolationKind`.
-        a, b: the penetrating bodies' names (link, object, obstacle, ``"table"``); for a joint
-            limit ``a`` is the joint and ``b`` empty; for an object off the table ``b`` is ``"table"``.
-        depth: the penetration depth (m), for penetrations.
-        detail: for a joint limit, its value and limits.
-    """
-
-    kind: ContactKind | ViolationKind
-    a: str
-    b: str
-    depth: float = 0.0
-    detail: str = ""
-
-    def describe(self, tolerance: float = DEFAULT_PENETRATION_TOLERANCE) -> str:
-        """Return a one-line, human-readable reason."""
-        if self.kind == ViolationKind.JOINT_LIMIT:
-            return f"joint {self.a} is outside its limits ({self.detail})"
-        if self.kind == ViolationKind.OFF_TABLE:
-            return f"object {self.a!r} has its centre of mass off the table"
-        names = {"link": "link", "object": "object", "table": "the table", "obstacle": "obstacle"}
-        ka, kb = self.kind.split("-")
-        left = f"{names[ka]} {self.a!r}"
-        right = "the table" if kb == "table" else f"{names[kb]} {self.b!r}"
-        return f"{left} penetrates {right} by {self.depth * 1000:.1f} mm (tolerance {tolerance * 1000:.1f} mm)"
-
-
-def _rotz(theta: float) -> np.ndarray:
-    c, s = math.cos(theta), math.sin(theta)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def _fcl_geometry(shape: LinkShape | None, where: str) -> tuple[fcl.CollisionGeometry, float]:
-    """Return the python-fcl geometry of a link's shape, and its bounding radius (m)."""
+def _bounding_radius(shape: LinkShape | None, where: str) -> float:
+    """The radius (m) of a sphere about a link geometry's origin that holds it, for the broad phase."""
     if shape is None:
         raise RobotModelError(None, f"collision geometry of {where} has an unsupported type")
     if shape.kind is PrimitiveKind.SPHERE:
-        return fcl.Sphere(shape.radius), shape.radius
+        return shape.radius
     if shape.kind is PrimitiveKind.CYLINDER:
-        return fcl.Cylinder(shape.radius, 2 * shape.half_length), math.hypot(shape.radius, shape.half_length)
+        return math.hypot(shape.radius, shape.half_length)
     if shape.kind is PrimitiveKind.CAPSULE:
-        return fcl.Capsule(shape.radius, 2 * shape.half_length), shape.radius + shape.half_length
+        return shape.radius + shape.half_length
     if shape.kind is PrimitiveKind.BOX:
-        h = np.asarray(shape.half_extents, dtype=float)
-        return fcl.Box(*(2 * h)), float(np.linalg.norm(h))
+        return float(np.linalg.norm(np.asarray(shape.half_extents, dtype=float)))
     try:
         mesh = load_mesh(shape.mesh_path)
     except Exception as exc:
         raise RobotModelError(shape.mesh_path, f"cannot load the mesh of {where} ({exc})") from None
-    mesh.apply_scale(np.asarray(shape.mesh_scale, dtype=float))
-    hull = mesh.convex_hull
-    faces = np.hstack([np.full((len(hull.faces), 1), 3), hull.faces]).astype(np.int32).ravel()
-    return (fcl.Convex(np.ascontiguousarray(hull.vertices, dtype=float), len(hull.faces), faces),
-            float(np.max(np.linalg.norm(hull.vertices, axis=1))))
+    return float(np.max(np.linalg.norm(mesh.vertices * np.asarray(shape.mesh_scale, dtype=float), axis=1)))
 
 
 class CollisionWorld:
@@ -167,7 +70,7 @@ class CollisionWorld:
     A state is ``(q, poses)``: ``q`` the arm configuration ``(nq,)``, ``poses`` the movable
     objects' poses ``(M, 3)`` as ``[x, y, θ]`` in the world, in the scene's object order.
 
-    The world holds one FCL object per arm collision geometry, movable object, obstacle and
+    The narrow phase holds one solid per arm collision geometry, movable object, obstacle and
     the table (a solid box from the floor to the table top). Queries move them; the scene
     itself is never changed.
     """
@@ -177,26 +80,31 @@ class CollisionWorld:
         self.robot = robot if robot is not None else build_robot(scene)
         self.settings = settings
         self._tol = float(settings.penetration_tolerance)
-        self._request = fcl.CollisionRequest(num_max_contacts=settings.max_contacts, enable_contact=True)
+        self._data = self.robot.model.createData()  # the world's own: other users of robot.data cannot move it
         self._build_robot_geometry()
         self._build_statics()
         self._build_objects()
+        if settings.backend == CollisionBackend.FCL:
+            from .fcl_pairs import FclPairs
+
+            self._pairs: FclPairs | CoalPairs = FclPairs(self)
+        else:
+            from .coal_pairs import CoalPairs
+
+            self._pairs = CoalPairs(self)
 
     # ------------------------------------------------------------------ construction
     def _build_robot_geometry(self) -> None:
         robot = self.robot
         model = robot.model
-        objs, joints, placements, radii, links = [], [], [], [], []
+        joints, placements, radii, links = [], [], [], []
         for g in robot.collision_model.geometryObjects:
             link = model.frames[g.parentFrame].name
-            geom, radius = _fcl_geometry(link_shape(g), f"link {link!r}")
-            objs.append(fcl.CollisionObject(geom, fcl.Transform()))
+            radii.append(_bounding_radius(link_shape(g), f"link {link!r}"))
             joints.append(g.parentJoint)
             placements.append(g.placement.homogeneous)
-            radii.append(radius)
             links.append(link)
         self.link_geometry_names: tuple[str, ...] = tuple(links)
-        self._link_objs = objs
         self._link_joint = np.array(joints, dtype=int)
         self._link_placement = np.array(placements).reshape(-1, 4, 4)
         self._link_radius = np.array(radii, dtype=float)
@@ -204,8 +112,8 @@ class CollisionWorld:
         parents = list(model.parents)
         disabled = {frozenset(p) for p in robot.disable_collisions}
         pairs = []
-        for i in range(len(objs)):
-            for j in range(i + 1, len(objs)):
+        for i in range(len(links)):
+            for j in range(i + 1, len(links)):
                 ji, jj = joints[i], joints[j]
                 if ji == jj or parents[ji] == jj or parents[jj] == ji:
                     continue
@@ -218,22 +126,19 @@ class CollisionWorld:
         scene = self.scene
         table = scene.table
         sx, sy = table.size
-        T = fcl.Transform(np.array([table.position[0], table.position[1], table.height / 2]))
-        names, objs, lo, hi = ["table"], [fcl.CollisionObject(fcl.Box(sx, sy, table.height), T)], [], []
+        names, lo, hi = ["table"], [], []
         lo.append([table.position[0] - sx / 2, table.position[1] - sy / 2, 0.0])
         hi.append([table.position[0] + sx / 2, table.position[1] + sy / 2, table.height])
         for ob in scene.obstacles:
             geometry = ob.geometry()
-            R = _rotz(ob.pose[3])
+            c, s = math.cos(ob.pose[3]), math.sin(ob.pose[3])
+            R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
             t = np.asarray(ob.pose[:3], dtype=float)
-            centre = R @ geometry.collision_offset + t
-            objs.append(fcl.CollisionObject(geometry.fcl_geometry(), fcl.Transform(R, centre)))
             corners = geometry.mesh.vertices @ R.T + t
             lo.append(corners.min(axis=0))
             hi.append(corners.max(axis=0))
             names.append(ob.name)
         self.static_names: tuple[str, ...] = tuple(names)
-        self._static_objs = objs
         self._static_lo = np.array(lo, dtype=float)
         self._static_hi = np.array(hi, dtype=float)
 
@@ -241,7 +146,6 @@ class CollisionWorld:
         scene = self.scene
         geoms = [o.geometry() for o in scene.objects]
         self.object_names: tuple[str, ...] = scene.object_names
-        self._object_objs = [fcl.CollisionObject(g.fcl_geometry(), fcl.Transform()) for g in geoms]
         M = len(geoms)
         self._obj_offset = np.array([g.collision_offset for g in geoms], dtype=float).reshape(M, 3)
         self._obj_box_center = np.array([g.box_center for g in geoms], dtype=float).reshape(M, 3)
@@ -253,11 +157,11 @@ class CollisionWorld:
         self._table_hi = np.asarray(scene.table.position) + np.asarray(scene.table.size) / 2
         # Preallocated hot-path arrays: joint poses, bounding boxes of statics then objects.
         self._H_joint = np.tile(np.eye(4), (self.robot.model.njoints, 1, 1))
-        self._H_joint[0] = self.robot.data.oMi[0].homogeneous
+        self._H_joint[0] = self._data.oMi[0].homogeneous
         self._link_centre_h = self._link_placement[:, :, 3].copy()
         self._link_radius2 = self._link_radius ** 2
         # Self-collision reach as a (G, G) matrix; -1 where a pair is never checked.
-        G = len(self._link_objs)
+        G = len(self.link_geometry_names)
         self._self_mask = np.zeros((G, G), dtype=bool)
         self._self_mask[self._self_pairs[:, 0], self._self_pairs[:, 1]] = True
         self._self_reach = np.where(self._self_mask, (self._link_radius[:, None] + self._link_radius[None]) ** 2, -1.0)
@@ -270,7 +174,8 @@ class CollisionWorld:
         self._poses_key: bytes | None = None
         self._q_key: bytes | None = None
         self._inflated: dict[float, tuple[np.ndarray, np.ndarray]] = {}
-        self._centres = np.zeros((len(self._link_objs), 3))
+        self._centres = np.zeros((G, 3))
+        self._centres_key: bytes | None = None
         self._last_poses: np.ndarray | None = None
         self._obj_R = np.tile(np.eye(3), (M, 1, 1))
         self._obj_base = np.zeros((M, 3))
@@ -282,41 +187,39 @@ class CollisionWorld:
         self._off_table = np.zeros(0, dtype=int)
 
     # ------------------------------------------------------------------ state update
-    def _update_robot(self, q: np.ndarray) -> np.ndarray:
-        """Run forward kinematics; store joint poses; return the geometries' sphere centres (G, 3).
+    def _update_robot(self, q: np.ndarray) -> None:
+        """Run forward kinematics into the world's own data (cached on the value of ``q``).
 
-        Cached on the value of ``q``: a validity check right after a contact query at the same
-        configuration (a pushing step) runs forward kinematics once.
+        A validity check right after a contact query at the same configuration (a pushing step)
+        runs it once.
         """
         key = q.tobytes()
         if key == self._q_key:
-            return self._centres
-        robot = self.robot
-        robot.forward(q)
-        oMi = robot.data.oMi
-        H = self._H_joint
-        H[1:] = [oMi[j].homogeneous for j in range(1, len(H))]
-        self._centres = np.einsum("gij,gj->gi", H[self._link_joint], self._link_centre_h)[:, :3]
+            return
+        pin.forwardKinematics(self.robot.model, self._data, q)
         self._q_key = key
+        self._pairs.moved_arm()
+
+    def _link_centres(self) -> np.ndarray:
+        """The arm geometries' bounding-sphere centres (G, 3) at the current configuration (and the joint poses)."""
+        if self._centres_key != self._q_key:
+            oMi = self._data.oMi
+            H = self._H_joint
+            H[1:] = [oMi[j].homogeneous for j in range(1, len(H))]
+            self._centres = np.einsum("gij,gj->gi", H[self._link_joint], self._link_centre_h)[:, :3]
+            self._centres_key = self._q_key
         return self._centres
 
-    def _place_link(self, g: int) -> fcl.CollisionObject:
-        T = self._H_joint[self._link_joint[g]] @ self._link_placement[g]
-        obj = self._link_objs[g]
-        obj.setRotation(T[:3, :3])
-        obj.setTranslation(T[:3, 3])
-        return obj
-
     def _update_objects(self, poses: np.ndarray) -> None:
-        """Place the objects' FCL geometry and bounding boxes for ``poses`` (cached on their value).
+        """Place the objects' geometry and bounding boxes for ``poses`` (cached on their value).
 
-        Only objects whose pose changed since the last call are recomputed and moved in FCL: a
+        Only objects whose pose changed since the last call are recomputed and moved: a
         pushing step usually moves one or two objects and leaves the rest bit for bit.
         """
         key = poses.tobytes()
         if key == self._poses_key:
             return
-        S = len(self._static_objs)
+        S = len(self.static_names)
         if self._last_poses is None or self._last_poses.shape != poses.shape:
             changed = list(range(len(poses)))
         else:
@@ -326,13 +229,10 @@ class CollisionWorld:
             self._place_objects_vectorised(poses, S)
         else:
             self._place_objects_one_by_one(poses, changed, S)
-        for i in changed:
-            obj = self._object_objs[i]
-            obj.setRotation(self._obj_R[i])
-            obj.setTranslation(self._obj_t[i])
+        self._pairs.moved_objects(changed)
         self._last_poses = poses.copy()
         # Object-only pairs depend on the poses alone: find them once per poses.
-        pairs: list[tuple[str, int, int]] = []
+        pairs: list[tuple[ContactKind, int, int]] = []
         if len(self._obj_pairs):
             a, b = self._obj_pairs[:, 0], self._obj_pairs[:, 1]
             olo, ohi = lo[S:], hi[S:]
@@ -347,7 +247,7 @@ class CollisionWorld:
         self._poses_key = key
 
     def _place_objects_vectorised(self, poses: np.ndarray, S: int) -> None:
-        """Boxes, FCL placements and the table-edge test of every object, in numpy (many moved)."""
+        """Boxes, placements and the table-edge test of every object, in numpy (many moved)."""
         c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
         R = self._obj_R
         R[:, 0, 0] = c
@@ -392,33 +292,37 @@ class CollisionWorld:
             self._obj_t[i] = (c * ox - s * oy + x, s * ox + c * oy + y, oz + z)
         self._off_table = np.array(sorted(off), dtype=int)
 
+    def _names(self, kind: ContactKind, i: int, j: int) -> tuple[str, str]:
+        """The two bodies' names of a pair."""
+        if kind is _LINK_LINK:
+            return self.link_geometry_names[i], self.link_geometry_names[j]
+        if kind is _LINK_TABLE or kind is _LINK_OBSTACLE:
+            return self.link_geometry_names[i], self.static_names[j]
+        if kind is _LINK_OBJECT:
+            return self.link_geometry_names[i], self.object_names[j]
+        if kind is _OBJECT_OBJECT:
+            return self.object_names[i], self.object_names[j]
+        return self.object_names[i], self.static_names[j]
+
     def _object_only_violations(self) -> list[Violation]:
         """Violations among objects, obstacles and the table edge for the current poses (cached)."""
         if self._object_violations is None:
             found = [Violation(ViolationKind.OFF_TABLE, self.object_names[m], "table") for m in self._off_table]
             for kind, i, j in self._object_pairs_near:
-                o1, o2, a, b = self._pair_objects(kind, i, j)
-                depth = self._depth(o1, o2)
+                depth = self._pairs.depth(kind, i, j)
                 if depth > self._tol:
-                    found.append(Violation(kind, a, b, float(depth)))
+                    found.append(Violation(kind, *self._names(kind, i, j), float(depth)))
             self._object_violations = found
         return self._object_violations
 
-    # ------------------------------------------------------------------ narrow phase
-    def _depth(self, o1: fcl.CollisionObject, o2: fcl.CollisionObject) -> float:
-        """Return the deepest penetration between two placed objects, or -1 if they are apart."""
-        result = fcl.CollisionResult()
-        if fcl.collide(o1, o2, self._request, result) == 0:
-            return -1.0
-        return max(c.penetration_depth for c in result.contacts)
-
     # ------------------------------------------------------------------ candidate pairs
-    def _robot_candidates(self, centres: np.ndarray, margin: float) -> list[tuple[str, int, int]]:
+    def _robot_candidates(self, margin: float) -> list[tuple[ContactKind, int, int]]:
         """Return (kind, i, j) pairs involving the arm whose bounding volumes come within ``margin``.
 
         Each arm geometry's bounding sphere is tested against the axis-aligned boxes of the
         table, the obstacles and the objects, and against the spheres of the other geometries.
         """
+        centres = self._link_centres()
         if margin == 0.0:
             r2, reach = self._link_radius2, self._self_reach
         else:
@@ -432,7 +336,7 @@ class CollisionWorld:
         d -= self._box_half
         np.maximum(d, 0.0, out=d)
         near_g, near_b = np.nonzero(np.einsum("gbk,gbk->gb", d, d) < r2[:, None])
-        S = len(self._static_objs)
+        S = len(self.static_names)
         out = [(_LINK_TABLE if b == 0 else _LINK_OBSTACLE if b < S else _LINK_OBJECT, g, b if b < S else b - S)
                for g, b in zip(near_g.tolist(), near_b.tolist())]
         if len(self._self_pairs):
@@ -441,27 +345,16 @@ class CollisionWorld:
             out += [(_LINK_LINK, a, b) for a, b in zip(ga.tolist(), gb.tolist())]
         return out
 
-    def _pair_objects(self, kind: ContactKind, i: int, j: int) -> tuple[fcl.CollisionObject, fcl.CollisionObject, str, str]:
-        """Return the two placed FCL objects of a candidate pair and the bodies' names."""
-        if kind is _LINK_LINK:
-            return self._place_link(i), self._place_link(j), self.link_geometry_names[i], self.link_geometry_names[j]
-        if kind is _LINK_TABLE or kind is _LINK_OBSTACLE:
-            return self._place_link(i), self._static_objs[j], self.link_geometry_names[i], self.static_names[j]
-        if kind is _LINK_OBJECT:
-            return self._place_link(i), self._object_objs[j], self.link_geometry_names[i], self.object_names[j]
-        if kind is _OBJECT_OBJECT:
-            return self._object_objs[i], self._object_objs[j], self.object_names[i], self.object_names[j]
-        return self._object_objs[i], self._static_objs[j], self.object_names[i], self.static_names[j]
-
-    def _candidates(self, q: np.ndarray, poses: np.ndarray, margin: float) -> list[tuple[str, int, int]]:
+    def _candidates(self, q: np.ndarray, poses: np.ndarray, margin: float) -> list[tuple[ContactKind, int, int]]:
         self._update_objects(poses)
-        out = self._robot_candidates(self._update_robot(q), margin)
+        self._update_robot(q)
+        out = self._robot_candidates(margin)
         if margin == 0.0:
             return out + self._object_pairs_near
         cached = self._object_pairs_margin.get(margin)
         if cached is None:
             # Object-only pairs within a margin: widen the boxes (once per poses and margin).
-            S, lo, hi = len(self._static_objs), self._box_lo, self._box_hi
+            S, lo, hi = len(self.static_names), self._box_lo, self._box_hi
             olo, ohi = lo[S:] - margin, hi[S:] + margin
             cached = []
             if len(self._obj_pairs):
@@ -505,10 +398,13 @@ class CollisionWorld:
             if first:
                 return [v]
             found[(v.kind, v.a, v.b)] = v
-        for kind, i, j in self._robot_candidates(self._update_robot(q), 0.0):
-            o1, o2, a, b = self._pair_objects(kind, i, j)
-            depth = self._depth(o1, o2)
+        if self._pairs.arm_collides(q) is False:  # every arm pair at once, in C++ (coal)
+            return list(found.values())
+        self._update_robot(q)
+        for kind, i, j in self._robot_candidates(0.0):
+            depth = self._pairs.depth(kind, i, j)
             if depth > self._tol:
+                a, b = self._names(kind, i, j)
                 v = Violation(kind, a, b, float(depth))
                 if first:
                     return [v]
@@ -526,58 +422,6 @@ class CollisionWorld:
         v = self.violations(q, poses, first=True)
         return v[0] if v else None
 
-    def _near_contacts(self, kind: ContactKind, a: str, b: str, o1: fcl.CollisionObject, o2: fcl.CollisionObject, margin: float,
-                       request: fcl.DistanceRequest) -> list[Contact]:
-        """Contacts of a pair apart by at most ``margin``: the manifold it would touch along.
-
-        FCL's distance query gives one pair of nearest points, which for two parallel faces is
-        an arbitrary corner. To get the whole contact patch, ``o2`` is moved towards ``o1`` along
-        the separating direction until they overlap by a sliver, the overlap's contact points
-        are taken from FCL, and each point's gap is what it lacked of that overlap.
-        """
-        dres = fcl.DistanceResult()
-        d = fcl.distance(o1, o2, request, dres)
-        if d > margin:
-            return []
-        p1, p2 = (np.array(p, dtype=float) for p in dres.nearest_points)
-        n = p2 - p1
-        norm = float(np.linalg.norm(n))
-        sliver = 1e-4
-        t2 = np.array(o2.getTranslation(), dtype=float)
-        if norm < 1e-9 or d <= 0.0:
-            # Touching exactly: the nearest points coincide and give no direction. Probe one:
-            # nudge o2 towards o1 along the line between them and read FCL's contact normal.
-            guess = t2 - np.array(o1.getTranslation(), dtype=float)
-            guess /= max(float(np.linalg.norm(guess)), 1e-12)
-            probe = fcl.CollisionResult()
-            o2.setTranslation(t2 - guess * sliver)
-            try:
-                fcl.collide(o1, o2, self._request, probe)
-            finally:
-                o2.setTranslation(t2)
-            if not probe.contacts:
-                return []
-            n = np.array(probe.contacts[0].normal, dtype=float)
-            d = 0.0
-        else:
-            n /= norm
-        shift = n * (d + sliver)
-        o2.setTranslation(t2 - shift)
-        result = fcl.CollisionResult()
-        try:
-            touching = fcl.collide(o1, o2, self._request, result)
-        finally:
-            o2.setTranslation(t2)
-        if not touching:
-            return [Contact(kind, a, b, (p1 + p2) / 2, n, -float(d))]
-        out = []
-        for c in result.contacts:
-            gap = d + sliver - float(c.penetration_depth)
-            if gap <= margin:
-                # the point on o1's side, back where o2 really is: half the shift undone
-                out.append(Contact(kind, a, b, np.array(c.pos, dtype=float) + shift / 2, n, -gap))
-        return out or [Contact(kind, a, b, (p1 + p2) / 2, n, -float(d))]
-
     def query(self, q: Sequence[float], poses: Sequence[Sequence[float]], *, margin: float,
               kinds: Sequence[ContactKind], touching_patches: bool = False) -> tuple[list[Contact], list[Violation]]:
         """Return ``(contacts, violations)`` of a state in one pass: what a physics step needs.
@@ -585,10 +429,10 @@ class CollisionWorld:
         ``contacts`` as :meth:`contacts` for the given ``kinds`` and ``margin``; ``violations``
         as :meth:`violations` (all of them). One forward kinematics, one broad phase.
 
-        ``touching_patches``: a pair that overlaps by no more than :data:`TOUCHING_DEPTH` gets its
-        whole contact patch (as a pair within the margin does) instead of the collision library's
-        points, of which there is often one: two boxes face to face then touch at a corner only,
-        and the one pushed turns.
+        ``touching_patches``: pairs that touch give their whole contact patch instead of the
+        collision library's points, of which there is often one: two boxes face to face then touch
+        at a corner only, and the one pushed turns. With coal every pair within the margin gives
+        its patch; with python-fcl, a pair that overlaps by no more than :data:`TOUCHING_DEPTH`.
         """
         q, poses = self._checked(q, poses)
         robot = self.robot
@@ -599,26 +443,25 @@ class CollisionWorld:
         self._update_objects(poses)
         found += self._object_only_violations()
         out: list[Contact] = []
-        request = fcl.DistanceRequest(enable_nearest_points=True)
         deepest: dict[tuple[str, str, str], float] = {}
-        for kind, i, j in self._candidates(q, poses, float(margin)):
+        margin = float(margin)
+        pairs = self._pairs
+        for kind, i, j in self._candidates(q, poses, margin):
             wanted = kind in kinds
-            if not wanted and kind in _OBJECT_ONLY:
-                continue  # already in the object-only violations
-            o1, o2, a, b = self._pair_objects(kind, i, j)
-            result = fcl.CollisionResult()
-            if fcl.collide(o1, o2, self._request, result):
-                depth = max(c.penetration_depth for c in result.contacts)
-                if depth > self._tol and kind not in _OBJECT_ONLY:
-                    key = (kind, a, b)
+            if not wanted:
+                if kind in _OBJECT_ONLY:
+                    continue  # already in the object-only violations
+                depth = pairs.depth(kind, i, j)
+                if depth > self._tol:
+                    key = (kind, *self._names(kind, i, j))
                     deepest[key] = max(deepest.get(key, 0.0), float(depth))
-                if wanted and touching_patches and depth <= TOUCHING_DEPTH and margin > 0:
-                    out.extend(self._near_contacts(kind, a, b, o1, o2, margin, request))
-                elif wanted:
-                    out += [Contact(kind, a, b, np.array(c.pos, dtype=float), np.array(c.normal, dtype=float),
-                                    float(c.penetration_depth)) for c in result.contacts]
-            elif wanted and margin > 0:
-                out.extend(self._near_contacts(kind, a, b, o1, o2, margin, request))
+                continue
+            a, b = self._names(kind, i, j)
+            depth, contacts = pairs.contacts(kind, i, j, a, b, margin, touching_patches)
+            if depth > self._tol and kind not in _OBJECT_ONLY:
+                key = (kind, a, b)
+                deepest[key] = max(deepest.get(key, 0.0), float(depth))
+            out += contacts
         found += [Violation(k[0], k[1], k[2], d) for k, d in deepest.items()]
         return out, found
 
@@ -634,8 +477,9 @@ class CollisionWorld:
         self._update_objects(poses)
         for v in self._object_only_violations():
             return v
-        centres = self._update_robot(q)
-        S = len(self._static_objs)
+        self._update_robot(q)
+        centres = self._link_centres()
+        S = len(self.static_names)
         cols = np.asarray(moved, dtype=int) + S
         d = np.abs(centres[:, None] - self._box_centre[cols])
         d -= self._box_half[cols]
@@ -643,7 +487,7 @@ class CollisionWorld:
         near_g, near_m = np.nonzero(np.einsum("gbk,gbk->gb", d, d) < self._link_radius2[:, None])
         for g, m in zip(near_g.tolist(), near_m.tolist()):
             i = int(moved[m])
-            depth = self._depth(self._place_link(g), self._object_objs[i])
+            depth = self._pairs.depth(_LINK_OBJECT, g, i)
             if depth > self._tol:
                 return Violation(_LINK_OBJECT, self.link_geometry_names[g], self.object_names[i], float(depth))
         return None
@@ -652,23 +496,17 @@ class CollisionWorld:
                  kinds: Sequence[ContactKind] | None = None) -> list[Contact]:
         """Return the contacts of a state: every pair touching, overlapping, or within ``margin``.
 
-        Each FCL contact point of an overlapping pair is one :class:`Contact`; a pair apart by
-        at most ``margin`` gives the points of the patch it would touch along, each with its
-        (negative) gap as depth (see :meth:`_near_contacts`). ``kinds`` limits the query to some
-        contact kinds (e.g. ``(ContactKind.LINK_OBJECT, ContactKind.OBJECT_OBJECT)`` for pushing).
+        An overlapping pair gives the collision library's contact points (coal: one; python-fcl: up
+        to ``max_contacts``), each a :class:`Contact`; a pair apart by at most ``margin`` gives the
+        points of the patch it would touch along, each with its (negative) gap as depth. ``kinds``
+        limits the query to some contact kinds (e.g. ``(ContactKind.LINK_OBJECT,
+        ContactKind.OBJECT_OBJECT)`` for pushing).
         """
         q, poses = self._checked(q, poses)
         out: list[Contact] = []
-        distance_request = fcl.DistanceRequest(enable_nearest_points=True)
         for kind, i, j in self._candidates(q, poses, float(margin)):
             if kinds is not None and kind not in kinds:
                 continue
-            o1, o2, a, b = self._pair_objects(kind, i, j)
-            result = fcl.CollisionResult()
-            if fcl.collide(o1, o2, self._request, result):
-                for c in result.contacts:
-                    out.append(Contact(kind, a, b, np.array(c.pos, dtype=float), np.array(c.normal, dtype=float),
-                                       float(c.penetration_depth)))
-            elif margin > 0:
-                out.extend(self._near_contacts(kind, a, b, o1, o2, margin, distance_request))
+            a, b = self._names(kind, i, j)
+            out += self._pairs.contacts(kind, i, j, a, b, float(margin), False)[1]
         return out
