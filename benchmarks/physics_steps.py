@@ -4,9 +4,12 @@
 
 One core (BLAS threads pinned to 1), median of the repeats. The arm paths are computed first
 (IK, not timed); each timed call is one ``PushingModel.step``. The floor beside each figure is
-the collision work of the same steps alone, measured in the same run: Pinocchio forward
-kinematics plus the contact query (``CollisionWorld.contacts`` with the step's margin) and the
-validity check of the resulting state. The ratio step/floor is what the physics adds.
+issue #12's, measured in the same run: one ``pin.computeCollisions`` call per step, forward
+kinematics included, over every pair the step's query must cover (arm against objects, table and
+itself, objects against objects), each with the step's contact margin as coal's security margin:
+what C++ alone takes to say which pairs are in contact. The ratio step/floor is what everything
+else adds (target: at most 3). The python-fcl back end (``CollisionBackend.FCL``, that of plans
+made before issue #12) is timed on the same steps.
 
 * pushing: the paddle pushes a red can and the green box side by side, 4 mm per step, for
   12 steps (both objects move in every step after the first);
@@ -29,7 +32,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import describe, median_seconds  # noqa: E402
 
-from planner import load_scene, scenes_dir  # noqa: E402
+import pinocchio as pin  # noqa: E402
+
+from planner import CollisionBackend, PhysicsSettings, load_scene, scenes_dir  # noqa: E402
 from planner.physics import PushingModel  # noqa: E402
 
 FACE_PLUS_X = [((1, 0, 0), (0, 0, 1)), ((0, 1, 0), (1, 0, 0))]
@@ -68,11 +73,18 @@ def run_episode(model: PushingModel, path, poses0) -> tuple[int, int]:
     return len(path) - 1, moved_two
 
 
-def floor_episode(model: PushingModel, path, poses_along) -> None:
-    world, margin = model.world, model.settings.margin
-    for q_new, poses, after in zip(path[1:], poses_along[:-1], poses_along[1:]):
-        world.contacts(q_new, poses, margin=margin)
-        world.first_violation(q_new, after)
+def floor_function(model: PushingModel):
+    """One pin.computeCollisions per step over every pair, at the step's margin (objects placed once)."""
+    world = model.world
+    pairs = world._pairs
+    gm, gd = pairs.gm, pairs._geometry_data(model.settings.margin)
+    m, data = world.robot.model, world.robot.model.createData()
+
+    def floor_episode(path) -> None:
+        for q_new in path[1:]:
+            pin.computeCollisions(m, data, gm, gd, q_new, False)
+
+    return floor_episode
 
 
 def main() -> None:
@@ -91,6 +103,8 @@ def main() -> None:
     poses[names.index("bowl")] = [0.7, 0.28, 0.0]
     scene = scene.with_object_poses(poses)
     model = PushingModel(scene)
+    legacy = PushingModel(scene, settings=PhysicsSettings(collision_backend=CollisionBackend.FCL))
+    floor_episode = floor_function(model)
     q0 = hand_at(model, (0.5 - 0.033 - 0.02 - 0.001, y, scene.push_plane_z), poses)
     push_path = line_path(model, q0, (1, 0, 0), 12, 0.004)
 
@@ -100,20 +114,19 @@ def main() -> None:
     results = {}
     for label, path in [("pushing two objects", push_path), ("free space", free_path)]:
         steps, moved_two = run_episode(model, path, poses)
-        along = [poses]
-        for q, q_new in zip(path[:-1], path[1:]):
-            along.append(model.step(q, q_new, along[-1]).poses)
         t_step = median_seconds(lambda: [run_episode(model, path, poses) for _ in range(args.episodes)], args.repeats)
-        t_floor = median_seconds(lambda: [floor_episode(model, path, along) for _ in range(args.episodes)], args.repeats)
+        t_floor = median_seconds(lambda: [floor_episode(path) for _ in range(args.episodes)], args.repeats)
+        t_legacy = median_seconds(lambda: [run_episode(legacy, path, poses) for _ in range(args.episodes)], args.repeats)
         n = steps * args.episodes
-        results[label] = (n / t_step, n / t_floor, moved_two, steps)
+        results[label] = (n / t_step, n / t_floor, moved_two, steps, n / t_legacy)
 
     print(f"machine: {describe()}")
     print(f"scene: high_clutter.yaml, 4 objects; 12 steps of 4 mm per episode, {args.episodes} episodes, median of {args.repeats}")
-    print(f"{'case':22s} {'steps/s':>9s} {'us/step':>8s} {'floor steps/s':>14s} {'step/floor':>11s}  notes")
-    for label, (r, f, two, steps) in results.items():
+    print(f"{'case':22s} {'steps/s':>9s} {'us/step':>8s} {'floor steps/s':>14s} {'step/floor':>11s} "
+          f"{'python-fcl steps/s':>19s}  notes")
+    for label, (r, f, two, steps, legacy_rate) in results.items():
         note = f"{two}/{steps} steps move two objects" if label.startswith("pushing") else "no contact"
-        print(f"{label:22s} {r:9.0f} {1e6 / r:8.1f} {f:14.0f} {f / r:11.2f}  {note}")
+        print(f"{label:22s} {r:9.0f} {1e6 / r:8.1f} {f:14.0f} {f / r:11.2f} {legacy_rate:19.0f}  {note}")
 
 
 if __name__ == "__main__":

@@ -316,13 +316,22 @@ class CollisionWorld:
         return self._object_violations
 
     # ------------------------------------------------------------------ candidate pairs
-    def _robot_candidates(self, margin: float) -> list[tuple[ContactKind, int, int]]:
+    def _robot_candidates(self, margin: float, objects_only: bool = False) -> list[tuple[ContactKind, int, int]]:
         """Return (kind, i, j) pairs involving the arm whose bounding volumes come within ``margin``.
 
         Each arm geometry's bounding sphere is tested against the axis-aligned boxes of the
-        table, the obstacles and the objects, and against the spheres of the other geometries.
+        table, the obstacles and the objects, and against the spheres of the other geometries;
+        with ``objects_only``, against the objects' boxes alone.
         """
         centres = self._link_centres()
+        if objects_only:
+            S = len(self.static_names)
+            r2 = self._link_radius2 if margin == 0.0 else (self._link_radius + margin) ** 2
+            d = np.abs(centres[:, None] - self._box_centre[S:])
+            d -= self._box_half[S:]
+            np.maximum(d, 0.0, out=d)
+            near_g, near_m = np.nonzero(np.einsum("gbk,gbk->gb", d, d) < r2[:, None])
+            return [(_LINK_OBJECT, g, m) for g, m in zip(near_g.tolist(), near_m.tolist())]
         if margin == 0.0:
             r2, reach = self._link_radius2, self._self_reach
         else:
@@ -345,10 +354,11 @@ class CollisionWorld:
             out += [(_LINK_LINK, a, b) for a, b in zip(ga.tolist(), gb.tolist())]
         return out
 
-    def _candidates(self, q: np.ndarray, poses: np.ndarray, margin: float) -> list[tuple[ContactKind, int, int]]:
+    def _candidates(self, q: np.ndarray, poses: np.ndarray, margin: float,
+                    objects_only: bool = False) -> list[tuple[ContactKind, int, int]]:
         self._update_objects(poses)
         self._update_robot(q)
-        out = self._robot_candidates(margin)
+        out = self._robot_candidates(margin, objects_only)
         if margin == 0.0:
             return out + self._object_pairs_near
         cached = self._object_pairs_margin.get(margin)
@@ -446,7 +456,11 @@ class CollisionWorld:
         deepest: dict[tuple[str, str, str], float] = {}
         margin = float(margin)
         pairs = self._pairs
-        for kind, i, j in self._candidates(q, poses, margin):
+        # With coal, the arm's pairs with the table, the obstacles and itself are judged in one C++
+        # call first; when they are clear (nearly always), only link-object pairs need a broad phase.
+        objects_only = (not any(k in kinds for k in (_LINK_TABLE, _LINK_OBSTACLE, _LINK_LINK))
+                        and pairs.fixed_collides(q) is False)
+        for kind, i, j in self._candidates(q, poses, margin, objects_only):
             wanted = kind in kinds
             if not wanted:
                 if kind in _OBJECT_ONLY:

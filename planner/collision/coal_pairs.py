@@ -145,6 +145,15 @@ class CoalPairs:
             self._arm.deactivateCollisionPair(k)
         self._arm_data = model.createData()
         self._arm_manager = pin.BroadPhaseManager_SSaPCollisionManager(model, gm, self._arm)
+        # The same for the arm's pairs that pushing does not resolve: against the table, the
+        # obstacles and itself (a pushing step's query needs these judged, and contacts only
+        # between links and objects).
+        self._fixed = self._geometry_data(-self._tol)
+        for (kind, _, _), k in self.pair_id.items():
+            if kind not in (ContactKind.LINK_TABLE, ContactKind.LINK_OBSTACLE, ContactKind.LINK_LINK):
+                self._fixed.deactivateCollisionPair(k)
+        self._fixed_data = model.createData()
+        self._fixed_manager = pin.BroadPhaseManager_SSaPCollisionManager(model, gm, self._fixed)
         self._near: dict[float, pin.GeometryData] = {}
         self._synced: dict[int, int] = {}
         self._version = 0
@@ -198,6 +207,10 @@ class CoalPairs:
         """
         return pin.computeCollisions(self.model, self._arm_data, self._arm_manager, q, True)
 
+    def fixed_collides(self, q: np.ndarray) -> bool:
+        """Whether the arm penetrates the table, an obstacle or itself beyond the tolerance at ``q`` (one C++ call)."""
+        return pin.computeCollisions(self.model, self._fixed_data, self._fixed_manager, q, True)
+
     def depth(self, kind: ContactKind, i: int, j: int) -> float:
         """The penetration of a pair (m) when it exceeds the tolerance, else -1."""
         k = self.pair_id[(kind, i, j)]
@@ -240,6 +253,6 @@ class CoalPairs:
             # micron (a vertical segment on a cylinder's side) are one point.
             tx, ty = -float(normal[1]), float(normal[0])
             along = [tx * p[0] + ty * p[1] for p in points]
-            lo, hi = int(np.argmin(along)), int(np.argmax(along))
+            lo, hi = along.index(min(along)), along.index(max(along))
             points = [points[lo]] if along[hi] - along[lo] < 1e-6 else [points[lo], points[hi]]
         return depth, [Contact(kind, a, b, p, normal, depth) for p in points]

@@ -189,6 +189,10 @@ class FclPairs:
                 out.append(Contact(kind, a, b, np.array(c.pos, dtype=float) + shift / 2, n, -gap))
         return out or [Contact(kind, a, b, (p1 + p2) / 2, n, -float(d))]
 
+    def fixed_collides(self, q: np.ndarray) -> bool | None:
+        """No all-pairs fast path here (see :meth:`arm_collides`)."""
+        return None
+
     def arm_collides(self, q: np.ndarray) -> bool | None:
         """No all-pairs fast path here: the world tests its candidate pairs one by one."""
         return None
