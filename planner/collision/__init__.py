@@ -404,12 +404,17 @@ class CollisionWorld:
                     return [v]
                 found[(v.kind, v.a, v.b)] = v
         self._update_objects(poses)
+        if self._pairs.all_collides(q) is False:  # no pair penetrates: every pair at once, in C++ (coal)
+            for m in self._off_table:
+                v = Violation(ViolationKind.OFF_TABLE, self.object_names[m], "table")
+                if first:
+                    return [v]
+                found[(v.kind, v.a, v.b)] = v
+            return list(found.values())
         for v in self._object_only_violations():
             if first:
                 return [v]
             found[(v.kind, v.a, v.b)] = v
-        if self._pairs.arm_collides(q) is False:  # every arm pair at once, in C++ (coal)
-            return list(found.values())
         self._update_robot(q)
         for kind, i, j in self._robot_candidates(0.0):
             depth = self._pairs.depth(kind, i, j)
@@ -489,6 +494,12 @@ class CollisionWorld:
         """
         q, poses = self._checked(q, poses)
         self._update_objects(poses)
+        if len(self._off_table):
+            return Violation(ViolationKind.OFF_TABLE, self.object_names[self._off_table[0]], "table")
+        # Nothing penetrates anywhere (one C++ call, coal): links left in objects that did not move
+        # were judged before the step, so nothing involving the moved objects does either.
+        if self._pairs.all_collides(q) is False:
+            return None
         for v in self._object_only_violations():
             return v
         self._update_robot(q)

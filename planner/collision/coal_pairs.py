@@ -137,14 +137,12 @@ class CoalPairs:
         self._valid = self._geometry_data(-self._tol)
         for k in range(arm_pairs, len(pairs)):
             self._valid.deactivateCollisionPair(k)
-        # The arm's validity in one call: a data and a broad phase of its own (sweep and prune:
-        # measured fastest of coal's managers here, 6 us against 10 us for the dynamic AABB tree and
-        # 22 us for all pairs without one, on seven_objects' 159 arm pairs).
-        self._arm = self._geometry_data(-self._tol)
-        for k in range(arm_pairs, len(pairs)):
-            self._arm.deactivateCollisionPair(k)
-        self._arm_data = model.createData()
-        self._arm_manager = pin.BroadPhaseManager_SSaPCollisionManager(model, gm, self._arm)
+        # Validity in one call: every pair, with a data and a broad phase of its own (sweep and
+        # prune: measured fastest of coal's managers here, 6 us against 10 us for the dynamic AABB
+        # tree and 22 us for all pairs without one, on seven_objects' 159 arm pairs).
+        self._all = self._geometry_data(-self._tol)
+        self._all_data = model.createData()
+        self._all_manager = pin.BroadPhaseManager_SSaPCollisionManager(model, gm, self._all)
         # The same for the arm's pairs that pushing does not resolve: against the table, the
         # obstacles and itself (a pushing step's query needs these judged, and contacts only
         # between links and objects).
@@ -199,13 +197,14 @@ class CoalPairs:
         self._version += 1
 
     # ------------------------------------------------------------------ queries
-    def arm_collides(self, q: np.ndarray) -> bool:
-        """Whether any arm pair (table, obstacles, objects, itself) penetrates beyond the tolerance at ``q``.
+    def all_collides(self, q: np.ndarray) -> bool:
+        """Whether any pair (the arm against everything and itself, objects against objects and
+        obstacles) penetrates beyond the tolerance at ``q``, the objects where they were last placed.
 
         One C++ call: forward kinematics into a data of its own, placements, coal's sweep-and-prune
         broad phase and the narrow phase of the pairs it passes, stopping at the first collision.
         """
-        return pin.computeCollisions(self.model, self._arm_data, self._arm_manager, q, True)
+        return pin.computeCollisions(self.model, self._all_data, self._all_manager, q, True)
 
     def fixed_collides(self, q: np.ndarray) -> bool:
         """Whether the arm penetrates the table, an obstacle or itself beyond the tolerance at ``q`` (one C++ call)."""

@@ -190,9 +190,9 @@ class FclPairs:
         return out or [Contact(kind, a, b, (p1 + p2) / 2, n, -float(d))]
 
     def fixed_collides(self, q: np.ndarray) -> bool | None:
-        """No all-pairs fast path here (see :meth:`arm_collides`)."""
+        """No all-pairs fast path here (see :meth:`all_collides`)."""
         return None
 
-    def arm_collides(self, q: np.ndarray) -> bool | None:
+    def all_collides(self, q: np.ndarray) -> bool | None:
         """No all-pairs fast path here: the world tests its candidate pairs one by one."""
         return None
