@@ -9,8 +9,14 @@
 * the RRT's nearest-neighbour query (weighted metric over preallocated arrays) at 1,000,
   10,000 and 100,000 nodes of seven_objects.yaml's state (7 joints, 7 objects).
 
+Beside each propagation figure: the same propagations with the python-fcl back end (that of
+plans made before issue #12), and issue #12's floor, one ``pin.computeCollisions`` per step
+(forward kinematics included) over every pair at the step's contact margin, at the configurations
+the propagation passed through.
+
 One core, median of 5 repeats.
 """
+
 
 from __future__ import annotations
 
@@ -28,8 +34,27 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import describe, median_seconds  # noqa: E402
 
 from planner import load_scene, scenes_dir  # noqa: E402
+import pinocchio as pin  # noqa: E402
+
+from planner import CollisionBackend, PhysicsSettings  # noqa: E402
+from planner.physics import PushingModel  # noqa: E402
+from planner.planning.metric import Metric  # noqa: E402
 from planner.planning.propagation import Action, ActionBounds, Propagator  # noqa: E402
 from planner.planning.rrt import Tree  # noqa: E402
+
+
+def floor_rate(prop: Propagator, configurations: list[np.ndarray]) -> float:
+    """Steps per second of the floor: one pin.computeCollisions over every pair per configuration."""
+    world = prop.model.world
+    pairs = world._pairs
+    gm, gd = pairs.gm, pairs._geometry_data(prop.model.settings.margin)
+    model, data = world.robot.model, world.robot.model.createData()
+    t = median_seconds(lambda: [pin.computeCollisions(model, data, gm, gd, q, False) for q in configurations], 5)
+    return len(configurations) / t
+
+
+def legacy(scene) -> Propagator:
+    return Propagator(scene, PushingModel(scene, settings=PhysicsSettings(collision_backend=CollisionBackend.FCL)))
 
 
 def main() -> None:
@@ -46,7 +71,12 @@ def main() -> None:
             free.append(a)
     n_free = sum(prop.steps_of(a) for a in free)
     t = median_seconds(lambda: [prop.propagate(q0, p0, a) for a in free], 5)
-    print(f"propagation, free space:   {n_free / t:8.0f} steps/s ({1e6 * t / n_free:.0f} us/step, {n_free} steps)")
+    old = legacy(scene)
+    t_old = median_seconds(lambda: [old.propagate(q0, p0, a) for a in free], 5)
+    passed = [s.q for a in free for s in prop.propagate(q0, p0, a).steps]
+    f = floor_rate(prop, passed)
+    print(f"propagation, free space:   {n_free / t:8.0f} steps/s ({1e6 * t / n_free:.0f} us/step, {n_free} steps); "
+          f"python-fcl {n_free / t_old:.0f}/s; floor {f:.0f}/s, {f * t / n_free:.1f}x")
 
     low = load_scene(scenes_dir() / "low_clutter.yaml")
     lp = Propagator(low)
@@ -63,8 +93,13 @@ def main() -> None:
     r = lp.propagate(q, low.start_poses(), push)
     pushing = sum(1 for s in r.steps if s.contacts)
     t = median_seconds(lambda: lp.propagate(q, low.start_poses(), push), 5)
-    print(f"propagation, pushing:      {len(r.steps) / t:8.0f} steps/s ({1e6 * t / len(r.steps):.0f} us/step, "
-          f"{len(r.steps)} steps, {pushing} in contact; ended: {r.reason or r.end})")
+    old = legacy(low)
+    t_old = median_seconds(lambda: old.propagate(q, low.start_poses(), push), 5)
+    f = floor_rate(lp, [s.q for s in r.steps])
+    n = len(r.steps)
+    print(f"propagation, pushing:      {n / t:8.0f} steps/s ({1e6 * t / n:.0f} us/step, "
+          f"{n} steps, {pushing} in contact; ended: {r.reason or r.end}); python-fcl {n / t_old:.0f}/s; "
+          f"floor {f:.0f}/s, {f * t / n:.1f}x")
 
     seven = load_scene(scenes_dir() / "seven_objects.yaml")
     m = len(seven.objects)
@@ -73,10 +108,11 @@ def main() -> None:
         tree.q[:] = rng.uniform(-2, 2, (n, 7))
         tree.poses[:] = rng.uniform(-1, 1, (n, m, 3))
         tree.size = n
-        w = np.ones(m)
+        metric = Metric(1.0, np.ones(m), 0.05)
         qs = [rng.uniform(-2, 2, 7) for _ in range(20)]
         ps = [rng.uniform(-1, 1, (m, 3)) for _ in range(20)]
-        t = median_seconds(lambda: [int(np.argmin(tree.distances(a, b, w, 1.0, 0.05))) for a, b in zip(qs, ps)], 5)
+        t = median_seconds(lambda: [int(np.argmin(metric.distances(tree.q[:n], tree.poses[:n], a, b, tree.scratch())))
+                                    for a, b in zip(qs, ps)], 5)
         print(f"nearest neighbour, {n:>7,d} nodes: {1e3 * t / 20:7.2f} ms per query")
 
 
