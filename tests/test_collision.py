@@ -77,8 +77,9 @@ def brute_force(world: CollisionWorld, q: np.ndarray, poses: np.ndarray) -> dict
         for kind, sname, so in statics[1:]:
             add(("object-obstacle", objects[i][0], sname), depth(objects[i][1], so))
     (x0, y0), (sx, sy) = t.position, t.size
+    edge = world.settings.edge_margin
     for o, (x, y, _) in zip(scene.objects, poses):
-        if abs(x - x0) > sx / 2 or abs(y - y0) > sy / 2:
+        if abs(x - x0) > sx / 2 - edge or abs(y - y0) > sy / 2 - edge:
             found[("off-table", o.name, "table")] = 1.0
     return found
 
@@ -274,3 +275,22 @@ def test_wrong_shapes_are_rejected(seven):
         seven.is_valid(np.zeros(6), seven.scene.start_poses())
     with pytest.raises(ValueError, match=r"poses needs shape \(7, 3\)"):
         seven.is_valid(np.zeros(7), np.zeros((6, 3)))
+
+
+def test_an_object_balanced_on_the_table_edge_is_invalid_unless_the_paper_s_model_is_asked_for():
+    # seven_objects' old plan pushed the target to 0.16 mm inside the edge: valid in the paper's model,
+    # and MuJoCo dropped it off the table (benchmarks/mujoco_edge_check.py).
+    scene = load_scene(SCENES / "seven_objects.yaml")
+    q = np.asarray(scene.robot.start)
+    edge = scene.table.position[0] + scene.table.size[0] / 2
+    i = scene.object_index("target")
+    default, paper = CollisionWorld(scene), CollisionWorld(scene, settings=CollisionSettings(edge_margin=0.0))
+    for inside, valid, valid_in_paper in [(0.00016, False, True), (0.02, False, True), (0.03, True, True), (-0.001, False, False)]:
+        poses = scene.start_poses()
+        poses[i, :2] = [edge - inside, 0.15]
+        assert default.is_valid(q, poses) == valid, inside
+        assert paper.is_valid(q, poses) == valid_in_paper, inside
+        if not valid:
+            v = default.first_violation(q, poses)
+            assert (v.kind, v.a) == ("off-table", "target")
+            assert v.describe() == "object 'target' has its centre of mass off the table or within 2.5 cm of its edge"

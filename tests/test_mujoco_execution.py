@@ -124,3 +124,15 @@ def test_a_missing_mujoco_package_says_how_to_install_it(monkeypatch) -> None:
     monkeypatch.setitem(sys.modules, "mujoco", None)   # what an absent package looks like to import
     with pytest.raises(RearrangementError, match=r"pip install 'whole-arm-rearrangement\[mujoco\]'"):
         require_mujoco()
+
+
+def test_objects_stand_at_the_planner_s_edge_margin_and_fall_from_the_paper_s_edge():
+    # Why the edge margin is what it is: MuJoCo's answer for the shipped box and can.
+    from mujoco_edge_check import falls
+
+    scene = planner.load_scene(ROOT / "scenes" / "seven_objects.yaml")
+    margin = planner.PhysicsSettings().edge_margin
+    for name in ("target", "red_can"):
+        obj = scene.objects[scene.object_index(name)]
+        assert not falls(scene, obj, margin, 0.0), name
+        assert falls(scene, obj, 0.0002, 0.0), name

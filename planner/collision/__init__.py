@@ -6,7 +6,8 @@ A state is valid (in the free state space X_free of the paper, Sec. II-A) when
 * nothing penetrates anything else by more than ``penetration_tolerance``: arm links
   against the table, static obstacles and movable objects; movable objects against each
   other and against obstacles; arm links against non-adjacent arm links;
-* every movable object's centre of mass is over the table top.
+* every movable object's centre of mass is over the table top, ``edge_margin`` (2.5 cm) inside
+  its edge: an object balanced on the edge tips over it.
 
 Touching (zero depth) is valid: manipulation needs contact. Movable objects stand on the
 table, so object–table contact is not a collision.
@@ -34,11 +35,11 @@ from ..errors import RobotModelError
 from ..scene import Scene, build_robot
 from ..scene.robot import LinkShape, PrimitiveKind, Robot, link_shape
 from ..scene.shapes import load_mesh
-from .types import (DEFAULT_PENETRATION_TOLERANCE, TOUCHING_DEPTH, CollisionBackend, CollisionSettings, Contact,
-                    ContactKind, Violation, ViolationKind)
+from .types import (DEFAULT_EDGE_MARGIN, DEFAULT_PENETRATION_TOLERANCE, TOUCHING_DEPTH, CollisionBackend,
+                    CollisionSettings, Contact, ContactKind, Violation, ViolationKind)
 
 __all__ = ["CollisionBackend", "CollisionSettings", "ContactKind", "ViolationKind", "Contact", "Violation",
-           "CollisionWorld", "DEFAULT_PENETRATION_TOLERANCE", "TOUCHING_DEPTH"]
+           "CollisionWorld", "DEFAULT_PENETRATION_TOLERANCE", "DEFAULT_EDGE_MARGIN", "TOUCHING_DEPTH"]
 
 _LINK_OBJECT, _OBJECT_OBJECT, _LINK_TABLE = ContactKind.LINK_OBJECT, ContactKind.OBJECT_OBJECT, ContactKind.LINK_TABLE
 _LINK_OBSTACLE, _OBJECT_OBSTACLE, _LINK_LINK = ContactKind.LINK_OBSTACLE, ContactKind.OBJECT_OBSTACLE, ContactKind.LINK_LINK
@@ -153,8 +154,11 @@ class CollisionWorld:
         self._obj_com = np.array([g.com_xy for g in geoms], dtype=float).reshape(M, 2)
         self._obj_pairs = np.array([(i, j) for i in range(M) for j in range(i + 1, M)], dtype=int).reshape(-1, 2)
         self._table_z = scene.table.height
-        self._table_lo = np.asarray(scene.table.position) - np.asarray(scene.table.size) / 2
-        self._table_hi = np.asarray(scene.table.position) + np.asarray(scene.table.size) / 2
+        # Where an object's centre of mass may be: over the table, the edge margin inside its edge.
+        margin = float(self.settings.edge_margin)
+        self._table_lo = np.asarray(scene.table.position) - np.asarray(scene.table.size) / 2 + margin
+        self._table_hi = np.asarray(scene.table.position) + np.asarray(scene.table.size) / 2 - margin
+        self._off_table_detail = f"or within {margin * 100:g} cm of its edge" if margin > 0 else ""
         # Preallocated hot-path arrays: joint poses, bounding boxes of statics then objects.
         self._H_joint = np.tile(np.eye(4), (self.robot.model.njoints, 1, 1))
         self._H_joint[0] = self._data.oMi[0].homogeneous
@@ -307,7 +311,7 @@ class CollisionWorld:
     def _object_only_violations(self) -> list[Violation]:
         """Violations among objects, obstacles and the table edge for the current poses (cached)."""
         if self._object_violations is None:
-            found = [Violation(ViolationKind.OFF_TABLE, self.object_names[m], "table") for m in self._off_table]
+            found = [Violation(ViolationKind.OFF_TABLE, self.object_names[m], "table", detail=self._off_table_detail) for m in self._off_table]
             for kind, i, j in self._object_pairs_near:
                 depth = self._pairs.depth(kind, i, j)
                 if depth > self._tol:
@@ -406,7 +410,7 @@ class CollisionWorld:
         self._update_objects(poses)
         if self._pairs.all_collides(q) is False:  # no pair penetrates: every pair at once, in C++ (coal)
             for m in self._off_table:
-                v = Violation(ViolationKind.OFF_TABLE, self.object_names[m], "table")
+                v = Violation(ViolationKind.OFF_TABLE, self.object_names[m], "table", detail=self._off_table_detail)
                 if first:
                     return [v]
                 found[(v.kind, v.a, v.b)] = v
@@ -495,7 +499,8 @@ class CollisionWorld:
         q, poses = self._checked(q, poses)
         self._update_objects(poses)
         if len(self._off_table):
-            return Violation(ViolationKind.OFF_TABLE, self.object_names[self._off_table[0]], "table")
+            return Violation(ViolationKind.OFF_TABLE, self.object_names[self._off_table[0]], "table",
+                             detail=self._off_table_detail)
         # Nothing penetrates anywhere (one C++ call, coal): links left in objects that did not move
         # were judged before the step, so nothing involving the moved objects does either.
         if self._pairs.all_collides(q) is False:

@@ -9,10 +9,16 @@ import numpy as np
 from ..util import StrEnum
 
 __all__ = ["CollisionBackend", "CollisionSettings", "ContactKind", "ViolationKind", "Contact", "Violation",
-           "DEFAULT_PENETRATION_TOLERANCE", "TOUCHING_DEPTH"]
+           "DEFAULT_PENETRATION_TOLERANCE", "DEFAULT_EDGE_MARGIN", "TOUCHING_DEPTH"]
 
 DEFAULT_PENETRATION_TOLERANCE = 1e-3
 """Largest penetration depth (m) still counted as contact rather than collision."""
+DEFAULT_EDGE_MARGIN = 0.025
+"""How far (m) inside the table's edge an object's centre of mass must stay (issue #12). Nearer,
+objects tip over the edge: in MuJoCo (``benchmarks/mujoco_edge_check.py``) every shipped object
+with its centre 1 cm or less inside the edge fell, three of eight at 1.5 cm, none at 2 cm; 2.5 cm
+leaves room for the 5 mm start-pose perturbation of the MuJoCo table. Plans of the paper's model
+(margin 0) parked objects 0.2 mm inside the edge, and MuJoCo dropped them."""
 TOUCHING_DEPTH = 1e-5
 """An overlap this shallow (m) counts as touching: :meth:`CollisionWorld.query` can give its whole patch."""
 
@@ -39,11 +45,15 @@ class CollisionSettings:
             tolerance keeps them from making every contact state invalid.
         max_contacts: contact points python-fcl returns per pair (:attr:`CollisionBackend.FCL`).
         backend: the collision library (:class:`CollisionBackend`).
+        edge_margin: metres an object's centre of mass must stay inside the table's edge
+            (:data:`DEFAULT_EDGE_MARGIN`); 0: anywhere over the table (the paper, and plans made
+            before issue #12).
     """
 
     penetration_tolerance: float = DEFAULT_PENETRATION_TOLERANCE
     max_contacts: int = 4
     backend: CollisionBackend = CollisionBackend.COAL
+    edge_margin: float = DEFAULT_EDGE_MARGIN
 
 
 class ContactKind(StrEnum):
@@ -109,7 +119,7 @@ class Violation:
         if self.kind == ViolationKind.JOINT_LIMIT:
             return f"joint {self.a} is outside its limits ({self.detail})"
         if self.kind == ViolationKind.OFF_TABLE:
-            return f"object {self.a!r} has its centre of mass off the table"
+            return f"object {self.a!r} has its centre of mass off the table" + (f" {self.detail}" if self.detail else "")
         names = {"link": "link", "object": "object", "table": "the table", "obstacle": "obstacle"}
         ka, kb = self.kind.split("-")
         left = f"{names[ka]} {self.a!r}"

@@ -26,7 +26,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from ..collision import DEFAULT_PENETRATION_TOLERANCE, CollisionBackend, CollisionSettings, CollisionWorld, ContactKind
+from ..collision import (DEFAULT_EDGE_MARGIN, DEFAULT_PENETRATION_TOLERANCE, CollisionBackend, CollisionSettings,
+                         CollisionWorld, ContactKind)
 from ..scene import Scene
 from ..util import StrEnum
 from ..scene.footprint import Footprint
@@ -74,6 +75,9 @@ class PhysicsSettings:
         collision_backend: the collision library of the contact and validity queries
             (:class:`~planner.collision.CollisionBackend`): coal, or python-fcl for plans made
             before issue #12's collision work, which replay with it bit for bit.
+        edge_margin: metres an object's centre of mass must stay inside the table's edge (default
+            2.5 cm, :data:`~planner.collision.DEFAULT_EDGE_MARGIN`); 0: anywhere over the table (the
+            paper's X_free, and plans made before issue #12).
     """
 
     step_length: float = 0.005
@@ -86,11 +90,13 @@ class PhysicsSettings:
     contact_normals: ContactNormals = ContactNormals.FOOTPRINT
     joint_speed_limits: bool = True
     collision_backend: CollisionBackend = CollisionBackend.COAL
+    edge_margin: float = DEFAULT_EDGE_MARGIN
 
     @property
     def collision(self) -> CollisionSettings:
         """The collision world's settings these physics need."""
-        return CollisionSettings(penetration_tolerance=self.penetration_tolerance, backend=self.collision_backend)
+        return CollisionSettings(penetration_tolerance=self.penetration_tolerance, backend=self.collision_backend,
+                                 edge_margin=self.edge_margin)
     @property
     def margin(self) -> float:
         """The contact margin in metres."""

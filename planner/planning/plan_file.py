@@ -134,10 +134,10 @@ def plan_from_dict(data: Any, path: Path) -> PlanResult:
     reason, detail = (known[text], "") if text in known else (StopReason.NO_SOLUTION, text)
     if "settings" in data:
         recorded = data["settings"]
-        if isinstance(recorded, dict) and isinstance(recorded.get("physics"), dict) \
-                and "collision_backend" not in recorded["physics"]:
-            # recorded before the collision back end was a setting: made with python-fcl
-            recorded = {**recorded, "physics": {**recorded["physics"], "collision_backend": "fcl"}}
+        if isinstance(recorded, dict) and isinstance(recorded.get("physics"), dict):
+            # physics settings added after files began to record them: what a file without them was made with
+            before = {k: v for k, v in _PHYSICS_BEFORE.items() if k not in recorded["physics"]}
+            recorded = {**recorded, "physics": {**recorded["physics"], **before}}
         try:
             settings = settings_from_dict(recorded)
         except (ValueError, TypeError) as exc:
@@ -146,6 +146,11 @@ def plan_from_dict(data: Any, path: Path) -> PlanResult:
         settings = LEGACY_SETTINGS
     return PlanResult(bool(data["success"]), reason, float(data.get("plan_time", 0.0)), str(data["algorithm"]),
                       data.get("seed"), scene, states, actions, PlanStats.from_dict(stats), None, detail, settings)
+
+
+_PHYSICS_BEFORE = {"collision_backend": "fcl", "edge_margin": 0.0}
+"""Physics settings added after plan files began to record settings, with the value that a file
+recording none of them was made under (python-fcl; an object anywhere over the table)."""
 
 
 def load_plan(path: str | Path) -> PlanResult:

@@ -77,11 +77,13 @@ class PlannerSettings:
 DEFAULT_GOAL_MARGIN = 0.3
 """The default goal margin as a share of the goal region's radius (see ``PlannerSettings.goal_margin``)."""
 
-PAPER_SETTINGS = PlannerSettings(goal_margin=0.0)
-"""The paper's settings, for reproducing its experiment (``rearrange bench``): no goal margin."""
+PAPER_SETTINGS = PlannerSettings(goal_margin=0.0, physics=PhysicsSettings(edge_margin=0.0))
+"""The paper's settings, for reproducing its experiment (``rearrange bench``): no goal margin, and an
+object anywhere over the table is on it (no edge margin)."""
 
 LEGACY_SETTINGS = PlannerSettings(goal_margin=0.0, physics=PhysicsSettings(
-    contact_normals=ContactNormals.COLLISION, joint_speed_limits=False, collision_backend=CollisionBackend.FCL))
+    contact_normals=ContactNormals.COLLISION, joint_speed_limits=False, collision_backend=CollisionBackend.FCL,
+    edge_margin=0.0))
 """The settings of plans whose file records none: written before issue #12, with python-fcl and its
 contact normals, no joint speed limits, and every other setting at its default then (the defaults now)."""
 
