@@ -9,9 +9,11 @@ displacement and rotation are compared; the worst object of a case is reported. 
 Cases: central pushes (the paddle's face covers the object's face), pushes with only the paddle's
 edge on the object (2 cm off its centre line), the paddle turned by 30° so that its corner leads,
 a box pushing a second box (object–object contact), and both contact-normal models of the
-planner (``--normals footprint`` is the default physics; ``collision`` the one before issue #12).
+planner (``--normals footprint`` is the default physics; ``collision`` takes the collision library's
+normals), and both collision libraries (``--backend coal``, the default; ``fcl`` with ``--normals
+collision`` is the model before issue #12).
 
-Usage: ``.venv/bin/python benchmarks/mujoco_model_check.py [--length 0.08] [--slowdown 2] [--normals footprint]``
+Usage: ``.venv/bin/python benchmarks/mujoco_model_check.py [--length 0.08] [--slowdown 2] [--normals footprint] [--backend coal]``
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from _machine import describe  # noqa: E402
 
 import planner  # noqa: E402
-from planner import ContactNormals, MovableObject, ObjectGoal, PhysicsSettings, PlanResult, PlanState  # noqa: E402
+from planner import CollisionBackend, ContactNormals, MovableObject, ObjectGoal, PhysicsSettings, PlanResult, PlanState  # noqa: E402
 from planner.execution.mujoco import ExecutionSettings, execute_plan  # noqa: E402
 
 BOX, CAN = ("box", (0.08, 0.08, 0.15)), ("cylinder", (0.04, 0.15))
@@ -94,11 +96,12 @@ def main() -> None:
     parser.add_argument("--length", type=float, default=0.08)
     parser.add_argument("--slowdown", type=float, default=2.0)
     parser.add_argument("--normals", choices=[c.value for c in ContactNormals], default=ContactNormals.FOOTPRINT.value)
+    parser.add_argument("--backend", choices=[c.value for c in CollisionBackend], default=CollisionBackend.COAL.value)
     args = parser.parse_args()
-    settings = PhysicsSettings(contact_normals=ContactNormals(args.normals))
+    settings = PhysicsSettings(contact_normals=ContactNormals(args.normals), collision_backend=CollisionBackend(args.backend))
     print(describe())
     print(f"push length {args.length * 100:.0f} cm at {0.1 / args.slowdown * 100:.0f} cm/s in MuJoCo "
-          f"(planner: 10 cm/s quasistatic, contact normals: {args.normals}); objects 0.4 kg, mu table 0.4, mu paddle 0.3")
+          f"(planner: 10 cm/s quasistatic, contact normals: {args.normals}, collision: {args.backend}); objects 0.4 kg, mu table 0.4, mu paddle 0.3")
     print(f"{'case':32s} {'planner dx, dy (cm)':>20s} {'rot (deg)':>9s} {'MuJoCo dx, dy (cm)':>20s} {'rot (deg)':>9s} "
           f"{'disp. err / length':>18s} {'rot err (deg)':>13s}")
     worst_disp = worst_rot = 0.0

@@ -451,7 +451,9 @@ class CollisionWorld:
         ``touching_patches``: pairs that touch give their whole contact patch instead of the
         collision library's points, of which there is often one: two boxes face to face then touch
         at a corner only, and the one pushed turns. With coal every pair within the margin gives
-        its patch; with python-fcl, a pair that overlaps by no more than :data:`TOUCHING_DEPTH`.
+        its patch, whatever ``touching_patches`` says (coal computes patches itself; one point of a
+        face-on-face contact made a central push turn the box and run into it); with python-fcl, a
+        pair that overlaps by no more than :data:`TOUCHING_DEPTH` does when it is asked for.
         """
         q, poses = self._checked(q, poses)
         robot = self.robot
@@ -469,6 +471,7 @@ class CollisionWorld:
         # call first; when they are clear (nearly always), only link-object pairs need a broad phase.
         objects_only = (not any(k in kinds for k in (_LINK_TABLE, _LINK_OBSTACLE, _LINK_LINK))
                         and pairs.fixed_collides(q) is False)
+        patches = touching_patches or self.settings.backend == CollisionBackend.COAL
         for kind, i, j in self._candidates(q, poses, margin, objects_only):
             wanted = kind in kinds
             if not wanted:
@@ -480,7 +483,7 @@ class CollisionWorld:
                     deepest[key] = max(deepest.get(key, 0.0), float(depth))
                 continue
             a, b = self._names(kind, i, j)
-            depth, contacts = pairs.contacts(kind, i, j, a, b, margin, touching_patches)
+            depth, contacts = pairs.contacts(kind, i, j, a, b, margin, patches)
             if depth > self._tol and kind not in _OBJECT_ONLY:
                 key = (kind, a, b)
                 deepest[key] = max(deepest.get(key, 0.0), float(depth))
