@@ -61,7 +61,9 @@ def main() -> None:
     margins = [float(m) for m in args.margins.split(",")]
     jobs = [(name, m, seed, args.budget, args.trials) for m in margins for name in SCENES for seed in range(args.seeds)]
     print(describe(), flush=True)
-    with mp.get_context("spawn").Pool(args.workers) as pool:
+    from planner import exit_with_parent
+
+    with mp.get_context("spawn").Pool(args.workers, initializer=exit_with_parent) as pool:
         rows = pool.map(run_job, jobs, chunksize=1)
     print(f"{'margin (m)':>10s} {'solved':>7s} {'median plan s':>14s} {'nominal':>8s} {'perturbed':>10s}")
     summary = []

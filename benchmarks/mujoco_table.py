@@ -111,7 +111,9 @@ def main() -> None:
     jobs += [(n, s, args.budget, args.trials, str(plans)) for n in SCENES35 for s in range(2)]
     todo = [j for j in jobs if (j[0], j[1]) not in done]
     print(describe(), f"; {len(jobs) - len(todo)} of {len(jobs)} jobs already done", flush=True)
-    with mp.get_context("spawn").Pool(args.workers) as pool:
+    from planner import exit_with_parent
+
+    with mp.get_context("spawn").Pool(args.workers, initializer=exit_with_parent) as pool:
         for row in pool.imap_unordered(run_job, todo, chunksize=1):
             done[(row["scene"], row["seed"])] = row
             with log.open("a") as f:

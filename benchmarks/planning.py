@@ -81,7 +81,9 @@ def main() -> None:
     todo = [(s, seed) for s in args.scenes.split(",") for seed in range(args.seeds) if (s, seed, args.budget) not in done]
     print(f"machine: {describe()}; {len(todo)} runs to do, {len(rows)} in {args.out}", flush=True)
     started = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=args.workers) as pool, args.out.open("a") as fh:
+    from planner import exit_with_parent
+
+    with ProcessPoolExecutor(max_workers=args.workers, initializer=exit_with_parent) as pool, args.out.open("a") as fh:
         futures = {pool.submit(run_one, s, seed, args.budget, args.shortcut): (s, seed) for s, seed in todo}
         for k, future in enumerate(as_completed(futures), 1):
             row = future.result()
