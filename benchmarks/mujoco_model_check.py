@@ -8,7 +8,8 @@ displacement and rotation are compared; the worst object of a case is reported. 
 
 Cases: central pushes (the paddle's face covers the object's face), pushes with only the paddle's
 edge on the object (2 cm off its centre line), the paddle turned by 30° so that its corner leads,
-a box pushing a second box (object–object contact), and both contact-normal models of the
+a box pushing a second box (object–object contact), the wrist (links 6 and 7, not the paddle)
+pushing a can and a box, and both contact-normal models of the
 planner (``--normals footprint`` is the default physics; ``collision`` takes the collision library's
 normals), and both collision libraries (``--backend coal``, the default; ``fcl`` with ``--normals
 collision`` is the model before issue #12).
@@ -41,12 +42,14 @@ BOX, CAN = ("box", (0.08, 0.08, 0.15)), ("cylinder", (0.04, 0.15))
 @dataclass(frozen=True)
 class Case:
     """A push: objects ``(shape, size, (x, y))`` in a row, the paddle's centre ``offset`` m off the
-    first object's centre line (+y), its face turned ``yaw`` rad from facing +x."""
+    first object's centre line (+y), its face turned ``yaw`` rad from facing +x; ``reach``: how far
+    the pushing link reaches ahead of the paddle's centre (m), when it is not the paddle."""
 
     label: str
     objects: tuple
     offset: float = 0.0
     yaw: float = 0.0
+    reach: float | None = None
 
 
 # The paddle's face is 14 cm wide: centred on an 8 cm box it covers the whole face (a stable push,
@@ -58,6 +61,10 @@ CASES = [
     Case("cylinder, central", ((*CAN, (0.50, 0.0)),)),
     Case("cylinder, paddle edge 2 cm off", ((*CAN, (0.50, 0.0)),), offset=0.09),
     Case("box pushing a box", ((*BOX, (0.50, 0.0)), (*BOX, (0.585, 0.01)))),
+    # The paddle 8.5 cm to the side: the wrist pushes (link 7's cylinder, r 4 cm, and link 6's
+    # sphere, r 5 cm, beside the hand at the push height).
+    Case("cylinder, pushed by the wrist", ((*CAN, (0.50, 0.0)),), offset=-0.085, reach=0.05),
+    Case("box, pushed by the wrist", ((*BOX, (0.50, 0.0)),), offset=-0.085, reach=0.05),
 ]
 
 
@@ -71,7 +78,7 @@ def push_plan(case: Case, length: float, settings: PhysicsSettings) -> PlanResul
     first_shape, first_size, first_xy = case.objects[0]
     half = first_size[0] / 2 if first_shape == "box" else first_size[0]
     # The paddle's half thickness is 2 cm; turned, its leading corner reaches further forward.
-    reach = 0.02 * math.cos(case.yaw) + 0.07 * math.sin(abs(case.yaw))
+    reach = 0.02 * math.cos(case.yaw) + 0.07 * math.sin(abs(case.yaw)) if case.reach is None else case.reach
     start = np.array([first_xy[0] - half - reach - 0.01, first_xy[1] + case.offset])
     problem = planner.PlanningProblem(scene, planner.PlannerSettings(physics=settings))
     q0, ok = problem.propagator.place_paddle(np.asarray(base.robot.start), start,
