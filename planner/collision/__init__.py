@@ -189,6 +189,7 @@ class CollisionWorld:
         self._object_pairs_margin: dict[float, list[tuple[str, int, int]]] = {}
         self._object_violations: list[Violation] | None = None
         self._off_table = np.zeros(0, dtype=int)
+        self._com = np.zeros((M, 2))  # the objects' centres of mass in the world (m)
 
     # ------------------------------------------------------------------ state update
     def _update_robot(self, q: np.ndarray) -> None:
@@ -267,6 +268,7 @@ class CollisionWorld:
         np.subtract(centre, half, out=self._box_lo[S:])
         np.add(centre, half, out=self._box_hi[S:])
         com = np.einsum("mij,mj->mi", R[:, :2, :2], self._obj_com) + poses[:, :2]
+        self._com[:] = com
         self._off_table = np.nonzero(((com < self._table_lo) | (com > self._table_hi)).any(axis=1))[0]
         self._obj_t[:] = np.einsum("mij,mj->mi", R, self._obj_offset) + base
 
@@ -290,6 +292,7 @@ class CollisionWorld:
             self._box_hi[S + i] = (centre[0] + half[0], centre[1] + half[1], centre[2] + half[2])
             mx, my = self._obj_com[i]
             com_x, com_y = x + c * mx - s * my, y + s * mx + c * my
+            self._com[i] = (com_x, com_y)
             inside = self._table_lo[0] <= com_x <= self._table_hi[0] and self._table_lo[1] <= com_y <= self._table_hi[1]
             (off.discard if inside else off.add)(i)
             ox, oy, oz = self._obj_offset[i]
@@ -308,10 +311,20 @@ class CollisionWorld:
             return self.object_names[i], self.object_names[j]
         return self.object_names[i], self.static_names[j]
 
+    def _off_table_violations(self, edge_margin: float | None = None) -> list[Violation]:
+        """Objects whose centre of mass is off the table or within the edge margin (the world's, or ``edge_margin``)."""
+        if edge_margin is None or edge_margin == self.settings.edge_margin:
+            off, detail = self._off_table, self._off_table_detail
+        else:
+            lo, hi = self._table_lo - self.settings.edge_margin + edge_margin, self._table_hi + self.settings.edge_margin - edge_margin
+            off = np.nonzero(((self._com < lo) | (self._com > hi)).any(axis=1))[0]
+            detail = f"or within {edge_margin * 100:g} cm of its edge" if edge_margin > 0 else ""
+        return [Violation(ViolationKind.OFF_TABLE, self.object_names[m], "table", detail=detail) for m in off]
+
     def _object_only_violations(self) -> list[Violation]:
-        """Violations among objects, obstacles and the table edge for the current poses (cached)."""
+        """Violations among objects and obstacles for the current poses (cached)."""
         if self._object_violations is None:
-            found = [Violation(ViolationKind.OFF_TABLE, self.object_names[m], "table", detail=self._off_table_detail) for m in self._off_table]
+            found = []
             for kind, i, j in self._object_pairs_near:
                 depth = self._pairs.depth(kind, i, j)
                 if depth > self._tol:
@@ -391,11 +404,13 @@ class CollisionWorld:
             raise ValueError(f"poses needs shape ({len(self.object_names)}, 3), got {poses.shape}")
         return q, poses
 
-    def violations(self, q: Sequence[float], poses: Sequence[Sequence[float]], *, first: bool = False) -> list[Violation]:
+    def violations(self, q: Sequence[float], poses: Sequence[Sequence[float]], *, first: bool = False,
+                   edge_margin: float | None = None) -> list[Violation]:
         """Return every reason the state is invalid (empty when it is valid).
 
         With ``first=True`` return at the first reason found: the fast path of :meth:`is_valid`.
         Pairs are reported once per pair of bodies (links, objects), with the deepest penetration.
+        ``edge_margin`` replaces the world's own (``CollisionSettings.edge_margin``) for this query.
         """
         q, poses = self._checked(q, poses)
         robot = self.robot
@@ -408,12 +423,11 @@ class CollisionWorld:
                     return [v]
                 found[(v.kind, v.a, v.b)] = v
         self._update_objects(poses)
+        for v in self._off_table_violations(edge_margin):
+            if first:
+                return [v]
+            found[(v.kind, v.a, v.b)] = v
         if self._pairs.all_collides(q) is False:  # no pair penetrates: every pair at once, in C++ (coal)
-            for m in self._off_table:
-                v = Violation(ViolationKind.OFF_TABLE, self.object_names[m], "table", detail=self._off_table_detail)
-                if first:
-                    return [v]
-                found[(v.kind, v.a, v.b)] = v
             return list(found.values())
         for v in self._object_only_violations():
             if first:
@@ -432,9 +446,12 @@ class CollisionWorld:
                     found[key] = v
         return list(found.values())
 
-    def is_valid(self, q: Sequence[float], poses: Sequence[Sequence[float]]) -> bool:
-        """Return whether the state is in the free state space (see the module docstring)."""
-        return not self.violations(q, poses, first=True)
+    def is_valid(self, q: Sequence[float], poses: Sequence[Sequence[float]], *, edge_margin: float | None = None) -> bool:
+        """Return whether the state is in the free state space (see the module docstring).
+
+        ``edge_margin`` replaces the world's own for this check (the planner's sampler asks with 0).
+        """
+        return not self.violations(q, poses, first=True, edge_margin=edge_margin)
 
     def first_violation(self, q: Sequence[float], poses: Sequence[Sequence[float]]) -> Violation | None:
         """Return one reason the state is invalid, or ``None`` when it is valid."""
@@ -462,7 +479,7 @@ class CollisionWorld:
             found += [Violation(ViolationKind.JOINT_LIMIT, robot.joint_names[k], "", detail=f"{q[k]:g}")
                       for k in np.nonzero((q < robot.lower - 1e-9) | (q > robot.upper + 1e-9))[0]]
         self._update_objects(poses)
-        found += self._object_only_violations()
+        found += self._off_table_violations() + self._object_only_violations()
         out: list[Contact] = []
         deepest: dict[tuple[str, str, str], float] = {}
         margin = float(margin)

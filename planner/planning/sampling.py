@@ -43,7 +43,11 @@ class StateSampler:
                 r = goal.radius * math.sqrt(rng.uniform())  # type: ignore[union-attr]
                 a = rng.uniform(-math.pi, math.pi)
                 poses[goal_index, :2] = np.asarray(goal.position) + r * np.array([math.cos(a), math.sin(a)])  # type: ignore[union-attr]
-            if problem.world.is_valid(q, poses):
+            # Objects anywhere over the table, the edge margin included: a sample is a direction for
+            # the tree to grow in, not a state it must reach; the propagated states keep the margin.
+            # Measured on low_clutter, seeds 0-9, 1,200 iterations: samples judged with the 2.5 cm
+            # margin solved 2 of 10, judged without it 6 of 10 (no margin anywhere: 7 of 10).
+            if problem.world.is_valid(q, poses, edge_margin=0.0):
                 return State(q, poses)
         self.failures += 1
         return State(q, poses)
