@@ -451,6 +451,12 @@ class CollisionWorld:
 
         ``edge_margin`` replaces the world's own for this check (the planner's sampler asks with 0).
         """
+        q, poses = self._checked(q, poses)
+        if all(lo <= v <= hi for lo, v, hi in zip(self._lower_list, q.tolist(), self._upper_list)):
+            self._update_objects(poses)
+            if not len(self._off_table if edge_margin is None else self._off_table_violations(edge_margin)) \
+                    and self._pairs.all_collides(q) is False:
+                return True  # the common case, in one C++ call; anything else is judged as violations() does
         return not self.violations(q, poses, first=True, edge_margin=edge_margin)
 
     def first_violation(self, q: Sequence[float], poses: Sequence[Sequence[float]]) -> Violation | None:
