@@ -88,9 +88,10 @@ def exit_with_parent(interval: float = 0.2, parent: int | None = None) -> None:
     killed (SIGTERM from a service manager, SIGKILL, a crash), the worker notices within
     ``interval`` seconds that it has been re-parented and exits at once, instead of computing
     on, unseen, until its budget runs out. Polling ``os.getppid()`` works for any way the
-    parent ends and any thread it started the child from.
+    parent ends and any thread it started the child from. ``parent``: the process id to outlive
+    (default: the parent now).
     """
-    parent = os.getppid()
+    parent = os.getppid() if parent is None else parent
 
     def watch() -> None:
         while os.getppid() == parent:
