@@ -24,7 +24,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from _machine import describe  # noqa: E402
 
 import planner  # noqa: E402
-from planner.execution.mujoco import ExecutionSettings, build_mjcf, require_mujoco  # noqa: E402
+from planner.execution.mujoco import ExecutionSettings, build_mjcf, hold, require_mujoco  # noqa: E402
 
 DISTANCES = (0.0, 0.002, 0.005, 0.01, 0.015, 0.02, 0.03)
 HEADINGS = (0.0, 0.4, 0.785)
@@ -46,7 +46,7 @@ def falls(scene: planner.Scene, obj: planner.MovableObject, distance: float, hea
     data = mujoco.MjData(model)
     qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in joints])
     data.qpos[qadr] = alone.robot.start
-    data.ctrl[:] = alone.robot.start
+    hold(data, np.asarray(alone.robot.start))
     body = model.body(f"obj_{obj.name}").id
     mujoco.mj_forward(model, data)
     z0 = float(data.xpos[body, 2])

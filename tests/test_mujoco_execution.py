@@ -32,7 +32,7 @@ def test_every_shipped_scene_compiles_with_one_free_body_per_object(name: str) -
     scene = planner.load_scene(ROOT / "scenes" / f"{name}.yaml")
     xml, joints = build_mjcf(scene, planner.build_robot(scene))
     model = mujoco.MjModel.from_xml_string(xml)
-    assert model.nu == len(joints) == 7
+    assert len(joints) == 7 and model.nu == 14  # a position servo and a velocity damper per joint
     assert sum(model.jnt_type == mujoco.mjtJoint.mjJNT_FREE) == len(scene.objects)
     for o in scene.objects:
         supports = [model.geom(i).name for i in range(model.ngeom) if model.geom(i).name.startswith(f"{o.name}_support")]

@@ -96,6 +96,10 @@ class ExecutionSettings:
     timestep: float = 0.002
     kp: float = 20000.0            # servo stiffness, N m / rad (a stiff position-controlled arm)
     kv: float = 600.0              # servo damping, N m s / rad
+    # Damping on the velocity error (a velocity servo fed the plan's joint velocities beside each
+    # position servo): without it the damping acts on the joint velocity itself and the arm lags
+    # the plan by kv / kp · q̇, 0.039 rad on joint 7 at 1.3 rad/s (issue #12's tracking audit).
+    velocity_feedforward: bool = True
     support_radius: float = 0.004  # the support spheres, m
     support_grid: int = 5          # uniform pressure: this many spheres per side of the footprint's box
 
@@ -311,7 +315,12 @@ def build_mjcf(scene: Scene, robot: Robot, *, poses: np.ndarray | None = None, m
         else:
             raise RearrangementError(f"obstacle {ob.name!r}: a {ob.shape} obstacle is not supported in MuJoCo execution "
                                      "(boxes and cylinders are)")
-    actuators = "\n".join(f'<position name="servo_{j}" joint="{j}" kp="{settings.kp:.9g}" kv="{settings.kv:.9g}"/>' for j in joints)
+    if settings.velocity_feedforward:  # controls: the joints' positions, then their velocities
+        actuators = "\n".join([f'<position name="servo_{j}" joint="{j}" kp="{settings.kp:.9g}"/>' for j in joints]
+                              + [f'<velocity name="damper_{j}" joint="{j}" kv="{settings.kv:.9g}"/>' for j in joints])
+    else:
+        actuators = "\n".join(f'<position name="servo_{j}" joint="{j}" kp="{settings.kp:.9g}" kv="{settings.kv:.9g}"/>'
+                              for j in joints)
     xml = f"""<mujoco model="{scene.name}">
 <compiler angle="radian" autolimits="true"/>
 <option timestep="{settings.timestep:.9g}" cone="elliptic" impratio="10" integrator="implicitfast"/>
@@ -339,13 +348,25 @@ def _yaw(quat: np.ndarray) -> float:
 
 def _interpolate(T: np.ndarray, Q: np.ndarray, t: float) -> np.ndarray:
     """Q (N, nq) sampled at times T (N,), linearly interpolated at t (held at the ends)."""
+    return _reference(T, Q, t)[0]
+
+
+def _reference(T: np.ndarray, Q: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """The servos' references at t: Q linearly interpolated, and its slope (zero outside [T[0], T[-1]])."""
     i = int(np.searchsorted(T, t, side="right"))
     if i <= 0:
-        return Q[0]
+        return Q[0], np.zeros(Q.shape[1])
     if i >= len(T):
-        return Q[-1]
-    w = (t - T[i - 1]) / (T[i] - T[i - 1])
-    return Q[i - 1] + w * (Q[i] - Q[i - 1])
+        return Q[-1], np.zeros(Q.shape[1])
+    dt = T[i] - T[i - 1]
+    w = (t - T[i - 1]) / dt
+    return Q[i - 1] + w * (Q[i] - Q[i - 1]), (Q[i] - Q[i - 1]) / dt
+
+
+def hold(data, q: np.ndarray) -> None:
+    """Set a model's controls (from :func:`build_mjcf`) to hold the arm still at ``q``."""
+    data.ctrl[:len(q)] = q
+    data.ctrl[len(q):] = 0.0
 
 
 def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(), seed: int | None = 0,
@@ -381,8 +402,9 @@ def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(
     qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in joints])
     Q = np.array([s.q for s in plan.states], dtype=float)
     T = np.array([s.t for s in plan.states], dtype=float) * settings.slowdown
+    nq = Q.shape[1]
     data.qpos[qadr] = Q[0]
-    data.ctrl[:] = Q[0]
+    hold(data, Q[0])
     mujoco.mj_forward(model, data)
     bodies = [model.body(f"obj_{o.name}").id for o in scene.objects]
     duration = float(T[-1]) + settings.settle
@@ -392,8 +414,10 @@ def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(
     every = max(1, int(round(0.05 / settings.timestep)))
     for k in range(n_steps):
         t = k * settings.timestep
-        q_ref = _interpolate(T, Q, t)
-        data.ctrl[:] = q_ref
+        q_ref, qd_ref = _reference(T, Q, t)
+        data.ctrl[:nq] = q_ref
+        if data.ctrl.shape[0] > nq:
+            data.ctrl[nq:] = qd_ref
         mujoco.mj_step(model, data)
         tracking[k] = np.abs(data.qpos[qadr] - q_ref).max()
         if k % every == 0:
