@@ -127,6 +127,16 @@ class _ProgressLine:
             sys.stderr.flush()
 
 
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"needs a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"needs a positive whole number, got {text!r}")
+    return value
+
+
 def _positive(text: str) -> float:
     try:
         value = float(text)
@@ -151,6 +161,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     settings = PlannerSettings()
     if args.goal_margin is not None:
         settings = replace(settings, goal_margin=args.goal_margin)
+    if args.edge_margin is not None:
+        settings = replace(settings, physics=replace(settings.physics, edge_margin=args.edge_margin))
     line = _ProgressLine(sys.stderr.isatty())
     try:
         result = plan(scene, args.algorithm, time_budget=args.budget, seed=args.seed, settings=settings, progress=line)
@@ -182,7 +194,8 @@ def _cmd_shortcut(args: argparse.Namespace) -> int:
         return EXIT_BAD_INPUT
     line = _ProgressLine(sys.stderr.isatty())
     try:
-        result = shortcut(original.scene, original, time_budget=args.budget, seed=args.seed, progress=line)
+        result = shortcut(original.scene, original, time_budget=args.budget, max_attempts=args.max_attempts,
+                          seed=args.seed, progress=line)
     finally:
         line.done()
     out = args.out or _default_out(args.plan, ".short.json")
@@ -242,12 +255,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--goal-margin", type=float, default=None, metavar="METRES",
                    help="plan until the goal object is this far inside the goal region (default: 30%% of its "
                         "radius, 3 cm for the usual 10 cm; 0: the paper's); success is still judged at the full radius")
+    p.add_argument("--edge-margin", type=float, default=None, metavar="METRES",
+                   help="how far inside the table's edge every object's centre of mass must stay (default 0.025: "
+                        "nearer, objects tipped over it in MuJoCo; 0: anywhere over the table, the paper's)")
     p.add_argument("--out", type=Path, default=None, metavar="FILE", help="plan file (default: SCENE.plan.json)")
     p.set_defaults(run=_cmd_plan)
 
     s = sub.add_parser("shortcut", help="shortcut a plan (the paper's Sec. IV)")
     s.add_argument("plan", type=Path, metavar="PLAN")
     s.add_argument("--budget", type=_positive, default=15.0, metavar="SECONDS", help="time budget (default 15)")
+    s.add_argument("--max-attempts", type=_count, default=None, metavar="N",
+                   help="stop after N shortcut attempts (with a seed, the same shortcut on any machine)")
     s.add_argument("--seed", type=int, default=0)
     s.add_argument("--out", type=Path, default=None, metavar="FILE", help="output plan (default: PLAN.short.json)")
     s.set_defaults(run=_cmd_shortcut)

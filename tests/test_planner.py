@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+import yaml
 import pytest
 
 import planner
@@ -227,7 +228,8 @@ def test_cli_plan_replay_and_shortcut(run_cli, tmp_path, solved):
     assert "solved in" in r.stdout and out.exists()
     r = run_cli("replay", out)
     assert r.returncode == 0 and "plan confirmed" in r.stdout
-    r = run_cli("shortcut", out, "--budget", "3", "--out", tmp_path / "s.json")
+    # A fixed number of attempts, not a time budget: the same shortcut on every run and machine.
+    r = run_cli("shortcut", out, "--budget", "120", "--max-attempts", "40", "--out", tmp_path / "s.json")
     assert r.returncode == 0 and "manipulator path" in r.stdout
     assert run_cli("replay", tmp_path / "s.json").returncode == 0
     # a tampered plan is not confirmed
@@ -330,3 +332,20 @@ def test_a_goal_margin_makes_the_plan_end_inside_the_shrunk_region_and_is_record
     planner.save_scene(scene, path)
     r = run_cli("plan", path, "--goal-margin", "-0.01", "--out", tmp_path / "x.json")
     assert r.returncode == 2 and r.stderr.startswith("error: goal_margin") and not (tmp_path / "x.json").exists()
+
+
+def test_the_edge_margin_is_a_setting_the_command_line_can_change(tmp_path, run_cli):
+    # A 2 cm die with its centre 1.5 cm inside the table's edge (its footprint on the table, as scene files
+    # require): invalid at the default margin (2.5 cm), fine at 0 (the paper's).
+    d = base_scene_dict()
+    d["objects"].append({"name": "die", "shape": "box", "size": [0.02, 0.02, 0.02],
+                         "pose": [0.5, d["table"]["position"][1] + d["table"]["size"][1] / 2 - 0.015, 0.0]})
+    path = tmp_path / "edge.yaml"
+    path.write_text(yaml.safe_dump(d))
+    r = run_cli("plan", path, "--budget", "0.5", "--out", tmp_path / "a.json")
+    assert r.returncode == 2 and "within 2.5 cm of its edge" in r.stderr and "Traceback" not in r.stderr
+    r = run_cli("plan", path, "--budget", "0.5", "--edge-margin", "0", "--out", tmp_path / "b.json")
+    assert r.returncode in (0, 1), r.stderr
+    assert planner.load_plan(tmp_path / "b.json").settings.physics.edge_margin == 0.0
+    r = run_cli("plan", path, "--edge-margin", "-0.01", "--out", tmp_path / "c.json")
+    assert r.returncode == 2 and r.stderr.startswith("error: edge_margin") and not (tmp_path / "c.json").exists()

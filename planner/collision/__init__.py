@@ -230,7 +230,12 @@ class CollisionWorld:
         else:
             changed = np.nonzero((poses != self._last_poses).any(axis=1))[0].tolist()
         lo, hi = self._box_lo, self._box_hi
-        if len(changed) > 2:
+        # With python-fcl (plans made before issue #12, replayed bit for bit) many moved objects are
+        # placed in numpy, as then. With coal every object is placed from its own pose in plain
+        # floats: numpy's arithmetic differs from it in the last bit, and which path ran depended
+        # on how many objects the previous query had moved, so a plan's replay could part from its
+        # search (coal's GJK turns a last-bit difference into 1e-10 m, and chaos does the rest).
+        if len(changed) > 2 and self.settings.backend == CollisionBackend.FCL:
             self._place_objects_vectorised(poses, S)
         else:
             self._place_objects_one_by_one(poses, changed, S)

@@ -174,6 +174,11 @@ class PlanningProblem:
         self.scene = scene
         self.settings = settings
         self.static_objects = static_objects
+        edge = settings.physics.edge_margin
+        half = min(scene.table.size) / 2
+        if not 0.0 <= edge < half:
+            raise RearrangementError(f"edge_margin: needs a number >= 0 and below half the table's smaller side "
+                                     f"({half:g}), got {edge!r}")
         self.search_scene = static_scene(scene) if static_objects else scene
         search = self.search_scene
         self.world = CollisionWorld(search, settings=settings.physics.collision)
