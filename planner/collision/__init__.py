@@ -155,10 +155,10 @@ class CollisionWorld:
         self._obj_pairs = np.array([(i, j) for i in range(M) for j in range(i + 1, M)], dtype=int).reshape(-1, 2)
         self._table_z = scene.table.height
         # Where an object's centre of mass may be: over the table, the edge margin inside its edge.
+        self._table_edge_lo = np.asarray(scene.table.position) - np.asarray(scene.table.size) / 2
+        self._table_edge_hi = np.asarray(scene.table.position) + np.asarray(scene.table.size) / 2
         margin = float(self.settings.edge_margin)
-        self._table_lo = np.asarray(scene.table.position) - np.asarray(scene.table.size) / 2 + margin
-        self._table_hi = np.asarray(scene.table.position) + np.asarray(scene.table.size) / 2 - margin
-        self._off_table_detail = f"or within {margin * 100:g} cm of its edge" if margin > 0 else ""
+        self._table_lo, self._table_hi = self._table_edge_lo + margin, self._table_edge_hi - margin
         # Preallocated hot-path arrays: joint poses, bounding boxes of statics then objects.
         self._H_joint = np.tile(np.eye(4), (self.robot.model.njoints, 1, 1))
         self._H_joint[0] = self._data.oMi[0].homogeneous
@@ -319,12 +319,16 @@ class CollisionWorld:
     def _off_table_violations(self, edge_margin: float | None = None) -> list[Violation]:
         """Objects whose centre of mass is off the table or within the edge margin (the world's, or ``edge_margin``)."""
         if edge_margin is None or edge_margin == self.settings.edge_margin:
-            off, detail = self._off_table, self._off_table_detail
+            off, margin = self._off_table, self.settings.edge_margin
         else:
-            lo, hi = self._table_lo - self.settings.edge_margin + edge_margin, self._table_hi + self.settings.edge_margin - edge_margin
-            off = np.nonzero(((self._com < lo) | (self._com > hi)).any(axis=1))[0]
-            detail = f"or within {edge_margin * 100:g} cm of its edge" if edge_margin > 0 else ""
+            off, margin = self._outside(edge_margin), edge_margin
+        detail = f"or within {margin * 100:g} cm of its edge" if margin > 0 else ""
         return [Violation(ViolationKind.OFF_TABLE, self.object_names[m], "table", detail=detail) for m in off]
+
+    def _outside(self, edge_margin: float) -> np.ndarray:
+        """Indices of the objects whose centre of mass is off the table shrunk by ``edge_margin``."""
+        lo, hi = self._table_edge_lo + edge_margin, self._table_edge_hi - edge_margin
+        return np.nonzero(((self._com < lo) | (self._com > hi)).any(axis=1))[0]
 
     def _object_only_violations(self) -> list[Violation]:
         """Violations among objects and obstacles for the current poses (cached)."""
@@ -338,6 +342,14 @@ class CollisionWorld:
         return self._object_violations
 
     # ------------------------------------------------------------------ candidate pairs
+    def _links_near_boxes(self, cols, r2: np.ndarray) -> tuple[list[int], list[int]]:
+        """``(g, b)`` index lists: arm geometry ``g``'s bounding sphere (radius² ``r2[g]``) meets box ``cols[b]``."""
+        d = np.abs(self._link_centres()[:, None] - self._box_centre[cols])
+        d -= self._box_half[cols]
+        np.maximum(d, 0.0, out=d)
+        near_g, near_b = np.nonzero(np.einsum("gbk,gbk->gb", d, d) < r2[:, None])
+        return near_g.tolist(), near_b.tolist()
+
     def _robot_candidates(self, margin: float, objects_only: bool = False) -> list[tuple[ContactKind, int, int]]:
         """Return (kind, i, j) pairs involving the arm whose bounding volumes come within ``margin``.
 
@@ -345,15 +357,10 @@ class CollisionWorld:
         table, the obstacles and the objects, and against the spheres of the other geometries;
         with ``objects_only``, against the objects' boxes alone.
         """
-        centres = self._link_centres()
+        S = len(self.static_names)
         if objects_only:
-            S = len(self.static_names)
             r2 = self._link_radius2 if margin == 0.0 else (self._link_radius + margin) ** 2
-            d = np.abs(centres[:, None] - self._box_centre[S:])
-            d -= self._box_half[S:]
-            np.maximum(d, 0.0, out=d)
-            near_g, near_m = np.nonzero(np.einsum("gbk,gbk->gb", d, d) < r2[:, None])
-            return [(_LINK_OBJECT, g, m) for g, m in zip(near_g.tolist(), near_m.tolist())]
+            return [(_LINK_OBJECT, g, m) for g, m in zip(*self._links_near_boxes(slice(S, None), r2))]
         if margin == 0.0:
             r2, reach = self._link_radius2, self._self_reach
         else:
@@ -363,14 +370,10 @@ class CollisionWorld:
                 cached = (r * r, np.where(self._self_mask, (r[:, None] + r[None] - margin) ** 2, -1.0))
                 self._inflated[margin] = cached
             r2, reach = cached
-        d = np.abs(centres[:, None] - self._box_centre)
-        d -= self._box_half
-        np.maximum(d, 0.0, out=d)
-        near_g, near_b = np.nonzero(np.einsum("gbk,gbk->gb", d, d) < r2[:, None])
-        S = len(self.static_names)
         out = [(_LINK_TABLE if b == 0 else _LINK_OBSTACLE if b < S else _LINK_OBJECT, g, b if b < S else b - S)
-               for g, b in zip(near_g.tolist(), near_b.tolist())]
+               for g, b in zip(*self._links_near_boxes(slice(None), r2))]
         if len(self._self_pairs):
+            centres = self._link_centres()
             d = centres[:, None] - centres[None]
             ga, gb = np.nonzero(np.einsum("abk,abk->ab", d, d) < reach)
             out += [(_LINK_LINK, a, b) for a, b in zip(ga.tolist(), gb.tolist())]
@@ -409,6 +412,10 @@ class CollisionWorld:
             raise ValueError(f"poses needs shape ({len(self.object_names)}, 3), got {poses.shape}")
         return q, poses
 
+    def _within_limits(self, q: np.ndarray) -> bool:
+        """Whether every joint is within its limits (to 1e-9 rad), in plain floats."""
+        return all(lo <= v <= hi for lo, v, hi in zip(self._lower_list, q.tolist(), self._upper_list))
+
     def violations(self, q: Sequence[float], poses: Sequence[Sequence[float]], *, first: bool = False,
                    edge_margin: float | None = None) -> list[Violation]:
         """Return every reason the state is invalid (empty when it is valid).
@@ -420,7 +427,7 @@ class CollisionWorld:
         q, poses = self._checked(q, poses)
         robot = self.robot
         found: dict[tuple[str, str, str], Violation] = {}
-        if not all(lo <= v <= hi for lo, v, hi in zip(self._lower_list, q.tolist(), self._upper_list)):
+        if not self._within_limits(q):
             for k in np.nonzero((q < robot.lower - 1e-9) | (q > robot.upper + 1e-9))[0]:
                 v = Violation(ViolationKind.JOINT_LIMIT, robot.joint_names[k], "",
                               detail=f"{q[k]:g} not in [{robot.lower[k]:g}, {robot.upper[k]:g}]")
@@ -457,9 +464,9 @@ class CollisionWorld:
         ``edge_margin`` replaces the world's own for this check (the planner's sampler asks with 0).
         """
         q, poses = self._checked(q, poses)
-        if all(lo <= v <= hi for lo, v, hi in zip(self._lower_list, q.tolist(), self._upper_list)):
+        if self._within_limits(q):
             self._update_objects(poses)
-            if not len(self._off_table if edge_margin is None else self._off_table_violations(edge_margin)) \
+            if not len(self._off_table if edge_margin is None else self._outside(edge_margin)) \
                     and self._pairs.all_collides(q) is False:
                 return True  # the common case, in one C++ call; anything else is judged as violations() does
         return not self.violations(q, poses, first=True, edge_margin=edge_margin)
@@ -486,7 +493,7 @@ class CollisionWorld:
         q, poses = self._checked(q, poses)
         robot = self.robot
         found: list[Violation] = []
-        if not all(lo <= v <= hi for lo, v, hi in zip(self._lower_list, q.tolist(), self._upper_list)):
+        if not self._within_limits(q):
             found += [Violation(ViolationKind.JOINT_LIMIT, robot.joint_names[k], "", detail=f"{q[k]:g}")
                       for k in np.nonzero((q < robot.lower - 1e-9) | (q > robot.upper + 1e-9))[0]]
         self._update_objects(poses)
@@ -530,8 +537,7 @@ class CollisionWorld:
         q, poses = self._checked(q, poses)
         self._update_objects(poses)
         if len(self._off_table):
-            return Violation(ViolationKind.OFF_TABLE, self.object_names[self._off_table[0]], "table",
-                             detail=self._off_table_detail)
+            return self._off_table_violations()[0]
         # Nothing penetrates anywhere (one C++ call, coal): links left in objects that did not move
         # were judged before the step, so nothing involving the moved objects does either.
         if self._pairs.all_collides(q) is False:
@@ -539,14 +545,8 @@ class CollisionWorld:
         for v in self._object_only_violations():
             return v
         self._update_robot(q)
-        centres = self._link_centres()
-        S = len(self.static_names)
-        cols = np.asarray(moved, dtype=int) + S
-        d = np.abs(centres[:, None] - self._box_centre[cols])
-        d -= self._box_half[cols]
-        np.maximum(d, 0.0, out=d)
-        near_g, near_m = np.nonzero(np.einsum("gbk,gbk->gb", d, d) < self._link_radius2[:, None])
-        for g, m in zip(near_g.tolist(), near_m.tolist()):
+        cols = np.asarray(moved, dtype=int) + len(self.static_names)
+        for g, m in zip(*self._links_near_boxes(cols, self._link_radius2)):
             i = int(moved[m])
             depth = self._pairs.depth(_LINK_OBJECT, g, i)
             if depth > self._tol:

@@ -120,7 +120,6 @@ class CoalPairs:
                       for s in range(S)]
             pairs += [(ContactKind.LINK_OBJECT, g, m, g, self._object_ids[m]) for m in range(M)]
         pairs += [(ContactKind.LINK_LINK, int(i), int(j), int(i), int(j)) for i, j in world._self_pairs]
-        arm_pairs = len(pairs)
         pairs += [(ContactKind.OBJECT_OBJECT, a, b, self._object_ids[a], self._object_ids[b])
                   for a in range(M) for b in range(a + 1, M)]
         pairs += [(ContactKind.OBJECT_OBSTACLE, m, s, self._object_ids[m], self._static_ids[s])
@@ -134,9 +133,7 @@ class CoalPairs:
         self._objects = [gm.geometryObjects[k] for k in self._object_ids]
         self._tol = float(world.settings.penetration_tolerance)
         self._requests: dict[int, list] = {}
-        self._valid = self._geometry_data(-self._tol)
-        for k in range(arm_pairs, len(pairs)):
-            self._valid.deactivateCollisionPair(k)
+        self._valid = self._geometry_data(-self._tol)  # pair by pair (computeCollision ignores activity)
         # Validity in one call: every pair, with a data and a broad phase of its own (sweep and
         # prune: measured fastest of coal's managers here, 6 us against 10 us for the dynamic AABB
         # tree and 22 us for all pairs without one, on seven_objects' 159 arm pairs).
@@ -146,18 +143,21 @@ class CoalPairs:
         # The same for the arm's pairs that pushing does not resolve: against the table, the
         # obstacles and itself (a pushing step's query needs these judged, and contacts only
         # between links and objects).
-        self._fixed = self._geometry_data(-self._tol)
-        for (kind, _, _), k in self.pair_id.items():
-            if kind not in (ContactKind.LINK_TABLE, ContactKind.LINK_OBSTACLE, ContactKind.LINK_LINK):
-                self._fixed.deactivateCollisionPair(k)
+        self._fixed = self._geometry_data(-self._tol, (ContactKind.LINK_TABLE, ContactKind.LINK_OBSTACLE,
+                                                        ContactKind.LINK_LINK))
         self._fixed_data = model.createData()
         self._fixed_manager = pin.BroadPhaseManager_SSaPCollisionManager(model, gm, self._fixed)
         self._near: dict[float, pin.GeometryData] = {}
         self._synced: dict[int, int] = {}
         self._version = 0
 
-    def _geometry_data(self, security_margin: float) -> pin.GeometryData:
+    def _geometry_data(self, security_margin: float, kinds: tuple[ContactKind, ...] | None = None) -> pin.GeometryData:
+        """A data whose requests have ``security_margin``; with ``kinds``, only their pairs active (for the managers)."""
         gd = pin.GeometryData(self.gm)
+        if kinds is not None:
+            for (kind, _, _), k in self.pair_id.items():
+                if kind not in kinds:
+                    gd.deactivateCollisionPair(k)
         for request in gd.collisionRequests:
             request.security_margin = security_margin
             request.enable_contact = True

@@ -346,11 +346,6 @@ def _yaw(quat: np.ndarray) -> float:
     return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
 
 
-def _interpolate(T: np.ndarray, Q: np.ndarray, t: float) -> np.ndarray:
-    """Q (N, nq) sampled at times T (N,), linearly interpolated at t (held at the ends)."""
-    return _reference(T, Q, t)[0]
-
-
 def _reference(T: np.ndarray, Q: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
     """The servos' references at t: Q linearly interpolated, and its slope (zero outside [T[0], T[-1]])."""
     i = int(np.searchsorted(T, t, side="right"))
@@ -416,7 +411,7 @@ def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(
         t = k * settings.timestep
         q_ref, qd_ref = _reference(T, Q, t)
         data.ctrl[:nq] = q_ref
-        if data.ctrl.shape[0] > nq:
+        if settings.velocity_feedforward:
             data.ctrl[nq:] = qd_ref
         mujoco.mj_step(model, data)
         tracking[k] = np.abs(data.qpos[qadr] - q_ref).max()

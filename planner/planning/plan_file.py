@@ -83,6 +83,11 @@ def _numbers(path: Path, field: str, value: Any, n: int | None) -> list[float]:
     return [float(v) for v in value]
 
 
+_PHYSICS_BEFORE = {"collision_backend": "fcl", "edge_margin": 0.0}
+"""Physics settings added after plan files began to record settings, with the value that a file
+recording none of them was made under (python-fcl; an object anywhere over the table)."""
+
+
 def plan_from_dict(data: Any, path: Path) -> PlanResult:
     """Return the plan in a parsed JSON document, validated."""
     if not isinstance(data, dict):
@@ -146,11 +151,6 @@ def plan_from_dict(data: Any, path: Path) -> PlanResult:
         settings = LEGACY_SETTINGS
     return PlanResult(bool(data["success"]), reason, float(data.get("plan_time", 0.0)), str(data["algorithm"]),
                       data.get("seed"), scene, states, actions, PlanStats.from_dict(stats), None, detail, settings)
-
-
-_PHYSICS_BEFORE = {"collision_backend": "fcl", "edge_margin": 0.0}
-"""Physics settings added after plan files began to record settings, with the value that a file
-recording none of them was made under (python-fcl; an object anywhere over the table)."""
 
 
 def load_plan(path: str | Path) -> PlanResult:
