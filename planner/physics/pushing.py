@@ -45,9 +45,10 @@ class ContactNormals(StrEnum):
     normal; at a corner, the collision normal clamped into the corner's cone
     (:mod:`planner.scene.footprint`). Pairs that touch give their whole contact patch."""
     COLLISION = "collision"
-    """The collision library's 3-D normals projected into the plane, and its contact points (before
-    issue #12: off by up to 23° at a paddle's edge on a cylinder; two boxes touching face to face
-    met at one corner). Plans made before record no setting and replay with it."""
+    """The collision library's 3-D normals projected into the plane. python-fcl's (the model before
+    issue #12, with its contact points) were off by up to 23° at a paddle's edge on a cylinder, and
+    two boxes touching face to face met at one corner; coal's agree with the footprints' and come
+    with the whole patch. Plans made before record no setting and replay with it and python-fcl."""
 
 
 @dataclass(frozen=True)
@@ -97,6 +98,7 @@ class PhysicsSettings:
         """The collision world's settings these physics need."""
         return CollisionSettings(penetration_tolerance=self.penetration_tolerance, backend=self.collision_backend,
                                  edge_margin=self.edge_margin)
+
     @property
     def margin(self) -> float:
         """The contact margin in metres."""
