@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import multiprocessing as mp
+import os
 import statistics
 import sys
 from pathlib import Path
@@ -63,7 +64,7 @@ def main() -> None:
     print(describe(), flush=True)
     from planner import exit_with_parent
 
-    with mp.get_context("spawn").Pool(args.workers, initializer=exit_with_parent) as pool:
+    with mp.get_context("spawn").Pool(args.workers, initializer=exit_with_parent, initargs=(0.2, os.getpid())) as pool:
         rows = pool.map(run_job, jobs, chunksize=1)
     print(f"{'margin (m)':>10s} {'solved':>7s} {'median plan s':>14s} {'nominal':>8s} {'perturbed':>10s}")
     summary = []

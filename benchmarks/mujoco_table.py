@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import multiprocessing as mp
+import os
 import statistics
 import sys
 from pathlib import Path
@@ -113,7 +114,7 @@ def main() -> None:
     print(describe(), f"; {len(jobs) - len(todo)} of {len(jobs)} jobs already done", flush=True)
     from planner import exit_with_parent
 
-    with mp.get_context("spawn").Pool(args.workers, initializer=exit_with_parent) as pool:
+    with mp.get_context("spawn").Pool(args.workers, initializer=exit_with_parent, initargs=(0.2, os.getpid())) as pool:
         for row in pool.imap_unordered(run_job, todo, chunksize=1):
             done[(row["scene"], row["seed"])] = row
             with log.open("a") as f:

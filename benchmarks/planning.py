@@ -83,7 +83,7 @@ def main() -> None:
     started = time.perf_counter()
     from planner import exit_with_parent
 
-    with ProcessPoolExecutor(max_workers=args.workers, initializer=exit_with_parent) as pool, args.out.open("a") as fh:
+    with ProcessPoolExecutor(max_workers=args.workers, initializer=exit_with_parent, initargs=(0.2, os.getpid())) as pool, args.out.open("a") as fh:
         futures = {pool.submit(run_one, s, seed, args.budget, args.shortcut): (s, seed) for s, seed in todo}
         for k, future in enumerate(as_completed(futures), 1):
             row = future.result()

@@ -89,7 +89,9 @@ def exit_with_parent(interval: float = 0.2, parent: int | None = None) -> None:
     ``interval`` seconds that it has been re-parented and exits at once, instead of computing
     on, unseen, until its budget runs out. Polling ``os.getppid()`` works for any way the
     parent ends and any thread it started the child from. ``parent``: the process id to outlive
-    (default: the parent now).
+    (default: the parent now). A pool's initializer must pass it (``initargs=(0.2, os.getpid())``):
+    a spawned worker runs its initializer only after its imports, and a parent killed meanwhile
+    has already handed the worker to init, whose pid the default would then watch for ever.
     """
     parent = os.getppid() if parent is None else parent
 

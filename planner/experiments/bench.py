@@ -281,14 +281,22 @@ class _ProgressBar:
 
 
 class _LocalPool:
-    """Trials in spawned processes on this machine; ``close(interrupted=True)`` kills the running ones."""
+    """Trials in spawned processes on this machine; ``close(interrupted=True)`` kills the running ones.
+
+    The processes start in :meth:`start`, after the results folder holds its ``config.json``: a run
+    stopped at any moment after its workers exist leaves a folder that says what it was.
+    """
 
     def __init__(self, workers: int | None) -> None:
+        self.parallel = workers or os.cpu_count() or 1
+        self._pool: Any = None
+
+    def start(self) -> None:
         import multiprocessing as mp
 
-        self.parallel = workers or os.cpu_count() or 1
         # Each worker exits by itself if this process dies without closing the pool (SIGKILL, a crash).
-        self._pool = mp.get_context("spawn").Pool(self.parallel, initializer=exit_with_parent)
+        self._pool = mp.get_context("spawn").Pool(self.parallel, initializer=exit_with_parent,
+                                                   initargs=(0.2, os.getpid()))
 
     def submit(self, fn: Callable, arg: Any) -> Any:
         return self._pool.apply_async(fn, (arg,))
@@ -306,6 +314,8 @@ class _LocalPool:
         return handle.get()
 
     def close(self, interrupted: bool) -> None:
+        if self._pool is None:
+            return
         if interrupted:
             self._pool.terminate()
         else:
@@ -330,6 +340,9 @@ class _DaskPool:
         workers = self._client.scheduler_info().get("workers", {}).values()
         self.parallel = max(1, sum(w.get("nthreads", 1) for w in workers))
         self._futures: list[Any] = []
+
+    def start(self) -> None:
+        """Nothing to start: the cluster's workers exist already."""
 
     def submit(self, fn: Callable, arg: Any) -> Any:
         key = f"trial-{hashlib.sha1(arg.trial.encode()).hexdigest()[:12]}-{time.time_ns()}"
@@ -395,6 +408,7 @@ def run_bench(scenes_dir: str | Path, algorithms: Iterable[str], runs: int, budg
                 fh.write("\n")
     interrupted = True  # until the loop finishes: Ctrl-C, SIGTERM (the CLI makes it Ctrl-C) or an error
     try:
+        pool.start()
         with open(results, "a", encoding="utf-8") as fh:
             while queue or pending:
                 while queue and len(pending) < pool.parallel:
