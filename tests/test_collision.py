@@ -224,6 +224,50 @@ def test_contacts_within_a_margin_report_the_gap():
     assert all(c.kind == "object-object" for c in only)
 
 
+def _link_object_distances(world: CollisionWorld, q: np.ndarray, poses: np.ndarray) -> dict[tuple[str, str], float]:
+    """Every link-object pair's distance (m) by python-fcl, geometry placed by Pinocchio: independent of coal."""
+    robot, scene = world.robot, world.scene
+    model, gm = robot.model, robot.collision_model
+    data, gd = model.createData(), pin.GeometryData(gm)
+    pin.forwardKinematics(model, data, q)
+    pin.updateGeometryPlacements(model, data, gm, gd)
+    out: dict[tuple[str, str], float] = {}
+    for k, g in enumerate(gm.geometryObjects):
+        M = gd.oMg[k]
+        link = fcl.CollisionObject(fcl_link_geometry(link_shape(g), g.name), fcl.Transform(M.rotation, M.translation))
+        name = model.frames[g.parentFrame].name
+        for o, (x, y, th) in zip(scene.objects, poses):
+            geom = o.geometry()
+            R = _rotz(th)
+            obj = fcl.CollisionObject(geom.fcl_geometry(), fcl.Transform(R, R @ geom.collision_offset + np.array([x, y, scene.table.height])))
+            d = fcl.distance(link, obj, fcl.DistanceRequest(), fcl.DistanceResult())
+            out[(name, o.name)] = min(out.get((name, o.name), math.inf), d)
+    return out
+
+
+def test_a_step_query_finds_every_link_near_an_object_and_no_other(seven):
+    """The pushing step's query (one C++ call says when no link is near an object, then a numpy broad
+    phase and coal per pair) reports link-object contacts for exactly the pairs python-fcl puts
+    within the margin: the free-space shortcut never drops a pair."""
+    rng = np.random.default_rng(11)
+    margin = 0.01
+    kinds = ("link-object", "object-object", "object-obstacle")
+    near_states = free_states = 0
+    for q in _arm_near_table(seven, rng, 80):
+        poses = seven.scene.start_poses()
+        distances = _link_object_distances(seven, q, poses)
+        if min(distances.values()) < 0.0:
+            continue  # python-fcl's distance is not signed through an overlap: judge separated states only
+        contacts, _ = seven.query(q, poses, margin=margin, kinds=kinds)
+        got = {(c.a, c.b) for c in contacts if c.kind == "link-object"}
+        # pairs within 0.1 mm of the margin may go either way between the two libraries
+        assert {k for k, d in distances.items() if d < margin - 1e-4} <= got
+        assert got <= {k for k, d in distances.items() if d < margin + 1e-4}
+        near_states += bool(got)
+        free_states += not got
+    assert near_states >= 5 and free_states >= 5  # both paths ran
+
+
 def test_an_object_off_the_table_is_invalid(seven):
     poses = seven.scene.start_poses()
     q = np.asarray(seven.scene.robot.start)

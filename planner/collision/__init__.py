@@ -187,6 +187,8 @@ class CollisionWorld:
         self._obj_t = np.zeros((M, 3))
         self._object_pairs_near: list[tuple[str, int, int]] = []
         self._object_pairs_margin: dict[float, list[tuple[str, int, int]]] = {}
+        # (kind, i, j, margin, patches) -> (depth, contacts) of object-only pairs at the current poses
+        self._object_contacts: dict[tuple, tuple[float, list[Contact]]] = {}
         self._object_violations: list[Violation] | None = None
         self._off_table = np.zeros(0, dtype=int)
         self._com = np.zeros((M, 2))  # the objects' centres of mass in the world (m)
@@ -253,6 +255,7 @@ class CollisionWorld:
             pairs += [(_OBJECT_OBSTACLE, int(m), int(k) + 1) for m, k in zip(*np.nonzero(overlap))]
         self._object_pairs_near = pairs
         self._object_pairs_margin = {}
+        self._object_contacts = {}
         self._object_violations = None
         self._poses_key = key
 
@@ -379,11 +382,13 @@ class CollisionWorld:
             out += [(_LINK_LINK, a, b) for a, b in zip(ga.tolist(), gb.tolist())]
         return out
 
-    def _candidates(self, q: np.ndarray, poses: np.ndarray, margin: float,
-                    objects_only: bool = False) -> list[tuple[ContactKind, int, int]]:
+    def _candidates(self, q: np.ndarray, poses: np.ndarray, margin: float, objects_only: bool = False,
+                    no_links: bool = False) -> list[tuple[ContactKind, int, int]]:
+        """Pairs whose bounding volumes come within ``margin``: the arm's (with ``objects_only``,
+        against the objects alone; with ``no_links``, none), then those among objects and obstacles."""
         self._update_objects(poses)
         self._update_robot(q)
-        out = self._robot_candidates(margin, objects_only)
+        out = [] if no_links else self._robot_candidates(margin, objects_only)
         if margin == 0.0:
             return out + self._object_pairs_near
         cached = self._object_pairs_margin.get(margin)
@@ -506,8 +511,11 @@ class CollisionWorld:
         # call first; when they are clear (nearly always), only link-object pairs need a broad phase.
         objects_only = (not any(k in kinds for k in (_LINK_TABLE, _LINK_OBSTACLE, _LINK_LINK))
                         and pairs.fixed_collides(q) is False)
+        # And when no link comes within the margin of an object (a step in free space), in a second
+        # C++ call: no arm pair is left to look at, and the numpy broad phase is skipped.
+        no_links = objects_only and margin >= 0.0 and pairs.links_near_objects(q, margin) is False
         patches = touching_patches or self.settings.backend == CollisionBackend.COAL
-        for kind, i, j in self._candidates(q, poses, margin, objects_only):
+        for kind, i, j in self._candidates(q, poses, margin, objects_only, no_links):
             wanted = kind in kinds
             if not wanted:
                 if kind in _OBJECT_ONLY:
@@ -518,8 +526,15 @@ class CollisionWorld:
                     deepest[key] = max(deepest.get(key, 0.0), float(depth))
                 continue
             a, b = self._names(kind, i, j)
+            if kind in _OBJECT_ONLY:  # the poses alone decide them: once per poses (steps in free space)
+                key = (kind, i, j, margin, patches)
+                cached = self._object_contacts.get(key)
+                if cached is None:
+                    cached = self._object_contacts[key] = pairs.contacts(kind, i, j, a, b, margin, patches)
+                out += cached[1]
+                continue
             depth, contacts = pairs.contacts(kind, i, j, a, b, margin, patches)
-            if depth > self._tol and kind not in _OBJECT_ONLY:
+            if depth > self._tol:
                 key = (kind, a, b)
                 deepest[key] = max(deepest.get(key, 0.0), float(depth))
             out += contacts

@@ -193,6 +193,10 @@ class FclPairs:
         """No all-pairs fast path here (see :meth:`all_collides`)."""
         return None
 
+    def links_near_objects(self, q: np.ndarray, margin: float) -> bool | None:
+        """No all-pairs fast path here (see :meth:`all_collides`)."""
+        return None
+
     def all_collides(self, q: np.ndarray) -> bool | None:
         """No all-pairs fast path here: the world tests its candidate pairs one by one."""
         return None
