@@ -19,7 +19,7 @@ from .collision import CollisionBackend, CollisionSettings, CollisionWorld, Cont
 from .errors import InvalidStateError, RearrangementError, RobotModelError, SceneError
 from .execution.mujoco import ExecutionSettings, Perturbation, TrialResult, execute_plan, parse_perturbation, run_trials
 from .experiments.generator import random_scene
-from .physics import ContactNormals, PhysicsSettings
+from .physics import ContactNormals, PhysicsSettings, Pseudoinverse
 from .planning.analysis import (
     ContactInterval,
     PathMetrics,
@@ -76,7 +76,7 @@ from .scene.robot import LinkShape, PrimitiveKind, link_shape
 __all__ = [
     # planning
     "plan", "shortcut", "replay", "check_start", "PlanningProblem", "PlannerSettings", "PhysicsSettings",
-    "Budget", "Search", "Metric", "static_scene", "LEGACY_SETTINGS", "PAPER_SETTINGS", "ContactNormals",
+    "Budget", "Search", "Metric", "static_scene", "LEGACY_SETTINGS", "PAPER_SETTINGS", "ContactNormals", "Pseudoinverse",
     # the planners
     "planners", "planner_names", "planner_info", "planner_runner", "register", "unregister", "PlannerInfo",
     # what planning passes around

@@ -279,6 +279,34 @@ def test_plan_files_written_before_still_load_replay_and_keep_their_content(name
     assert planner.load_plan(tmp_path / name).settings == plan.settings
 
 
+def test_a_plan_file_without_the_pseudoinverse_setting_replays_with_the_svd_it_was_made_with(tmp_path):
+    scene = easy_scene()
+    svd = planner.PlannerSettings(physics=planner.PhysicsSettings(pseudoinverse=planner.Pseudoinverse.SVD))
+    result = planner.plan(scene, seed=0, time_budget=300, max_iterations=4000, settings=svd)
+    assert result.success, result.why()
+    data = json.loads(planner.save_plan(result, tmp_path / "p.json").read_text())
+    assert data["settings"]["physics"]["pseudoinverse"] == "svd"
+    del data["settings"]["physics"]["pseudoinverse"]  # as files written before the setting existed
+    (tmp_path / "old.json").write_text(json.dumps(data))
+    loaded = planner.load_plan(tmp_path / "old.json")
+    assert loaded.settings.physics.pseudoinverse == planner.Pseudoinverse.SVD
+    states = planner.replay(scene, loaded)
+    assert all(np.array_equal(a.q, b.q) and np.array_equal(a.poses, b.poses) for a, b in zip(states, result.states))
+    # The default (eigen-decomposition) applies the same pseudoinverse: the same joint velocities to round-off.
+    assert planner.PlannerSettings().physics.pseudoinverse == planner.Pseudoinverse.EIGH
+    eigh, old = planner.Propagator(scene), planner.Propagator(scene, settings=svd.physics)
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        q = eigh.robot.random_configuration(rng)
+        action = eigh.sample_action(rng, planner.ActionBounds())
+        J, z = eigh._jacobian(q), np.asarray(action.nullspace)
+        xdot = np.array([*action.velocity, 0.0, 0.0, 0.0, action.yaw_rate])
+        pinv = np.linalg.pinv(J, rcond=1e-4)
+        expected = pinv @ xdot + (np.eye(7) - pinv @ J) @ z  # Alg. 2, line 5, as written
+        assert np.array_equal(old.joint_velocity(q, action), expected)
+        assert np.allclose(eigh.joint_velocity(q, action), expected, rtol=0, atol=1e-8 * max(1.0, np.abs(expected).max()))
+
+
 def test_free_text_reasons_of_old_files_are_kept_as_detail(tmp_path):
     data = json.loads((V1 / "first_push.ompl_rrt.json").read_text())
     data.update(success=False, reason="OMPL: Approximate solution", states=data["states"][:1], actions=[])

@@ -34,7 +34,7 @@ from ..scene.footprint import Footprint
 from .limit_surface import GRAVITY, LimitSurface
 from .quasistatic import Jammed, PlanarContact, solve_quasistatic
 
-__all__ = ["ContactNormals", "PhysicsSettings", "PushingModel", "StepResult"]
+__all__ = ["ContactNormals", "PhysicsSettings", "Pseudoinverse", "PushingModel", "StepResult"]
 
 
 class ContactNormals(StrEnum):
@@ -49,6 +49,24 @@ class ContactNormals(StrEnum):
     issue #12, with its contact points) were off by up to 23° at a paddle's edge on a cylinder, and
     two boxes touching face to face met at one corner; coal's agree with the footprints' and come
     with the whole patch. Plans made before record no setting and replay with it and python-fcl."""
+
+
+class Pseudoinverse(StrEnum):
+    """How a propagation step applies the hand Jacobian's pseudoinverse (Alg. 2, line 5).
+
+    Both give ``q̇ = J⁺ẋ + (I − J⁺J) z = z + J⁺(ẋ − J z)`` with singular values below 1e-4 of the
+    largest dropped; they differ in round-off only: at most 1e-9 of ``|q̇|`` over 2,000 random arm
+    configurations (near a singularity ``J Jᵀ`` squares the condition number), after which the
+    projection onto the push plane may stop one iteration apart (configurations within its tolerance).
+    """
+
+    EIGH = "eigh"
+    """``J⁺ v = Jᵀ U Λ⁻¹ Uᵀ v`` from the eigen-decomposition ``J Jᵀ = U Λ Uᵀ`` (6 × 6), applied to the
+    one vector ``ẋ − J z``; eigenvalues below 1e-8 of the largest (singular values below 1e-4) dropped.
+    About 15 us a step less than SVD (measured by ``benchmarks/propagation.py``)."""
+    SVD = "svd"
+    """``numpy.linalg.pinv(J, rcond=1e-4)`` and the nullspace projector ``I − J⁺J``: plans made before
+    it was a setting replay with it bit for bit."""
 
 
 @dataclass(frozen=True)
@@ -79,6 +97,7 @@ class PhysicsSettings:
         edge_margin: metres an object's centre of mass must stay inside the table's edge (default
             2.5 cm, :data:`~planner.collision.DEFAULT_EDGE_MARGIN`); 0: anywhere over the table (the
             paper's X_free, and plans made before issue #12).
+        pseudoinverse: how propagation applies the hand Jacobian's pseudoinverse (:class:`Pseudoinverse`).
     """
 
     step_length: float = 0.005
@@ -92,6 +111,7 @@ class PhysicsSettings:
     joint_speed_limits: bool = True
     collision_backend: CollisionBackend = CollisionBackend.COAL
     edge_margin: float = DEFAULT_EDGE_MARGIN
+    pseudoinverse: Pseudoinverse = Pseudoinverse.EIGH
 
     @property
     def collision(self) -> CollisionSettings:

@@ -83,9 +83,10 @@ def _numbers(path: Path, field: str, value: Any, n: int | None) -> list[float]:
     return [float(v) for v in value]
 
 
-_PHYSICS_BEFORE = {"collision_backend": "fcl", "edge_margin": 0.0}
+_PHYSICS_BEFORE = {"collision_backend": "fcl", "edge_margin": 0.0, "pseudoinverse": "svd"}
 """Physics settings added after plan files began to record settings, with the value that a file
-recording none of them was made under (python-fcl; an object anywhere over the table)."""
+recording none of them was made under (python-fcl; an object anywhere over the table; numpy's SVD
+pseudoinverse)."""
 
 
 def plan_from_dict(data: Any, path: Path) -> PlanResult:

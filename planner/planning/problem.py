@@ -24,7 +24,7 @@ import enum
 
 from ..collision import CollisionBackend, CollisionWorld
 from ..errors import InvalidStateError, RearrangementError
-from ..physics import ContactNormals, PhysicsSettings, PushingModel
+from ..physics import ContactNormals, PhysicsSettings, Pseudoinverse, PushingModel
 from ..scene import ObjectGoal, Obstacle, RobotGoal, Scene
 from .analysis import PathMetrics, path_metrics
 from .metric import Metric
@@ -83,7 +83,7 @@ object anywhere over the table is on it (no edge margin)."""
 
 LEGACY_SETTINGS = PlannerSettings(goal_margin=0.0, physics=PhysicsSettings(
     contact_normals=ContactNormals.COLLISION, joint_speed_limits=False, collision_backend=CollisionBackend.FCL,
-    edge_margin=0.0))
+    edge_margin=0.0, pseudoinverse=Pseudoinverse.SVD))
 """The settings of plans whose file records none: written before issue #12, with python-fcl and its
 contact normals, no joint speed limits, and every other setting at its default then (the defaults now)."""
 

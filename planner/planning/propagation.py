@@ -21,9 +21,12 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from ..physics import PhysicsSettings, PushingModel
+from ..physics import PhysicsSettings, Pseudoinverse, PushingModel
 from ..scene import Scene
 from ..util import StrEnum
+
+_RCOND = 1e-4
+"""Singular values of the hand Jacobian below this fraction of the largest are dropped from its pseudoinverse."""
 
 __all__ = ["Action", "ActionBounds", "Propagation", "PropagationEnd", "Propagator", "PropagatedStep"]
 
@@ -123,6 +126,7 @@ class Propagator:
         self.dt = self.settings.step_duration
         self._data = self.robot.model.createData()
         self._fid = self.robot.end_effector
+        self._svd = self.settings.pseudoinverse == Pseudoinverse.SVD
         limits = np.asarray(self.robot.model.velocityLimit, dtype=float)
         usable = self.settings.joint_speed_limits and bool(np.all(np.isfinite(limits) & (limits > 0)))
         self.max_joint_step: np.ndarray | None = limits * self.dt if usable else None
@@ -225,16 +229,27 @@ class Propagator:
         """Return the number of physics steps an action spans."""
         return max(1, int(round(action.duration / self.dt)))
 
+    def joint_velocity(self, q: np.ndarray, action: Action) -> np.ndarray:
+        """Alg. 2, line 5: ``q̇ = J⁺ẋ + (I − J⁺J) z`` (7,) in rad/s at ``q``, for the action's hand velocity and nullspace term."""
+        J = self._jacobian(q)
+        xdot = np.array([action.velocity[0], action.velocity[1], 0.0, 0.0, 0.0, action.yaw_rate])
+        z = np.asarray(action.nullspace)
+        if self._svd:
+            J_pinv = np.linalg.pinv(J, rcond=_RCOND)
+            null = np.eye(self.robot.nq) - J_pinv @ J
+            return J_pinv @ xdot + null @ z
+        # the same q̇ = z + J⁺(ẋ − J z), J⁺ from the eigen-decomposition of J Jᵀ (Pseudoinverse.EIGH)
+        lam, U = np.linalg.eigh(J @ J.T)
+        keep = lam > _RCOND * _RCOND * lam[-1]
+        y = np.divide(U.T @ (xdot - J @ z), lam, out=np.zeros(len(lam)), where=keep)
+        return z + J.T @ (U @ y)
+
     def next_configuration(self, q: np.ndarray, action: Action) -> tuple[np.ndarray, bool]:
         """One step of Alg. 2, lines 5–6: the predicted configuration, projected onto the manifold."""
         M = self.hand_pose(q)
-        J = self._jacobian(q)
-        xdot = np.array([action.velocity[0], action.velocity[1], 0.0, 0.0, 0.0, action.yaw_rate])
-        J_pinv = np.linalg.pinv(J, rcond=1e-4)
-        null = np.eye(self.robot.nq) - J_pinv @ J
-        qdot = J_pinv @ xdot + null @ np.asarray(action.nullspace)
-        q_pred = np.clip(q + self.dt * qdot, self.robot.lower, self.robot.upper)
         target = M.translation[:2] + self.dt * np.asarray(action.velocity)
+        qdot = self.joint_velocity(q, action)
+        q_pred = np.clip(q + self.dt * qdot, self.robot.lower, self.robot.upper)
         q_new, ok = self.project(q_pred, target)
         if ok and self.too_fast(q, q_new):
             return q_new, False
