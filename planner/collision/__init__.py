@@ -281,30 +281,41 @@ class CollisionWorld:
         self._obj_t[:] = np.einsum("mij,mj->mi", R, self._obj_offset) + base
 
     def _place_objects_one_by_one(self, poses: np.ndarray, changed: list[int], S: int) -> None:
-        """The same for a few moved objects, in plain floats (cheaper than numpy for one or two)."""
+        """The same for the moved objects, each from its own pose in plain floats, stored row by row at once."""
         z = self._table_z
         off = set(self._off_table.tolist())
-        for i in changed:
-            x, y, th = poses[i].tolist()
+        (tx0, ty0), (tx1, ty1) = self._table_lo.tolist(), self._table_hi.tolist()
+        if not changed:
+            return
+        box_centre, obj_half, obj_com, obj_offset = self._obj_box_center, self._obj_half, self._obj_com, self._obj_offset
+        rot, centres, halves, los, his, coms, ts = [], [], [], [], [], [], []
+        for i, (x, y, th) in zip(changed, poses[changed].tolist()):
             c, s = math.cos(th), math.sin(th)
-            R = self._obj_R[i]
-            R[0, 0], R[0, 1], R[1, 0], R[1, 1] = c, -s, s, c
-            bx, by, bz = self._obj_box_center[i]
-            hx, hy, hz = self._obj_half[i]
+            rot.append(((c, -s), (s, c)))
+            bx, by, bz = box_centre[i].tolist()
+            hx, hy, hz = obj_half[i].tolist()
             ac, as_ = abs(c), abs(s)
-            centre = (c * bx - s * by + x, s * bx + c * by + y, bz + z)
-            half = (ac * hx + as_ * hy, as_ * hx + ac * hy, hz)
-            self._box_centre[S + i] = centre
-            self._box_half[S + i] = half
-            self._box_lo[S + i] = (centre[0] - half[0], centre[1] - half[1], centre[2] - half[2])
-            self._box_hi[S + i] = (centre[0] + half[0], centre[1] + half[1], centre[2] + half[2])
-            mx, my = self._obj_com[i]
+            cx, cy, cz = c * bx - s * by + x, s * bx + c * by + y, bz + z
+            ex, ey = ac * hx + as_ * hy, as_ * hx + ac * hy
+            centres.append((cx, cy, cz))
+            halves.append((ex, ey, hz))
+            los.append((cx - ex, cy - ey, cz - hz))
+            his.append((cx + ex, cy + ey, cz + hz))
+            mx, my = obj_com[i].tolist()
             com_x, com_y = x + c * mx - s * my, y + s * mx + c * my
-            self._com[i] = (com_x, com_y)
-            inside = self._table_lo[0] <= com_x <= self._table_hi[0] and self._table_lo[1] <= com_y <= self._table_hi[1]
+            coms.append((com_x, com_y))
+            inside = tx0 <= com_x <= tx1 and ty0 <= com_y <= ty1
             (off.discard if inside else off.add)(i)
-            ox, oy, oz = self._obj_offset[i]
-            self._obj_t[i] = (c * ox - s * oy + x, s * ox + c * oy + y, oz + z)
+            ox, oy, oz = obj_offset[i].tolist()
+            ts.append((c * ox - s * oy + x, s * ox + c * oy + y, oz + z))
+        rows = np.asarray(changed, dtype=int)
+        self._obj_R[rows, :2, :2] = rot
+        self._box_centre[S + rows] = centres
+        self._box_half[S + rows] = halves
+        self._box_lo[S + rows] = los
+        self._box_hi[S + rows] = his
+        self._com[rows] = coms
+        self._obj_t[rows] = ts
         self._off_table = np.array(sorted(off), dtype=int)
 
     def _names(self, kind: ContactKind, i: int, j: int) -> tuple[str, str]:
