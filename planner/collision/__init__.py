@@ -185,7 +185,7 @@ class CollisionWorld:
         self._obj_base = np.zeros((M, 3))
         self._obj_base[:, 2] = self._table_z
         self._obj_t = np.zeros((M, 3))
-        self._object_pairs_near: list[tuple[str, int, int]] = []
+        self._object_pairs_near: list[tuple[ContactKind, int, int]] | None = []
         self._object_pairs_margin: dict[float, list[tuple[str, int, int]]] = {}
         # (kind, i, j, margin, patches) -> (depth, contacts) of object-only pairs at the current poses
         self._object_contacts: dict[tuple, tuple[float, list[Contact]]] = {}
@@ -231,7 +231,6 @@ class CollisionWorld:
             changed = list(range(len(poses)))
         else:
             changed = np.nonzero((poses != self._last_poses).any(axis=1))[0].tolist()
-        lo, hi = self._box_lo, self._box_hi
         # With python-fcl (plans made before issue #12, replayed bit for bit) many moved objects are
         # placed in numpy, as then. With coal every object is placed from its own pose in plain
         # floats: numpy's arithmetic differs from it in the last bit, and which path ran depended
@@ -243,21 +242,27 @@ class CollisionWorld:
             self._place_objects_one_by_one(poses, changed, S)
         self._pairs.moved_objects(changed)
         self._last_poses = poses.copy()
-        # Object-only pairs depend on the poses alone: find them once per poses.
-        pairs: list[tuple[ContactKind, int, int]] = []
-        if len(self._obj_pairs):
-            a, b = self._obj_pairs[:, 0], self._obj_pairs[:, 1]
-            olo, ohi = lo[S:], hi[S:]
-            overlap = ((olo[a] <= ohi[b]) & (olo[b] <= ohi[a])).all(axis=1)
-            pairs += [(_OBJECT_OBJECT, int(a[k]), int(b[k])) for k in np.nonzero(overlap)[0]]
-        if S > 1:
-            overlap = ((lo[S:, None] <= hi[None, 1:S]) & (lo[None, 1:S] <= hi[S:, None])).all(axis=2)
-            pairs += [(_OBJECT_OBSTACLE, int(m), int(k) + 1) for m, k in zip(*np.nonzero(overlap))]
-        self._object_pairs_near = pairs
+        self._object_pairs_near = None  # found when first asked for (a valid state never asks)
         self._object_pairs_margin = {}
         self._object_contacts = {}
         self._object_violations = None
         self._poses_key = key
+
+    def _near_object_pairs(self) -> list[tuple[ContactKind, int, int]]:
+        """Object-object and object-obstacle pairs whose boxes overlap at the current poses (once per poses)."""
+        if self._object_pairs_near is None:
+            S, lo, hi = len(self.static_names), self._box_lo, self._box_hi
+            pairs: list[tuple[ContactKind, int, int]] = []
+            if len(self._obj_pairs):
+                a, b = self._obj_pairs[:, 0], self._obj_pairs[:, 1]
+                olo, ohi = lo[S:], hi[S:]
+                overlap = ((olo[a] <= ohi[b]) & (olo[b] <= ohi[a])).all(axis=1)
+                pairs += [(_OBJECT_OBJECT, int(a[k]), int(b[k])) for k in np.nonzero(overlap)[0]]
+            if S > 1:
+                overlap = ((lo[S:, None] <= hi[None, 1:S]) & (lo[None, 1:S] <= hi[S:, None])).all(axis=2)
+                pairs += [(_OBJECT_OBSTACLE, int(m), int(k) + 1) for m, k in zip(*np.nonzero(overlap))]
+            self._object_pairs_near = pairs
+        return self._object_pairs_near
 
     def _place_objects_vectorised(self, poses: np.ndarray, S: int) -> None:
         """Boxes, placements and the table-edge test of every object, in numpy (many moved)."""
@@ -348,7 +353,7 @@ class CollisionWorld:
         """Violations among objects and obstacles for the current poses (cached)."""
         if self._object_violations is None:
             found = []
-            for kind, i, j in self._object_pairs_near:
+            for kind, i, j in self._near_object_pairs():
                 depth = self._pairs.depth(kind, i, j)
                 if depth > self._tol:
                     found.append(Violation(kind, *self._names(kind, i, j), float(depth)))
@@ -401,7 +406,7 @@ class CollisionWorld:
         self._update_robot(q)
         out = [] if no_links else self._robot_candidates(margin, objects_only)
         if margin == 0.0:
-            return out + self._object_pairs_near
+            return out + self._near_object_pairs()
         cached = self._object_pairs_margin.get(margin)
         if cached is None:
             # Object-only pairs within a margin: widen the boxes (once per poses and margin).
