@@ -2,8 +2,11 @@
 
     .venv/bin/python benchmarks/planning.py [--seeds 20] [--budget 60] [--shortcut 15] [--workers 2]
         [--scenes low_clutter,table_edge,high_clutter,seven_objects] [--out results/planning.jsonl]
+        [--algorithm pc_rrt] [--set goal_bias=0.2,object_pushes=0 --label name]
 
-Each (scene, seed) run plans with PC-RRT for at most ``--budget`` seconds, then shortcuts a
+Each (scene, seed) run plans with ``--algorithm`` (its own default settings, changed by ``--set``:
+comma-separated ``field=value`` of ``planner.PlannerSettings``, for ablations; ``--label`` names
+the variant in the file and the summary) for at most ``--budget`` seconds, then shortcuts a
 solution for ``--shortcut`` seconds. Every finished run is appended to ``--out`` as one JSON
 line, so an interrupted benchmark resumes where it stopped (runs already in the file are
 skipped). The summary is printed from the whole file. Runs go to ``--workers`` processes;
@@ -33,12 +36,37 @@ from _machine import describe  # noqa: E402
 SCENES = ["low_clutter", "table_edge", "high_clutter", "seven_objects"]
 
 
-def run_one(scene_name: str, seed: int, budget: float, shortcut_budget: float) -> dict:
+def settings_of(algorithm: str, overrides: str):
+    """The algorithm's default settings with ``field=value,...`` applied."""
+    from dataclasses import fields
+
+    import planner
+    from planner.planning.problem import settings_from_dict, settings_to_dict
+
+    base = planner.planner_info(algorithm).default_settings()
+    if not overrides:
+        return base
+    values = settings_to_dict(base)
+    known = {f.name for f in fields(base)}
+    for item in overrides.split(","):
+        key, _, value = item.partition("=")
+        if key not in known:
+            raise SystemExit(f"--set: unknown setting {key!r}")
+        try:
+            values[key] = json.loads(value)
+        except json.JSONDecodeError:
+            values[key] = value  # an enum's name, e.g. arm_sampling=push_plane
+    return settings_from_dict(values)
+
+
+def run_one(scene_name: str, seed: int, budget: float, shortcut_budget: float, algorithm: str = "pc_rrt",
+            overrides: str = "", label: str = "") -> dict:
     import planner
 
     scene = planner.load_scene(planner.scenes_dir() / f"{scene_name}.yaml")
-    result = planner.plan(scene, "pc_rrt", time_budget=budget, seed=seed)
-    row = {"scene": scene_name, "seed": seed, "budget": budget, "success": result.success, "plan_time": result.plan_time,
+    result = planner.plan(scene, algorithm, time_budget=budget, seed=seed, settings=settings_of(algorithm, overrides))
+    row = {"scene": scene_name, "seed": seed, "budget": budget, "algorithm": algorithm, "label": label or algorithm,
+           "success": result.success, "plan_time": result.plan_time,
            "iterations": result.stats.iterations, "tree_size": result.stats.tree_size,
            "propagations": result.stats.propagations, "physics_steps": result.stats.physics_steps}
     if result.success and shortcut_budget > 0:
@@ -49,7 +77,9 @@ def run_one(scene_name: str, seed: int, budget: float, shortcut_budget: float) -
     return row
 
 
-def print_summary(rows: list[dict], budget: float) -> None:
+def print_summary(rows: list[dict], budget: float, label: str = "pc_rrt") -> None:
+    rows = [r for r in rows if r.get("label", "pc_rrt") == label]
+    print(f"{label}:")
     print(f"{'scene':15s} {'runs':>4s} {'solved':>7s} {'median s':>9s} {'p90 s':>7s} {'median nodes':>13s} {'path -%':>8s}")
     for name in SCENES + ["all"]:
         sel = [r for r in rows if (r["scene"] == name or name == "all") and r["budget"] == budget]
@@ -74,17 +104,24 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--scenes", default=",".join(SCENES))
     parser.add_argument("--out", type=Path, default=Path("results/planning.jsonl"))
+    parser.add_argument("--algorithm", default="pc_rrt")
+    parser.add_argument("--set", default="", help="field=value,... changes to the algorithm's settings")
+    parser.add_argument("--label", default="", help="the variant's name (default: the algorithm's)")
     args = parser.parse_args()
+    label = args.label or args.algorithm
+    settings_of(args.algorithm, args.set)  # refuse a bad --set before any run
     args.out.parent.mkdir(parents=True, exist_ok=True)
     rows = [json.loads(line) for line in args.out.read_text().splitlines() if line.strip()] if args.out.exists() else []
-    done = {(r["scene"], r["seed"], r["budget"]) for r in rows}
-    todo = [(s, seed) for s in args.scenes.split(",") for seed in range(args.seeds) if (s, seed, args.budget) not in done]
+    done = {(r["scene"], r["seed"], r["budget"], r.get("label", "pc_rrt")) for r in rows}
+    todo = [(s, seed) for s in args.scenes.split(",") for seed in range(args.seeds)
+            if (s, seed, args.budget, label) not in done]
     print(f"machine: {describe()}; {len(todo)} runs to do, {len(rows)} in {args.out}", flush=True)
     started = time.perf_counter()
     from planner import exit_with_parent
 
     with ProcessPoolExecutor(max_workers=args.workers, initializer=exit_with_parent, initargs=(0.2, os.getpid())) as pool, args.out.open("a") as fh:
-        futures = {pool.submit(run_one, s, seed, args.budget, args.shortcut): (s, seed) for s, seed in todo}
+        futures = {pool.submit(run_one, s, seed, args.budget, args.shortcut, args.algorithm, args.set, label): (s, seed)
+                   for s, seed in todo}
         for k, future in enumerate(as_completed(futures), 1):
             row = future.result()
             fh.write(json.dumps(row) + "\n")
@@ -92,7 +129,7 @@ def main() -> None:
             rows.append(row)
             print(f"[{k}/{len(todo)} {time.perf_counter() - started:6.0f} s] {row['scene']} seed {row['seed']}: "
                   f"{'solved' if row['success'] else 'not solved'} in {row['plan_time']:.1f} s", flush=True)
-    print_summary(rows, args.budget)
+    print_summary(rows, args.budget, label)
 
 
 if __name__ == "__main__":

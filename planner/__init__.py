@@ -32,7 +32,7 @@ from .planning.analysis import (
 )
 from .planning.metric import Metric
 from .planning.plan_file import PlanFileError, plan_from_dict, plan_to_dict
-from .planning.problem import LEGACY_SETTINGS, PAPER_SETTINGS, PlannerSettings, PlanningProblem, static_scene
+from .planning.problem import LEGACY_SETTINGS, PAPER_SETTINGS, ArmSampling, PlannerSettings, PlanningProblem, static_scene
 from .planning.propagation import Action, ActionBounds, Propagation, PropagationEnd, Propagator
 from .planning.registry import PlannerInfo, planner_info, planner_names, planner_runner, planners, register, unregister
 from .planning.search import Budget, Search
@@ -76,7 +76,7 @@ from .scene.robot import LinkShape, PrimitiveKind, link_shape
 __all__ = [
     # planning
     "plan", "shortcut", "replay", "check_start", "PlanningProblem", "PlannerSettings", "PhysicsSettings",
-    "Budget", "Search", "Metric", "static_scene", "LEGACY_SETTINGS", "PAPER_SETTINGS", "ContactNormals", "Pseudoinverse",
+    "Budget", "Search", "Metric", "static_scene", "LEGACY_SETTINGS", "PAPER_SETTINGS", "ContactNormals", "Pseudoinverse", "ArmSampling",
     # the planners
     "planners", "planner_names", "planner_info", "planner_runner", "register", "unregister", "PlannerInfo",
     # what planning passes around

@@ -40,7 +40,7 @@ def _problem(scene: Scene | PlanningProblem, algorithm: str, settings: PlannerSe
         raise RearrangementError(f"a {algorithm} plan holds no actions to re-propagate: it cannot be replayed or "
                                  "shortcut through the physics")
     if not isinstance(scene, PlanningProblem):
-        return PlanningProblem(scene, settings or PlannerSettings(), static_objects=info.static_objects)
+        return PlanningProblem(scene, settings or info.default_settings(), static_objects=info.static_objects)
     if settings is not None and settings != scene.settings:
         raise RearrangementError("settings: they differ from the PlanningProblem's (a plan replays under the settings "
                                  "it was made with): build the problem with them")

@@ -33,7 +33,7 @@ import numpy as np
 
 from .errors import RearrangementError
 from .util import atomic_write_text
-from .planning.registry import planner_names, planners
+from .planning.registry import planner_info, planner_names, planners
 from .scene import ObjectGoal, Scene, load_scene
 
 __all__ = ["main"]
@@ -155,14 +155,16 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
     from .api import plan, save_plan
-    from .planning.problem import PlannerSettings
 
     scene = load_scene(args.scene)
-    settings = PlannerSettings()
+    settings = planner_info(args.algorithm).default_settings()  # the planner's own, then the flags'
     if args.goal_margin is not None:
         settings = replace(settings, goal_margin=args.goal_margin)
     if args.edge_margin is not None:
         settings = replace(settings, physics=replace(settings.physics, edge_margin=args.edge_margin))
+    for name in ("goal_bias", "target_bias", "object_pushes"):
+        if getattr(args, name) is not None:
+            settings = replace(settings, **{name: getattr(args, name)})
     line = _ProgressLine(sys.stderr.isatty())
     try:
         result = plan(scene, args.algorithm, time_budget=args.budget, seed=args.seed, settings=settings, progress=line)
@@ -258,6 +260,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--edge-margin", type=float, default=None, metavar="METRES",
                    help="how far inside the table's edge every object's centre of mass must stay (default 0.025: "
                         "nearer, objects tipped over it in MuJoCo; 0: anywhere over the table, the paper's)")
+    p.add_argument("--goal-bias", type=float, default=None, metavar="P",
+                   help="share of samples with the goal object in the goal region (default: the planner's)")
+    p.add_argument("--target-bias", type=float, default=None, metavar="P",
+                   help="share of samples with the hand near the goal object or an object on its route "
+                        "(default: the planner's)")
+    p.add_argument("--object-pushes", type=float, default=None, metavar="P",
+                   help="share of extensions that push an object from behind (default: the planner's)")
     p.add_argument("--out", type=Path, default=None, metavar="FILE", help="plan file (default: SCENE.plan.json)")
     p.set_defaults(run=_cmd_plan)
 

@@ -26,13 +26,26 @@ from ..collision import CollisionBackend, CollisionWorld
 from ..errors import InvalidStateError, RearrangementError
 from ..physics import ContactNormals, PhysicsSettings, Pseudoinverse, PushingModel
 from ..scene import ObjectGoal, Obstacle, RobotGoal, Scene
+from ..util import StrEnum
 from .analysis import PathMetrics, path_metrics
 from .metric import Metric
 from .propagation import ActionBounds, Propagator
 from .types import PlanState, State
 
 __all__ = ["PlannerSettings", "PlanningProblem", "static_scene", "settings_to_dict", "settings_from_dict",
-           "PAPER_SETTINGS", "LEGACY_SETTINGS", "DEFAULT_GOAL_MARGIN"]
+           "PAPER_SETTINGS", "LEGACY_SETTINGS", "DEFAULT_GOAL_MARGIN", "ArmSampling"]
+
+
+class ArmSampling(StrEnum):
+    """Where the search's random states put the arm."""
+
+    JOINT_SPACE = "joint_space"
+    """Uniform in the joint limits (the paper's Alg. 1, line 3): most samples are off the push plane,
+    where no action can take the arm."""
+    PUSH_PLANE = "push_plane"
+    """On the manifold the actions move on: the hand at a uniform point over the table, on the push
+    plane with its paddle upright, the redundancy (the elbow) random, found by IK from a random
+    configuration."""
 
 
 @dataclass(frozen=True)
@@ -46,6 +59,13 @@ class PlannerSettings:
         weight_goal_object: ``w_G``, higher: the planner prefers moving the goal object.
         angle_scale: metres per radian of an object's turn in the metric.
         goal_bias: probability of sampling the goal object inside the goal region (0: the paper).
+        target_bias: probability of a sample with the hand near the goal object or an object near
+            its route (the straight line from where it starts to the goal), on the push plane (0: the paper).
+        arm_sampling: where random states put the arm (:class:`ArmSampling`; the paper: joint space).
+        object_pushes: probability that an extension is an object-centric push instead of ``k``
+            random actions: the hand moves on the push plane to a point behind an object, then pushes
+            it along a direction (the goal object towards the goal, an object near its route away
+            from it), both as ordinary actions through the same physics (0: the paper).
         actions: bounds that actions are drawn from.
         physics: the pushing physics' settings.
         max_sample_attempts: rejection-sampling attempts for one valid random state.
@@ -72,6 +92,9 @@ class PlannerSettings:
     max_sample_attempts: int = 1000
     progress_interval: float = 0.4
     goal_margin: float | None = None
+    target_bias: float = 0.0
+    arm_sampling: ArmSampling = ArmSampling.JOINT_SPACE
+    object_pushes: float = 0.0
 
 
 DEFAULT_GOAL_MARGIN = 0.3
@@ -179,6 +202,12 @@ class PlanningProblem:
         if not 0.0 <= edge < half:
             raise RearrangementError(f"edge_margin: needs a number >= 0 and below half the table's smaller side "
                                      f"({half:g}), got {edge!r}")
+        for name in ("goal_bias", "target_bias", "object_pushes"):
+            value = getattr(settings, name)
+            if not (isinstance(value, (int, float)) and 0.0 <= value <= 1.0):
+                raise RearrangementError(f"{name}: needs a probability in [0, 1], got {value!r}")
+        if not (isinstance(settings.k, int) and settings.k >= 1):
+            raise RearrangementError(f"k: needs a whole number >= 1, got {settings.k!r}")
         self.search_scene = static_scene(scene) if static_objects else scene
         search = self.search_scene
         self.world = CollisionWorld(search, settings=settings.physics.collision)

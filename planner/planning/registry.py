@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING
 from ..errors import RearrangementError
 
 if TYPE_CHECKING:
-    from .problem import PlanningProblem
+    from .problem import PlannerSettings, PlanningProblem
     from .search import Search
     from .types import PlanResult
 
@@ -58,6 +58,8 @@ class PlannerInfo:
         extra: the optional extra it needs (``pip install 'whole-arm-rearrangement[EXTRA]'``), or None.
         module: the module that extra provides, imported to tell whether the planner is available.
         color: its colour in figures (``"#rrggbb"``).
+        settings: the planner settings it runs with when the caller gives none (None: the
+            defaults of :class:`~.problem.PlannerSettings`, the paper's).
     """
 
     name: str
@@ -71,6 +73,13 @@ class PlannerInfo:
     extra: str | None = None
     module: str | None = None
     color: str = "#7f7f7f"
+    settings: PlannerSettings | None = None
+
+    def default_settings(self) -> PlannerSettings:
+        """The settings it runs with when none are given."""
+        from .problem import PlannerSettings
+
+        return self.settings if self.settings is not None else PlannerSettings()
 
     def available(self) -> bool:
         """Whether the optional package it needs (if any) is installed."""

@@ -19,14 +19,15 @@ from dataclasses import replace
 
 import numpy as np
 
-from .problem import PlanningProblem
+from .problem import ArmSampling, PlannerSettings, PlanningProblem
 from .propagation import Action, Propagation, PropagatedStep, PropagationEnd
+from .pushes import ObjectPushes
 from .registry import PlannerInfo, register
 from .sampling import StateSampler
 from .search import Search
 from .types import PlanAction, PlanResult, PlanState, SearchTree, StopReason
 
-__all__ = ["Tree", "plan_rrt"]
+__all__ = ["Tree", "plan_rrt", "PUSH_RRT_SETTINGS"]
 
 
 class Tree:
@@ -109,6 +110,8 @@ def plan_rrt(problem: PlanningProblem, search: Search) -> PlanResult:
     def reached(step: PropagatedStep) -> bool:
         return problem.reached(step.q, step.poses)
 
+    pushes = ObjectPushes(problem) if settings.object_pushes > 0 and problem.goal_index is not None else None
+    pushed = 0  # extensions that were object-centric pushes
     goal_node = -1
     while True:
         reason = search.interrupted() or search.exhausted()
@@ -119,6 +122,32 @@ def plan_rrt(problem: PlanningProblem, search: Search) -> PlanResult:
         search.sample_failures = sampler.failures
         near = int(np.argmin(metric.distances(tree.q[:tree.size], tree.poses[:tree.size], target.q, target.poses,
                                               tree.scratch())))
+        if pushes is not None and rng.uniform() < settings.object_pushes:
+            sequence = pushes.actions(rng, tree.q[near], tree.poses[near], settings.actions)
+            if sequence:
+                pushed += 1
+                node = near
+                for action in sequence:  # each leg a node of its own: the tree keeps what it reached
+                    prop = propagator.propagate(tree.q[node], tree.poses[node], action, stop=reached)
+                    search.propagations += 1
+                    search.physics_steps += len(prop.steps)
+                    if not prop.steps:
+                        break
+                    final = prop.steps[-1]
+                    node = tree.add(final.q, final.poses, node,
+                                    (replace(action, duration=len(prop.steps) * propagator.dt), prop.steps))
+                    search.tree_size = tree.size
+                    search.best_goal_distance = min(search.best_goal_distance,
+                                                    problem.goal_distance(final.q, final.poses))
+                    if prop.end == PropagationEnd.GOAL:
+                        goal_node = node
+                        break
+                    if prop.end != PropagationEnd.COMPLETED:
+                        break
+                if goal_node >= 0:
+                    reason = StopReason.SOLVED
+                    break
+                continue
         best: tuple[float, Action, Propagation] | None = None
         for _ in range(settings.k):
             action = propagator.sample_action(rng, settings.actions)
@@ -148,10 +177,19 @@ def plan_rrt(problem: PlanningProblem, search: Search) -> PlanResult:
             break
 
     states, actions = tree.path_to(goal_node, propagator.dt) if goal_node >= 0 else ([], [])
-    return search.finish(reason=reason, states=states, actions=actions, tree=tree.frozen())
+    extra = {"object_pushes": pushed, "ik_failures": sampler.ik_failures} if pushes is not None or \
+        settings.arm_sampling != ArmSampling.JOINT_SPACE else {}
+    return search.finish(reason=reason, states=states, actions=actions, tree=tree.frozen(), **extra)
 
+
+PUSH_RRT_SETTINGS = PlannerSettings(k=1, goal_bias=0.2, target_bias=0.2, arm_sampling=ArmSampling.PUSH_PLANE,
+                                    object_pushes=0.3)
+"""``push_rrt``'s settings: arm samples on the push plane, goal and target bias, object-centric pushes
+(see ``README.md``, "The planner that wins", for the measurements that chose them)."""
 
 register(PlannerInfo("pc_rrt", "PC-RRT", "the paper's planner: a kinodynamic RRT through the pushing physics (Alg. 1)",
                      in_paper=True, color="#2ca02c"), plan_rrt)
 register(PlannerInfo("static_rrt", "Static RRT", "the paper's first baseline: PC-RRT with every object but the goal "
                      "object static", static_objects=True, in_paper=True, color="#9467bd"), plan_rrt)
+register(PlannerInfo("push_rrt", "Push-RRT", "PC-RRT with arm samples on the push plane, goal and target bias and "
+                     "object-centric pushes among its actions", color="#d62728", settings=PUSH_RRT_SETTINGS), plan_rrt)

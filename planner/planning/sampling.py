@@ -1,4 +1,4 @@
-"""Random states for the search: the arm within its joint limits, the objects anywhere on the table."""
+"""Random states for the search: the arm within its joint limits or on the push plane, the objects anywhere on the table."""
 
 from __future__ import annotations
 
@@ -6,19 +6,58 @@ import math
 
 import numpy as np
 
-from .problem import PlanningProblem
+from ..scene import ObjectGoal
+from .problem import ArmSampling, PlanningProblem
 from .types import State
 
-__all__ = ["StateSampler"]
+__all__ = ["StateSampler", "route_objects"]
+
+ROUTE_WIDTH = 0.15
+"""An object whose centre starts within this distance (m) of the goal object's route (the segment from
+where the goal object starts to the goal's centre) is near its route: target bias and object-centric
+pushes focus on it."""
+
+TARGET_RADIUS = 0.12
+"""A target-biased sample puts the hand within this distance (m) of its focus object."""
+
+
+def route_objects(problem: PlanningProblem, width: float = ROUTE_WIDTH) -> list[int]:
+    """Indices (search scene) of the objects other than the goal object that start near its route, nearest first."""
+    scene, gi = problem.search_scene, problem.goal_index
+    if gi is None or not isinstance(scene.goal, ObjectGoal):
+        return []
+    poses = scene.start_poses()
+    a, b = poses[gi, :2], np.asarray(scene.goal.position, dtype=float)
+    ab = b - a
+    length2 = float(ab @ ab)
+    near = []
+    for i, (x, y, _) in enumerate(poses):
+        if i == gi:
+            continue
+        t = 0.0 if length2 == 0.0 else min(1.0, max(0.0, float((np.array([x, y]) - a) @ ab) / length2))
+        d = float(np.hypot(*(np.array([x, y]) - (a + t * ab))))
+        if d <= width:
+            near.append((d, i))
+    return [i for _, i in sorted(near)]
 
 
 class StateSampler:
-    """Uniform valid states of a problem's search scene, by rejection (the paper's Alg. 1, line 3).
+    """Valid random states of a problem's search scene, by rejection (the paper's Alg. 1, line 3).
 
-    With ``goal_bias > 0`` that share of samples puts the goal object uniformly inside the goal
-    region. When ``max_sample_attempts`` draws are all invalid (a crowded table), the last draw is
-    returned anyway (distances to it still guide the search) and :attr:`failures` counts it: the
-    plan's statistics report it as ``sample_failures``.
+    The settings (:class:`~.problem.PlannerSettings`) choose the distribution:
+
+    * ``arm_sampling``: the arm uniform in its joint limits (the paper), or on the push plane
+      (:attr:`~.problem.ArmSampling.PUSH_PLANE`: the hand over a uniform table point, paddle upright,
+      the redundancy random, by IK from a uniform random configuration);
+    * ``goal_bias``: that share of samples puts the goal object uniformly inside the goal region;
+    * ``target_bias``: that share puts the hand on the push plane within :data:`TARGET_RADIUS` of the
+      goal object's or a route object's start (:func:`route_objects`), half of them the goal object's.
+
+    Every other object is uniform over the table. With every bias 0 and joint-space sampling the
+    random draws are exactly the paper's (and those of plans made before these settings). When
+    ``max_sample_attempts`` draws are all invalid (a crowded table), the last draw is returned anyway
+    (distances to it still guide the search) and :attr:`failures` counts it: the plan's statistics
+    report it as ``sample_failures``.
     """
 
     def __init__(self, problem: PlanningProblem, rng: np.random.Generator) -> None:
@@ -29,13 +68,55 @@ class StateSampler:
         self.hi = np.array([x0 + sx / 2, y0 + sy / 2])
         self.m = len(scene.objects)
         self.failures = 0
+        self.ik_failures = 0
+        start = scene.start_poses()
+        gi = problem.goal_index
+        self._goal_focus = start[gi, :2].copy() if gi is not None else None
+        self._route_focus = [start[i, :2].copy() for i in route_objects(problem)]
+
+    def _arm_on_plane(self, xy: np.ndarray) -> np.ndarray | None:
+        """A configuration with the hand at ``xy`` on the push plane, paddle upright, from a random seed; None if IK fails."""
+        problem, rng = self.problem, self.rng
+        robot, prop = problem.robot, problem.propagator
+        seed = rng.uniform(robot.lower, robot.upper)
+        q, ok = robot.inverse_kinematics(robot.end_effector, (float(xy[0]), float(xy[1]), prop.plane_z), seed,
+                                         axes=[(tuple(prop.up_axis), (0.0, 0.0, 1.0))], max_iterations=60,
+                                         tolerance=prop.tolerance)
+        if not ok:
+            self.ik_failures += 1
+            return None
+        return q
+
+    def _focus_point(self) -> np.ndarray:
+        """A point within :data:`TARGET_RADIUS` of the goal object's start (half the time) or of a route object's."""
+        rng = self.rng
+        focus = self._goal_focus if not self._route_focus or rng.uniform() < 0.5 else \
+            self._route_focus[int(rng.integers(len(self._route_focus)))]
+        r = TARGET_RADIUS * math.sqrt(rng.uniform())
+        a = rng.uniform(-math.pi, math.pi)
+        return focus + r * np.array([math.cos(a), math.sin(a)])
+
+    def _arm(self) -> np.ndarray | None:
+        """The arm of one sample (None: its IK failed, the attempt is spent)."""
+        rng, settings, robot = self.rng, self.problem.settings, self.problem.robot
+        biased = (settings.target_bias > 0 and self._goal_focus is not None
+                  and rng.uniform() < settings.target_bias)
+        if settings.arm_sampling == ArmSampling.PUSH_PLANE:
+            return self._arm_on_plane(self._focus_point() if biased else rng.uniform(self.lo, self.hi))
+        if biased:
+            return self._arm_on_plane(self._focus_point())
+        return rng.uniform(robot.lower, robot.upper)
 
     def sample(self) -> State:
         """Return a random state, valid unless :attr:`failures` went up."""
         rng, problem = self.rng, self.problem
         robot, settings, goal_index = problem.robot, problem.settings, problem.goal_index
+        q = poses = None
         for _ in range(settings.max_sample_attempts):
-            q = rng.uniform(robot.lower, robot.upper)
+            q_arm = self._arm()
+            if q_arm is None:
+                continue
+            q = q_arm
             poses = np.column_stack([rng.uniform(self.lo[0], self.hi[0], self.m), rng.uniform(self.lo[1], self.hi[1], self.m),
                                      rng.uniform(-np.pi, np.pi, self.m)]) if self.m else np.zeros((0, 3))
             if goal_index is not None and settings.goal_bias > 0 and rng.uniform() < settings.goal_bias:
@@ -50,4 +131,7 @@ class StateSampler:
             if problem.world.is_valid(q, poses, edge_margin=0.0):
                 return State(q, poses)
         self.failures += 1
+        if q is None or poses is None:  # not one arm found (every IK failed): a joint-space draw
+            q = rng.uniform(robot.lower, robot.upper)
+            poses = problem.search_scene.start_poses()
         return State(q, poses)

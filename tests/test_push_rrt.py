@@ -1,0 +1,125 @@
+"""push_rrt: PC-RRT with arm samples on the push plane, goal and target bias, and object-centric pushes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import planner
+from planner import ArmSampling, PlannerSettings, RearrangementError, load_scene, scene_from_dict
+from planner.planning.problem import PlanningProblem
+from planner.planning.pushes import ObjectPushes
+from planner.planning.sampling import StateSampler, route_objects
+
+from conftest import SCENES, assert_actions_tile_states, base_scene_dict
+
+
+def easy_scene():
+    """The target 6 cm from the goal region's edge, a can far away (as test_planner's)."""
+    d = base_scene_dict()
+    d["objects"] = [{"name": "target", "shape": "box", "size": [0.08, 0.08, 0.18], "pose": [0.42, -0.1, 0.0]},
+                    {"name": "can", "shape": "cylinder", "size": [0.033, 0.12], "pose": [0.7, 0.25, 0.0]}]
+    return scene_from_dict(d, source="easy.yaml")
+
+
+@pytest.fixture(scope="module")
+def solved():
+    scene = easy_scene()
+    result = planner.plan(scene, "push_rrt", seed=0, time_budget=300, max_iterations=3000)
+    assert result.success, result.why()
+    return scene, result
+
+
+def test_the_paper_s_planner_keeps_the_paper_s_settings():
+    paper = planner.planner_info("pc_rrt").default_settings()
+    assert paper == PlannerSettings()
+    assert (paper.k, paper.goal_bias, paper.target_bias, paper.object_pushes) == (3, 0.0, 0.0, 0.0)
+    assert paper.arm_sampling == ArmSampling.JOINT_SPACE
+    ours = planner.planner_info("push_rrt").default_settings()
+    assert ours.arm_sampling == ArmSampling.PUSH_PLANE and ours.goal_bias > 0 and ours.object_pushes > 0
+
+
+def test_push_plane_samples_are_on_the_manifold_and_valid():
+    problem = PlanningProblem(load_scene(SCENES / "high_clutter.yaml"), PlannerSettings(arm_sampling=ArmSampling.PUSH_PLANE))
+    sampler = StateSampler(problem, np.random.default_rng(0))
+    qs = [sampler.sample() for _ in range(30)]
+    assert sampler.failures == 0
+    for s in qs:
+        assert problem.propagator.plane_error(s.q) < 1e-3
+        assert problem.world.is_valid(s.q, s.poses, edge_margin=0.0)
+    # random redundancy: the elbow (joint 3) differs between samples
+    assert np.std([s.q[2] for s in qs]) > 0.1
+
+
+def test_joint_space_samples_are_the_paper_s_draws():
+    problem = PlanningProblem(easy_scene())
+    rng_a, rng_b = np.random.default_rng(5), np.random.default_rng(5)
+    s = StateSampler(problem, rng_a).sample()
+    robot = problem.robot
+    q = rng_b.uniform(robot.lower, robot.upper)  # Alg. 1's uniform draw, first
+    assert np.array_equal(s.q, q)
+
+
+def test_an_object_centric_push_moves_the_goal_object_towards_the_goal():
+    scene = load_scene(SCENES / "low_clutter.yaml")
+    problem = PlanningProblem(scene, planner.planner_info("push_rrt").default_settings())
+    pushes = ObjectPushes(problem)
+    rng = np.random.default_rng(0)
+    start = problem.start
+    gi = problem.goal_index
+    goal = np.asarray(scene.goal.position)
+    gains = []
+    for _ in range(12):
+        actions = pushes.actions(rng, start.q, start.poses, problem.settings.actions)
+        assert len(actions) >= 2  # an approach (one or two legs) and the push
+        q, poses = start.q, start.poses
+        for a in actions:
+            prop = problem.propagator.propagate(q, poses, a)
+            if not prop.steps:
+                break
+            q, poses = prop.steps[-1].q, prop.steps[-1].poses
+        if np.any(poses[gi] != start.poses[gi]):
+            gains.append(np.linalg.norm(start.poses[gi, :2] - goal) - np.linalg.norm(poses[gi, :2] - goal))
+    assert gains and np.median(gains) > 0.01  # pushes of the goal object bring it nearer the goal
+
+
+def test_route_objects_are_those_beside_the_goal_object_s_way():
+    d = base_scene_dict()
+    d["objects"] = [{"name": "target", "shape": "box", "size": [0.08, 0.08, 0.18], "pose": [0.42, -0.2, 0.0]},
+                    {"name": "in_the_way", "shape": "cylinder", "size": [0.033, 0.12], "pose": [0.5, 0.0, 0.0]},
+                    {"name": "far", "shape": "cylinder", "size": [0.033, 0.12], "pose": [0.75, -0.3, 0.0]}]
+    d["goal"] = {"object": "target", "position": [0.55, 0.2], "radius": 0.1}
+    problem = PlanningProblem(scene_from_dict(d, source="route.yaml"))
+    assert [problem.search_scene.object_names[i] for i in route_objects(problem)] == ["in_the_way"]
+
+
+def test_push_rrt_solves_replays_bit_for_bit_and_shortcuts(solved, tmp_path):
+    scene, result = solved
+    assert result.algorithm == "push_rrt"
+    assert_actions_tile_states(result)
+    assert result.stats.planner["object_pushes"] > 0
+    loaded = planner.load_plan(planner.save_plan(result, tmp_path / "p.json"))
+    assert loaded.settings == planner.planner_info("push_rrt").default_settings()
+    states = planner.replay(scene, loaded)
+    assert len(states) == len(result.states)
+    assert all(np.array_equal(a.q, b.q) and np.array_equal(a.poses, b.poses) for a, b in zip(states, result.states))
+    short = planner.shortcut(scene, loaded, time_budget=120, max_attempts=20, seed=0)
+    assert short.success and short.stats.path_length_joint <= short.stats.shortcut.path_length_joint_before
+
+
+def test_the_same_seed_gives_the_same_push_rrt_tree():
+    scene = easy_scene()
+    a = planner.plan(scene, "push_rrt", seed=3, time_budget=300, max_iterations=40)
+    b = planner.plan(scene, "push_rrt", seed=3, time_budget=300, max_iterations=40)
+    assert np.array_equal(a.tree.q, b.tree.q) and np.array_equal(a.tree.poses, b.tree.poses)
+
+
+@pytest.mark.parametrize("field", ["goal_bias", "target_bias", "object_pushes"])
+def test_a_bias_outside_zero_to_one_is_refused_in_one_line(field, run_cli, tmp_path):
+    with pytest.raises(RearrangementError, match=rf"^{field}: needs a probability in \[0, 1\], got -0.1$"):
+        planner.plan(easy_scene(), "push_rrt", settings=PlannerSettings(**{field: -0.1}))
+    path = tmp_path / "easy.yaml"
+    planner.save_scene(easy_scene(), path)
+    r = run_cli("plan", path, "--algorithm", "push_rrt", f"--{field.replace('_', '-')}", "-0.1", "--out", tmp_path / "x.json")
+    assert r.returncode == 2 and r.stderr.strip() == f"error: {field}: needs a probability in [0, 1], got -0.1"
+    assert not (tmp_path / "x.json").exists()
