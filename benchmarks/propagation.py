@@ -103,17 +103,25 @@ def main() -> None:
 
     seven = load_scene(scenes_dir() / "seven_objects.yaml")
     m = len(seven.objects)
-    for n in (1_000, 10_000, 100_000):
-        tree = Tree(7, m, capacity=n)
-        tree.q[:] = rng.uniform(-2, 2, (n, 7))
-        tree.poses[:] = rng.uniform(-1, 1, (n, m, 3))
-        tree.size = n
-        metric = Metric(1.0, np.ones(m), 0.05)
-        qs = [rng.uniform(-2, 2, 7) for _ in range(20)]
-        ps = [rng.uniform(-1, 1, (m, 3)) for _ in range(20)]
-        t = median_seconds(lambda: [int(np.argmin(metric.distances(tree.q[:n], tree.poses[:n], a, b, tree.scratch())))
-                                    for a, b in zip(qs, ps)], 5)
-        print(f"nearest neighbour, {n:>7,d} nodes: {1e3 * t / 20:7.2f} ms per query")
+    metric = Metric(1.0, np.ones(m), 0.05)
+    qs = [rng.uniform(-2, 2, 7) for _ in range(20)]
+    ps = [rng.uniform(-1, 1, (m, 3)) for _ in range(20)]
+    for n in (1_000, 20_000, 100_000):
+        for share in (1.0, 0.5):
+            # A tree whose nodes have their own object arrangement with probability ``share`` (1: every
+            # node, the worst case; real trees: 0.28 of pc_rrt's nodes on high_clutter, 0.51 of push_rrt's)
+            tree = Tree(7, m, capacity=n)
+            tree.add(rng.uniform(-2, 2, 7), rng.uniform(-1, 1, (m, 3)), -1, None)
+            parents = rng.integers(0, np.arange(1, n))
+            own = rng.uniform(size=n) < share
+            for i in range(1, n):
+                parent = int(parents[i - 1])
+                tree.add(rng.uniform(-2, 2, 7), rng.uniform(-1, 1, (m, 3)) if own[i] else tree.poses[parent], parent, None)
+            t_linear = median_seconds(lambda: [int(np.argmin(metric.distances(tree.q[:n], tree.poses[:n], a, b, tree.scratch())))
+                                               for a, b in zip(qs, ps)], 5)
+            t_tree = median_seconds(lambda: [tree.nearest(metric, a, b) for a, b in zip(qs, ps)], 5)
+            print(f"nearest neighbour, {n:>7,d} nodes, {tree.n_layouts / n:4.0%} own arrangements: "
+                  f"{1e3 * t_tree / 20:7.2f} ms per query (every node's full metric: {1e3 * t_linear / 20:.2f} ms)")
 
 
 if __name__ == "__main__":

@@ -39,23 +39,31 @@ class Metric:
         a large tree allocates only its result (the search tree keeps a pair). Without it the
         work arrays are allocated here; the result is the same to the last bit.
         """
+        d = self.arm_distances(Q, q, None if scratch is None else scratch[0])
+        if poses.size:
+            d += self.object_distances(P, poses, None if scratch is None else scratch[1])
+        return d
+
+    def arm_distances(self, Q: np.ndarray, q: np.ndarray, scratch: np.ndarray | None = None) -> np.ndarray:
+        """``w_q ‖q − Q_i‖`` (n,) for configurations ``Q`` (n, nq); ``scratch`` at least (n, nq)."""
         n = len(Q)
-        if scratch is None:
-            dq, dp = np.empty_like(Q), np.empty_like(P)
-        else:
-            dq, dp = scratch[0][:n], scratch[1][:n]
+        dq = np.empty_like(Q) if scratch is None else scratch[:n]
         np.subtract(Q, q, out=dq)
         np.multiply(dq, dq, out=dq)
         d = dq.sum(axis=1)
         np.sqrt(d, out=d)
         d *= self.weight_arm
-        if poses.size:
-            np.subtract(P, poses, out=dp)
-            th = dp[:, :, 2]
-            wrap_angle(th, out=th)
-            th *= self.angle_scale
-            np.multiply(dp, dp, out=dp)
-            per_object = dp.sum(axis=2)
-            np.sqrt(per_object, out=per_object)
-            d += per_object @ self.weights
         return d
+
+    def object_distances(self, P: np.ndarray, poses: np.ndarray, scratch: np.ndarray | None = None) -> np.ndarray:
+        """``Σ_i w_i ‖o_i − P_ji‖`` (n,) for object poses ``P`` (n, M, 3); ``scratch`` at least (n, M, 3)."""
+        n = len(P)
+        dp = np.empty_like(P) if scratch is None else scratch[:n]
+        np.subtract(P, poses, out=dp)
+        th = dp[:, :, 2]
+        wrap_angle(th, out=th)
+        th *= self.angle_scale
+        np.multiply(dp, dp, out=dp)
+        per_object = dp.sum(axis=2)
+        np.sqrt(per_object, out=per_object)
+        return per_object @ self.weights

@@ -43,9 +43,9 @@ class ArmSampling(StrEnum):
     """Uniform in the joint limits (the paper's Alg. 1, line 3): most samples are off the push plane,
     where no action can take the arm."""
     PUSH_PLANE = "push_plane"
-    """On the manifold the actions move on: the hand at a uniform point over the table, on the push
-    plane with its paddle upright, the redundancy (the elbow) random, found by IK from a random
-    configuration."""
+    """On the manifold the actions move on: the hand over a uniform table point on the push plane, its
+    paddle upright, the redundancy random (an earlier such sample, its joints moved at random,
+    projected onto the manifold)."""
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from .metric import Metric
 from .problem import ArmSampling, PlannerSettings, PlanningProblem
 from .propagation import Action, Propagation, PropagatedStep, PropagationEnd
 from .pushes import ObjectPushes
@@ -31,12 +32,22 @@ __all__ = ["Tree", "plan_rrt", "PUSH_RRT_SETTINGS"]
 
 
 class Tree:
-    """The search tree in preallocated arrays: configurations, object poses, parents, edges."""
+    """The search tree in preallocated arrays: configurations, object poses, parents, edges.
+
+    Nodes whose object poses equal their parent's (the arm moved through free space) share one
+    entry of :attr:`layouts`, the distinct object arrangements: the nearest-neighbour query
+    computes the objects' part of the metric once per arrangement, not once per node.
+    """
 
     def __init__(self, nq: int, m: int, capacity: int = 1024) -> None:
         self.q = np.zeros((capacity, nq))
         self.poses = np.zeros((capacity, m, 3))
         self.parent = np.full(capacity, -1, dtype=np.int64)
+        self.layout = np.zeros(capacity, dtype=np.int64)
+        """Each node's index into :attr:`layouts`."""
+        self.layouts = np.zeros((capacity, m, 3))
+        """The distinct object arrangements (the first :attr:`n_layouts` rows), (·, M, 3)."""
+        self.n_layouts = 0
         self.edges: list[tuple[Action, list[PropagatedStep]] | None] = []
         self.size = 0
         self._scratch: tuple[np.ndarray, np.ndarray] | None = None
@@ -48,13 +59,34 @@ class Tree:
             self.q = np.concatenate([self.q, np.zeros_like(self.q[:grow])])
             self.poses = np.concatenate([self.poses, np.zeros_like(self.poses[:grow])])
             self.parent = np.concatenate([self.parent, np.full(grow, -1, dtype=np.int64)])
+            self.layout = np.concatenate([self.layout, np.zeros(grow, dtype=np.int64)])
         i = self.size
         self.q[i] = q
         self.poses[i] = poses
         self.parent[i] = parent
+        if parent >= 0 and np.array_equal(self.poses[parent], self.poses[i]):
+            self.layout[i] = self.layout[parent]
+        else:
+            if self.n_layouts == len(self.layouts):
+                self.layouts = np.concatenate([self.layouts, np.zeros_like(self.layouts)])
+            self.layouts[self.n_layouts] = self.poses[i]
+            self.layout[i] = self.n_layouts
+            self.n_layouts += 1
         self.edges.append(edge)
         self.size += 1
         return i
+
+    def nearest(self, metric: Metric, q: np.ndarray, poses: np.ndarray) -> int:
+        """The index of the node nearest ``(q, poses)`` under ``metric`` (exact; the first of equals).
+
+        The arm's part over every node, the objects' part over the distinct arrangements only.
+        """
+        n, L = self.size, self.n_layouts
+        dq, dp = self.scratch()
+        d = metric.arm_distances(self.q[:n], q, dq)
+        if poses.size:
+            d += metric.object_distances(self.layouts[:L], poses, dp)[self.layout[:n]]
+        return int(np.argmin(d))
 
     def scratch(self) -> tuple[np.ndarray, np.ndarray]:
         """Work arrays as large as the tree, for :meth:`~.metric.Metric.distances` (kept between queries)."""
@@ -120,8 +152,7 @@ def plan_rrt(problem: PlanningProblem, search: Search) -> PlanResult:
         search.iterations += 1
         target = sampler.sample()
         search.sample_failures = sampler.failures
-        near = int(np.argmin(metric.distances(tree.q[:tree.size], tree.poses[:tree.size], target.q, target.poses,
-                                              tree.scratch())))
+        near = tree.nearest(metric, target.q, target.poses)
         if pushes is not None and rng.uniform() < settings.object_pushes:
             sequence = pushes.actions(rng, tree.q[near], tree.poses[near], settings.actions)
             if sequence:

@@ -17,6 +17,15 @@ ROUTE_WIDTH = 0.15
 where the goal object starts to the goal's centre) is near its route: target bias and object-centric
 pushes focus on it."""
 
+PROJECTION_ITERATIONS = 25
+"""Damped least-squares iterations that take a seed onto the push plane."""
+
+SEED_SPREAD = 0.4
+"""Standard deviation (rad) of the random joint offsets of a push-plane sample's seed."""
+
+POOL_SIZE = 64
+"""Push-plane samples kept as seeds for the next ones."""
+
 TARGET_RADIUS = 0.12
 """A target-biased sample puts the hand within this distance (m) of its focus object."""
 
@@ -48,7 +57,7 @@ class StateSampler:
 
     * ``arm_sampling``: the arm uniform in its joint limits (the paper), or on the push plane
       (:attr:`~.problem.ArmSampling.PUSH_PLANE`: the hand over a uniform table point, paddle upright,
-      the redundancy random, by IK from a uniform random configuration);
+      the redundancy random: projected from an earlier such sample with random joint offsets);
     * ``goal_bias``: that share of samples puts the goal object uniformly inside the goal region;
     * ``target_bias``: that share puts the hand on the push plane within :data:`TARGET_RADIUS` of the
       goal object's or a route object's start (:func:`route_objects`), half of them the goal object's.
@@ -73,18 +82,29 @@ class StateSampler:
         gi = problem.goal_index
         self._goal_focus = start[gi, :2].copy() if gi is not None else None
         self._route_focus = [start[i, :2].copy() for i in route_objects(problem)]
+        self._pool = [np.asarray(scene.robot.start, dtype=float)]  # seeds of push-plane samples
 
     def _arm_on_plane(self, xy: np.ndarray) -> np.ndarray | None:
-        """A configuration with the hand at ``xy`` on the push plane, paddle upright, from a random seed; None if IK fails."""
+        """A configuration with the hand at ``xy`` on the push plane, paddle upright; None when none is found.
+
+        The seed is an earlier push-plane sample (the start at first) with every joint moved by a
+        random amount (:data:`SEED_SPREAD` rad, so the redundancy wanders), projected by the
+        propagator's own damped least squares (:meth:`~.propagation.Propagator.project`). From a
+        uniform random configuration instead, IK takes 60 iterations and fails seven times in eight
+        (measured on high_clutter: 12 ms a sample).
+        """
         problem, rng = self.problem, self.rng
         robot, prop = problem.robot, problem.propagator
-        seed = rng.uniform(robot.lower, robot.upper)
-        q, ok = robot.inverse_kinematics(robot.end_effector, (float(xy[0]), float(xy[1]), prop.plane_z), seed,
-                                         axes=[(tuple(prop.up_axis), (0.0, 0.0, 1.0))], max_iterations=60,
-                                         tolerance=prop.tolerance)
+        base = self._pool[int(rng.integers(len(self._pool)))]
+        seed = np.clip(base + rng.normal(0.0, SEED_SPREAD, len(base)), robot.lower, robot.upper)
+        q, ok = prop.project(seed, np.asarray(xy, dtype=float), iterations=PROJECTION_ITERATIONS)
         if not ok:
             self.ik_failures += 1
             return None
+        if len(self._pool) < POOL_SIZE:
+            self._pool.append(q)
+        else:
+            self._pool[int(rng.integers(POOL_SIZE))] = q
         return q
 
     def _focus_point(self) -> np.ndarray:
