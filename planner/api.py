@@ -22,7 +22,7 @@ from dataclasses import replace
 from .errors import RearrangementError
 from .planning.plan_file import load_plan, save_plan
 from .planning.problem import PlannerSettings, PlanningProblem
-from .planning.registry import planner_info, planner_runner
+from .planning.registry import DEFAULT_PLANNER, planner_info, planner_runner
 from .planning.replay import replay_plan
 from .planning.search import Budget, Search
 from .planning.shortcut import shortcut_plan
@@ -50,7 +50,7 @@ def _problem(scene: Scene | PlanningProblem, algorithm: str, settings: PlannerSe
     return scene
 
 
-def plan(scene: Scene | PlanningProblem, algorithm: str = "pc_rrt", *, time_budget: float = 60.0,
+def plan(scene: Scene | PlanningProblem, algorithm: str = DEFAULT_PLANNER, *, time_budget: float = 60.0,
          max_iterations: int | None = None, seed: int | None = 0, settings: PlannerSettings | None = None,
          progress: Callable[[Progress], None] | None = None, cancel: Cancel | None = None) -> PlanResult:
     """Plan a rearrangement with one of the registered planners (:func:`planner.planners`).

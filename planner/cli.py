@@ -33,7 +33,7 @@ import numpy as np
 
 from .errors import RearrangementError
 from .util import atomic_write_text
-from .planning.registry import planner_info, planner_names, planners
+from .planning.registry import DEFAULT_PLANNER, planner_info, planner_names, planners
 from .scene import ObjectGoal, Scene, load_scene
 
 __all__ = ["main"]
@@ -220,7 +220,7 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     from .planning.problem import PlanningProblem
 
     stored = load_plan(args.plan)
-    problem = PlanningProblem.for_algorithm(stored.scene, stored.algorithm)
+    problem = PlanningProblem.for_algorithm(stored.scene, stored.algorithm, stored.settings)  # as it was made
     states = replay(problem, stored)
     n = min(len(states), len(stored.states))
     error = max((max(float(np.abs(a.q - b.q).max()), float(np.abs(a.poses - b.poses).max(initial=0.0)))
@@ -248,10 +248,12 @@ def build_parser() -> argparse.ArgumentParser:
     check.set_defaults(run=_cmd_check)
 
     p = sub.add_parser("plan", help="plan a rearrangement for a scene",
-                       description="Plan with PC-RRT (the paper's planner) or Static RRT. Exit 0 when solved, "
+                       description=f"Plan with {DEFAULT_PLANNER} (the default), pc_rrt (the paper's planner) or another "
+                                   "registered planner. Exit 0 when solved, "
                                    "1 when not solved within the budget, 2 on bad input.")
     p.add_argument("scene", type=Path, metavar="SCENE")
-    p.add_argument("--algorithm", choices=list(planner_names()), default="pc_rrt")
+    p.add_argument("--algorithm", choices=list(planner_names()), default=DEFAULT_PLANNER,
+                   help=f"the planner (default {DEFAULT_PLANNER}; pc_rrt: the paper's, as published)")
     p.add_argument("--budget", type=_positive, default=60.0, metavar="SECONDS", help="time budget (default 60)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--goal-margin", type=float, default=None, metavar="METRES",

@@ -31,7 +31,7 @@ def solved():
     # Seed 1: solved in 158 iterations under both collision back ends. (Seed 0 took 1,776 iterations
     # with python-fcl and none within 4,000 with coal: the two trees part at propagation 153, where
     # the contact points on the can differ by millimetres, and chance does the rest.)
-    result = planner.plan(scene, seed=1, time_budget=300, max_iterations=4000)
+    result = planner.plan(scene, "pc_rrt", seed=1, time_budget=300, max_iterations=4000)
     assert result.success, result.why()
     return scene, result
 
@@ -67,9 +67,9 @@ def test_replay_reproduces_the_stored_states_exactly(solved, tmp_path):
 
 def test_the_same_seed_gives_the_same_plan():
     scene = easy_scene()
-    a = planner.plan(scene, seed=3, time_budget=300, max_iterations=60)
-    b = planner.plan(scene, seed=3, time_budget=300, max_iterations=60)
-    c = planner.plan(scene, seed=4, time_budget=300, max_iterations=60)
+    a = planner.plan(scene, "pc_rrt", seed=3, time_budget=300, max_iterations=60)
+    b = planner.plan(scene, "pc_rrt", seed=3, time_budget=300, max_iterations=60)
+    c = planner.plan(scene, "pc_rrt", seed=4, time_budget=300, max_iterations=60)
     assert np.array_equal(a.tree.q, b.tree.q) and np.array_equal(a.tree.poses, b.tree.poses)
     assert not np.array_equal(a.tree.q[: len(c.tree.q)], c.tree.q[: len(a.tree.q)])
 

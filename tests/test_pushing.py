@@ -262,7 +262,7 @@ def test_no_step_moves_a_joint_faster_than_its_velocity_limit():
     import planner
 
     scene = planner.load_scene(planner.scenes_dir() / "high_clutter.yaml")
-    tree = planner.plan(scene, seed=0, time_budget=600, max_iterations=150).tree
+    tree = planner.plan(scene, "pc_rrt", seed=0, time_budget=600, max_iterations=150).tree
     fastest = {}
     for settings in (planner.PlannerSettings(), planner.LEGACY_SETTINGS):
         problem = planner.PlanningProblem(scene, settings)

@@ -28,7 +28,8 @@ def registered():
 
 def test_the_built_in_planners_are_registered_once_with_labels():
     names = [p.name for p in planner.planners()]
-    assert names[:4] == ["pc_rrt", "static_rrt", "darrt", "ompl_rrt"] and len(set(names)) == len(names)
+    assert names[:5] == ["pc_rrt", "static_rrt", "push_rrt", "darrt", "ompl_rrt"] and len(set(names)) == len(names)
+    assert planner.DEFAULT_PLANNER == "push_rrt" and planner.planner_info("pc_rrt").settings is None  # the paper's defaults
     darrt = planner.planner_info("darrt")
     assert not darrt.replays and not darrt.shortcuts and darrt.object_goals_only
     assert planner.planner_info("static_rrt").static_objects and planner.planner_info("ompl_rrt").extra == "peers"

@@ -286,7 +286,7 @@ def test_the_algorithm_list_follows_the_planner_registry(tmp_path: Path):
             options = client.element(client.uuid("Algorithm"))["props"]["options"]
             assert options[:len(planner.planners()) - 1] == [p.label for p in planner.planners()][:-1]
             assert options[-1] == "Wiring test planner (not installed)"
-            assert client.value("Algorithm") == planner.planners()[0].label
+            assert client.value("Algorithm") == planner.planner_info(planner.DEFAULT_PLANNER).label  # the default planner
             status = _plan_status(client)
             client.set_value("Algorithm", "Wiring test planner (not installed)")
             client.wait_for(lambda: "pip install" in client.markdown(status), UI_TIMEOUT, "the install line")

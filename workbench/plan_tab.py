@@ -12,7 +12,7 @@ from __future__ import annotations
 import pickle
 from typing import TYPE_CHECKING, Any
 
-from planner import PlannerInfo, PlanResult, StopReason, planner_runner, planners, scene_to_dict
+from planner import DEFAULT_PLANNER, PlannerInfo, PlanResult, StopReason, planner_runner, planners, scene_to_dict
 
 from .state import JobKind
 from .worker import Report, TreeProgress
@@ -43,13 +43,15 @@ class PlanTab:
         self.app = app
         ui, gui = app.ui, app.server.gui
         self.choices = planner_choices(planners())
-        first = next((label for label, info in self.choices.items() if info.available()), next(iter(self.choices)))
+        default = next((label for label, info in self.choices.items() if info.name == DEFAULT_PLANNER and info.available()), None)
+        first = default or next((label for label, info in self.choices.items() if info.available()), next(iter(self.choices)))
         self.algorithm = gui.add_dropdown("Algorithm", tuple(self.choices), initial_value=first,
                                           hint="the registered planners; those marked 'not installed' need an extra")
         ui.on_change(self.algorithm, self._on_algorithm)
         self.budget = gui.add_number("Time budget (s)", 60.0, min=0.5, max=3600.0, step=1.0)
         self.seed = gui.add_number("Seed", 0, min=0, max=2**31 - 1, step=1)
-        self.k = gui.add_number("k (actions per extension)", 3, min=1, max=20, step=1)
+        self.k = gui.add_number("k (actions per extension)", self.choices[first].default_settings().k, min=1, max=20,
+                                step=1, hint="random actions tried per extension; each planner has its own default")
         self.object_contact = gui.add_checkbox("Object–object contact", True)
         self.plan_button = gui.add_button("Plan", color="green")
         ui.on_click(self.plan_button, lambda client: self.plan())
@@ -72,6 +74,7 @@ class PlanTab:
 
     def _on_algorithm(self, value: Any, _: Any) -> None:
         info = self.choices[value]
+        self.k.value = info.default_settings().k
         if not info.available():
             self.status.content = f"**{info.label} is not installed** — {info.missing()}"
 

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 import planner
-from planner import PhysicsSettings, PlannerSettings, Progress, RearrangementError, scene_from_dict
+from planner import PlannerSettings, Progress, RearrangementError, scene_from_dict
 
 from .state import JobKind
 
@@ -62,8 +62,11 @@ class TreeProgress:
 
 
 def _settings(options: dict) -> PlannerSettings:
-    physics = PhysicsSettings(object_contact=bool(options.get("object_contact", True)))
-    return PlannerSettings(k=int(options.get("k", 3)), physics=physics)
+    """The chosen planner's own settings, with the Plan tab's k and object contact."""
+    base = planner.planner_info(options["algorithm"]).default_settings() if options.get("algorithm") in \
+        planner.planner_names() else PlannerSettings()
+    physics = replace(base.physics, object_contact=bool(options.get("object_contact", base.physics.object_contact)))
+    return replace(base, k=int(options.get("k", base.k)), physics=physics)
 
 
 def run_plan(payload: dict, emit: Emit, cancel) -> planner.PlanResult:

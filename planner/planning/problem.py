@@ -231,11 +231,13 @@ class PlanningProblem:
         self._keep = [scene.object_index(n) for n in search.object_names]
 
     @classmethod
-    def for_algorithm(cls, scene: Scene, algorithm: str, settings: PlannerSettings = PlannerSettings()) -> PlanningProblem:
-        """The problem a registered planner searches in ``scene`` (Static RRT's has the other objects static)."""
+    def for_algorithm(cls, scene: Scene, algorithm: str, settings: PlannerSettings | None = None) -> PlanningProblem:
+        """The problem a registered planner searches in ``scene`` (Static RRT's has the other objects static),
+        under ``settings`` (default: the planner's own)."""
         from .registry import planner_info
 
-        return cls(scene, settings, static_objects=planner_info(algorithm).static_objects)
+        info = planner_info(algorithm)
+        return cls(scene, settings if settings is not None else info.default_settings(), static_objects=info.static_objects)
 
     # ------------------------------------------------------------------ states
     @property

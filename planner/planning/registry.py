@@ -92,6 +92,10 @@ class PlannerInfo:
         return f"{self.name} needs the optional {self.module} package: pip install 'whole-arm-rearrangement[{self.extra}]'"
 
 
+DEFAULT_PLANNER = "push_rrt"
+"""The planner of ``rearrange plan``, :func:`planner.plan` and the workbench when none is named
+(``pc_rrt`` is the paper's, for reproduction)."""
+
 _REGISTRY: dict[str, tuple[PlannerInfo, PlannerFn]] = {}
 
 
