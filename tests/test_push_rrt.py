@@ -36,7 +36,7 @@ def test_the_paper_s_planner_keeps_the_paper_s_settings():
     assert (paper.k, paper.goal_bias, paper.target_bias, paper.object_pushes) == (3, 0.0, 0.0, 0.0)
     assert paper.arm_sampling == ArmSampling.JOINT_SPACE
     ours = planner.planner_info("push_rrt").default_settings()
-    assert ours.arm_sampling == ArmSampling.PUSH_PLANE and ours.goal_bias > 0 and ours.object_pushes > 0
+    assert ours.k == 1 and ours.goal_bias > 0 and ours.target_bias > 0 and ours.object_pushes > 0
 
 
 def test_push_plane_samples_are_on_the_manifold_and_valid():

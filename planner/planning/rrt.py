@@ -213,10 +213,13 @@ def plan_rrt(problem: PlanningProblem, search: Search) -> PlanResult:
     return search.finish(reason=reason, states=states, actions=actions, tree=tree.frozen(), **extra)
 
 
-PUSH_RRT_SETTINGS = PlannerSettings(k=1, goal_bias=0.2, target_bias=0.2, arm_sampling=ArmSampling.PUSH_PLANE,
+PUSH_RRT_SETTINGS = PlannerSettings(k=1, goal_bias=0.2, target_bias=0.2, arm_sampling=ArmSampling.JOINT_SPACE,
                                     object_pushes=0.3)
-"""``push_rrt``'s settings: arm samples on the push plane, goal and target bias, object-centric pushes
-(see ``README.md``, "The planner that wins", for the measurements that chose them)."""
+"""``push_rrt``'s settings, chosen by measurement on the shipped scenes (``README.md``, "The default
+planner": 15 seeds per scene, 30 s): one action per extension (k = 3: 65% solved against 75%, 5
+seeds), goal and target bias 0.2, object-centric pushes in 3 extensions of 10 (none: 65%; half:
+87% against 90%), and the arm sampled in joint space: on the push plane (``ArmSampling.PUSH_PLANE``)
+it solved 75% against 90%."""
 
 register(PlannerInfo("pc_rrt", "PC-RRT", "the paper's planner: a kinodynamic RRT through the pushing physics (Alg. 1)",
                      in_paper=True, color="#2ca02c"), plan_rrt)
