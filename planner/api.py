@@ -52,7 +52,8 @@ def _problem(scene: Scene | PlanningProblem, algorithm: str, settings: PlannerSe
 
 def plan(scene: Scene | PlanningProblem, algorithm: str = DEFAULT_PLANNER, *, time_budget: float = 60.0,
          max_iterations: int | None = None, seed: int | None = 0, settings: PlannerSettings | None = None,
-         progress: Callable[[Progress], None] | None = None, cancel: Cancel | None = None) -> PlanResult:
+         progress: Callable[[Progress], None] | None = None, cancel: Cancel | None = None,
+         workers: int = 1) -> PlanResult:
     """Plan a rearrangement with one of the registered planners (:func:`planner.planners`).
 
     ``progress`` is called about twice a second with a :class:`~planner.Progress` (elapsed time,
@@ -61,12 +62,18 @@ def plan(scene: Scene | PlanningProblem, algorithm: str = DEFAULT_PLANNER, *, ti
     ``threading.Event``) stops the search within one extension. ``max_iterations`` makes the
     search reproducible: the same seed gives the same plan.
 
+    ``workers`` > 1 races that many independent searches in worker processes and returns the
+    winner's plan (:mod:`planner.planning.parallel`): with ``max_iterations``, the same seed and
+    worker count still give the same plan; worker 0 is the one-worker search.
+
     Raises:
         InvalidStateError: the start state is invalid, the hand is off the push plane, or the goal
             is out of the arm's reach.
-        RearrangementError: an unknown or unavailable planner, a budget that is not positive, or a
-            goal the planner cannot plan for.
+        RearrangementError: an unknown or unavailable planner, a budget that is not positive, a
+            worker count below 1, or a goal the planner cannot plan for.
     """
+    if not (isinstance(workers, int) and not isinstance(workers, bool) and workers >= 1):
+        raise RearrangementError(f"workers: needs a whole number >= 1, got {workers!r}")
     info = planner_info(algorithm)
     if not info.available():
         raise RearrangementError(info.missing())
@@ -77,8 +84,25 @@ def plan(scene: Scene | PlanningProblem, algorithm: str = DEFAULT_PLANNER, *, ti
     started = time.perf_counter()
     problem = _problem(scene, algorithm, settings)
     problem.check_start()
+    if workers > 1 and _travels(algorithm):
+        from .planning.parallel import plan_in_parallel
+
+        return plan_in_parallel(problem.scene, algorithm, workers, time_budget=time_budget,
+                                max_iterations=max_iterations, seed=seed, settings=problem.settings,
+                                progress=progress, cancel=cancel)
     search = Search(problem, algorithm, seed, budget, progress=progress, cancel=cancel, started=started)
     return planner_runner(algorithm)(problem, search)
+
+
+def _travels(algorithm: str) -> bool:
+    """Whether a planner can run in worker processes: its registration pickles (a module-level function)."""
+    import pickle
+
+    try:
+        pickle.dumps((planner_info(algorithm), planner_runner(algorithm)))
+    except (pickle.PicklingError, AttributeError, TypeError):
+        return False
+    return True
 
 
 def check_start(scene: Scene | PlanningProblem, settings: PlannerSettings | None = None) -> None:

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import os
 import signal
 import sys
 import threading
@@ -167,7 +168,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             settings = replace(settings, **{name: getattr(args, name)})
     line = _ProgressLine(sys.stderr.isatty())
     try:
-        result = plan(scene, args.algorithm, time_budget=args.budget, seed=args.seed, settings=settings, progress=line)
+        result = plan(scene, args.algorithm, time_budget=args.budget, seed=args.seed, settings=settings, progress=line,
+                      workers=args.workers)
     finally:
         line.done()
     out = args.out or _default_out(args.scene, ".plan.json")
@@ -269,6 +271,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "(default: the planner's)")
     p.add_argument("--object-pushes", type=float, default=None, metavar="P",
                    help="share of extensions that push an object from behind (default: the planner's)")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, metavar="N",
+                   help="independent searches raced on N cores, the first to solve wins (default: the number "
+                        "of cores; 1: the plain search)")
     p.add_argument("--out", type=Path, default=None, metavar="FILE", help="plan file (default: SCENE.plan.json)")
     p.set_defaults(run=_cmd_plan)
 

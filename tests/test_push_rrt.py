@@ -123,3 +123,30 @@ def test_a_bias_outside_zero_to_one_is_refused_in_one_line(field, run_cli, tmp_p
     r = run_cli("plan", path, "--algorithm", "push_rrt", f"--{field.replace('_', '-')}", "-0.1", "--out", tmp_path / "x.json")
     assert r.returncode == 2 and r.stderr.strip() == f"error: {field}: needs a probability in [0, 1], got -0.1"
     assert not (tmp_path / "x.json").exists()
+
+
+def test_two_workers_race_two_searches_and_pick_the_same_winner_every_time():
+    scene = easy_scene()
+    runs = [planner.plan(scene, "push_rrt", seed=0, time_budget=300, max_iterations=400, workers=2) for _ in range(2)]
+    one = planner.plan(scene, "push_rrt", seed=0, time_budget=300, max_iterations=400)
+    for r in runs:
+        assert r.success and r.stats.planner["workers"] == 2 and r.stats.planner["winner"] in (0, 1)
+    a, b = runs
+    assert a.stats.planner["winner"] == b.stats.planner["winner"] and len(a.states) == len(b.states)
+    assert all(np.array_equal(x.q, y.q) and np.array_equal(x.poses, y.poses) for x, y in zip(a.states, b.states))
+    # the winner solved in no more iterations than worker 0, which is the one-worker search
+    assert a.stats.iterations <= one.stats.iterations
+    if a.stats.planner["winner"] == 0:
+        assert all(np.array_equal(x.q, y.q) for x, y in zip(a.states, one.states))
+    states = planner.replay(scene, a)  # a raced plan replays like any other
+    assert all(np.array_equal(x.q, y.q) and np.array_equal(x.poses, y.poses) for x, y in zip(states, a.states))
+
+
+def test_a_worker_count_below_one_is_refused_in_one_line(run_cli, tmp_path):
+    with pytest.raises(RearrangementError, match=r"^workers: needs a whole number >= 1, got 0$"):
+        planner.plan(easy_scene(), workers=0)
+    path = tmp_path / "easy.yaml"
+    planner.save_scene(easy_scene(), path)
+    r = run_cli("plan", path, "--workers", "0", "--out", tmp_path / "x.json")
+    assert r.returncode == 2 and r.stderr.strip() == "error: workers: needs a whole number >= 1, got 0"
+    assert not (tmp_path / "x.json").exists()
