@@ -2,7 +2,7 @@
 
     .venv/bin/python benchmarks/planning.py [--seeds 20] [--budget 60] [--shortcut 15] [--workers 2]
         [--scenes low_clutter,table_edge,high_clutter,seven_objects] [--out results/planning.jsonl]
-        [--algorithm pc_rrt] [--set goal_bias=0.2,object_pushes=0 --label name]
+        [--algorithm pc_rrt] [--set goal_bias=0.2,object_pushes=0 --label name] [--plan-workers 1]
 
 Each (scene, seed) run plans with ``--algorithm`` (its own default settings, changed by ``--set``:
 comma-separated ``field=value`` of ``planner.PlannerSettings``, for ablations; ``--label`` names
@@ -60,11 +60,12 @@ def settings_of(algorithm: str, overrides: str):
 
 
 def run_one(scene_name: str, seed: int, budget: float, shortcut_budget: float, algorithm: str = "pc_rrt",
-            overrides: str = "", label: str = "") -> dict:
+            overrides: str = "", label: str = "", plan_workers: int = 1) -> dict:
     import planner
 
     scene = planner.load_scene(planner.scenes_dir() / f"{scene_name}.yaml")
-    result = planner.plan(scene, algorithm, time_budget=budget, seed=seed, settings=settings_of(algorithm, overrides))
+    result = planner.plan(scene, algorithm, time_budget=budget, seed=seed, settings=settings_of(algorithm, overrides),
+                          workers=plan_workers)
     row = {"scene": scene_name, "seed": seed, "budget": budget, "algorithm": algorithm, "label": label or algorithm,
            "success": result.success, "plan_time": result.plan_time,
            "iterations": result.stats.iterations, "tree_size": result.stats.tree_size,
@@ -107,6 +108,8 @@ def main() -> None:
     parser.add_argument("--algorithm", default="pc_rrt")
     parser.add_argument("--set", default="", help="field=value,... changes to the algorithm's settings")
     parser.add_argument("--label", default="", help="the variant's name (default: the algorithm's)")
+    parser.add_argument("--plan-workers", type=int, default=1,
+                        help="searches raced per plan (planner.plan's workers; give --workers 1 beside it)")
     args = parser.parse_args()
     label = args.label or args.algorithm
     settings_of(args.algorithm, args.set)  # refuse a bad --set before any run
@@ -120,7 +123,8 @@ def main() -> None:
     from planner import exit_with_parent
 
     with ProcessPoolExecutor(max_workers=args.workers, initializer=exit_with_parent, initargs=(0.2, os.getpid())) as pool, args.out.open("a") as fh:
-        futures = {pool.submit(run_one, s, seed, args.budget, args.shortcut, args.algorithm, args.set, label): (s, seed)
+        futures = {pool.submit(run_one, s, seed, args.budget, args.shortcut, args.algorithm, args.set, label,
+                               args.plan_workers): (s, seed)
                    for s, seed in todo}
         for k, future in enumerate(as_completed(futures), 1):
             row = future.result()
