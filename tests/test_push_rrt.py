@@ -150,3 +150,12 @@ def test_a_worker_count_below_one_is_refused_in_one_line(run_cli, tmp_path):
     r = run_cli("plan", path, "--workers", "0", "--out", tmp_path / "x.json")
     assert r.returncode == 2 and r.stderr.strip() == "error: workers: needs a whole number >= 1, got 0"
     assert not (tmp_path / "x.json").exists()
+
+
+def test_the_experiment_runs_each_planner_with_its_own_search_under_the_paper_s_conditions():
+    from planner.planning.problem import PAPER_SETTINGS, experiment_settings
+
+    assert experiment_settings(planner.planner_info("pc_rrt").default_settings()) == PAPER_SETTINGS
+    ours = experiment_settings(planner.planner_info("push_rrt").default_settings())
+    assert (ours.goal_margin, ours.physics.edge_margin) == (PAPER_SETTINGS.goal_margin, PAPER_SETTINGS.physics.edge_margin)
+    assert (ours.k, ours.object_pushes) == (1, planner.planner_info("push_rrt").default_settings().object_pushes)

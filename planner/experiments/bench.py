@@ -163,7 +163,7 @@ def run_trial(trial: Trial) -> dict:
     paper's experiment.
     """
     from .. import api
-    from ..planning.problem import PAPER_SETTINGS, PlanningProblem
+    from ..planning.problem import PlanningProblem, experiment_settings
     from ..planning.registry import planner_info
     from ..scene import parse_yaml, scene_from_dict
 
@@ -175,7 +175,8 @@ def run_trial(trial: Trial) -> dict:
         scene = scene_from_dict(parse_yaml(trial.scene_text, trial.scene_file), source=trial.scene_file,
                                 base_dir=Path(trial.scene_file).parent)
         info = planner_info(trial.algorithm)
-        problem = PlanningProblem.for_algorithm(scene, trial.algorithm, PAPER_SETTINGS)  # the paper's experiment
+        # the paper's experiment's conditions, each planner with its own search settings (pc_rrt: PAPER_SETTINGS)
+        problem = PlanningProblem.for_algorithm(scene, trial.algorithm, experiment_settings(info.default_settings()))
         result = api.plan(problem, trial.algorithm, time_budget=trial.budget, seed=trial.seed)
         stats = result.stats
         record.update(success=bool(result.success), reason=result.detail or result.reason.value,

@@ -33,7 +33,8 @@ from .propagation import ActionBounds, Propagator
 from .types import PlanState, State
 
 __all__ = ["PlannerSettings", "PlanningProblem", "static_scene", "settings_to_dict", "settings_from_dict",
-           "PAPER_SETTINGS", "LEGACY_SETTINGS", "DEFAULT_GOAL_MARGIN", "ArmSampling"]
+           "PAPER_SETTINGS", "LEGACY_SETTINGS", "DEFAULT_GOAL_MARGIN", "ArmSampling",
+           "experiment_settings"]
 
 
 class ArmSampling(StrEnum):
@@ -103,6 +104,14 @@ DEFAULT_GOAL_MARGIN = 0.3
 PAPER_SETTINGS = PlannerSettings(goal_margin=0.0, physics=PhysicsSettings(edge_margin=0.0))
 """The paper's settings, for reproducing its experiment (``rearrange bench``): no goal margin, and an
 object anywhere over the table is on it (no edge margin)."""
+
+def experiment_settings(settings: PlannerSettings) -> PlannerSettings:
+    """A planner's own settings under the paper's experiment's conditions (``rearrange bench``): no goal
+    margin, and an object anywhere over the table is on it, as in :data:`PAPER_SETTINGS` (which this
+    gives for the paper's own defaults). The planner's search settings (k, biases, pushes) are kept."""
+    return replace(settings, goal_margin=PAPER_SETTINGS.goal_margin,
+                   physics=replace(settings.physics, edge_margin=PAPER_SETTINGS.physics.edge_margin))
+
 
 LEGACY_SETTINGS = PlannerSettings(goal_margin=0.0, physics=PhysicsSettings(
     contact_normals=ContactNormals.COLLISION, joint_speed_limits=False, collision_backend=CollisionBackend.FCL,
