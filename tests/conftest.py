@@ -32,6 +32,17 @@ def base_scene_dict() -> dict:
     }
 
 
+def easy_scene(**goal):
+    """The target 6 cm from the goal region's edge, a can far away: solved in a few hundred iterations."""
+    from planner import scene_from_dict
+
+    d = base_scene_dict()
+    d["objects"] = [{"name": "target", "shape": "box", "size": [0.08, 0.08, 0.18], "pose": [0.42, -0.1, 0.0]},
+                    {"name": "can", "shape": "cylinder", "size": [0.033, 0.12], "pose": [0.7, 0.25, 0.0]}]
+    d["goal"].update(goal)
+    return scene_from_dict(d, source="easy.yaml")
+
+
 @pytest.fixture
 def scene_dict() -> dict:
     return copy.deepcopy(base_scene_dict())

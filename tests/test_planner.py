@@ -13,16 +13,7 @@ import planner
 from planner import (InvalidStateError, Metric, PlanFileError, Progress, Propagator, RearrangementError, StopReason,
                      scene_from_dict, static_scene)
 
-from conftest import CountingCancel, assert_actions_tile_states, base_scene_dict
-
-
-def easy_scene(**goal):
-    """The target 6 cm from the goal region's edge, a can far away."""
-    d = base_scene_dict()
-    d["objects"] = [{"name": "target", "shape": "box", "size": [0.08, 0.08, 0.18], "pose": [0.42, -0.1, 0.0]},
-                    {"name": "can", "shape": "cylinder", "size": [0.033, 0.12], "pose": [0.7, 0.25, 0.0]}]
-    d["goal"].update(goal)
-    return scene_from_dict(d, source="easy.yaml")
+from conftest import CountingCancel, assert_actions_tile_states, base_scene_dict, easy_scene
 
 
 @pytest.fixture(scope="module")

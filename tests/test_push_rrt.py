@@ -11,15 +11,7 @@ from planner.planning.problem import PlanningProblem
 from planner.planning.pushes import ObjectPushes
 from planner.planning.sampling import StateSampler, route_objects
 
-from conftest import SCENES, assert_actions_tile_states, base_scene_dict
-
-
-def easy_scene():
-    """The target 6 cm from the goal region's edge, a can far away (as test_planner's)."""
-    d = base_scene_dict()
-    d["objects"] = [{"name": "target", "shape": "box", "size": [0.08, 0.08, 0.18], "pose": [0.42, -0.1, 0.0]},
-                    {"name": "can", "shape": "cylinder", "size": [0.033, 0.12], "pose": [0.7, 0.25, 0.0]}]
-    return scene_from_dict(d, source="easy.yaml")
+from conftest import SCENES, assert_actions_tile_states, base_scene_dict, easy_scene
 
 
 @pytest.fixture(scope="module")

@@ -85,7 +85,8 @@ def plan_in_parallel(scene: Any, algorithm: str, workers: int, *, time_budget: f
     ctx = mp.get_context("spawn")
     messages = ctx.Queue()
     stops = [ctx.Event() for _ in range(workers)]
-    job = {"registration": (planner_info(algorithm), planner_runner(algorithm)), "scene": scene, "algorithm": algorithm, "time_budget": float(time_budget), "max_iterations": max_iterations,
+    job = {"registration": (planner_info(algorithm), planner_runner(algorithm)), "scene": scene,
+           "algorithm": algorithm, "time_budget": float(time_budget), "max_iterations": max_iterations,
            "seed": seed, "settings": settings, "started": started}
     procs = [ctx.Process(target=_worker, args=(w, job, messages, stops[w], os.getpid()), daemon=True)
              for w in range(workers)]

@@ -23,7 +23,7 @@ import numpy as np
 from ..scene import ObjectGoal
 from .problem import PlanningProblem
 from .propagation import Action, ActionBounds
-from .sampling import route_objects
+from .sampling import focus_object, route_objects, segment_distance
 
 __all__ = ["ObjectPushes"]
 
@@ -51,15 +51,6 @@ class ObjectPushes:
         self.route = route_objects(problem)
         self.goal = np.asarray(scene.goal.position, dtype=float) if isinstance(scene.goal, ObjectGoal) else None
 
-    def focus(self, rng: np.random.Generator) -> int | None:
-        """The object to push: the goal object half the time (always, when no object is near its route)."""
-        gi = self.problem.goal_index
-        if gi is None:
-            return None
-        if not self.route or rng.uniform() < 0.5:
-            return gi
-        return self.route[int(rng.integers(len(self.route)))]
-
     def direction(self, rng: np.random.Generator, i: int, poses: np.ndarray) -> np.ndarray:
         """A unit push direction (2,) for object ``i`` at ``poses`` (M, 3)."""
         gi = self.problem.goal_index
@@ -79,9 +70,9 @@ class ObjectPushes:
 
     def actions(self, rng: np.random.Generator, q: np.ndarray, poses: np.ndarray, bounds: ActionBounds) -> list[Action]:
         """The approach and push actions from state ``(q, poses)``; empty when no push is possible from it."""
-        i = self.focus(rng)
-        if i is None:
+        if self.problem.goal_index is None:
             return []
+        i = focus_object(rng, self.problem.goal_index, self.route)
         prop = self.problem.propagator
         d = self.direction(rng, i, poses)
         centre = poses[i, :2]
@@ -92,10 +83,8 @@ class ObjectPushes:
         zero = (0.0,) * prop.robot.nq
         legs = [pre]
         # A straight approach that passes through the object would push it backwards: go round its side.
-        seg = pre - hand
-        length2 = float(seg @ seg)
-        t = 0.0 if length2 == 0.0 else min(1.0, max(0.0, float((centre - hand) @ seg) / length2))
-        if float(np.hypot(*(hand + t * seg - centre))) < standoff and t < 1.0:
+        passing, t = segment_distance(centre, hand, pre)
+        if passing < standoff and t < 1.0:
             side = np.array([-d[1], d[0]])
             if float(side @ (hand - centre)) < 0.0:
                 side = -side

@@ -142,6 +142,22 @@ def plan_rrt(problem: PlanningProblem, search: Search) -> PlanResult:
     def reached(step: PropagatedStep) -> bool:
         return problem.reached(step.q, step.poses)
 
+    def propagate(node: int, action: Action) -> Propagation:
+        """Apply ``action`` from tree node ``node``, counted in the search's statistics."""
+        prop = propagator.propagate(tree.q[node], tree.poses[node], action, stop=reached)
+        search.propagations += 1
+        search.physics_steps += len(prop.steps)
+        return prop
+
+    def grow(parent: int, action: Action, prop: Propagation) -> int:
+        """Add the node ``prop`` (with steps) reached from ``parent``; return its index."""
+        final = prop.steps[-1]
+        node = tree.add(final.q, final.poses, parent, (replace(action, duration=len(prop.steps) * propagator.dt),
+                                                       prop.steps))
+        search.tree_size = tree.size
+        search.best_goal_distance = min(search.best_goal_distance, problem.goal_distance(final.q, final.poses))
+        return node
+
     pushes = ObjectPushes(problem) if settings.object_pushes > 0 and problem.goal_index is not None else None
     pushed = 0  # extensions that were object-centric pushes
     goal_node = -1
@@ -159,17 +175,10 @@ def plan_rrt(problem: PlanningProblem, search: Search) -> PlanResult:
                 pushed += 1
                 node = near
                 for action in sequence:  # each leg a node of its own: the tree keeps what it reached
-                    prop = propagator.propagate(tree.q[node], tree.poses[node], action, stop=reached)
-                    search.propagations += 1
-                    search.physics_steps += len(prop.steps)
+                    prop = propagate(node, action)
                     if not prop.steps:
                         break
-                    final = prop.steps[-1]
-                    node = tree.add(final.q, final.poses, node,
-                                    (replace(action, duration=len(prop.steps) * propagator.dt), prop.steps))
-                    search.tree_size = tree.size
-                    search.best_goal_distance = min(search.best_goal_distance,
-                                                    problem.goal_distance(final.q, final.poses))
+                    node = grow(node, action, prop)
                     if prop.end == PropagationEnd.GOAL:
                         goal_node = node
                         break
@@ -182,9 +191,7 @@ def plan_rrt(problem: PlanningProblem, search: Search) -> PlanResult:
         best: tuple[float, Action, Propagation] | None = None
         for _ in range(settings.k):
             action = propagator.sample_action(rng, settings.actions)
-            prop = propagator.propagate(tree.q[near], tree.poses[near], action, stop=reached)
-            search.propagations += 1
-            search.physics_steps += len(prop.steps)
+            prop = propagate(near, action)
             if not prop.steps:
                 continue
             if prop.end == PropagationEnd.GOAL:
@@ -197,11 +204,7 @@ def plan_rrt(problem: PlanningProblem, search: Search) -> PlanResult:
         if best is None:
             continue
         _, action, prop = best
-        applied = replace(action, duration=len(prop.steps) * propagator.dt)
-        final = prop.steps[-1]
-        node = tree.add(final.q, final.poses, near, (applied, prop.steps))
-        search.tree_size = tree.size
-        search.best_goal_distance = min(search.best_goal_distance, problem.goal_distance(final.q, final.poses))
+        node = grow(near, action, prop)
         if prop.end == PropagationEnd.GOAL:
             goal_node = node
             reason = StopReason.SOLVED

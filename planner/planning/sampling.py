@@ -10,7 +10,7 @@ from ..scene import ObjectGoal
 from .problem import ArmSampling, PlanningProblem
 from .types import State
 
-__all__ = ["StateSampler", "route_objects"]
+__all__ = ["StateSampler", "route_objects", "focus_object", "segment_distance"]
 
 ROUTE_WIDTH = 0.15
 """An object whose centre starts within this distance (m) of the goal object's route (the segment from
@@ -30,6 +30,15 @@ TARGET_RADIUS = 0.12
 """A target-biased sample puts the hand within this distance (m) of its focus object."""
 
 
+def segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
+    """``(distance, t)``: how far point ``p`` (2,) is from the segment ``a → b`` (m), and where its
+    nearest point is along it (0 at ``a``, 1 at ``b``)."""
+    ab = b - a
+    length2 = float(ab @ ab)
+    t = 0.0 if length2 == 0.0 else min(1.0, max(0.0, float((p - a) @ ab) / length2))
+    return float(np.hypot(*(p - (a + t * ab)))), t
+
+
 def route_objects(problem: PlanningProblem, width: float = ROUTE_WIDTH) -> list[int]:
     """Indices (search scene) of the objects other than the goal object that start near its route, nearest first."""
     scene, gi = problem.search_scene, problem.goal_index
@@ -37,17 +46,16 @@ def route_objects(problem: PlanningProblem, width: float = ROUTE_WIDTH) -> list[
         return []
     poses = scene.start_poses()
     a, b = poses[gi, :2], np.asarray(scene.goal.position, dtype=float)
-    ab = b - a
-    length2 = float(ab @ ab)
-    near = []
-    for i, (x, y, _) in enumerate(poses):
-        if i == gi:
-            continue
-        t = 0.0 if length2 == 0.0 else min(1.0, max(0.0, float((np.array([x, y]) - a) @ ab) / length2))
-        d = float(np.hypot(*(np.array([x, y]) - (a + t * ab))))
-        if d <= width:
-            near.append((d, i))
-    return [i for _, i in sorted(near)]
+    near = sorted((segment_distance(poses[i, :2], a, b)[0], i) for i in range(len(poses)) if i != gi)
+    return [i for d, i in near if d <= width]
+
+
+def focus_object(rng: np.random.Generator, goal_index: int, route: list[int]) -> int:
+    """The object a target-biased sample or an object-centric push is about: the goal object half
+    the time (always, when no object is near its route), else one of the route objects."""
+    if not route or rng.uniform() < 0.5:
+        return goal_index
+    return route[int(rng.integers(len(route)))]
 
 
 class StateSampler:
@@ -78,10 +86,8 @@ class StateSampler:
         self.m = len(scene.objects)
         self.failures = 0
         self.ik_failures = 0
-        start = scene.start_poses()
-        gi = problem.goal_index
-        self._goal_focus = start[gi, :2].copy() if gi is not None else None
-        self._route_focus = [start[i, :2].copy() for i in route_objects(problem)]
+        self._start = scene.start_poses()
+        self._route = route_objects(problem)
         self._pool = [np.asarray(scene.robot.start, dtype=float)]  # seeds of push-plane samples
 
     def _arm_on_plane(self, xy: np.ndarray) -> np.ndarray | None:
@@ -108,10 +114,9 @@ class StateSampler:
         return q
 
     def _focus_point(self) -> np.ndarray:
-        """A point within :data:`TARGET_RADIUS` of the goal object's start (half the time) or of a route object's."""
+        """A point within :data:`TARGET_RADIUS` of the start of the goal object or a route object (:func:`focus_object`)."""
         rng = self.rng
-        focus = self._goal_focus if not self._route_focus or rng.uniform() < 0.5 else \
-            self._route_focus[int(rng.integers(len(self._route_focus)))]
+        focus = self._start[focus_object(rng, self.problem.goal_index, self._route), :2]  # type: ignore[arg-type]
         r = TARGET_RADIUS * math.sqrt(rng.uniform())
         a = rng.uniform(-math.pi, math.pi)
         return focus + r * np.array([math.cos(a), math.sin(a)])
@@ -119,7 +124,7 @@ class StateSampler:
     def _arm(self) -> np.ndarray | None:
         """The arm of one sample (None: its IK failed, the attempt is spent)."""
         rng, settings, robot = self.rng, self.problem.settings, self.problem.robot
-        biased = (settings.target_bias > 0 and self._goal_focus is not None
+        biased = (settings.target_bias > 0 and self.problem.goal_index is not None
                   and rng.uniform() < settings.target_bias)
         if settings.arm_sampling == ArmSampling.PUSH_PLANE:
             return self._arm_on_plane(self._focus_point() if biased else rng.uniform(self.lo, self.hi))
