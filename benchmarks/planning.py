@@ -37,26 +37,11 @@ SCENES = ["low_clutter", "table_edge", "high_clutter", "seven_objects"]
 
 
 def settings_of(algorithm: str, overrides: str):
-    """The algorithm's default settings with ``field=value,...`` applied."""
-    from dataclasses import fields
-
+    """The algorithm's default settings with ``field=value,...`` applied (``planner.planning.problem.settings_with``)."""
     import planner
-    from planner.planning.problem import settings_from_dict, settings_to_dict
+    from planner.planning.problem import settings_with
 
-    base = planner.planner_info(algorithm).default_settings()
-    if not overrides:
-        return base
-    values = settings_to_dict(base)
-    known = {f.name for f in fields(base)}
-    for item in overrides.split(","):
-        key, _, value = item.partition("=")
-        if key not in known:
-            raise SystemExit(f"--set: unknown setting {key!r}")
-        try:
-            values[key] = json.loads(value)
-        except json.JSONDecodeError:
-            values[key] = value  # an enum's name, e.g. arm_sampling=push_plane
-    return settings_from_dict(values)
+    return settings_with(planner.planner_info(algorithm).default_settings(), overrides)
 
 
 def run_one(scene_name: str, seed: int, budget: float, shortcut_budget: float, algorithm: str = "pc_rrt",
@@ -112,7 +97,12 @@ def main() -> None:
                         help="searches raced per plan (planner.plan's workers; give --workers 1 beside it)")
     args = parser.parse_args()
     label = args.label or args.algorithm
-    settings_of(args.algorithm, args.set)  # refuse a bad --set before any run
+    from planner.errors import RearrangementError
+
+    try:
+        settings_of(args.algorithm, args.set)  # refuse a bad --set before any run
+    except RearrangementError as exc:
+        raise SystemExit(f"error: {exc}") from None
     args.out.parent.mkdir(parents=True, exist_ok=True)
     rows = [json.loads(line) for line in args.out.read_text().splitlines() if line.strip()] if args.out.exists() else []
     done = {(r["scene"], r["seed"], r["budget"], r.get("label", "pc_rrt")) for r in rows}

@@ -312,8 +312,12 @@ def build_parser() -> argparse.ArgumentParser:
                                    "OUT/trials.jsonl at once, so an interrupted run resumes where it stopped.")
     b.add_argument("--scenes", type=Path, required=True, metavar="DIR", help="folder of scene files")
     paper = ",".join(p.name for p in planners() if p.in_paper)
-    b.add_argument("--algorithms", default=paper, metavar="A,B,...",
-                   help=f"planners, comma-separated (of {', '.join(planner_names())}; default the paper's: {paper})")
+    b.add_argument("--algorithms", default=None, metavar="A,B,...",
+                   help=f"planners, comma-separated (of {', '.join(planner_names())}; default the paper's: {paper}, "
+                        "or none when --variant is given)")
+    b.add_argument("--variant", action="append", default=[], metavar="NAME=PLANNER:FIELD=VALUE,...",
+                   help="also run a registered planner with some of its settings changed, reported as NAME "
+                        "(an ablation; repeatable), e.g. no_pushes=push_rrt:object_pushes=0")
     b.add_argument("--runs", type=int, default=20, help="runs per scene and planner (default 20)")
     b.add_argument("--budget", type=_positive, default=300.0, metavar="SECONDS", help="time budget per trial (default 300)")
     b.add_argument("--shortcut", type=float, default=5.0, metavar="SECONDS",
@@ -324,7 +328,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="local: processes on this machine's cores (default); dask: an existing Dask cluster")
     b.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="the Dask scheduler (with --executor dask)")
     b.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
-    b.set_defaults(run=_cmd_bench)
+    b.set_defaults(run=_cmd_bench, default_algorithms=paper)
 
     rep = sub.add_parser("report", help="figures and a Markdown summary from benchmark results")
     rep.add_argument("results", type=Path, metavar="RESULTS", help="a results folder written by rearrange bench")
@@ -372,11 +376,14 @@ def _cmd_scenes_generate(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from .experiments.bench import load_trials, run_bench, summary_lines
+    from .experiments.bench import load_trials, parse_variant, run_bench, summary_lines
 
-    algorithms = args.algorithms.split(",")
+    variants = [parse_variant(v) for v in args.variant]
+    # with variants only, --algorithms left at its default runs none of the paper's planners
+    algorithms = [] if variants and args.algorithms is None else (args.algorithms or args.default_algorithms).split(",")
     records = run_bench(args.scenes, algorithms, args.runs, args.budget, args.out, shortcut_budget=args.shortcut,
-                        seed=args.seed, executor=args.executor, scheduler=args.scheduler, workers=args.workers)
+                        seed=args.seed, executor=args.executor, scheduler=args.scheduler, workers=args.workers,
+                        variants=variants)
     everything, bad = load_trials(args.out)
     print(f"{len(records)} trials run now; {len(everything)} in {args.out / 'trials.jsonl'}"
           + (f" ({bad} unreadable lines skipped)" if bad else ""))

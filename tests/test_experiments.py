@@ -187,6 +187,45 @@ def test_bad_benchmark_input_is_refused_before_anything_is_written(small_set: Pa
     assert not any((tmp_path / x).exists() for x in "abc")
 
 
+def test_a_variant_runs_its_planner_with_its_changes_and_keeps_its_definition(small_set: Path, tmp_path: Path) -> None:
+    from planner.experiments.bench import parse_variant
+
+    out = tmp_path / "ablation"
+    one = parse_variant("pc_k1=pc_rrt:k=1")
+    records = run_bench(small_set, ["pc_rrt"], 1, 3.0, out, shortcut_budget=0.0, workers=2, progress=False,
+                        variants=[one])
+    by = {(r["algorithm"], r["scene"]): r for r in records}
+    assert {a for a, _ in by} == {"pc_rrt", "pc_k1"} and len(records) == 6
+    for (alg, _), r in by.items():
+        # k controls per extension: three propagations per iteration for the paper's planner, one for the variant
+        per_iteration = r["propagations"] / max(1, r["iterations"])
+        assert (per_iteration > 2.5) if alg == "pc_rrt" else (per_iteration < 1.5), (alg, r)
+        assert ("changes" in r) == (alg == "pc_k1")
+    config = json.loads((out / "config.json").read_text())
+    assert config["variants"] == {"pc_k1": {"planner": "pc_rrt", "changes": "k=1"}}
+    assert config["algorithms"] == ["pc_rrt", "pc_k1"]
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    with pytest.raises(RearrangementError, match="variant 'pc_k1' as pc_rrt:k=1, not pc_rrt:k=2"):
+        run_bench(small_set, [], 1, 3.0, out, shortcut_budget=0.0, progress=False,
+                  variants=[parse_variant("pc_k1=pc_rrt:k=2")])
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+@pytest.mark.parametrize("text, message", [
+    ("no_pushes", "needs NAME=PLANNER:field=value"),
+    ("pc_rrt=push_rrt:k=1", "registered planner's name"),
+    ("x=rrt_star:k=1", "unknown planner 'rrt_star'"),
+    ("x=push_rrt:pushes=0", "--variant x: pushes: unknown setting"),
+    ("x=push_rrt:object_pushes=-0.5", "--variant x: object_pushes: needs a probability in \\[0, 1\\], got -0.5"),
+    ("x=push_rrt:arm_sampling=sideways", "arm_sampling: needs one of joint_space, push_plane, got 'sideways'"),
+])
+def test_a_bad_variant_is_refused_in_one_line(text: str, message: str) -> None:
+    from planner.experiments.bench import parse_variant
+
+    with pytest.raises(RearrangementError, match=message):
+        parse_variant(text)
+
+
 def test_the_same_trials_run_on_a_dask_cluster(small_set: Path, tmp_path: Path) -> None:
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",

@@ -7,6 +7,10 @@ Results live in one folder:
   hash. A folder holds the results of one setting only: running again with another budget,
   shortcut budget, seed or scene set is refused (use another folder); more runs or more
   planners extend it.
+  A *variant* (``--variant NAME=PLANNER:field=value,...``) is a registered planner with some of its
+  settings changed, run and reported beside the planners under its own NAME (an ablation); its
+  definition is kept in ``config.json`` under ``variants``, and a folder refuses the same NAME
+  with other changes.
 * ``trials.jsonl`` — one JSON line per finished trial, appended (and flushed to disk) the moment
   it finishes, so an interrupted run loses nothing and a new one skips what is done.
 
@@ -30,7 +34,7 @@ from typing import Any, Callable, Iterable
 from ..errors import RearrangementError
 from ..util import atomic_write_text, exit_with_parent
 
-__all__ = ["BENCH_FORMAT", "Trial", "plan_trials", "run_trial", "run_bench", "load_trials"]
+__all__ = ["BENCH_FORMAT", "Trial", "Variant", "parse_variant", "plan_trials", "run_trial", "run_bench", "load_trials"]
 
 BENCH_FORMAT = "rearrangement-bench/1"
 
@@ -49,6 +53,45 @@ class Trial:
     seed: int
     budget: float
     shortcut_budget: float
+    planner: str = ""
+    """The registered planner that runs (``algorithm`` itself, unless ``algorithm`` names a variant)."""
+    changes: str = ""
+    """``field=value,...`` applied to the planner's default settings (a variant's; empty otherwise)."""
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A registered planner run with some of its default settings changed, reported under ``name``."""
+
+    name: str
+    planner: str
+    changes: str
+    """``field=value,...``, as :func:`planner.planning.problem.settings_with` reads it."""
+
+
+def parse_variant(text: str) -> Variant:
+    """``NAME=PLANNER:field=value,...`` as a :class:`Variant`, its changes checked against the planner's settings.
+
+    Raises:
+        RearrangementError: ``--variant <text>: ...`` for a malformed text, a name that is a registered
+            planner's, an unknown planner or a setting it refuses.
+    """
+    import re
+
+    from ..planning.problem import settings_with
+    from ..planning.registry import planner_info, planner_names
+
+    name, eq, rest = text.partition("=")
+    planner, colon, changes = rest.partition(":")
+    name, planner = name.strip(), planner.strip()
+    if not eq or not colon or not re.fullmatch(r"[A-Za-z0-9_.+-]+", name) or not planner or not changes.strip():
+        raise RearrangementError(f"--variant {text!r}: needs NAME=PLANNER:field=value,... "
+                                 "(e.g. no_pushes=push_rrt:object_pushes=0)")
+    if name in planner_names():
+        raise RearrangementError(f"--variant {text!r}: {name!r} is a registered planner's name; choose another")
+    check_algorithms([planner])
+    settings_with(planner_info(planner).default_settings(), changes, where=f"--variant {name}:")
+    return Variant(name, planner, changes.strip())
 
 
 def _scene_hash(text: str) -> str:
@@ -133,25 +176,32 @@ def check_algorithms(algorithms: Iterable[str]) -> tuple[str, ...]:
 
 
 def plan_trials(scenes_dir: str | Path, algorithms: Iterable[str], runs: int, budget: float, shortcut_budget: float,
-                seed: int = 0) -> tuple[dict, list[Trial]]:
-    """The configuration and every trial of a benchmark (scene-major, then run, then planner)."""
+                seed: int = 0, variants: Iterable[Variant] = ()) -> tuple[dict, list[Trial]]:
+    """The configuration and every trial of a benchmark (scene-major, then run, then planner; variants last)."""
     if runs < 1:
         raise RearrangementError(f"--runs: needs at least 1, got {runs}")
     if not budget > 0:
         raise RearrangementError(f"--budget: needs a positive number of seconds, got {budget}")
     if shortcut_budget < 0:
         raise RearrangementError(f"--shortcut: needs a number of seconds >= 0, got {shortcut_budget}")
-    algs = check_algorithms(algorithms)
+    variants, algorithms = tuple(variants), list(algorithms)
+    algs = check_algorithms(algorithms) if algorithms or not variants else ()
+    names = [v.name for v in variants]
+    if len(set(names)) != len(names):
+        raise RearrangementError(f"--variant: the name {next(n for n in names if names.count(n) > 1)!r} is given twice")
     scenes = _scenes(Path(scenes_dir))
     config = {
-        "format": BENCH_FORMAT, "algorithms": list(algs), "runs": int(runs), "budget": float(budget),
+        "format": BENCH_FORMAT, "algorithms": list(algs) + names, "runs": int(runs), "budget": float(budget),
         "shortcut_budget": float(shortcut_budget), "seed": int(seed),
         "scenes": [{"name": n, "file": str(f), "objects": k, "hash": _scene_hash(t)} for n, f, t, k in scenes],
         "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
     }
+    if variants:
+        config["variants"] = {v.name: {"planner": v.planner, "changes": v.changes} for v in variants}
+    runners = [(a, a, "") for a in algs] + [(v.name, v.planner, v.changes) for v in variants]
     trials = [Trial(f"{name}|{alg}|{run}", name, str(f), text, k, alg, run, _trial_seed(seed, i, run), float(budget),
-                    float(shortcut_budget))
-              for i, (name, f, text, k) in enumerate(scenes) for run in range(runs) for alg in algs]
+                    float(shortcut_budget), planner, changes)
+              for i, (name, f, text, k) in enumerate(scenes) for run in range(runs) for alg, planner, changes in runners]
     return config, trials
 
 
@@ -163,21 +213,25 @@ def run_trial(trial: Trial) -> dict:
     paper's experiment.
     """
     from .. import api
-    from ..planning.problem import PlanningProblem, experiment_settings
+    from ..planning.problem import PlanningProblem, experiment_settings, settings_with
     from ..planning.registry import planner_info
     from ..scene import parse_yaml, scene_from_dict
 
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     record: dict[str, Any] = {"trial": trial.trial, "scene": trial.scene, "objects": trial.objects,
                               "algorithm": trial.algorithm, "run": trial.run, "seed": trial.seed, "budget": trial.budget}
+    if trial.changes:
+        record.update(planner=trial.planner, changes=trial.changes)
     keys = ("path_length_joint", "path_length_hand", "object_displacement")
     try:
         scene = scene_from_dict(parse_yaml(trial.scene_text, trial.scene_file), source=trial.scene_file,
                                 base_dir=Path(trial.scene_file).parent)
-        info = planner_info(trial.algorithm)
+        planner = trial.planner or trial.algorithm
+        info = planner_info(planner)
         # the paper's experiment's conditions, each planner with its own search settings (pc_rrt: PAPER_SETTINGS)
-        problem = PlanningProblem.for_algorithm(scene, trial.algorithm, experiment_settings(info.default_settings()))
-        result = api.plan(problem, trial.algorithm, time_budget=trial.budget, seed=trial.seed)
+        own = settings_with(info.default_settings(), trial.changes, where=f"--variant {trial.algorithm}:")
+        problem = PlanningProblem.for_algorithm(scene, planner, experiment_settings(own))
+        result = api.plan(problem, planner, time_budget=trial.budget, seed=trial.seed)
         stats = result.stats
         record.update(success=bool(result.success), reason=result.detail or result.reason.value,
                       plan_time=float(result.plan_time), iterations=stats.iterations, tree_size=stats.tree_size,
@@ -237,7 +291,17 @@ def _merge_config(out: Path, config: dict) -> dict:
         changed = sorted(set(old_scenes.items()) ^ set(new_scenes.items()))
         raise RearrangementError(f"{out}: holds results for another scene set (first difference: {changed[0][0]}): "
                                  "choose another --out")
+    old_variants, new_variants = old.get("variants", {}), config.get("variants", {})
+    for name, v in new_variants.items():
+        if name in old_variants and old_variants[name] != v:
+            raise RearrangementError(f"{out}: holds results of variant {name!r} as {old_variants[name]['planner']}:"
+                                     f"{old_variants[name]['changes']}, not {v['planner']}:{v['changes']}: "
+                                     "choose another name or --out")
+        if name in old.get("algorithms", []) and name not in old_variants:
+            raise RearrangementError(f"{out}: holds results of the planner {name!r}: choose another variant name")
     merged = dict(old)
+    if old_variants or new_variants:
+        merged["variants"] = {**old_variants, **new_variants}
     merged["algorithms"] = list(dict.fromkeys(old.get("algorithms", []) + config["algorithms"]))
     merged["runs"] = max(int(old.get("runs", 0)), config["runs"])
     return merged
@@ -377,7 +441,7 @@ def _executor(kind: str, scheduler: str | None, workers: int | None) -> _LocalPo
 
 def run_bench(scenes_dir: str | Path, algorithms: Iterable[str], runs: int, budget: float, out_dir: str | Path, *,
               shortcut_budget: float = 5.0, seed: int = 0, executor: str = "local", scheduler: str | None = None,
-              workers: int | None = None, progress: bool = True,
+              workers: int | None = None, progress: bool = True, variants: Iterable[Variant] = (),
               on_record: Callable[[dict], None] | None = None) -> list[dict]:
     """Run every unfinished trial; append each result to ``out_dir/trials.jsonl`` as it finishes.
 
@@ -385,7 +449,7 @@ def run_bench(scenes_dir: str | Path, algorithms: Iterable[str], runs: int, budg
     scenes, an unknown planner, an unreachable scheduler, results of other settings in
     ``out_dir``) raises :class:`RearrangementError` before anything is written.
     """
-    config, trials = plan_trials(scenes_dir, algorithms, runs, budget, shortcut_budget, seed)
+    config, trials = plan_trials(scenes_dir, algorithms, runs, budget, shortcut_budget, seed, variants)
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise RearrangementError(f"--out {out}: exists and is not a folder")

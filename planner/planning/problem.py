@@ -34,7 +34,7 @@ from .types import PlanState, State
 
 __all__ = ["PlannerSettings", "PlanningProblem", "static_scene", "settings_to_dict", "settings_from_dict",
            "PAPER_SETTINGS", "LEGACY_SETTINGS", "DEFAULT_GOAL_MARGIN", "ArmSampling",
-           "experiment_settings"]
+           "experiment_settings", "settings_with", "check_search_settings"]
 
 
 class ArmSampling(StrEnum):
@@ -165,6 +165,64 @@ def settings_from_dict(data: Any, where: str = "settings") -> PlannerSettings:
     return build(PlannerSettings, data, where)
 
 
+def check_search_settings(settings: PlannerSettings, where: str = "") -> None:
+    """Refuse search settings no search can use: a bias or push rate outside [0, 1], k below 1.
+
+    Raises:
+        RearrangementError: ``<where>field: needs ..., got <value>`` (``where`` prefixes the field,
+            e.g. ``"--variant no_pushes: "``).
+    """
+    for name in ("goal_bias", "target_bias", "object_pushes"):
+        value = getattr(settings, name)
+        if not (isinstance(value, (int, float)) and not isinstance(value, bool) and 0.0 <= value <= 1.0):
+            raise RearrangementError(f"{where}{name}: needs a probability in [0, 1], got {value!r}")
+    if not (isinstance(settings.k, int) and not isinstance(settings.k, bool) and settings.k >= 1):
+        raise RearrangementError(f"{where}k: needs a whole number >= 1, got {settings.k!r}")
+
+
+def settings_with(settings: PlannerSettings, changes: str, where: str = "--set") -> PlannerSettings:
+    """The settings with ``field=value,...`` applied (a command line's form of :func:`dataclasses.replace`).
+
+    A value is read as JSON (``0``, ``0.2``, ``true``, ``null``) or else taken as text (an enum's value:
+    ``arm_sampling=push_plane``); a nested field is dotted (``physics.edge_margin=0.01``). An empty
+    ``changes`` returns ``settings`` unchanged.
+
+    Raises:
+        RearrangementError: one line naming ``where``, the field and the value, for an item without
+            ``=``, an unknown field, a value of the wrong kind, or search settings that
+            :func:`check_search_settings` refuses.
+    """
+    import json
+
+    values = settings_to_dict(settings)
+    for item in (i.strip() for i in changes.split(",")):
+        if not item:
+            continue
+        key, eq, text = item.partition("=")
+        key = key.strip()
+        if not eq or not key:
+            raise RearrangementError(f"{where}: needs field=value, got {item!r}")
+        try:
+            value: Any = json.loads(text)
+        except json.JSONDecodeError:
+            value = text.strip()
+        *parents, leaf = key.split(".")
+        target = values
+        for part in parents:
+            if not isinstance(target.get(part), dict):
+                raise RearrangementError(f"{where} {key}: unknown setting {part!r}")
+            target = target[part]
+        if leaf not in target:
+            raise RearrangementError(f"{where} {key}: unknown setting (known: {', '.join(target)})")
+        target[leaf] = value
+    try:
+        changed = settings_from_dict(values, where=where)
+    except (TypeError, ValueError) as exc:
+        raise RearrangementError(str(exc).replace(f"{where}.", f"{where} ", 1)) from None
+    check_search_settings(changed, f"{where} ")
+    return changed
+
+
 def static_scene(scene: Scene) -> Scene:
     """Return the scene with every object but the goal object made a static obstacle (Static RRT)."""
     if not isinstance(scene.goal, ObjectGoal):
@@ -211,12 +269,7 @@ class PlanningProblem:
         if not 0.0 <= edge < half:
             raise RearrangementError(f"edge_margin: needs a number >= 0 and below half the table's smaller side "
                                      f"({half:g}), got {edge!r}")
-        for name in ("goal_bias", "target_bias", "object_pushes"):
-            value = getattr(settings, name)
-            if not (isinstance(value, (int, float)) and 0.0 <= value <= 1.0):
-                raise RearrangementError(f"{name}: needs a probability in [0, 1], got {value!r}")
-        if not (isinstance(settings.k, int) and settings.k >= 1):
-            raise RearrangementError(f"k: needs a whole number >= 1, got {settings.k!r}")
+        check_search_settings(settings)
         self.search_scene = static_scene(scene) if static_objects else scene
         search = self.search_scene
         self.world = CollisionWorld(search, settings=settings.physics.collision)
