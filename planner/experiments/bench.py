@@ -476,11 +476,13 @@ def run_bench(scenes_dir: str | Path, algorithms: Iterable[str], runs: int, budg
         pool.start()
         with open(results, "a", encoding="utf-8") as fh:
             while queue or pending:
+                submitted = False
                 while queue and len(pending) < pool.parallel:
                     t = queue.pop(0)
                     pending[pool.submit(run_trial, t)] = t
+                    submitted = True
                 if bar:
-                    bar.show(len(pending))
+                    bar.show(len(pending), force=submitted)  # "running N" counts the refilled pool
                 for handle in pool.wait_one(pending):
                     pending.pop(handle)
                     record = pool.result(handle)
