@@ -163,6 +163,37 @@ def test_a_killed_planner_process_is_reported_and_the_app_keeps_working(app, cli
                     PLAN_TIMEOUT, "a second plan solved")
 
 
+def test_a_plan_races_searches_on_several_cores_and_a_killed_one_leaves_no_worker(app, client):
+    import os
+    import signal
+
+    from process_tree import alive, descendants, wait
+
+    status = _plan_status(client)
+    assert app.plan_tab.workers.value == (os.cpu_count() or 1), "the default: every core"
+    app.plan_tab.workers.value = 2
+    app.plan_tab.budget.value = 300.0
+    app.editor.move_object("target", 0.7, 0.3, 0.0)   # far from the goal: the search runs for a while
+    client.click("Plan")
+    client.wait_for(lambda: "2 searches raced" in client.markdown(status), UI_TIMEOUT, "the status naming two searches")
+    client.wait_for(lambda: app.job is not None and app.job.running and "elapsed" in app.plan_tab.progress.content
+                    and app.view._tree_chunks > 0 and len(descendants(app.job.pid)) >= 2, PLAN_TIMEOUT,
+                    "progress, tree nodes drawn, and the job's two workers")
+    workers = descendants(app.job.pid)
+    os.kill(app.job.pid, signal.SIGKILL)
+    client.wait_for(lambda: "failed" in client.markdown(status), UI_TIMEOUT, "the failure in the plan status")
+    wait(lambda: not any(alive(pid, start) for pid, start in workers.items()), 10.0, "the killed job's workers to end")
+
+    # Two searches solve, and the plan says which one won.
+    app.editor.move_object("target", 0.42, -0.13, 0.0)
+    app.plan_tab.budget.value = 30.0
+    client.click("Plan")
+    client.wait_for(lambda: "Solved" in client.markdown(status) and not client.markdown(status).startswith("**Not"),
+                    PLAN_TIMEOUT, "a plan solved on two cores")
+    planner_stats = app.state.history[-1].stats.planner
+    assert planner_stats["workers"] == 2 and planner_stats["winner"] in (0, 1)
+
+
 def test_saving_a_scene_asks_before_overwriting_and_refuses_paths(app, client, tmp_path: Path):
     scenes = app.workspace.scenes
     original = (scenes / "first_push.yaml").read_bytes()

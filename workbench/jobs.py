@@ -41,8 +41,10 @@ class BackgroundJob:
         self._queue = _CONTEXT.Queue()
         self._cancel = _CONTEXT.Event()
         self._on_message = on_message
+        # not a daemon: a plan on several cores starts worker processes of its own (daemons may not). It ends
+        # with the workbench all the same: close() kills it, and it watches its parent (exit_with_parent)
         self._process = _CONTEXT.Process(target=child_main, args=(kind, payload, self._queue, self._cancel, os.getpid()),
-                                         daemon=True, name=f"workbench-{kind.value}")
+                                         daemon=False, name=f"workbench-{kind.value}")
         self._monitor = threading.Thread(target=self._watch, daemon=True, name=f"workbench-{kind.value}-monitor")
         self.started = 0.0
         self.finished = threading.Event()

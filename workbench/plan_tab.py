@@ -9,6 +9,7 @@ is among the plans shown.
 
 from __future__ import annotations
 
+import os
 import pickle
 from typing import TYPE_CHECKING, Any
 
@@ -52,6 +53,10 @@ class PlanTab:
         self.seed = gui.add_number("Seed", 0, min=0, max=2**31 - 1, step=1)
         self.k = gui.add_number("k (actions per extension)", self.choices[first].default_settings().k, min=1, max=20,
                                 step=1, hint="random actions tried per extension; each planner has its own default")
+        cores = os.cpu_count() or 1
+        self.workers = gui.add_number("Workers (cores)", cores, min=1, max=max(cores, 64), step=1,
+                                      hint="searches raced on this many cores, each with its own seed; the first "
+                                           "to solve wins (the tree drawn is the first search's)")
         self.object_contact = gui.add_checkbox("Object–object contact", True)
         self.plan_button = gui.add_button("Plan", color="green")
         ui.on_click(self.plan_button, lambda client: self.plan())
@@ -66,8 +71,9 @@ class PlanTab:
 
     @property
     def settings(self) -> dict[str, Any]:
-        """The seed, k and object contact, as the background tasks take them."""
-        return {"seed": int(self.seed.value), "k": int(self.k.value), "object_contact": bool(self.object_contact.value)}
+        """The seed, k, workers and object contact, as the background tasks take them."""
+        return {"seed": int(self.seed.value), "k": int(self.k.value), "workers": max(1, int(self.workers.value)),
+                "object_contact": bool(self.object_contact.value)}
 
     def _chosen(self) -> PlannerInfo:
         return self.choices[self.algorithm.value]
@@ -116,7 +122,9 @@ class PlanTab:
         self.progress.content = ""
         self.progress_bar.value = 0.0
         app.start_job(JobKind.PLAN, payload, self._on_message)
-        self.status.content = f"Planning with {info.label} (budget {seconds(budget)})…"
+        cores = payload["workers"]
+        self.status.content = (f"Planning with {info.label} (budget {seconds(budget)}"
+                               f"{f', {cores} searches raced' if cores > 1 else ''})…")
 
     def cancel(self) -> None:
         """Press **Cancel**: ask the running job to stop."""

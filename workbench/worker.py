@@ -70,7 +70,7 @@ def _settings(options: dict) -> PlannerSettings:
 
 
 def run_plan(payload: dict, emit: Emit, cancel) -> planner.PlanResult:
-    """Plan from ``payload`` = {scene, base_dir, algorithm, registration, time_budget, seed, k, object_contact}.
+    """Plan from ``payload`` = {scene, base_dir, algorithm, registration, time_budget, seed, k, workers, object_contact}.
 
     ``registration`` (optional) is the planner's ``(PlannerInfo, function)``: a planner registered
     in the workbench's process at run time is registered here too (its function travels by
@@ -91,7 +91,8 @@ def run_plan(payload: dict, emit: Emit, cancel) -> planner.PlanResult:
         emit(Report.PROGRESS, TreeProgress(replace(report, new_q=None, new_goal_xy=None), hand, goal_xy))
 
     return planner.plan(scene, payload["algorithm"], time_budget=float(payload["time_budget"]),
-                        seed=payload.get("seed"), settings=_settings(payload), progress=progress, cancel=cancel)
+                        seed=payload.get("seed"), settings=_settings(payload), progress=progress, cancel=cancel,
+                        workers=max(1, int(payload.get("workers", 1))))
 
 
 def run_shortcut(payload: dict, emit: Emit, cancel) -> planner.PlanResult:
