@@ -218,3 +218,42 @@ def test_lemke_solves_a_known_lcp_and_reports_infeasible_ones():
     with pytest.raises(LCPFailure):
         solve_lcp(np.array([[-1.0]]), np.array([-1.0]))
     assert np.all(solve_lcp(M, np.array([1.0, 2.0])) == 0)
+
+
+def _planning_lcps(monkeypatch) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The LCPs of a short search on seven_objects (box faces pushed at two points, objects pushing
+    objects, resting bodies as obstacles): the degenerate, tied pivots the lexicographic rule exists for."""
+    import planner
+    from planner.physics import quasistatic
+
+    seen: list[tuple[np.ndarray, np.ndarray]] = []
+
+    def recording(M, q, **kwargs):
+        seen.append((np.array(M), np.array(q)))
+        return solve_lcp(M, q, **kwargs)
+
+    monkeypatch.setattr(quasistatic, "solve_lcp", recording)
+    scene = planner.load_scene(planner.scenes_dir() / "seven_objects.yaml")
+    planner.plan(scene, "push_rrt", max_iterations=150, time_budget=300, seed=3)
+    return seen
+
+
+def test_the_compiled_lemke_kernel_gives_the_numpy_methods_results_to_the_bit(monkeypatch):
+    """The compiled pivoting reproduces the whole-array numpy Lemke method (tests/lemke_reference.py)
+    exactly, solutions and failures alike, so plans recorded before it replay unchanged."""
+    from lemke_reference import reference_lcp
+
+    problems = _planning_lcps(monkeypatch)
+    solved = failed = 0
+    for M, q in problems:
+        try:
+            expected = reference_lcp(M, q)
+        except LCPFailure:
+            with pytest.raises(LCPFailure):
+                solve_lcp(M, q)
+            failed += 1
+            continue
+        z = solve_lcp(M, q)
+        assert np.array_equal(z, expected), (M, q, z, expected)
+        solved += 1
+    assert solved > 500, (solved, failed)

@@ -23,30 +23,107 @@ class LCPFailure(RuntimeError):
     """Lemke's method ended on a ray (no solution) or did not converge."""
 
 
-def _lexicographic_row(T: np.ndarray, col: np.ndarray, positive: np.ndarray, basis: np.ndarray, z0: int, n: int) -> int:
-    """The leaving row by the lexicographic minimum ratio test (Cottle, Pang & Stone, Sec. 4.9).
+_SOLVED, _RAY, _CYCLING = 0, 1, 2
 
-    Rows tie on ``rhs / col``; ties are broken on the columns of the initial basis (``B⁻¹``),
-    one after another, which makes every pivot strict and rules out cycling on degenerate
-    problems (duplicate contacts, zero forces). ``z0`` leaves first whenever it ties.
+
+def _lemke(T: np.ndarray, basis: np.ndarray, n: int, eps: float, max_pivots: int) -> int:
+    """Lemke's pivoting on the tableau ``T`` (n, 2n + 2) in place, from the basis of the slacks ``w``.
+
+    Columns of ``T``: ``w`` (0..n-1), ``z`` (n..2n-1), ``z0`` (2n), right-hand side (2n+1);
+    ``basis`` (n,) holds the basic variable of each row and is updated in place. Returns
+    ``_SOLVED`` when ``z0`` leaves the basis, ``_RAY`` on ray termination (no entry of the entering
+    column above ``eps``), ``_CYCLING`` after ``max_pivots`` pivots.
+
+    The leaving row is chosen by the lexicographic minimum ratio test (Cottle, Pang & Stone,
+    Sec. 4.9): rows tie on ``rhs / col``, ties are broken on the columns of the initial basis
+    (``B⁻¹``), one after another, which makes every pivot strict and rules out cycling on
+    degenerate problems (duplicate contacts, zero forces); ``z0`` leaves first whenever it ties.
+
+    Written element by element, in the order numpy's whole-array operations would take, and run
+    compiled (:func:`_compiled_lemke`): its results are those of the same algorithm in numpy to the
+    bit (``tests/test_quasistatic.py`` checks it against such a numpy version).
     """
-    rows = np.nonzero(positive)[0]
-    ratios = T[rows, -1] / col[rows]
-    best = ratios.min()
-    keep = ratios <= best + 1e-11 * max(1.0, abs(best))
-    if keep.sum() == 1:  # the usual case: no tie
-        return int(rows[np.argmax(keep)])
-    for j in [-1] + list(range(n)):
-        ratios = T[rows, j] / col[rows]
-        best = ratios.min()
-        keep = ratios <= best + 1e-11 * max(1.0, abs(best))
-        rows = rows[keep]
-        z0_rows = rows[basis[rows] == z0]
-        if len(z0_rows):
-            return int(z0_rows[0])
-        if len(rows) == 1:
-            return int(rows[0])
-    return int(rows[0])
+    z0 = 2 * n
+    last = 2 * n + 1
+    width = 2 * n + 2
+    rows = np.empty(n, np.int64)
+    ratios = np.empty(n)
+
+    def pivot(row: int, column: int) -> None:
+        p = T[row, column]
+        for j in range(width):
+            T[row, j] /= p
+        factors = T[:, column].copy()
+        factors[row] = 0.0
+        for i in range(n):
+            f = factors[i]
+            for j in range(width):
+                T[i, j] -= f * T[row, j]
+
+    row = 0
+    for i in range(1, n):
+        if T[i, last] < T[row, last]:
+            row = i
+    pivot(row, z0)
+    leaving = basis[row]
+    basis[row] = z0
+    for _ in range(max_pivots):
+        entering = leaving + n if leaving < n else leaving - n
+        m = 0
+        for i in range(n):
+            if T[i, entering] > eps:
+                rows[m] = i
+                m += 1
+        if m == 0:
+            return _RAY
+        # the leaving row: the smallest ratio on the right-hand side, then on columns 0..n-1 among ties
+        chosen = -1
+        for j in range(-1, n):
+            column = last if j < 0 else j
+            best = np.inf
+            for r in range(m):
+                ratios[r] = T[rows[r], column] / T[rows[r], entering]
+                if ratios[r] < best:
+                    best = ratios[r]
+            bound = best + 1e-11 * max(1.0, abs(best))
+            kept = 0
+            for r in range(m):
+                if ratios[r] <= bound:
+                    rows[kept] = rows[r]
+                    kept += 1
+            m = kept
+            for r in range(m):
+                if basis[rows[r]] == z0:
+                    chosen = rows[r]
+                    break
+            if chosen >= 0:
+                break
+            if m == 1:  # the usual case, on the right-hand side already: no tie
+                chosen = rows[0]
+                break
+        if chosen < 0:
+            chosen = rows[0]
+        pivot(chosen, entering)
+        leaving = basis[chosen]
+        basis[chosen] = entering
+        if leaving == z0:
+            return _SOLVED
+    return _CYCLING
+
+
+_COMPILED = None
+
+
+def _compiled_lemke():
+    """:func:`_lemke` compiled by numba (on first use, cached on disk beside this module: the first call on a
+    machine takes about 2 s, later processes load it in about 0.2 s). Numba is imported only here, so
+    ``import planner`` does not pay for it."""
+    global _COMPILED
+    if _COMPILED is None:
+        import numba
+
+        _COMPILED = numba.njit(cache=True, nogil=True)(_lemke)
+    return _COMPILED
 
 
 def solve_lcp(M: np.ndarray, q: np.ndarray, *, tol: float = 1e-10, max_pivots: int | None = None) -> np.ndarray:
@@ -73,45 +150,27 @@ def solve_lcp(M: np.ndarray, q: np.ndarray, *, tol: float = 1e-10, max_pivots: i
     T[:, -1] = q
     T0 = T.copy()  # [I, -M, -e, q]: the original columns, for the final refinement
     basis = np.arange(n)
-    z0 = 2 * n
-
-    def pivot(row: int, col: int) -> None:
-        T[row] /= T[row, col]
-        factors = T[:, col].copy()
-        factors[row] = 0.0
-        T[:] -= np.outer(factors, T[row])
-
-    row = int(np.argmin(T[:, -1]))
-    pivot(row, z0)
-    leaving = int(basis[row])
-    basis[row] = z0
     eps = tol * scale  # pivot entries below this count as zero
-    for _ in range(max_pivots or 50 * (n + 1)):
-        entering = leaving + n if leaving < n else leaving - n
-        col = T[:, entering]
-        positive = col > eps
-        if not positive.any():
-            raise LCPFailure("ray termination: the LCP has no solution")
-        row = _lexicographic_row(T, col, positive, basis, z0, n)
-        pivot(row, entering)
-        leaving = int(basis[row])
-        basis[row] = entering
-        if leaving == z0:
-            # Refine: solve for the final basis from the original data, free of pivoting round-off.
-            x = np.zeros(2 * n + 1)
-            try:
-                x[basis] = np.linalg.solve(T0[:, basis], q)
-            except np.linalg.LinAlgError:
-                x[basis] = T[:, -1]
-            z = np.maximum(x[n:2 * n], 0.0)
-            w = M @ z + q
-            # q has unit size here: a true solution leaves only round-off. A larger residual is a
-            # near-solution of a problem that has none (forces growing without bound: a jam).
-            # Likewise a solution of enormous size for a unit q (contact forces 10^6 times what the
-            # pusher's motion calls for): the path ran off along a near-ray.
-            size = max(1.0, float(np.abs(M @ z).max(initial=0.0)))
-            if (float(z.max(initial=0.0)) > 1e6 or w.min() < -1e-10 * size
-                    or abs(z @ w) > 1e-10 * size * max(1.0, float(np.abs(z).max()))):
-                raise LCPFailure("Lemke's method ended on a point that is not a solution: the problem has none")
-            return z * q_scale
-    raise LCPFailure("Lemke's method did not terminate (cycling)")
+
+    status = _compiled_lemke()(T, basis, n, eps, max_pivots or 50 * (n + 1))
+    if status == _RAY:
+        raise LCPFailure("ray termination: the LCP has no solution")
+    if status == _CYCLING:
+        raise LCPFailure("Lemke's method did not terminate (cycling)")
+    # Refine: solve for the final basis from the original data, free of pivoting round-off.
+    x = np.zeros(2 * n + 1)
+    try:
+        x[basis] = np.linalg.solve(T0[:, basis], q)
+    except np.linalg.LinAlgError:
+        x[basis] = T[:, -1]
+    z = np.maximum(x[n:2 * n], 0.0)
+    w = M @ z + q
+    # q has unit size here: a true solution leaves only round-off. A larger residual is a
+    # near-solution of a problem that has none (forces growing without bound: a jam).
+    # Likewise a solution of enormous size for a unit q (contact forces 10^6 times what the
+    # pusher's motion calls for): the path ran off along a near-ray.
+    size = max(1.0, float(np.abs(M @ z).max(initial=0.0)))
+    if (float(z.max(initial=0.0)) > 1e6 or w.min() < -1e-10 * size
+            or abs(z @ w) > 1e-10 * size * max(1.0, float(np.abs(z).max()))):
+        raise LCPFailure("Lemke's method ended on a point that is not a solution: the problem has none")
+    return z * q_scale
