@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -97,6 +99,23 @@ def test_push_rrt_solves_replays_bit_for_bit_and_shortcuts(solved, tmp_path):
     assert all(np.array_equal(a.q, b.q) and np.array_equal(a.poses, b.poses) for a, b in zip(states, result.states))
     short = planner.shortcut(scene, loaded, time_budget=120, max_attempts=20, seed=0)
     assert short.success and short.stats.path_length_joint <= short.stats.shortcut.path_length_joint_before
+
+
+def test_a_start_with_no_object_push_possible_still_plans_with_random_actions():
+    """Every extension asks for a push (object_pushes = 1), but the goal object is beyond one approach from
+    the hand (60 cm): those extensions fall back to random actions, which grow the tree towards it."""
+    d = base_scene_dict()
+    d["objects"] = [{"name": "target", "shape": "box", "size": [0.08, 0.08, 0.18], "pose": [0.72, -0.3, 0.0]}]
+    d["goal"] = {"object": "target", "position": [0.58, -0.3], "radius": 0.1}
+    scene = planner.scene_from_dict(d, source="far.yaml")
+    settings = replace(planner.planner_info("push_rrt").default_settings(), object_pushes=1.0)
+    problem = PlanningProblem(scene, settings)
+    rng = np.random.default_rng(0)
+    start = problem.start
+    assert not any(ObjectPushes(problem).actions(rng, start.q, start.poses, settings.actions) for _ in range(100))
+    result = planner.plan(scene, "push_rrt", settings=settings, seed=0, max_iterations=60, time_budget=300)
+    assert result.stats.tree_size > 20
+    assert 0 <= result.stats.planner["object_pushes"] < result.stats.iterations
 
 
 def test_the_same_seed_gives_the_same_push_rrt_tree():
