@@ -3,6 +3,7 @@
     .venv/bin/python benchmarks/planning.py [--seeds 20] [--budget 60] [--shortcut 15] [--workers 2]
         [--scenes low_clutter,table_edge,high_clutter,seven_objects] [--out results/planning.jsonl]
         [--algorithm pc_rrt] [--set goal_bias=0.2,object_pushes=0 --label name] [--plan-workers 1]
+        [--scene-dir results/scenes35]
 
 Each (scene, seed) run plans with ``--algorithm`` (its own default settings, changed by ``--set``:
 comma-separated ``field=value`` of ``planner.PlannerSettings``, for ablations; ``--label`` names
@@ -10,7 +11,9 @@ the variant in the file and the summary) for at most ``--budget`` seconds, then 
 solution for ``--shortcut`` seconds. Every finished run is appended to ``--out`` as one JSON
 line, so an interrupted benchmark resumes where it stopped (runs already in the file are
 skipped). The summary is printed from the whole file. Runs go to ``--workers`` processes;
-plan times are wall-clock seconds of one process on one core each.
+plan times are wall-clock seconds of one process on one core each (``--plan-workers N``: N
+searches raced per plan, in N processes; give ``--workers 1`` beside it). ``--scene-dir`` plans
+the scenes of another folder (default: every scene in it), e.g. ``results/scenes35``.
 """
 
 from __future__ import annotations
@@ -45,10 +48,10 @@ def settings_of(algorithm: str, overrides: str):
 
 
 def run_one(scene_name: str, seed: int, budget: float, shortcut_budget: float, algorithm: str = "pc_rrt",
-            overrides: str = "", label: str = "", plan_workers: int = 1) -> dict:
+            overrides: str = "", label: str = "", plan_workers: int = 1, scene_dir: str = "") -> dict:
     import planner
 
-    scene = planner.load_scene(planner.scenes_dir() / f"{scene_name}.yaml")
+    scene = planner.load_scene(Path(scene_dir or planner.scenes_dir()) / f"{scene_name}.yaml")
     result = planner.plan(scene, algorithm, time_budget=budget, seed=seed, settings=settings_of(algorithm, overrides),
                           workers=plan_workers)
     row = {"scene": scene_name, "seed": seed, "budget": budget, "algorithm": algorithm, "label": label or algorithm,
@@ -63,11 +66,11 @@ def run_one(scene_name: str, seed: int, budget: float, shortcut_budget: float, a
     return row
 
 
-def print_summary(rows: list[dict], budget: float, label: str = "pc_rrt") -> None:
+def print_summary(rows: list[dict], budget: float, label: str = "pc_rrt", scenes: list[str] = SCENES) -> None:
     rows = [r for r in rows if r.get("label", "pc_rrt") == label]
     print(f"{label}:")
     print(f"{'scene':15s} {'runs':>4s} {'solved':>7s} {'median s':>9s} {'p90 s':>7s} {'median nodes':>13s} {'path -%':>8s}")
-    for name in SCENES + ["all"]:
+    for name in list(scenes) + ["all"]:
         sel = [r for r in rows if (r["scene"] == name or name == "all") and r["budget"] == budget]
         if not sel:
             continue
@@ -88,7 +91,9 @@ def main() -> None:
     parser.add_argument("--budget", type=float, default=60.0)
     parser.add_argument("--shortcut", type=float, default=15.0)
     parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--scenes", default=",".join(SCENES))
+    parser.add_argument("--scenes", default="", help="comma-separated scene names (default: the four shipped ones, "
+                        "or every scene of --scene-dir)")
+    parser.add_argument("--scene-dir", type=Path, default=None, help="folder of the scenes (default: the shipped scenes/)")
     parser.add_argument("--out", type=Path, default=Path("results/planning.jsonl"))
     parser.add_argument("--algorithm", default="pc_rrt")
     parser.add_argument("--set", default="", help="field=value,... changes to the algorithm's settings")
@@ -97,6 +102,13 @@ def main() -> None:
                         help="searches raced per plan (planner.plan's workers; give --workers 1 beside it)")
     args = parser.parse_args()
     label = args.label or args.algorithm
+    scene_dir = str(args.scene_dir or "")
+    if args.scenes:
+        names = args.scenes.split(",")
+    elif args.scene_dir is not None:
+        names = sorted(f.stem for f in args.scene_dir.glob("*.yaml"))
+    else:
+        names = SCENES
     from planner.errors import RearrangementError
 
     try:
@@ -106,7 +118,7 @@ def main() -> None:
     args.out.parent.mkdir(parents=True, exist_ok=True)
     rows = [json.loads(line) for line in args.out.read_text().splitlines() if line.strip()] if args.out.exists() else []
     done = {(r["scene"], r["seed"], r["budget"], r.get("label", "pc_rrt")) for r in rows}
-    todo = [(s, seed) for s in args.scenes.split(",") for seed in range(args.seeds)
+    todo = [(s, seed) for s in names for seed in range(args.seeds)
             if (s, seed, args.budget, label) not in done]
     print(f"machine: {describe()}; {len(todo)} runs to do, {len(rows)} in {args.out}", flush=True)
     started = time.perf_counter()
@@ -114,7 +126,7 @@ def main() -> None:
 
     with ProcessPoolExecutor(max_workers=args.workers, initializer=exit_with_parent, initargs=(0.2, os.getpid())) as pool, args.out.open("a") as fh:
         futures = {pool.submit(run_one, s, seed, args.budget, args.shortcut, args.algorithm, args.set, label,
-                               args.plan_workers): (s, seed)
+                               args.plan_workers, scene_dir): (s, seed)
                    for s, seed in todo}
         for k, future in enumerate(as_completed(futures), 1):
             row = future.result()
@@ -123,7 +135,7 @@ def main() -> None:
             rows.append(row)
             print(f"[{k}/{len(todo)} {time.perf_counter() - started:6.0f} s] {row['scene']} seed {row['seed']}: "
                   f"{'solved' if row['success'] else 'not solved'} in {row['plan_time']:.1f} s", flush=True)
-    print_summary(rows, args.budget, label)
+    print_summary(rows, args.budget, label, names if args.scene_dir is not None else SCENES)
 
 
 if __name__ == "__main__":
