@@ -170,3 +170,25 @@ def test_the_experiment_runs_each_planner_with_its_own_search_under_the_paper_s_
     ours = experiment_settings(planner.planner_info("push_rrt").default_settings())
     assert (ours.goal_margin, ours.physics.edge_margin) == (PAPER_SETTINGS.goal_margin, PAPER_SETTINGS.physics.edge_margin)
     assert (ours.k, ours.object_pushes) == (1, planner.planner_info("push_rrt").default_settings().object_pushes)
+
+
+@pytest.mark.parametrize("changes, message", [
+    ("object_pushes=2", r"^--set object_pushes: needs a probability in \[0, 1\], got 2.0$"),
+    ("k=0", r"^--set k: needs a whole number >= 1, got 0$"),
+    ("reach=1", r"^--set reach: unknown setting \(known: k, "),
+    ("physics.gravity_x=1", r"^--set physics.gravity_x: unknown setting"),
+    ("actions.duration=[0.25", r"^--set actions.duration: needs a list of 2 numbers, got '\[0.25'$"),
+    ("actions.duration=[2,1]", r"^--set actions.duration: needs 0 < min <= max seconds, got \(2.0, 1.0\)$"),
+    ("arm_sampling=sideways", r"^--set arm_sampling: needs one of joint_space, push_plane, got 'sideways'$"),
+    ("goal_bias", r"^--set: needs field=value, got 'goal_bias'$"),
+])
+def test_settings_changes_are_read_or_refused_in_one_line(changes, message):
+    from planner.planning.problem import settings_with
+
+    base = planner.planner_info("push_rrt").default_settings()
+    with pytest.raises(RearrangementError, match=message):
+        settings_with(base, changes)
+    changed = settings_with(base, "k=2,actions.duration=[0.25,3.0],physics.edge_margin=0,arm_sampling=push_plane")
+    assert (changed.k, changed.actions.duration, changed.physics.edge_margin, changed.arm_sampling) == \
+        (2, (0.25, 3.0), 0.0, ArmSampling.PUSH_PLANE)
+    assert replace(changed, k=base.k, actions=base.actions, physics=base.physics, arm_sampling=base.arm_sampling) == base

@@ -151,6 +151,9 @@ def settings_from_dict(data: Any, where: str = "settings") -> PlannerSettings:
                     raise ValueError(f"{at}.{key}: needs one of {', '.join(c.value for c in kind)}, "
                                      f"got {value!r}") from None
             elif isinstance(default, tuple):
+                if (not isinstance(value, (list, tuple)) or len(value) != len(default)
+                        or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
+                    raise ValueError(f"{at}.{key}: needs a list of {len(default)} numbers, got {value!r}")
                 values[key] = tuple(float(v) for v in value)
             elif isinstance(default, bool) or default is None:
                 values[key] = value
@@ -166,7 +169,8 @@ def settings_from_dict(data: Any, where: str = "settings") -> PlannerSettings:
 
 
 def check_search_settings(settings: PlannerSettings, where: str = "") -> None:
-    """Refuse search settings no search can use: a bias or push rate outside [0, 1], k below 1.
+    """Refuse search settings no search can use: a bias or push rate outside [0, 1], k below 1, action
+    durations that are not ``0 < min <= max``.
 
     Raises:
         RearrangementError: ``<where>field: needs ..., got <value>`` (``where`` prefixes the field,
@@ -178,13 +182,32 @@ def check_search_settings(settings: PlannerSettings, where: str = "") -> None:
             raise RearrangementError(f"{where}{name}: needs a probability in [0, 1], got {value!r}")
     if not (isinstance(settings.k, int) and not isinstance(settings.k, bool) and settings.k >= 1):
         raise RearrangementError(f"{where}k: needs a whole number >= 1, got {settings.k!r}")
+    lo, hi = settings.actions.duration
+    if not (0.0 < lo <= hi and math.isfinite(hi)):
+        raise RearrangementError(f"{where}actions.duration: needs 0 < min <= max seconds, got {settings.actions.duration!r}")
+
+
+def _top_level_items(text: str) -> list[str]:
+    """``text`` split at the commas outside brackets: ``"k=1,actions.duration=[0.25,3]"`` gives two items."""
+    items, depth, start = [], 0, 0
+    for i, ch in enumerate(text):
+        if ch in "[(":
+            depth += 1
+        elif ch in "])":
+            depth = max(0, depth - 1)
+        elif ch == "," and depth == 0:
+            items.append(text[start:i])
+            start = i + 1
+    items.append(text[start:])
+    return items
 
 
 def settings_with(settings: PlannerSettings, changes: str, where: str = "--set") -> PlannerSettings:
     """The settings with ``field=value,...`` applied (a command line's form of :func:`dataclasses.replace`).
 
-    A value is read as JSON (``0``, ``0.2``, ``true``, ``null``) or else taken as text (an enum's value:
-    ``arm_sampling=push_plane``); a nested field is dotted (``physics.edge_margin=0.01``). An empty
+    A value is read as JSON (``0``, ``0.2``, ``true``, ``null``, ``[0.25,3.0]``) or else taken as text (an
+    enum's value: ``arm_sampling=push_plane``); a nested field is dotted (``physics.edge_margin=0.01``,
+    ``actions.duration=[0.25,3.0]``). An empty
     ``changes`` returns ``settings`` unchanged.
 
     Raises:
@@ -195,7 +218,7 @@ def settings_with(settings: PlannerSettings, changes: str, where: str = "--set")
     import json
 
     values = settings_to_dict(settings)
-    for item in (i.strip() for i in changes.split(",")):
+    for item in (i.strip() for i in _top_level_items(changes)):
         if not item:
             continue
         key, eq, text = item.partition("=")
