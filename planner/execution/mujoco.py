@@ -38,8 +38,8 @@ from ..scene import ObjectGoal, Robot, Scene
 from ..scene.robot import LinkShape, PrimitiveKind, link_shape
 from ..util import wrap_angle
 
-__all__ = ["Perturbation", "ExecutionSettings", "TrialResult", "parse_perturbation", "build_mjcf", "execute_plan",
-           "run_trials", "require_mujoco"]
+__all__ = ["Perturbation", "PerturbationDraw", "ExecutionSettings", "TrialResult", "Simulation", "parse_perturbation",
+           "draw_perturbation", "build_mjcf", "execute_plan", "run_trials", "require_mujoco"]
 
 _ARM, _OBJECT, _SUPPORT = 2, 4, 1   # contype bits: arm links, object solids, the table's support contacts
 
@@ -88,6 +88,32 @@ def parse_perturbation(text: str | None) -> Perturbation:
 
 
 @dataclass(frozen=True)
+class PerturbationDraw:
+    """One trial's draw of a :class:`Perturbation`, per object: friction and mass scales, start offsets (M, 3) m."""
+
+    friction: np.ndarray
+    mass: np.ndarray
+    offset: np.ndarray
+
+    def to_dict(self) -> dict:
+        return {"friction_scale": self.friction.tolist(), "mass_scale": self.mass.tolist(),
+                "pose_offset": self.offset[:, :2].tolist()}
+
+
+def draw_perturbation(perturbation: Perturbation, objects: int, seed: int | None, trial: int = 0) -> PerturbationDraw:
+    """Trial ``trial``'s draw from ``seed``: the same numbers for open-loop, closed-loop and robustness runs,
+    so that they can be compared trial by trial (``numpy.random.default_rng([seed, trial])``)."""
+    rng = np.random.default_rng(None if seed is None else [seed, trial])
+    m, p = objects, perturbation
+    friction = 1 + rng.uniform(-p.friction, p.friction, m) if p.friction else np.ones(m)
+    mass = 1 + rng.uniform(-p.mass, p.mass, m) if p.mass else np.ones(m)
+    offset = np.zeros((m, 3))
+    if p.pose:
+        offset[:, :2] = rng.uniform(-p.pose, p.pose, (m, 2))
+    return PerturbationDraw(friction, mass, offset)
+
+
+@dataclass(frozen=True)
 class ExecutionSettings:
     """How the plan is followed. SI units."""
 
@@ -116,13 +142,24 @@ class TrialResult:
     perturbation: dict = field(default_factory=dict)
     final_poses: np.ndarray | None = None     # (M, 3) in the world
     paths: np.ndarray | None = None           # (M, K, 2) object positions over the run, subsampled
+    closed_loop: bool = False                 # watched and corrected (planner.execution.closed_loop)
+    repairs: int = 0                          # closed loop: drifts whose re-propagated actions still reached the goal
+    replans: int = 0                          # closed loop: new plans made from an observed state
+    planning_time: float = 0.0                # closed loop: wall-clock seconds spent re-propagating and replanning
+    events: list = field(default_factory=list)  # closed loop: {"t", "kind", "drift", "detail"} in order (t: s of the run)
+    failure: str = ""                         # why a closed-loop trial gave up early ("" if it did not)
+    executed: list | None = None              # closed loop: the references followed, [(t_start s, PlanResult)], in order
 
     def to_dict(self) -> dict:
-        return {"success": self.success, "goal_distance": self.goal_distance,
-                "object_errors": {k: {"position": p, "heading": h} for k, (p, h) in self.object_errors.items()},
-                "max_tracking_error": self.max_tracking_error, "median_tracking_error": self.median_tracking_error,
-                "perturbation": self.perturbation,
-                "final_poses": None if self.final_poses is None else self.final_poses.tolist()}
+        out = {"success": self.success, "goal_distance": self.goal_distance,
+               "object_errors": {k: {"position": p, "heading": h} for k, (p, h) in self.object_errors.items()},
+               "max_tracking_error": self.max_tracking_error, "median_tracking_error": self.median_tracking_error,
+               "perturbation": self.perturbation,
+               "final_poses": None if self.final_poses is None else self.final_poses.tolist()}
+        if self.closed_loop:
+            out.update(closed_loop=True, repairs=self.repairs, replans=self.replans, planning_time=self.planning_time,
+                       events=self.events, failure=self.failure)
+        return out
 
 
 # ---------------------------------------------------------------------- the model
@@ -364,6 +401,81 @@ def hold(data, q: np.ndarray) -> None:
     data.ctrl[len(q):] = 0.0
 
 
+class Simulation:
+    """A plan's scene in MuJoCo under one perturbation draw, stepped by its caller (open or closed loop).
+
+    The arm starts at ``q0`` with its servos holding it there; :meth:`step` advances one timestep with
+    the servos' references; :meth:`poses` are the objects' (M, 3) world poses (x, y, heading), ``t``
+    the simulated time (s).
+    """
+
+    def __init__(self, scene: Scene, robot: Robot, draw: PerturbationDraw, settings: ExecutionSettings,
+                 q0: np.ndarray) -> None:
+        mujoco = require_mujoco()
+        self._mj = mujoco
+        self.settings = settings
+        start = scene.start_poses() + draw.offset
+        xml, joints = build_mjcf(scene, robot, poses=start, mass_scales=draw.mass, friction_scales=draw.friction,
+                                 settings=settings)
+        try:
+            self.model = mujoco.MjModel.from_xml_string(xml)
+        except ValueError as exc:
+            raise RearrangementError(f"MuJoCo cannot load the scene {scene.name!r}: {str(exc).splitlines()[0]}") from None
+        self.data = mujoco.MjData(self.model)
+        self.qadr = np.array([self.model.jnt_qposadr[self.model.joint(j).id] for j in joints])
+        self.nq = len(joints)
+        self.data.qpos[self.qadr] = q0
+        hold(self.data, np.asarray(q0, dtype=float))
+        mujoco.mj_forward(self.model, self.data)
+        self.bodies = [self.model.body(f"obj_{o.name}").id for o in scene.objects]
+        self.steps = 0
+
+    @property
+    def t(self) -> float:
+        return self.steps * self.settings.timestep
+
+    def step(self, q_ref: np.ndarray, qd_ref: np.ndarray) -> float:
+        """One timestep towards the references; returns the arm's largest joint error from ``q_ref`` after it (rad)."""
+        data = self.data
+        data.ctrl[:self.nq] = q_ref
+        if self.settings.velocity_feedforward:
+            data.ctrl[self.nq:] = qd_ref
+        self._mj.mj_step(self.model, data)
+        self.steps += 1
+        return float(np.abs(data.qpos[self.qadr] - q_ref).max())
+
+    def positions(self) -> np.ndarray:
+        """The objects' (M, 2) world positions (their bodies' origins)."""
+        return self.data.xpos[self.bodies, :2].copy()
+
+    def poses(self) -> np.ndarray:
+        """The objects' (M, 3) world poses: x, y (m) and heading (rad)."""
+        return np.array([[*self.data.xpos[b, :2], _yaw(self.data.xquat[b])] for b in self.bodies])
+
+    def q(self) -> np.ndarray:
+        """The arm's joint positions (rad)."""
+        return self.data.qpos[self.qadr].copy()
+
+
+def judge(plan_scene: Scene, final: np.ndarray, planned: np.ndarray) -> tuple[bool, float, dict[str, tuple[float, float]]]:
+    """Whether the goal object ended in the goal region (its full radius), how far outside it (m; 0 inside),
+    and each object's (position m, heading rad) error against ``planned`` (M, 3)."""
+    scene = plan_scene
+    errors = {o.name: (float(np.linalg.norm(final[i, :2] - planned[i, :2])), abs(wrap_angle(final[i, 2] - planned[i, 2])))
+              for i, o in enumerate(scene.objects)}
+    gi = scene.object_index(scene.goal.object)
+    dist = float(np.linalg.norm(final[gi, :2] - np.asarray(scene.goal.position)))
+    return dist <= scene.goal.radius, max(0.0, dist - scene.goal.radius), errors
+
+
+def check_executable(plan: PlanResult) -> None:
+    """Refuse, in one line, a plan that no execution can judge: no states, or a goal that is not an object's."""
+    if not plan.states:
+        raise RearrangementError("the plan has no states to execute")
+    if not isinstance(plan.scene.goal, ObjectGoal):
+        raise RearrangementError("execution judges object goals only (the goal names an object and a region)")
+
+
 def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(), seed: int | None = 0,
                  settings: ExecutionSettings = ExecutionSettings(), trial: int = 0,
                  progress: Callable[[float], None] | None = None, problem: PlanningProblem | None = None) -> TrialResult:
@@ -372,36 +484,13 @@ def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(
     ``problem``: the plan's scene, already built (its robot gives the MuJoCo arm); built here if absent.
     ``progress(fraction)`` is called about every 50 ms of simulated time.
     """
-    mujoco = require_mujoco()
+    check_executable(plan)
     scene = plan.scene
-    if not plan.states:
-        raise RearrangementError("the plan has no states to execute")
-    if not isinstance(scene.goal, ObjectGoal):
-        raise RearrangementError("execution judges object goals only (the goal names an object and a region)")
-    rng = np.random.default_rng(None if seed is None else [seed, trial])
-    m = len(scene.objects)
-    p = perturbation
-    friction = 1 + rng.uniform(-p.friction, p.friction, m) if p.friction else np.ones(m)
-    mass = 1 + rng.uniform(-p.mass, p.mass, m) if p.mass else np.ones(m)
-    offset = np.zeros((m, 3))
-    if p.pose:
-        offset[:, :2] = rng.uniform(-p.pose, p.pose, (m, 2))
-    start = scene.start_poses() + offset
+    draw = draw_perturbation(perturbation, len(scene.objects), seed, trial)
     robot = (problem or PlanningProblem(scene)).robot
-    xml, joints = build_mjcf(scene, robot, poses=start, mass_scales=mass, friction_scales=friction, settings=settings)
-    try:
-        model = mujoco.MjModel.from_xml_string(xml)
-    except ValueError as exc:
-        raise RearrangementError(f"MuJoCo cannot load the scene {scene.name!r}: {str(exc).splitlines()[0]}") from None
-    data = mujoco.MjData(model)
-    qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in joints])
     Q = np.array([s.q for s in plan.states], dtype=float)
     T = np.array([s.t for s in plan.states], dtype=float) * settings.slowdown
-    nq = Q.shape[1]
-    data.qpos[qadr] = Q[0]
-    hold(data, Q[0])
-    mujoco.mj_forward(model, data)
-    bodies = [model.body(f"obj_{o.name}").id for o in scene.objects]
+    sim = Simulation(scene, robot, draw, settings, Q[0])
     duration = float(T[-1]) + settings.settle
     n_steps = int(math.ceil(duration / settings.timestep))
     tracking = np.empty(n_steps)
@@ -410,28 +499,16 @@ def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(
     for k in range(n_steps):
         t = k * settings.timestep
         q_ref, qd_ref = _reference(T, Q, t)
-        data.ctrl[:nq] = q_ref
-        if settings.velocity_feedforward:
-            data.ctrl[nq:] = qd_ref
-        mujoco.mj_step(model, data)
-        tracking[k] = np.abs(data.qpos[qadr] - q_ref).max()
+        tracking[k] = sim.step(q_ref, qd_ref)
         if k % every == 0:
-            paths.append(data.xpos[bodies, :2].copy())
+            paths.append(sim.positions())
             if progress is not None:
                 progress(t / duration)
-    final = np.array([[*data.xpos[b, :2], _yaw(data.xquat[b])] for b in bodies])
-    planned = np.asarray(plan.states[-1].poses, dtype=float)
-    errors = {o.name: (float(np.linalg.norm(final[i, :2] - planned[i, :2])),
-                       abs(wrap_angle(final[i, 2] - planned[i, 2])))
-              for i, o in enumerate(scene.objects)}
-    gi = scene.object_index(scene.goal.object)
-    dist = float(np.linalg.norm(final[gi, :2] - np.asarray(scene.goal.position)))
-    return TrialResult(success=dist <= scene.goal.radius, goal_distance=max(0.0, dist - scene.goal.radius),
-                       object_errors=errors, max_tracking_error=float(tracking.max()),
-                       median_tracking_error=float(np.median(tracking)),
-                       perturbation={"friction_scale": friction.tolist(), "mass_scale": mass.tolist(),
-                                     "pose_offset": offset[:, :2].tolist()},
-                       final_poses=final, paths=np.transpose(np.array(paths), (1, 0, 2)))
+    final = sim.poses()
+    success, distance, errors = judge(scene, final, np.asarray(plan.states[-1].poses, dtype=float))
+    return TrialResult(success=success, goal_distance=distance, object_errors=errors,
+                       max_tracking_error=float(tracking.max()), median_tracking_error=float(np.median(tracking)),
+                       perturbation=draw.to_dict(), final_poses=final, paths=np.transpose(np.array(paths), (1, 0, 2)))
 
 
 def run_trials(plan: PlanResult, trials: int, *, perturbation: Perturbation = Perturbation(), seed: int | None = 0,
