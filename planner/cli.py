@@ -347,6 +347,18 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--seed", type=int, default=0)
     x.add_argument("--slowdown", type=float, default=2.0, help="play the plan this many times slower (default 2)")
     x.add_argument("--out", type=Path, default=None, metavar="FILE", help="a JSON report")
+    x.add_argument("--closed-loop", action="store_true",
+                   help="watch the objects every --period s of plan time; when one drifts past --threshold, "
+                        "re-propagate the remaining actions (repair) or replan from what MuJoCo shows")
+    x.add_argument("--threshold", type=float, default=0.01, metavar="M",
+                   help="closed loop: object drift that triggers a correction (default 0.01 m)")
+    x.add_argument("--period", type=float, default=0.25, metavar="SECONDS",
+                   help="closed loop: plan time between two looks (default 0.25 s)")
+    x.add_argument("--max-replans", type=int, default=3, help="closed loop: new plans per trial at most (default 3)")
+    x.add_argument("--planning-budget", type=float, default=60.0, metavar="SECONDS",
+                   help="closed loop: seconds of repairs and replans per trial in all (default 60)")
+    x.add_argument("--replan-budget", type=float, default=15.0, metavar="SECONDS",
+                   help="closed loop: time cap of one replan (default 15 s; each also stops at 3000 iterations)")
     x.set_defaults(run=_cmd_execute)
 
     w = sub.add_parser("workbench", help="the browser workbench: edit scenes, plan, scrub and shortcut plans",
@@ -403,29 +415,47 @@ def _cmd_report(args: argparse.Namespace) -> int:
 def _cmd_execute(args: argparse.Namespace) -> int:
     import json
 
+    from .execution.closed_loop import ClosedLoopSettings
     from .execution.mujoco import ExecutionSettings, parse_perturbation, require_mujoco, run_trials
     from .planning.plan_file import load_plan
 
     perturbation = parse_perturbation(args.perturb)
     if not args.slowdown > 0:
         raise RearrangementError(f"--slowdown: needs a positive number, got {args.slowdown}")
+    loop = None
+    if args.closed_loop:
+        loop = ClosedLoopSettings(threshold=args.threshold, period=args.period, max_replans=args.max_replans,
+                                  planning_budget=args.planning_budget, replan_budget=args.replan_budget)
+        loop.check()
+    if args.out is not None and not args.out.resolve().parent.is_dir():
+        raise RearrangementError(f"--out {args.out}: folder does not exist")
     require_mujoco()
     plan = load_plan(args.plan)
     if not plan.success:
         raise RearrangementError(f"{args.plan}: the plan does not reach its goal (success: false); nothing to execute")
-    trials = run_trials(plan, args.trials, perturbation=perturbation, seed=args.seed,
-                        settings=ExecutionSettings(slowdown=args.slowdown))
-    for i, t in enumerate(trials):
+
+    def show(i: int, t) -> None:
         worst = max(t.object_errors.items(), key=lambda kv: kv[1][0])
-        print(f"trial {i + 1}: {'reached the goal' if t.success else 'MISSED the goal'}"
-              f"{'' if t.success else f' by {t.goal_distance * 100:.1f} cm'}; largest object error {worst[1][0] * 100:.1f} cm "
-              f"({worst[0]}); arm tracking error median {t.median_tracking_error:.4f} rad, "
-              f"max {t.max_tracking_error:.4f} rad")
+        line = (f"trial {i + 1}: {'reached the goal' if t.success else 'MISSED the goal'}"
+                f"{'' if t.success else f' by {t.goal_distance * 100:.1f} cm'}; largest object error {worst[1][0] * 100:.1f} cm "
+                f"({worst[0]}); arm tracking error median {t.median_tracking_error:.4f} rad, "
+                f"max {t.max_tracking_error:.4f} rad")
+        if t.closed_loop:
+            line += (f"; {t.repairs} repairs, {t.replans} replans, {t.planning_time:.1f} s planning"
+                     + (f"; gave up: {t.failure}" if t.failure else ""))
+        print(line, flush=True)
+
+    trials = run_trials(plan, args.trials, perturbation=perturbation, seed=args.seed,
+                        settings=ExecutionSettings(slowdown=args.slowdown), loop=loop, progress=show)
     ok = sum(t.success for t in trials)
-    print(f"{ok} of {len(trials)} trials reached the goal open-loop in MuJoCo")
+    print(f"{ok} of {len(trials)} trials reached the goal {'closed' if loop else 'open'}-loop in MuJoCo")
     if args.out is not None:
         report = {"plan": str(args.plan), "engine": args.engine, "perturbation": vars(perturbation), "seed": args.seed,
                   "slowdown": args.slowdown, "successes": ok, "trials": [t.to_dict() for t in trials]}
+        if loop is not None:
+            report["closed_loop"] = {k: getattr(loop, k) for k in ("threshold", "heading_threshold", "period",
+                                                                  "max_replans", "planning_budget", "replan_budget",
+                                                                  "replan_iterations", "algorithm")}
         folder = args.out.resolve().parent
         if not folder.is_dir():
             raise RearrangementError(f"--out {args.out}: folder does not exist")

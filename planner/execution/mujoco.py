@@ -452,6 +452,10 @@ class Simulation:
         """The objects' (M, 3) world poses: x, y (m) and heading (rad)."""
         return np.array([[*self.data.xpos[b, :2], _yaw(self.data.xquat[b])] for b in self.bodies])
 
+    def heights(self) -> np.ndarray:
+        """The objects' (M,) origin heights (m, world z): below the table top once one has fallen."""
+        return self.data.xpos[self.bodies, 2].copy()
+
     def q(self) -> np.ndarray:
         """The arm's joint positions (rad)."""
         return self.data.qpos[self.qadr].copy()
@@ -512,10 +516,28 @@ def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(
 
 
 def run_trials(plan: PlanResult, trials: int, *, perturbation: Perturbation = Perturbation(), seed: int | None = 0,
-               settings: ExecutionSettings = ExecutionSettings()) -> list[TrialResult]:
-    """``trials`` executions (each its own draw of the perturbation from ``seed``)."""
+               settings: ExecutionSettings = ExecutionSettings(), loop=None,
+               progress: Callable[[int, TrialResult], None] | None = None) -> list[TrialResult]:
+    """``trials`` executions (each its own draw of the perturbation from ``seed``), open-loop, or closed-loop
+    with ``loop`` (:class:`~.closed_loop.ClosedLoopSettings`) given: the same draws either way.
+    ``progress(i, result)`` after each trial."""
     if trials < 1:
         raise RearrangementError(f"--trials: needs at least 1, got {trials}")
-    problem = PlanningProblem(plan.scene)
-    return [execute_plan(plan, perturbation=perturbation, seed=seed, settings=settings, trial=i, problem=problem)
-            for i in range(trials)]
+    check_executable(plan)
+    from ..planning.registry import planner_info
+
+    info = planner_info(plan.algorithm)
+    problem = PlanningProblem(plan.scene, plan.settings or info.default_settings(), static_objects=info.static_objects)
+    out = []
+    for i in range(trials):
+        if loop is None:
+            result = execute_plan(plan, perturbation=perturbation, seed=seed, settings=settings, trial=i, problem=problem)
+        else:
+            from .closed_loop import execute_closed_loop
+
+            result = execute_closed_loop(plan, perturbation=perturbation, seed=seed, trial=i, settings=settings,
+                                         loop=loop, problem=problem)
+        out.append(result)
+        if progress is not None:
+            progress(i, result)
+    return out
