@@ -18,6 +18,8 @@ from .api import check_start, load_plan, plan, replay, save_plan, shortcut
 from .collision import CollisionBackend, CollisionSettings, CollisionWorld, Contact, ContactKind, Violation, ViolationKind
 from .errors import InvalidStateError, RearrangementError, RobotModelError, SceneError
 from .execution.mujoco import ExecutionSettings, Perturbation, TrialResult, execute_plan, parse_perturbation, run_trials
+from .execution.closed_loop import ClosedLoopSettings, execute_closed_loop
+from .execution.robustness import choose_robust_plan, estimate_robustness
 from .experiments.generator import random_scene
 from .physics import ContactNormals, PhysicsSettings, Pseudoinverse
 from .planning.analysis import (
@@ -44,6 +46,7 @@ from .planning.types import (
     Progress,
     SearchTree,
     ShortcutProgress,
+    RobustnessStats,
     ShortcutStats,
     State,
     StopReason,
@@ -95,6 +98,7 @@ __all__ = [
     "CollisionBackend", "CollisionSettings", "CollisionWorld", "Contact", "ContactKind", "Violation", "ViolationKind",
     # execution in MuJoCo (the mujoco extra; imported only when run)
     "execute_plan", "run_trials", "parse_perturbation", "Perturbation", "ExecutionSettings", "TrialResult",
+    "execute_closed_loop", "ClosedLoopSettings", "estimate_robustness", "choose_robust_plan", "RobustnessStats",
     # small helpers the workbench shares
     "wrap_angle", "exit_with_parent",
     # files shipped with the package

@@ -166,12 +166,32 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     for name in ("goal_bias", "target_bias", "object_pushes"):
         if getattr(args, name) is not None:
             settings = replace(settings, **{name: getattr(args, name)})
-    line = _ProgressLine(sys.stderr.isatty())
-    try:
-        result = plan(scene, args.algorithm, time_budget=args.budget, seed=args.seed, settings=settings, progress=line,
-                      workers=args.workers)
-    finally:
-        line.done()
+    from .execution.mujoco import parse_perturbation
+
+    perturbation = parse_perturbation(args.perturb)
+    if args.robustness < 0:
+        raise RearrangementError(f"--robustness: needs a whole number >= 0, got {args.robustness}")
+    if args.candidates < 1:
+        raise RearrangementError(f"--candidates: needs a whole number >= 1, got {args.candidates}")
+    if args.candidates > 1 and args.robustness < 1:
+        raise RearrangementError("--candidates: choosing the most robust plan needs --robustness N (replays per candidate)")
+    results = []
+    for c in range(args.candidates):
+        line = _ProgressLine(sys.stderr.isatty())
+        try:
+            results.append(plan(scene, args.algorithm, time_budget=args.budget, seed=args.seed + c, settings=settings,
+                                progress=line, workers=args.workers))
+        finally:
+            line.done()
+        if args.candidates > 1:
+            r = results[-1]
+            print(f"candidate {c + 1} (seed {args.seed + c}): "
+                  + (f"solved in {r.plan_time:.1f} s" if r.success else f"not solved ({r.why()})"), flush=True)
+    result = results[0]
+    if args.robustness and any(r.success for r in results):
+        from .execution.robustness import choose_robust_plan
+
+        result = choose_robust_plan(results, args.robustness, perturbation=perturbation, seed=args.seed)
     out = args.out or _default_out(args.scene, ".plan.json")
     save_plan(result, out)
     stats = result.stats
@@ -185,8 +205,27 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if stats.sample_failures:
         print(f"note: {stats.sample_failures} random samples found no valid state in "
               f"{result.scene.name}'s free space (crowded?); the search used them anyway")
+    if stats.robustness is not None:
+        rb = stats.robustness
+        chosen = (f" (candidate with seed {result.seed}, the most robust of {stats.planner.get('candidates_solved')} solved)"
+                  if args.candidates > 1 else "")
+        print(f"robustness: {rb.successes} of {rb.samples} perturbed replays reached the goal, {rb.estimate:.0%} "
+              f"[95% {rb.low:.0%}, {rb.high:.0%}] under {rb.perturbation}{chosen}")
     print(f"plan written to {out}")
     return EXIT_OK if result.success else EXIT_NO
+
+
+def _cmd_robustness(args: argparse.Namespace) -> int:
+    from .api import load_plan
+    from .execution.mujoco import parse_perturbation
+    from .execution.robustness import estimate_robustness
+
+    perturbation = parse_perturbation(args.perturb)
+    stored = load_plan(args.plan)
+    rb = estimate_robustness(stored, args.samples, perturbation=perturbation, seed=args.seed)
+    print(f"{rb.successes} of {rb.samples} perturbed replays reached the goal: estimated success {rb.estimate:.0%} "
+          f"[95% {rb.low:.0%}, {rb.high:.0%}] under {rb.perturbation}, seed {args.seed}")
+    return EXIT_OK
 
 
 def _cmd_shortcut(args: argparse.Namespace) -> int:
@@ -274,8 +313,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, metavar="N",
                    help="independent searches raced on N cores, the first to solve wins (default: the number "
                         "of cores; 1: the plain search)")
+    p.add_argument("--robustness", type=int, default=0, metavar="N",
+                   help="estimate the plan's chance of success under --perturb from N replays in the planner's "
+                        "physics (in its statistics; default 0: none)")
+    p.add_argument("--candidates", type=int, default=1, metavar="C",
+                   help="plan C times (seeds SEED..SEED+C-1) and keep the most robust solution, choosing with "
+                        "about N replays per candidate (needs --robustness N; default 1)")
+    p.add_argument("--perturb", default="friction=0.2,mass=0.2,pose=0.005", metavar="friction=F,mass=M,pose=P",
+                   help="the perturbation the robustness is estimated under (default friction=0.2,mass=0.2,pose=0.005)")
     p.add_argument("--out", type=Path, default=None, metavar="FILE", help="plan file (default: SCENE.plan.json)")
     p.set_defaults(run=_cmd_plan)
+
+    rb = sub.add_parser("robustness", help="estimate a plan's chance of success under perturbation",
+                        description="Follow the plan's joint trajectory N times in the planner's own physics, each "
+                                    "from a perturbed world (friction and mass scaled, start poses moved: MuJoCo "
+                                    "trial i's draw for the same --perturb and --seed), and count how often the goal "
+                                    "object ends in the goal region. Exit 0; 2 on bad input.")
+    rb.add_argument("plan", type=Path, metavar="PLAN")
+    rb.add_argument("--samples", type=int, default=20, help="replays (default 20)")
+    rb.add_argument("--perturb", default="friction=0.2,mass=0.2,pose=0.005", metavar="friction=F,mass=M,pose=P",
+                    help="per replay: friction and mass scaled by 1 +- U(F), U(M); start positions moved by +- U(P) m "
+                         "(default friction=0.2,mass=0.2,pose=0.005)")
+    rb.add_argument("--seed", type=int, default=0)
+    rb.set_defaults(run=_cmd_robustness)
 
     s = sub.add_parser("shortcut", help="shortcut a plan (the paper's Sec. IV)")
     s.add_argument("plan", type=Path, metavar="PLAN")

@@ -135,6 +135,10 @@ class StepResult:
         reason: why not, else ``""``.
         contacts: ``(link, object)`` pairs in contact during the step.
         moved: indices of the objects that moved.
+        attempted: (M, 3) the poses the step computed before its final check found them invalid (a
+            penetration left behind, an object over the edge), or None. The planner never uses them;
+            a replay that follows a joint trajectory whatever happens (:mod:`planner.execution.robustness`)
+            carries on from them.
     """
 
     poses: np.ndarray
@@ -142,6 +146,7 @@ class StepResult:
     reason: str = ""
     contacts: tuple[tuple[str, str], ...] = ()
     moved: tuple[int, ...] = field(default=())
+    attempted: np.ndarray | None = None
 
 
 _TOUCH = 1e-6  # a gap this small (m) counts as touching
@@ -343,5 +348,6 @@ class PushingModel:
             still = [v for v in violations if v.kind == ContactKind.LINK_OBJECT and self._object_index[v.b] not in moved]
             violation = still[0] if still else self.world.moved_objects_violation(q_new, new, moved)
         if violation is not None:
-            return StepResult(poses, False, violation.describe(self.world.settings.penetration_tolerance), tuple(touching), moved)
+            return StepResult(poses, False, violation.describe(self.world.settings.penetration_tolerance), tuple(touching), moved,
+                              attempted=new)
         return StepResult(new, True, "", tuple(touching), moved)

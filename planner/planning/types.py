@@ -19,7 +19,7 @@ if TYPE_CHECKING:
     from .problem import PlannerSettings
     from .propagation import Action
 
-__all__ = ["State", "PlanState", "PlanAction", "PlanResult", "PlanStats", "ShortcutStats", "SearchTree", "Progress",
+__all__ = ["State", "PlanState", "PlanAction", "PlanResult", "PlanStats", "ShortcutStats", "RobustnessStats", "SearchTree", "Progress",
            "ShortcutProgress", "StopReason", "Cancel"]
 
 
@@ -99,6 +99,36 @@ class ShortcutStats:
                 "shortcut_attempts": self.attempts, "shortcuts_accepted": self.accepted, "shortcut_time": self.time}
 
 
+@dataclass(frozen=True)
+class RobustnessStats:
+    """A plan's estimated chance of success under perturbation (:func:`planner.estimate_robustness`).
+
+    ``successes`` of ``samples`` replays in the planner's own physics, each under one draw of
+    ``perturbation`` (the ``--perturb`` text: friction, mass and start-pose spreads) from ``seed``,
+    reached the goal region; ``estimate`` is their share and ``low``, ``high`` its 95% Wilson interval.
+    """
+
+    samples: int
+    successes: int
+    estimate: float
+    low: float
+    high: float
+    perturbation: str
+    seed: int | None = 0
+
+    def to_dict(self) -> dict[str, Any]:
+        return {f"robustness_{k}": getattr(self, k) for k in _ROBUSTNESS_FIELDS}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> RobustnessStats | None:
+        if not all(f"robustness_{k}" in d for k in _ROBUSTNESS_FIELDS):
+            return None
+        return cls(**{k: d[f"robustness_{k}"] for k in _ROBUSTNESS_FIELDS})
+
+
+_ROBUSTNESS_FIELDS = ("samples", "successes", "estimate", "low", "high", "perturbation", "seed")
+_ROBUSTNESS_KEYS = tuple(f"robustness_{k}" for k in _ROBUSTNESS_FIELDS)
+
 _SHORTCUT_KEYS = ("path_length_joint_before", "path_length_hand_before", "object_displacement_before",
                   "shortcut_attempts", "shortcuts_accepted", "shortcut_time")
 
@@ -119,6 +149,7 @@ class PlanStats:
             ``max_sample_attempts`` (the last, invalid, sample was used as the target then).
         planner: entries a planner adds of its own (OMPL's status and version), by name.
         shortcut: what shortcutting did, for a shortcut plan.
+        robustness: its estimated chance of success under perturbation, when asked for.
     """
 
     iterations: int = 0
@@ -131,6 +162,7 @@ class PlanStats:
     sample_failures: int = 0
     planner: dict[str, Any] = field(default_factory=dict)
     shortcut: ShortcutStats | None = None
+    robustness: RobustnessStats | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """Plain values, as plan files hold them (``sample_failures`` only when there were any)."""
@@ -140,6 +172,8 @@ class PlanStats:
         out.update(self.planner)
         if self.shortcut is not None:
             out.update(self.shortcut.to_dict())
+        if self.robustness is not None:
+            out.update(self.robustness.to_dict())
         return out
 
     @classmethod
@@ -151,8 +185,10 @@ class PlanStats:
             shortcut = ShortcutStats(float(d["path_length_joint_before"]), float(d["path_length_hand_before"]),
                                      float(d["object_displacement_before"]), int(d["shortcut_attempts"]),
                                      int(d["shortcuts_accepted"]), float(d["shortcut_time"]))
-        known = set(base) | (set(_SHORTCUT_KEYS) if shortcut else set())
-        return cls(**base, planner={k: v for k, v in d.items() if k not in known}, shortcut=shortcut)
+        robustness = RobustnessStats.from_dict(d)
+        known = set(base) | (set(_SHORTCUT_KEYS) if shortcut else set()) | (set(_ROBUSTNESS_KEYS) if robustness else set())
+        return cls(**base, planner={k: v for k, v in d.items() if k not in known}, shortcut=shortcut,
+                   robustness=robustness)
 
 
 @dataclass(frozen=True)

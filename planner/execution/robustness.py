@@ -1,0 +1,198 @@
+"""How robust is a plan? Replays in the planner's own physics under sampled perturbations.
+
+Koval et al. (IROS 2015) pick the most robust of several candidate plans by simulated rollouts.
+Here a rollout follows the plan's joint trajectory (open-loop, as an execution does) from a perturbed
+start in the planner's quasistatic physics: each object's friction (table and contact alike) and mass
+scaled, its start position moved, by one draw of :func:`~.mujoco.draw_perturbation` — the very draw
+MuJoCo trial ``i`` meets for the same perturbation and seed, so estimates and executions compare
+trial by trial. A rollout succeeds when the goal object ends inside the goal region (its full
+radius, as executions are judged); steps the planner would refuse do not stop it (see
+:func:`rollout_succeeds`).
+
+:func:`estimate_robustness` gives the share of successes with its 95% Wilson interval;
+:func:`most_robust` spends a rollout budget over candidates by *successive rejects* (Audibert &
+Bubeck 2010, the rule Koval et al. use): phase by phase every remaining candidate is replayed a
+little more and the worst is dropped, so the rollouts go where the choice is still open. Needs no
+MuJoCo.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..errors import RearrangementError
+from ..planning.problem import PlanningProblem
+from ..planning.registry import planner_info
+from ..planning.types import PlanResult, RobustnessStats
+from ..scene import ObjectGoal, Scene
+from .mujoco import Perturbation, PerturbationDraw, draw_perturbation
+
+__all__ = ["perturbed_scene", "rollout_succeeds", "estimate_robustness", "most_robust", "perturbation_text",
+           "CandidateChoice", "choose_robust_plan", "with_robustness"]
+
+
+def perturbation_text(p: Perturbation) -> str:
+    """The ``--perturb`` text of ``p`` (``friction=0.2,mass=0.2,pose=0.005``)."""
+    return f"friction={p.friction:g},mass={p.mass:g},pose={p.pose:g}"
+
+
+def perturbed_scene(scene: Scene, draw: PerturbationDraw) -> Scene:
+    """``scene`` with each object's frictions and mass scaled and its start pose moved as ``draw`` says."""
+    objects = tuple(replace(o, friction=o.friction * float(draw.friction[i]),
+                            contact_friction=o.contact_friction * float(draw.friction[i]),
+                            mass=o.mass * float(draw.mass[i]),
+                            pose=tuple(float(v) for v in np.asarray(o.pose, dtype=float) + draw.offset[i]))
+                    for i, o in enumerate(scene.objects))
+    return replace(scene, objects=objects)
+
+
+def _problem_for(plan: PlanResult, scene: Scene) -> PlanningProblem:
+    info = planner_info(plan.algorithm)
+    if not info.replays:
+        raise RearrangementError(f"a {plan.algorithm} plan holds no actions to re-propagate: its robustness "
+                                 "cannot be estimated by replays")
+    return PlanningProblem(scene, plan.settings or info.default_settings(), static_objects=info.static_objects)
+
+
+def rollout_succeeds(plan: PlanResult, draw: PerturbationDraw) -> bool:
+    """Whether the goal object ends inside the goal region (full radius) when the plan's joint trajectory is
+    followed step by step from the start perturbed by ``draw``, in the planner's physics.
+
+    As in an execution, the arm follows its recorded configurations whatever the objects do: a step the
+    planner would refuse (a penetration left behind, an object over the edge) carries on from the poses
+    it computed, and one that cannot move anything (a link pressing from above, a jam) leaves them.
+    """
+    scene = perturbed_scene(plan.scene, draw)
+    problem = _problem_for(plan, scene)
+    step = problem.physics.step
+    poses = problem.to_search(scene.start_poses())
+    q_prev = np.asarray(plan.states[0].q, dtype=float)
+    for state in plan.states[1:]:
+        q = np.asarray(state.q, dtype=float)
+        result = step(q_prev, q, poses)
+        if result.valid:
+            poses = result.poses
+        elif result.attempted is not None:
+            poses = result.attempted
+        q_prev = q
+    goal = scene.goal
+    assert isinstance(goal, ObjectGoal)
+    final = problem.to_scene(poses)
+    gi = scene.object_index(goal.object)
+    return bool(math.hypot(*(final[gi, :2] - np.asarray(goal.position))) <= goal.radius)
+
+
+def _check(plan: PlanResult, samples: int) -> None:
+    if not (isinstance(samples, int) and not isinstance(samples, bool) and samples >= 1):
+        raise RearrangementError(f"--samples: needs a whole number >= 1, got {samples!r}")
+    if not plan.success or not plan.states:
+        raise RearrangementError("the plan does not reach its goal: there is no robustness to estimate")
+    if not isinstance(plan.scene.goal, ObjectGoal):
+        raise RearrangementError("robustness is judged for object goals only (the goal names an object and a region)")
+
+
+def _stats(successes: int, samples: int, perturbation: Perturbation, seed: int | None) -> RobustnessStats:
+    from ..experiments.report.stats import wilson_interval
+
+    lo, hi = wilson_interval(successes, samples)
+    return RobustnessStats(samples, successes, successes / samples, float(lo), float(hi),
+                           perturbation_text(perturbation), seed)
+
+
+def estimate_robustness(plan: PlanResult, samples: int = 20, *, perturbation: Perturbation = Perturbation(0.2, 0.2, 0.005),
+                        seed: int | None = 0, progress: Callable[[int, bool], None] | None = None) -> RobustnessStats:
+    """The plan's estimated chance of success: ``samples`` rollouts, draw ``i`` for rollout ``i``.
+
+    ``progress(i, success)`` after each rollout. Raises :class:`RearrangementError` (one line) for a
+    sample count below 1, an unsolved plan, a plan without actions to replay, or an arm goal.
+    """
+    _check(plan, samples)
+    m = len(plan.scene.objects)
+    successes = 0
+    for i in range(samples):
+        ok = rollout_succeeds(plan, draw_perturbation(perturbation, m, seed, i))
+        successes += ok
+        if progress is not None:
+            progress(i, ok)
+    return _stats(successes, samples, perturbation, seed)
+
+
+@dataclass(frozen=True)
+class CandidateChoice:
+    """What :func:`most_robust` chose: the index of the chosen plan and every candidate's estimate (rollouts spent on it)."""
+
+    chosen: int
+    estimates: tuple[RobustnessStats, ...]
+
+
+def most_robust(plans: Sequence[PlanResult], budget: int, *, perturbation: Perturbation = Perturbation(0.2, 0.2, 0.005),
+                seed: int | None = 0, progress: Callable[[int, int, bool], None] | None = None) -> CandidateChoice:
+    """Choose the most robust of ``plans`` with at most ``budget`` rollouts in all, by successive rejects.
+
+    With K candidates, phase k (1 ≤ k < K) brings every remaining candidate to
+    ``n_k = ceil((budget − K) / (loḡK · (K + 1 − k)))`` rollouts (``loḡK = 1/2 + Σ_{i=2..K} 1/i``) and drops
+    the one with the fewest successes per rollout (ties: the later candidate); the last one standing
+    is chosen. Candidate c's j-th rollout meets draw j, for every c (common random numbers: the
+    candidates are compared on the same worlds). ``progress(candidate, rollout, success)``.
+    """
+    K = len(plans)
+    if K == 0:
+        raise RearrangementError("--candidates: needs at least one solved plan to choose from")
+    for p in plans:
+        _check(p, max(1, budget))
+    if not (isinstance(budget, int) and budget >= K):
+        raise RearrangementError(f"robustness budget: needs at least one rollout per candidate ({K}), got {budget!r}")
+    m = len(plans[0].scene.objects)
+    done = [0] * K
+    wins = [0] * K
+    alive = list(range(K))
+
+    def replay_to(c: int, n: int) -> None:
+        while done[c] < n:
+            ok = rollout_succeeds(plans[c], draw_perturbation(perturbation, m, seed, done[c]))
+            if progress is not None:
+                progress(c, done[c], ok)
+            wins[c] += ok
+            done[c] += 1
+
+    if K == 1:
+        replay_to(0, budget)
+    log_bar = 0.5 + sum(1.0 / i for i in range(2, K + 1))
+    for k in range(1, K):
+        n_k = max(1, math.ceil((budget - K) / (log_bar * (K + 1 - k))))
+        for c in alive:
+            replay_to(c, n_k)
+        worst = min(reversed(alive), key=lambda c: wins[c] / done[c])
+        alive.remove(worst)
+    estimates = tuple(_stats(wins[c], max(1, done[c]), perturbation, seed) if done[c] else
+                      RobustnessStats(0, 0, math.nan, 0.0, 1.0, perturbation_text(perturbation), seed) for c in range(K))
+    return CandidateChoice(alive[0], estimates)
+
+
+def with_robustness(plan: PlanResult, robustness: RobustnessStats, **planner_entries) -> PlanResult:
+    """``plan`` with its statistics carrying ``robustness`` (and any extra planner entries)."""
+    stats = replace(plan.stats, robustness=robustness, planner={**plan.stats.planner, **planner_entries})
+    return replace(plan, stats=stats)
+
+
+def choose_robust_plan(candidates: Sequence[PlanResult], samples: int, *,
+                       perturbation: Perturbation = Perturbation(0.2, 0.2, 0.005), seed: int | None = 0,
+                       progress: Callable[[int, int, bool], None] | None = None) -> PlanResult:
+    """The most robust of the solved ``candidates`` (``samples`` rollouts per candidate on average, by
+    successive rejects), its statistics carrying its estimate and how many candidates there were; the
+    first candidate unchanged when none solved."""
+    solved = [c for c in candidates if c.success]
+    if not solved:
+        return candidates[0]
+    if len(solved) == 1:
+        estimate = estimate_robustness(solved[0], samples, perturbation=perturbation, seed=seed,
+                                       progress=None if progress is None else (lambda i, ok: progress(0, i, ok)))
+        return with_robustness(solved[0], estimate, candidates=len(candidates), candidates_solved=1)
+    choice = most_robust(solved, samples * len(solved), perturbation=perturbation, seed=seed, progress=progress)
+    return with_robustness(solved[choice.chosen], choice.estimates[choice.chosen], candidates=len(candidates),
+                           candidates_solved=len(solved),
+                           candidate_estimates=[None if math.isnan(e.estimate) else e.estimate for e in choice.estimates])
