@@ -1,0 +1,118 @@
+"""Closed-loop execution and the robustness estimate (issue #14): corrections, bounds, failures, the CLI."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco", reason="the optional mujoco extra is not installed")
+
+import planner  # noqa: E402
+from planner import ClosedLoopSettings, RearrangementError, execute_closed_loop  # noqa: E402
+from planner.execution.mujoco import Perturbation, execute_plan  # noqa: E402
+from planner.execution.robustness import estimate_robustness, most_robust  # noqa: E402
+
+DATA = Path(__file__).parent / "data"
+DRIFT = Perturbation(friction=0.2, mass=0.2, pose=0.02)   # 2 cm start offsets: the plan's prediction is off at once
+GENEROUS = ClosedLoopSettings(replan_budget=300.0, planning_budget=600.0)  # replans end on their iteration budget
+
+
+@pytest.fixture(scope="module")
+def one_push() -> planner.PlanResult:
+    scene = planner.load_scene(DATA / "first_push.yaml")
+    plan = planner.plan(scene, time_budget=300, max_iterations=300, seed=0)
+    assert plan.success
+    return plan
+
+
+def test_a_perturbed_trial_is_repaired_and_replanned_and_reaches_the_goal(one_push):
+    closed = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=2, loop=GENEROUS)
+    opened = execute_plan(one_push, perturbation=DRIFT, seed=0, trial=2)
+    assert closed.perturbation == opened.perturbation                 # the same world as the open-loop trial
+    kinds = [e["kind"] for e in closed.events]
+    assert "repair" in kinds and "replan" in kinds, kinds
+    assert closed.repairs == kinds.count("repair") and closed.replans == kinds.count("replan")
+    assert all(e["drift"] > GENEROUS.threshold or e["turn"] > GENEROUS.heading_threshold for e in closed.events)
+    assert closed.success and closed.goal_distance == 0.0 and not closed.failure
+    assert closed.planning_time > 0.0
+    assert len(closed.executed) == 1 + closed.repairs + closed.replans   # every reference followed is kept
+    times = [t for t, _ in closed.executed]
+    assert times == sorted(times) and times[0] == 0.0
+    again = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=2, loop=GENEROUS)
+    assert np.array_equal(again.final_poses, closed.final_poses)       # iteration-bounded replans: reproducible
+    report = json.loads(json.dumps(closed.to_dict()))
+    assert report["closed_loop"] and report["replans"] == closed.replans and report["events"][0]["kind"] == kinds[0]
+
+
+def test_a_replan_that_finds_nothing_ends_the_trial_as_a_failure_with_its_reason(one_push):
+    hopeless = replace(GENEROUS, replan_iterations=1)
+    r = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=0, loop=hopeless)
+    assert not r.success and r.failure.startswith("replan 1 found no plan"), r.failure
+    assert r.events[-1]["kind"] == "failed" and r.replans == 1
+
+
+def test_past_the_replan_bound_the_trial_goes_on_open_loop(one_push):
+    r = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=2, loop=replace(GENEROUS, max_replans=1))
+    kinds = [e["kind"] for e in r.events]
+    assert r.replans == 1 and kinds[-1] == "limit", kinds
+    assert "replan limit (1)" in r.events[-1]["detail"] and not r.failure
+
+
+@pytest.mark.parametrize("field, value, flag", [("threshold", 0.0, "--threshold"), ("period", -1.0, "--period"),
+                                                ("planning_budget", float("nan"), "--planning-budget"),
+                                                ("max_replans", 0, "--max-replans")])
+def test_bounds_that_are_not_positive_are_refused_in_one_line(field, value, flag, one_push, run_cli, tmp_path):
+    with pytest.raises(RearrangementError, match=f"^{flag}: needs a"):
+        execute_closed_loop(one_push, loop=replace(ClosedLoopSettings(), **{field: value}))
+    path = planner.save_plan(one_push, tmp_path / "p.json")
+    r = run_cli("execute", path, "--closed-loop", flag, str(value), "--out", tmp_path / "r.json")
+    assert r.returncode == 2 and r.stderr.strip().startswith(f"error: {flag}: needs a") and len(r.stderr.splitlines()) == 1
+    assert not (tmp_path / "r.json").exists()
+
+
+def test_the_execute_command_runs_closed_loop_and_reports_the_corrections(one_push, run_cli, tmp_path):
+    path = planner.save_plan(one_push, tmp_path / "p.json")
+    r = run_cli("execute", path, "--closed-loop", "--perturb", "friction=0.2,mass=0.2,pose=0.02", "--replan-budget",
+                "300", "--planning-budget", "600", "--trials", "1", "--seed", "0", "--out", tmp_path / "r.json")
+    assert r.returncode == 0, r.stderr
+    assert "replans" in r.stdout and "1 of 1 trials reached the goal closed-loop" in r.stdout
+    report = json.loads((tmp_path / "r.json").read_text())
+    assert report["closed_loop"]["threshold"] == 0.01 and report["trials"][0]["closed_loop"]
+
+
+# ---------------------------------------------------------------------- robustness
+def test_an_unperturbed_replay_succeeds_and_estimates_follow_their_seed(one_push):
+    nominal = estimate_robustness(one_push, 3, perturbation=Perturbation())
+    assert (nominal.successes, nominal.samples, nominal.estimate) == (3, 3, 1.0)
+    a = estimate_robustness(one_push, 6, perturbation=Perturbation(0.2, 0.2, 0.03), seed=1)
+    b = estimate_robustness(one_push, 6, perturbation=Perturbation(0.2, 0.2, 0.03), seed=1)
+    assert a == b and 0.0 <= a.low <= a.estimate <= a.high <= 1.0
+
+
+def test_successive_rejects_choose_the_plan_that_reaches_the_goal(one_push):
+    # A "plan" cut off halfway (it stops before its push is done) never reaches the goal region.
+    cut = replace(one_push, states=one_push.states[: len(one_push.states) // 3], actions=[])
+    for order in ([cut, one_push], [one_push, cut]):
+        choice = most_robust(order, 8, perturbation=Perturbation(0.2, 0.2, 0.005), seed=0)
+        assert order[choice.chosen] is one_push
+        assert choice.estimates[choice.chosen].estimate > choice.estimates[1 - choice.chosen].estimate
+
+
+def test_plan_with_robustness_records_it_in_the_plan_file(run_cli, tmp_path):
+    out = tmp_path / "p.json"
+    r = run_cli("plan", DATA / "first_push.yaml", "--workers", "1", "--budget", "60", "--robustness", "3",
+                "--candidates", "2", "--out", out)
+    assert r.returncode == 0, r.stderr
+    assert "robustness:" in r.stdout and "candidate 2 (seed 1)" in r.stdout
+    loaded = planner.load_plan(out)
+    rb = loaded.stats.robustness
+    assert rb is not None and rb.samples >= 1 and rb.perturbation == "friction=0.2,mass=0.2,pose=0.005"
+    assert loaded.stats.planner["candidates"] == 2
+    r = run_cli("robustness", out, "--samples", "2")
+    assert r.returncode == 0 and "perturbed replays reached the goal" in r.stdout
+    r = run_cli("plan", DATA / "first_push.yaml", "--candidates", "2", "--out", tmp_path / "q.json")
+    assert r.returncode == 2 and "needs --robustness" in r.stderr and not (tmp_path / "q.json").exists()
