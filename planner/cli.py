@@ -410,15 +410,15 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--closed-loop", action="store_true",
                    help="watch the objects every --period s of plan time; when one drifts past --threshold, "
                         "re-propagate the remaining actions (repair) or replan from what MuJoCo shows")
-    x.add_argument("--threshold", type=float, default=0.01, metavar="M",
-                   help="closed loop: object drift that triggers a correction (default 0.01 m)")
+    x.add_argument("--threshold", type=float, default=0.02, metavar="M",
+                   help="closed loop: object drift that triggers a correction (default 0.02 m)")
     x.add_argument("--period", type=float, default=0.25, metavar="SECONDS",
                    help="closed loop: plan time between two looks (default 0.25 s)")
-    x.add_argument("--max-replans", type=int, default=3, help="closed loop: new plans per trial at most (default 3)")
-    x.add_argument("--planning-budget", type=float, default=60.0, metavar="SECONDS",
-                   help="closed loop: seconds of repairs and replans per trial in all (default 60)")
-    x.add_argument("--replan-budget", type=float, default=15.0, metavar="SECONDS",
-                   help="closed loop: time cap of one replan (default 15 s; each also stops at 3000 iterations)")
+    x.add_argument("--max-replans", type=int, default=5, help="closed loop: new plans per trial at most (default 5)")
+    x.add_argument("--planning-budget", type=float, default=120.0, metavar="SECONDS",
+                   help="closed loop: seconds of repairs and replans per trial in all (default 120)")
+    x.add_argument("--replan-budget", type=float, default=30.0, metavar="SECONDS",
+                   help="closed loop: time cap of one replan (default 30 s; each also stops at 3000 iterations)")
     x.set_defaults(run=_cmd_execute)
 
     w = sub.add_parser("workbench", help="the browser workbench: edit scenes, plan, scrub and shortcut plans",

@@ -18,7 +18,8 @@ from planner.execution.robustness import estimate_robustness, most_robust  # noq
 
 DATA = Path(__file__).parent / "data"
 DRIFT = Perturbation(friction=0.2, mass=0.2, pose=0.02)   # 2 cm start offsets: the plan's prediction is off at once
-GENEROUS = ClosedLoopSettings(replan_budget=300.0, planning_budget=600.0)  # replans end on their iteration budget
+# 1 cm: every trial below corrects itself; replans end on their iteration budget, not the clock
+GENEROUS = ClosedLoopSettings(threshold=0.01, max_replans=3, replan_budget=300.0, planning_budget=600.0)
 
 
 @pytest.fixture(scope="module")
@@ -76,7 +77,8 @@ def test_bounds_that_are_not_positive_are_refused_in_one_line(field, value, flag
 
 def test_the_execute_command_runs_closed_loop_and_reports_the_corrections(one_push, run_cli, tmp_path):
     path = planner.save_plan(one_push, tmp_path / "p.json")
-    r = run_cli("execute", path, "--closed-loop", "--perturb", "friction=0.2,mass=0.2,pose=0.02", "--replan-budget",
+    r = run_cli("execute", path, "--closed-loop", "--perturb", "friction=0.2,mass=0.2,pose=0.02", "--threshold", "0.01",
+                "--max-replans", "3", "--replan-budget",
                 "300", "--planning-budget", "600", "--trials", "1", "--seed", "0", "--out", tmp_path / "r.json")
     assert r.returncode == 0, r.stderr
     assert "replans" in r.stdout and "1 of 1 trials reached the goal closed-loop" in r.stdout

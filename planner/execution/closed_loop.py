@@ -6,6 +6,8 @@ draws as open-loop execution) and, every ``period`` seconds of plan time, compar
 observed poses with the plan's prediction for that moment. When an object has drifted by more
 than ``threshold`` (m) or ``heading_threshold`` (rad):
 
+At the end of the plan (its last state), a goal object outside the goal region is a drift too.
+
 1. **repair**: the rest of the plan's actions are re-propagated in the planner's own physics from
    the observed state (the arm at its reference configuration, which the stiff servos hold to
    about 1e-3 rad, the objects where MuJoCo has them). If they still bring the goal object into the
@@ -64,17 +66,17 @@ FALLEN = 0.05
 class ClosedLoopSettings:
     """When and how a closed-loop execution corrects itself (see the module docstring)."""
 
-    threshold: float = 0.01
+    threshold: float = 0.02
     """m: an object this far from its predicted position triggers a correction."""
     heading_threshold: float = 0.2
     """rad: an object turned this far from its predicted heading triggers one too."""
     period: float = 0.25
     """s of plan time between two looks at the objects."""
-    max_replans: int = 3
+    max_replans: int = 5
     """new plans per trial at most."""
-    planning_budget: float = 60.0
+    planning_budget: float = 120.0
     """s (wall clock) of repairs and replans per trial in all."""
-    replan_budget: float = 15.0
+    replan_budget: float = 30.0
     """s: the time cap of one replan."""
     replan_iterations: int = 3000
     """the iteration budget of one replan (the same seed gives the same replan on any machine)."""
@@ -174,10 +176,13 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
                 progress(min(1.0, sim.t / max(ref.end + settings.settle, 1e-9)))
         if not correcting or look >= len(ref.T) or sim.t - ref.base < ref.T[look] - 1e-9:
             continue
-        j, look = look, look + stride
+        j = look
+        last = len(ref.T) - 1
+        look = last if j < last < j + stride else j + stride   # the reference's last state is always looked at
         observed = sim.poses()
         drift, turn, worst = _drift(observed, np.asarray(ref.plan.states[j].poses, dtype=float))
-        if drift <= loop.threshold and turn <= loop.heading_threshold:
+        short = j == last and not _in_goal(scene, observed)     # the plan is done, the goal object is not there
+        if drift <= loop.threshold and turn <= loop.heading_threshold and not short:
             continue
         event = {"t": sim.t, "drift": drift, "turn": turn, "object": scene.objects[worst].name}
         fallen = np.nonzero(sim.heights() < scene.table.height - FALLEN)[0]
@@ -257,6 +262,13 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
                        paths=np.transpose(np.array(paths), (1, 0, 2)) if paths else None, closed_loop=True,
                        repairs=repairs, replans=replans, planning_time=spent, events=events, failure=failure,
                        executed=executed)
+
+
+def _in_goal(scene, poses: np.ndarray) -> bool:
+    """Whether the goal object is inside the goal region (its full radius) at ``poses`` (M, 3)."""
+    goal = scene.goal
+    p = poses[scene.object_index(goal.object), :2]
+    return bool(math.hypot(p[0] - goal.position[0], p[1] - goal.position[1]) <= goal.radius)
 
 
 def _start_configuration(problem: PlanningProblem, reference: np.ndarray, measured: np.ndarray,
