@@ -13,6 +13,7 @@ import math
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 from conftest import WORKBENCH_PLAN_TIMEOUT as PLAN_TIMEOUT
 from conftest import WORKBENCH_UI_TIMEOUT as UI_TIMEOUT
@@ -276,7 +277,7 @@ def test_execute_in_mujoco_shows_the_verdict_and_the_executed_paths(app, client)
 
     def verdict() -> str:
         try:
-            return client.markdown(client.markdown_uuid(lambda s: s.startswith("MuJoCo:")))
+            return client.markdown(client.markdown_uuid(lambda s: s.startswith("MuJoCo (open-loop):")))
         except LookupError:
             return ""
 
@@ -284,6 +285,41 @@ def test_execute_in_mujoco_shows_the_verdict_and_the_executed_paths(app, client)
     assert "the goal" in text and "tracking error" in text
     assert app.events[-1][0] == "execute:done"
     client.wait_for(lambda: client.node("/paths_executed/target") is not None, UI_TIMEOUT, "the executed path drawn")
+
+
+def test_execute_closed_loop_reports_its_corrections_and_marks_them_on_the_timeline(app, client):
+    pytest.importorskip("mujoco")
+    import planner
+    from planner.execution.mujoco import Perturbation
+
+    from workbench.worker import Report
+
+    _solve(app, client)
+    client.set_value("Closed loop (repair or replan on drift)", True)
+    client.set_value("Perturb (friction, mass ±20%, poses ±5 mm)", True)
+    client.click("Execute in MuJoCo")
+
+    def verdict() -> str:
+        try:
+            return client.markdown(client.markdown_uuid(lambda s: s.startswith("MuJoCo (closed-loop):")))
+        except LookupError:
+            return ""
+
+    text = client.wait_for(verdict, PLAN_TIMEOUT, "the closed-loop verdict")
+    assert "Closed loop:" in text and "repairs" in text and "replans" in text
+    client.wait_for(lambda: client.node("/paths_executed/target") is not None, UI_TIMEOUT, "the executed path drawn")
+    # A run that had to correct itself (2 cm start offsets, 1 cm threshold) puts its corrections on the timeline.
+    plan = app.state.plan
+    run = planner.execute_closed_loop(plan, perturbation=Perturbation(0.2, 0.2, 0.02), seed=0, trial=2,
+                                      loop=planner.ClosedLoopSettings(threshold=0.01, replan_budget=300.0,
+                                                                      planning_budget=600.0))
+    assert run.repairs + run.replans > 0
+    with app.lock:
+        app.player._on_execute_message(plan, Report.DONE, run)
+    labels = [s["label"] for s in app.player.timeline.series]
+    assert "▲ repair" in labels and "◆ replan" in labels
+    marks = app.player.timeline.data[labels.index("▲ repair" if run.repairs else "◆ replan")]
+    assert np.isfinite(np.asarray(marks, dtype=float)).sum() >= 1
 
 
 @contextlib.contextmanager

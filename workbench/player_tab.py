@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from planner import PlanResult, RearrangementError, ShortcutProgress, planner_info
+from planner import ExecutionSettings, PlanResult, RearrangementError, ShortcutProgress, planner_info
 
 from .editor import EditError
 from .playback import Playback
@@ -59,11 +59,16 @@ class PlayerTab:
                                       scales={"x": {"time": False}, "y": {"range": [0, 1]}},
                                       axes=({"label": "time (s)"}, {"label": "link"}))
         self._timeline_key: tuple | None = None
+        self._marks: list[tuple[float, str]] = []  # a closed-loop run's corrections: (run time s, "repair" | "replan")
+        self._mode = "open-loop"
         self.stats = gui.add_markdown(NO_PLAN)
         with gui.add_folder("Execute in MuJoCo"):
             self.execute_perturb = gui.add_checkbox("Perturb (friction, mass ±20%, poses ±5 mm)", False)
+            self.execute_closed = gui.add_checkbox("Closed loop (repair or replan on drift)", False,
+                                                   hint="watch the objects; when one drifts 2 cm from the plan, "
+                                                        "re-propagate the rest of the plan or replan from there")
             self.execute_button = gui.add_button("Execute in MuJoCo", disabled=True,
-                                                 hint="follow the plan open-loop under full dynamics (mujoco extra)")
+                                                 hint="follow the plan under full dynamics (mujoco extra)")
             ui.on_click(self.execute_button, lambda client: self.execute())
             self.execute_status = gui.add_markdown("")
         with gui.add_folder("Shortcutting"):
@@ -125,6 +130,7 @@ class PlayerTab:
         app.files.set_plan_available(True)
         app.plan_tab.keep_tree_for(st.history)
         app.view.clear_paths("/paths_executed")
+        self._marks = []
         self._draw_plan_paths()
         self._write_stats()
         app.scene_tab.place_gizmos()
@@ -196,6 +202,17 @@ class PlayerTab:
         colors = {o.name: o.color for o in pb.plan.scene.objects}
         data, series = pb.timeline(t, colors)
         rows = pb.timeline_rows()
+        if self._marks:  # a closed-loop run's corrections, above the rows
+            data, series = list(data), list(series)
+            for kind, symbol, colour in (("repair", "▲", "#2ca02c"), ("replan", "◆", "#d62728")):
+                y = np.full(len(pb.times), np.nan)
+                for when, k in self._marks:
+                    if k == kind:
+                        y[min(len(pb.times) - 1, int(np.searchsorted(pb.times, when)))] = len(rows) + 0.5
+                data.append(y)
+                series.append({"label": f"{symbol} {kind}", "stroke": colour, "width": 0,
+                               "points": {"show": True, "size": 9, "fill": colour}})
+            data = tuple(data)
         title = "Contacts per link: " + ", ".join(f"{i + 1} {n}" for i, n in enumerate(rows)) if rows else "No contacts"
         key = (title, tuple(x["label"] for x in series))
         if self._timeline_key != key:
@@ -350,24 +367,35 @@ class PlayerTab:
                             "(pip install 'whole-arm-rearrangement[mujoco]')")
         plan = app.state.plan
         assert plan is not None
+        closed = bool(self.execute_closed.value)
         payload = {"plan": replace(plan, tree=None), "seed": int(app.plan_tab.seed.value),
-                   "perturb": PERTURBATION if self.execute_perturb.value else None}
+                   "perturb": PERTURBATION if self.execute_perturb.value else None, "closed_loop": closed}
         app.start_job(JobKind.EXECUTE, payload, lambda report, value: self._on_execute_message(plan, report, value))
-        self.execute_status.content = "Executing open-loop in MuJoCo…"
+        self._mode = "closed-loop" if closed else "open-loop"
+        self.execute_status.content = f"Executing {self._mode} in MuJoCo…"
 
     def _on_execute_message(self, plan: PlanResult, report: Report, value: Any) -> None:
         if report is Report.PROGRESS:
-            self.execute_status.content = f"Executing open-loop in MuJoCo… {100 * value:.0f}%"
+            self.execute_status.content = f"Executing {self._mode} in MuJoCo… {100 * value:.0f}%"
             return
         if report is Report.DONE:
             r = value
             goal = plan.scene.goal.object  # type: ignore[union-attr]
             verdict = "**reached the goal**" if r.success else f"**missed the goal** by {100 * r.goal_distance:.1f} cm"
-            self.execute_status.content = (f"MuJoCo: {verdict}; {goal} ended {100 * r.object_errors[goal][0]:.1f} cm from "
-                                           f"the plan; arm tracking error {r.max_tracking_error:.3f} rad. Executed paths: "
-                                           f"dark lines beside the planned ones.")
+            loop = ""
+            if r.closed_loop:
+                loop = (f" Closed loop: {r.repairs} repairs, {r.replans} replans, {r.planning_time:.1f} s of planning"
+                        + (f"; gave up: {r.failure}" if r.failure else "") + " (marked on the timeline: ▲ repair, ◆ replan).")
+            self.execute_status.content = (f"MuJoCo ({self._mode}): {verdict}; {goal} ended {100 * r.object_errors[goal][0]:.1f} cm "
+                                           f"from the plan; arm tracking error {r.max_tracking_error:.3f} rad. Executed "
+                                           f"paths: dark lines beside the planned ones.{loop}")
             if self.app.state.plan is plan and self.app.state.in_player:
-                self.app.view.draw_paths(r.paths, "/paths_executed", rgb=(40, 40, 40))
+                if r.paths is not None:
+                    self.app.view.draw_paths(r.paths, "/paths_executed", rgb=(40, 40, 40))
+                slowdown = ExecutionSettings().slowdown
+                self._marks = [(e["t"] / slowdown, e["kind"]) for e in r.events if e["kind"] in ("repair", "replan")]
+                self._timeline_key = None
+                self._update_timeline(self.app.state.time)
         elif report is Report.REFUSED:
             self.execute_status.content = f"Not executed: {value}"
         else:

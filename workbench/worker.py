@@ -104,7 +104,8 @@ def run_shortcut(payload: dict, emit: Emit, cancel) -> planner.PlanResult:
 
 
 def run_execute(payload: dict, emit: Emit, cancel) -> Any:
-    """Execute ``payload['plan']`` once open-loop in MuJoCo (:func:`planner.execute_plan`); report the fraction done."""
+    """Execute ``payload['plan']`` once in MuJoCo, open-loop (:func:`planner.execute_plan`) or with ``closed_loop``
+    (:func:`planner.execute_closed_loop`); report the fraction done."""
     reported = [0.0]
 
     def progress(fraction: float) -> None:
@@ -114,8 +115,13 @@ def run_execute(payload: dict, emit: Emit, cancel) -> Any:
         if cancel.is_set():
             raise RearrangementError("cancelled")
 
-    return planner.execute_plan(payload["plan"], perturbation=planner.parse_perturbation(payload.get("perturb")),
-                                seed=payload.get("seed", 0), progress=progress)
+    perturbation = planner.parse_perturbation(payload.get("perturb"))
+    if payload.get("closed_loop"):
+        result = planner.execute_closed_loop(payload["plan"], perturbation=perturbation, seed=payload.get("seed", 0),
+                                             progress=progress)
+        return replace(result, executed=None)  # the references followed stay here: the paths and events tell
+    return planner.execute_plan(payload["plan"], perturbation=perturbation, seed=payload.get("seed", 0),
+                                progress=progress)
 
 
 TASKS: dict[JobKind, Callable[[dict, Emit, Any], Any]] = {
