@@ -322,6 +322,19 @@ def test_execute_closed_loop_reports_its_corrections_and_marks_them_on_the_timel
     assert np.isfinite(np.asarray(marks, dtype=float)).sum() >= 1
 
 
+def test_a_plan_with_a_robustness_estimate_shows_it_in_the_plan_table(app, client):
+    import planner
+    from planner.execution.robustness import with_robustness
+
+    _solve(app, client)
+    plan = app.state.plan
+    estimate = planner.estimate_robustness(plan, 2)
+    app.open_plan(with_robustness(plan, estimate))
+    assert app.wait_idle(UI_TIMEOUT)
+    text = app.player.stats.content
+    assert f"| robustness | {estimate.estimate:.0%} [95% " in text and "of 2 perturbed replays" in text
+
+
 @contextlib.contextmanager
 def _served_with_the_registry_as_it_is(tmp_path: Path):
     """A workbench started now (its planner list read from the registry as it is), and a client of it."""

@@ -279,6 +279,10 @@ class PlayerTab:
                 ("object displacement", f"{s['object_displacement']:.3f} m"),
                 ("segments", f"{s['transit_segments']} transit · {s['transfer_segments']} transfer"),
                 ("links that push", ", ".join(s["contact_links"]) or "none")]
+        rb = pb.plan.stats.robustness
+        if rb is not None:  # estimated when it was planned (rearrange plan --robustness N)
+            rows.append(("robustness", f"{rb.estimate:.0%} [95% {rb.low:.0%}–{rb.high:.0%}] of {rb.samples} perturbed "
+                                       f"replays ({rb.perturbation})"))
         text = "| plan | |\n|---|---|\n" + "\n".join(f"| {k} | {v} |" for k, v in rows)
         if len(st.history) >= 2:
             before = self._playback_of(st.history[-2]).summary
