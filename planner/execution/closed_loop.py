@@ -41,7 +41,7 @@ from ..planning.propagation import Action
 from ..planning.registry import DEFAULT_PLANNER, planner_info
 from ..planning.replay import rollout
 from ..planning.types import PlanResult, PlanState
-from ..util import wrap_angle
+from ..util import StrEnum, wrap_angle
 from .mujoco import (
     ExecutionSettings,
     Perturbation,
@@ -53,7 +53,22 @@ from .mujoco import (
     judge,
 )
 
-__all__ = ["ClosedLoopSettings", "execute_closed_loop", "remaining_actions", "MAX_SKIPS"]
+__all__ = ["ClosedLoopSettings", "Correction", "execute_closed_loop", "remaining_actions", "MAX_SKIPS"]
+
+
+class Correction(StrEnum):
+    """What a closed-loop trial did at a look that found drift (an event's ``kind``)."""
+
+    REPAIR = "repair"
+    """the remaining actions, re-propagated from the observed state, still reach the goal: go on"""
+    REPLAN = "replan"
+    """a new plan from the observed state, followed from there"""
+    SKIPPED = "skipped"
+    """no correction can start from the observed state: looked at again one period later"""
+    LIMIT = "limit"
+    """a bound is reached: open-loop from here"""
+    FAILED = "failed"
+    """the trial ends as a failure (a replan found nothing, an object fell off the table)"""
 
 MAX_SKIPS = 8
 """Observed states in a row that no correction can start from, before the trial goes on open-loop."""
@@ -188,18 +203,18 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
         fallen = np.nonzero(sim.heights() < scene.table.height - FALLEN)[0]
         if len(fallen):
             failure = f"object {scene.objects[int(fallen[0])].name!r} fell off the table"
-            events.append({**event, "kind": "failed", "detail": failure})
+            events.append({**event, "kind": Correction.FAILED, "detail": failure})
             break
         started = time.perf_counter()
         q = _start_configuration(problem, ref.Q[j], sim.q(), observed)
         if q is None:
             spent += time.perf_counter() - started
             skips += 1
-            events.append({**event, "kind": "skipped", "detail": "the observed state cannot be started from: "
+            events.append({**event, "kind": Correction.SKIPPED, "detail": "the observed state cannot be started from: "
                            + problem.world.violations(ref.Q[j], problem.to_search(observed))[0].describe(
                                problem.world.settings.penetration_tolerance)})
             if skips >= MAX_SKIPS:
-                events.append({**event, "kind": "limit", "detail": f"{MAX_SKIPS} observed states in a row could not be "
+                events.append({**event, "kind": Correction.LIMIT, "detail": f"{MAX_SKIPS} observed states in a row could not be "
                                                                   "started from: open-loop from here"})
                 correcting = False
             continue
@@ -215,7 +230,7 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
         if repaired is not None:
             spent += time.perf_counter() - started
             repairs += 1
-            events.append({**event, "kind": "repair", "detail": f"the remaining {len(spans)} actions still reach the goal"})
+            events.append({**event, "kind": Correction.REPAIR, "detail": f"the remaining {len(spans)} actions still reach the goal"})
             ref = _Reference(repaired, sim.t, settings.slowdown)
             executed.append((sim.t, repaired))
             look = stride
@@ -224,7 +239,7 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
             spent += time.perf_counter() - started
             why = (f"the replan limit ({loop.max_replans})" if replans >= loop.max_replans
                    else f"the planning budget ({loop.planning_budget:g} s)")
-            events.append({**event, "kind": "limit", "detail": f"{why} is reached: open-loop from here"})
+            events.append({**event, "kind": Correction.LIMIT, "detail": f"{why} is reached: open-loop from here"})
             correcting = False
             continue
         observed_scene = replace(scene.with_object_poses(observed), robot=replace(scene.robot, start=tuple(map(float, q))))
@@ -234,7 +249,7 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
             result = _replan(observed_scene, loop, replan_settings, budget, replan_seed)
         except InvalidStateError as exc:
             spent += time.perf_counter() - started
-            events.append({**event, "kind": "skipped", "detail": f"the observed state cannot be planned from: "
+            events.append({**event, "kind": Correction.SKIPPED, "detail": f"the observed state cannot be planned from: "
                                                                 f"{str(exc).rsplit(': ', 1)[-1]}"})
             skips += 1
             if skips >= MAX_SKIPS:
@@ -244,9 +259,9 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
         replans += 1
         if not result.success:
             failure = f"replan {replans} found no plan ({result.why()}, {result.plan_time:.1f} s)"
-            events.append({**event, "kind": "failed", "detail": failure})
+            events.append({**event, "kind": Correction.FAILED, "detail": failure})
             break
-        events.append({**event, "kind": "replan", "detail": f"a new plan of {len(result.states)} steps in "
+        events.append({**event, "kind": Correction.REPLAN, "detail": f"a new plan of {len(result.states)} steps in "
                                                           f"{result.plan_time:.1f} s"})
         ref = _Reference(result, sim.t, settings.slowdown)
         executed.append((sim.t, result))

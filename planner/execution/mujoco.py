@@ -146,7 +146,7 @@ class TrialResult:
     repairs: int = 0                          # closed loop: drifts whose re-propagated actions still reached the goal
     replans: int = 0                          # closed loop: new plans made from an observed state
     planning_time: float = 0.0                # closed loop: wall-clock seconds spent re-propagating and replanning
-    events: list = field(default_factory=list)  # closed loop: {"t", "kind", "drift", "detail"} in order (t: s of the run)
+    events: list = field(default_factory=list)  # closed loop: {"t", "kind" (a Correction), "drift", "turn", "object", "detail"}, in order (t: s of the run)
     failure: str = ""                         # why a closed-loop trial gave up early ("" if it did not)
     executed: list | None = None              # closed loop: the references followed, [(t_start s, PlanResult)], in order
 
