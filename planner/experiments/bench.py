@@ -358,10 +358,25 @@ class _LocalPool:
 
     def start(self) -> None:
         import multiprocessing as mp
+        import signal
+        import threading
 
-        # Each worker exits by itself if this process dies without closing the pool (SIGKILL, a crash).
-        self._pool = mp.get_context("spawn").Pool(self.parallel, initializer=exit_with_parent,
-                                                   initargs=(0.2, os.getpid()))
+        # A Ctrl-C or SIGTERM while the pool is being built would leave half-started workers that no one
+        # owns (and has been seen to hang the exit): hold it until the pool exists, then deliver it, so that
+        # close(interrupted=True) ends every worker. Spawned workers do not inherit Python's handlers.
+        held: list[int] = []
+        main = threading.current_thread() is threading.main_thread()
+        previous = {s: signal.signal(s, lambda signum, frame: held.append(signum))
+                    for s in (signal.SIGINT, signal.SIGTERM)} if main else {}
+        try:
+            # Each worker exits by itself if this process dies without closing the pool (SIGKILL, a crash).
+            self._pool = mp.get_context("spawn").Pool(self.parallel, initializer=exit_with_parent,
+                                                       initargs=(0.2, os.getpid()))
+        finally:
+            for s, handler in previous.items():
+                signal.signal(s, handler)
+        if held:  # delivered now, to the handler it was meant for (the CLI's: KeyboardInterrupt)
+            signal.raise_signal(held[0])
 
     def submit(self, fn: Callable, arg: Any) -> Any:
         return self._pool.apply_async(fn, (arg,))
