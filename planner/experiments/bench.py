@@ -345,62 +345,107 @@ class _ProgressBar:
         self.stream.flush()
 
 
-class _LocalPool:
-    """Trials in spawned processes on this machine; ``close(interrupted=True)`` kills the running ones.
+def _local_worker(connection: Any, parent: int) -> None:
+    """A local worker's loop: run each ``(fn, arg)`` it is sent and send back ``("ok", result)`` or ``("error", text)``."""
+    import traceback
 
-    The processes start in :meth:`start`, after the results folder holds its ``config.json``: a run
-    stopped at any moment after its workers exist leaves a folder that says what it was.
+    exit_with_parent(0.2, parent)
+    while True:
+        try:
+            job = connection.recv()
+        except (EOFError, OSError):
+            return
+        if job is None:
+            return
+        fn, arg = job
+        try:
+            connection.send(("ok", fn(arg)))
+        except BaseException:  # noqa: BLE001 - reported to the runner
+            connection.send(("error", traceback.format_exc(limit=6)))
+
+
+class _LocalPool:
+    """Trials in spawned worker processes on this machine; ``close(interrupted=True)`` kills them.
+
+    Each worker has a pipe of its own to the runner and nothing shared with the others, so a worker
+    can be killed at any moment without leaving a lock held (``multiprocessing.Pool.terminate()``
+    waits for its shared task queue's lock, which an idle worker holds while it waits for work: a
+    Ctrl-C while a worker was idle hung the run). The processes start in :meth:`start`, after the
+    results folder holds its ``config.json``: a run stopped at any moment after its workers exist
+    leaves a folder that says what it was. Each worker also exits by itself if the runner dies
+    without closing it (SIGKILL, a crash).
     """
 
     def __init__(self, workers: int | None) -> None:
         self.parallel = workers or os.cpu_count() or 1
-        self._pool: Any = None
+        self._workers: list[tuple[Any, Any]] = []   # (process, connection)
+        self._idle: list[int] = []
+        self._busy: dict[int, int] = {}             # handle -> worker index
+        self._next = 0
 
     def start(self) -> None:
         import multiprocessing as mp
-        import signal
-        import threading
 
-        # A Ctrl-C or SIGTERM while the pool is being built would leave half-started workers that no one
-        # owns (and has been seen to hang the exit): hold it until the pool exists, then deliver it, so that
-        # close(interrupted=True) ends every worker. Spawned workers do not inherit Python's handlers.
-        held: list[int] = []
-        main = threading.current_thread() is threading.main_thread()
-        previous = {s: signal.signal(s, lambda signum, frame: held.append(signum))
-                    for s in (signal.SIGINT, signal.SIGTERM)} if main else {}
-        try:
-            # Each worker exits by itself if this process dies without closing the pool (SIGKILL, a crash).
-            self._pool = mp.get_context("spawn").Pool(self.parallel, initializer=exit_with_parent,
-                                                       initargs=(0.2, os.getpid()))
-        finally:
-            for s, handler in previous.items():
-                signal.signal(s, handler)
-        if held:  # delivered now, to the handler it was meant for (the CLI's: KeyboardInterrupt)
-            signal.raise_signal(held[0])
+        ctx = mp.get_context("spawn")
+        for _ in range(self.parallel):
+            mine, theirs = ctx.Pipe(duplex=True)
+            proc = ctx.Process(target=_local_worker, args=(theirs, os.getpid()), daemon=True)
+            self._workers.append((proc, mine))
+            proc.start()
+            theirs.close()
+            self._idle.append(len(self._workers) - 1)
 
     def submit(self, fn: Callable, arg: Any) -> Any:
-        return self._pool.apply_async(fn, (arg,))
+        w = self._idle.pop(0)
+        self._workers[w][1].send((fn, arg))
+        handle = self._next
+        self._next += 1
+        self._busy[handle] = w
+        return handle
 
     def wait_one(self, pending: Iterable[Any]) -> list[Any]:
-        pending = list(pending)
-        while True:
-            done = [r for r in pending if r.ready()]
-            if done:
-                return done
-            time.sleep(0.05)
+        from multiprocessing.connection import wait
 
-    @staticmethod
-    def result(handle: Any) -> dict:
-        return handle.get()
+        owner: dict[Any, Any] = {}  # a busy worker's pipe and process sentinel -> its handle
+        for h in pending:
+            proc, conn = self._workers[self._busy[h]]
+            owner[conn] = owner[proc.sentinel] = h
+        while True:
+            ready = wait(list(owner), timeout=0.5)
+            if ready:
+                return list(dict.fromkeys(owner[r] for r in ready))
+
+    def result(self, handle: Any) -> dict:
+        w = self._busy.pop(handle)
+        proc, conn = self._workers[w]
+        try:
+            kind, value = conn.recv()
+        except (EOFError, OSError):
+            raise RearrangementError(f"a benchmark worker ended without a result (exit code {proc.exitcode})") from None
+        self._idle.append(w)
+        if kind == "error":
+            raise RearrangementError(f"a benchmark trial failed in its worker:\n{value}")
+        return value
 
     def close(self, interrupted: bool) -> None:
-        if self._pool is None:
-            return
-        if interrupted:
-            self._pool.terminate()
-        else:
-            self._pool.close()
-        self._pool.join()
+        for proc, conn in self._workers:
+            if interrupted:
+                if proc.is_alive():
+                    proc.terminate()
+            else:
+                try:
+                    conn.send(None)
+                except (OSError, BrokenPipeError):
+                    pass
+        for proc, conn in self._workers:
+            if proc.pid is None:  # interrupted before it started
+                continue
+            proc.join(10.0)
+            if proc.is_alive():
+                proc.kill()
+                proc.join()
+            conn.close()
+        self._workers = []
 
 
 class _DaskPool:
