@@ -556,7 +556,7 @@ def _cmd_workbench(args: argparse.Namespace) -> int:
 
 @contextlib.contextmanager
 def _sigterm_as_interrupt() -> Iterator[None]:
-    """Treat SIGTERM (what service managers and containers send) as Ctrl-C while a command runs.
+    """Treat SIGTERM (what service managers and containers send) and SIGINT as Ctrl-C while a command runs.
 
     Every command then ends the processes it started (a benchmark's workers, the workbench's
     planner) through the same ``finally`` blocks as for Ctrl-C, and exits with 130.
@@ -568,11 +568,15 @@ def _sigterm_as_interrupt() -> Iterator[None]:
     def interrupt(signum: int, frame: object) -> None:
         raise KeyboardInterrupt
 
-    previous = signal.signal(signal.SIGTERM, interrupt)
+    # SIGINT too: a parent that ignores Ctrl-C (SIG_IGN is inherited across exec, and Python then keeps
+    # it) would otherwise leave a command that cannot be stopped with it.
+    handled = (signal.SIGTERM, signal.SIGINT)
+    previous = {sig: signal.signal(sig, interrupt) for sig in handled}
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -274,8 +274,14 @@ def test_a_stopped_bench_leaves_no_process_behind_and_keeps_what_finished(small_
         workers = wait(two_workers, 120, "two workers")
         tree = descendants(proc.pid)
         assert set(workers) <= set(tree)
+        ignored = next((line for line in Path(f"/proc/{proc.pid}/status").read_text().splitlines()
+                        if line.startswith("SigIgn")), "")
         proc.send_signal(sig)
-        code = proc.wait(60)
+        try:
+            code = proc.wait(60)
+        except subprocess.TimeoutExpired:
+            raise AssertionError(f"the bench did not stop within 60 s of {sig.name} ({ignored}; "
+                                 f"pytest's own SIGINT handler: {signal.getsignal(signal.SIGINT)})") from None
         assert code == (-signal.SIGKILL if sig == signal.SIGKILL else 130)
         for pid, start in tree.items():
             wait(lambda: not alive(pid, start), 60, f"process {pid} ({cmdline(pid)[:80]}) to end")
