@@ -26,6 +26,14 @@ from viser_protocol import ViserClient, yaw_wxyz
 from workbench.view import CONTACT_RGB
 
 
+def _markdown_starting(client: ViserClient, prefix: str) -> str:
+    """The text of the markdown element that starts with ``prefix``, or "" while there is none."""
+    try:
+        return client.markdown(client.markdown_uuid(lambda s: s.startswith(prefix)))
+    except LookupError:
+        return ""
+
+
 def _plan_done(app) -> bool:
     return any(kind == "plan:done" for kind, _ in app.events)
 
@@ -275,13 +283,7 @@ def test_execute_in_mujoco_shows_the_verdict_and_the_executed_paths(app, client)
     _solve(app, client)
     client.click("Execute in MuJoCo")
 
-    def verdict() -> str:
-        try:
-            return client.markdown(client.markdown_uuid(lambda s: s.startswith("MuJoCo (open-loop):")))
-        except LookupError:
-            return ""
-
-    text = client.wait_for(verdict, PLAN_TIMEOUT, "the MuJoCo verdict")
+    text = client.wait_for(lambda: _markdown_starting(client, "MuJoCo (open-loop):"), PLAN_TIMEOUT, "the MuJoCo verdict")
     assert "the goal" in text and "tracking error" in text
     assert app.events[-1][0] == "execute:done"
     client.wait_for(lambda: client.node("/paths_executed/target") is not None, UI_TIMEOUT, "the executed path drawn")
@@ -299,13 +301,8 @@ def test_execute_closed_loop_reports_its_corrections_and_marks_them_on_the_timel
     client.set_value("Perturb (friction, mass ±20%, poses ±5 mm)", True)
     client.click("Execute in MuJoCo")
 
-    def verdict() -> str:
-        try:
-            return client.markdown(client.markdown_uuid(lambda s: s.startswith("MuJoCo (closed-loop):")))
-        except LookupError:
-            return ""
-
-    text = client.wait_for(verdict, PLAN_TIMEOUT, "the closed-loop verdict")
+    text = client.wait_for(lambda: _markdown_starting(client, "MuJoCo (closed-loop):"), PLAN_TIMEOUT,
+                           "the closed-loop verdict")
     assert "Closed loop:" in text and "repairs" in text and "replans" in text
     client.wait_for(lambda: client.node("/paths_executed/target") is not None, UI_TIMEOUT, "the executed path drawn")
     # A run that had to correct itself (2 cm start offsets, 1 cm threshold) puts its corrections on the timeline.

@@ -160,7 +160,7 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
     scene = plan.scene
     info = planner_info(plan.algorithm)
     if problem is None:
-        problem = PlanningProblem(scene, plan.settings or info.default_settings(), static_objects=info.static_objects)
+        problem = PlanningProblem.for_algorithm(scene, plan.algorithm, plan.settings)
     dt = problem.propagator.dt
     draw = draw_perturbation(perturbation, len(scene.objects), seed, trial)
     sim = Simulation(scene, problem.robot, draw, settings, np.asarray(plan.states[0].q, dtype=float))

@@ -524,10 +524,7 @@ def run_trials(plan: PlanResult, trials: int, *, perturbation: Perturbation = Pe
     if trials < 1:
         raise RearrangementError(f"--trials: needs at least 1, got {trials}")
     check_executable(plan)
-    from ..planning.registry import planner_info
-
-    info = planner_info(plan.algorithm)
-    problem = PlanningProblem(plan.scene, plan.settings or info.default_settings(), static_objects=info.static_objects)
+    problem = PlanningProblem.for_algorithm(plan.scene, plan.algorithm, plan.settings)
     out = []
     for i in range(trials):
         if loop is None:

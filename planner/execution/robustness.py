@@ -55,7 +55,7 @@ def _problem_for(plan: PlanResult, scene: Scene) -> PlanningProblem:
     if not info.replays:
         raise RearrangementError(f"a {plan.algorithm} plan holds no actions to re-propagate: its robustness "
                                  "cannot be estimated by replays")
-    return PlanningProblem(scene, plan.settings or info.default_settings(), static_objects=info.static_objects)
+    return PlanningProblem.for_algorithm(scene, plan.algorithm, plan.settings)
 
 
 def rollout_succeeds(plan: PlanResult, draw: PerturbationDraw) -> bool:
