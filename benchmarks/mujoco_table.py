@@ -11,7 +11,11 @@ Each finished job is appended to ``results/execution/table_jobs.jsonl``, so an i
 resumes where it stopped (delete the file to start over); plans are kept under
 ``results/execution/plans/``. Writes ``table.json`` and ``table.md`` beside them.
 
-Usage: ``.venv/bin/python benchmarks/mujoco_table.py [--trials 10] [--budget 60] [--workers 1]``
+``--algorithm`` and ``--set field=value,...`` plan with another planner or settings (issue #14 compares
+push_rrt with and without ``physics.tipping=true``); give them their own ``--out``.
+
+Usage: ``.venv/bin/python benchmarks/mujoco_table.py [--trials 10] [--budget 60] [--workers 1]
+[--algorithm pc_rrt] [--set physics.tipping=true] [--out results/execution]``
 """
 
 from __future__ import annotations
@@ -38,16 +42,19 @@ def scene_path(name: str) -> Path:
     return ROOT / "scenes" / f"{name}.yaml" if name in SHIPPED else ROOT / "results" / "scenes35" / f"{name}.yaml"
 
 
-def run_job(job: tuple[str, int, float, int, str]) -> dict:
+def run_job(job: tuple[str, int, float, int, str, str, str]) -> dict:
     import planner
     from planner.execution.mujoco import parse_perturbation, run_trials
+    from planner.planning.problem import settings_with
 
-    name, seed, budget, trials, plans_dir = job
+    name, seed, budget, trials, plans_dir, algorithm, changes = job
     path = Path(plans_dir) / f"{name}_seed{seed}.json"
     if path.exists():
         result = planner.load_plan(path)
     else:
-        result = planner.plan(planner.load_scene(scene_path(name)), "pc_rrt", time_budget=budget, seed=seed)
+        settings = settings_with(planner.planner_info(algorithm).default_settings(), changes)
+        result = planner.plan(planner.load_scene(scene_path(name)), algorithm, time_budget=budget, seed=seed,
+                              settings=settings)
         if result.success:
             planner.save_plan(result, path)
     row = {"scene": name, "seed": seed, "solved": result.success, "plan_time": result.plan_time}
@@ -98,7 +105,16 @@ def main() -> None:
     parser.add_argument("--budget", type=float, default=60.0)
     parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "execution")
+    parser.add_argument("--algorithm", default="pc_rrt", help="the planner of the plans (default: the paper's)")
+    parser.add_argument("--set", default="", help="field=value,... changes to its default settings")
     args = parser.parse_args()
+    import planner
+    from planner.planning.problem import settings_with
+
+    try:
+        settings_with(planner.planner_info(args.algorithm).default_settings(), args.set)
+    except planner.RearrangementError as exc:
+        raise SystemExit(f"error: {exc}") from None
     plans = args.out / "plans"
     plans.mkdir(parents=True, exist_ok=True)
     log = args.out / "table_jobs.jsonl"
@@ -108,8 +124,9 @@ def main() -> None:
             if line.strip():
                 r = json.loads(line)
                 done[(r["scene"], r["seed"])] = r
-    jobs = [(n, s, args.budget, args.trials, str(plans)) for n in SHIPPED for s in range(5)]
-    jobs += [(n, s, args.budget, args.trials, str(plans)) for n in SCENES35 for s in range(2)]
+    common = (args.budget, args.trials, str(plans), args.algorithm, args.set)
+    jobs = [(n, s, *common) for n in SHIPPED for s in range(5)]
+    jobs += [(n, s, *common) for n in SCENES35 for s in range(2)]
     todo = [j for j in jobs if (j[0], j[1]) not in done]
     print(describe(), f"; {len(jobs) - len(todo)} of {len(jobs)} jobs already done", flush=True)
     from planner import exit_with_parent
@@ -122,6 +139,7 @@ def main() -> None:
     rows = [done[(j[0], j[1])] for j in jobs]
     lines = table(rows)
     (args.out / "table.json").write_text(json.dumps({"machine": describe(), "budget": args.budget,
+                                                     "algorithm": args.algorithm, "settings": args.set,
                                                      "perturbation": PERTURB, "rows": rows}, indent=1))
     (args.out / "table.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -199,7 +199,7 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
         short = j == last and not _in_goal(scene, observed)     # the plan is done, the goal object is not there
         if drift <= loop.threshold and turn <= loop.heading_threshold and not short:
             continue
-        event = {"t": sim.t, "drift": drift, "turn": turn, "object": scene.objects[worst].name}
+        event = {"t": sim.t, "drift": drift, "turn": turn, "tilt": float(sim.tilts().max()), "object": scene.objects[worst].name}
         fallen = np.nonzero(sim.heights() < scene.table.height - FALLEN)[0]
         if len(fallen):
             failure = f"object {scene.objects[int(fallen[0])].name!r} fell off the table"

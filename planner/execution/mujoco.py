@@ -456,6 +456,11 @@ class Simulation:
         """The objects' (M,) origin heights (m, world z): below the table top once one has fallen."""
         return self.data.xpos[self.bodies, 2].copy()
 
+    def tilts(self) -> np.ndarray:
+        """The objects' (M,) tilts (rad): the angle between each body's z axis and the world's (0 upright)."""
+        zz = self.data.xmat[self.bodies, 8]   # the z-z entry of each body's rotation matrix
+        return np.arccos(np.clip(zz, -1.0, 1.0))
+
     def q(self) -> np.ndarray:
         """The arm's joint positions (rad)."""
         return self.data.qpos[self.qadr].copy()

@@ -98,6 +98,12 @@ class PhysicsSettings:
             2.5 cm, :data:`~planner.collision.DEFAULT_EDGE_MARGIN`); 0: anywhere over the table (the
             paper's X_free, and plans made before issue #12).
         pseudoinverse: how propagation applies the hand Jacobian's pseudoinverse (:class:`Pseudoinverse`).
+        tipping: refuse a step in which a link pushes an object that moves at a height ``h`` above the
+            table with ``μ h`` greater than the distance from the object's centre of pressure to its
+            footprint's edge in the push direction (``μ``: its support friction). That is the quasistatic
+            tipping condition with the largest support friction force, ``μ m g``: the push's moment
+            about the leading edge beats the weight's. The planar model cannot tip an object; MuJoCo
+            tips tall ones pushed high (issue #14). ``False``: the paper's model, and plans made before.
     """
 
     step_length: float = 0.005
@@ -112,6 +118,7 @@ class PhysicsSettings:
     collision_backend: CollisionBackend = CollisionBackend.COAL
     edge_margin: float = DEFAULT_EDGE_MARGIN
     pseudoinverse: Pseudoinverse = Pseudoinverse.EIGH
+    tipping: bool = False
 
     @property
     def collision(self) -> CollisionSettings:
@@ -194,6 +201,25 @@ class PushingModel:
         self._sin_max = math.sin(settings.max_push_angle)
         self._footprints = [Footprint.of(o.shape, o.geometry().footprint, o.size[0] if o.shape == "cylinder" else 0.0)
                             for o in scene.objects] if settings.contact_normals == ContactNormals.FOOTPRINT else None
+        # Tipping (settings.tipping): each object's support friction and footprint, the table top's height,
+        # and the link pushes of the step being taken (link, object, contact height m, inward normal).
+        self._mu_support = [float(o.friction) for o in scene.objects]
+        self._tip_footprints = (self._footprints or [Footprint.of(o.shape, o.geometry().footprint,
+                                                                  o.size[0] if o.shape == "cylinder" else 0.0)
+                                                     for o in scene.objects]) if settings.tipping else None
+        self._table_z = float(scene.table.height)
+        self._pushes: list[tuple[str, int, float, float, float]] = []
+        self._com = [np.asarray(o.geometry().com_xy, dtype=float) for o in scene.objects]
+        self._heights = [float(o.geometry().height) for o in scene.objects]
+        self._link_boxes: dict[str, list[tuple[int, pin.SE3, np.ndarray]]] = {}
+        if settings.tipping:   # each link's collision geometries: parent joint, placement, local box corners (8, 3)
+            for g in self.robot.collision_model.geometryObjects:
+                geo = g.geometry
+                geo.computeLocalAABB()
+                lo, hi = np.asarray(geo.aabb_local.min_), np.asarray(geo.aabb_local.max_)
+                corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+                link = self.robot.model.frames[g.parentFrame].name
+                self._link_boxes.setdefault(link, []).append((int(g.parentJoint), g.placement, corners))
 
     # ------------------------------------------------------------------ helpers
     def centres_of_pressure(self, poses: np.ndarray) -> np.ndarray:
@@ -214,6 +240,8 @@ class PushingModel:
         """Contacts of the step, projected into the plane; or the reason the step is invalid."""
         settings = self.settings
         kinds = _KINDS_COUPLED if settings.object_contact else _KINDS_PAPER
+        pushes = self._pushes
+        pushes.clear()
         raw, violations = self.world.query(q_new, poses, margin=settings.margin, kinds=kinds,
                                            touching_patches=settings.contact_normals == ContactNormals.FOOTPRINT)
         # The arm's own problems (table, obstacles, itself, joint limits) do not depend on how
@@ -275,6 +303,8 @@ class PushingModel:
             if self._footprints is not None:
                 nx, ny = self._footprint_normal(a, b, px, py, nx, ny, -gap, poses)
             if tangential_only:
+                if settings.tipping and gap <= _TOUCH:
+                    pushes.append((c.a, b, pz, nx, ny))
                 along = -ny * mx + nx * my  # keep only the tangential part of the motion
                 mx, my = -ny * along, nx * along
             key = (a, b, int(px * 1000.0), int(py * 1000.0), int(nx * 100.0), int(ny * 100.0))
@@ -313,6 +343,38 @@ class PushingModel:
         lx, ly, feature = self._footprints[i].normal(p_local, hint_local, depth)  # type: ignore[index]
         return (c * lx - s * ly, s * lx + c * ly), feature
 
+    def _push_height(self, link: str, b: int) -> float:
+        """The height (m above the table) of link ``link``'s push on object ``b`` at the step's new configuration:
+        the middle of the heights both span (the link's collision boxes, the object from the table to its top),
+        where a push over a face puts its resultant."""
+        lo, hi = math.inf, -math.inf
+        for joint, placement, corners in self._link_boxes.get(link, ()):
+            M = self._data_new.oMi[joint] * placement
+            z = corners @ M.rotation[2] + M.translation[2]
+            lo, hi = min(lo, float(z.min())), max(hi, float(z.max()))
+        lo = max(lo - self._table_z, 0.0)
+        hi = min(hi - self._table_z, self._heights[b])
+        return 0.5 * (lo + hi) if hi > lo else max(lo, 0.0)
+
+    def _tipping(self, poses: np.ndarray, moved: tuple[int, ...]) -> str:
+        """Why a link push of this step would tip a moving object over ("" if none would; see ``tipping``)."""
+        done: set[tuple[str, int]] = set()
+        for link, b, _, nx, ny in self._pushes:
+            if b not in moved or (link, b) in done:
+                continue
+            done.add((link, b))
+            h = self._push_height(link, b)
+            th = float(poses[b, 2])
+            c, s = math.cos(th), math.sin(th)
+            d_local = (c * nx + s * ny, -s * nx + c * ny)      # the push direction in the object's frame
+            reach = self._tip_footprints[b].reach(self._com[b], d_local)  # type: ignore[index]
+            mu = self._mu_support[b]
+            if mu * h > reach:
+                name = self.scene.objects[b].name
+                return (f"link {link!r} would tip object {name!r} over (pushed {100 * h:.1f} cm above the table; "
+                        f"it tips above {100 * reach / mu:.1f} cm)")
+        return ""
+
     # ------------------------------------------------------------------ the step
     def step(self, q: np.ndarray, q_new: np.ndarray, poses: np.ndarray) -> StepResult:
         """Return the object poses after the arm moves from ``q`` to ``q_new`` (one physics step)."""
@@ -341,6 +403,10 @@ class PushingModel:
                     new[i, :2] = cop - _rot(theta) @ self._cop[i]
                     new[i, 2] = theta
                 moved = tuple(int(i) for i in moving)
+        if moved and self.settings.tipping:
+            tipped = self._tipping(poses, moved)
+            if tipped:
+                return StepResult(poses, False, tipped, tuple(touching), moved, attempted=new)
         if not moved:  # nothing moved: the one query already judged the new state
             violation = violations[0] if violations else None
         else:

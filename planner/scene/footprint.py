@@ -89,6 +89,25 @@ class Footprint:
             return cls(np.zeros((0, 2)), float(radius))
         return cls(np.asarray(footprint, dtype=float))
 
+    def reach(self, p: tuple[float, float], d: tuple[float, float]) -> float:
+        """How far (m) from the point ``p`` (inside, object frame) the footprint's edge is along the unit direction ``d``.
+
+        0 when ``p`` is on or outside the edge in that direction.
+        """
+        px, py = float(p[0]), float(p[1])
+        dx, dy = float(d[0]), float(d[1])
+        if self.radius > 0:   # |p + t d| = r, the positive root
+            b = px * dx + py * dy
+            c = px * px + py * py - self.radius * self.radius
+            disc = b * b - c
+            return max(0.0, -b + math.sqrt(disc)) if disc > 0 else 0.0
+        best = math.inf
+        for (vx, vy, _, _, _), (ox, oy) in zip(self._rows, self._outward_rows):
+            towards = ox * dx + oy * dy
+            if towards > 1e-12:
+                best = min(best, (ox * (vx - px) + oy * (vy - py)) / towards)
+        return max(0.0, best) if math.isfinite(best) else 0.0
+
     def normal(self, p: np.ndarray, hint: np.ndarray, depth: float = 0.0) -> tuple[float, float, Feature]:
         """The inward unit normal ``(n_x, n_y)`` at the contact point ``p`` (2,), and the feature it is on.
 
