@@ -419,6 +419,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="closed loop: seconds of repairs and replans per trial in all (default 120)")
     x.add_argument("--replan-budget", type=float, default=30.0, metavar="SECONDS",
                    help="closed loop: time cap of one replan (default 30 s; each also stops at 3000 iterations)")
+    x.add_argument("--tilt-threshold", type=float, default=0.05, metavar="RAD",
+                   help="closed loop: an object tilted this far makes the arm back off (default 0.05 rad)")
+    x.add_argument("--max-retreats", type=int, default=5, help="closed loop: retreats per trial at most (default 5)")
+    x.add_argument("--no-tipping", action="store_true",
+                   help="closed loop: repairs and replans ignore tipping (by default they refuse pushes that would tip)")
     x.set_defaults(run=_cmd_execute)
 
     w = sub.add_parser("workbench", help="the browser workbench: edit scenes, plan, scrub and shortcut plans",
@@ -485,7 +490,9 @@ def _cmd_execute(args: argparse.Namespace) -> int:
     loop = None
     if args.closed_loop:
         loop = ClosedLoopSettings(threshold=args.threshold, period=args.period, max_replans=args.max_replans,
-                                  planning_budget=args.planning_budget, replan_budget=args.replan_budget)
+                                  planning_budget=args.planning_budget, replan_budget=args.replan_budget,
+                                  tilt_threshold=args.tilt_threshold, max_retreats=args.max_retreats,
+                                  tipping=not args.no_tipping)
         loop.check()
     if args.out is not None and not args.out.resolve().parent.is_dir():
         raise RearrangementError(f"--out {args.out}: folder does not exist")
@@ -501,7 +508,7 @@ def _cmd_execute(args: argparse.Namespace) -> int:
                 f"({worst[0]}); arm tracking error median {t.median_tracking_error:.4f} rad, "
                 f"max {t.max_tracking_error:.4f} rad")
         if t.closed_loop:
-            line += (f"; {t.repairs} repairs, {t.replans} replans, {t.planning_time:.1f} s planning"
+            line += (f"; {t.repairs} repairs, {t.replans} replans, {t.retreats} retreats, {t.planning_time:.1f} s planning"
                      + (f"; gave up: {t.failure}" if t.failure else ""))
         print(line, flush=True)
 

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 mujoco = pytest.importorskip("mujoco", reason="the optional mujoco extra is not installed")
 
@@ -65,7 +66,9 @@ def test_past_the_replan_bound_the_trial_goes_on_open_loop(one_push):
 
 @pytest.mark.parametrize("field, value, flag", [("threshold", 0.0, "--threshold"), ("period", -1.0, "--period"),
                                                 ("planning_budget", float("nan"), "--planning-budget"),
-                                                ("max_replans", 0, "--max-replans")])
+                                                ("max_replans", 0, "--max-replans"),
+                                                ("tilt_threshold", 0.0, "--tilt-threshold"),
+                                                ("max_retreats", 0, "--max-retreats")])
 def test_bounds_that_are_not_positive_are_refused_in_one_line(field, value, flag, one_push, run_cli, tmp_path):
     with pytest.raises(RearrangementError, match=f"^{flag}: needs a"):
         execute_closed_loop(one_push, loop=replace(ClosedLoopSettings(), **{field: value}))
@@ -118,3 +121,25 @@ def test_plan_with_robustness_records_it_in_the_plan_file(run_cli, tmp_path):
     assert r.returncode == 0 and "perturbed replays reached the goal" in r.stdout
     r = run_cli("plan", DATA / "first_push.yaml", "--candidates", "2", "--out", tmp_path / "q.json")
     assert r.returncode == 2 and "needs --robustness" in r.stderr and not (tmp_path / "q.json").exists()
+
+
+def test_an_object_that_starts_to_tip_makes_the_arm_back_off_and_it_stands_again():
+    # A 5 cm wide, 25 cm tall box pushed by the paddle 8 cm up tips over in MuJoCo (0.4 * 8 cm > 2.5 cm); the
+    # paper's planner does not know it. Closed loop sees it tilt, backs the arm off along its motion, and the box
+    # stands again; the replan, which refuses pushes that would tip it, finds none within its iterations.
+    data = yaml.safe_load((DATA / "first_push.yaml").read_text())
+    data["objects"][0]["size"] = [0.05, 0.05, 0.25]
+    scene = planner.scene_from_dict(data, source="narrow.yaml")
+    plan = planner.plan(scene, "pc_rrt", time_budget=300, max_iterations=300, seed=0)
+    assert plan.success
+    opened = execute_plan(plan)
+    assert not opened.success
+    r = execute_closed_loop(plan, loop=replace(ClosedLoopSettings(), replan_iterations=300, replan_budget=300.0))
+    kinds = [e["kind"] for e in r.events]
+    assert kinds[0] == "retreat" and r.retreats == 1, kinds
+    first = r.events[0]
+    assert ClosedLoopSettings().tilt_threshold < first["tilt"] < 0.15 and "tilts by" in first["detail"]
+    assert r.events[1]["tilt"] < 0.03                                  # backed off: it stands again
+    assert "fell" not in r.failure and r.failure.startswith("replan 1 found no plan"), r.failure
+    assert len(r.executed) == 2 and not r.executed[1][1].actions       # the retreat is a reference of its own
+    assert r.to_dict()["retreats"] == 1

@@ -277,3 +277,35 @@ def test_no_step_moves_a_joint_faster_than_its_velocity_limit():
         fastest[settings.physics.joint_speed_limits] = worst / problem.propagator.dt  # as a fraction of the limit
     assert fastest[True] <= 1.0 + 1e-9
     assert fastest[False] > 1.0, "the old model should have stepped faster than the limit somewhere"
+
+
+@pytest.mark.parametrize("width, tips", [(0.05, True), (0.12, False)])
+def test_the_tipping_check_refuses_a_push_high_on_a_narrow_object_only(width, tips):
+    # The paddle spans 3..13 cm above the table: its push acts 8 cm up. A box tips (quasistatically, support
+    # friction mu = 0.4) when 0.4 * 8 cm exceeds half its width: the 5 cm box does, the 12 cm box does not.
+    box = {"name": "box", "shape": "box", "size": [width, width, 0.3], "pose": [0.5, 0.1, 0.0], "friction": 0.4}
+    scene = make_scene([box])
+    start = (0.5 - width / 2 - PADDLE_HALF_THICKNESS - 0.001, 0.1, scene.push_plane_z)
+    for tipping in (False, True):
+        model = PushingModel(scene, settings=PhysicsSettings(tipping=tipping))
+        _, poses, results = push(model, hand_at(model, start), scene.start_poses(), (1, 0, 0), 0.02)
+        refused = not results[-1].valid
+        assert refused == (tipping and tips), results[-1].reason
+        if refused:
+            assert "link 'hand' would tip object 'box' over (pushed 8.0 cm above the table; it tips above 6.2 cm)" \
+                in results[-1].reason
+            assert poses[0, 0] == pytest.approx(0.5, abs=1e-9)   # refused at the first step that moves it
+        else:
+            assert poses[0, 0] - 0.5 > 0.015
+
+
+def test_a_footprint_reach_is_the_distance_to_its_edge_along_a_direction():
+    from planner.scene.footprint import Footprint
+
+    square = Footprint(np.array([[-0.05, -0.05], [0.05, -0.05], [0.05, 0.05], [-0.05, 0.05]]))
+    assert square.reach((0.0, 0.0), (1.0, 0.0)) == pytest.approx(0.05)
+    assert square.reach((0.0, 0.0), (math.sqrt(0.5), math.sqrt(0.5))) == pytest.approx(0.05 * math.sqrt(2))
+    assert square.reach((0.02, 0.0), (-1.0, 0.0)) == pytest.approx(0.07)
+    circle = Footprint(np.zeros((0, 2)), 0.03)
+    assert circle.reach((0.0, 0.0), (0.0, 1.0)) == pytest.approx(0.03)
+    assert circle.reach((0.01, 0.0), (1.0, 0.0)) == pytest.approx(0.02)

@@ -314,7 +314,7 @@ def test_execute_closed_loop_reports_its_corrections_and_marks_them_on_the_timel
     with app.lock:
         app.player._on_execute_message(plan, Report.DONE, run)
     labels = [s["label"] for s in app.player.timeline.series]
-    assert "▲ repair" in labels and "◆ replan" in labels
+    assert "▲ repair" in labels and "◆ replan" in labels and "▼ retreat" in labels
     marks = app.player.timeline.data[labels.index("▲ repair" if run.repairs else "◆ replan")]
     assert np.isfinite(np.asarray(marks, dtype=float)).sum() >= 1
 

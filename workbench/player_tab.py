@@ -59,7 +59,7 @@ class PlayerTab:
                                       scales={"x": {"time": False}, "y": {"range": [0, 1]}},
                                       axes=({"label": "time (s)"}, {"label": "link"}))
         self._timeline_key: tuple | None = None
-        self._marks: list[tuple[float, str]] = []  # a closed-loop run's corrections: (run time s, "repair" | "replan")
+        self._marks: list[tuple[float, str]] = []  # a closed-loop run's corrections: (run time s, "repair" | "replan" | "retreat")
         self._mode = "open-loop"
         self.stats = gui.add_markdown(NO_PLAN)
         with gui.add_folder("Execute in MuJoCo"):
@@ -204,7 +204,8 @@ class PlayerTab:
         rows = pb.timeline_rows()
         if self._marks:  # a closed-loop run's corrections, above the rows
             data, series = list(data), list(series)
-            for kind, symbol, colour in (("repair", "▲", "#2ca02c"), ("replan", "◆", "#d62728")):
+            for kind, symbol, colour in (("repair", "▲", "#2ca02c"), ("replan", "◆", "#d62728"),
+                                         ("retreat", "▼", "#ff7f0e")):
                 y = np.full(len(pb.times), np.nan)
                 for when, k in self._marks:
                     if k == kind:
@@ -388,8 +389,9 @@ class PlayerTab:
             verdict = "**reached the goal**" if r.success else f"**missed the goal** by {100 * r.goal_distance:.1f} cm"
             loop = ""
             if r.closed_loop:
-                loop = (f" Closed loop: {r.repairs} repairs, {r.replans} replans, {r.planning_time:.1f} s of planning"
-                        + (f"; gave up: {r.failure}" if r.failure else "") + " (marked on the timeline: ▲ repair, ◆ replan).")
+                loop = (f" Closed loop: {r.repairs} repairs, {r.replans} replans, {r.retreats} retreats, "
+                        f"{r.planning_time:.1f} s of planning" + (f"; gave up: {r.failure}" if r.failure else "")
+                        + " (marked on the timeline: ▲ repair, ◆ replan, ▼ retreat).")
             self.execute_status.content = (f"MuJoCo ({self._mode}): {verdict}; {goal} ended {100 * r.object_errors[goal][0]:.1f} cm "
                                            f"from the plan; arm tracking error {r.max_tracking_error:.3f} rad. Executed "
                                            f"paths: dark lines beside the planned ones.{loop}")
@@ -397,7 +399,8 @@ class PlayerTab:
                 if r.paths is not None:
                     self.app.view.draw_paths(r.paths, "/paths_executed", rgb=(40, 40, 40))
                 slowdown = ExecutionSettings().slowdown
-                self._marks = [(e["t"] / slowdown, e["kind"]) for e in r.events if e["kind"] in ("repair", "replan")]
+                self._marks = [(e["t"] / slowdown, e["kind"]) for e in r.events
+                               if e["kind"] in ("repair", "replan", "retreat")]
                 self._timeline_key = None
                 self._update_timeline(self.app.state.time)
         elif report is Report.REFUSED:

@@ -63,6 +63,9 @@ class Correction(StrEnum):
     """the remaining actions, re-propagated from the observed state, still reach the goal: go on"""
     REPLAN = "replan"
     """a new plan from the observed state, followed from there"""
+    RETREAT = "retreat"
+    """an object tilts, or the observed state cannot be started from: the arm backs off along its motion, then the
+    trial corrects from where it backed to (a repair of the plan from there, else a replan)"""
     SKIPPED = "skipped"
     """no correction can start from the observed state: looked at again one period later"""
     LIMIT = "limit"
@@ -97,14 +100,20 @@ class ClosedLoopSettings:
     """the iteration budget of one replan (the same seed gives the same replan on any machine)."""
     algorithm: str = DEFAULT_PLANNER
     """the planner that replans."""
+    tilt_threshold: float = 0.05
+    """rad: an object tilted this far from upright (MuJoCo shows it; the planar model cannot) is a drift."""
+    max_retreats: int = 5
+    """retreats per trial at most."""
+    tipping: bool = True
+    """repairs and replans refuse pushes that would tip an object over (``physics.tipping``)."""
 
     def check(self) -> None:
         """Raise a one-line :class:`RearrangementError` for a threshold or bound that is not positive."""
-        for name in ("threshold", "heading_threshold", "period", "planning_budget", "replan_budget"):
+        for name in ("threshold", "heading_threshold", "period", "planning_budget", "replan_budget", "tilt_threshold"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise RearrangementError(f"--{name.replace('_', '-')}: needs a positive number, got {value!r}")
-        for name in ("max_replans", "replan_iterations"):
+        for name in ("max_replans", "replan_iterations", "max_retreats"):
             value = getattr(self, name)
             if not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
                 raise RearrangementError(f"--{name.replace('_', '-')}: needs a whole number >= 1, got {value!r}")
@@ -124,10 +133,11 @@ def remaining_actions(plan: PlanResult, index: int, dt: float) -> list[Action]:
     return out
 
 
-def _drift(observed: np.ndarray, predicted: np.ndarray) -> tuple[float, float, int]:
-    """The largest position error (m), the largest heading error (rad), and the object with the larger share."""
+def _drift(observed: np.ndarray, predicted: np.ndarray, round_objects: np.ndarray) -> tuple[float, float, int]:
+    """The largest position error (m), the largest heading error (rad; cylinders' headings not counted: ``round_objects``
+    (M,) bool), and the object with the largest position error."""
     d = np.hypot(*(observed[:, :2] - predicted[:, :2]).T)
-    h = np.array([abs(wrap_angle(a - b)) for a, b in zip(observed[:, 2], predicted[:, 2])])
+    h = np.array([0.0 if r else abs(wrap_angle(a - b)) for a, b, r in zip(observed[:, 2], predicted[:, 2], round_objects)])
     return float(d.max()), float(h.max()), int(np.argmax(d))
 
 
@@ -161,6 +171,15 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
     info = planner_info(plan.algorithm)
     if problem is None:
         problem = PlanningProblem.for_algorithm(scene, plan.algorithm, plan.settings)
+    checker = problem   # repairs: the plan's physics, with the tipping check when asked for
+    replan_settings = planner_info(loop.algorithm).default_settings()
+    if plan.settings is not None:
+        physics = replace(plan.settings.physics, tipping=plan.settings.physics.tipping or loop.tipping)
+        replan_settings = replace(replan_settings, physics=physics)
+        if physics != plan.settings.physics:
+            checker = PlanningProblem.for_algorithm(scene, plan.algorithm, replace(plan.settings, physics=physics))
+    elif loop.tipping:
+        replan_settings = replace(replan_settings, physics=replace(replan_settings.physics, tipping=True))
     dt = problem.propagator.dt
     draw = draw_perturbation(perturbation, len(scene.objects), seed, trial)
     sim = Simulation(scene, problem.robot, draw, settings, np.asarray(plan.states[0].q, dtype=float))
@@ -169,15 +188,13 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
     stride = max(1, int(round(loop.period / dt)))  # plan states between two looks
     look = stride
     events: list[dict] = []
-    repairs = replans = skips = 0
+    repairs = replans = retreats = skips = 0
     spent = 0.0
     failure = ""
     correcting = True   # False once a bound is reached: open-loop from then on
+    backing: tuple[PlanResult, int] | None = None   # during a retreat: the plan and the state it backs to
     can_repair = info.replays
-    replanner = planner_info(loop.algorithm)
-    replan_settings = replanner.default_settings()
-    if plan.settings is not None:
-        replan_settings = replace(replan_settings, physics=plan.settings.physics)
+    round_objects = np.array([o.shape == "cylinder" for o in scene.objects])   # their heading does not matter
     tracking: list[float] = []
     paths: list[np.ndarray] = []
     every = max(1, int(round(0.05 / settings.timestep)))
@@ -185,34 +202,73 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
         local = sim.t - ref.base
         q_ref, qd_ref = _reference(ref.T, ref.Q, local)
         tracking.append(sim.step(q_ref, qd_ref))
+        tilted = False
         if sim.steps % every == 0:
             paths.append(sim.positions())
             if progress is not None:
                 progress(min(1.0, sim.t / max(ref.end + settings.settle, 1e-9)))
-        if not correcting or look >= len(ref.T) or sim.t - ref.base < ref.T[look] - 1e-9:
-            continue
-        j = look
+            tilted = correcting and backing is None and float(sim.tilts().max()) > loop.tilt_threshold
         last = len(ref.T) - 1
-        look = last if j < last < j + stride else j + stride   # the reference's last state is always looked at
+        if tilted:   # look now, at the state just passed
+            j = min(last, max(0, int(np.searchsorted(ref.T, local, side="right")) - 1))
+        else:
+            if not correcting or look >= len(ref.T) or local < ref.T[look] - 1e-9:
+                continue
+            j = look
+            look = last if j < last < j + stride else j + stride   # the reference's last state is always looked at
         observed = sim.poses()
-        drift, turn, worst = _drift(observed, np.asarray(ref.plan.states[j].poses, dtype=float))
-        short = j == last and not _in_goal(scene, observed)     # the plan is done, the goal object is not there
-        if drift <= loop.threshold and turn <= loop.heading_threshold and not short:
-            continue
-        event = {"t": sim.t, "drift": drift, "turn": turn, "tilt": float(sim.tilts().max()), "object": scene.objects[worst].name}
+        retreated = backing is not None and j == last   # a retreat is done: correct from where it backed to
+        if not (tilted or retreated):
+            drift, turn, worst = _drift(observed, np.asarray(ref.plan.states[j].poses, dtype=float), round_objects)
+            short = j == last and not _in_goal(scene, observed)     # the plan is done, the goal object is not there
+            if drift <= loop.threshold and turn <= loop.heading_threshold and not short:
+                continue
+        else:
+            drift, turn, worst = _drift(observed, np.asarray(ref.plan.states[j].poses, dtype=float), round_objects)
+        tilts = sim.tilts()
+        if tilted:
+            worst = int(np.argmax(tilts))
+        event = {"t": sim.t, "drift": drift, "turn": turn, "tilt": float(tilts.max()), "object": scene.objects[worst].name}
         fallen = np.nonzero(sim.heights() < scene.table.height - FALLEN)[0]
         if len(fallen):
             failure = f"object {scene.objects[int(fallen[0])].name!r} fell off the table"
             events.append({**event, "kind": Correction.FAILED, "detail": failure})
             break
         started = time.perf_counter()
-        q = _start_configuration(problem, ref.Q[j], sim.q(), observed)
+        if retreated:
+            source, index = backing   # type: ignore[misc]
+            backing = None
+        else:
+            source, index = ref.plan, j
+        source_q = np.asarray(source.states[index].q, dtype=float)
+        q = None if tilted else _start_configuration(checker, source_q, sim.q(), observed)
         if q is None:
+            back = None
+            if retreats < loop.max_retreats and not retreated:
+                back = _retreat_index(checker, ref.Q, j, observed, stride)
+            if back is not None:
+                spent += time.perf_counter() - started
+                retreats += 1
+                why = (f"{scene.objects[worst].name!r} tilts by {tilts.max():.2f} rad" if tilted else
+                       "the observed state cannot be started from: " + _first_violation(checker, source_q, observed))
+                retreat = _retreat_plan(ref.plan, j, back, observed, dt, hold=stride)
+                events.append({**event, "kind": Correction.RETREAT,
+                               "detail": f"{why}: back {(j - back) * dt:.2f} s along the motion, then correct"})
+                backing = (ref.plan, back)
+                ref = _Reference(retreat, sim.t, settings.slowdown)
+                executed.append((sim.t, retreat))
+                look = len(retreat.states) - 1
+                continue
+            if tilted:   # no retreat left: watch as before
+                spent += time.perf_counter() - started
+                continue
             spent += time.perf_counter() - started
             skips += 1
             events.append({**event, "kind": Correction.SKIPPED, "detail": "the observed state cannot be started from: "
-                           + problem.world.violations(ref.Q[j], problem.to_search(observed))[0].describe(
-                               problem.world.settings.penetration_tolerance)})
+                           + _first_violation(checker, source_q, observed)})
+            if retreated:   # backed off in vain: go on with the plan it backed along, from where it stopped
+                ref = _Reference(_from_state(source, index), sim.t, settings.slowdown)
+                look = stride
             if skips >= MAX_SKIPS:
                 events.append({**event, "kind": Correction.LIMIT, "detail": f"{MAX_SKIPS} observed states in a row could not be "
                                                                   "started from: open-loop from here"})
@@ -220,12 +276,12 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
             continue
         skips = 0
         repaired = None
-        if can_repair and np.array_equal(q, ref.Q[j]):
-            rest = remaining_actions(ref.plan, j, dt)
-            start = PlanState(0.0, q, problem.to_search(observed), ())
-            states, spans, reached = rollout(problem, start, rest)
+        if can_repair and np.array_equal(q, source_q):
+            rest = remaining_actions(source, index, dt)
+            start = PlanState(0.0, q, checker.to_search(observed), ())
+            states, spans, reached = rollout(checker, start, rest)
             if reached:
-                repaired = replace(ref.plan, states=[replace(s, poses=problem.to_scene(s.poses)) for s in states],
+                repaired = replace(source, states=[replace(s, poses=checker.to_scene(s.poses)) for s in states],
                                    actions=spans, tree=None)
         if repaired is not None:
             spent += time.perf_counter() - started
@@ -241,6 +297,8 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
                    else f"the planning budget ({loop.planning_budget:g} s)")
             events.append({**event, "kind": Correction.LIMIT, "detail": f"{why} is reached: open-loop from here"})
             correcting = False
+            if retreated:   # the arm is backed off: carry on with the plan it backed along, from where it stopped
+                ref = _Reference(_from_state(source, index), sim.t, settings.slowdown)
             continue
         observed_scene = replace(scene.with_object_poses(observed), robot=replace(scene.robot, start=tuple(map(float, q))))
         budget = max(1e-3, min(loop.replan_budget, loop.planning_budget - spent))
@@ -276,7 +334,38 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
                        perturbation=draw.to_dict(), final_poses=final,
                        paths=np.transpose(np.array(paths), (1, 0, 2)) if paths else None, closed_loop=True,
                        repairs=repairs, replans=replans, planning_time=spent, events=events, failure=failure,
-                       executed=executed)
+                       executed=executed, retreats=retreats)
+
+
+def _first_violation(problem: PlanningProblem, q: np.ndarray, observed: np.ndarray) -> str:
+    """What makes the observed state invalid with the arm at ``q`` (one phrase)."""
+    found = problem.world.violations(q, problem.to_search(observed))
+    return found[0].describe(problem.world.settings.penetration_tolerance) if found else "no correction can start there"
+
+
+def _retreat_index(problem: PlanningProblem, Q: np.ndarray, j: int, observed: np.ndarray, extra: int) -> int | None:
+    """The state of the reference to back off to from state ``j``: the latest earlier configuration valid with the
+    observed objects, then ``extra`` states further back (clearance for a tilted object to settle); None at none."""
+    poses = problem.to_search(observed)
+    for i in range(j - 1, -1, -1):
+        if problem.world.is_valid(Q[i], poses):
+            return max(0, i - extra)
+    return None
+
+
+def _from_state(plan: PlanResult, index: int) -> PlanResult:
+    """The plan's states from ``index`` on, timed from 0 (a reference to follow; its actions are not kept)."""
+    t0 = plan.states[index].t
+    return replace(plan, states=[replace(s, t=s.t - t0) for s in plan.states[index:]], actions=[], tree=None)
+
+
+def _retreat_plan(plan: PlanResult, j: int, back: int, observed: np.ndarray, dt: float, hold: int) -> PlanResult:
+    """The arm's motion from the plan's state ``j`` back along it to state ``back``, then held still ``hold`` steps;
+    the objects predicted where they were observed (M, 3), nothing pushed on purpose."""
+    poses = [tuple(map(float, p)) for p in observed]
+    qs = [plan.states[k].q for k in range(j, back - 1, -1)] + [plan.states[back].q] * hold
+    states = [PlanState(k * dt, q, poses, ()) for k, q in enumerate(qs)]
+    return replace(plan, states=states, actions=[], tree=None)
 
 
 def _in_goal(scene, poses: np.ndarray) -> bool:

@@ -149,6 +149,7 @@ class TrialResult:
     events: list = field(default_factory=list)  # closed loop: {"t", "kind" (a Correction), "drift", "turn", "object", "detail"}, in order (t: s of the run)
     failure: str = ""                         # why a closed-loop trial gave up early ("" if it did not)
     executed: list | None = None              # closed loop: the references followed, [(t_start s, PlanResult)], in order
+    retreats: int = 0                         # closed loop: times the arm backed off along its motion (a tilt, a state no correction could start from)
 
     def to_dict(self) -> dict:
         out = {"success": self.success, "goal_distance": self.goal_distance,
@@ -157,7 +158,8 @@ class TrialResult:
                "perturbation": self.perturbation,
                "final_poses": None if self.final_poses is None else self.final_poses.tolist()}
         if self.closed_loop:
-            out.update(closed_loop=True, repairs=self.repairs, replans=self.replans, planning_time=self.planning_time,
+            out.update(closed_loop=True, repairs=self.repairs, replans=self.replans, retreats=self.retreats,
+                       planning_time=self.planning_time,
                        events=self.events, failure=self.failure)
         return out
 
