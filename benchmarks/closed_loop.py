@@ -13,7 +13,8 @@ four shipped scenes and six of ``results/scenes35``), all under ``friction=0.2,m
   replays per candidate on average, on draws of seed ``case``), each executed open-loop ``--trials`` times
   under the same draws of another seed (``1000 + case``: not the worlds it was chosen on).
 
-Every finished job is appended to ``--out`` (resumable); the summary is printed and written beside it
+``--kinds pair`` runs the pairs only (the robustness estimate and the candidates do not depend on the
+closed loop's settings). Every finished job is appended to ``--out`` (resumable); the summary is printed and written beside it
 as Markdown. Usage::
 
     .venv/bin/python benchmarks/closed_loop.py [--trials 10] [--samples 20] [--cases 2] [--workers 2]
@@ -61,6 +62,7 @@ def pair_job(plan_file: str, trial: int) -> dict:
     return {"kind": "pair", "scene": name, "seed": seed, "trial": trial, "open": opened.success,
             "open_miss_cm": round(100 * opened.goal_distance, 2), "closed": closed.success,
             "closed_miss_cm": round(100 * closed.goal_distance, 2), "repairs": closed.repairs, "replans": closed.replans,
+            "retreats": closed.retreats,
             "planning_time": closed.planning_time, "failure": closed.failure,
             "events": [e["kind"] for e in closed.events], "closed_wall": time.perf_counter() - started}
 
@@ -107,15 +109,16 @@ def summary(rows: list[dict]) -> list[str]:
     out = []
     pairs = [r for r in rows if r["kind"] == "pair"]
     if pairs:
-        out += ["| scene | plans | trials | open-loop | closed-loop | repairs | replans | median planning s per trial |",
-                "|---|---|---|---|---|---|---|---|"]
+        out += ["| scene | plans | trials | open-loop | closed-loop | repairs | replans | retreats | median planning s per trial |",
+                "|---|---|---|---|---|---|---|---|---|"]
         scenes = list(dict.fromkeys(r["scene"] for r in pairs))
         for name in scenes + ["**all**"]:
             sel = [r for r in pairs if r["scene"] == name or name == "**all**"]
             plans = len({(r["scene"], r["seed"]) for r in sel})
             out.append(f"| {name} | {plans} | {len(sel)} | {sum(r['open'] for r in sel)}/{len(sel)} | "
                        f"{sum(r['closed'] for r in sel)}/{len(sel)} | {sum(r['repairs'] for r in sel)} | "
-                       f"{sum(r['replans'] for r in sel)} | {statistics.median(r['planning_time'] for r in sel):.1f} |")
+                       f"{sum(r['replans'] for r in sel)} | {sum(r.get('retreats', 0) for r in sel)} | "
+                       f"{statistics.median(r['planning_time'] for r in sel):.1f} |")
         both = sum(r["open"] and r["closed"] for r in pairs)
         only_closed = sum(r["closed"] and not r["open"] for r in pairs)
         only_open = sum(r["open"] and not r["closed"] for r in pairs)
@@ -123,6 +126,15 @@ def summary(rows: list[dict]) -> list[str]:
         out += ["", f"trial by trial: both {both}, closed only {only_closed}, open only {only_open}, neither "
                     f"{len(pairs) - both - only_closed - only_open}; closed-loop trials that gave up: {len(reasons)}"
                     + (f" (e.g. {reasons[0]})" if reasons else "")]
+        misses: dict[str, int] = {}
+        for r in pairs:
+            if not r["closed"]:
+                why = ("an object fell" if "fell off" in r["failure"] else "a replan found nothing" if "found no plan"
+                       in r["failure"] else "a bound, then open-loop" if r["events"] and r["events"][-1] == "limit"
+                       else "missed at the end")
+                misses[why] = misses.get(why, 0) + 1
+        out += ["", "closed-loop misses: " + (", ".join(f"{k} {v}" for k, v in sorted(misses.items(), key=lambda kv: -kv[1]))
+                                               or "none")]
     robust = {(r["scene"], r["seed"]): r["estimate"] for r in rows if r["kind"] == "robust"}
     if robust and pairs:
         xs, ys = [], []
@@ -153,19 +165,21 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--plans", type=Path, default=ROOT / "results" / "execution" / "plans")
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "execution" / "closed_loop.jsonl")
+    parser.add_argument("--kinds", default="pair,robust,cand", help="which measurements (default all three)")
     args = parser.parse_args()
+    kinds = set(args.kinds.split(","))
     rows = [json.loads(x) for x in args.out.read_text().splitlines() if x.strip()] if args.out.exists() else []
     done = {json.dumps([r["kind"], r.get("scene"), r.get("seed", r.get("case")), r.get("trial")]) for r in rows}
     jobs = []
     plan_files = sorted(args.plans.glob("*.json"))
     for f in plan_files:
         name, seed = _plan_meta(f)
-        if json.dumps(["robust", name, seed, None]) not in done:
+        if "robust" in kinds and json.dumps(["robust", name, seed, None]) not in done:
             jobs.append((robust_job, (str(f), args.samples)))
         for trial in range(args.trials):
-            if json.dumps(["pair", name, seed, trial]) not in done:
+            if "pair" in kinds and json.dumps(["pair", name, seed, trial]) not in done:
                 jobs.append((pair_job, (str(f), trial)))
-    for case in range(args.cases):
+    for case in range(args.cases if "cand" in kinds else 0):
         for name in SHIPPED:
             if json.dumps(["cand", name, case, None]) not in done:
                 jobs.append((candidates_job, (name, case, args.trials, args.choose)))

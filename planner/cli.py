@@ -166,6 +166,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     for name in ("goal_bias", "target_bias", "object_pushes"):
         if getattr(args, name) is not None:
             settings = replace(settings, **{name: getattr(args, name)})
+    if args.set:
+        from .planning.problem import settings_with
+
+        settings = settings_with(settings, args.set)
     from .execution.mujoco import parse_perturbation
 
     perturbation = parse_perturbation(args.perturb)
@@ -303,6 +307,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--edge-margin", type=float, default=None, metavar="METRES",
                    help="how far inside the table's edge every object's centre of mass must stay (default 0.025: "
                         "nearer, objects tipped over it in MuJoCo; 0: anywhere over the table, the paper's)")
+    p.add_argument("--set", default="", metavar="FIELD=VALUE,...",
+                   help="change any planner setting, dotted for nested ones (e.g. physics.tipping=true: refuse "
+                        "pushes that would tip an object over, for plans meant for MuJoCo or a robot)")
     p.add_argument("--goal-bias", type=float, default=None, metavar="P",
                    help="share of samples with the goal object in the goal region (default: the planner's)")
     p.add_argument("--target-bias", type=float, default=None, metavar="P",

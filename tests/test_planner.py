@@ -370,3 +370,16 @@ def test_the_edge_margin_is_a_setting_the_command_line_can_change(tmp_path, run_
     assert planner.load_plan(tmp_path / "b.json").settings.physics.edge_margin == 0.0
     r = run_cli("plan", path, "--edge-margin", "-0.01", "--out", tmp_path / "c.json")
     assert r.returncode == 2 and r.stderr.startswith("error: edge_margin") and not (tmp_path / "c.json").exists()
+
+
+def test_plan_set_changes_any_setting_and_the_plan_file_records_it(tmp_path, run_cli):
+    path = tmp_path / "scene.yaml"
+    path.write_text(yaml.safe_dump(base_scene_dict()))
+    r = run_cli("plan", path, "--budget", "0.5", "--workers", "1", "--set", "physics.tipping=true,goal_bias=0.3",
+                "--out", tmp_path / "a.json")
+    assert r.returncode in (0, 1), r.stderr
+    loaded = planner.load_plan(tmp_path / "a.json")
+    assert loaded.settings.physics.tipping is True and loaded.settings.goal_bias == 0.3
+    r = run_cli("plan", path, "--set", "physics.tiping=true", "--out", tmp_path / "b.json")
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "tiping" in r.stderr
+    assert not (tmp_path / "b.json").exists()

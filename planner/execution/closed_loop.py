@@ -19,11 +19,24 @@ At the end of the plan (its last state), a goal object outside the goal region i
 
 The observed state starts a repair or replan with the arm at its reference; when that overlaps an
 object (MuJoCo's arm is held off where the plan's would pass through), MuJoCo's own arm configuration,
-moved onto the push plane, is tried instead. A state neither can start from is skipped (looked at
-again one period later; after ``MAX_SKIPS`` in a row the trial goes on open-loop). An object that
-falls off the table ends the trial as a failure. While it plans, the simulation waits (the arm
-holds still): the planning time is reported, not simulated. Bounds: ``max_replans`` per trial and ``planning_budget`` seconds of repairs and replans
-in all; past either, the trial goes on open-loop with what it has. Units: metres, radians, seconds.
+moved onto the push plane, is tried instead.
+
+3. **retreat**: an object that tilts past ``tilt_threshold`` (MuJoCo shows it every 50 ms; the planar
+   model cannot: a tall object pushed high starts to tip over), or an observed state neither
+   configuration can start from, makes the arm back off along the motion it came by (to the latest
+   earlier configuration clear of the observed objects, then one period further) and hold there one
+   period, so that a tilted object stands again. From there the plan's actions are repaired, else a
+   new plan is made, as above. With ``tipping`` (the default) repairs and replans refuse pushes that
+   would tip an object over (:attr:`~planner.physics.PhysicsSettings.tipping`), so the push that
+   tilted it is not tried again.
+
+A state that cannot be started from and allows no retreat (none left, or none clear) is skipped
+(looked at again one period later; after ``MAX_SKIPS`` in a row the trial goes on open-loop). An
+object that falls off the table ends the trial as a failure. While it plans, the simulation waits
+(the arm holds still): the planning time is reported, not simulated. Bounds: ``max_replans`` and
+``max_retreats`` per trial and ``planning_budget`` seconds of repairs and replans in all; past
+either, the trial goes on open-loop with what it has. A cylinder's heading is not watched (it does
+not change what the cylinder occupies). Units: metres, radians, seconds.
 """
 
 from __future__ import annotations
