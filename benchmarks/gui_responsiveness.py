@@ -12,7 +12,8 @@ under 30 ms.
 * **cancel**: from pressing Cancel to the planner process's final answer reaching the app.
 * **scrub**: ``Workbench.render_time`` over every state of a 7-object plan made by random
   pushes in ``scenes/seven_objects.yaml`` (FK of the visual model, 13 link meshes, 7 objects,
-  contact colours), median and 95th percentile.
+  contact colours), median and 95th percentile; again with a search tree of ``--tree-nodes``
+  (20,000) drawn, points and edges in batches of 500 as a plan streams them, then dimmed (issue #15).
 
 Usage: ``.venv/bin/python benchmarks/gui_responsiveness.py [--repeats 3] [--clicks 40]``
 """
@@ -77,7 +78,27 @@ def random_push_plan(scene, steps: int = 400, seed: int = 0):
     return PlanResult(True, StopReason.SOLVED, 0.0, "pc_rrt", seed, scene, states)
 
 
-def scrub(tmp: Path) -> tuple[list[float], int, int]:
+def synthetic_tree(scene, nodes: int, chunk: int, seed: int = 0):
+    """``nodes`` tree nodes in batches of ``chunk`` as a plan streams them: hand points on the push plane, goal-object
+    points on the table, each node's edge to a random earlier node (its hand, and its goal object where it moved)."""
+    rng = np.random.default_rng(seed)
+    t = scene.table
+    lo = np.array([t.position[0] - t.size[0] / 2, t.position[1] - t.size[1] / 2])
+    hand = np.column_stack([lo + rng.uniform(0, 1, (nodes, 2)) * t.size, np.full(nodes, scene.push_plane_z)]).astype(np.float32)
+    goal = (lo + rng.uniform(0, 1, (nodes, 2)) * t.size).astype(np.float32)
+    parent = np.array([-1] + [int(rng.integers(0, i)) for i in range(1, nodes)])
+    z = np.float32(t.height + 0.004)
+    for a in range(0, nodes, chunk):
+        idx = np.arange(a, min(nodes, a + chunk))
+        ok = idx[parent[idx] >= 0]
+        edges = np.stack([hand[parent[ok]], hand[ok]], axis=1)
+        pushed = ok[rng.uniform(0, 1, len(ok)) < 0.3]
+        flat = np.full((len(pushed), 1), z, np.float32)
+        gedges = np.stack([np.hstack([goal[parent[pushed]], flat]), np.hstack([goal[pushed], flat])], axis=1)
+        yield hand[idx], goal[idx], edges, gedges
+
+
+def scrub(tmp: Path, tree_nodes: int = 0) -> tuple[list[float], int, int, list[float]]:
     import planner
     from workbench.app import free_port, serve
 
@@ -86,9 +107,20 @@ def scrub(tmp: Path) -> tuple[list[float], int, int]:
     app = serve(ROOT / "scenes" / "seven_objects.yaml", port=free_port(), plans=tmp / "plans", block=False)
     try:
         app.open_plan(plan)
+        chunks: list[float] = []
+        if tree_nodes:
+            for batch in synthetic_tree(scene, tree_nodes, 500):
+                started = time.perf_counter()
+                with app.lock:
+                    app.view.add_tree_points(*batch)
+                chunks.append(time.perf_counter() - started)
+            started = time.perf_counter()
+            with app.lock:
+                app.view.dim_tree()
+            chunks.append(time.perf_counter() - started)   # the last entry: dimming the whole tree once
         times = [app.render_time(float(t)) for t in plan_times(plan)]
         with_contact = sum(bool(s.contacts) for s in plan.states)
-        return times, len(plan.states), with_contact
+        return times, len(plan.states), with_contact, chunks
     finally:
         app.close()
         app.server.stop()
@@ -141,6 +173,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--clicks", type=int, default=40)
+    parser.add_argument("--tree-nodes", type=int, default=20000, help="the drawn tree for the second scrub (issue #15)")
     args = parser.parse_args()
     print(describe())
     tmp = Path(tempfile.mkdtemp(prefix="wb-bench-"))
@@ -156,9 +189,14 @@ def main() -> None:
 
     print(f"Cancel to the planner's final answer in the app: {cancel:.2f} s (target < 1 s)")
 
-    frames, n, with_contact = scrub(tmp)
+    frames, n, with_contact, _ = scrub(tmp)
     print(f"scrub frame, 7 objects, {n} states ({with_contact} with contact): median {1000 * statistics.median(frames):.2f} ms, "
           f"p95 {1000 * float(np.percentile(frames, 95)):.2f} ms, max {1000 * max(frames):.2f} ms (target < 30 ms)")
+    frames, n, _, chunks = scrub(tmp, tree_nodes=args.tree_nodes)
+    print(f"scrub frame with the search tree drawn ({args.tree_nodes} nodes, edges, dimmed): median "
+          f"{1000 * statistics.median(frames):.2f} ms, p95 {1000 * float(np.percentile(frames, 95)):.2f} ms "
+          f"(target < 30 ms); adding a batch of 500 nodes: median {1000 * statistics.median(chunks[:-1]):.2f} ms; "
+          f"dimming the tree: {1000 * chunks[-1]:.1f} ms")
     shutil.rmtree(tmp, ignore_errors=True)
 
 

@@ -259,6 +259,18 @@ def test_a_plan_job_streams_progress_and_tree_nodes_then_its_result() -> None:
     streamed = sum(len(v.new_hand) for v in progress if v.new_hand is not None)
     assert 0 < streamed <= progress[-1].progress.tree_size
     assert progress[-1].new_hand.shape[1] == 3
+    # Edges: one per node but the root, from its parent's hand position (a node streamed before it) to its own.
+    hands = np.concatenate([v.new_hand for v in progress if v.new_hand is not None])
+    edges = np.concatenate([v.hand_edges for v in progress if v.hand_edges is not None])
+    assert edges.shape == (streamed - 1, 2, 3)
+    assert np.array_equal(edges[:, 1], hands[1:])
+    seen = {tuple(h) for h in hands}
+    assert all(tuple(e) in seen for e in edges[:, 0])
+    # Goal-object edges: only where an edge moved it (how many depends on the clock), between streamed positions.
+    goals = {tuple(g) for v in progress if v.new_goal_xy is not None for g in v.new_goal_xy}
+    moved = np.concatenate([v.goal_edges for v in progress if v.goal_edges is not None])
+    assert moved.shape[1:] == (2, 3) and len(moved) <= streamed - 1
+    assert all(tuple(a[:2]) in goals and tuple(b[:2]) in goals and np.any(a != b) for a, b in moved)
 
 
 def test_cancel_stops_a_plan_within_a_second() -> None:

@@ -391,3 +391,26 @@ def test_a_planner_registered_at_run_time_is_listed_and_plans_in_the_background(
             assert app.events == [("plan:done", False)]
     finally:
         planner.unregister(INFO.name)
+
+
+def test_the_tree_has_edges_dims_when_solved_and_toggles_from_the_player(app, client):
+    from workbench.geometry import mix
+    from workbench.view import TREE_HAND_RGB, WHITE
+
+    client.set_value("Workers (cores)", 1)
+    _solve(app, client)
+    names = list(client.scene)
+    assert any(n.startswith("/tree/hand/") for n in names) and any(n.startswith("/tree/hand_edges/") for n in names)
+    assert _has_label(client, "Show search tree")                           # the toggle is in the Player too
+    hand = next(n for n in names if n.startswith("/tree/hand/"))
+    dim = mix(TREE_HAND_RGB, WHITE, 0.7)
+    client.wait_for(lambda: tuple(np.frombuffer(client.node(hand)["props"]["colors"], np.uint8)[:3]) == dim,
+                    UI_TIMEOUT, "the tree dimmed once the plan solved")
+    assert app.view.tree_dimmed and app.view.tree_size() > 0
+    client.set_value("Show search tree", False)
+    client.wait_for(lambda: client.node("/tree") is not None and not client.node("/tree")["visible"], UI_TIMEOUT,
+                    "the tree hidden from the Player")
+    client.wait_for(lambda: client.value("Show tree") is False, UI_TIMEOUT, "the Plan tab's box following")
+    client.set_value("Show tree", True)
+    client.wait_for(lambda: client.node("/tree")["visible"] and client.value("Show search tree") is True, UI_TIMEOUT,
+                    "shown again from the Plan tab")

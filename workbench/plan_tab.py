@@ -17,6 +17,7 @@ from planner import DEFAULT_PLANNER, PlannerInfo, PlanResult, StopReason, planne
 
 from .state import JobKind
 from .worker import Report, TreeProgress
+from .view import TREE_LEGEND
 
 if TYPE_CHECKING:
     from .app import Workbench
@@ -62,8 +63,9 @@ class PlanTab:
         ui.on_click(self.plan_button, lambda client: self.plan())
         self.cancel_button = gui.add_button("Cancel", disabled=True)
         ui.on_click(self.cancel_button, lambda client: self.cancel())
-        self.show_tree = gui.add_checkbox("Show tree", True)
-        ui.on_change(self.show_tree, lambda value, client: self._set_tree_visible())
+        self.show_tree = gui.add_checkbox("Show tree", True, hint="the search tree (also in the Player tab)")
+        ui.on_change(self.show_tree, lambda value, client: self.set_tree_visible(bool(value)))
+        self.tree_legend = gui.add_markdown(TREE_LEGEND)
         self.progress_bar = gui.add_progress_bar(0.0, animated=False)
         self.status = gui.add_markdown("Ready.")
         self.progress = gui.add_markdown("")
@@ -141,7 +143,9 @@ class PlanTab:
                 f"elapsed **{seconds(p.elapsed)}** · iterations {p.iterations} · tree {p.tree_size} nodes  \n"
                 f"{p.propagations_per_second:.0f} propagations/s · best goal distance {p.best_goal_distance * 100:.1f} cm")
             if tree.new_hand is not None:
-                self.app.view.add_tree_points(tree.new_hand, tree.new_goal_xy)
+                self.app.view.add_tree_points(tree.new_hand, tree.new_goal_xy, tree.hand_edges, tree.goal_edges)
+                if not self.show_tree.value:   # a new tree's frame: hidden as the boxes say
+                    self._set_tree_visible()
             return
         self.progress_bar.value = 100.0
         if report is Report.DONE:
@@ -149,6 +153,7 @@ class PlanTab:
             if result.success:
                 self.status.content = f"**Solved** in {seconds(result.plan_time)} ({len(result.states)} steps)."
                 self._tree_plan = result
+                self.app.view.dim_tree()
                 self.app.show_plans([result])
             else:
                 self.status.content = f"**Not solved** — {result.why()} after {seconds(result.plan_time)}."
@@ -165,6 +170,12 @@ class PlanTab:
     def _clear_tree(self) -> None:
         self.app.view.clear_tree()
         self._tree_plan = None
+
+    def set_tree_visible(self, visible: bool) -> None:
+        """Show or hide the search tree (the Plan and Player tabs' boxes both follow)."""
+        self.show_tree.value = visible
+        self.app.player.show_tree.value = visible
+        self._set_tree_visible()
 
     def _set_tree_visible(self) -> None:
         handle = self.app.server.scene.get_handle_by_name("/tree")

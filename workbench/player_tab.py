@@ -54,6 +54,8 @@ class PlayerTab:
         ui.on_change(self.show_plan, self._on_show_plan)
         self.edit_button = gui.add_button("Back to editing", disabled=True)
         ui.on_click(self.edit_button, lambda client: self.leave())
+        self.show_tree = gui.add_checkbox("Show search tree", True, hint="the tree the plan grew (dimmed once solved)")
+        ui.on_change(self.show_tree, lambda value, client: app.plan_tab.set_tree_visible(bool(value)))
         self.timeline = gui.add_uplot((np.zeros(2), np.zeros(2)), ({"label": "t (s)"}, {"label": "contacts"}),
                                       title="Contacts per link", aspect=2.0, visible=False,
                                       scales={"x": {"time": False}, "y": {"range": [0, 1]}},

@@ -24,6 +24,13 @@ CONTACT_RGB = (40, 200, 60)
 INVALID_RGB = (230, 30, 30)
 """Anything in an invalid placement."""
 WHITE = (255, 255, 255)
+TREE_HAND_RGB = (60, 110, 230)
+"""Search-tree nodes: hand positions (and the edges between them)."""
+TREE_GOAL_RGB = (255, 140, 0)
+"""Search-tree nodes: the goal object's positions (and the pushes that moved it)."""
+TREE_LEGEND = ("**Search tree**: <span style='color:#3c6ee6'>●</span> hand positions, "
+               "<span style='color:#ff8c00'>●</span> goal-object positions; lines join each node to its parent "
+               "(dimmed once a plan solves).")
 
 
 class SceneView:
@@ -37,6 +44,8 @@ class SceneView:
         self.objects: dict[str, viser.MeshHandle] = {}
         self.object_rgb: dict[str, tuple[int, int, int]] = {}
         self._tree_chunks = 0
+        self._tree_handles: list[tuple[object, tuple[int, int, int]]] = []   # (point cloud or segments, colour)
+        self.tree_dimmed = False
         self._highlighted_links: frozenset[str] = frozenset()
         self._invalid_links: frozenset[str] = frozenset()
         self._object_state: dict[str, tuple[int, int, int]] = {}
@@ -144,18 +153,51 @@ class SceneView:
         """Remove the drawn search tree."""
         self.api.remove_by_name("/tree")
         self._tree_chunks = 0
+        self._tree_handles.clear()
+        self.tree_dimmed = False
 
-    def add_tree_points(self, hand: np.ndarray, goal_xy: np.ndarray | None) -> None:
-        """Add a batch of tree nodes: end-effector positions (N, 3) and goal-object positions (N, 2)."""
+    def add_tree_points(self, hand: np.ndarray, goal_xy: np.ndarray | None, hand_edges: np.ndarray | None = None,
+                        goal_edges: np.ndarray | None = None) -> None:
+        """Add a batch of tree nodes: end-effector positions (N, 3), goal-object positions (N, 2), and the
+        edges to their parents (E, 2, 3) hand and (F, 2, 3) goal object, world frame, metres."""
         if len(hand) == 0:
             return
         k = self._tree_chunks
         self._tree_chunks += 1
-        self.api.add_point_cloud(f"/tree/hand/{k}", np.asarray(hand, np.float32), colors=(60, 110, 230), point_size=0.006)
+        fade = (lambda rgb: mix(rgb, WHITE, 0.7)) if self.tree_dimmed else (lambda rgb: rgb)
+        add = self._tree_handles.append
+        h = self.api.add_point_cloud(f"/tree/hand/{k}", np.asarray(hand, np.float32), colors=fade(TREE_HAND_RGB),
+                                     point_size=0.004, point_shape="circle")
+        add((h, TREE_HAND_RGB))
+        if hand_edges is not None and len(hand_edges):
+            h = self.api.add_line_segments(f"/tree/hand_edges/{k}", np.asarray(hand_edges, np.float32),
+                                           colors=fade(TREE_HAND_RGB), thickness=1.0, thickness_units="screen")
+            add((h, TREE_HAND_RGB))
         if goal_xy is not None and self.scene is not None:
             z = np.full((len(goal_xy), 1), self.scene.table.height + 0.004, np.float32)
             pts = np.hstack([np.asarray(goal_xy, np.float32), z])
-            self.api.add_point_cloud(f"/tree/goal/{k}", pts, colors=(255, 140, 0), point_size=0.006)
+            h = self.api.add_point_cloud(f"/tree/goal/{k}", pts, colors=fade(TREE_GOAL_RGB), point_size=0.004,
+                                         point_shape="circle")
+            add((h, TREE_GOAL_RGB))
+        if goal_edges is not None and len(goal_edges):
+            h = self.api.add_line_segments(f"/tree/goal_edges/{k}", np.asarray(goal_edges, np.float32),
+                                           colors=fade(TREE_GOAL_RGB), thickness=1.5, thickness_units="screen")
+            add((h, TREE_GOAL_RGB))
+
+    def dim_tree(self, dim: bool = True) -> None:
+        """Fade the drawn tree towards white (a plan solved: the plan is what matters now), or restore it."""
+        if dim == self.tree_dimmed:
+            return
+        self.tree_dimmed = dim
+        for handle, rgb in self._tree_handles:
+            shape = np.shape(handle.colors)   # type: ignore[attr-defined]
+            colour = np.array(mix(rgb, WHITE, 0.7) if dim else rgb, dtype=np.uint8)
+            handle.colors = np.ascontiguousarray(np.broadcast_to(colour, shape))   # type: ignore[attr-defined]
+
+    def tree_size(self) -> int:
+        """How many tree nodes are drawn."""
+        return sum(len(h.points) for h, rgb in self._tree_handles   # type: ignore[attr-defined]
+                   if rgb == TREE_HAND_RGB and type(h).__name__ == "PointCloudHandle")
 
     def draw_paths(self, paths: np.ndarray, name: str = "/paths", rgb: tuple[int, int, int] | None = None) -> None:
         """Draw object paths (M, N, 2) on the table, each in its object's colour (or ``rgb``)."""

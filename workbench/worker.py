@@ -52,13 +52,46 @@ class TreeProgress:
     """A plan's progress as the workbench shows it: the planner's report and the tree nodes to draw.
 
     ``new_hand`` (N, 3) are the new nodes' hand positions and ``new_goal_xy`` (N, 2) their goal-object
-    positions, in the world (float32; None when there are none). ``progress`` is the planner's
-    :class:`planner.Progress` without its arrays of configurations.
+    positions, in the world (float32; None when there are none). ``hand_edges`` (E, 2, 3) are the
+    segments from each new node's parent's hand position to its own, and ``goal_edges`` (F, 2, 3) the
+    same for the goal object where an edge moved it (on the table top); None for a planner that does
+    not stream its edges. ``progress`` is the planner's :class:`planner.Progress` without its arrays.
     """
 
     progress: Progress
     new_hand: np.ndarray | None = None
     new_goal_xy: np.ndarray | None = None
+    hand_edges: np.ndarray | None = None
+    goal_edges: np.ndarray | None = None
+
+
+class _TreeSoFar:
+    """The streamed tree's hand and goal-object positions so far, to turn new nodes' parents into edges."""
+
+    def __init__(self) -> None:
+        self.hand = np.zeros((0, 3), np.float32)
+        self.goal = np.zeros((0, 2), np.float32)
+
+    def add(self, hand: np.ndarray, goal_xy: np.ndarray | None, parents: np.ndarray | None,
+            z: np.float32) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """Append the new nodes; return their hand edges (E, 2, 3) and goal-object edges (F, 2, 3), or None."""
+        self.hand = np.concatenate([self.hand, hand])
+        if goal_xy is not None:
+            self.goal = np.concatenate([self.goal, goal_xy])
+        if parents is None:
+            return None, None
+        first = len(self.hand) - len(hand)
+        parents = np.asarray(parents, dtype=np.int64)
+        child = np.arange(first, first + len(hand))
+        ok = (parents >= 0) & (parents < len(self.hand))
+        hand_edges = np.stack([self.hand[parents[ok]], self.hand[child[ok]]], axis=1)
+        goal_edges = None
+        if goal_xy is not None and len(self.goal) == len(self.hand):
+            a, b = self.goal[parents[ok]], self.goal[child[ok]]
+            moved = np.hypot(*(a - b).T) > 1e-5
+            flat = np.full((int(moved.sum()), 1), z, np.float32)
+            goal_edges = np.stack([np.hstack([a[moved], flat]), np.hstack([b[moved], flat])], axis=1)
+        return hand_edges.astype(np.float32), goal_edges
 
 
 def _settings(options: dict) -> PlannerSettings:
@@ -83,12 +116,17 @@ def run_plan(payload: dict, emit: Emit, cancel) -> planner.PlanResult:
     scene = scene_from_dict(payload["scene"], base_dir=payload["base_dir"])
     robot = planner.build_robot(scene)
 
+    table_z = np.float32(scene.table.height + 0.004)
+    drawn = _TreeSoFar()
+
     def progress(report: Progress) -> None:
-        hand = goal_xy = None
+        hand = goal_xy = hand_edges = goal_edges = None
         if report.new_q is not None and len(report.new_q):
             hand = np.array([robot.frame_pose(robot.end_effector, q)[:3, 3] for q in report.new_q], dtype=np.float32)
             goal_xy = None if report.new_goal_xy is None else np.asarray(report.new_goal_xy, dtype=np.float32)
-        emit(Report.PROGRESS, TreeProgress(replace(report, new_q=None, new_goal_xy=None), hand, goal_xy))
+            hand_edges, goal_edges = drawn.add(hand, goal_xy, report.new_parents, table_z)
+        emit(Report.PROGRESS, TreeProgress(replace(report, new_q=None, new_goal_xy=None, new_parents=None), hand, goal_xy,
+                                           hand_edges, goal_edges))
 
     return planner.plan(scene, payload["algorithm"], time_budget=float(payload["time_budget"]),
                         seed=payload.get("seed"), settings=_settings(payload), progress=progress, cancel=cancel,

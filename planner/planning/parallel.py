@@ -64,7 +64,7 @@ def _worker(w: int, job: dict, messages: Any, stop: Any, parent: int) -> None:
         left = job["time_budget"] - (time.monotonic() - job["started"])
         result = plan(job["scene"], job["algorithm"], time_budget=max(left, 1e-3), max_iterations=job["max_iterations"],
                       seed=worker_seed(job["seed"], w), settings=job["settings"],
-                      progress=lambda p: messages.put(("progress", w, replace(p, new_q=None, new_goal_xy=None)
+                      progress=lambda p: messages.put(("progress", w, replace(p, new_q=None, new_goal_xy=None, new_parents=None)
                                                        if w else p)),
                       cancel=stop)
         messages.put(("done", w, result))

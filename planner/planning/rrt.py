@@ -132,10 +132,11 @@ def plan_rrt(problem: PlanningProblem, search: Search) -> PlanResult:
     sampler = StateSampler(problem, rng)
     reported = [0]  # tree nodes already streamed through progress
 
-    def new_nodes() -> tuple[np.ndarray, np.ndarray]:
+    def new_nodes() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         Q, P = tree.q[reported[0]:tree.size].copy(), tree.poses[reported[0]:tree.size]
+        parents = tree.parent[reported[0]:tree.size].copy()
         reported[0] = tree.size
-        return Q, P
+        return Q, P, parents
 
     search.new_nodes = new_nodes
 

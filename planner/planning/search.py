@@ -91,7 +91,8 @@ class Search(Run):
         iterations, propagations, physics_steps, tree_size: the counters every planner reports.
         best_goal_distance: the closest any tree node came to the goal region (m).
         new_nodes: set by a planner that streams its tree: returns the nodes added since it was
-            last called, ``(Q (N, nq), P (N, M, 3))`` in the search scene.
+            last called, ``(Q (N, nq), P (N, M, 3), parents (N,) or None)`` in the search scene
+            (parents: tree indices, counted from the first node streamed; -1 for the root).
     """
 
     def __init__(self, problem: PlanningProblem, algorithm: str, seed: int | None, budget: Budget, *,
@@ -105,15 +106,16 @@ class Search(Run):
         self.sample_failures = 0
         start = problem.start
         self.best_goal_distance = problem.goal_distance(start.q, start.poses)
-        self.new_nodes: Callable[[], tuple[np.ndarray, np.ndarray]] | None = None
+        self.new_nodes: Callable[[], tuple[np.ndarray, np.ndarray, np.ndarray | None]] | None = None
 
     def _record(self, elapsed: float) -> Progress:
-        new_q = new_goal_xy = None
+        new_q = new_goal_xy = new_parents = None
         if self.new_nodes is not None:
-            Q, P = self.new_nodes()
+            Q, P, new_parents = self.new_nodes()
             new_q, new_goal_xy = Q, self.problem.goal_xy(P)
         return Progress(elapsed, self.iterations, self.tree_size, self.propagations,
-                        self.propagations / max(elapsed, 1e-9), self.best_goal_distance, new_q, new_goal_xy)
+                        self.propagations / max(elapsed, 1e-9), self.best_goal_distance, new_q, new_goal_xy,
+                        new_parents)
 
     def interrupted(self, report: Callable[[float], object] | None = None) -> StopReason | None:
         """Report this search's :class:`~.types.Progress` when due, then check cancel and the clock."""

@@ -251,7 +251,8 @@ class Progress:
 
     ``new_q`` (N, nq) and ``new_goal_xy`` (N, 2) are the tree nodes added since the last report:
     their configurations and the goal object's world positions (None: no object goal, or a
-    planner that does not stream its tree).
+    planner that does not stream its tree); ``new_parents`` (N,) their parents' indices in the
+    order nodes are streamed (-1: the root; None: a planner that does not stream its edges).
     """
 
     elapsed: float
@@ -262,6 +263,7 @@ class Progress:
     best_goal_distance: float
     new_q: np.ndarray | None = None
     new_goal_xy: np.ndarray | None = None
+    new_parents: np.ndarray | None = None
 
     def __str__(self) -> str:
         return (f"{self.elapsed:.1f} s · {self.iterations} iterations · {self.tree_size} nodes · "

@@ -286,11 +286,11 @@ class _OmplRrt:
             self.search.best_goal_distance = min(self.search.best_goal_distance, self.problem.goal_distance(q, poses))
         self.iter_steps, self.iter_final = 0, None
 
-    def _drain_nodes(self) -> tuple[np.ndarray, np.ndarray]:
+    def _drain_nodes(self) -> tuple[np.ndarray, np.ndarray, None]:
         nodes, self.new_nodes = self.new_nodes, []
         Q = np.array([n[0] for n in nodes]).reshape(len(nodes), self.nq)
         P = np.array([n[1] for n in nodes]).reshape(len(nodes), self.m, 3)
-        return Q, P
+        return Q, P, None   # OMPL keeps the parents to itself
 
     def terminate(self) -> bool:
         search = self.search
