@@ -84,7 +84,7 @@ def test_cancel_stops_it_at_the_next_iteration_and_progress_is_reported():
     result = plan_ompl_rrt(scene, time_budget=600, seed=0, progress=progress, cancel=cancel, settings=settings)
     assert not result.success and result.reason == StopReason.CANCELLED
     assert cancel.seen_set == 1  # OMPL's termination condition stopped it the first time it looked
-    assert len(reports) == 2 and all(isinstance(r, Progress) for r in reports)
+    assert len(reports) == 3 and all(isinstance(r, Progress) for r in reports)   # two on the clock, one at its end
     assert reports[-1].propagations == reports[-1].iterations  # one motion per OMPL iteration
     assert sum(len(r.new_q) for r in reports) <= result.stats.tree_size - 1
 

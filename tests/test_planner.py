@@ -154,11 +154,12 @@ def test_progress_is_reported_and_cancel_stops_at_the_next_extension():
     result = planner.plan(scene, seed=0, time_budget=600, progress=progress, cancel=cancel, settings=UNREACHABLE_SOON)
     assert result.reason == StopReason.CANCELLED and not result.success
     assert cancel.seen_set == 1  # it stopped the first time it looked: within one extension
-    assert len(reports) == 3 and all(isinstance(r, Progress) for r in reports)
+    # Three reports on the clock, then the search's last one (at its end: the nodes grown since the third).
+    assert len(reports) == 4 and all(isinstance(r, Progress) for r in reports)
     last = reports[-1]
     assert last.iterations == result.stats.iterations and last.tree_size == result.stats.tree_size
     assert sum(len(r.new_q) for r in reports) == last.tree_size  # every node (the root too) streamed once
-    gaps = np.diff([r.elapsed for r in reports])
+    gaps = np.diff([r.elapsed for r in reports[:3]])
     assert gaps.min() >= planner.PlannerSettings().progress_interval  # never more often than the interval
     assert "\n" not in str(last) and len(repr(last)) < 300  # printable: no arrays dumped
 

@@ -230,8 +230,7 @@ def test_playback_of_a_real_plan_highlights_the_pushing_link() -> None:
     assert "target" in f.objects
     assert not pb.frame(0).links
     assert pb.index_at(pb.times[i] + 1e-9) == i and pb.index_at(-1) == 0 and pb.index_at(1e9) == len(pb) - 1
-    data, series = pb.timeline(pb.times[i], {"target": "#2ca02c"})
-    assert len(data) == len(series) and all(len(d) == len(pb) for d in data)
+    assert any(c.b == "target" and c.start <= i <= c.end for c in pb.intervals)
     summary = plan_summary(planner.build_robot(scene), plan.states)
     assert summary["transfer_segments"] >= 1 and summary["contact_links"]
 

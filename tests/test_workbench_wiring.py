@@ -313,10 +313,9 @@ def test_execute_closed_loop_reports_its_corrections_and_marks_them_on_the_timel
     assert run.repairs + run.replans > 0
     with app.lock:
         app.player._on_execute_message(plan, Report.DONE, run)
-    labels = [s["label"] for s in app.player.timeline.series]
-    assert "▲ repair" in labels and "◆ replan" in labels and "▼ retreat" in labels
-    marks = app.player.timeline.data[labels.index("▲ repair" if run.repairs else "◆ replan")]
-    assert np.isfinite(np.asarray(marks, dtype=float)).sum() >= 1
+    svg = app.player.timeline.content
+    assert svg.count('class="mark repair"') == run.repairs and svg.count('class="mark replan"') == run.replans
+    assert svg.count('class="mark retreat"') == run.retreats
 
 
 def test_a_plan_with_a_robustness_estimate_shows_it_in_the_plan_table(app, client):

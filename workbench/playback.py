@@ -1,8 +1,8 @@
 """Scrubbing a plan, as plain Python (no viser): frames, contact highlights, timeline, statistics.
 
 :class:`Playback` turns a :class:`planner.PlanResult` into what the player shows at each time:
-the arm configuration, the object poses, the links in contact and the objects they touch; and
-the contact timeline (the paper's Fig. 2, top) as uPlot series.
+the arm configuration, the object poses, the links in contact and the objects they touch, and the
+contact intervals the timeline (:mod:`.timeline`) draws.
 """
 
 from __future__ import annotations
@@ -64,30 +64,3 @@ class Playback:
     def object_paths(self) -> np.ndarray:
         """(M, N, 2) the objects' positions on the table over the plan."""
         return np.transpose(self.P[:, :, :2], (1, 0, 2)).copy()
-
-    def timeline_rows(self) -> list[str]:
-        """The links that touch something during the plan, in the arm's order (timeline rows 1, 2, …)."""
-        return [n for n in self.link_names if any(c.a == n for c in self.intervals)]
-
-    def timeline(self, current: float, colors: dict[str, str]) -> tuple[tuple[np.ndarray, ...], list[dict]]:
-        """uPlot data and series: one row per link that ever touches something, coloured by the object.
-
-        Row ``k`` (y = k + 1) is drawn where link ``k`` touches the object of the series; the
-        last series is the "now" line along the top up to ``current``.
-        """
-        rows = self.timeline_rows()
-        pairs = sorted({(c.a, c.b) for c in self.intervals if c.a in rows}, key=lambda p: (rows.index(p[0]), p[1]))
-        data: list[np.ndarray] = [self.times]
-        series: list[dict] = [{"label": "t (s)"}]
-        for link, obj in pairs:
-            y = np.full(len(self.times), np.nan)
-            for c in self.intervals:
-                if c.a == link and c.b == obj:
-                    y[c.start:c.end + 1] = rows.index(link) + 1
-            data.append(y)
-            series.append({"label": f"{link}–{obj}", "stroke": colors.get(obj, "#444444"), "width": 6,
-                           "points": {"show": False}, "spanGaps": False})
-        now = np.where(self.times <= current, len(rows) + 1, np.nan)
-        data.append(now)
-        series.append({"label": "now", "stroke": "#000000", "width": 2, "points": {"show": False}})
-        return tuple(data), series

@@ -15,12 +15,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from planner import ExecutionSettings, PlanResult, RearrangementError, ShortcutProgress, planner_info
+from planner import ExecutionSettings, ObjectGoal, PlanResult, RearrangementError, ShortcutProgress, planner_info
 
 from .editor import EditError
 from .playback import Playback
 from .plan_tab import seconds
 from .state import JobKind, Mode
+from .timeline import MARK_SYMBOLS, Mark, link_rows, timeline_svg
 from .worker import Report
 
 if TYPE_CHECKING:
@@ -35,6 +36,8 @@ AFTER, BEFORE, CURRENT = "After shortcut", "Before shortcut", "Current"
 """The entries of the **Show** dropdown."""
 PERTURBATION = "friction=0.2,mass=0.2,pose=0.005"
 """What *Perturb* perturbs in a MuJoCo execution (``planner.parse_perturbation``)."""
+TIMELINE_CAPTION = ("**Contacts per link** (bars in the object's colour; outlined: the goal object; hover a bar "
+                    "for its interval; black line: now)")
 
 
 class PlayerTab:
@@ -56,12 +59,9 @@ class PlayerTab:
         ui.on_click(self.edit_button, lambda client: self.leave())
         self.show_tree = gui.add_checkbox("Show search tree", True, hint="the tree the plan grew (dimmed once solved)")
         ui.on_change(self.show_tree, lambda value, client: app.plan_tab.set_tree_visible(bool(value)))
-        self.timeline = gui.add_uplot((np.zeros(2), np.zeros(2)), ({"label": "t (s)"}, {"label": "contacts"}),
-                                      title="Contacts per link", aspect=2.0, visible=False,
-                                      scales={"x": {"time": False}, "y": {"range": [0, 1]}},
-                                      axes=({"label": "time (s)"}, {"label": "link"}))
-        self._timeline_key: tuple | None = None
-        self._marks: list[tuple[float, str]] = []  # a closed-loop run's corrections: (run time s, "repair" | "replan" | "retreat")
+        self.timeline_caption = gui.add_markdown(TIMELINE_CAPTION, visible=False)
+        self.timeline = gui.add_html("", visible=False)
+        self._marks: list[Mark] = []  # a closed-loop run's corrections, at plan time (s)
         self._mode = "open-loop"
         self.stats = gui.add_markdown(NO_PLAN)
         with gui.add_folder("Execute in MuJoCo"):
@@ -128,7 +128,7 @@ class PlayerTab:
         self.edit_button.disabled = False
         self.undo_button.disabled = len(st.history) < 2
         self.set_busy(st.busy)
-        self.timeline.visible = True
+        self.timeline.visible = self.timeline_caption.visible = True
         app.files.set_plan_available(True)
         app.plan_tab.keep_tree_for(st.history)
         app.view.clear_paths("/paths_executed")
@@ -163,7 +163,7 @@ class PlayerTab:
         self.time_slider.disabled = True
         self.show_plan.options = [CURRENT]
         self.show_plan.disabled = True
-        self.timeline.visible = False
+        self.timeline.visible = self.timeline_caption.visible = False
         self.stats.content = NO_PLAN
         self.shortcut_status.content = self.execute_status.content = ""
         self.shortcut_bar.value = 0.0
@@ -198,32 +198,21 @@ class PlayerTab:
         if timeline:
             self._update_timeline(f.t)
 
+    def timeline_rows(self) -> list[str]:
+        """The timeline's link rows: those touching something in any plan of the history (same rows for each)."""
+        pb = self.playback
+        assert pb is not None
+        return link_rows(pb.link_names, [self._playback_of(p).intervals for p in self.app.state.history] + [pb.intervals])
+
     def _update_timeline(self, t: float) -> None:
         pb = self.playback
         assert pb is not None
-        colors = {o.name: o.color for o in pb.plan.scene.objects}
-        data, series = pb.timeline(t, colors)
-        rows = pb.timeline_rows()
-        if self._marks:  # a closed-loop run's corrections, above the rows
-            data, series = list(data), list(series)
-            for kind, symbol, colour in (("repair", "▲", "#2ca02c"), ("replan", "◆", "#d62728"),
-                                         ("retreat", "▼", "#ff7f0e")):
-                y = np.full(len(pb.times), np.nan)
-                for when, k in self._marks:
-                    if k == kind:
-                        y[min(len(pb.times) - 1, int(np.searchsorted(pb.times, when)))] = len(rows) + 0.5
-                data.append(y)
-                series.append({"label": f"{symbol} {kind}", "stroke": colour, "width": 0,
-                               "points": {"show": True, "size": 9, "fill": colour}})
-            data = tuple(data)
-        title = "Contacts per link: " + ", ".join(f"{i + 1} {n}" for i, n in enumerate(rows)) if rows else "No contacts"
-        key = (title, tuple(x["label"] for x in series))
-        if self._timeline_key != key:
-            self._timeline_key = key
-            self.timeline.title = title
-            self.timeline.series = tuple(series)
-            self.timeline.scales = {"x": {"time": False}, "y": {"range": [0, len(rows) + 1.5]}}
-        self.timeline.data = data
+        scene = pb.plan.scene
+        goal = scene.goal.object if isinstance(scene.goal, ObjectGoal) else None
+        svg = timeline_svg(pb.intervals, self.timeline_rows(), pb.duration, t, {o.name: o.color for o in scene.objects},
+                           goal, self._marks)
+        if self.timeline.content != svg:
+            self.timeline.content = svg
 
     def _set_play_buttons(self, playing: bool) -> None:
         self.play_button.visible, self.pause_button.visible = not playing, playing
@@ -401,9 +390,8 @@ class PlayerTab:
                 if r.paths is not None:
                     self.app.view.draw_paths(r.paths, "/paths_executed", rgb=(40, 40, 40))
                 slowdown = ExecutionSettings().slowdown
-                self._marks = [(e["t"] / slowdown, e["kind"]) for e in r.events
-                               if e["kind"] in ("repair", "replan", "retreat")]
-                self._timeline_key = None
+                self._marks = [Mark(e["t"] / slowdown, str(e["kind"]), str(e.get("detail", ""))) for e in r.events
+                               if e["kind"] in MARK_SYMBOLS]
                 self._update_timeline(self.app.state.time)
         elif report is Report.REFUSED:
             self.execute_status.content = f"Not executed: {value}"

@@ -125,10 +125,13 @@ class Search(Run):
                tree: SearchTree | None = None, detail: str = "", **planner_stats: object) -> PlanResult:
         """The result: success when ``reason`` is SOLVED; states in the search scene are given the scene's objects.
 
-        ``planner_stats`` are the planner's own statistics (``PlanStats.planner``).
+        ``planner_stats`` are the planner's own statistics (``PlanStats.planner``). A planner that streams its
+        tree reports once more here, so that the nodes grown since the last report reach its listener too.
         """
         problem = self.problem
         plan_time = time.perf_counter() - self.started
+        if self.progress is not None and self.new_nodes is not None:
+            self.progress(self._record(plan_time))
         states = [] if states is None else states
         if problem.search_scene is not problem.scene:
             states = [PlanState(s.t, s.q, problem.to_scene(s.poses), s.contacts) for s in states]

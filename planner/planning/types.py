@@ -247,7 +247,7 @@ def _shape(a: Any) -> str:
 
 @dataclass(frozen=True)
 class Progress:
-    """A planner's progress report (about twice a second).
+    """A planner's progress report (about twice a second, and once more when its search ends).
 
     ``new_q`` (N, nq) and ``new_goal_xy`` (N, 2) are the tree nodes added since the last report:
     their configurations and the goal object's world positions (None: no object goal, or a
