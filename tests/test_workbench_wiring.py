@@ -286,7 +286,25 @@ def test_execute_in_mujoco_shows_the_verdict_and_the_executed_paths(app, client)
     text = client.wait_for(lambda: _markdown_starting(client, "MuJoCo (open-loop):"), PLAN_TIMEOUT, "the MuJoCo verdict")
     assert "the goal" in text and "tracking error" in text
     assert app.events[-1][0] == "execute:done"
-    client.wait_for(lambda: client.node("/paths_executed/target") is not None, UI_TIMEOUT, "the executed path drawn")
+    # The run opens in the player like a plan: executed paths solid, the planned ones dashed beside them.
+    client.wait_for(lambda: client.value("Show") == "Executed in MuJoCo", UI_TIMEOUT, "the run shown")
+    st = app.state
+    assert st.showing_run and st.plan is st.run and st.run_of is st.history[-1]
+    assert client.node("/paths/target") is not None and client.node("/paths_before/target") is not None
+    assert "executed in MuJoCo (solid)" in client.node("/paths/target/label")["props"]["text"]
+    # It scrubs: the arm follows the run's recorded configurations, the timeline its MuJoCo contacts.
+    run = st.run
+    i = next(k for k, s in enumerate(run.states) if s.contacts)
+    app.render_time(run.states[i].t)
+    hand = app.view.placements(run.states[i].q)["hand_0"][1]
+    client.wait_for(lambda: np.allclose(client.node("/robot/hand_0")["position"], hand, atol=1e-4), UI_TIMEOUT,
+                    "the arm at the run's recorded configuration")
+    assert f'data-link="{run.states[i].contacts[0][0]}"' in app.player.timeline.content
+    assert client.value("Time") == pytest.approx(run.states[i].t)
+    # Back to the plan: the run's paths are drawn dark beside it.
+    client.set_value("Show", "Current")
+    client.wait_for(lambda: client.node("/paths_executed/target") is not None and not app.state.showing_run,
+                    UI_TIMEOUT, "the plan shown again with the executed path beside it")
 
 
 def test_execute_closed_loop_reports_its_corrections_and_marks_them_on_the_timeline(app, client):
@@ -304,9 +322,9 @@ def test_execute_closed_loop_reports_its_corrections_and_marks_them_on_the_timel
     text = client.wait_for(lambda: _markdown_starting(client, "MuJoCo (closed-loop):"), PLAN_TIMEOUT,
                            "the closed-loop verdict")
     assert "Closed loop:" in text and "repairs" in text and "replans" in text
-    client.wait_for(lambda: client.node("/paths_executed/target") is not None, UI_TIMEOUT, "the executed path drawn")
+    client.wait_for(lambda: app.state.showing_run, UI_TIMEOUT, "the run in the player")
     # A run that had to correct itself (2 cm start offsets, 1 cm threshold) puts its corrections on the timeline.
-    plan = app.state.plan
+    plan = app.state.run_of
     run = planner.execute_closed_loop(plan, perturbation=Perturbation(0.2, 0.2, 0.02), seed=0, trial=2,
                                       loop=planner.ClosedLoopSettings(threshold=0.01, replan_budget=300.0,
                                                                       planning_budget=600.0))

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from planner import ExecutionSettings, ObjectGoal, PlanResult, RearrangementError, ShortcutProgress, planner_info
+from planner.execution.mujoco import divergence, executed_plan
 
 from .editor import EditError
 from .playback import Playback
@@ -32,10 +33,12 @@ __all__ = ["PLAY_RATE", "PlayerTab"]
 PLAY_RATE = 30.0
 """Player frames per second."""
 NO_PLAN = "No plan yet: plan one in the Plan tab, or load a plan file."
-AFTER, BEFORE, CURRENT = "After shortcut", "Before shortcut", "Current"
+AFTER, BEFORE, CURRENT, RUN = "After shortcut", "Before shortcut", "Current", "Executed in MuJoCo"
 """The entries of the **Show** dropdown."""
 PERTURBATION = "friction=0.2,mass=0.2,pose=0.005"
 """What *Perturb* perturbs in a MuJoCo execution (``planner.parse_perturbation``)."""
+OTHER_PATH_RGB = (120, 60, 170)
+"""The other plan's object paths (before or after shortcutting), dashed beside the shown plan's solid ones."""
 TIMELINE_CAPTION = ("**Contacts per link** (bars in the object's colour; outlined: the goal object; hover a bar "
                     "for its interval; black line: now)")
 
@@ -61,7 +64,9 @@ class PlayerTab:
         ui.on_change(self.show_tree, lambda value, client: app.plan_tab.set_tree_visible(bool(value)))
         self.timeline_caption = gui.add_markdown(TIMELINE_CAPTION, visible=False)
         self.timeline = gui.add_html("", visible=False)
-        self._marks: list[Mark] = []  # a closed-loop run's corrections, at plan time (s)
+        self._marks: list[Mark] = []  # on the timeline now: the shown run's corrections and divergence (plan time, s)
+        self._run_marks: list[Mark] = []  # the last run's
+        self._run_verdict = ""           # the last run's verdict, for the statistics
         self._mode = "open-loop"
         self.stats = gui.add_markdown(NO_PLAN)
         with gui.add_folder("Execute in MuJoCo"):
@@ -102,17 +107,25 @@ class PlayerTab:
 
     def _playback_of(self, plan: PlanResult) -> Playback:
         """The plan's Playback, made once while the plan is in the history."""
-        live = {id(p) for p in self.app.state.history}
+        live = {id(p) for p in self.app.state.history} | {id(self.app.state.run)}
         for key in [k for k in self._playbacks if k not in live]:
             del self._playbacks[key]
         if id(plan) not in self._playbacks:
             self._playbacks[id(plan)] = Playback(plan, self.app.editor.robot)
         return self._playbacks[id(plan)]
 
-    def show(self, index: int | None = None, t: float | None = None) -> None:
-        """Show ``history[index]`` (default: the plan shown last) at time ``t`` (default: where it was) in the player."""
+    def show(self, index: int | None = None, t: float | None = None, run: bool = False) -> None:
+        """Show ``history[index]`` (default: the plan shown last), or with ``run`` the last MuJoCo run, at time ``t``
+        (default: where it was) in the player."""
         app, st = self.app, self.app.state
-        st.show(st.showing if index is None else index, t)
+        if run and st.run is not None:
+            st.showing_run = True
+            if t is not None:
+                st.time = float(t)
+            if not st.in_player:
+                st.mode = Mode.PAUSED
+        elif index is not None or not st.showing_run:
+            st.show(st.showing if index is None else index, t)
         pb = self.playback
         assert pb is not None
         st.time = float(np.clip(st.time, 0.0, pb.duration))
@@ -121,9 +134,11 @@ class PlayerTab:
         self.time_slider.value = st.time
         self.time_slider.disabled = False
         labels = [CURRENT] if len(st.history) < 2 else [AFTER, BEFORE]
+        if st.run is not None:
+            labels.append(RUN)
         self.show_plan.options = labels
-        self.show_plan.value = labels[0] if st.showing == len(st.history) - 1 else labels[-1]
-        self.show_plan.disabled = len(st.history) < 2
+        self.show_plan.value = RUN if st.showing_run else labels[0] if st.showing == len(st.history) - 1 else labels[1]
+        self.show_plan.disabled = len(labels) < 2
         self.play_button.disabled = False
         self.edit_button.disabled = False
         self.undo_button.disabled = len(st.history) < 2
@@ -132,7 +147,7 @@ class PlayerTab:
         app.files.set_plan_available(True)
         app.plan_tab.keep_tree_for(st.history)
         app.view.clear_paths("/paths_executed")
-        self._marks = []
+        self._marks = list(self._run_marks) if st.showing_run else []
         self._draw_plan_paths()
         self._write_stats()
         app.scene_tab.place_gizmos()
@@ -170,8 +185,12 @@ class PlayerTab:
 
     def _on_show_plan(self, value: Any, _: Any) -> None:
         n = len(self.app.state.history)
-        if n >= 2:
+        if value == RUN:
+            self.show(run=True)
+        elif n >= 2:
             self.show(n - 1 if value == AFTER else n - 2)
+        elif n == 1:
+            self.show(0)
 
     # ------------------------------------------------------------------ time
     def scrub(self, t: float) -> float:
@@ -253,12 +272,30 @@ class PlayerTab:
     def _draw_plan_paths(self) -> None:
         st, pb = self.app.state, self.playback
         assert pb is not None
+        scene = pb.plan.scene
+        goal = scene.goal.object if isinstance(scene.goal, ObjectGoal) else None
+
+        def label(p: Playback, which: str) -> dict[str, str]:
+            return {} if goal is None else {goal: f"{which}: hand {p.summary['path_length_hand']:.2f} m, "
+                                                  f"arm {p.summary['path_length_joint']:.1f} rad"}
         with self.app.server.atomic():
-            self.app.view.draw_paths(pb.object_paths())
+            if st.showing_run and st.run_of is not None:   # executed (solid) beside planned (dashed)
+                planned = self._playback_of(st.run_of)
+                self.app.view.draw_paths(pb.object_paths(), labels=label(pb, "executed in MuJoCo (solid)"))
+                self.app.view.draw_paths(planned.object_paths(), "/paths_before", rgb=OTHER_PATH_RGB, dashed=True,
+                                         labels=label(planned, "planned (dashed)"))
+                return
+            if st.run is not None and st.run_of is pb.plan:   # the plan's last run, dark beside it
+                self.app.view.draw_paths(self._playback_of(st.run).object_paths(), "/paths_executed", rgb=(40, 40, 40))
             if len(st.history) >= 2:
-                other = st.history[-2] if st.showing == len(st.history) - 1 else st.history[-1]
-                self.app.view.draw_paths(self._playback_of(other).object_paths(), "/paths_before", rgb=(150, 150, 150))
+                shown_after = st.showing == len(st.history) - 1
+                other = self._playback_of(st.history[-2] if shown_after else st.history[-1])
+                here, there = ("after", "before") if shown_after else ("before", "after")
+                self.app.view.draw_paths(pb.object_paths(), labels=label(pb, f"{here} (shown, solid)"))
+                self.app.view.draw_paths(other.object_paths(), "/paths_before", rgb=OTHER_PATH_RGB, dashed=True,
+                                         labels=label(other, f"{there} (dashed)"))
             else:
+                self.app.view.draw_paths(pb.object_paths())
                 self.app.view.clear_paths("/paths_before")
 
     def _write_stats(self) -> None:
@@ -276,7 +313,13 @@ class PlayerTab:
             rows.append(("robustness", f"{rb.estimate:.0%} [95% {rb.low:.0%}–{rb.high:.0%}] of {rb.samples} perturbed "
                                        f"replays ({rb.perturbation})"))
         text = "| plan | |\n|---|---|\n" + "\n".join(f"| {k} | {v} |" for k, v in rows)
-        if len(st.history) >= 2:
+        if st.showing_run:
+            text = (f"**MuJoCo run** of the plan: {self._run_verdict}\n\nExecuted object paths **solid**, planned "
+                    f"<span style='color:#783caa'>**dashed**</span>; the dashed line on the timeline is where they part.\n\n"
+                    + text.replace("| plan | |", "| run | |", 1))
+        elif len(st.history) >= 2:
+            text += ("\n\nObject paths: the shown plan's **solid** in each object's colour, the other's "
+                     "<span style='color:#783caa'>**dashed** purple</span>.")
             before = self._playback_of(st.history[-2]).summary
             after = self._playback_of(st.history[-1]).summary
             change = 100.0 * (after["path_length_joint"] / max(before["path_length_joint"], 1e-12) - 1.0)
@@ -350,7 +393,7 @@ class PlayerTab:
 
     # ------------------------------------------------------------------ MuJoCo
     def can_execute(self) -> bool:
-        plan = self.app.state.plan
+        plan = self.app.state.planned
         return plan is not None and plan.success and importlib.util.find_spec("mujoco") is not None
 
     def execute(self) -> None:
@@ -361,7 +404,7 @@ class PlayerTab:
         if not self.can_execute():
             raise EditError("there is no solved plan to execute, or the mujoco extra is not installed "
                             "(pip install 'whole-arm-rearrangement[mujoco]')")
-        plan = app.state.plan
+        plan = app.state.planned
         assert plan is not None
         closed = bool(self.execute_closed.value)
         payload = {"plan": replace(plan, tree=None), "seed": int(app.plan_tab.seed.value),
@@ -383,16 +426,21 @@ class PlayerTab:
                 loop = (f" Closed loop: {r.repairs} repairs, {r.replans} replans, {r.retreats} retreats, "
                         f"{r.planning_time:.1f} s of planning" + (f"; gave up: {r.failure}" if r.failure else "")
                         + " (marked on the timeline: ▲ repair, ◆ replan, ▼ retreat).")
-            self.execute_status.content = (f"MuJoCo ({self._mode}): {verdict}; {goal} ended {100 * r.object_errors[goal][0]:.1f} cm "
-                                           f"from the plan; arm tracking error {r.max_tracking_error:.3f} rad. Executed "
-                                           f"paths: dark lines beside the planned ones.{loop}")
-            if self.app.state.plan is plan and self.app.state.in_player:
-                if r.paths is not None:
-                    self.app.view.draw_paths(r.paths, "/paths_executed", rgb=(40, 40, 40))
-                slowdown = ExecutionSettings().slowdown
-                self._marks = [Mark(e["t"] / slowdown, str(e["kind"]), str(e.get("detail", ""))) for e in r.events
+            self._run_verdict = (f"{verdict}; {goal} ended {100 * r.object_errors[goal][0]:.1f} cm from the plan; arm "
+                                 f"tracking error {r.max_tracking_error:.3f} rad.{loop}")
+            self.execute_status.content = (f"MuJoCo ({self._mode}): {self._run_verdict} The run is in the player "
+                                           f"(*Show*: {RUN}): scrub it beside the plan.")
+            slowdown = ExecutionSettings().slowdown
+            self._run_marks = [Mark(e["t"] / slowdown, str(e["kind"]), str(e.get("detail", ""))) for e in r.events
                                if e["kind"] in MARK_SYMBOLS]
-                self._update_timeline(self.app.state.time)
+            parted = divergence(plan, r)
+            if parted is not None:
+                t, name, d = parted
+                self._run_marks.append(Mark(t, "diverged", f"{name} {100 * d:.1f} cm from the plan"))
+            st = self.app.state
+            if r.trajectory and any(p is plan for p in st.history):
+                st.set_run(executed_plan(plan, r), plan)
+                self.show(run=True, t=0.0)
         elif report is Report.REFUSED:
             self.execute_status.content = f"Not executed: {value}"
         else:

@@ -58,6 +58,9 @@ class WorkbenchState:
         job: the last background job started (None before the first).
         job_kind: what ``job`` does.
         busy: whether ``job`` runs, until its final message has been handled.
+        run: the last MuJoCo run, as a plan to scrub (``planner.execution.mujoco.executed_plan``), or None.
+        run_of: the plan of the history that ``run`` executed.
+        showing_run: whether the player shows ``run`` rather than ``history[showing]``.
     """
 
     mode: Mode = Mode.EDITING
@@ -67,6 +70,9 @@ class WorkbenchState:
     job: BackgroundJob | None = None
     job_kind: JobKind | None = None
     busy: bool = False
+    run: PlanResult | None = None
+    run_of: PlanResult | None = None
+    showing_run: bool = False
 
     # ------------------------------------------------------------------ jobs
     def start_job(self, kind: JobKind, job: BackgroundJob) -> None:
@@ -82,8 +88,30 @@ class WorkbenchState:
     # ------------------------------------------------------------------ plans
     @property
     def plan(self) -> PlanResult | None:
-        """The plan the player shows (or would show, while editing), or None."""
+        """The plan the player shows (or would show, while editing): a plan of the history or the run; or None."""
+        if self.showing_run and self.run is not None:
+            return self.run
         return self.history[self.showing] if 0 <= self.showing < len(self.history) else None
+
+    @property
+    def planned(self) -> PlanResult | None:
+        """The plan of the history the player shows, or the one the shown run executed."""
+        if self.showing_run and self.run is not None:
+            return self.run_of
+        return self.history[self.showing] if 0 <= self.showing < len(self.history) else None
+
+    def set_run(self, run: PlanResult, of: PlanResult) -> None:
+        """A MuJoCo run of ``of`` (a plan of the history) is done: keep it and show it from time 0, paused."""
+        if not any(p is of for p in self.history):
+            raise ValueError("the executed plan is not in the history")
+        self.run, self.run_of, self.showing_run = run, of, True
+        self.time = 0.0
+        self.mode = Mode.PAUSED
+
+    def _drop_stale_run(self) -> None:
+        if self.run_of is not None and not any(p is self.run_of for p in self.history):
+            self.run = self.run_of = None
+            self.showing_run = False
 
     @property
     def in_player(self) -> bool:
@@ -95,6 +123,8 @@ class WorkbenchState:
         self.showing = len(self.history) - 1
         self.time = 0.0
         self.mode = Mode.PAUSED if self.history else Mode.EDITING
+        self.showing_run = False
+        self._drop_stale_run()
 
     def add_shortcut(self, plan: PlanResult) -> None:
         """Add the shortcut of the last plan and show it from time 0."""
@@ -102,6 +132,7 @@ class WorkbenchState:
         self.showing = len(self.history) - 1
         self.time = 0.0
         self.mode = Mode.PAUSED
+        self.showing_run = False
 
     def undo_shortcut(self) -> bool:
         """Drop the last shortcut and show the plan before it (at the same time, clamped). Returns whether one was dropped."""
@@ -110,6 +141,8 @@ class WorkbenchState:
         self.history.pop()
         self.showing = len(self.history) - 1
         self.mode = Mode.PAUSED
+        self.showing_run = False
+        self._drop_stale_run()
         return True
 
     def forget_plans(self) -> None:
@@ -118,6 +151,8 @@ class WorkbenchState:
         self.showing = -1
         self.time = 0.0
         self.mode = Mode.EDITING
+        self.run = self.run_of = None
+        self.showing_run = False
 
     # ------------------------------------------------------------------ the player
     def show(self, index: int, time: float | None = None) -> None:
@@ -125,6 +160,7 @@ class WorkbenchState:
         if not 0 <= index < len(self.history):
             raise IndexError(f"no plan {index} in a history of {len(self.history)}")
         self.showing = index
+        self.showing_run = False
         if time is not None:
             self.time = float(time)
         if self.mode is Mode.EDITING:

@@ -199,21 +199,48 @@ class SceneView:
         return sum(len(h.points) for h, rgb in self._tree_handles   # type: ignore[attr-defined]
                    if rgb == TREE_HAND_RGB and type(h).__name__ == "PointCloudHandle")
 
-    def draw_paths(self, paths: np.ndarray, name: str = "/paths", rgb: tuple[int, int, int] | None = None) -> None:
-        """Draw object paths (M, N, 2) on the table, each in its object's colour (or ``rgb``)."""
+    def draw_paths(self, paths: np.ndarray, name: str = "/paths", rgb: tuple[int, int, int] | None = None, *,
+                   dashed: bool = False, labels: dict[str, str] | None = None) -> None:
+        """Draw object paths (M, N, 2) on the table, each in its object's colour (or ``rgb``); ``dashed``: 1 cm dashes
+        (another plan's paths beside the shown one); ``labels``: object name → text put at that path's end."""
         self.api.remove_by_name(name)
         if self.scene is None:
             return
-        z = self.scene.table.height + 0.003
+        z = self.scene.table.height + (0.005 if dashed else 0.003)
         for obj, path in zip(self.scene.object_names, paths):
             moved = np.linalg.norm(np.diff(path, axis=0), axis=1) > 1e-9
             if not moved.any():
                 continue
             p3 = np.hstack([path, np.full((len(path), 1), z)]).astype(np.float32)
             segs = np.stack([p3[:-1], p3[1:]], axis=1)[moved]
+            if dashed:
+                segs = _dashes(segs, 0.01)
             colour = rgb or mix(self.object_rgb[obj], (0, 0, 0), 0.3)
             self.api.add_line_segments(f"{name}/{obj}", segs, colors=colour, thickness=3.0, thickness_units="screen")
+            if labels and obj in labels:
+                end = p3[-1]
+                self.api.add_label(f"{name}/{obj}/label", labels[obj],
+                                   position=(float(end[0]), float(end[1]), float(end[2]) + (0.05 if dashed else 0.02)))
 
     def clear_paths(self, name: str = "/paths") -> None:
         """Remove the object paths drawn as ``name``."""
         self.api.remove_by_name(name)
+
+
+def _dashes(segments: np.ndarray, dash: float) -> np.ndarray:
+    """Every other ``dash``-long piece (m) of a polyline given as consecutive segments (S, 2, 3): a dashed line."""
+    a, b = segments[:, 0].astype(float), segments[:, 1].astype(float)
+    lengths = np.linalg.norm(b - a, axis=1)
+    ends = np.cumsum(lengths)
+    total = float(ends[-1]) if len(ends) else 0.0
+    if total <= dash:
+        return segments
+    marks = np.arange(0.0, total, dash)
+    points = []
+    for s in np.append(marks, total):   # the polyline's point at arc length s
+        k = min(int(np.searchsorted(ends, s)), len(ends) - 1)
+        start = ends[k] - lengths[k]
+        w = 0.0 if lengths[k] <= 0 else (s - start) / lengths[k]
+        points.append(a[k] + w * (b[k] - a[k]))
+    pts = np.asarray(points, dtype=np.float32)
+    return np.stack([pts[:-1], pts[1:]], axis=1)[::2]

@@ -6,7 +6,9 @@ draws as open-loop execution) and, every ``period`` seconds of plan time, compar
 observed poses with the plan's prediction for that moment. When an object has drifted by more
 than ``threshold`` (m) or ``heading_threshold`` (rad):
 
-At the end of the plan (its last state), a goal object outside the goal region is a drift too.
+At the end of the plan (its last state), a goal object outside the goal region is a drift too, and so
+is, at any look, an object whose centre of mass has come nearer the table's edge than plans may
+bring it (``physics.edge_margin``; corrections from there plan with the margin the object leaves).
 
 1. **repair**: the rest of the plan's actions are re-propagated in the planner's own physics from
    the observed state (the arm at its reference configuration, which the stiff servos hold to
@@ -48,6 +50,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..collision import ContactKind, ViolationKind
 from ..errors import InvalidStateError, RearrangementError
 from ..planning.problem import PlanningProblem
 from ..planning.propagation import Action
@@ -210,6 +213,7 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
     round_objects = np.array([o.shape == "cylinder" for o in scene.objects])   # their heading does not matter
     tracking: list[float] = []
     paths: list[np.ndarray] = []
+    trajectory = [sim.sample(settings.slowdown)]
     every = max(1, int(round(0.05 / settings.timestep)))
     while sim.t < ref.end + settings.settle - 1e-12:
         local = sim.t - ref.base
@@ -218,6 +222,7 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
         tilted = False
         if sim.steps % every == 0:
             paths.append(sim.positions())
+            trajectory.append(sim.sample(settings.slowdown))
             if progress is not None:
                 progress(min(1.0, sim.t / max(ref.end + settings.settle, 1e-9)))
             tilted = correcting and backing is None and float(sim.tilts().max()) > loop.tilt_threshold
@@ -234,7 +239,9 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
         if not (tilted or retreated):
             drift, turn, worst = _drift(observed, np.asarray(ref.plan.states[j].poses, dtype=float), round_objects)
             short = j == last and not _in_goal(scene, observed)     # the plan is done, the goal object is not there
-            if drift <= loop.threshold and turn <= loop.heading_threshold and not short:
+            edge = checker.world.settings.edge_margin
+            near_edge = _edge_margin_for(scene, observed, edge) < edge   # nearer the table's edge than plans may go
+            if drift <= loop.threshold and turn <= loop.heading_threshold and not short and not near_edge:
                 continue
         else:
             drift, turn, worst = _drift(observed, np.asarray(ref.plan.states[j].poses, dtype=float), round_objects)
@@ -254,7 +261,9 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
         else:
             source, index = ref.plan, j
         source_q = np.asarray(source.states[index].q, dtype=float)
-        q = None if tilted else _start_configuration(checker, source_q, sim.q(), observed)
+        margin = _edge_margin_for(scene, observed, checker.world.settings.edge_margin)
+        relaxed = margin < checker.world.settings.edge_margin   # an object is nearer the edge than plans may go
+        q = None if tilted else _start_configuration(checker, source_q, sim.q(), observed, margin)
         if q is None:
             back = None
             if retreats < loop.max_retreats and not retreated:
@@ -289,7 +298,8 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
             continue
         skips = 0
         repaired = None
-        if can_repair and np.array_equal(q, source_q):
+        # No repair after a retreat (the same motion would tilt the object again) or near the table's edge.
+        if can_repair and not retreated and not relaxed and np.array_equal(q, source_q):
             rest = remaining_actions(source, index, dt)
             start = PlanState(0.0, q, checker.to_search(observed), ())
             states, spans, reached = rollout(checker, start, rest)
@@ -316,8 +326,10 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
         observed_scene = replace(scene.with_object_poses(observed), robot=replace(scene.robot, start=tuple(map(float, q))))
         budget = max(1e-3, min(loop.replan_budget, loop.planning_budget - spent))
         replan_seed = None if seed is None else int(np.random.SeedSequence([seed, trial, replans]).generate_state(1)[0])
+        settings_now = replan_settings if not relaxed else replace(
+            replan_settings, physics=replace(replan_settings.physics, edge_margin=margin))
         try:
-            result = _replan(observed_scene, loop, replan_settings, budget, replan_seed)
+            result = _replan(observed_scene, loop, settings_now, budget, replan_seed)
         except InvalidStateError as exc:
             spent += time.perf_counter() - started
             events.append({**event, "kind": Correction.SKIPPED, "detail": f"the observed state cannot be planned from: "
@@ -347,7 +359,7 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
                        perturbation=draw.to_dict(), final_poses=final,
                        paths=np.transpose(np.array(paths), (1, 0, 2)) if paths else None, closed_loop=True,
                        repairs=repairs, replans=replans, planning_time=spent, events=events, failure=failure,
-                       executed=executed, retreats=retreats)
+                       executed=executed, retreats=retreats, trajectory=trajectory)
 
 
 def _first_violation(problem: PlanningProblem, q: np.ndarray, observed: np.ndarray) -> str:
@@ -356,14 +368,33 @@ def _first_violation(problem: PlanningProblem, q: np.ndarray, observed: np.ndarr
     return found[0].describe(problem.world.settings.penetration_tolerance) if found else "no correction can start there"
 
 
+_ARM_KINDS = frozenset({ContactKind.LINK_OBJECT, ContactKind.LINK_TABLE, ContactKind.LINK_OBSTACLE, ContactKind.LINK_LINK,
+                        ViolationKind.JOINT_LIMIT})
+"""Violations that involve the arm (the others are the objects' own: overlaps, the table's edge)."""
+
+
 def _retreat_index(problem: PlanningProblem, Q: np.ndarray, j: int, observed: np.ndarray, extra: int) -> int | None:
-    """The state of the reference to back off to from state ``j``: the latest earlier configuration valid with the
-    observed objects, then ``extra`` states further back (clearance for a tilted object to settle); None at none."""
+    """The state of the reference to back off to from state ``j``: the latest earlier configuration in which the arm is
+    clear of the observed objects (whatever the objects' own state), then ``extra`` states further back (clearance
+    for a tilted object to settle); None at none."""
     poses = problem.to_search(observed)
     for i in range(j - 1, -1, -1):
-        if problem.world.is_valid(Q[i], poses):
+        if not any(v.kind in _ARM_KINDS for v in problem.world.violations(Q[i], poses)):
             return max(0, i - extra)
     return None
+
+
+def _edge_margin_for(scene, observed: np.ndarray, margin: float) -> float:
+    """The edge margin a correction may start from (m): ``margin``, or less when an observed object's centre of mass is
+    already nearer the table's edge (1 mm inside where it is; 0 at the edge or beyond)."""
+    t = scene.table
+    half = np.asarray(t.size, dtype=float) / 2
+    nearest = math.inf
+    for o, (x, y, th) in zip(scene.objects, observed):
+        cx, cy = o.geometry().com_xy
+        com = np.array([x + math.cos(th) * cx - math.sin(th) * cy, y + math.sin(th) * cx + math.cos(th) * cy])
+        nearest = min(nearest, float(np.min(half - np.abs(com - np.asarray(t.position, dtype=float)))))
+    return margin if nearest >= margin else max(0.0, nearest - 0.001)
 
 
 def _from_state(plan: PlanResult, index: int) -> PlanResult:
@@ -389,15 +420,16 @@ def _in_goal(scene, poses: np.ndarray) -> bool:
 
 
 def _start_configuration(problem: PlanningProblem, reference: np.ndarray, measured: np.ndarray,
-                         observed: np.ndarray) -> np.ndarray | None:
+                         observed: np.ndarray, edge_margin: float | None = None) -> np.ndarray | None:
     """The arm configuration a correction starts from: the reference if the observed state is valid with it,
-    else MuJoCo's measured one moved onto the push plane (hand where it is), if valid; None if neither is."""
+    else MuJoCo's measured one moved onto the push plane (hand where it is), if valid; None if neither is.
+    ``edge_margin``: the table-edge margin to judge the objects by (default: the problem's)."""
     world, poses = problem.world, problem.to_search(observed)
-    if world.is_valid(reference, poses):
+    if world.is_valid(reference, poses, edge_margin=edge_margin):
         return reference
     prop = problem.propagator
     q, ok = prop.project(np.asarray(measured, dtype=float), prop.hand_pose(measured).translation[:2], iterations=20)
-    if ok and world.is_valid(q, poses):
+    if ok and world.is_valid(q, poses, edge_margin=edge_margin):
         return q
     return None
 

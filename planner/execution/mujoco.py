@@ -33,13 +33,13 @@ import numpy as np
 
 from ..errors import RearrangementError
 from ..planning.problem import PlanningProblem
-from ..planning.types import PlanResult
+from ..planning.types import PlanResult, PlanState, PlanStats, StopReason
 from ..scene import ObjectGoal, Robot, Scene
 from ..scene.robot import LinkShape, PrimitiveKind, link_shape
 from ..util import wrap_angle
 
 __all__ = ["Perturbation", "PerturbationDraw", "ExecutionSettings", "TrialResult", "Simulation", "parse_perturbation",
-           "draw_perturbation", "build_mjcf", "execute_plan", "run_trials", "require_mujoco"]
+           "draw_perturbation", "build_mjcf", "execute_plan", "run_trials", "require_mujoco", "executed_plan", "divergence"]
 
 _ARM, _OBJECT, _SUPPORT = 2, 4, 1   # contype bits: arm links, object solids, the table's support contacts
 
@@ -150,6 +150,7 @@ class TrialResult:
     failure: str = ""                         # why a closed-loop trial gave up early ("" if it did not)
     executed: list | None = None              # closed loop: the references followed, [(t_start s, PlanResult)], in order
     retreats: int = 0                         # closed loop: times the arm backed off along its motion (a tilt, a state no correction could start from)
+    trajectory: list | None = None            # the run every 50 ms of simulated time as plan states (t in plan time: simulated / slowdown)
 
     def to_dict(self) -> dict:
         out = {"success": self.success, "goal_distance": self.goal_distance,
@@ -431,6 +432,19 @@ class Simulation:
         mujoco.mj_forward(self.model, self.data)
         self.bodies = [self.model.body(f"obj_{o.name}").id for o in scene.objects]
         self.steps = 0
+        # Who a geom belongs to, for the contacts: an arm link (its name) or an object (its name).
+        self._owner: dict[int, str] = {}
+        self._links: set[str] = set()
+        for g in robot.collision_model.geometryObjects:
+            gid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, f"arm_{g.name}")
+            if gid >= 0:
+                self._owner[gid] = robot.model.frames[g.parentFrame].name
+                self._links.add(self._owner[gid])
+        object_body = {b: o.name for b, o in zip(self.bodies, scene.objects)}
+        for gid in range(self.model.ngeom):
+            name = object_body.get(int(self.model.geom_bodyid[gid]))
+            if name is not None:
+                self._owner[gid] = name
 
     @property
     def t(self) -> float:
@@ -462,6 +476,25 @@ class Simulation:
         """The objects' (M,) tilts (rad): the angle between each body's z axis and the world's (0 upright)."""
         zz = self.data.xmat[self.bodies, 8]   # the z-z entry of each body's rotation matrix
         return np.arccos(np.clip(zz, -1.0, 1.0))
+
+    def contacts(self) -> tuple[tuple[str, str], ...]:
+        """The pairs in contact now, as a plan's states name them: (link, object) and (object, object), sorted."""
+        data, owner, links = self.data, self._owner, self._links
+        pairs = set()
+        for i in range(data.ncon):
+            c = data.contact[i]
+            a, b = owner.get(int(c.geom1)), owner.get(int(c.geom2))
+            if a is None or b is None or a == b or (a in links and b in links):
+                continue
+            if b in links or (a not in links and b < a):
+                a, b = b, a
+            pairs.add((a, b))
+        return tuple(sorted(pairs))
+
+    def sample(self, slowdown: float) -> PlanState:
+        """The simulation now as a plan state: plan time (s, the simulated time over ``slowdown``), the arm's
+        configuration, the objects' world poses (M, 3) and the contacts."""
+        return PlanState(self.t / slowdown, self.q(), self.poses(), self.contacts())
 
     def q(self) -> np.ndarray:
         """The arm's joint positions (rad)."""
@@ -506,6 +539,7 @@ def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(
     n_steps = int(math.ceil(duration / settings.timestep))
     tracking = np.empty(n_steps)
     paths = []
+    trajectory = [sim.sample(settings.slowdown)]
     every = max(1, int(round(0.05 / settings.timestep)))
     for k in range(n_steps):
         t = k * settings.timestep
@@ -513,13 +547,43 @@ def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(
         tracking[k] = sim.step(q_ref, qd_ref)
         if k % every == 0:
             paths.append(sim.positions())
+            trajectory.append(sim.sample(settings.slowdown))
             if progress is not None:
                 progress(t / duration)
     final = sim.poses()
     success, distance, errors = judge(scene, final, np.asarray(plan.states[-1].poses, dtype=float))
     return TrialResult(success=success, goal_distance=distance, object_errors=errors,
                        max_tracking_error=float(tracking.max()), median_tracking_error=float(np.median(tracking)),
-                       perturbation=draw.to_dict(), final_poses=final, paths=np.transpose(np.array(paths), (1, 0, 2)))
+                       perturbation=draw.to_dict(), final_poses=final, paths=np.transpose(np.array(paths), (1, 0, 2)),
+                       trajectory=trajectory)
+
+
+def executed_plan(plan: PlanResult, run: TrialResult) -> PlanResult:
+    """A MuJoCo run of ``plan`` as a plan of its own, to scrub like one: its recorded states (every 50 ms of
+    simulated time, timed in plan time), no actions, ``success`` the run's verdict; ``algorithm`` is the plan's."""
+    if not run.trajectory:
+        raise RearrangementError("this run recorded no trajectory")
+    reason = StopReason.SOLVED if run.success else StopReason.NO_SOLUTION
+    detail = "" if run.success else f"the goal object ended {100 * run.goal_distance:.1f} cm outside the goal region"
+    return PlanResult(run.success, reason, run.planning_time, plan.algorithm, plan.seed, plan.scene, list(run.trajectory),
+                      [], PlanStats(), None, detail, plan.settings)
+
+
+def divergence(plan: PlanResult, run: TrialResult, threshold: float = 0.02) -> tuple[float, str, float] | None:
+    """When (plan time, s) the run first has an object ``threshold`` m or more from where the plan has it at the same
+    time (the plan's last state after it ends), which object, and by how much (m); None if it never does."""
+    if not run.trajectory:
+        return None
+    T = np.array([s.t for s in plan.states], dtype=float)
+    P = np.array([s.poses for s in plan.states], dtype=float)
+    names = plan.scene.object_names
+    for s in run.trajectory:
+        i = min(len(T) - 1, int(np.searchsorted(T, s.t + 1e-9)))
+        d = np.hypot(*(np.asarray(s.poses, dtype=float)[:, :2] - P[i][:, :2]).T)
+        worst = int(np.argmax(d))
+        if d[worst] >= threshold:
+            return float(s.t), names[worst], float(d[worst])
+    return None
 
 
 def run_trials(plan: PlanResult, trials: int, *, perturbation: Perturbation = Perturbation(), seed: int | None = 0,
