@@ -31,6 +31,9 @@ def test_the_export_is_one_self_contained_page(recording: Path) -> None:
     assert html.lstrip().lower().startswith("<!doctype html>")
     assert not re.findall(r"<script[^>]*\bsrc=\"(?!data:)", html), "the page loads scripts from elsewhere"
     assert "ws://" not in html
+    # The plan's panel: statistics, legend, the contact timeline with its link rows.
+    assert "id='plan-panel'" in html and "manipulator path (joints)" in html and "(goal object)" in html
+    assert 'class="contact-timeline"' in html and 'class="row-label"' in html and 'class="bar goal"' in html
 
 
 @pytest.mark.skipif(not CHROMIUM.exists(), reason="Debian's chromium is not installed (./run-tests installs it as root)")
@@ -46,6 +49,12 @@ def test_the_export_plays_from_file_in_chromium(recording: Path, tmp_path: Path)
                                    "Object.keys(window.__viserSceneTree.getState()).includes('/robot/hand_0')",
                                    timeout=30000)
             nodes = page.evaluate("() => Object.keys(window.__viserSceneTree.getState())")
+            # The timeline is on the page, names its rows, and its cursor follows the playback.
+            labels = page.evaluate("() => Array.from(document.querySelectorAll('#plan-panel svg text.row-label'))"
+                                   ".map(e => e.textContent)")
+            assert "hand" in labels
+            cursor = "() => parseFloat(document.querySelector('#plan-panel line.cursor').dataset.t)"
+            page.wait_for_function(f"() => ({cursor})() > 0.5", timeout=30000)
             page.screenshot(path=str(tmp_path / "export.png"))
         finally:
             browser.close()

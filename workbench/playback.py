@@ -64,3 +64,18 @@ class Playback:
     def object_paths(self) -> np.ndarray:
         """(M, N, 2) the objects' positions on the table over the plan."""
         return np.transpose(self.P[:, :, :2], (1, 0, 2)).copy()
+
+    def stat_rows(self) -> list[tuple[str, str]]:
+        """The plan's statistics as (name, value) rows: the Player's table and the HTML recording's."""
+        s = self.summary
+        rows = [("duration", f"{s['duration']:.1f} s"), ("steps", str(s["steps"])),
+                ("manipulator path (joints)", f"{s['path_length_joint']:.2f} rad"),
+                ("manipulator path (hand)", f"{s['path_length_hand']:.2f} m"),
+                ("object displacement", f"{s['object_displacement']:.3f} m"),
+                ("segments", f"{s['transit_segments']} transit · {s['transfer_segments']} transfer"),
+                ("links that push", ", ".join(s["contact_links"]) or "none")]
+        rb = self.plan.stats.robustness
+        if rb is not None:  # estimated when it was planned (rearrange plan --robustness N)
+            rows.append(("robustness", f"{rb.estimate:.0%} [95% {rb.low:.0%}–{rb.high:.0%}] of {rb.samples} perturbed "
+                                       f"replays ({rb.perturbation})"))
+        return rows

@@ -301,17 +301,7 @@ class PlayerTab:
     def _write_stats(self) -> None:
         st, pb = self.app.state, self.playback
         assert pb is not None
-        s = pb.summary
-        rows = [("duration", seconds(s["duration"])), ("steps", str(s["steps"])),
-                ("manipulator path (joints)", f"{s['path_length_joint']:.2f} rad"),
-                ("manipulator path (hand)", f"{s['path_length_hand']:.2f} m"),
-                ("object displacement", f"{s['object_displacement']:.3f} m"),
-                ("segments", f"{s['transit_segments']} transit · {s['transfer_segments']} transfer"),
-                ("links that push", ", ".join(s["contact_links"]) or "none")]
-        rb = pb.plan.stats.robustness
-        if rb is not None:  # estimated when it was planned (rearrange plan --robustness N)
-            rows.append(("robustness", f"{rb.estimate:.0%} [95% {rb.low:.0%}–{rb.high:.0%}] of {rb.samples} perturbed "
-                                       f"replays ({rb.perturbation})"))
+        rows = pb.stat_rows()
         text = "| plan | |\n|---|---|\n" + "\n".join(f"| {k} | {v} |" for k, v in rows)
         if st.showing_run:
             text = (f"**MuJoCo run** of the plan: {self._run_verdict}\n\nExecuted object paths **solid**, planned "

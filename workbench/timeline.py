@@ -77,7 +77,8 @@ def timeline_svg(intervals: Sequence[ContactInterval], rows: Sequence[str], dura
         return _LEFT + inner * min(max(t, 0.0), span) / span
 
     out = [f'<svg class="contact-timeline" xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {width} {height}" '
-           f'width="100%" style="font: 10px sans-serif; display: block" data-duration="{span:.6g}">']
+           f'width="100%" style="font: 10px sans-serif; display: block" data-duration="{span:.6g}" '
+           f'data-left="{_LEFT}" data-inner="{inner}">']
     bottom = _TOP + _ROW * max(1, len(rows))
     step = tick_step(span)
     k = 0
@@ -122,7 +123,7 @@ def timeline_svg(intervals: Sequence[ContactInterval], rows: Sequence[str], dura
     cx = x(current)
     out.append(f'<line class="cursor" data-t="{current:.4f}" x1="{cx:.1f}" y1="{_TOP - 8}" x2="{cx:.1f}" '
                f'y2="{bottom}" stroke="#000" stroke-width="1.5"/>'
-               f'<text x="{min(cx + 3, width - 2):.1f}" y="9" fill="#000" '
+               f'<text class="cursor-label" x="{min(cx + 3, width - 2):.1f}" y="9" fill="#000" '
                f'text-anchor="{"end" if cx > width - 40 else "start"}">{_fmt(current)} s</text>')
     out.append("</svg>")
     return "".join(out)
