@@ -71,6 +71,7 @@ class ViserClient:
         self.history: dict[str, list[str]] = {}
         self.received: list[str] = []     # type names of every message received, in order
         self.notifications: list[dict[str, Any]] = []
+        self.downloads: list[dict[str, Any]] = []   # FileTransferStartDownload messages, in order
         self.error: BaseException | None = None
         self.replayed = threading.Event()  # the server's replay of its persistent state is complete
         self._closed = threading.Event()
@@ -180,6 +181,9 @@ class ViserClient:
             self.scene.pop(m["name"], None)
         elif kind in (_messages.NotificationShowMessage.__name__, _messages.NotificationUpdateMessage.__name__):
             self.notifications.append({"uuid": m["uuid"], **dict(m.get("props") or {})})
+        elif kind == "FileTransferStartDownload":
+            self.downloads.append({"filename": m.get("filename"), "save_immediately": m.get("save_immediately"),
+                                   "size_bytes": m.get("size_bytes")})
         elif kind == _messages.ReplayDoneMessage.__name__:
             self.replayed.set()
 

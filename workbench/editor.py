@@ -124,6 +124,7 @@ class SceneEditor:
     def load(self, scene: Scene) -> None:
         """Replace the edited scene."""
         self.data: dict = scene_to_dict(scene, self.base_dir)
+        self._deleted: list[tuple[int, dict, str | None]] = []   # deleted objects (index, data, goal object before)
         self.scene: Scene | None = scene
         self._last_drawable: Scene = scene
         self.robot = build_robot(scene)
@@ -302,10 +303,31 @@ class SceneEditor:
         self.object(name)
         if len(self.data["objects"]) == 1:
             raise EditError(f"cannot delete {name!r}: a scene needs at least one movable object (the goal object)")
+        index = self.object_names.index(name)
+        self._deleted.append((index, copy.deepcopy(self.object(name)), self.data["goal"].get("object")))
         self.data["objects"] = [o for o in self.data["objects"] if o["name"] != name]
         if self.data["goal"].get("object") == name:
             self.data["goal"]["object"] = self.data["objects"][0]["name"]
         self.revalidate()
+
+    @property
+    def last_deleted(self) -> str | None:
+        """The name of the object :meth:`undo_delete` would bring back, or None."""
+        return self._deleted[-1][1]["name"] if self._deleted else None
+
+    def undo_delete(self) -> str:
+        """Bring back the last deleted object where it was (and as the goal object, if it was); return its name."""
+        if not self._deleted:
+            raise EditError("nothing to undo: no object has been deleted from this scene")
+        index, data, goal = self._deleted[-1]
+        if data["name"] in set(self.object_names) | {x["name"] for x in self.data.get("obstacles", []) or []}:
+            raise EditError(f"cannot bring back {data['name']!r}: another object has its name now; rename that one first")
+        self._deleted.pop()
+        self.data["objects"].insert(min(index, len(self.data["objects"])), data)
+        if goal == data["name"] and "object" in self.data["goal"]:
+            self.data["goal"]["object"] = data["name"]
+        self.revalidate()
+        return data["name"]
 
     def rename_object(self, name: str, new: str) -> str:
         """Rename a movable object (and the goal, if it names it). Returns the new name."""

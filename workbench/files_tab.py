@@ -53,7 +53,8 @@ class FilesTab:
         return replace(self.app.current_plan(), tree=None)
 
     def _send(self, client: viser.ClientHandle | None, name: str, data: bytes) -> None:
-        (client or self.app.server).send_file_download(name, data)
+        # save_immediately: the browser saves the file at once (one click), no toast with a link to click again.
+        (client or self.app.server).send_file_download(name, data, save_immediately=True)
 
     def _on_download(self, client: viser.ClientHandle | None) -> None:
         self._send(client, f"{self.app.editor.name}_plan.json", self.app.plan_bytes())

@@ -21,7 +21,7 @@ from planner import PRESSURES, random_scene
 
 from .editor import DEFAULT_SIZES, rounded
 from .geometry import yaw_of, yaw_wxyz
-from .ui import Pose
+from .ui import PinnedNote, Pose
 
 if TYPE_CHECKING:
     from .app import Workbench
@@ -44,6 +44,7 @@ class SceneTab:
     def __init__(self, app: Workbench, status: viser.GuiMarkdownHandle) -> None:
         self.app = app
         self.status = status
+        self.invalid_note = PinnedNote(app.server)
         ui, gui, editor = app.ui, app.server.gui, app.editor
         with gui.add_folder("Scene file"):
             names = app.workspace.scene_names() or ["(none)"]
@@ -60,8 +61,12 @@ class SceneTab:
             self.random_button = gui.add_button("New random scene")
             ui.on_click(self.random_button, self._on_random_scene)
         with gui.add_folder("Objects"):
-            self.object_choice = gui.add_dropdown("Object", editor.object_names or ["(none)"])
-            ui.on_change(self.object_choice, lambda v, c: self.sync_controls())
+            self.object_choice = gui.add_dropdown("Object", editor.object_names or ["(none)"],
+                                                  hint="the object edited here; click an object in the view to pick it")
+            ui.on_change(self.object_choice, lambda v, c: self._on_select())
+            self.all_gizmos = gui.add_checkbox("Gizmos on every object", False,
+                                               hint="off: only the selected object (and the goal) has its gizmo")
+            ui.on_change(self.all_gizmos, lambda v, c: self.place_gizmos())
             self.object_name = gui.add_text("Name", initial_value="")
             self.rename_button = gui.add_button("Rename")
             ui.on_click(self.rename_button, self._on_rename)
@@ -84,6 +89,8 @@ class SceneTab:
             ui.on_click(self.make_goal_button, self._on_make_goal)
             self.delete_button = gui.add_button("Delete object", color="red")
             ui.on_click(self.delete_button, self._on_delete)
+            self.undo_delete_button = gui.add_button("Undo delete", disabled=True, hint="bring the last deleted object back")
+            ui.on_click(self.undo_delete_button, self._on_undo_delete)
             self.add_buttons = gui.add_button_group("Add", ("Box", "Cylinder"))
             ui.on_choice(self.add_buttons, self._on_add)
         with gui.add_folder("Goal region"):
@@ -109,6 +116,7 @@ class SceneTab:
             app.view.draw_scene(app.editor.display_scene())
             app.view.clear_paths()
             app.view.clear_paths("/paths_before")
+        self._listen_to_clicks()
         self._sync_gizmos()
         self.show_edit_state()
         self.sync_controls()
@@ -129,6 +137,26 @@ class SceneTab:
             self.status.content = "Checking the scene…"
         else:
             self.status.content = f"<span style='color:#d22'>**Invalid scene** — {v.reason}</span>"
+        if v.checked and not v.ok:   # pinned over the view too: the line above the tabs scrolls away
+            self.invalid_note.set("Invalid scene", str(v.reason))
+        elif v.checked:
+            self.invalid_note.clear()
+
+    def _on_select(self) -> None:
+        self.sync_controls()
+        self.place_gizmos()
+
+    def select(self, name: str) -> None:
+        """Pick object ``name`` (a click on it in the view, while editing): its values in the tab, its gizmo shown."""
+        if self.app.state.in_player or name not in self.app.editor.object_names:
+            return
+        self.object_choice.value = name
+        self._on_select()
+
+    def _listen_to_clicks(self) -> None:
+        """Clicking an object in the view selects it (its mesh is drawn again with each scene)."""
+        for name, handle in self.app.view.objects.items():
+            self.app.ui.on_click(handle, lambda client, name=name: self.select(name))
 
     def _sync_gizmos(self) -> None:
         """One gizmo per object, one for an object goal and one for the hand; then place them."""
@@ -169,8 +197,10 @@ class SceneTab:
     def place_gizmos(self) -> None:
         """Put every gizmo where its thing is; show them while editing, hide them in the player."""
         ui, editor, editing = self.app.ui, self.app.editor, not self.app.state.in_player
-        for name in editor.object_names:
-            ui.place_gizmo(_object_gizmo(name), self._object_pose(name), visible=editing)
+        every = bool(self.all_gizmos.value)
+        selected = self.object_choice.value
+        for name in editor.object_names:   # the selected object's gizmo (all of them when asked), and the goal's
+            ui.place_gizmo(_object_gizmo(name), self._object_pose(name), visible=editing and (every or name == selected))
         if "object" in editor.data["goal"]:
             ui.place_gizmo(GOAL, self._goal_pose(), visible=editing)
         ui.place_gizmo(HAND, self._hand_pose(), visible=editing and bool(self.hand_toggle.value))
@@ -209,6 +239,7 @@ class SceneTab:
         self.save_name.value = editor.name
         self.object_choice.options = editor.object_names
         self.object_choice.value = editor.object_names[0]
+        self._sync_undo()
         self.redraw()
 
     def set_busy(self, busy: bool) -> None:
@@ -309,7 +340,20 @@ class SceneTab:
         self.app.editor.delete_object(self._selected())
         self.object_choice.options = self.app.editor.object_names
         self.object_choice.value = self.app.editor.object_names[0]
+        self._sync_undo()
         self._edited(structural=True)
+
+    def _on_undo_delete(self, _: Any) -> None:
+        name = self.app.editor.undo_delete()
+        self.object_choice.options = self.app.editor.object_names
+        self.object_choice.value = name
+        self._sync_undo()
+        self._edited(structural=True)
+
+    def _sync_undo(self) -> None:
+        last = self.app.editor.last_deleted
+        self.undo_delete_button.disabled = last is None
+        self.undo_delete_button.label = "Undo delete" if last is None else f"Undo delete ({last})"
 
     def _on_add(self, option: str, _: Any) -> None:
         name = self.app.editor.add_object({"Box": "box", "Cylinder": "cylinder"}[option])

@@ -191,3 +191,52 @@ class Ui:
         """Ask before ``then`` overwrites the existing file ``filename``."""
         self.confirm(client, f"Overwrite {filename}?", f"`{filename}` exists. Replace it?", yes="Overwrite",
                      no="Keep the file", then=then, refuse=f"{filename} exists: confirm to overwrite it")
+
+
+class PinnedNote:
+    """A notification pinned on every tab of the workbench while something holds (the scene is invalid), updated
+    in place, gone when it no longer holds: it stays in view while the panel scrolls (issue #15)."""
+
+    def __init__(self, server: viser.ViserServer) -> None:
+        self.server = server
+        self._lock = threading.Lock()
+        self._note: tuple[str, str] | None = None
+        self._handles: dict[int, Any] = {}
+        server.on_client_connect(self._show_to)
+        server.on_client_disconnect(lambda client: self._handles.pop(client.client_id, None))
+
+    @property
+    def text(self) -> tuple[str, str] | None:
+        """``(title, body)`` shown now, or None."""
+        return self._note
+
+    def set(self, title: str, body: str) -> None:
+        """Show (or update) the note on every tab."""
+        with self._lock:
+            if self._note == (title, body):
+                return
+            self._note = (title, body)
+            for client in list(self.server.get_clients().values()):
+                self._show_locked(client)
+
+    def clear(self) -> None:
+        """Remove the note from every tab."""
+        with self._lock:
+            self._note = None
+            for handle in self._handles.values():
+                handle.remove()
+            self._handles.clear()
+
+    def _show_to(self, client: viser.ClientHandle) -> None:
+        with self._lock:
+            if self._note is not None:
+                self._show_locked(client)
+
+    def _show_locked(self, client: viser.ClientHandle) -> None:
+        title, body = self._note   # type: ignore[misc]
+        handle = self._handles.get(client.client_id)
+        if handle is None:
+            self._handles[client.client_id] = client.add_notification(title, body, with_close_button=False,
+                                                                      auto_close=False, color="red")
+        else:
+            handle.title, handle.body = title, body
