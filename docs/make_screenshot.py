@@ -1,56 +1,105 @@
-"""Draw the README's workbench screenshot: high_clutter, a PC-RRT plan (seed 0), mid-push.
+"""Draw the README's workbench pictures in headless Chromium (software WebGL).
 
-Plans (about 10 s), opens the plan in the workbench, moves **Time** to the middle of the
-longest contact, and photographs the page in Debian's Chromium (software WebGL).
+On ``scenes/high_clutter.yaml`` the workbench plans (PC-RRT, seed 0, one search, so its tree is drawn
+and dimmed once it solves), then:
 
-Usage: ``.venv/bin/python docs/make_screenshot.py [--out docs/workbench.png]``
+* ``docs/workbench.png``: the Player at the middle of the longest push, the tree, the contact timeline;
+* ``docs/workbench_scrub.gif``: the plan scrubbed from start to end (half size, about 3 s);
+* ``docs/workbench_run.png``: the plan executed in MuJoCo (open-loop), the run shown like a plan, its
+  paths solid beside the planned ones dashed (needs the mujoco extra; skipped without it).
+
+Usage: ``.venv/bin/python docs/make_screenshot.py [--out docs] [--seed 0]``
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
+import io
+import time
 from pathlib import Path
 
-import planner
 from workbench.app import free_port, serve
 
 ROOT = Path(__file__).resolve().parent.parent
 ARGS = ["--no-sandbox", "--disable-gpu", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
         "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run"]
+VIEWPORT = {"width": 1280, "height": 760}
+
+
+def _wait(predicate, timeout: float, what: str) -> None:
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            raise SystemExit(f"timed out after {timeout:.0f} s waiting for {what}")
+        time.sleep(0.1)
+
+
+def _close_notices(page) -> None:
+    for close in page.locator(".mantine-Notification-root button").all():  # viser's software-WebGL notice
+        close.click()
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=ROOT / "docs" / "workbench.png")
+    parser.add_argument("--out", type=Path, default=ROOT / "docs")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--frames", type=int, default=24, help="frames of the scrubbing GIF")
     args = parser.parse_args()
+    from PIL import Image
     from playwright.sync_api import sync_playwright
 
-    scene = planner.load_scene(ROOT / "scenes" / "high_clutter.yaml")
-    plan = planner.plan(scene, time_budget=120, seed=args.seed)
-    if not plan.success:
-        raise SystemExit(f"seed {args.seed} did not solve high_clutter: pick another --seed")
     port = free_port()
     app = serve(ROOT / "scenes" / "high_clutter.yaml", port=port, block=False)
     try:
-        app.open_plan(plan)
-        pb = app.playback
-        longest = max(pb.intervals, key=lambda c: c.end - c.start)
-        t = float(pb.times[(longest.start + longest.end) // 2])
         with sync_playwright() as pw:
             browser = pw.chromium.launch(executable_path="/usr/bin/chromium", args=ARGS)
-            page = browser.new_page(viewport={"width": 1280, "height": 760})
+            page = browser.new_page(viewport=VIEWPORT)
             page.goto(f"http://127.0.0.1:{port}")
             page.get_by_role("tab", name="Player").wait_for(timeout=30000)
+            with app.lock:
+                app.plan_tab.algorithm.value = next(k for k, v in app.plan_tab.choices.items() if v.name == "pc_rrt")
+                app.plan_tab.budget.value = 120.0
+                app.plan_tab.seed.value = args.seed
+                app.plan_tab.workers.value = 1
+                app.plan_tab.plan()
+            _wait(lambda: app.state.job is not None and not app.state.busy, 150, "the plan")
+            if not (app.history and app.history[-1].success):
+                raise SystemExit(f"seed {args.seed} did not solve high_clutter in 120 s: pick another --seed")
             page.get_by_role("tab", name="Player").click()
+            pb = app.playback
+            longest = max(pb.intervals, key=lambda c: c.end - c.start)
+            t = float(pb.times[(longest.start + longest.end) // 2])
             app.render_time(t)
             page.wait_for_timeout(2500)
-            for close in page.locator(".mantine-Notification-root button").all():  # viser's software-WebGL notice
-                close.click()
+            _close_notices(page)
             page.wait_for_timeout(500)
-            page.screenshot(path=str(args.out))
+            page.screenshot(path=str(args.out / "workbench.png"))
+            print(f"wrote {args.out / 'workbench.png'} (t = {t:.2f} s, {longest.a} on {longest.b})")
+
+            frames = []
+            for k in range(args.frames):
+                app.render_time(pb.duration * k / (args.frames - 1))
+                page.wait_for_timeout(350)
+                shot = Image.open(io.BytesIO(page.screenshot())).convert("RGB")
+                frames.append(shot.resize((shot.width // 2, shot.height // 2), Image.LANCZOS)
+                              .quantize(colors=128, method=Image.Quantize.MEDIANCUT))
+            gif = args.out / "workbench_scrub.gif"
+            frames[0].save(gif, save_all=True, append_images=frames[1:], duration=140, loop=0, optimize=True)
+            print(f"wrote {gif} ({len(frames)} frames, {gif.stat().st_size / 1e6:.1f} MB)")
+
+            if importlib.util.find_spec("mujoco") is not None:
+                with app.lock:
+                    app.player.execute()
+                _wait(lambda: app.state.showing_run, 120, "the MuJoCo run")
+                run = app.state.run
+                app.render_time(run.states[len(run.states) * 2 // 3].t)
+                page.wait_for_timeout(2000)
+                _close_notices(page)
+                page.wait_for_timeout(300)
+                page.screenshot(path=str(args.out / "workbench_run.png"))
+                print(f"wrote {args.out / 'workbench_run.png'}")
             browser.close()
-        print(f"wrote {args.out} (t = {t:.2f} s, {longest.a} on {longest.b})")
     finally:
         app.close()
         app.server.stop()
