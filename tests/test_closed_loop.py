@@ -123,15 +123,22 @@ def test_plan_with_robustness_records_it_in_the_plan_file(run_cli, tmp_path):
     assert r.returncode == 2 and "needs --robustness" in r.stderr and not (tmp_path / "q.json").exists()
 
 
-def test_an_object_that_starts_to_tip_makes_the_arm_back_off_and_it_stands_again():
-    # A 5 cm wide, 25 cm tall box pushed by the paddle 8 cm up tips over in MuJoCo (0.4 * 8 cm > 2.5 cm); the
-    # paper's planner does not know it. Closed loop sees it tilt, backs the arm off along its motion, and the box
-    # stands again; the replan, which refuses pushes that would tip it, finds none within its iterations.
+@pytest.fixture(scope="module")
+def narrow_push() -> planner.PlanResult:
+    """The paper's planner pushing a 5 cm wide, 25 cm tall box with the paddle 8 cm up: it tips in MuJoCo
+    (0.4 * 8 cm > 2.5 cm); the planar model does not know it."""
     data = yaml.safe_load((DATA / "first_push.yaml").read_text())
     data["objects"][0]["size"] = [0.05, 0.05, 0.25]
     scene = planner.scene_from_dict(data, source="narrow.yaml")
     plan = planner.plan(scene, "pc_rrt", time_budget=300, max_iterations=300, seed=0)
     assert plan.success
+    return plan
+
+
+def test_an_object_that_starts_to_tip_makes_the_arm_back_off_and_it_stands_again(narrow_push):
+    # Closed loop sees the box tilt, backs the arm off along its motion, and the box stands again; the
+    # replan, which refuses pushes that would tip it, finds none within its iterations.
+    plan = narrow_push
     opened = execute_plan(plan)
     assert not opened.success
     r = execute_closed_loop(plan, loop=replace(ClosedLoopSettings(), replan_iterations=300, replan_budget=300.0))
@@ -143,3 +150,12 @@ def test_an_object_that_starts_to_tip_makes_the_arm_back_off_and_it_stands_again
     assert "fell" not in r.failure and r.failure.startswith("replan 1 found no plan"), r.failure
     assert len(r.executed) == 2 and not r.executed[1][1].actions       # the retreat is a reference of its own
     assert r.to_dict()["retreats"] == 1
+
+
+def test_a_replay_in_which_a_push_would_tip_the_object_fails(narrow_push):
+    tipped = estimate_robustness(narrow_push, 2, perturbation=Perturbation())
+    assert (tipped.successes, tipped.samples) == (0, 2)
+    from planner.execution.robustness import rollout_succeeds
+    from planner.execution.mujoco import draw_perturbation
+
+    assert rollout_succeeds(narrow_push, draw_perturbation(Perturbation(), 2, 0), tipping=False)   # planar: fine

@@ -146,6 +146,7 @@ class StepResult:
             penetration left behind, an object over the edge), or None. The planner never uses them;
             a replay that follows a joint trajectory whatever happens (:mod:`planner.execution.robustness`)
             carries on from them.
+        tipped: the step was refused because a push would tip an object over (``PhysicsSettings.tipping``).
     """
 
     poses: np.ndarray
@@ -154,6 +155,7 @@ class StepResult:
     contacts: tuple[tuple[str, str], ...] = ()
     moved: tuple[int, ...] = field(default=())
     attempted: np.ndarray | None = None
+    tipped: bool = False
 
 
 _TOUCH = 1e-6  # a gap this small (m) counts as touching
@@ -406,7 +408,7 @@ class PushingModel:
         if moved and self.settings.tipping:
             tipped = self._tipping(poses, moved)
             if tipped:
-                return StepResult(poses, False, tipped, tuple(touching), moved, attempted=new)
+                return StepResult(poses, False, tipped, tuple(touching), moved, attempted=new, tipped=True)
         if not moved:  # nothing moved: the one query already judged the new state
             violation = violations[0] if violations else None
         else:
