@@ -151,11 +151,3 @@ def test_an_object_that_starts_to_tip_makes_the_arm_back_off_and_it_stands_again
     assert len(r.executed) == 2 and not r.executed[1][1].actions       # the retreat is a reference of its own
     assert r.to_dict()["retreats"] == 1
 
-
-def test_a_replay_in_which_a_push_would_tip_the_object_fails(narrow_push):
-    tipped = estimate_robustness(narrow_push, 2, perturbation=Perturbation())
-    assert (tipped.successes, tipped.samples) == (0, 2)
-    from planner.execution.robustness import rollout_succeeds
-    from planner.execution.mujoco import draw_perturbation
-
-    assert rollout_succeeds(narrow_push, draw_perturbation(Perturbation(), 2, 0), tipping=False)   # planar: fine

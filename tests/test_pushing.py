@@ -295,6 +295,7 @@ def test_the_tipping_check_refuses_a_push_high_on_a_narrow_object_only(width, ti
             assert "link 'hand' would tip object 'box' over (pushed 8.0 cm above the table; it tips above 6.2 cm)" \
                 in results[-1].reason
             assert poses[0, 0] == pytest.approx(0.5, abs=1e-9)   # refused at the first step that moves it
+            assert results[-1].tipped
         else:
             assert poses[0, 0] - 0.5 > 0.015
 

@@ -50,38 +50,30 @@ def perturbed_scene(scene: Scene, draw: PerturbationDraw) -> Scene:
     return replace(scene, objects=objects)
 
 
-def _problem_for(plan: PlanResult, scene: Scene, tipping: bool = False) -> PlanningProblem:
+def _problem_for(plan: PlanResult, scene: Scene) -> PlanningProblem:
     info = planner_info(plan.algorithm)
     if not info.replays:
         raise RearrangementError(f"a {plan.algorithm} plan holds no actions to re-propagate: its robustness "
                                  "cannot be estimated by replays")
-    settings = plan.settings
-    if tipping:
-        settings = settings or info.default_settings()
-        settings = replace(settings, physics=replace(settings.physics, tipping=True))
-    return PlanningProblem.for_algorithm(scene, plan.algorithm, settings)
+    return PlanningProblem.for_algorithm(scene, plan.algorithm, plan.settings)
 
 
-def rollout_succeeds(plan: PlanResult, draw: PerturbationDraw, *, tipping: bool = True) -> bool:
+def rollout_succeeds(plan: PlanResult, draw: PerturbationDraw) -> bool:
     """Whether the goal object ends inside the goal region (full radius) when the plan's joint trajectory is
     followed step by step from the start perturbed by ``draw``, in the planner's physics.
 
     As in an execution, the arm follows its recorded configurations whatever the objects do: a step the
     planner would refuse (a penetration left behind, an object over the edge) carries on from the poses
     it computed, and one that cannot move anything (a link pressing from above, a jam) leaves them.
-    With ``tipping`` (the default), a push that would tip an object over (``physics.tipping``) fails the
-    rollout: the object would lie on its side, which the planar model cannot carry on from.
     """
     scene = perturbed_scene(plan.scene, draw)
-    problem = _problem_for(plan, scene, tipping)
+    problem = _problem_for(plan, scene)
     step = problem.physics.step
     poses = problem.to_search(scene.start_poses())
     q_prev = np.asarray(plan.states[0].q, dtype=float)
     for state in plan.states[1:]:
         q = np.asarray(state.q, dtype=float)
         result = step(q_prev, q, poses)
-        if result.tipped:
-            return False
         if result.valid:
             poses = result.poses
         elif result.attempted is not None:
