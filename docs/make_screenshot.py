@@ -1,7 +1,7 @@
 """Draw the README's workbench pictures in headless Chromium (software WebGL).
 
-On ``scenes/high_clutter.yaml`` the workbench plans (PC-RRT, seed 0, one search, so its tree is drawn
-and dimmed once it solves), then:
+On ``scenes/high_clutter.yaml`` the workbench plans (the default planner, push_rrt, seed 0, one search,
+so its tree is drawn and dimmed once it solves), then:
 
 * ``docs/workbench.png``: the Player at the middle of the longest push, the tree, the contact timeline;
 * ``docs/workbench_scrub.gif``: the plan scrubbed from start to end (half size, about 3 s);
@@ -57,8 +57,7 @@ def main() -> None:
             page = browser.new_page(viewport=VIEWPORT)
             page.goto(f"http://127.0.0.1:{port}")
             page.get_by_role("tab", name="Player").wait_for(timeout=30000)
-            with app.lock:
-                app.plan_tab.algorithm.value = next(k for k, v in app.plan_tab.choices.items() if v.name == "pc_rrt")
+            with app.lock:   # the default planner (push_rrt) with its own settings, as the Plan tab starts
                 app.plan_tab.budget.value = 120.0
                 app.plan_tab.seed.value = args.seed
                 app.plan_tab.workers.value = 1
