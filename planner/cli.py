@@ -426,6 +426,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="closed loop: seconds of repairs and replans per trial in all (default 120)")
     x.add_argument("--replan-budget", type=float, default=30.0, metavar="SECONDS",
                    help="closed loop: time cap of one replan (default 30 s; each also stops at 3000 iterations)")
+    x.add_argument("--replan-iterations", type=int, default=3000, metavar="N",
+                   help="closed loop: iteration budget of one replan (default 3000: the same seed, the same replan)")
     x.add_argument("--tilt-threshold", type=float, default=0.05, metavar="RAD",
                    help="closed loop: an object tilted this far makes the arm back off (default 0.05 rad)")
     x.add_argument("--max-retreats", type=int, default=5, help="closed loop: retreats per trial at most (default 5)")
@@ -499,6 +501,7 @@ def _cmd_execute(args: argparse.Namespace) -> int:
         loop = ClosedLoopSettings(threshold=args.threshold, period=args.period, max_replans=args.max_replans,
                                   planning_budget=args.planning_budget, replan_budget=args.replan_budget,
                                   tilt_threshold=args.tilt_threshold, max_retreats=args.max_retreats,
+                                  replan_iterations=args.replan_iterations,
                                   tipping=not args.no_tipping)
         loop.check()
     if args.out is not None and not args.out.resolve().parent.is_dir():
