@@ -139,3 +139,68 @@ def test_the_views_in_chromium(app, tmp_path: Path):
                 raise
         finally:
             browser.close()
+
+
+def test_the_editing_aids_in_chromium(app, tmp_path: Path):
+    """Gizmos on the selected object only, a pinned invalid-scene note, Undo delete, a one-click download."""
+    from playwright.sync_api import expect, sync_playwright
+
+    url = f"http://127.0.0.1:{app.server.get_port()}"
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=LAUNCH_ARGS, headless=True)
+        try:
+            page = browser.new_page(viewport={"width": 1280, "height": 760}, accept_downloads=True)
+            try:
+                page.goto(url)
+                page.wait_for_function("() => window.__viserSceneTree !== undefined"
+                                       " && !document.body.innerText.includes('Connecting...')", timeout=30_000)
+                visible = "(name) => { const n = window.__viserSceneTree.getState()[name]; " \
+                          "return n !== undefined && (n.visibility ?? true); }"
+                page.wait_for_function(f"() => ({visible})('/gizmos/objects/target') && !({visible})('/gizmos/objects/can')",
+                                       timeout=10_000)
+                # Pick the can: its gizmo, not the target's.
+                select = page.locator("xpath=//label[normalize-space(.)='Object']/ancestor::div[.//input][1]//input").first
+                select.click()
+                page.get_by_role("option", name="can", exact=True).click()
+                page.wait_for_function(f"() => ({visible})('/gizmos/objects/can') && !({visible})('/gizmos/objects/target')",
+                                       timeout=10_000)
+
+                # An invalid placement is pinned over the view (a notification, not the panel's scrolling line).
+                cx, cy, _ = app.editor.object("target")["pose"]
+                x0, y0, _ = app.editor.object("can")["pose"]
+                pose = _labelled(page, "Pose x, y, θ")
+                expect(pose).to_have_count(3)
+                pose.nth(0).fill(f"{cx + 0.02:.3f}")
+                pose.nth(1).fill(f"{cy:.3f}")
+                pose.nth(1).press("Enter")
+                note = page.locator(".mantine-Notification-root", has_text="Invalid scene")
+                expect(note).to_be_visible(timeout=10_000)
+                expect(note).to_contain_text("penetrates")
+                pose.nth(0).fill(f"{x0:.3f}")
+                pose.nth(1).fill(f"{y0:.3f}")
+                pose.nth(1).press("Enter")
+                expect(note).to_have_count(0, timeout=10_000)
+
+                # Delete the can, bring it back.
+                page.get_by_role("button", name="Delete object", exact=True).click()
+                _wait(lambda: app.editor.object_names == ["target"], 10, "the can deleted")
+                page.get_by_role("button", name="Undo delete (can)", exact=True).click()
+                _wait(lambda: app.editor.object_names == ["target", "can"], 10, "the can back")
+                page.wait_for_function("() => window.__viserSceneTree.getState()['/scene/objects/can'] !== undefined",
+                                       timeout=10_000)
+
+                # Plan, then Download plan: the browser saves the file on the one click.
+                page.get_by_role("tab", name="Plan", exact=True).click()
+                page.get_by_role("button", name="Plan", exact=True).click()
+                expect(page.get_by_text("Solved", exact=True)).to_be_visible(timeout=60_000)
+                page.get_by_role("tab", name="Files", exact=True).click()
+                with page.expect_download(timeout=10_000) as download:
+                    page.get_by_role("button", name="Download plan", exact=True).click()
+                saved = tmp_path / download.value.suggested_filename
+                download.value.save_as(saved)
+                assert saved.name.endswith("_plan.json") and '"rearrangement-plan/1"' in saved.read_text()
+            except BaseException:
+                page.screenshot(path=str(tmp_path / "failure.png"))
+                raise
+        finally:
+            browser.close()

@@ -257,7 +257,7 @@ def test_a_plan_job_streams_progress_and_tree_nodes_then_its_result() -> None:
     assert first.propagations_per_second >= 0 and math.isfinite(first.best_goal_distance)
     streamed = sum(len(v.new_hand) for v in progress if v.new_hand is not None)
     assert 0 < streamed <= progress[-1].progress.tree_size
-    assert progress[-1].new_hand.shape[1] == 3
+    assert all(v.new_hand.shape[1] == 3 for v in progress if v.new_hand is not None)   # the last may bring none
     # Edges: one per node but the root, from its parent's hand position (a node streamed before it) to its own.
     hands = np.concatenate([v.new_hand for v in progress if v.new_hand is not None])
     edges = np.concatenate([v.hand_edges for v in progress if v.hand_edges is not None])
