@@ -51,7 +51,7 @@ def test_the_svg_names_its_rows_titles_its_bars_outlines_goal_pushes_and_moves_i
     assert y["link5"] < y["hand"]                                   # rows top to bottom in the given order
     ticks = [t.text for t in a.iter(f"{NS}text") if t.get("class") == "tick"]
     assert ticks == ["0", "0.5", "1", "1.5", "2", "2.5", "3", "3.5", "4"]
-    cursor = lambda root: next(x for x in root.iter(f"{NS}line") if x.get("class") == "cursor")  # noqa: E731
+    cursor = lambda root: next(x for x in root.iter(f"{NS}line") if x.get("class") == "cursor")
     b = _parse(timeline_svg(intervals, rows, 4.0, 3.0, colors, "target"))
     x1, x3 = float(cursor(a).get("x1")), float(cursor(b).get("x1"))
     assert x3 > x1 and cursor(a).get("x1") == cursor(a).get("x2")   # vertical, and it moves with the time

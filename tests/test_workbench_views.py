@@ -3,7 +3,6 @@ pinned invalid-scene note, one-click downloads. Protocol-level client (tests/vis
 
 from __future__ import annotations
 
-import pytest
 from conftest import WORKBENCH_UI_TIMEOUT as UI_TIMEOUT
 from conftest import workbench_has_label as _has_label
 from conftest import workbench_solve as _solve

@@ -76,9 +76,9 @@ def timeline_svg(intervals: Sequence[ContactInterval], rows: Sequence[str], dura
     def x(t: float) -> float:
         return _LEFT + inner * min(max(t, 0.0), span) / span
 
-    out = [f'<svg class="contact-timeline" xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {width} {height}" '
-           f'width="100%" style="font: 10px sans-serif; display: block" data-duration="{span:.6g}" '
-           f'data-left="{_LEFT}" data-inner="{inner}">']
+    out = [(f'<svg class="contact-timeline" xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {width} {height}" '
+            f'width="100%" style="font: 10px sans-serif; display: block" data-duration="{span:.6g}" '
+            f'data-left="{_LEFT}" data-inner="{inner}">')]
     bottom = _TOP + _ROW * max(1, len(rows))
     step = tick_step(span)
     k = 0

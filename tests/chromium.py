@@ -1,0 +1,56 @@
+"""Driving the workbench in Debian's Chromium with Playwright (never ``playwright install``): shared by the browser tests.
+
+:func:`workbench_page` opens the app's page in headless Chromium (software WebGL) and waits until viser's
+client is connected; on an exception inside it the page is photographed into ``failure.png``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+CHROMIUM = Path("/usr/bin/chromium")
+LAUNCH_ARGS = ["--no-sandbox", "--disable-gpu", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+               "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run"]
+
+needs_chromium = pytest.mark.skipif(not CHROMIUM.exists(), reason=f"{CHROMIUM} is absent (apt-get install -y chromium)")
+
+
+def wait(predicate, timeout: float, what: str) -> None:
+    """Poll ``predicate`` (server side) until true; fail naming ``what`` after ``timeout`` s."""
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+        time.sleep(0.05)
+
+
+def labelled(page, label: str, kind: str = "input[not(@type='hidden')]"):
+    """The ``kind`` elements in the GUI row labelled ``label`` (default: its visible inputs; a slider's row:
+    the number box beside it)."""
+    return page.locator(f"xpath=//label[normalize-space(.)='{label}']/ancestor::div[.//{kind}][1]//{kind}")
+
+
+@contextlib.contextmanager
+def workbench_page(app, tmp_path: Path, width: int = 1280, height: int = 760, **page_options) -> Iterator:
+    """A Chromium page on ``app``'s address, connected; ``failure.png`` in ``tmp_path`` if the body raises."""
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=LAUNCH_ARGS, headless=True)
+        try:
+            page = browser.new_page(viewport={"width": width, "height": height}, **page_options)
+            try:
+                page.goto(f"http://127.0.0.1:{app.server.get_port()}")
+                page.wait_for_function("() => window.__viserSceneTree !== undefined"
+                                       " && !document.body.innerText.includes('Connecting...')", timeout=30_000)
+                yield page
+            except BaseException:
+                page.screenshot(path=str(tmp_path / "failure.png"))
+                raise
+        finally:
+            browser.close()
