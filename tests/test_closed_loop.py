@@ -152,3 +152,13 @@ def test_an_object_that_starts_to_tip_makes_the_arm_back_off_and_it_stands_again
     assert len(r.executed) == 2 and not r.executed[1][1].actions       # the retreat is a reference of its own
     assert r.to_dict()["retreats"] == 1
 
+
+
+def test_an_object_that_topples_over_ends_the_trial_with_the_reason(narrow_push):
+    # With tilt watching as late as it may be (0.9 rad), the narrow box is not saved: it topples, and the trial
+    # says so rather than planning around a box lying on its side.
+    r = execute_closed_loop(narrow_push, loop=replace(ClosedLoopSettings(), tilt_threshold=0.9))
+    assert not r.success and "toppled over" in r.failure and "'target'" in r.failure, r.failure
+    assert r.events[-1]["kind"] == "failed" and r.events[-1]["tilt"] > 1.0
+    with pytest.raises(RearrangementError, match=r"^--tilt-threshold: needs a number below 1 rad"):
+        execute_closed_loop(narrow_push, loop=replace(ClosedLoopSettings(), tilt_threshold=1.2))

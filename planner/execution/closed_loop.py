@@ -34,7 +34,7 @@ moved onto the push plane, is tried instead.
 
 A state that cannot be started from and allows no retreat (none left, or none clear) is skipped
 (looked at again one period later; after ``MAX_SKIPS`` in a row the trial goes on open-loop). An
-object that falls off the table ends the trial as a failure. While it plans, the simulation waits
+object that falls off the table, or topples over (tilted past ``TOPPLED``), ends the trial as a failure. While it plans, the simulation waits
 (the arm holds still): the planning time is reported, not simulated. Bounds: ``max_replans`` and
 ``max_retreats`` per trial and ``planning_budget`` seconds of repairs and replans in all; past
 either, the trial goes on open-loop with what it has. A cylinder's heading is not watched (it does
@@ -95,6 +95,9 @@ MAX_SKIPS = 8
 FALLEN = 0.05
 """m below the table top: an object's origin this low has fallen off the table."""
 
+TOPPLED = 1.0
+"""rad: an object tilted this far lies on its side (or upside down): the trial ends, as for a fall."""
+
 
 @dataclass(frozen=True)
 class ClosedLoopSettings:
@@ -129,6 +132,9 @@ class ClosedLoopSettings:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise RearrangementError(f"--{name.replace('_', '-')}: needs a positive number, got {value!r}")
+        if self.tilt_threshold >= TOPPLED:
+            raise RearrangementError(f"--tilt-threshold: needs a number below {TOPPLED:g} rad (an object tilted that far "
+                                     f"has toppled over), got {self.tilt_threshold!r}")
         for name in ("max_replans", "replan_iterations", "max_retreats"):
             value = getattr(self, name)
             if not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
@@ -225,7 +231,8 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
             trajectory.append(sim.sample(settings.slowdown))
             if progress is not None:
                 progress(min(1.0, sim.t / max(ref.end + settings.settle, 1e-9)))
-            tilted = correcting and backing is None and float(sim.tilts().max()) > loop.tilt_threshold
+            most = float(sim.tilts().max())   # watched while backing off too: a box may topple all the same
+            tilted = correcting and ((backing is None and most > loop.tilt_threshold) or most > TOPPLED)
         last = len(ref.T) - 1
         if tilted:   # look now, at the state just passed
             j = min(last, max(0, int(np.searchsorted(ref.T, local, side="right")) - 1))
@@ -252,6 +259,12 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
         fallen = np.nonzero(sim.heights() < scene.table.height - FALLEN)[0]
         if len(fallen):
             failure = f"object {scene.objects[int(fallen[0])].name!r} fell off the table"
+            events.append({**event, "kind": Correction.FAILED, "detail": failure})
+            break
+        toppled = np.nonzero(tilts > TOPPLED)[0]
+        if len(toppled):   # on its side or upside down: no planar pose to correct from
+            k = int(toppled[0])
+            failure = f"object {scene.objects[k].name!r} toppled over (tilted by {tilts[k]:.2f} rad)"
             events.append({**event, "kind": Correction.FAILED, "detail": failure})
             break
         started = time.perf_counter()
