@@ -146,7 +146,8 @@ def summary(rows: list[dict]) -> list[str]:
         misses: dict[str, int] = {}
         for r in pairs:
             if not r["closed"]:
-                why = ("an object fell" if "fell off" in r["failure"] else "a replan found nothing" if "found no plan"
+                why = ("an object fell" if "fell off" in r["failure"] else "an object toppled" if "toppled" in r["failure"]
+                       else "a replan found nothing" if "found no plan"
                        in r["failure"] else "a bound, then open-loop" if r["events"] and r["events"][-1] == "limit"
                        else "missed at the end")
                 misses[why] = misses.get(why, 0) + 1
