@@ -99,6 +99,11 @@ def hex_to_rgb(color: str) -> tuple[int, int, int]:
     return int(c[0:2], 16), int(c[2:4], 16), int(c[4:6], 16)
 
 
+def rgb_to_hex(rgb: tuple[int, int, int]) -> str:
+    """(r, g, b), 0-255, as ``"#rrggbb"``."""
+    return "#{:02x}{:02x}{:02x}".format(*rgb)
+
+
 def mix(rgb: tuple[int, int, int], other: tuple[int, int, int], amount: float) -> tuple[int, int, int]:
     """``rgb`` moved ``amount`` (0–1) of the way towards ``other``."""
     return tuple(int(round(a + (b - a) * amount)) for a, b in zip(rgb, other))  # type: ignore[return-value]

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner import ContactInterval, PlanResult, Robot, contact_intervals, plan_summary
+from planner import ContactInterval, ObjectGoal, PlanResult, Robot, contact_intervals, plan_summary
 
 __all__ = ["Frame", "Playback"]
 
@@ -45,6 +45,9 @@ class Playback:
         self._objects = [frozenset(n for c in s.contacts for n in c if n in objects) for s in plan.states]
         self.intervals: list[ContactInterval] = contact_intervals(plan.states)
         self.summary = plan_summary(robot, plan.states)
+        goal = plan.scene.goal
+        self.goal_object: str | None = goal.object if isinstance(goal, ObjectGoal) else None
+        self.colors: dict[str, str] = {o.name: o.color for o in plan.scene.objects}   # object name -> "#rrggbb"
 
     @property
     def duration(self) -> float:

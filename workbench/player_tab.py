@@ -15,12 +15,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from planner import ExecutionSettings, ObjectGoal, PlanResult, RearrangementError, ShortcutProgress, planner_info
+from planner import ExecutionSettings, PlanResult, RearrangementError, ShortcutProgress, planner_info
 from planner.execution.mujoco import divergence, executed_plan
 
 from .editor import EditError
-from .playback import Playback
+from .geometry import rgb_to_hex
 from .plan_tab import seconds
+from .playback import Playback
 from .state import JobKind, Mode
 from .timeline import MARK_SYMBOLS, Mark, link_rows, timeline_svg
 from .worker import Report
@@ -39,6 +40,7 @@ PERTURBATION = "friction=0.2,mass=0.2,pose=0.005"
 """What *Perturb* perturbs in a MuJoCo execution (``planner.parse_perturbation``)."""
 OTHER_PATH_RGB = (120, 60, 170)
 """The other plan's object paths (before or after shortcutting), dashed beside the shown plan's solid ones."""
+_OTHER_PATH_HEX = rgb_to_hex(OTHER_PATH_RGB)
 TIMELINE_CAPTION = ("**Contacts per link** (bars in the object's colour; outlined: the goal object; hover a bar "
                     "for its interval; black line: now)")
 
@@ -119,11 +121,7 @@ class PlayerTab:
         (default: where it was) in the player."""
         app, st = self.app, self.app.state
         if run and st.run is not None:
-            st.showing_run = True
-            if t is not None:
-                st.time = float(t)
-            if not st.in_player:
-                st.mode = Mode.PAUSED
+            st.show_run(t)
         elif index is not None or not st.showing_run:
             st.show(st.showing if index is None else index, t)
         pb = self.playback
@@ -226,10 +224,7 @@ class PlayerTab:
     def _update_timeline(self, t: float) -> None:
         pb = self.playback
         assert pb is not None
-        scene = pb.plan.scene
-        goal = scene.goal.object if isinstance(scene.goal, ObjectGoal) else None
-        svg = timeline_svg(pb.intervals, self.timeline_rows(), pb.duration, t, {o.name: o.color for o in scene.objects},
-                           goal, self._marks)
+        svg = timeline_svg(pb.intervals, self.timeline_rows(), pb.duration, t, pb.colors, pb.goal_object, self._marks)
         if self.timeline.content != svg:
             self.timeline.content = svg
 
@@ -272,8 +267,7 @@ class PlayerTab:
     def _draw_plan_paths(self) -> None:
         st, pb = self.app.state, self.playback
         assert pb is not None
-        scene = pb.plan.scene
-        goal = scene.goal.object if isinstance(scene.goal, ObjectGoal) else None
+        goal = pb.goal_object
 
         def label(p: Playback, which: str) -> dict[str, str]:
             return {} if goal is None else {goal: f"{which}: hand {p.summary['path_length_hand']:.2f} m, "
@@ -302,14 +296,14 @@ class PlayerTab:
         st, pb = self.app.state, self.playback
         assert pb is not None
         rows = pb.stat_rows()
-        text = "| plan | |\n|---|---|\n" + "\n".join(f"| {k} | {v} |" for k, v in rows)
+        text = f"| {'run' if st.showing_run else 'plan'} | |\n|---|---|\n" + "\n".join(f"| {k} | {v} |" for k, v in rows)
         if st.showing_run:
             text = (f"**MuJoCo run** of the plan: {self._run_verdict}\n\nExecuted object paths **solid**, planned "
-                    f"<span style='color:#783caa'>**dashed**</span>; the dashed line on the timeline is where they part.\n\n"
-                    + text.replace("| plan | |", "| run | |", 1))
+                    f"<span style='color:{_OTHER_PATH_HEX}'>**dashed**</span>; the dashed line on the timeline is "
+                    f"where they part.\n\n{text}")
         elif len(st.history) >= 2:
             text += ("\n\nObject paths: the shown plan's **solid** in each object's colour, the other's "
-                     "<span style='color:#783caa'>**dashed** purple</span>.")
+                     f"<span style='color:{_OTHER_PATH_HEX}'>**dashed** purple</span>.")
             before = self._playback_of(st.history[-2]).summary
             after = self._playback_of(st.history[-1]).summary
             change = 100.0 * (after["path_length_joint"] / max(before["path_length_joint"], 1e-12) - 1.0)
@@ -430,7 +424,7 @@ class PlayerTab:
             st = self.app.state
             if r.trajectory and any(p is plan for p in st.history):
                 st.set_run(executed_plan(plan, r), plan)
-                self.show(run=True, t=0.0)
+                self.show(run=True)
         elif report is Report.REFUSED:
             self.execute_status.content = f"Not executed: {value}"
         else:

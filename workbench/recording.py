@@ -14,7 +14,7 @@ from html import escape
 import numpy as np
 import viser
 
-from planner import ObjectGoal, PlanResult, build_robot
+from planner import PlanResult, build_robot
 
 from .camera import frame_camera
 from .net import free_port
@@ -84,10 +84,8 @@ _PANEL_SCRIPT = """
 
 def _with_panel(page: str, plan: PlanResult, pb: Playback) -> str:
     """The recording's page with the plan's panel (statistics, legend, timeline) before its ``</body>``."""
-    scene = plan.scene
-    goal = scene.goal.object if isinstance(scene.goal, ObjectGoal) else None
-    colours = {o.name: o.color for o in scene.objects}
-    svg = timeline_svg(pb.intervals, link_rows(pb.link_names, [pb.intervals]), pb.duration, 0.0, colours, goal)
+    scene, goal = plan.scene, pb.goal_object
+    svg = timeline_svg(pb.intervals, link_rows(pb.link_names, [pb.intervals]), pb.duration, 0.0, pb.colors, goal)
     rows = "".join(f"<tr><td>{escape(k)}</td><td>{escape(v)}</td></tr>" for k, v in pb.stat_rows())
     objects = "".join(f"<span style='color:{escape(o.color)}'>■</span> {escape(o.name)}"
                       f"{' (goal object)' if o.name == goal else ''} " for o in scene.objects)

@@ -104,9 +104,18 @@ class WorkbenchState:
         """A MuJoCo run of ``of`` (a plan of the history) is done: keep it and show it from time 0, paused."""
         if not any(p is of for p in self.history):
             raise ValueError("the executed plan is not in the history")
-        self.run, self.run_of, self.showing_run = run, of, True
-        self.time = 0.0
-        self.mode = Mode.PAUSED
+        self.run, self.run_of = run, of
+        self.show_run(0.0)
+
+    def show_run(self, time: float | None = None) -> None:
+        """Show the last MuJoCo run in the player at ``time`` (default: the time it is at), paused if editing."""
+        if self.run is None:
+            raise IndexError("there is no MuJoCo run to show")
+        self.showing_run = True
+        if time is not None:
+            self.time = float(time)
+        if self.mode is Mode.EDITING:
+            self.mode = Mode.PAUSED
 
     def _drop_stale_run(self) -> None:
         if self.run_of is not None and not any(p is self.run_of for p in self.history):

@@ -15,7 +15,7 @@ import viser
 
 from planner import ObjectGoal, Robot, Scene
 
-from .geometry import VisualPlacements, hex_to_rgb, mix, robot_link_meshes, yaw_wxyz
+from .geometry import VisualPlacements, hex_to_rgb, mix, rgb_to_hex, robot_link_meshes, yaw_wxyz
 
 __all__ = ["CONTACT_RGB", "INVALID_RGB", "SceneView"]
 
@@ -28,9 +28,9 @@ TREE_HAND_RGB = (60, 110, 230)
 """Search-tree nodes: hand positions (and the edges between them)."""
 TREE_GOAL_RGB = (255, 140, 0)
 """Search-tree nodes: the goal object's positions (and the pushes that moved it)."""
-TREE_LEGEND = ("**Search tree**: <span style='color:#3c6ee6'>●</span> hand positions, "
-               "<span style='color:#ff8c00'>●</span> goal-object positions; lines join each node to its parent "
-               "(dimmed once a plan solves).")
+TREE_LEGEND = (f"**Search tree**: <span style='color:{rgb_to_hex(TREE_HAND_RGB)}'>●</span> hand positions, "
+               f"<span style='color:{rgb_to_hex(TREE_GOAL_RGB)}'>●</span> goal-object positions; lines join each node "
+               "to its parent (dimmed once a plan solves).")
 
 
 class SceneView:
@@ -164,25 +164,21 @@ class SceneView:
             return
         k = self._tree_chunks
         self._tree_chunks += 1
-        fade = (lambda rgb: mix(rgb, WHITE, 0.7)) if self.tree_dimmed else (lambda rgb: rgb)
-        add = self._tree_handles.append
-        h = self.api.add_point_cloud(f"/tree/hand/{k}", np.asarray(hand, np.float32), colors=fade(TREE_HAND_RGB),
-                                     point_size=0.004, point_shape="circle")
-        add((h, TREE_HAND_RGB))
-        if hand_edges is not None and len(hand_edges):
-            h = self.api.add_line_segments(f"/tree/hand_edges/{k}", np.asarray(hand_edges, np.float32),
-                                           colors=fade(TREE_HAND_RGB), thickness=1.0, thickness_units="screen")
-            add((h, TREE_HAND_RGB))
-        if goal_xy is not None and self.scene is not None:
-            z = np.full((len(goal_xy), 1), self.scene.table.height + 0.004, np.float32)
-            pts = np.hstack([np.asarray(goal_xy, np.float32), z])
-            h = self.api.add_point_cloud(f"/tree/goal/{k}", pts, colors=fade(TREE_GOAL_RGB), point_size=0.004,
-                                         point_shape="circle")
-            add((h, TREE_GOAL_RGB))
-        if goal_edges is not None and len(goal_edges):
-            h = self.api.add_line_segments(f"/tree/goal_edges/{k}", np.asarray(goal_edges, np.float32),
-                                           colors=fade(TREE_GOAL_RGB), thickness=1.5, thickness_units="screen")
-            add((h, TREE_GOAL_RGB))
+        goal = None
+        if goal_xy is not None and self.scene is not None:   # on the table top
+            goal = np.hstack([np.asarray(goal_xy, np.float32),
+                              np.full((len(goal_xy), 1), self.scene.table.height + 0.004, np.float32)])
+        for kind, points, edges, rgb, thickness in (("hand", hand, hand_edges, TREE_HAND_RGB, 1.0),
+                                                    ("goal", goal, goal_edges, TREE_GOAL_RGB, 1.5)):
+            colour = mix(rgb, WHITE, 0.7) if self.tree_dimmed else rgb
+            if points is not None:
+                h = self.api.add_point_cloud(f"/tree/{kind}/{k}", np.asarray(points, np.float32), colors=colour,
+                                             point_size=0.004, point_shape="circle")
+                self._tree_handles.append((h, rgb))
+            if edges is not None and len(edges):
+                h = self.api.add_line_segments(f"/tree/{kind}_edges/{k}", np.asarray(edges, np.float32), colors=colour,
+                                               thickness=thickness, thickness_units="screen")
+                self._tree_handles.append((h, rgb))
 
     def dim_tree(self, dim: bool = True) -> None:
         """Fade the drawn tree towards white (a plan solved: the plan is what matters now), or restore it."""
@@ -196,8 +192,8 @@ class SceneView:
 
     def tree_size(self) -> int:
         """How many tree nodes are drawn."""
-        return sum(len(h.points) for h, rgb in self._tree_handles   # type: ignore[attr-defined]
-                   if rgb == TREE_HAND_RGB and type(h).__name__ == "PointCloudHandle")
+        return sum(len(h.points) for h, rgb in self._tree_handles
+                   if rgb == TREE_HAND_RGB and isinstance(h, viser.PointCloudHandle))
 
     def draw_paths(self, paths: np.ndarray, name: str = "/paths", rgb: tuple[int, int, int] | None = None, *,
                    dashed: bool = False, labels: dict[str, str] | None = None) -> None:
@@ -235,12 +231,8 @@ def _dashes(segments: np.ndarray, dash: float) -> np.ndarray:
     total = float(ends[-1]) if len(ends) else 0.0
     if total <= dash:
         return segments
-    marks = np.arange(0.0, total, dash)
-    points = []
-    for s in np.append(marks, total):   # the polyline's point at arc length s
-        k = min(int(np.searchsorted(ends, s)), len(ends) - 1)
-        start = ends[k] - lengths[k]
-        w = 0.0 if lengths[k] <= 0 else (s - start) / lengths[k]
-        points.append(a[k] + w * (b[k] - a[k]))
-    pts = np.asarray(points, dtype=np.float32)
+    s = np.append(np.arange(0.0, total, dash), total)              # arc lengths of the pieces' ends
+    k = np.minimum(np.searchsorted(ends, s), len(ends) - 1)        # the segment each lies on
+    w = np.divide(s - (ends[k] - lengths[k]), lengths[k], out=np.zeros_like(s), where=lengths[k] > 0)
+    pts = (a[k] + w[:, None] * (b[k] - a[k])).astype(np.float32)
     return np.stack([pts[:-1], pts[1:]], axis=1)[::2]

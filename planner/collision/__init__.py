@@ -479,6 +479,15 @@ class CollisionWorld:
                     found[key] = v
         return list(found.values())
 
+    def edge_clearance(self, poses: Sequence[Sequence[float]]) -> float:
+        """How far (m) inside the table's edge the centre of mass nearest it is, for objects at ``poses`` (M, 3);
+        negative beyond the edge, infinite with no objects."""
+        poses = np.asarray(poses, dtype=float).reshape(-1, 3)
+        if not len(poses):
+            return math.inf
+        self._update_objects(poses)
+        return float(np.min(np.minimum(self._com - self._table_edge_lo, self._table_edge_hi - self._com)))
+
     def is_valid(self, q: Sequence[float], poses: Sequence[Sequence[float]], *, edge_margin: float | None = None) -> bool:
         """Return whether the state is in the free state space (see the module docstring).
 

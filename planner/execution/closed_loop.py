@@ -27,8 +27,8 @@ moved onto the push plane, is tried instead.
    model cannot: a tall object pushed high starts to tip over), or an observed state neither
    configuration can start from, makes the arm back off along the motion it came by (to the latest
    earlier configuration clear of the observed objects, then one period further) and hold there one
-   period, so that a tilted object stands again. From there the plan's actions are repaired, else a
-   new plan is made, as above. With ``tipping`` (the default) repairs and replans refuse pushes that
+   period, so that a tilted object stands again. From there a new plan is made, as above (no repair:
+   the same motion would tilt the object again). With ``tipping`` (the default) repairs and replans refuse pushes that
    would tip an object over (:attr:`~planner.physics.PhysicsSettings.tipping`), so the push that
    tilted it is not tried again.
 
@@ -67,6 +67,7 @@ from .mujoco import (
     check_executable,
     draw_perturbation,
     judge,
+    sampled_paths,
 )
 
 __all__ = ["ClosedLoopSettings", "Correction", "execute_closed_loop", "remaining_actions", "MAX_SKIPS"]
@@ -81,7 +82,7 @@ class Correction(StrEnum):
     """a new plan from the observed state, followed from there"""
     RETREAT = "retreat"
     """an object tilts, or the observed state cannot be started from: the arm backs off along its motion, then the
-    trial corrects from where it backed to (a repair of the plan from there, else a replan)"""
+    trial replans from where it backed to"""
     SKIPPED = "skipped"
     """no correction can start from the observed state: looked at again one period later"""
     LIMIT = "limit"
@@ -218,7 +219,6 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
     can_repair = info.replays
     round_objects = np.array([o.shape == "cylinder" for o in scene.objects])   # their heading does not matter
     tracking: list[float] = []
-    paths: list[np.ndarray] = []
     trajectory = [sim.sample(settings.slowdown)]
     every = max(1, int(round(0.05 / settings.timestep)))
     while sim.t < ref.end + settings.settle - 1e-12:
@@ -227,7 +227,6 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
         tracking.append(sim.step(q_ref, qd_ref))
         tilted = False
         if sim.steps % every == 0:
-            paths.append(sim.positions())
             trajectory.append(sim.sample(settings.slowdown))
             if progress is not None:
                 progress(min(1.0, sim.t / max(ref.end + settings.settle, 1e-9)))
@@ -243,15 +242,13 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
             look = last if j < last < j + stride else j + stride   # the reference's last state is always looked at
         observed = sim.poses()
         retreated = backing is not None and j == last   # a retreat is done: correct from where it backed to
+        drift, turn, worst = _drift(observed, np.asarray(ref.plan.states[j].poses, dtype=float), round_objects)
+        margin = _edge_margin_for(checker, observed)
+        relaxed = margin < checker.world.settings.edge_margin   # an object is nearer the table's edge than plans may go
         if not (tilted or retreated):
-            drift, turn, worst = _drift(observed, np.asarray(ref.plan.states[j].poses, dtype=float), round_objects)
             short = j == last and not _in_goal(scene, observed)     # the plan is done, the goal object is not there
-            edge = checker.world.settings.edge_margin
-            near_edge = _edge_margin_for(scene, observed, edge) < edge   # nearer the table's edge than plans may go
-            if drift <= loop.threshold and turn <= loop.heading_threshold and not short and not near_edge:
+            if drift <= loop.threshold and turn <= loop.heading_threshold and not short and not relaxed:
                 continue
-        else:
-            drift, turn, worst = _drift(observed, np.asarray(ref.plan.states[j].poses, dtype=float), round_objects)
         tilts = sim.tilts()
         if tilted:
             worst = int(np.argmax(tilts))
@@ -274,8 +271,6 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
         else:
             source, index = ref.plan, j
         source_q = np.asarray(source.states[index].q, dtype=float)
-        margin = _edge_margin_for(scene, observed, checker.world.settings.edge_margin)
-        relaxed = margin < checker.world.settings.edge_margin   # an object is nearer the edge than plans may go
         q = None if tilted else _start_configuration(checker, source_q, sim.q(), observed, margin)
         if q is None:
             back = None
@@ -370,7 +365,7 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
     return TrialResult(success=success, goal_distance=distance, object_errors=errors,
                        max_tracking_error=float(track.max()), median_tracking_error=float(np.median(track)),
                        perturbation=draw.to_dict(), final_poses=final,
-                       paths=np.transpose(np.array(paths), (1, 0, 2)) if paths else None, closed_loop=True,
+                       paths=sampled_paths(trajectory), closed_loop=True,
                        repairs=repairs, replans=replans, planning_time=spent, events=events, failure=failure,
                        executed=executed, retreats=retreats, trajectory=trajectory)
 
@@ -397,16 +392,11 @@ def _retreat_index(problem: PlanningProblem, Q: np.ndarray, j: int, observed: np
     return None
 
 
-def _edge_margin_for(scene, observed: np.ndarray, margin: float) -> float:
-    """The edge margin a correction may start from (m): ``margin``, or less when an observed object's centre of mass is
-    already nearer the table's edge (1 mm inside where it is; 0 at the edge or beyond)."""
-    t = scene.table
-    half = np.asarray(t.size, dtype=float) / 2
-    nearest = math.inf
-    for o, (x, y, th) in zip(scene.objects, observed):
-        cx, cy = o.geometry().com_xy
-        com = np.array([x + math.cos(th) * cx - math.sin(th) * cy, y + math.sin(th) * cx + math.cos(th) * cy])
-        nearest = min(nearest, float(np.min(half - np.abs(com - np.asarray(t.position, dtype=float)))))
+def _edge_margin_for(problem: PlanningProblem, observed: np.ndarray) -> float:
+    """The edge margin a correction may start from (m): the problem's, or less when an observed object's centre of
+    mass is already nearer the table's edge (1 mm inside where it is; 0 at the edge or beyond)."""
+    margin = problem.world.settings.edge_margin
+    nearest = problem.world.edge_clearance(problem.to_search(observed))
     return margin if nearest >= margin else max(0.0, nearest - 0.001)
 
 

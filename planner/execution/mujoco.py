@@ -460,10 +460,6 @@ class Simulation:
         self.steps += 1
         return float(np.abs(data.qpos[self.qadr] - q_ref).max())
 
-    def positions(self) -> np.ndarray:
-        """The objects' (M, 2) world positions (their bodies' origins)."""
-        return self.data.xpos[self.bodies, :2].copy()
-
     def poses(self) -> np.ndarray:
         """The objects' (M, 3) world poses: x, y (m) and heading (rad)."""
         return np.array([[*self.data.xpos[b, :2], _yaw(self.data.xquat[b])] for b in self.bodies])
@@ -538,7 +534,6 @@ def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(
     duration = float(T[-1]) + settings.settle
     n_steps = int(math.ceil(duration / settings.timestep))
     tracking = np.empty(n_steps)
-    paths = []
     trajectory = [sim.sample(settings.slowdown)]
     every = max(1, int(round(0.05 / settings.timestep)))
     for k in range(n_steps):
@@ -546,7 +541,6 @@ def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(
         q_ref, qd_ref = _reference(T, Q, t)
         tracking[k] = sim.step(q_ref, qd_ref)
         if k % every == 0:
-            paths.append(sim.positions())
             trajectory.append(sim.sample(settings.slowdown))
             if progress is not None:
                 progress(t / duration)
@@ -554,8 +548,15 @@ def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(
     success, distance, errors = judge(scene, final, np.asarray(plan.states[-1].poses, dtype=float))
     return TrialResult(success=success, goal_distance=distance, object_errors=errors,
                        max_tracking_error=float(tracking.max()), median_tracking_error=float(np.median(tracking)),
-                       perturbation=draw.to_dict(), final_poses=final, paths=np.transpose(np.array(paths), (1, 0, 2)),
+                       perturbation=draw.to_dict(), final_poses=final, paths=sampled_paths(trajectory),
                        trajectory=trajectory)
+
+
+def sampled_paths(trajectory: list[PlanState]) -> np.ndarray | None:
+    """The objects' (M, K, 2) positions at a run's samples after its first (its start): ``TrialResult.paths``."""
+    if len(trajectory) < 2:
+        return None
+    return np.transpose(np.array([s.poses for s in trajectory[1:]], dtype=float)[:, :, :2], (1, 0, 2))
 
 
 def executed_plan(plan: PlanResult, run: TrialResult) -> PlanResult:

@@ -99,7 +99,7 @@ class PhysicsSettings:
             paper's X_free, and plans made before issue #12).
         pseudoinverse: how propagation applies the hand Jacobian's pseudoinverse (:class:`Pseudoinverse`).
         tipping: refuse a step in which a link pushes an object that moves at a height ``h`` above the
-            table with ``μ h`` greater than the distance from the object's centre of pressure to its
+            table with ``μ h`` greater than the distance from the object's centre of mass to its
             footprint's edge in the push direction (``μ``: its support friction). That is the quasistatic
             tipping condition with the largest support friction force, ``μ m g``: the push's moment
             about the leading edge beats the weight's. The planar model cannot tip an object; MuJoCo
@@ -201,21 +201,22 @@ class PushingModel:
         self._data_new = model.createData()
         self._frame_of_link = {name: model.getFrameId(name) for name in set(world.link_geometry_names)}
         self._sin_max = math.sin(settings.max_push_angle)
-        self._footprints = [Footprint.of(o.shape, o.geometry().footprint, o.size[0] if o.shape == "cylinder" else 0.0)
-                            for o in scene.objects] if settings.contact_normals == ContactNormals.FOOTPRINT else None
-        # Tipping (settings.tipping): each object's support friction and footprint, the table top's height,
-        # and the link pushes of the step being taken (link, object, contact height m, inward normal).
-        self._mu_support = [float(o.friction) for o in scene.objects]
-        self._tip_footprints = (self._footprints or [Footprint.of(o.shape, o.geometry().footprint,
-                                                                  o.size[0] if o.shape == "cylinder" else 0.0)
-                                                     for o in scene.objects]) if settings.tipping else None
-        self._table_z = float(scene.table.height)
-        self._pushes: list[tuple[str, int, float, float, float]] = []
-        self._com = [np.asarray(o.geometry().com_xy, dtype=float) for o in scene.objects]
-        self._heights = [float(o.geometry().height) for o in scene.objects]
+        by_footprint = settings.contact_normals == ContactNormals.FOOTPRINT
+        footprints = [Footprint.of(o.shape, o.geometry().footprint, o.size[0] if o.shape == "cylinder" else 0.0)
+                      for o in scene.objects] if by_footprint or settings.tipping else None
+        self._footprints = footprints if by_footprint else None
+        # Tipping (settings.tipping): each object's footprint, support friction, centre of mass and height, the
+        # table top's height, each link's collision boxes, and the link pushes of the step being taken
+        # (link, object, inward normal).
+        self._pushes: list[tuple[str, int, float, float]] = []
         self._link_boxes: dict[str, list[tuple[int, pin.SE3, np.ndarray]]] = {}
-        if settings.tipping:   # each link's collision geometries: parent joint, placement, local box corners (8, 3)
-            for g in self.robot.collision_model.geometryObjects:
+        if settings.tipping:
+            self._tip_footprints = footprints
+            self._mu_support = [float(o.friction) for o in scene.objects]
+            self._com = [np.asarray(o.geometry().com_xy, dtype=float) for o in scene.objects]
+            self._heights = [float(o.geometry().height) for o in scene.objects]
+            self._table_z = float(scene.table.height)
+            for g in self.robot.collision_model.geometryObjects:   # parent joint, placement, local box corners (8, 3)
                 geo = g.geometry
                 geo.computeLocalAABB()
                 lo, hi = np.asarray(geo.aabb_local.min_), np.asarray(geo.aabb_local.max_)
@@ -306,7 +307,7 @@ class PushingModel:
                 nx, ny = self._footprint_normal(a, b, px, py, nx, ny, -gap, poses)
             if tangential_only:
                 if settings.tipping and gap <= _TOUCH:
-                    pushes.append((c.a, b, pz, nx, ny))
+                    pushes.append((c.a, b, nx, ny))
                 along = -ny * mx + nx * my  # keep only the tangential part of the motion
                 mx, my = -ny * along, nx * along
             key = (a, b, int(px * 1000.0), int(py * 1000.0), int(nx * 100.0), int(ny * 100.0))
@@ -361,7 +362,7 @@ class PushingModel:
     def _tipping(self, poses: np.ndarray, moved: tuple[int, ...]) -> str:
         """Why a link push of this step would tip a moving object over ("" if none would; see ``tipping``)."""
         done: set[tuple[str, int]] = set()
-        for link, b, _, nx, ny in self._pushes:
+        for link, b, nx, ny in self._pushes:
             if b not in moved or (link, b) in done:
                 continue
             done.add((link, b))
