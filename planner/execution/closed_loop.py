@@ -194,15 +194,20 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
     info = planner_info(plan.algorithm)
     if problem is None:
         problem = PlanningProblem.for_algorithm(scene, plan.algorithm, plan.settings)
-    checker = problem   # repairs: the plan's physics, with the tipping check when asked for
+    # Repairs and replans: the plan's physics (the replanner's defaults for a plan without settings), with the
+    # tipping check when asked for, and objects that MuJoCo left resting inside each other by a fraction of a
+    # millimetre taken as touching (``resting_overlaps``: else every action from such a state jams).
+    checker = problem
     replan_settings = planner_info(loop.algorithm).default_settings()
     if plan.settings is not None:
-        physics = replace(plan.settings.physics, tipping=plan.settings.physics.tipping or loop.tipping)
+        physics = replace(plan.settings.physics, tipping=plan.settings.physics.tipping or loop.tipping,
+                          resting_overlaps=True)
         replan_settings = replace(replan_settings, physics=physics)
         if physics != plan.settings.physics:
             checker = PlanningProblem.for_algorithm(scene, plan.algorithm, replace(plan.settings, physics=physics))
-    elif loop.tipping:
-        replan_settings = replace(replan_settings, physics=replace(replan_settings.physics, tipping=True))
+    else:
+        replan_settings = replace(replan_settings, physics=replace(
+            replan_settings.physics, tipping=replan_settings.physics.tipping or loop.tipping, resting_overlaps=True))
     dt = problem.propagator.dt
     draw = draw_perturbation(perturbation, len(scene.objects), seed, trial)
     sim = Simulation(scene, problem.robot, draw, settings, np.asarray(plan.states[0].q, dtype=float))

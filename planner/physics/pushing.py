@@ -104,6 +104,13 @@ class PhysicsSettings:
             tipping condition with the largest support friction force, ``μ m g``: the push's moment
             about the leading edge beats the weight's. The planar model cannot tip an object; MuJoCo
             tips tall ones pushed high (issue #14). ``False``: the paper's model, and plans made before.
+        resting_overlaps: objects that overlap each other (or an obstacle) within the penetration
+            tolerance before a step are taken as touching (gap 0): the step must not deepen the overlap
+            but need not undo it. ``False`` (plans made before): the step must push them apart, which
+            jams when no link drives them, so every action from such a state fails. The planner's own
+            steps rarely leave one (30 of 24,000 steps of a push_rrt search in seven_objects jammed so);
+            states observed in MuJoCo, where resting objects sink into each other by a fraction of a
+            millimetre, often do: closed-loop corrections plan with it (issue #14).
     """
 
     step_length: float = 0.005
@@ -119,6 +126,7 @@ class PhysicsSettings:
     edge_margin: float = DEFAULT_EDGE_MARGIN
     pseudoinverse: Pseudoinverse = Pseudoinverse.EIGH
     tipping: bool = False
+    resting_overlaps: bool = False
 
     @property
     def collision(self) -> CollisionSettings:
@@ -289,11 +297,15 @@ class PushingModel:
                     touching.add((c.a, c.b))
                 tangential_only = True  # the link has moved: its normal motion is in the gap at q_new
             elif c.kind is ContactKind.OBJECT_OBJECT:
+                if gap < 0.0 and settings.resting_overlaps:
+                    gap = 0.0
                 a, b = self._object_index[c.a], self._object_index[c.b]
                 mu = float((self._mu_robot[a] + self._mu_robot[b]) / 2)
                 mx = my = 0.0
                 tangential_only = False
             else:  # object-obstacle: the obstacle is a pusher that does not move
+                if gap < 0.0 and settings.resting_overlaps:
+                    gap = 0.0
                 a, b = -1, self._object_index[c.a]
                 nx, ny = -nx, -ny
                 mu = float(self._mu_robot[b])
