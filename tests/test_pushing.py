@@ -310,3 +310,31 @@ def test_a_footprint_reach_is_the_distance_to_its_edge_along_a_direction():
     circle = Footprint(np.zeros((0, 2)), 0.03)
     assert circle.reach((0.0, 0.0), (0.0, 1.0)) == pytest.approx(0.03)
     assert circle.reach((0.01, 0.0), (1.0, 0.0)) == pytest.approx(0.02)
+
+
+def test_objects_resting_inside_each_other_are_left_as_they_are_when_taken_as_touching():
+    # MuJoCo leaves resting objects a fraction of a millimetre inside each other. The model before
+    # ``resting_overlaps`` had every step near them push them apart: with nothing driving them it either moved
+    # them anyway (here: 0.25 mm each, no force on them) or jammed (the mug and the can of a seven_objects
+    # replan, from which no action could start: issue #14).
+    a = {"name": "a", "shape": "box", "size": [0.06, 0.06, 0.1], "pose": [0.5, 0.1, 0.0]}
+    b = {"name": "b", "shape": "box", "size": [0.06, 0.06, 0.1], "pose": [0.5595, 0.1, 0.0]}   # 0.5 mm inside a
+    scene = make_scene([a, b])
+    poses = scene.start_poses()
+    for resting in (False, True):
+        model = PushingModel(scene, settings=PhysicsSettings(resting_overlaps=resting))
+        # The paddle 6 mm from a (within the contact margin: the pair enters the step) moves away from it; the
+        # state is valid (the overlap is within the tolerance).
+        q = hand_at(model, (0.5 - 0.03 - PADDLE_HALF_THICKNESS - 0.006, 0.1, scene.push_plane_z))
+        _, after, results = push(model, q, poses, (-1, 0, 0), 0.012)
+        if not resting:
+            assert not results[0].valid or results[0].moved, "the old model resolved the overlap: it should not have"
+            continue
+        assert all(r.valid and not r.moved for r in results), results[-1]
+        np.testing.assert_array_equal(after, poses)   # the overlap is neither undone nor deepened
+        # Pushing a into b moves both, b ahead of a, the overlap no deeper than it was.
+        q = hand_at(model, (0.5 - 0.03 - PADDLE_HALF_THICKNESS - 0.001, 0.1, scene.push_plane_z))
+        _, pushed, results = push(model, q, poses, (1, 0, 0), 0.02)
+        assert all(r.valid for r in results), results[-1].reason
+        assert pushed[0, 0] - 0.5 > 0.015 and pushed[1, 0] - 0.5595 > 0.015
+        assert pushed[1, 0] - pushed[0, 0] >= 0.0595 - 1e-6

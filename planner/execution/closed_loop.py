@@ -52,6 +52,7 @@ import numpy as np
 
 from ..collision import ContactKind, ViolationKind
 from ..errors import InvalidStateError, RearrangementError
+from ..physics import PhysicsSettings
 from ..planning.problem import PlanningProblem
 from ..planning.propagation import Action
 from ..planning.registry import DEFAULT_PLANNER, planner_info
@@ -199,15 +200,10 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
     # millimetre taken as touching (``resting_overlaps``: else every action from such a state jams).
     checker = problem
     replan_settings = planner_info(loop.algorithm).default_settings()
-    if plan.settings is not None:
-        physics = replace(plan.settings.physics, tipping=plan.settings.physics.tipping or loop.tipping,
-                          resting_overlaps=True)
-        replan_settings = replace(replan_settings, physics=physics)
-        if physics != plan.settings.physics:
-            checker = PlanningProblem.for_algorithm(scene, plan.algorithm, replace(plan.settings, physics=physics))
-    else:
-        replan_settings = replace(replan_settings, physics=replace(
-            replan_settings.physics, tipping=replan_settings.physics.tipping or loop.tipping, resting_overlaps=True))
+    physics = _correction_physics(plan.settings.physics if plan.settings is not None else replan_settings.physics, loop)
+    replan_settings = replace(replan_settings, physics=physics)
+    if plan.settings is not None and physics != plan.settings.physics:
+        checker = PlanningProblem.for_algorithm(scene, plan.algorithm, replace(plan.settings, physics=physics))
     dt = problem.propagator.dt
     draw = draw_perturbation(perturbation, len(scene.objects), seed, trial)
     sim = Simulation(scene, problem.robot, draw, settings, np.asarray(plan.states[0].q, dtype=float))
@@ -373,6 +369,14 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
                        paths=sampled_paths(trajectory), closed_loop=True,
                        repairs=repairs, replans=replans, planning_time=spent, events=events, failure=failure,
                        executed=executed, retreats=retreats, trajectory=trajectory)
+
+
+def _correction_physics(physics: PhysicsSettings, loop: ClosedLoopSettings) -> PhysicsSettings:
+    """The physics repairs and replans use: ``physics`` with resting overlaps taken as touching and, with
+    ``loop.tipping``, the tipping check."""
+    if loop.tipping:
+        physics = replace(physics, tipping=True)
+    return replace(physics, resting_overlaps=True)
 
 
 def _first_violation(problem: PlanningProblem, q: np.ndarray, observed: np.ndarray) -> str:

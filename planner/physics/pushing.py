@@ -271,6 +271,7 @@ class PushingModel:
         touching: set[tuple[str, str]] = set()
         seen: dict[tuple, int] = {}
         sin_max = self._sin_max
+        resting = settings.resting_overlaps
         for c in raw:
             px, py, pz = c.point.tolist()
             nx, ny, nz = c.normal.tolist()
@@ -297,15 +298,11 @@ class PushingModel:
                     touching.add((c.a, c.b))
                 tangential_only = True  # the link has moved: its normal motion is in the gap at q_new
             elif c.kind is ContactKind.OBJECT_OBJECT:
-                if gap < 0.0 and settings.resting_overlaps:
-                    gap = 0.0
                 a, b = self._object_index[c.a], self._object_index[c.b]
                 mu = float((self._mu_robot[a] + self._mu_robot[b]) / 2)
                 mx = my = 0.0
                 tangential_only = False
             else:  # object-obstacle: the obstacle is a pusher that does not move
-                if gap < 0.0 and settings.resting_overlaps:
-                    gap = 0.0
                 a, b = -1, self._object_index[c.a]
                 nx, ny = -nx, -ny
                 mu = float(self._mu_robot[b])
@@ -317,6 +314,8 @@ class PushingModel:
             nx, ny = nx / norm, ny / norm
             if self._footprints is not None:
                 nx, ny = self._footprint_normal(a, b, px, py, nx, ny, -gap, poses)
+            if resting and not tangential_only and gap < 0.0:   # after the normal: it needs the true depth
+                gap = 0.0
             if tangential_only:
                 if settings.tipping and gap <= _TOUCH:
                     pushes.append((c.a, b, nx, ny))
