@@ -35,7 +35,7 @@ import numpy as np
 from .errors import RearrangementError
 from .util import atomic_write_text
 from .planning.registry import DEFAULT_PLANNER, planner_info, planner_names, planners
-from .scene import ObjectGoal, Scene, load_scene
+from .scene import PRESSURES, ObjectGoal, Scene, load_scene
 
 __all__ = ["main"]
 
@@ -195,7 +195,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if args.robustness and any(r.success for r in results):
         from .execution.robustness import choose_robust_plan
 
-        result = choose_robust_plan(results, args.robustness, perturbation=perturbation, seed=args.seed)
+        result = choose_robust_plan(results, args.robustness, perturbation=perturbation, seed=args.seed,
+                                    pressures=() if args.own_pressure else PRESSURES)
     out = args.out or _default_out(args.scene, ".plan.json")
     save_plan(result, out)
     stats = result.stats
@@ -219,6 +220,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return EXIT_OK if result.success else EXIT_NO
 
 
+_OWN_PRESSURE = ("robustness replays keep each object's own support pressure (default: each replay draws every "
+                 "object's from uniform, rim and corners, the model uncertainty that best predicted MuJoCo)")
+
+
 def _cmd_robustness(args: argparse.Namespace) -> int:
     from .api import load_plan
     from .execution.mujoco import parse_perturbation
@@ -226,7 +231,8 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
 
     perturbation = parse_perturbation(args.perturb)
     stored = load_plan(args.plan)
-    rb = estimate_robustness(stored, args.samples, perturbation=perturbation, seed=args.seed)
+    rb = estimate_robustness(stored, args.samples, perturbation=perturbation, seed=args.seed,
+                             pressures=() if args.own_pressure else PRESSURES)
     print(f"{rb.successes} of {rb.samples} perturbed replays reached the goal: estimated success {rb.estimate:.0%} "
           f"[95% {rb.low:.0%}, {rb.high:.0%}] under {rb.perturbation}, seed {args.seed}")
     return EXIT_OK
@@ -328,13 +334,15 @@ def build_parser() -> argparse.ArgumentParser:
                         "about N replays per candidate (needs --robustness N; default 1)")
     p.add_argument("--perturb", default="friction=0.2,mass=0.2,pose=0.005", metavar="friction=F,mass=M,pose=P",
                    help="the perturbation the robustness is estimated under (default friction=0.2,mass=0.2,pose=0.005)")
+    p.add_argument("--own-pressure", action="store_true", help=_OWN_PRESSURE)
     p.add_argument("--out", type=Path, default=None, metavar="FILE", help="plan file (default: SCENE.plan.json)")
     p.set_defaults(run=_cmd_plan)
 
     rb = sub.add_parser("robustness", help="estimate a plan's chance of success under perturbation",
                         description="Follow the plan's joint trajectory N times in the planner's own physics, each "
                                     "from a perturbed world (friction and mass scaled, start poses moved: MuJoCo "
-                                    "trial i's draw for the same --perturb and --seed), and count how often the goal "
+                                    "trial i's draw for the same --perturb and --seed; each object's support pressure "
+                                    "drawn from uniform, rim and corners), and count how often the goal "
                                     "object ends in the goal region. Exit 0; 2 on bad input.")
     rb.add_argument("plan", type=Path, metavar="PLAN")
     rb.add_argument("--samples", type=int, default=20, help="replays (default 20)")
@@ -342,6 +350,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="per replay: friction and mass scaled by 1 +- U(F), U(M); start positions moved by +- U(P) m "
                          "(default friction=0.2,mass=0.2,pose=0.005)")
     rb.add_argument("--seed", type=int, default=0)
+    rb.add_argument("--own-pressure", action="store_true", help=_OWN_PRESSURE)
     rb.set_defaults(run=_cmd_robustness)
 
     s = sub.add_parser("shortcut", help="shortcut a plan (the paper's Sec. IV)")

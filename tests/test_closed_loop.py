@@ -16,6 +16,7 @@ import planner  # noqa: E402
 from planner import ClosedLoopSettings, RearrangementError, execute_closed_loop  # noqa: E402
 from planner.execution.mujoco import Perturbation, execute_plan  # noqa: E402
 from planner.execution.robustness import estimate_robustness, most_robust  # noqa: E402
+from planner.scene import PRESSURES  # noqa: E402
 
 DATA = Path(__file__).parent / "data"
 DRIFT = Perturbation(friction=0.2, mass=0.2, pose=0.02)   # 2 cm start offsets: the plan's prediction is off at once
@@ -92,11 +93,26 @@ def test_the_execute_command_runs_closed_loop_and_reports_the_corrections(one_pu
 
 # ---------------------------------------------------------------------- robustness
 def test_an_unperturbed_replay_succeeds_and_estimates_follow_their_seed(one_push):
-    nominal = estimate_robustness(one_push, 3, perturbation=Perturbation())
+    nominal = estimate_robustness(one_push, 3, perturbation=Perturbation(), pressures=())
     assert (nominal.successes, nominal.samples, nominal.estimate) == (3, 3, 1.0)
+    assert nominal.perturbation == "friction=0,mass=0,pose=0"
     a = estimate_robustness(one_push, 6, perturbation=Perturbation(0.2, 0.2, 0.03), seed=1)
     b = estimate_robustness(one_push, 6, perturbation=Perturbation(0.2, 0.2, 0.03), seed=1)
     assert a == b and 0.0 <= a.low <= a.estimate <= a.high <= 1.0
+    assert a.perturbation == "friction=0.2,mass=0.2,pose=0.03,pressure=uniform|rim|corners"
+
+
+def test_replays_draw_each_objects_support_pressure_by_seed_and_rollout(one_push):
+    from planner.execution.robustness import draw_pressures
+
+    scene = one_push.scene
+    draws = [draw_pressures(scene, PRESSURES, 0, i) for i in range(30)]
+    assert draws == [draw_pressures(scene, PRESSURES, 0, i) for i in range(30)]   # the same seed: the same draws
+    assert {d[0] for d in draws} == set(PRESSURES)                                 # every model drawn
+    assert draws != [draw_pressures(scene, PRESSURES, 1, i) for i in range(30)]
+    assert draw_pressures(scene, (), 0, 0) == tuple(o.pressure for o in scene.objects)
+    with pytest.raises(RearrangementError, match="'soft' is not one of uniform, rim, corners"):
+        estimate_robustness(one_push, 2, pressures=("uniform", "soft"))
 
 
 def test_successive_rejects_choose_the_plan_that_reaches_the_goal(one_push):
@@ -116,7 +132,8 @@ def test_plan_with_robustness_records_it_in_the_plan_file(run_cli, tmp_path):
     assert "robustness:" in r.stdout and "candidate 2 (seed 1)" in r.stdout
     loaded = planner.load_plan(out)
     rb = loaded.stats.robustness
-    assert rb is not None and rb.samples >= 1 and rb.perturbation == "friction=0.2,mass=0.2,pose=0.005"
+    assert rb is not None and rb.samples >= 1
+    assert rb.perturbation == "friction=0.2,mass=0.2,pose=0.005,pressure=uniform|rim|corners"
     assert loaded.stats.planner["candidates"] == 2
     r = run_cli("robustness", out, "--samples", "2")
     assert r.returncode == 0 and "perturbed replays reached the goal" in r.stdout

@@ -5,7 +5,11 @@ Here a rollout follows the plan's joint trajectory (open-loop, as an execution d
 start in the planner's quasistatic physics: each object's friction (table and contact alike) and mass
 scaled, its start position moved, by one draw of :func:`~.mujoco.draw_perturbation` — the very draw
 MuJoCo trial ``i`` meets for the same perturbation and seed, so estimates and executions compare
-trial by trial. A rollout succeeds when the goal object ends inside the goal region (its full
+trial by trial. Each rollout also draws every object's support pressure (uniform, rim or corners, the
+scene format's models: :func:`draw_pressures`): the planner's physics assumes one, the world (MuJoCo's
+contacts, a real table) follows none of them exactly, and a plan that only works under the assumed one
+is fragile. With the draw, the estimate's rank correlation with MuJoCo open-loop success over the plans
+of #12's table rose from 0.36 to 0.69 (``README.md``, "Closed-loop execution"). A rollout succeeds when the goal object ends inside the goal region (its full
 radius, as executions are judged); steps the planner would refuse do not stop it (see
 :func:`rollout_succeeds`).
 
@@ -28,24 +32,42 @@ from ..errors import RearrangementError
 from ..planning.problem import PlanningProblem
 from ..planning.registry import planner_info
 from ..planning.types import PlanResult, RobustnessStats
-from ..scene import ObjectGoal, Scene
+from ..scene import PRESSURES, ObjectGoal, Scene
 from .mujoco import Perturbation, PerturbationDraw, draw_perturbation
 
-__all__ = ["perturbed_scene", "rollout_succeeds", "estimate_robustness", "most_robust", "perturbation_text",
+__all__ = ["perturbed_scene", "draw_pressures", "rollout_succeeds", "estimate_robustness", "most_robust", "perturbation_text",
            "CandidateChoice", "choose_robust_plan", "with_robustness"]
 
 
-def perturbation_text(p: Perturbation) -> str:
-    """The ``--perturb`` text of ``p`` (``friction=0.2,mass=0.2,pose=0.005``)."""
-    return f"friction={p.friction:g},mass={p.mass:g},pose={p.pose:g}"
+def perturbation_text(p: Perturbation, pressures: Sequence[str] = ()) -> str:
+    """The ``--perturb`` text of ``p`` (``friction=0.2,mass=0.2,pose=0.005``), with ``,pressure=uniform|rim|corners``
+    when rollouts draw the support pressure from ``pressures``."""
+    text = f"friction={p.friction:g},mass={p.mass:g},pose={p.pose:g}"
+    return text + (f",pressure={'|'.join(pressures)}" if pressures else "")
 
 
-def perturbed_scene(scene: Scene, draw: PerturbationDraw) -> Scene:
-    """``scene`` with each object's frictions and mass scaled and its start pose moved as ``draw`` says."""
+def draw_pressures(scene: Scene, pressures: Sequence[str], seed: int | None, rollout: int) -> tuple[str, ...]:
+    """Each object's support pressure in rollout ``rollout``: drawn uniformly from ``pressures``
+    (``numpy.random.default_rng([seed, rollout, 1])``: a stream of its own, so the perturbation draws stay
+    MuJoCo's); each object's own when ``pressures`` is empty."""
+    if not pressures:
+        return tuple(o.pressure for o in scene.objects)
+    unknown = [p for p in pressures if p not in PRESSURES]
+    if unknown:
+        raise RearrangementError(f"pressure models: {unknown[0]!r} is not one of {', '.join(PRESSURES)}")
+    rng = np.random.default_rng(None if seed is None else [seed, rollout, 1])
+    return tuple(pressures[int(k)] for k in rng.integers(len(pressures), size=len(scene.objects)))
+
+
+def perturbed_scene(scene: Scene, draw: PerturbationDraw, pressures: Sequence[str] | None = None) -> Scene:
+    """``scene`` with each object's frictions and mass scaled and its start pose moved as ``draw`` says, and its
+    support pressure ``pressures[i]`` (default: its own)."""
+    own = [o.pressure for o in scene.objects] if pressures is None else pressures
     objects = tuple(replace(o, friction=o.friction * float(draw.friction[i]),
                             contact_friction=o.contact_friction * float(draw.friction[i]),
                             mass=o.mass * float(draw.mass[i]),
-                            pose=tuple(float(v) for v in np.asarray(o.pose, dtype=float) + draw.offset[i]))
+                            pose=tuple(float(v) for v in np.asarray(o.pose, dtype=float) + draw.offset[i]),
+                            pressure=own[i])
                     for i, o in enumerate(scene.objects))
     return replace(scene, objects=objects)
 
@@ -58,15 +80,16 @@ def _problem_for(plan: PlanResult, scene: Scene) -> PlanningProblem:
     return PlanningProblem.for_algorithm(scene, plan.algorithm, plan.settings)
 
 
-def rollout_succeeds(plan: PlanResult, draw: PerturbationDraw) -> bool:
+def rollout_succeeds(plan: PlanResult, draw: PerturbationDraw, pressures: Sequence[str] | None = None) -> bool:
     """Whether the goal object ends inside the goal region (full radius) when the plan's joint trajectory is
-    followed step by step from the start perturbed by ``draw``, in the planner's physics.
+    followed step by step from the start perturbed by ``draw``, in the planner's physics, each object's
+    support pressure ``pressures[i]`` (default: its own).
 
     As in an execution, the arm follows its recorded configurations whatever the objects do: a step the
     planner would refuse (a penetration left behind, an object over the edge) carries on from the poses
     it computed, and one that cannot move anything (a link pressing from above, a jam) leaves them.
     """
-    scene = perturbed_scene(plan.scene, draw)
+    scene = perturbed_scene(plan.scene, draw, pressures)
     problem = _problem_for(plan, scene)
     step = problem.physics.step
     poses = problem.to_search(scene.start_poses())
@@ -95,30 +118,35 @@ def _check(plan: PlanResult, samples: int) -> None:
         raise RearrangementError("robustness is judged for object goals only (the goal names an object and a region)")
 
 
-def _stats(successes: int, samples: int, perturbation: Perturbation, seed: int | None) -> RobustnessStats:
+def _stats(successes: int, samples: int, perturbation: Perturbation, seed: int | None,
+           pressures: Sequence[str]) -> RobustnessStats:
     from ..experiments.report.stats import wilson_interval
 
     lo, hi = wilson_interval(successes, samples)
     return RobustnessStats(samples, successes, successes / samples, float(lo), float(hi),
-                           perturbation_text(perturbation), seed)
+                           perturbation_text(perturbation, pressures), seed)
 
 
 def estimate_robustness(plan: PlanResult, samples: int = 20, *, perturbation: Perturbation = Perturbation(0.2, 0.2, 0.005),
-                        seed: int | None = 0, progress: Callable[[int, bool], None] | None = None) -> RobustnessStats:
+                        seed: int | None = 0, pressures: Sequence[str] = PRESSURES,
+                        progress: Callable[[int, bool], None] | None = None) -> RobustnessStats:
     """The plan's estimated chance of success: ``samples`` rollouts, draw ``i`` for rollout ``i``.
 
-    ``progress(i, success)`` after each rollout. Raises :class:`RearrangementError` (one line) for a
-    sample count below 1, an unsolved plan, a plan without actions to replay, or an arm goal.
+    ``pressures``: the support pressure models each rollout draws each object's from (:func:`draw_pressures`);
+    ``()``: each object's own (the estimate before the draw). ``progress(i, success)`` after each rollout.
+    Raises :class:`RearrangementError` (one line) for a sample count below 1, an unsolved plan, a plan
+    without actions to replay, an arm goal, or an unknown pressure model.
     """
     _check(plan, samples)
     m = len(plan.scene.objects)
+    draw_pressures(plan.scene, pressures, seed, 0)   # an unknown model: one line, before any rollout
     successes = 0
     for i in range(samples):
-        ok = rollout_succeeds(plan, draw_perturbation(perturbation, m, seed, i))
+        ok = rollout_succeeds(plan, draw_perturbation(perturbation, m, seed, i), draw_pressures(plan.scene, pressures, seed, i))
         successes += ok
         if progress is not None:
             progress(i, ok)
-    return _stats(successes, samples, perturbation, seed)
+    return _stats(successes, samples, perturbation, seed, pressures)
 
 
 @dataclass(frozen=True)
@@ -130,14 +158,15 @@ class CandidateChoice:
 
 
 def most_robust(plans: Sequence[PlanResult], budget: int, *, perturbation: Perturbation = Perturbation(0.2, 0.2, 0.005),
-                seed: int | None = 0, progress: Callable[[int, int, bool], None] | None = None) -> CandidateChoice:
+                seed: int | None = 0, pressures: Sequence[str] = PRESSURES,
+                progress: Callable[[int, int, bool], None] | None = None) -> CandidateChoice:
     """Choose the most robust of ``plans`` with at most ``budget`` rollouts in all, by successive rejects.
 
     With K candidates, phase k (1 ≤ k < K) brings every remaining candidate to
     ``n_k = ceil((budget − K) / (loḡK · (K + 1 − k)))`` rollouts (``loḡK = 1/2 + Σ_{i=2..K} 1/i``) and drops
     the one with the fewest successes per rollout (ties: the later candidate); the last one standing
-    is chosen. Candidate c's j-th rollout meets draw j, for every c (common random numbers: the
-    candidates are compared on the same worlds). ``progress(candidate, rollout, success)``.
+    is chosen. Candidate c's j-th rollout meets draw j (and pressure draw j), for every c (common random
+    numbers: the candidates are compared on the same worlds). ``progress(candidate, rollout, success)``.
     """
     K = len(plans)
     if K == 0:
@@ -153,7 +182,8 @@ def most_robust(plans: Sequence[PlanResult], budget: int, *, perturbation: Pertu
 
     def replay_to(c: int, n: int) -> None:
         while done[c] < n:
-            ok = rollout_succeeds(plans[c], draw_perturbation(perturbation, m, seed, done[c]))
+            ok = rollout_succeeds(plans[c], draw_perturbation(perturbation, m, seed, done[c]),
+                                  draw_pressures(plans[c].scene, pressures, seed, done[c]))
             if progress is not None:
                 progress(c, done[c], ok)
             wins[c] += ok
@@ -168,8 +198,9 @@ def most_robust(plans: Sequence[PlanResult], budget: int, *, perturbation: Pertu
             replay_to(c, n_k)
         worst = min(reversed(alive), key=lambda c: wins[c] / done[c])
         alive.remove(worst)
-    estimates = tuple(_stats(wins[c], max(1, done[c]), perturbation, seed) if done[c] else
-                      RobustnessStats(0, 0, math.nan, 0.0, 1.0, perturbation_text(perturbation), seed) for c in range(K))
+    estimates = tuple(_stats(wins[c], max(1, done[c]), perturbation, seed, pressures) if done[c] else
+                      RobustnessStats(0, 0, math.nan, 0.0, 1.0, perturbation_text(perturbation, pressures), seed)
+                      for c in range(K))
     return CandidateChoice(alive[0], estimates)
 
 
@@ -181,6 +212,7 @@ def with_robustness(plan: PlanResult, robustness: RobustnessStats, **planner_ent
 
 def choose_robust_plan(candidates: Sequence[PlanResult], samples: int, *,
                        perturbation: Perturbation = Perturbation(0.2, 0.2, 0.005), seed: int | None = 0,
+                       pressures: Sequence[str] = PRESSURES,
                        progress: Callable[[int, int, bool], None] | None = None) -> PlanResult:
     """The most robust of the solved ``candidates`` (``samples`` rollouts per candidate on average, by
     successive rejects), its statistics carrying its estimate and how many candidates there were; the
@@ -189,10 +221,11 @@ def choose_robust_plan(candidates: Sequence[PlanResult], samples: int, *,
     if not solved:
         return candidates[0]
     if len(solved) == 1:
-        estimate = estimate_robustness(solved[0], samples, perturbation=perturbation, seed=seed,
+        estimate = estimate_robustness(solved[0], samples, perturbation=perturbation, seed=seed, pressures=pressures,
                                        progress=None if progress is None else (lambda i, ok: progress(0, i, ok)))
         return with_robustness(solved[0], estimate, candidates=len(candidates), candidates_solved=1)
-    choice = most_robust(solved, samples * len(solved), perturbation=perturbation, seed=seed, progress=progress)
+    choice = most_robust(solved, samples * len(solved), perturbation=perturbation, seed=seed, pressures=pressures,
+                         progress=progress)
     return with_robustness(solved[choice.chosen], choice.estimates[choice.chosen], candidates=len(candidates),
                            candidates_solved=len(solved),
                            candidate_estimates=[None if math.isnan(e.estimate) else e.estimate for e in choice.estimates])
