@@ -415,11 +415,23 @@ def _from_state(plan: PlanResult, index: int) -> PlanResult:
     return replace(plan, states=[replace(s, t=s.t - t0) for s in plan.states[index:]], actions=[], tree=None)
 
 
+RETREAT_PAUSE = 2
+"""Plan states the arm holds still before it backs off: the servos stop the push before they reverse it (an
+instant reversal jerked the forearm into the tipping can it was meant to leave, 0.05 to 0.23 rad in 50 ms)."""
+RETREAT_SLOWDOWN = 2
+"""A retreat runs this many times slower than the motion it backs along."""
+
+
 def _retreat_plan(plan: PlanResult, j: int, back: int, observed: np.ndarray, dt: float, hold: int) -> PlanResult:
-    """The arm's motion from the plan's state ``j`` back along it to state ``back``, then held still ``hold`` steps;
-    the objects predicted where they were observed (M, 3), nothing pushed on purpose."""
+    """The arm's motion from the plan's state ``j`` back along it to state ``back``: held still
+    :data:`RETREAT_PAUSE` steps, then :data:`RETREAT_SLOWDOWN` times slower than it came, then held still ``hold``
+    steps; the objects predicted where they were observed (M, 3), nothing pushed on purpose."""
     poses = [tuple(map(float, p)) for p in observed]
-    qs = [plan.states[k].q for k in range(j, back - 1, -1)] + [plan.states[back].q] * hold
+    path = [np.asarray(plan.states[k].q, dtype=float) for k in range(j, back - 1, -1)]
+    slow = [path[0]] * RETREAT_PAUSE
+    for a, b in zip(path, path[1:]):
+        slow += [a + (b - a) * (i / RETREAT_SLOWDOWN) for i in range(RETREAT_SLOWDOWN)]
+    qs = slow + [path[-1]] * (hold + 1)
     states = [PlanState(k * dt, q, poses, ()) for k, q in enumerate(qs)]
     return replace(plan, states=states, actions=[], tree=None)
 
