@@ -214,6 +214,7 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
     events: list[dict] = []
     repairs = replans = retreats = skips = 0
     spent = 0.0
+    planned_margin = checker.world.settings.edge_margin   # the table-edge margin the plan followed was made with
     failure = ""
     correcting = True   # False once a bound is reached: open-loop from then on
     backing: tuple[PlanResult, int] | None = None   # during a retreat: the plan and the state it backs to
@@ -246,9 +247,10 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
         drift, turn, worst = _drift(observed, np.asarray(ref.plan.states[j].poses, dtype=float), round_objects)
         margin = _edge_margin_for(checker, observed)
         relaxed = margin < checker.world.settings.edge_margin   # an object is nearer the table's edge than plans may go
+        nearer = margin < planned_margin - EDGE_CREEP    # ... and nearer than the plan followed was made for
         if not (tilted or retreated):
             short = j == last and not _in_goal(scene, observed)     # the plan is done, the goal object is not there
-            if drift <= loop.threshold and turn <= loop.heading_threshold and not short and not relaxed:
+            if drift <= loop.threshold and turn <= loop.heading_threshold and not short and not nearer:
                 continue
         tilts = sim.tilts()
         if tilted:
@@ -357,6 +359,7 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
                                                           f"{result.plan_time:.1f} s"})
         ref = _Reference(result, sim.t, settings.slowdown)
         executed.append((sim.t, result))
+        planned_margin = margin if relaxed else checker.world.settings.edge_margin
         look = stride
     final = sim.poses()
     success, distance, errors = judge(scene, final, np.asarray(ref.plan.states[-1].poses, dtype=float))
@@ -414,6 +417,10 @@ def _from_state(plan: PlanResult, index: int) -> PlanResult:
     t0 = plan.states[index].t
     return replace(plan, states=[replace(s, t=s.t - t0) for s in plan.states[index:]], actions=[], tree=None)
 
+
+EDGE_CREEP = 0.005
+"""m: an object already nearer the table's edge than plans may go is a drift again only when it comes this much
+nearer than the plan being followed was made for (else every look replanned around a bottle at rest there)."""
 
 RETREAT_PAUSE = 2
 """Plan states the arm holds still before it backs off: the servos stop the push before they reverse it (an
