@@ -168,6 +168,18 @@ def test_an_object_that_starts_to_tip_makes_the_arm_back_off_and_it_stands_again
     assert "fell" not in r.failure and r.failure.startswith("replan 1 found no plan"), r.failure
     assert len(r.executed) == 2 and not r.executed[1][1].actions       # the retreat is a reference of its own
     assert r.to_dict()["retreats"] == 1
+    # The retreat stops first (an instant reversal jerks the links into what they leave), then backs off
+    # along the plan's own configurations at half their speed, and holds at the end.
+    from planner.execution.closed_loop import RETREAT_PAUSE, RETREAT_SLOWDOWN
+
+    Q = np.array([s.q for s in r.executed[1][1].states])
+    steps = np.abs(np.diff(Q, axis=0)).max(axis=1)
+    assert steps[0] == 0.0 and np.all(steps[:RETREAT_PAUSE] == 0.0) and steps[RETREAT_PAUSE] > 0.0, steps[:4]
+    forward = np.abs(np.diff(np.array([s.q for s in plan.states]), axis=0)).max(axis=1)
+    assert RETREAT_SLOWDOWN > 1 and steps.max() <= forward.max() / RETREAT_SLOWDOWN + 1e-9
+    assert steps[-1] == 0.0
+    back = Q[-1]
+    assert min(np.abs(np.array([s.q for s in plan.states]) - back).max(axis=1)) < 1e-12   # it ends on the plan's path
 
 
 
