@@ -426,20 +426,27 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--closed-loop", action="store_true",
                    help="watch the objects every --period s of plan time; when one drifts past --threshold, "
                         "re-propagate the remaining actions (repair) or replan from what MuJoCo shows")
-    x.add_argument("--threshold", type=float, default=0.02, metavar="M",
-                   help="closed loop: object drift that triggers a correction (default 0.02 m)")
-    x.add_argument("--period", type=float, default=0.25, metavar="SECONDS",
-                   help="closed loop: plan time between two looks (default 0.25 s)")
-    x.add_argument("--max-replans", type=int, default=5, help="closed loop: new plans per trial at most (default 5)")
-    x.add_argument("--planning-budget", type=float, default=120.0, metavar="SECONDS",
-                   help="closed loop: seconds of repairs and replans per trial in all (default 120)")
-    x.add_argument("--replan-budget", type=float, default=30.0, metavar="SECONDS",
-                   help="closed loop: time cap of one replan (default 30 s; each also stops at 3000 iterations)")
-    x.add_argument("--replan-iterations", type=int, default=3000, metavar="N",
-                   help="closed loop: iteration budget of one replan (default 3000: the same seed, the same replan)")
-    x.add_argument("--tilt-threshold", type=float, default=0.05, metavar="RAD",
-                   help="closed loop: an object tilted this far makes the arm back off (default 0.05 rad)")
-    x.add_argument("--max-retreats", type=int, default=5, help="closed loop: retreats per trial at most (default 5)")
+    from .execution.closed_loop import ClosedLoopSettings
+
+    loop = ClosedLoopSettings()   # the defaults, named once
+    x.add_argument("--threshold", type=float, default=loop.threshold, metavar="M",
+                   help=f"closed loop: object drift that triggers a correction (default {loop.threshold:g} m)")
+    x.add_argument("--period", type=float, default=loop.period, metavar="SECONDS",
+                   help=f"closed loop: plan time between two looks (default {loop.period:g} s)")
+    x.add_argument("--max-replans", type=int, default=loop.max_replans,
+                   help=f"closed loop: new plans per trial at most (default {loop.max_replans})")
+    x.add_argument("--planning-budget", type=float, default=loop.planning_budget, metavar="SECONDS",
+                   help=f"closed loop: seconds of repairs and replans per trial in all (default {loop.planning_budget:g})")
+    x.add_argument("--replan-budget", type=float, default=loop.replan_budget, metavar="SECONDS",
+                   help=f"closed loop: time cap of one replan (default {loop.replan_budget:g} s; each also stops at "
+                        f"--replan-iterations)")
+    x.add_argument("--replan-iterations", type=int, default=loop.replan_iterations, metavar="N",
+                   help=f"closed loop: iteration budget of one replan (default {loop.replan_iterations}: the same seed, "
+                        "the same replan)")
+    x.add_argument("--tilt-threshold", type=float, default=loop.tilt_threshold, metavar="RAD",
+                   help=f"closed loop: an object tilted this far makes the arm back off (default {loop.tilt_threshold:g} rad)")
+    x.add_argument("--max-retreats", type=int, default=loop.max_retreats,
+                   help=f"closed loop: retreats per trial at most (default {loop.max_retreats})")
     x.add_argument("--no-tipping", action="store_true",
                    help="closed loop: repairs and replans ignore tipping (by default they refuse pushes that would tip)")
     x.set_defaults(run=_cmd_execute)

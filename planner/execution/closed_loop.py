@@ -111,19 +111,19 @@ class ClosedLoopSettings:
     """rad: an object turned this far from its predicted heading triggers one too."""
     period: float = 0.25
     """s of plan time between two looks at the objects."""
-    max_replans: int = 5
-    """new plans per trial at most."""
-    planning_budget: float = 120.0
+    max_replans: int = 10
+    """new plans per trial at most (5 before issue #14's third design: 77/92 against 84/92 with 10 and 10 retreats)."""
+    planning_budget: float = 240.0
     """s (wall clock) of repairs and replans per trial in all."""
-    replan_budget: float = 30.0
+    replan_budget: float = 60.0
     """s: the time cap of one replan."""
-    replan_iterations: int = 3000
+    replan_iterations: int = 8000
     """the iteration budget of one replan (the same seed gives the same replan on any machine)."""
     algorithm: str = DEFAULT_PLANNER
     """the planner that replans."""
     tilt_threshold: float = 0.05
     """rad: an object tilted this far from upright (MuJoCo shows it; the planar model cannot) is a drift."""
-    max_retreats: int = 5
+    max_retreats: int = 10
     """retreats per trial at most."""
     tipping: bool = True
     """repairs and replans refuse pushes that would tip an object over (``physics.tipping``)."""
