@@ -58,6 +58,18 @@ def test_a_replan_that_finds_nothing_ends_the_trial_as_a_failure_with_its_reason
     assert r.events[-1]["kind"] == "failed" and r.replans == 1
 
 
+def test_a_cancel_stops_a_replan_and_ends_the_trial(one_push):
+    import threading
+    import time
+
+    cancel = threading.Event()
+    cancel.set()
+    started = time.perf_counter()
+    r = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=0, loop=GENEROUS, cancel=cancel)
+    assert not r.success and r.failure.startswith("replan 1 found no plan (cancelled"), r.failure
+    assert r.planning_time < 10.0 and time.perf_counter() - started < 120.0   # the 300 s replan budget not spent
+
+
 def test_past_the_replan_bound_the_trial_goes_on_open_loop(one_push):
     r = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=2, loop=replace(GENEROUS, max_replans=1))
     kinds = [e["kind"] for e in r.events]

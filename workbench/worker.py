@@ -156,7 +156,9 @@ def run_execute(payload: dict, emit: Emit, cancel) -> Any:
     perturbation = planner.parse_perturbation(payload.get("perturb"))
     if payload.get("closed_loop"):
         result = planner.execute_closed_loop(payload["plan"], perturbation=perturbation, seed=payload.get("seed", 0),
-                                             progress=progress)
+                                             progress=progress, cancel=cancel)
+        if cancel.is_set():   # a replan stopped by it ended the trial: not a verdict to show
+            raise RearrangementError("cancelled")
         return replace(result, executed=None)  # the references followed stay here: the paths and events tell
     return planner.execute_plan(payload["plan"], perturbation=perturbation, seed=payload.get("seed", 0),
                                 progress=progress)

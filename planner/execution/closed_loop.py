@@ -57,7 +57,7 @@ from ..planning.problem import PlanningProblem
 from ..planning.propagation import Action
 from ..planning.registry import DEFAULT_PLANNER, planner_info
 from ..planning.replay import rollout
-from ..planning.types import PlanResult, PlanState
+from ..planning.types import Cancel, PlanResult, PlanState
 from ..util import StrEnum, wrap_angle
 from .mujoco import (
     ExecutionSettings,
@@ -181,13 +181,15 @@ class _Reference:
 def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Perturbation(), seed: int | None = 0,
                         trial: int = 0, settings: ExecutionSettings = ExecutionSettings(),
                         loop: ClosedLoopSettings = ClosedLoopSettings(), problem: PlanningProblem | None = None,
-                        progress: Callable[[float], None] | None = None) -> TrialResult:
+                        progress: Callable[[float], None] | None = None, cancel: Cancel | None = None) -> TrialResult:
     """Execute ``plan`` in MuJoCo with feedback (module docstring); return the verdict, corrections and errors.
 
     ``perturbation``, ``seed`` and ``trial`` draw exactly what :func:`~.mujoco.execute_plan` draws for
     the same arguments, so a closed-loop trial and an open-loop one meet the same world. ``problem``:
     the plan's own planning problem (its settings), built if absent. ``progress(fraction)`` about
-    every 50 ms of simulated time (the fraction of the reference followed so far).
+    every 50 ms of simulated time (the fraction of the reference followed so far). ``cancel`` (anything with
+    ``is_set()``) stops a replan within one extension (the trial then ends: "replan N found no plan
+    (cancelled ...)"); between replans the caller's ``progress`` is where to stop.
     """
     check_executable(plan)
     loop.check()
@@ -340,7 +342,7 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
         settings_now = replan_settings if not relaxed else replace(
             replan_settings, physics=replace(replan_settings.physics, edge_margin=margin))
         try:
-            result = _replan(observed_scene, loop, settings_now, budget, replan_seed)
+            result = _replan(observed_scene, loop, settings_now, budget, replan_seed, cancel)
         except InvalidStateError as exc:
             spent += time.perf_counter() - started
             events.append({**event, "kind": Correction.SKIPPED, "detail": f"the observed state cannot be planned from: "
@@ -465,9 +467,10 @@ def _start_configuration(problem: PlanningProblem, reference: np.ndarray, measur
     return None
 
 
-def _replan(scene, loop: ClosedLoopSettings, settings, budget: float, seed: int | None) -> PlanResult:
+def _replan(scene, loop: ClosedLoopSettings, settings, budget: float, seed: int | None,
+            cancel: Cancel | None = None) -> PlanResult:
     """A new plan from the observed state (the planning problem is built, and its start checked, here)."""
     from ..api import plan
 
     return plan(scene, loop.algorithm, time_budget=budget, max_iterations=loop.replan_iterations, seed=seed,
-                settings=settings)
+                settings=settings, cancel=cancel)
