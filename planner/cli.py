@@ -196,7 +196,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         from .execution.robustness import choose_robust_plan
 
         result = choose_robust_plan(results, args.robustness, perturbation=perturbation, seed=args.seed,
-                                    pressures=() if args.own_pressure else PRESSURES)
+                                    pressures=_pressures(args))
     out = args.out or _default_out(args.scene, ".plan.json")
     save_plan(result, out)
     stats = result.stats
@@ -224,6 +224,11 @@ _OWN_PRESSURE = ("robustness replays keep each object's own support pressure (de
                  "object's from uniform, rim and corners, the model uncertainty that best predicted MuJoCo)")
 
 
+def _pressures(args: argparse.Namespace) -> tuple[str, ...]:
+    """The support pressure models robustness replays draw from: none (each object's own) with ``--own-pressure``."""
+    return () if args.own_pressure else PRESSURES
+
+
 def _cmd_robustness(args: argparse.Namespace) -> int:
     from .api import load_plan
     from .execution.mujoco import parse_perturbation
@@ -232,7 +237,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     perturbation = parse_perturbation(args.perturb)
     stored = load_plan(args.plan)
     rb = estimate_robustness(stored, args.samples, perturbation=perturbation, seed=args.seed,
-                             pressures=() if args.own_pressure else PRESSURES)
+                             pressures=_pressures(args))
     print(f"{rb.successes} of {rb.samples} perturbed replays reached the goal: estimated success {rb.estimate:.0%} "
           f"[95% {rb.low:.0%}, {rb.high:.0%}] under {rb.perturbation}, seed {args.seed}")
     return EXIT_OK

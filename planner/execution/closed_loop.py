@@ -8,7 +8,9 @@ than ``threshold`` (m) or ``heading_threshold`` (rad):
 
 At the end of the plan (its last state), a goal object outside the goal region is a drift too, and so
 is, at any look, an object whose centre of mass has come nearer the table's edge than plans may
-bring it (``physics.edge_margin``; corrections from there plan with the margin the object leaves).
+bring it (``physics.edge_margin``; corrections from there plan with the margin the object leaves, and
+it is a drift again only :data:`EDGE_CREEP` nearer still). Corrections take objects that MuJoCo left
+resting inside each other as touching (``physics.resting_overlaps``).
 
 1. **repair**: the rest of the plan's actions are re-propagated in the planner's own physics from
    the observed state (the arm at its reference configuration, which the stiff servos hold to
@@ -25,17 +27,19 @@ moved onto the push plane, is tried instead.
 
 3. **retreat**: an object that tilts past ``tilt_threshold`` (MuJoCo shows it every 50 ms; the planar
    model cannot: a tall object pushed high starts to tip over), or an observed state neither
-   configuration can start from, makes the arm back off along the motion it came by (to the latest
-   earlier configuration clear of the observed objects, then one period further) and hold there one
-   period, so that a tilted object stands again. From there a new plan is made, as above (no repair:
-   the same motion would tilt the object again). With ``tipping`` (the default) repairs and replans refuse pushes that
+   configuration can start from, makes the arm stop (:data:`RETREAT_PAUSE`), back off along the
+   motion it came by, :data:`RETREAT_SLOWDOWN` times slower (to the latest earlier configuration clear
+   of the observed objects, then one period further), and hold there one period, so that a tilted
+   object stands again. From there a new plan is made, as above (no repair: the same motion would
+   tilt the object again). With ``tipping`` (the default) repairs and replans refuse pushes that
    would tip an object over (:attr:`~planner.physics.PhysicsSettings.tipping`), so the push that
    tilted it is not tried again.
 
 A state that cannot be started from and allows no retreat (none left, or none clear) is skipped
 (looked at again one period later; after ``MAX_SKIPS`` in a row the trial goes on open-loop). An
-object that falls off the table, or topples over (tilted past ``TOPPLED``), ends the trial as a failure. While it plans, the simulation waits
-(the arm holds still): the planning time is reported, not simulated. Bounds: ``max_replans`` and
+object that falls off the table, or topples over (tilted past ``TOPPLED``), ends the trial as a
+failure. While it plans, the simulation waits (the arm holds still): the planning time is reported,
+not simulated; ``cancel`` stops a replan. Bounds: ``max_replans`` and
 ``max_retreats`` per trial and ``planning_budget`` seconds of repairs and replans in all; past
 either, the trial goes on open-loop with what it has. A cylinder's heading is not watched (it does
 not change what the cylinder occupies). Units: metres, radians, seconds.

@@ -9,9 +9,9 @@ trial by trial. Each rollout also draws every object's support pressure (uniform
 scene format's models: :func:`draw_pressures`): the planner's physics assumes one, the world (MuJoCo's
 contacts, a real table) follows none of them exactly, and a plan that only works under the assumed one
 is fragile. With the draw, the estimate's rank correlation with MuJoCo open-loop success over the plans
-of #12's table rose from 0.36 to 0.69 (``README.md``, "Closed-loop execution"). A rollout succeeds when the goal object ends inside the goal region (its full
-radius, as executions are judged); steps the planner would refuse do not stop it (see
-:func:`rollout_succeeds`).
+of #12's table rose from 0.36 to 0.66 (``README.md``, "Closed-loop execution"). A rollout succeeds
+when the goal object ends inside the goal region (its full radius, as executions are judged); steps
+the planner would refuse do not stop it (see :func:`rollout_succeeds`).
 
 :func:`estimate_robustness` gives the share of successes with its 95% Wilson interval;
 :func:`most_robust` spends a rollout budget over candidates by *successive rejects* (Audibert &
@@ -35,8 +35,8 @@ from ..planning.types import PlanResult, RobustnessStats
 from ..scene import PRESSURES, ObjectGoal, Scene
 from .mujoco import Perturbation, PerturbationDraw, draw_perturbation
 
-__all__ = ["perturbed_scene", "draw_pressures", "rollout_succeeds", "estimate_robustness", "most_robust", "perturbation_text",
-           "CandidateChoice", "choose_robust_plan", "with_robustness"]
+__all__ = ["perturbed_scene", "draw_pressures", "rollout_succeeds", "estimate_robustness", "most_robust",
+           "perturbation_text", "CandidateChoice", "choose_robust_plan", "with_robustness"]
 
 
 def perturbation_text(p: Perturbation, pressures: Sequence[str] = ()) -> str:
@@ -52,11 +52,16 @@ def draw_pressures(scene: Scene, pressures: Sequence[str], seed: int | None, rol
     MuJoCo's); each object's own when ``pressures`` is empty."""
     if not pressures:
         return tuple(o.pressure for o in scene.objects)
+    _check_pressures(pressures)
+    rng = np.random.default_rng(None if seed is None else [seed, rollout, 1])
+    return tuple(pressures[int(k)] for k in rng.integers(len(pressures), size=len(scene.objects)))
+
+
+def _check_pressures(pressures: Sequence[str]) -> None:
+    """Raise a one-line :class:`RearrangementError` for a pressure model the scene format does not know."""
     unknown = [p for p in pressures if p not in PRESSURES]
     if unknown:
         raise RearrangementError(f"pressure models: {unknown[0]!r} is not one of {', '.join(PRESSURES)}")
-    rng = np.random.default_rng(None if seed is None else [seed, rollout, 1])
-    return tuple(pressures[int(k)] for k in rng.integers(len(pressures), size=len(scene.objects)))
 
 
 def perturbed_scene(scene: Scene, draw: PerturbationDraw, pressures: Sequence[str] | None = None) -> Scene:
@@ -139,10 +144,11 @@ def estimate_robustness(plan: PlanResult, samples: int = 20, *, perturbation: Pe
     """
     _check(plan, samples)
     m = len(plan.scene.objects)
-    draw_pressures(plan.scene, pressures, seed, 0)   # an unknown model: one line, before any rollout
+    _check_pressures(pressures)
     successes = 0
     for i in range(samples):
-        ok = rollout_succeeds(plan, draw_perturbation(perturbation, m, seed, i), draw_pressures(plan.scene, pressures, seed, i))
+        ok = rollout_succeeds(plan, draw_perturbation(perturbation, m, seed, i),
+                              draw_pressures(plan.scene, pressures, seed, i))
         successes += ok
         if progress is not None:
             progress(i, ok)
@@ -173,6 +179,7 @@ def most_robust(plans: Sequence[PlanResult], budget: int, *, perturbation: Pertu
         raise RearrangementError("--candidates: needs at least one solved plan to choose from")
     for p in plans:
         _check(p, max(1, budget))
+    _check_pressures(pressures)
     if not (isinstance(budget, int) and budget >= K):
         raise RearrangementError(f"robustness budget: needs at least one rollout per candidate ({K}), got {budget!r}")
     m = len(plans[0].scene.objects)
