@@ -16,23 +16,17 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import io
-import time
+import sys
 from pathlib import Path
 
 from workbench.app import free_port, serve
 
 ROOT = Path(__file__).resolve().parent.parent
-ARGS = ["--no-sandbox", "--disable-gpu", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run"]
+sys.path.insert(0, str(ROOT / "tests"))
+
+from chromium import CHROMIUM, LAUNCH_ARGS, wait
+
 VIEWPORT = {"width": 1280, "height": 760}
-
-
-def _wait(predicate, timeout: float, what: str) -> None:
-    deadline = time.monotonic() + timeout
-    while not predicate():
-        if time.monotonic() > deadline:
-            raise SystemExit(f"timed out after {timeout:.0f} s waiting for {what}")
-        time.sleep(0.1)
 
 
 def _close_notices(page) -> None:
@@ -53,7 +47,7 @@ def main() -> None:
     app = serve(ROOT / "scenes" / "high_clutter.yaml", port=port, block=False)
     try:
         with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path="/usr/bin/chromium", args=ARGS)
+            browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=LAUNCH_ARGS)
             page = browser.new_page(viewport=VIEWPORT)
             page.goto(f"http://127.0.0.1:{port}")
             page.get_by_role("tab", name="Player").wait_for(timeout=30000)
@@ -62,9 +56,10 @@ def main() -> None:
                 app.plan_tab.seed.value = args.seed
                 app.plan_tab.workers.value = 1
                 app.plan_tab.plan()
-            _wait(lambda: app.state.job is not None and not app.state.busy, 150, "the plan")
+            wait(lambda: app.state.job is not None and not app.state.busy, 150, "the plan")
             if not (app.history and app.history[-1].success):
-                raise SystemExit(f"seed {args.seed} did not solve high_clutter in 120 s: pick another --seed")
+                raise SystemExit(f"seed {args.seed} did not solve high_clutter in 120 s: pick another --seed"
+                                 f" ({app.history[-1].why() if app.history else 'no plan'})")
             page.get_by_role("tab", name="Player").click()
             pb = app.playback
             longest = max(pb.intervals, key=lambda c: c.end - c.start)
@@ -90,7 +85,7 @@ def main() -> None:
             if importlib.util.find_spec("mujoco") is not None:
                 with app.lock:
                     app.player.execute()
-                _wait(lambda: app.state.showing_run, 120, "the MuJoCo run")
+                wait(lambda: app.state.showing_run, 120, "the MuJoCo run")
                 run = app.state.run
                 app.render_time(run.states[len(run.states) * 2 // 3].t)
                 page.wait_for_timeout(2000)
