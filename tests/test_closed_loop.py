@@ -38,11 +38,11 @@ def test_a_perturbed_trial_is_repaired_and_replanned_and_reaches_the_goal(one_pu
     assert closed.perturbation == opened.perturbation                 # the same world as the open-loop trial
     kinds = [e["kind"] for e in closed.events]
     assert "repair" in kinds and "replan" in kinds, kinds
-    assert closed.repairs == kinds.count("repair") and closed.replans == kinds.count("replan")
+    assert closed.repairs == kinds.count("repair") and closed.replans == kinds.count("replan") + kinds.count("no-plan")
     assert all(e["drift"] > GENEROUS.threshold or e["turn"] > GENEROUS.heading_threshold for e in closed.events)
     assert closed.success and closed.goal_distance == 0.0 and not closed.failure
     assert closed.planning_time > 0.0
-    assert len(closed.executed) == 1 + closed.repairs + closed.replans   # every reference followed is kept
+    assert len(closed.executed) == 1 + closed.repairs + kinds.count("replan")   # every reference followed is kept
     times = [t for t, _ in closed.executed]
     assert times == sorted(times) and times[0] == 0.0
     again = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=2, loop=GENEROUS)
@@ -51,11 +51,18 @@ def test_a_perturbed_trial_is_repaired_and_replanned_and_reaches_the_goal(one_pu
     assert report["closed_loop"] and report["replans"] == closed.replans and report["events"][0]["kind"] == kinds[0]
 
 
-def test_a_replan_that_finds_nothing_ends_the_trial_as_a_failure_with_its_reason(one_push):
+def test_a_replan_that_finds_nothing_is_tried_again_then_ends_the_trial_as_a_failure_with_its_reason(one_push):
     hopeless = replace(GENEROUS, replan_iterations=1)
     r = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=0, loop=hopeless)
-    assert not r.success and r.failure.startswith("replan 1 found no plan"), r.failure
-    assert r.events[-1]["kind"] == "failed" and r.replans == 1
+    assert not r.success and r.failure.startswith(f"replan {hopeless.max_replans} found no plan"), r.failure
+    kinds = [e["kind"] for e in r.events]
+    assert r.replans == hopeless.max_replans and kinds[-1] == "failed"
+    retries = [e for e in r.events if e["kind"] == "no-plan"]
+    assert len(retries) == hopeless.max_replans - 1                      # each one tried again, from the same state
+    assert all(e["t"] == r.events[-1]["t"] for e in retries)             # the simulation waited meanwhile
+    assert [e["detail"].split(" found")[0] for e in retries] == [f"replan {i}" for i in range(1, hopeless.max_replans)]
+    once = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=0, loop=replace(hopeless, max_replans=1))
+    assert once.failure.startswith("replan 1 found no plan") and once.replans == 1   # no retry past the bound
 
 
 def test_a_cancel_stops_a_replan_and_ends_the_trial(one_push):
@@ -171,7 +178,8 @@ def test_an_object_that_starts_to_tip_makes_the_arm_back_off_and_it_stands_again
     plan = narrow_push
     opened = execute_plan(plan)
     assert not opened.success
-    r = execute_closed_loop(plan, loop=replace(ClosedLoopSettings(), replan_iterations=300, replan_budget=300.0))
+    r = execute_closed_loop(plan, loop=replace(ClosedLoopSettings(), replan_iterations=300, replan_budget=300.0,
+                                                            max_replans=1))
     kinds = [e["kind"] for e in r.events]
     assert kinds[0] == "retreat" and r.retreats == 1, kinds
     first = r.events[0]

@@ -20,7 +20,8 @@ from planner import ContactInterval
 
 __all__ = ["MARK_SYMBOLS", "Mark", "link_rows", "tick_step", "timeline_svg"]
 
-MARK_SYMBOLS = {"repair": ("▲", "#2ca02c"), "replan": ("◆", "#d62728"), "retreat": ("▼", "#ff7f0e")}
+MARK_SYMBOLS = {"repair": ("▲", "#2ca02c"), "replan": ("◆", "#d62728"), "retreat": ("▼", "#ff7f0e"),
+                "no-plan": ("✕", "#7f7f7f")}
 """A closed-loop correction's symbol and colour on the timeline, by its kind."""
 
 _LEFT, _RIGHT, _TOP, _ROW, _BOTTOM = 58, 10, 18, 15, 24   # px of the drawing (it scales to the panel's width)

@@ -19,7 +19,9 @@ resting inside each other as touching (``physics.resting_overlaps``).
    watched;
 2. **replan**: otherwise a new plan is made from the observed state (:data:`planner.DEFAULT_PLANNER`
    unless told otherwise, an iteration budget so that it is reproducible, and a time cap), and the arm
-   follows it from there. A replan that finds nothing ends the trial as a failure, with its reason.
+   follows it from there. A replan that finds nothing is tried again from the same state with a new
+   seed (a restart: an RRT's time to a solution varies widely from seed to seed), while the bounds
+   allow; past them it ends the trial as a failure, with its reason.
 
 The observed state starts a repair or replan with the arm at its reference; when that overlaps an
 object (MuJoCo's arm is held off where the plan's would pass through), MuJoCo's own arm configuration,
@@ -92,6 +94,9 @@ class Correction(StrEnum):
     """no correction can start from the observed state: looked at again one period later"""
     LIMIT = "limit"
     """a bound is reached: open-loop from here"""
+    NO_PLAN = "no-plan"
+    """a replan found nothing within its budget: the trial replans again from the same state with a new seed
+    (while ``max_replans`` and ``planning_budget`` allow; the simulation waits meanwhile)"""
     FAILED = "failed"
     """the trial ends as a failure (a replan found nothing, an object fell off the table)"""
 
@@ -341,24 +346,36 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
                 ref = _Reference(_from_state(source, index), sim.t, settings.slowdown)
             continue
         observed_scene = replace(scene.with_object_poses(observed), robot=replace(scene.robot, start=tuple(map(float, q))))
-        budget = max(1e-3, min(loop.replan_budget, loop.planning_budget - spent))
-        replan_seed = None if seed is None else int(np.random.SeedSequence([seed, trial, replans]).generate_state(1)[0])
         settings_now = replan_settings if not relaxed else replace(
             replan_settings, physics=replace(replan_settings.physics, edge_margin=margin))
-        try:
-            result = _replan(observed_scene, loop, settings_now, budget, replan_seed, cancel)
-        except InvalidStateError as exc:
+        unplannable = ""
+        while True:   # a replan that finds nothing is tried again, from the same state with a new seed, within the bounds
+            budget = max(1e-3, min(loop.replan_budget, loop.planning_budget - spent))
+            replan_seed = None if seed is None else int(np.random.SeedSequence([seed, trial, replans]).generate_state(1)[0])
+            try:
+                result = _replan(observed_scene, loop, settings_now, budget, replan_seed, cancel)
+            except InvalidStateError as exc:
+                unplannable = str(exc).rsplit(": ", 1)[-1]
+                break
+            spent += time.perf_counter() - started
+            started = time.perf_counter()
+            replans += 1
+            if result.success:
+                break
+            failure = f"replan {replans} found no plan ({result.why()}, {result.plan_time:.1f} s)"
+            if (cancel is not None and cancel.is_set()) or replans >= loop.max_replans or spent >= loop.planning_budget:
+                break
+            events.append({**event, "kind": Correction.NO_PLAN, "detail": failure + ": again with a new seed"})
+            failure = ""
+        if unplannable:
             spent += time.perf_counter() - started
             events.append({**event, "kind": Correction.SKIPPED, "detail": f"the observed state cannot be planned from: "
-                                                                f"{str(exc).rsplit(': ', 1)[-1]}"})
+                                                                f"{unplannable}"})
             skips += 1
             if skips >= MAX_SKIPS:
                 correcting = False
             continue
-        spent += time.perf_counter() - started
-        replans += 1
         if not result.success:
-            failure = f"replan {replans} found no plan ({result.why()}, {result.plan_time:.1f} s)"
             events.append({**event, "kind": Correction.FAILED, "detail": failure})
             break
         events.append({**event, "kind": Correction.REPLAN, "detail": f"a new plan of {len(result.states)} steps in "
