@@ -1,8 +1,9 @@
 """The planner's Lemke method as it was written before it was compiled (issue #13): whole-array numpy.
 
-Kept as the reference that ``planner.physics.lcp``'s compiled kernel must reproduce to the bit
-(``tests/test_quasistatic.py``): the same pivots, the same lexicographic tie-breaking and the
-same refinement give the same solutions, so plans recorded before the kernel replay unchanged.
+Kept as the reference that ``planner.physics.lcp``'s compiled kernel must reproduce
+(``tests/test_quasistatic.py``): the same pivots and the same lexicographic tie-breaking to the bit
+(the same final basis), and the same refinement of that basis, whose solve (LAPACK's, reached from
+numpy here and from numba in the kernel) agrees to round-off.
 """
 
 from __future__ import annotations
@@ -34,8 +35,11 @@ def _lexicographic_row(T, col, positive, basis, z0: int, n: int) -> int:
     return int(rows[0])
 
 
-def reference_lcp(M: np.ndarray, q: np.ndarray, tol: float = 1e-10) -> np.ndarray:
-    """``z`` of the LCP (M, q) by the numpy Lemke method; raises :class:`LCPFailure` as the planner's does."""
+def reference_lcp(M: np.ndarray, q: np.ndarray, tol: float = 1e-10, basis_out: list | None = None) -> np.ndarray:
+    """``z`` of the LCP (M, q) by the numpy Lemke method; raises :class:`LCPFailure` as the planner's does.
+
+    With ``basis_out`` (a list) given, appends the final basis (the basic variable of each row) once the
+    pivoting ends with a solution."""
     M = np.asarray(M, dtype=float)
     q_in = np.asarray(q, dtype=float)
     n = len(q_in)
@@ -75,6 +79,8 @@ def reference_lcp(M: np.ndarray, q: np.ndarray, tol: float = 1e-10) -> np.ndarra
         leaving = int(basis[row])
         basis[row] = entering
         if leaving == z0:
+            if basis_out is not None:
+                basis_out.append(basis.copy())
             x = np.zeros(2 * n + 1)
             try:
                 x[basis] = np.linalg.solve(T0[:, basis], q)

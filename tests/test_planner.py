@@ -260,11 +260,14 @@ def test_plan_files_written_before_still_load_replay_and_keep_their_content(name
         assert plan.stats.shortcut is not None and plan.stats.shortcut.attempts == 40
     else:
         assert plan.stats.planner["ompl_status"] == "Exact solution" and plan.stats.shortcut is None
-    # No settings recorded: the physics of then (the collision library's normals), under which it replays bit for bit.
+    # No settings recorded: the physics of then (the collision library's normals), under which it replays as it
+    # was written: bit for bit until the compiled coupled solve (#14), which sums in its own order and solves the
+    # final basis with numba's LAPACK; since, to round-off (seen: 6 of 47 states one ulp, 5.6e-17 m, apart).
     assert plan.settings == planner.LEGACY_SETTINGS
     states = planner.replay(plan.scene, plan)
     assert len(states) == len(plan.states)
-    assert all(np.array_equal(a.q, b.q) and np.array_equal(a.poses, b.poses) for a, b in zip(states, plan.states))
+    assert all(np.allclose(a.q, b.q, rtol=0, atol=1e-12) and np.allclose(a.poses, b.poses, rtol=0, atol=1e-12)
+               for a, b in zip(states, plan.states))
     # Saved again, everything it held is byte for byte the same, and the settings are now recorded.
     again = json.loads(planner.save_plan(plan, tmp_path / name).read_text())
     recorded = again.pop("settings")

@@ -222,8 +222,11 @@ def test_lemke_solves_a_known_lcp_and_reports_infeasible_ones():
 
 def _planning_lcps(monkeypatch) -> list[tuple[np.ndarray, np.ndarray]]:
     """The LCPs of a short search on seven_objects (box faces pushed at two points, objects pushing
-    objects, resting bodies as obstacles): the degenerate, tied pivots the lexicographic rule exists for."""
+    objects, resting bodies as obstacles): the degenerate, tied pivots the lexicographic rule exists for.
+    The island solves run in the Python reference (tests/quasistatic_reference.py), which assembles each
+    LCP and hands it to ``solve_lcp``, where it is recorded."""
     import planner
+    import quasistatic_reference
     from planner.physics import quasistatic
 
     seen: list[tuple[np.ndarray, np.ndarray]] = []
@@ -232,28 +235,78 @@ def _planning_lcps(monkeypatch) -> list[tuple[np.ndarray, np.ndarray]]:
         seen.append((np.array(M), np.array(q)))
         return solve_lcp(M, q, **kwargs)
 
-    monkeypatch.setattr(quasistatic, "solve_lcp", recording)
+    monkeypatch.setattr(quasistatic_reference, "solve_lcp", recording)
+    monkeypatch.setattr(quasistatic, "_solve_island", quasistatic_reference.reference_island)
+    monkeypatch.setattr(quasistatic, "_coupled", quasistatic_reference.reference_coupled)
     scene = planner.load_scene(planner.scenes_dir() / "seven_objects.yaml")
     planner.plan(scene, "push_rrt", max_iterations=150, time_budget=300, seed=3)
     return seen
 
 
-def test_the_compiled_lemke_kernel_gives_the_numpy_methods_results_to_the_bit(monkeypatch):
-    """The compiled pivoting reproduces the whole-array numpy Lemke method (tests/lemke_reference.py)
-    exactly, solutions and failures alike, so plans recorded before it replay unchanged."""
+def test_the_compiled_lemke_kernel_pivots_as_the_numpy_method_to_the_bit(monkeypatch):
+    """The compiled pivoting reproduces the whole-array numpy Lemke method (tests/lemke_reference.py):
+    the same final basis on every LCP of a search, failures alike, and the same solution to round-off
+    (the refinement's LAPACK solve is numba's in the kernel, numpy's in the reference)."""
     from lemke_reference import reference_lcp
+    from planner.physics import compiled
 
     problems = _planning_lcps(monkeypatch)
-    solved = failed = 0
+    solved = failed = differ = 0
     for M, q in problems:
+        bases: list = []
         try:
-            expected = reference_lcp(M, q)
+            expected = reference_lcp(M, q, basis_out=bases)
         except LCPFailure:
             with pytest.raises(LCPFailure):
                 solve_lcp(M, q)
             failed += 1
             continue
         z = solve_lcp(M, q)
-        assert np.array_equal(z, expected), (M, q, z, expected)
+        if not bases:   # q >= 0: nothing pivots
+            assert np.array_equal(z, expected)
+            continue
+        n = len(q)
+        T = np.zeros((n, 2 * n + 2))
+        T[:, :n], T[:, n:2 * n], T[:, 2 * n], T[:, -1] = np.eye(n), -M, -1.0, q / np.abs(q).max()
+        basis = np.arange(n)
+        assert compiled.lemke(T, basis, n, 1e-10 * max(1.0, float(np.abs(M).max())), 50 * (n + 1)) == compiled.SOLVED
+        assert np.array_equal(basis, bases[0]), (M, q, basis, bases[0])          # the same pivots
+        scale = float(np.abs(expected).max())
+        assert np.allclose(z, expected, rtol=1e-12, atol=1e-13 * scale), (M, q, z, expected)
+        differ += not np.array_equal(z, expected)
         solved += 1
     assert solved > 500, (solved, failed)
+    assert differ < solved / 10, (differ, solved)   # most refinements agree to the bit too
+
+
+def test_the_compiled_coupled_solve_gives_the_python_versions_twists_and_jams(monkeypatch):
+    """The touching objects' gain iteration, compiled (planner/physics/compiled.py), against the Python it
+    replaced (tests/quasistatic_reference.py) on every coupled solve of a seven_objects search: the same
+    twists to round-off, and a jam exactly where the Python jams."""
+    import planner
+    import quasistatic_reference
+    from planner.physics import quasistatic
+
+    compiled = quasistatic._coupled
+    seen = {"solved": 0, "jammed": 0, "worst": 0.0}
+
+    def both(centres, surfaces, contacts, max_iterations, tolerance):
+        try:
+            expected = quasistatic_reference.reference_coupled(centres, surfaces, contacts, max_iterations, tolerance)
+        except Jammed:
+            with pytest.raises(Jammed):
+                compiled(centres, surfaces, contacts, max_iterations, tolerance)
+            seen["jammed"] += 1
+            raise
+        V = compiled(centres, surfaces, contacts, max_iterations, tolerance)
+        scale = max(float(np.abs(expected).max()), 1e-12)
+        seen["worst"] = max(seen["worst"], float(np.abs(V - expected).max()) / scale)
+        assert np.allclose(V, expected, rtol=1e-7, atol=1e-9 * scale), (V, expected)
+        seen["solved"] += 1
+        return expected   # the search goes on as the Python would have it
+
+    monkeypatch.setattr(quasistatic, "_coupled", both)
+    scene = planner.load_scene(planner.scenes_dir() / "seven_objects.yaml")
+    planner.plan(scene, "push_rrt", max_iterations=150, time_budget=300, seed=3)
+    assert seen["solved"] > 100, seen
+    assert seen["worst"] < 1e-7, seen

@@ -23,7 +23,7 @@ class LCPFailure(RuntimeError):
     """Lemke's method ended on a ray (no solution) or did not converge."""
 
 
-_SOLVED, _RAY, _CYCLING = 0, 1, 2
+_SOLVED, _RAY, _CYCLING, _NOT_A_SOLUTION = 0, 1, 2, 3
 
 
 def _lemke(T: np.ndarray, basis: np.ndarray, n: int, eps: float, max_pivots: int) -> int:
@@ -40,7 +40,7 @@ def _lemke(T: np.ndarray, basis: np.ndarray, n: int, eps: float, max_pivots: int
     degenerate problems (duplicate contacts, zero forces); ``z0`` leaves first whenever it ties.
 
     Written element by element, in the order numpy's whole-array operations would take, and run
-    compiled (:func:`_compiled_lemke`): its results are those of the same algorithm in numpy to the
+    compiled (:data:`.compiled.lemke`): its results are those of the same algorithm in numpy to the
     bit (``tests/test_quasistatic.py`` checks it against such a numpy version).
     """
     z0 = 2 * n
@@ -111,66 +111,33 @@ def _lemke(T: np.ndarray, basis: np.ndarray, n: int, eps: float, max_pivots: int
     return _CYCLING
 
 
-_COMPILED = None
-
-
-def _compiled_lemke():
-    """:func:`_lemke` compiled by numba (on first use, cached on disk beside this module: the first call on a
-    machine takes about 2 s, later processes load it in about 0.2 s). Numba is imported only here, so
-    ``import planner`` does not pay for it."""
-    global _COMPILED
-    if _COMPILED is None:
-        import numba
-
-        _COMPILED = numba.njit(cache=True, nogil=True)(_lemke)
-    return _COMPILED
+_FAILURES = {
+    _RAY: "ray termination: the LCP has no solution",
+    _CYCLING: "Lemke's method did not terminate (cycling)",
+    _NOT_A_SOLUTION: "Lemke's method ended on a point that is not a solution: the problem has none",
+}
+"""The message of each failing status of :func:`.compiled.lcp` (``_NOT_A_SOLUTION`` is its own: the checks run there)."""
 
 
 def solve_lcp(M: np.ndarray, q: np.ndarray, *, tol: float = 1e-10, max_pivots: int | None = None) -> np.ndarray:
-    """Return ``z`` solving the LCP ``(M, q)``.
+    """Return ``z`` solving the LCP ``(M, q)`` (M (n, n), q (n,)).
+
+    ``q`` is scaled to unit size first (the solution is homogeneous in ``q``) so that the
+    tolerances are relative; Lemke's pivoting (:func:`_lemke`) runs compiled
+    (:func:`.compiled.lcp`, numba, compiled on first use and cached beside the module), and the
+    final basis is refined from the original data, free of pivoting round-off. A solution is
+    returned only when its residual is round-off: a larger one, or forces of enormous size for a
+    unit ``q``, is a near-solution of a problem that has none (a jam).
 
     Raises:
-        LCPFailure: Lemke's method terminated on a secondary ray, or cycled.
+        LCPFailure: Lemke's method terminated on a secondary ray, cycled, or ended on a point
+            that is not a solution.
     """
-    M = np.asarray(M, dtype=float)
-    q_in = np.asarray(q, dtype=float)
-    n = len(q_in)
-    if n == 0 or q_in.min() >= 0.0:
-        return np.zeros(n)
-    # The solution is homogeneous in q (z(αq) = α z(q), α > 0): solve for q of unit size so
-    # that the tolerances below are relative.
-    q_scale = float(np.abs(q_in).max())
-    q = q_in / q_scale
-    scale = max(1.0, float(np.abs(M).max()))
-    # Tableau for  I w - M z - e z0 = q ; columns: w (0..n-1), z (n..2n-1), z0 (2n), rhs (2n+1).
-    T = np.zeros((n, 2 * n + 2))
-    T[:, :n] = np.eye(n)
-    T[:, n:2 * n] = -M
-    T[:, 2 * n] = -1.0
-    T[:, -1] = q
-    T0 = T.copy()  # [I, -M, -e, q]: the original columns, for the final refinement
-    basis = np.arange(n)
-    eps = tol * scale  # pivot entries below this count as zero
+    from . import compiled   # numba is imported on first use only: ``import planner`` does not pay for it
 
-    status = _compiled_lemke()(T, basis, n, eps, max_pivots or 50 * (n + 1))
-    if status == _RAY:
-        raise LCPFailure("ray termination: the LCP has no solution")
-    if status == _CYCLING:
-        raise LCPFailure("Lemke's method did not terminate (cycling)")
-    # Refine: solve for the final basis from the original data, free of pivoting round-off.
-    x = np.zeros(2 * n + 1)
-    try:
-        x[basis] = np.linalg.solve(T0[:, basis], q)
-    except np.linalg.LinAlgError:
-        x[basis] = T[:, -1]
-    z = np.maximum(x[n:2 * n], 0.0)
-    w = M @ z + q
-    # q has unit size here: a true solution leaves only round-off. A larger residual is a
-    # near-solution of a problem that has none (forces growing without bound: a jam).
-    # Likewise a solution of enormous size for a unit q (contact forces 10^6 times what the
-    # pusher's motion calls for): the path ran off along a near-ray.
-    size = max(1.0, float(np.abs(M @ z).max(initial=0.0)))
-    if (float(z.max(initial=0.0)) > 1e6 or w.min() < -1e-10 * size
-            or abs(z @ w) > 1e-10 * size * max(1.0, float(np.abs(z).max()))):
-        raise LCPFailure("Lemke's method ended on a point that is not a solution: the problem has none")
-    return z * q_scale
+    M = np.ascontiguousarray(M, dtype=float)
+    q = np.ascontiguousarray(q, dtype=float).reshape(-1)
+    status, z = compiled.lcp(M, q, float(tol), int(max_pivots or 0))
+    if status != _SOLVED:
+        raise LCPFailure(_FAILURES[status])
+    return z
