@@ -16,6 +16,15 @@ SCENES = ROOT / "scenes"
 BOWL = ROOT / "static" / "meshes" / "bowl.stl"
 
 
+def pytest_sessionstart(session) -> None:
+    """Compile the pushing physics' numba kernels before any test's clock runs: on a fresh clone that
+    takes about 10 s once (they are cached beside the module), which a test with a short planning
+    budget would otherwise spend in its first step."""
+    from planner.physics.compiled import warm_up
+
+    warm_up()
+
+
 def base_scene_dict() -> dict:
     """A small valid scene (two objects, wam7), as parsed YAML, for tests to break."""
     return {

@@ -321,3 +321,23 @@ def coupled(centres, Adiag, a, b, point, normal, mu, motion, gap, max_iterations
             if gains[j] < 1e-9:
                 static[j] = True
     return INCONSISTENT, V
+
+
+def warm_up() -> None:
+    """Compile (or load from numba's cache) every kernel now, on a problem of one contact.
+
+    The first call on a machine compiles them (about 10 s on a 2-core Xeon); later processes load
+    them in a fraction of a second. Without it, the first pushing step pays that, inside whatever
+    time budget runs then.
+    """
+    centres = np.zeros((2, 2))
+    A = np.ones((2, 3))
+    a = np.array([-1, 0], np.int64)
+    b = np.array([0, 1], np.int64)
+    point = np.array([[-0.05, 0.0], [0.05, 0.0]])
+    normal = np.array([[1.0, 0.0], [1.0, 0.0]])
+    mu = np.array([0.5, 0.5])
+    motion = np.array([[0.001, 0.0], [0.0, 0.0]])
+    gap = np.zeros(2)
+    island(centres[:1], A[:1], np.ones(1), a[:1], b[:1], point[:1], normal[:1], mu[:1], motion[:1], gap[:1])
+    coupled(centres, A, a, b, point, normal, mu, motion, gap, 60, 1e-7)
