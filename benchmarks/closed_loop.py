@@ -48,24 +48,37 @@ def _plan_meta(path: Path) -> tuple[str, int]:
     return name, int(seed)
 
 
-def loop_settings(changes: str):
-    """``planner.ClosedLoopSettings`` with ``field=value,...`` (numbers, true/false) applied."""
+def _changed(cls, changes: str, option: str):
+    """``cls()`` with ``field=value,...`` (numbers, true/false) applied; a bad field stops the run."""
     import json
     from dataclasses import fields, replace
 
-    from planner.execution.closed_loop import ClosedLoopSettings
-
-    loop, known = ClosedLoopSettings(), {f.name for f in fields(ClosedLoopSettings)}
+    value, known = cls(), {f.name for f in fields(cls)}
     for item in filter(None, (x.strip() for x in changes.split(","))):
         key, _, text = item.partition("=")
         if key not in known:
-            raise SystemExit(f"error: --loop: unknown field {key!r} ({', '.join(sorted(known))})")
-        loop = replace(loop, **{key: json.loads(text)})
+            raise SystemExit(f"error: {option}: unknown field {key!r} ({', '.join(sorted(known))})")
+        value = replace(value, **{key: json.loads(text)})
+    return value
+
+
+def loop_settings(changes: str):
+    """``planner.ClosedLoopSettings`` with ``field=value,...`` (numbers, true/false) applied."""
+    from planner.execution.closed_loop import ClosedLoopSettings
+
+    loop = _changed(ClosedLoopSettings, changes, "--loop")
     loop.check()
     return loop
 
 
-def pair_job(plan_file: str, trial: int, changes: str = "") -> dict:
+def execution_settings(changes: str):
+    """``planner.ExecutionSettings`` with ``field=value,...`` applied: the servos of *both* modes of a pair."""
+    from planner.execution.mujoco import ExecutionSettings
+
+    return _changed(ExecutionSettings, changes, "--exec")
+
+
+def pair_job(plan_file: str, trial: int, changes: str = "", exec_changes: str = "") -> dict:
     import planner
     from planner.execution.closed_loop import execute_closed_loop
     from planner.execution.mujoco import execute_plan, parse_perturbation
@@ -73,9 +86,11 @@ def pair_job(plan_file: str, trial: int, changes: str = "") -> dict:
     plan = planner.load_plan(plan_file)
     name, seed = _plan_meta(Path(plan_file))
     p = parse_perturbation(PERTURB)
-    opened = execute_plan(plan, perturbation=p, seed=seed, trial=trial)
+    servos = execution_settings(exec_changes)
+    opened = execute_plan(plan, perturbation=p, seed=seed, trial=trial, settings=servos)
     started = time.perf_counter()
-    closed = execute_closed_loop(plan, perturbation=p, seed=seed, trial=trial, loop=loop_settings(changes))
+    closed = execute_closed_loop(plan, perturbation=p, seed=seed, trial=trial, loop=loop_settings(changes),
+                                 settings=servos)
     return {"kind": "pair", "scene": name, "seed": seed, "trial": trial, "open": opened.success,
             "open_miss_cm": round(100 * opened.goal_distance, 2), "closed": closed.success,
             "closed_miss_cm": round(100 * closed.goal_distance, 2), "repairs": closed.repairs, "replans": closed.replans,
@@ -185,9 +200,12 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "execution" / "closed_loop.jsonl")
     parser.add_argument("--kinds", default="pair,robust,cand", help="which measurements (default all three)")
     parser.add_argument("--loop", default="", help="closed-loop settings changed, field=value,... (e.g. replan_iterations=8000)")
+    parser.add_argument("--exec", default="", help="execution settings of both modes changed, field=value,... "
+                        "(e.g. velocity_blend=0.1)")
     args = parser.parse_args()
     kinds = set(args.kinds.split(","))
-    loop_settings(args.loop)   # refuse a bad --loop before any job
+    loop_settings(args.loop)   # refuse a bad --loop or --exec before any job
+    execution_settings(args.exec)
     rows = [json.loads(x) for x in args.out.read_text().splitlines() if x.strip()] if args.out.exists() else []
     done = {json.dumps([r["kind"], r.get("scene"), r.get("seed", r.get("case")), r.get("trial")]) for r in rows}
     jobs = []
@@ -198,7 +216,7 @@ def main() -> None:
             jobs.append((robust_job, (str(f), args.samples)))
         for trial in range(args.trials):
             if "pair" in kinds and json.dumps(["pair", name, seed, trial]) not in done:
-                jobs.append((pair_job, (str(f), trial, args.loop)))
+                jobs.append((pair_job, (str(f), trial, args.loop, args.exec)))
     for case in range(args.cases if "cand" in kinds else 0):
         for name in SHIPPED:
             if json.dumps(["cand", name, case, None]) not in done:

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import math
 import os
 import signal
 import sys
@@ -427,6 +428,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="per trial: friction and mass scaled by 1 +- U(F), U(M); start positions moved by +- U(P) m")
     x.add_argument("--seed", type=int, default=0)
     x.add_argument("--slowdown", type=float, default=2.0, help="play the plan this many times slower (default 2)")
+    x.add_argument("--velocity-blend", type=float, default=0.0, metavar="SECONDS",
+                   help="pass the servos' fed-forward joint velocity from one plan step's to the next over this "
+                        "much simulated time instead of jumping at every step (default 0: jump; 0.1 is one step "
+                        "at --slowdown 2; a jump kicks objects a link touches)")
     x.add_argument("--out", type=Path, default=None, metavar="FILE", help="a JSON report")
     x.add_argument("--closed-loop", action="store_true",
                    help="watch the objects every --period s of plan time; when one drifts past --threshold, "
@@ -517,6 +522,8 @@ def _cmd_execute(args: argparse.Namespace) -> int:
     perturbation = parse_perturbation(args.perturb)
     if not args.slowdown > 0:
         raise RearrangementError(f"--slowdown: needs a positive number, got {args.slowdown}")
+    if not (math.isfinite(args.velocity_blend) and args.velocity_blend >= 0):
+        raise RearrangementError(f"--velocity-blend: needs a number >= 0 (seconds), got {args.velocity_blend}")
     loop = None
     if args.closed_loop:
         loop = ClosedLoopSettings(threshold=args.threshold, period=args.period, max_replans=args.max_replans,
@@ -544,12 +551,12 @@ def _cmd_execute(args: argparse.Namespace) -> int:
         print(line, flush=True)
 
     trials = run_trials(plan, args.trials, perturbation=perturbation, seed=args.seed,
-                        settings=ExecutionSettings(slowdown=args.slowdown), loop=loop, progress=show)
+                        settings=ExecutionSettings(slowdown=args.slowdown, velocity_blend=args.velocity_blend), loop=loop, progress=show)
     ok = sum(t.success for t in trials)
     print(f"{ok} of {len(trials)} trials reached the goal {'closed' if loop else 'open'}-loop in MuJoCo")
     if args.out is not None:
         report = {"plan": str(args.plan), "engine": args.engine, "perturbation": vars(perturbation), "seed": args.seed,
-                  "slowdown": args.slowdown, "successes": ok, "trials": [t.to_dict() for t in trials]}
+                  "slowdown": args.slowdown, "velocity_blend": args.velocity_blend, "successes": ok, "trials": [t.to_dict() for t in trials]}
         if loop is not None:
             report["closed_loop"] = {k: getattr(loop, k) for k in ("threshold", "heading_threshold", "period",
                                                                   "max_replans", "planning_budget", "replan_budget",

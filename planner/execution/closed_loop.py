@@ -236,7 +236,7 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
     every = max(1, int(round(0.05 / settings.timestep)))
     while sim.t < ref.end + settings.settle - 1e-12:
         local = sim.t - ref.base
-        q_ref, qd_ref = _reference(ref.T, ref.Q, local)
+        q_ref, qd_ref = _reference(ref.T, ref.Q, local, settings.velocity_blend)
         tracking.append(sim.step(q_ref, qd_ref))
         tilted = False
         if sim.steps % every == 0:

@@ -126,6 +126,13 @@ class ExecutionSettings:
     # position servo): without it the damping acts on the joint velocity itself and the arm lags
     # the plan by kv / kp · q̇, 0.039 rad on joint 7 at 1.3 rad/s (issue #12's tracking audit).
     velocity_feedforward: bool = True
+    # s of simulated time over which the fed-forward joint velocity passes from one plan step's to the
+    # next: the centred difference (q(t + b/2) - q(t - b/2)) / b of the plan's piecewise-linear path,
+    # continuous, equal to each step's slope at its middle when b is at most a step long. 0: the step's
+    # own slope, jumping at every step, as issues #9 and #12 ran it; a jump is a torque step of kv times
+    # it, which a link touching an object passes on as a kick (issue #14: 56 N in one 2 ms step, the
+    # box spun at 6.7 rad/s and toppled). The position reference is the plan's path either way.
+    velocity_blend: float = 0.0
     support_radius: float = 0.004  # the support spheres, m
     support_grid: int = 5          # uniform pressure: this many spheres per side of the footprint's box
 
@@ -386,16 +393,31 @@ def _yaw(quat: np.ndarray) -> float:
     return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
 
 
-def _reference(T: np.ndarray, Q: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
-    """The servos' references at t: Q linearly interpolated, and its slope (zero outside [T[0], T[-1]])."""
+def _reference(T: np.ndarray, Q: np.ndarray, t: float, blend: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """The servos' references at t (s): Q (K, n) linearly interpolated over T (K,), and its velocity.
+
+    The velocity is the slope of the segment (``blend = 0``), or with ``blend > 0`` the centred
+    difference over ``blend`` seconds, continuous (:attr:`ExecutionSettings.velocity_blend`); zero
+    outside [T[0], T[-1]] either way (the path holds its ends)."""
+    q = _interpolate(T, Q, t)
+    if blend > 0.0:
+        h = 0.5 * blend
+        return q, (_interpolate(T, Q, t + h) - _interpolate(T, Q, t - h)) / blend
+    i = int(np.searchsorted(T, t, side="right"))
+    if i <= 0 or i >= len(T):
+        return q, np.zeros(Q.shape[1])
+    return q, (Q[i] - Q[i - 1]) / (T[i] - T[i - 1])
+
+
+def _interpolate(T: np.ndarray, Q: np.ndarray, t: float) -> np.ndarray:
+    """Q (K, n) linearly interpolated over T (K,) at t, held at its ends outside them."""
     i = int(np.searchsorted(T, t, side="right"))
     if i <= 0:
-        return Q[0], np.zeros(Q.shape[1])
+        return Q[0]
     if i >= len(T):
-        return Q[-1], np.zeros(Q.shape[1])
-    dt = T[i] - T[i - 1]
-    w = (t - T[i - 1]) / dt
-    return Q[i - 1] + w * (Q[i] - Q[i - 1]), (Q[i] - Q[i - 1]) / dt
+        return Q[-1]
+    w = (t - T[i - 1]) / (T[i] - T[i - 1])
+    return Q[i - 1] + w * (Q[i] - Q[i - 1])
 
 
 def hold(data, q: np.ndarray) -> None:
@@ -538,7 +560,7 @@ def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(
     every = max(1, int(round(0.05 / settings.timestep)))
     for k in range(n_steps):
         t = k * settings.timestep
-        q_ref, qd_ref = _reference(T, Q, t)
+        q_ref, qd_ref = _reference(T, Q, t, settings.velocity_blend)
         tracking[k] = sim.step(q_ref, qd_ref)
         if k % every == 0:
             trajectory.append(sim.sample(settings.slowdown))
