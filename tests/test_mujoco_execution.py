@@ -116,6 +116,8 @@ def test_execute_command_exit_codes_and_report(run_cli, tmp_path: Path) -> None:
     planner.save_plan(failed, tmp_path / "failed.json")
     out = run_cli("execute", tmp_path / "failed.json")
     assert out.returncode == 2 and "does not reach its goal" in out.stderr
+    out = run_cli("execute", path, "--velocity-blend", "-0.1")
+    assert out.returncode == 2 and "--velocity-blend" in out.stderr and "-0.1" in out.stderr and "Traceback" not in out.stderr
 
 
 def test_a_missing_mujoco_package_says_how_to_install_it(monkeypatch) -> None:
@@ -136,3 +138,24 @@ def test_objects_stand_at_the_planner_s_edge_margin_and_fall_from_the_paper_s_ed
         obj = scene.objects[scene.object_index(name)]
         assert not falls(scene, obj, margin, 0.0), name
         assert falls(scene, obj, 0.0002, 0.0), name
+
+
+def test_the_blended_velocity_reference_is_continuous_and_keeps_the_plan_s_path() -> None:
+    # Three plan steps of 0.1 s: forwards, backwards (a reversal), still; two joints.
+    from planner.execution.mujoco import _reference
+
+    T = np.array([0.0, 0.1, 0.2, 0.3])
+    Q = np.array([[0.0, 0.0], [0.02, 0.01], [0.0, 0.02], [0.0, 0.02]])
+    ts = np.arange(-0.05, 0.4, 0.002)
+    plain = [_reference(T, Q, t) for t in ts]
+    blended = [_reference(T, Q, t, 0.1) for t in ts]
+    assert all(np.array_equal(a[0], b[0]) for a, b in zip(plain, blended))          # the same path
+    v0 = np.array([v for _, v in plain])
+    v1 = np.array([v for _, v in blended])
+    assert np.abs(np.diff(v0, axis=0)).max() > 0.3                                 # the plan's slope jumps by 0.4 rad/s
+    assert np.abs(np.diff(v1, axis=0)).max() < 0.4 * 0.002 / 0.1 + 1e-9          # blended: at most 2% of it per 2 ms
+    for k, mid in enumerate((0.05, 0.15, 0.25)):                                    # mid-step: the step's own slope
+        np.testing.assert_allclose(_reference(T, Q, mid, 0.1)[1], (Q[k + 1] - Q[k]) / 0.1, atol=1e-12)
+    assert np.array_equal(_reference(T, Q, 0.5, 0.1)[1], np.zeros(2))              # held at the end
+    assert np.array_equal(_reference(T, Q, -0.1, 0.1)[1], np.zeros(2))
+    assert ExecutionSettings().velocity_blend == 0.0                               # as issues #9 and #12 ran it
