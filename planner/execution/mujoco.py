@@ -397,8 +397,9 @@ def _reference(T: np.ndarray, Q: np.ndarray, t: float, blend: float = 0.0) -> tu
     """The servos' references at t (s): Q (K, n) linearly interpolated over T (K,), and its velocity.
 
     The velocity is the slope of the segment (``blend = 0``), or with ``blend > 0`` the centred
-    difference over ``blend`` seconds, continuous (:attr:`ExecutionSettings.velocity_blend`); zero
-    outside [T[0], T[-1]] either way (the path holds its ends)."""
+    difference over ``blend`` seconds, continuous (:attr:`ExecutionSettings.velocity_blend`). The path
+    holds its ends: the velocity is zero outside [T[0], T[-1]] (``blend = 0``), or further than
+    ``blend / 2`` outside them (``blend > 0``: it ramps down to zero there)."""
     q = _interpolate(T, Q, t)
     if blend > 0.0:
         h = 0.5 * blend
