@@ -200,6 +200,14 @@ def test_an_object_that_starts_to_tip_makes_the_arm_back_off_and_it_stands_again
     assert steps[-1] == 0.0
     back = Q[-1]
     assert min(np.abs(np.array([s.q for s in plan.states]) - back).max(axis=1)) < 1e-12   # it ends on the plan's path
+    # It starts where the arm's reference was when the tilt was seen (between two plan states), not at the
+    # plan state before it: jumping back there at once snapped the stiff arm into the objects it touched.
+    from planner.execution.mujoco import ExecutionSettings, _interpolate
+
+    settings = ExecutionSettings()
+    T = np.array([s.t for s in plan.states]) * settings.slowdown
+    seen = _interpolate(T, np.array([s.q for s in plan.states]), first["t"] - settings.timestep)
+    assert np.abs(Q[0] - seen).max() < 1e-9, np.abs(Q[0] - seen).max()
 
 
 

@@ -29,7 +29,7 @@ moved onto the push plane, is tried instead.
 
 3. **retreat**: an object that tilts past ``tilt_threshold`` (MuJoCo shows it every 50 ms; the planar
    model cannot: a tall object pushed high starts to tip over), or an observed state neither
-   configuration can start from, makes the arm stop (:data:`RETREAT_PAUSE`), back off along the
+   configuration can start from, makes the arm stop where it is (:data:`RETREAT_PAUSE`), back off along the
    motion it came by, :data:`RETREAT_SLOWDOWN` times slower (to the latest earlier configuration clear
    of the observed objects, then one period further), and hold there one period, so that a tilted
    object stands again. From there a new plan is made, as above (no repair: the same motion would
@@ -295,7 +295,7 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
                 retreats += 1
                 why = (f"{scene.objects[worst].name!r} tilts by {tilts.max():.2f} rad" if tilted else
                        "the observed state cannot be started from: " + _first_violation(checker, source_q, observed))
-                retreat = _retreat_plan(ref.plan, j, back, observed, dt, hold=stride)
+                retreat = _retreat_plan(ref.plan, j, back, observed, dt, hold=stride, start=q_ref)
                 events.append({**event, "kind": Correction.RETREAT,
                                "detail": f"{why}: back {(j - back) * dt:.2f} s along the motion, then correct"})
                 backing = (ref.plan, back)
@@ -452,12 +452,19 @@ RETREAT_SLOWDOWN = 2
 """A retreat runs this many times slower than the motion it backs along."""
 
 
-def _retreat_plan(plan: PlanResult, j: int, back: int, observed: np.ndarray, dt: float, hold: int) -> PlanResult:
-    """The arm's motion from the plan's state ``j`` back along it to state ``back``: held still
-    :data:`RETREAT_PAUSE` steps, then :data:`RETREAT_SLOWDOWN` times slower than it came, then held still ``hold``
-    steps; the objects predicted where they were observed (M, 3), nothing pushed on purpose."""
+def _retreat_plan(plan: PlanResult, j: int, back: int, observed: np.ndarray, dt: float, hold: int,
+                  start: np.ndarray | None = None) -> PlanResult:
+    """The arm's motion from ``start`` (n,), its reference when the retreat is decided (default: the plan's
+    state ``j``), through state ``j`` back along the plan to state ``back``: held still :data:`RETREAT_PAUSE`
+    steps, then :data:`RETREAT_SLOWDOWN` times slower than it came, then held still ``hold`` steps; the
+    objects predicted where they were observed (M, 3), nothing pushed on purpose. A tilt is seen between
+    the plan's states, where the arm is up to a step past state ``j``: starting there, not at ``j``, keeps
+    the stiff servos from snapping the arm back by that much at once (seen: a box kicked into a 6 rad/s
+    spin, toppled)."""
     poses = [tuple(map(float, p)) for p in observed]
     path = [np.asarray(plan.states[k].q, dtype=float) for k in range(j, back - 1, -1)]
+    if start is not None and not np.allclose(start, path[0], rtol=0.0, atol=1e-12):
+        path.insert(0, np.asarray(start, dtype=float))
     slow = [path[0]] * RETREAT_PAUSE
     for a, b in zip(path, path[1:]):
         slow += [a + (b - a) * (i / RETREAT_SLOWDOWN) for i in range(RETREAT_SLOWDOWN)]
