@@ -120,9 +120,14 @@ class LimitSurface:
         return self.c * self.f_max
 
     @property
+    def a_diagonal(self) -> tuple[float, float, float]:
+        """``(1/f_max², 1/f_max², 1/m_max²)``: the diagonal of :attr:`A` (what the compiled kernels take)."""
+        return (1 / self.f_max ** 2, 1 / self.f_max ** 2, 1 / self.m_max ** 2)
+
+    @property
     def A(self) -> np.ndarray:
         """(3, 3) ``diag(1/f_max², 1/f_max², 1/m_max²)``: ``V ∝ A w`` (normality)."""
-        return np.diag([1 / self.f_max ** 2, 1 / self.f_max ** 2, 1 / self.m_max ** 2])
+        return np.diag(self.a_diagonal)
 
     # ------------------------------------------------------------------ constructors
     @classmethod

@@ -37,6 +37,7 @@ from typing import Sequence
 
 import numpy as np
 
+from .lcp import _FAILURES
 from .limit_surface import LimitSurface
 
 __all__ = ["Contact", "PlanarContact", "Jammed", "object_twist", "object_twist_and_forces", "motion_cone_twist",
@@ -143,8 +144,6 @@ _JAMS = {4: "no consistent quasistatic motion found for the touching objects"}
 
 
 def _jammed(status: int) -> Jammed:
-    from .lcp import _FAILURES
-
     return Jammed(_FAILURES.get(status) or _JAMS.get(status, f"status {status}"))
 
 
@@ -172,7 +171,7 @@ def _contact_arrays(contacts: Sequence[PlanarContact], local: dict[int, int] | N
 
 def _a_diagonals(surfaces: Sequence[LimitSurface]) -> np.ndarray:
     """(n, 3) the diagonals of the surfaces' ``A``: ``(1/f_max², 1/f_max², 1/m_max²)``."""
-    return np.array([(1 / s.f_max ** 2, 1 / s.f_max ** 2, 1 / s.m_max ** 2) for s in surfaces], dtype=float).reshape(-1, 3)
+    return np.array([s.a_diagonal for s in surfaces], dtype=float).reshape(-1, 3)
 
 
 def _solve_island(centres: np.ndarray, surfaces: Sequence[LimitSurface], contacts: Sequence[PlanarContact],
