@@ -459,6 +459,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"closed loop: retreats per trial at most (default {loop.max_retreats})")
     x.add_argument("--no-tipping", action="store_true",
                    help="closed loop: repairs and replans ignore tipping (by default they refuse pushes that would tip)")
+    x.add_argument("--tipping-safety", type=float, default=loop.tipping_safety, metavar="F",
+                   help=f"closed loop: repairs and replans refuse a push already at 1/F of the tipping condition "
+                        f"(default {loop.tipping_safety:g}; 1: the condition itself)")
     x.set_defaults(run=_cmd_execute)
 
     w = sub.add_parser("workbench", help="the browser workbench: edit scenes, plan, scrub and shortcut plans",
@@ -530,7 +533,7 @@ def _cmd_execute(args: argparse.Namespace) -> int:
                                   planning_budget=args.planning_budget, replan_budget=args.replan_budget,
                                   tilt_threshold=args.tilt_threshold, max_retreats=args.max_retreats,
                                   replan_iterations=args.replan_iterations,
-                                  tipping=not args.no_tipping)
+                                  tipping=not args.no_tipping, tipping_safety=args.tipping_safety)
         loop.check()
     if args.out is not None and not args.out.resolve().parent.is_dir():
         raise RearrangementError(f"--out {args.out}: folder does not exist")

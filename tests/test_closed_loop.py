@@ -89,7 +89,8 @@ def test_past_the_replan_bound_the_trial_goes_on_open_loop(one_push):
                                                 ("max_replans", 0, "--max-replans"),
                                                 ("tilt_threshold", 0.0, "--tilt-threshold"),
                                                 ("max_retreats", 0, "--max-retreats"),
-                                                ("replan_iterations", 0, "--replan-iterations")])
+                                                ("replan_iterations", 0, "--replan-iterations"),
+                                                ("tipping_safety", 0.9, "--tipping-safety")])
 def test_bounds_that_are_not_positive_are_refused_in_one_line(field, value, flag, one_push, run_cli, tmp_path):
     with pytest.raises(RearrangementError, match=f"^{flag}: needs a"):
         execute_closed_loop(one_push, loop=replace(ClosedLoopSettings(), **{field: value}))

@@ -387,3 +387,7 @@ def test_plan_set_changes_any_setting_and_the_plan_file_records_it(tmp_path, run
     r = run_cli("plan", path, "--set", "physics.tiping=true", "--out", tmp_path / "b.json")
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "tiping" in r.stderr
     assert not (tmp_path / "b.json").exists()
+    r = run_cli("plan", path, "--set", "physics.tipping=true,physics.tipping_safety=0.5", "--out", tmp_path / "c.json")
+    assert r.returncode == 2 and r.stderr.strip() == ("error: physics.tipping_safety: needs a number >= 1 (1: the tipping "
+                                                      "condition itself), got 0.5")
+    assert not (tmp_path / "c.json").exists()

@@ -300,6 +300,22 @@ def test_the_tipping_check_refuses_a_push_high_on_a_narrow_object_only(width, ti
             assert poses[0, 0] - 0.5 > 0.015
 
 
+@pytest.mark.parametrize("safety, refused", [(1.5, False), (2.0, True)])
+def test_the_tipping_safety_factor_refuses_pushes_nearer_the_condition(safety, refused):
+    # The 12 cm box pushed 8 cm up: mu h / reach = 0.4 * 8 / 6 = 0.53. Safety 1.5 keeps it (0.8), 2 refuses it (1.07).
+    box = {"name": "box", "shape": "box", "size": [0.12, 0.12, 0.3], "pose": [0.5, 0.1, 0.0], "friction": 0.4}
+    scene = make_scene([box])
+    start = (0.5 - 0.06 - PADDLE_HALF_THICKNESS - 0.001, 0.1, scene.push_plane_z)
+    model = PushingModel(scene, settings=PhysicsSettings(tipping=True, tipping_safety=safety))
+    _, poses, results = push(model, hand_at(model, start), scene.start_poses(), (1, 0, 0), 0.02)
+    assert (not results[-1].valid) == refused, results[-1].reason
+    if refused:
+        assert ("would tip object 'box' over (pushed 8.0 cm above the table; it tips above 15.0 cm, "
+                "pushes kept below 7.5 cm)") in results[-1].reason
+    else:
+        assert poses[0, 0] - 0.5 > 0.015
+
+
 def test_a_footprint_reach_is_the_distance_to_its_edge_along_a_direction():
     from planner.scene.footprint import Footprint
 

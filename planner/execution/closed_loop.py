@@ -136,6 +136,9 @@ class ClosedLoopSettings:
     """retreats per trial at most."""
     tipping: bool = True
     """repairs and replans refuse pushes that would tip an object over (``physics.tipping``)."""
+    tipping_safety: float = 1.0
+    """with ``tipping``: repairs and replans refuse a push already at ``1 / tipping_safety`` of the tipping
+    condition (``physics.tipping_safety``: a perturbed world's friction, and a push's start)."""
 
     def check(self) -> None:
         """Raise a one-line :class:`RearrangementError` for a threshold or bound that is not positive."""
@@ -150,6 +153,10 @@ class ClosedLoopSettings:
             value = getattr(self, name)
             if not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
                 raise RearrangementError(f"--{name.replace('_', '-')}: needs a whole number >= 1, got {value!r}")
+        if not (isinstance(self.tipping_safety, (int, float)) and not isinstance(self.tipping_safety, bool)
+                and math.isfinite(self.tipping_safety) and self.tipping_safety >= 1.0):
+            raise RearrangementError(f"--tipping-safety: needs a number >= 1 (1: the tipping condition itself), "
+                                     f"got {self.tipping_safety!r}")
         planner_info(self.algorithm)  # an unknown planner: one line
 
 
@@ -399,9 +406,9 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
 
 def _correction_physics(physics: PhysicsSettings, loop: ClosedLoopSettings) -> PhysicsSettings:
     """The physics repairs and replans use: ``physics`` with resting overlaps taken as touching and, with
-    ``loop.tipping``, the tipping check."""
+    ``loop.tipping``, the tipping check with ``loop.tipping_safety``."""
     if loop.tipping:
-        physics = replace(physics, tipping=True)
+        physics = replace(physics, tipping=True, tipping_safety=loop.tipping_safety)
     return replace(physics, resting_overlaps=True)
 
 

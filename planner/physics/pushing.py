@@ -104,6 +104,11 @@ class PhysicsSettings:
             tipping condition with the largest support friction force, ``μ m g``: the push's moment
             about the leading edge beats the weight's. The planar model cannot tip an object; MuJoCo
             tips tall ones pushed high (issue #14). ``False``: the paper's model, and plans made before.
+        tipping_safety: with ``tipping``, a push is refused already when ``tipping_safety · μ h`` exceeds
+            that distance (1: the condition itself). Above 1 it leaves room for what the condition does not
+            see: a support friction larger than the scene's (a perturbed world), and the push's start,
+            where the link must also accelerate the object (in MuJoCo a link reaching a 0.35 kg can pushed
+            it with 2.4 N for a few milliseconds, against μ m g = 1.4 N, and it tilted at a ratio of 0.97).
         resting_overlaps: objects that overlap each other (or an obstacle) within the penetration
             tolerance before a step are taken as touching (gap 0): the step must not deepen the overlap
             but need not undo it. ``False`` (plans made before): the step must push them apart, which
@@ -126,6 +131,7 @@ class PhysicsSettings:
     edge_margin: float = DEFAULT_EDGE_MARGIN
     pseudoinverse: Pseudoinverse = Pseudoinverse.EIGH
     tipping: bool = False
+    tipping_safety: float = 1.0
     resting_overlaps: bool = False
 
     @property
@@ -382,11 +388,12 @@ class PushingModel:
             c, s = math.cos(th), math.sin(th)
             d_local = (c * nx + s * ny, -s * nx + c * ny)      # the push direction in the object's frame
             reach = self._tip_footprints[b].reach(self._com[b], d_local)  # type: ignore[index]
-            mu = self._mu_support[b]
-            if mu * h > reach:
+            mu, safety = self._mu_support[b], self.settings.tipping_safety
+            if safety * mu * h > reach:
                 name = self.scene.objects[b].name
+                kept = f", pushes kept below {100 * reach / (safety * mu):.1f} cm" if safety != 1.0 else ""
                 return (f"link {link!r} would tip object {name!r} over (pushed {100 * h:.1f} cm above the table; "
-                        f"it tips above {100 * reach / mu:.1f} cm)")
+                        f"it tips above {100 * reach / mu:.1f} cm{kept})")
         return ""
 
     # ------------------------------------------------------------------ the step

@@ -292,6 +292,10 @@ class PlanningProblem:
         if not 0.0 <= edge < half:
             raise RearrangementError(f"edge_margin: needs a number >= 0 and below half the table's smaller side "
                                      f"({half:g}), got {edge!r}")
+        safety = settings.physics.tipping_safety
+        if not (isinstance(safety, (int, float)) and not isinstance(safety, bool) and math.isfinite(safety) and safety >= 1.0):
+            raise RearrangementError(f"physics.tipping_safety: needs a number >= 1 (1: the tipping condition itself), "
+                                     f"got {safety!r}")
         check_search_settings(settings)
         self.search_scene = static_scene(scene) if static_objects else scene
         search = self.search_scene
