@@ -462,6 +462,9 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--tipping-safety", type=float, default=loop.tipping_safety, metavar="F",
                    help=f"closed loop: repairs and replans refuse a push already at 1/F of the tipping condition "
                         f"(default {loop.tipping_safety:g}; 1: the condition itself)")
+    x.add_argument("--tilt-safety", type=float, default=loop.tilt_safety, metavar="F",
+                   help=f"closed loop: once an object has tilted, replans push it only at 1/F of its tipping condition "
+                        f"(default {loop.tilt_safety:g}; 1: no such lesson)")
     x.set_defaults(run=_cmd_execute)
 
     w = sub.add_parser("workbench", help="the browser workbench: edit scenes, plan, scrub and shortcut plans",
@@ -533,7 +536,8 @@ def _cmd_execute(args: argparse.Namespace) -> int:
                                   planning_budget=args.planning_budget, replan_budget=args.replan_budget,
                                   tilt_threshold=args.tilt_threshold, max_retreats=args.max_retreats,
                                   replan_iterations=args.replan_iterations,
-                                  tipping=not args.no_tipping, tipping_safety=args.tipping_safety)
+                                  tipping=not args.no_tipping, tipping_safety=args.tipping_safety,
+                                  tilt_safety=args.tilt_safety)
         loop.check()
     if args.out is not None and not args.out.resolve().parent.is_dir():
         raise RearrangementError(f"--out {args.out}: folder does not exist")

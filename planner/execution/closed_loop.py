@@ -139,6 +139,10 @@ class ClosedLoopSettings:
     tipping_safety: float = 1.0
     """with ``tipping``: repairs and replans refuse a push already at ``1 / tipping_safety`` of the tipping
     condition (``physics.tipping_safety``: a perturbed world's friction, and a push's start)."""
+    tilt_safety: float = 1.0
+    """with ``tipping``: once an object has tilted, replans push it only at ``1 / tilt_safety`` of its tipping
+    condition (``physics.tipping_safety_of``; MuJoCo has shown it tips more easily than the model says). A replan
+    that finds nothing so is tried again without (the object may have to be pushed). 1: no such lesson."""
 
     def check(self) -> None:
         """Raise a one-line :class:`RearrangementError` for a threshold or bound that is not positive."""
@@ -153,10 +157,11 @@ class ClosedLoopSettings:
             value = getattr(self, name)
             if not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
                 raise RearrangementError(f"--{name.replace('_', '-')}: needs a whole number >= 1, got {value!r}")
-        if not (isinstance(self.tipping_safety, (int, float)) and not isinstance(self.tipping_safety, bool)
-                and math.isfinite(self.tipping_safety) and self.tipping_safety >= 1.0):
-            raise RearrangementError(f"--tipping-safety: needs a number >= 1 (1: the tipping condition itself), "
-                                     f"got {self.tipping_safety!r}")
+        for name in ("tipping_safety", "tilt_safety"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value >= 1.0):
+                raise RearrangementError(f"--{name.replace('_', '-')}: needs a number >= 1 (1: the tipping condition "
+                                         f"itself), got {value!r}")
         planner_info(self.algorithm)  # an unknown planner: one line
 
 
@@ -239,6 +244,7 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
     can_repair = info.replays
     round_objects = np.array([o.shape == "cylinder" for o in scene.objects])   # their heading does not matter
     tracking: list[float] = []
+    tilted_objects: dict[str, float] = {}   # objects seen tilting -> the safety factor replans push them with
     trajectory = [sim.sample(settings.slowdown)]
     every = max(1, int(round(0.05 / settings.timestep)))
     while sim.t < ref.end + settings.settle - 1e-12:
@@ -300,6 +306,8 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
             if back is not None:
                 spent += time.perf_counter() - started
                 retreats += 1
+                if tilted and loop.tipping and loop.tilt_safety > 1.0:
+                    tilted_objects[scene.objects[worst].name] = loop.tilt_safety
                 why = (f"{scene.objects[worst].name!r} tilts by {tilts.max():.2f} rad" if tilted else
                        "the observed state cannot be started from: " + _first_violation(checker, source_q, observed))
                 retreat = _retreat_plan(ref.plan, j, back, observed, dt, hold=stride, start=q_ref)
@@ -359,8 +367,11 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
         while True:   # a replan that finds nothing is tried again, from the same state with a new seed, within the bounds
             budget = max(1e-3, min(loop.replan_budget, loop.planning_budget - spent))
             replan_seed = None if seed is None else int(np.random.SeedSequence([seed, trial, replans]).generate_state(1)[0])
+            cautious = tuple(sorted(tilted_objects.items()))
+            settings_try = settings_now if not cautious else replace(
+                settings_now, physics=replace(settings_now.physics, tipping_safety_of=cautious))
             try:
-                result = _replan(observed_scene, loop, settings_now, budget, replan_seed, cancel)
+                result = _replan(observed_scene, loop, settings_try, budget, replan_seed, cancel)
             except InvalidStateError as exc:
                 unplannable = str(exc).rsplit(": ", 1)[-1]
                 break
@@ -372,7 +383,11 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
             failure = f"replan {replans} found no plan ({result.why()}, {result.plan_time:.1f} s)"
             if (cancel is not None and cancel.is_set()) or replans >= loop.max_replans or spent >= loop.planning_budget:
                 break
-            events.append({**event, "kind": Correction.NO_PLAN, "detail": failure + ": again with a new seed"})
+            again = ": again with a new seed"
+            if cautious:   # pushing the objects seen tilting only far from their tipping condition finds nothing
+                again += f" and {', '.join(repr(n) for n, _ in cautious)} pushed as the tipping condition allows"
+                tilted_objects.clear()
+            events.append({**event, "kind": Correction.NO_PLAN, "detail": failure + again})
             failure = ""
         if unplannable:
             spent += time.perf_counter() - started

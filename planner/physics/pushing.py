@@ -106,9 +106,12 @@ class PhysicsSettings:
             tips tall ones pushed high (issue #14). ``False``: the paper's model, and plans made before.
         tipping_safety: with ``tipping``, a push is refused already when ``tipping_safety · μ h`` exceeds
             that distance (1: the condition itself). Above 1 it leaves room for what the condition does not
-            see: a support friction larger than the scene's (a perturbed world), and the push's start,
-            where the link must also accelerate the object (in MuJoCo a link reaching a 0.35 kg can pushed
-            it with 2.4 N for a few milliseconds, against μ m g = 1.4 N, and it tilted at a ratio of 0.97).
+            see: a support friction larger than the scene's (a perturbed world), and the push's dynamics
+            (in MuJoCo a link reaching a 0.35 kg can 8 cm up pushed it with 2.4 N at first and 1.4-1.55 N
+            after, against μ m g = 1.34 N, and the can tilted at ``μ h / reach`` = 0.95).
+        tipping_safety_of: objects' own safety factors, ``(object name, factor)`` pairs, in place of
+            ``tipping_safety`` for those objects (closed-loop replans use it for an object MuJoCo showed
+            tilting: ``ClosedLoopSettings.tilt_safety``).
         resting_overlaps: objects that overlap each other (or an obstacle) within the penetration
             tolerance before a step are taken as touching (gap 0): the step must not deepen the overlap
             but need not undo it. ``False`` (plans made before): the step must push them apart, which
@@ -132,6 +135,7 @@ class PhysicsSettings:
     pseudoinverse: Pseudoinverse = Pseudoinverse.EIGH
     tipping: bool = False
     tipping_safety: float = 1.0
+    tipping_safety_of: tuple[tuple[str, float], ...] = ()
     resting_overlaps: bool = False
 
     @property
@@ -227,6 +231,8 @@ class PushingModel:
         if settings.tipping:
             self._tip_footprints = footprints
             self._mu_support = [float(o.friction) for o in scene.objects]
+            own = dict(settings.tipping_safety_of)
+            self._tip_safety = [float(own.get(o.name, settings.tipping_safety)) for o in scene.objects]
             self._com = [np.asarray(o.geometry().com_xy, dtype=float) for o in scene.objects]
             self._heights = [float(o.geometry().height) for o in scene.objects]
             self._table_z = float(scene.table.height)
@@ -388,7 +394,7 @@ class PushingModel:
             c, s = math.cos(th), math.sin(th)
             d_local = (c * nx + s * ny, -s * nx + c * ny)      # the push direction in the object's frame
             reach = self._tip_footprints[b].reach(self._com[b], d_local)  # type: ignore[index]
-            mu, safety = self._mu_support[b], self.settings.tipping_safety
+            mu, safety = self._mu_support[b], self._tip_safety[b]
             if safety * mu * h > reach:
                 name = self.scene.objects[b].name
                 kept = f", pushes kept below {100 * reach / (safety * mu):.1f} cm" if safety != 1.0 else ""

@@ -150,6 +150,12 @@ def settings_from_dict(data: Any, where: str = "settings") -> PlannerSettings:
                 except ValueError:
                     raise ValueError(f"{at}.{key}: needs one of {', '.join(c.value for c in kind)}, "
                                      f"got {value!r}") from None
+            elif key == "tipping_safety_of":   # (object name, factor) pairs
+                if not (isinstance(value, (list, tuple)) and all(
+                        isinstance(v, (list, tuple)) and len(v) == 2 and isinstance(v[0], str)
+                        and isinstance(v[1], (int, float)) and not isinstance(v[1], bool) for v in value)):
+                    raise ValueError(f"{at}.{key}: needs a list of [object name, factor] pairs, got {value!r}")
+                values[key] = tuple((str(n), float(f)) for n, f in value)
             elif isinstance(default, tuple):
                 if (not isinstance(value, (list, tuple)) or len(value) != len(default)
                         or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
@@ -185,6 +191,20 @@ def check_search_settings(settings: PlannerSettings, where: str = "") -> None:
     lo, hi = settings.actions.duration
     if not (0.0 < lo <= hi and math.isfinite(hi)):
         raise RearrangementError(f"{where}actions.duration: needs 0 < min <= max seconds, got {settings.actions.duration!r}")
+
+
+def _check_tipping_safety(physics: PhysicsSettings, scene: Scene) -> None:
+    """Refuse a tipping safety factor below 1, and an object's own factor for an object the scene lacks."""
+    def factor_ok(value: Any) -> bool:
+        return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value >= 1.0
+
+    if not factor_ok(physics.tipping_safety):
+        raise RearrangementError(f"physics.tipping_safety: needs a number >= 1 (1: the tipping condition itself), "
+                                 f"got {physics.tipping_safety!r}")
+    for pair in physics.tipping_safety_of:
+        if not (isinstance(pair, tuple) and len(pair) == 2 and pair[0] in scene.object_names and factor_ok(pair[1])):
+            raise RearrangementError(f"physics.tipping_safety_of: needs (object name, factor >= 1) pairs naming objects "
+                                     f"of the scene ({', '.join(scene.object_names)}), got {pair!r}")
 
 
 def _top_level_items(text: str) -> list[str]:
@@ -292,10 +312,7 @@ class PlanningProblem:
         if not 0.0 <= edge < half:
             raise RearrangementError(f"edge_margin: needs a number >= 0 and below half the table's smaller side "
                                      f"({half:g}), got {edge!r}")
-        safety = settings.physics.tipping_safety
-        if not (isinstance(safety, (int, float)) and not isinstance(safety, bool) and math.isfinite(safety) and safety >= 1.0):
-            raise RearrangementError(f"physics.tipping_safety: needs a number >= 1 (1: the tipping condition itself), "
-                                     f"got {safety!r}")
+        _check_tipping_safety(settings.physics, scene)
         check_search_settings(settings)
         self.search_scene = static_scene(scene) if static_objects else scene
         search = self.search_scene
