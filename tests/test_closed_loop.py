@@ -212,6 +212,28 @@ def test_an_object_that_starts_to_tip_makes_the_arm_back_off_and_it_stands_again
 
 
 
+def test_after_a_tilt_replans_push_that_object_with_its_own_safety_factor_then_without(narrow_push, monkeypatch):
+    # tilt_safety: the box MuJoCo showed tilting is pushed by the next replan only at 1/1.5 of its tipping
+    # condition (physics.tipping_safety_of); that replan finds nothing, so the retry plans without the lesson.
+    import planner.execution.closed_loop as cl
+
+    asked = []
+    real = cl._replan
+
+    def spy(scene, loop, settings, *args, **kwargs):
+        asked.append(settings.physics.tipping_safety_of)
+        return real(scene, loop, settings, *args, **kwargs)
+
+    monkeypatch.setattr(cl, "_replan", spy)
+    r = execute_closed_loop(narrow_push, loop=replace(ClosedLoopSettings(), replan_iterations=300, replan_budget=300.0,
+                                                      max_replans=2, tilt_safety=1.5))
+    kinds = [e["kind"] for e in r.events]
+    assert kinds[:2] == ["retreat", "no-plan"] and r.replans == 2, kinds
+    assert asked == [(("target", 1.5),), ()]
+    assert "and 'target' pushed as the tipping condition allows" in r.events[1]["detail"]
+    assert r.failure.startswith("replan 2 found no plan")
+
+
 def test_an_object_that_topples_over_ends_the_trial_with_the_reason(narrow_push):
     # With tilt watching as late as it may be (0.9 rad), the narrow box is not saved: it topples, and the trial
     # says so rather than planning around a box lying on its side.

@@ -391,3 +391,16 @@ def test_plan_set_changes_any_setting_and_the_plan_file_records_it(tmp_path, run
     assert r.returncode == 2 and r.stderr.strip() == ("error: physics.tipping_safety: needs a number >= 1 (1: the tipping "
                                                       "condition itself), got 0.5")
     assert not (tmp_path / "c.json").exists()
+    own = planner.PlannerSettings(physics=planner.PhysicsSettings(tipping=True, tipping_safety_of=(("box", 1.3),)))
+    with pytest.raises(planner.RearrangementError, match=r"^physics.tipping_safety_of: needs \(object name, factor >= 1\) "
+                                                         r"pairs naming objects of the scene \(.*\), got \('box', 1.3\)$"):
+        planner.PlanningProblem(planner.load_scene(path), own)
+    from dataclasses import replace
+
+    from planner.planning.problem import settings_from_dict, settings_to_dict
+
+    own = replace(own, physics=replace(own.physics, tipping_safety_of=(("can", 1.3),)))
+    planner.PlanningProblem(planner.load_scene(path), own)
+    assert settings_from_dict(json.loads(json.dumps(settings_to_dict(own)))) == own     # as plan files record it
+    with pytest.raises(ValueError, match=r"^settings.physics.tipping_safety_of: needs a list of \[object name, factor\] pairs"):
+        settings_from_dict({"physics": {"tipping_safety_of": [["can"]]}})

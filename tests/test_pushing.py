@@ -300,13 +300,15 @@ def test_the_tipping_check_refuses_a_push_high_on_a_narrow_object_only(width, ti
             assert poses[0, 0] - 0.5 > 0.015
 
 
-@pytest.mark.parametrize("safety, refused", [(1.5, False), (2.0, True)])
-def test_the_tipping_safety_factor_refuses_pushes_nearer_the_condition(safety, refused):
-    # The 12 cm box pushed 8 cm up: mu h / reach = 0.4 * 8 / 6 = 0.53. Safety 1.5 keeps it (0.8), 2 refuses it (1.07).
+@pytest.mark.parametrize("safety, own, refused", [(1.5, (), False), (2.0, (), True), (2.0, (("box", 1.5),), False),
+                                                   (1.0, (("box", 2.0),), True)])
+def test_the_tipping_safety_factor_refuses_pushes_nearer_the_condition(safety, own, refused):
+    # The 12 cm box pushed 8 cm up: mu h / reach = 0.4 * 8 / 6 = 0.53. Safety 1.5 keeps it (0.8), 2 refuses it (1.07);
+    # an object's own factor (tipping_safety_of) takes the place of the common one.
     box = {"name": "box", "shape": "box", "size": [0.12, 0.12, 0.3], "pose": [0.5, 0.1, 0.0], "friction": 0.4}
     scene = make_scene([box])
     start = (0.5 - 0.06 - PADDLE_HALF_THICKNESS - 0.001, 0.1, scene.push_plane_z)
-    model = PushingModel(scene, settings=PhysicsSettings(tipping=True, tipping_safety=safety))
+    model = PushingModel(scene, settings=PhysicsSettings(tipping=True, tipping_safety=safety, tipping_safety_of=own))
     _, poses, results = push(model, hand_at(model, start), scene.start_poses(), (1, 0, 0), 0.02)
     assert (not results[-1].valid) == refused, results[-1].reason
     if refused:

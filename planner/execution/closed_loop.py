@@ -35,7 +35,9 @@ moved onto the push plane, is tried instead.
    object stands again. From there a new plan is made, as above (no repair: the same motion would
    tilt the object again). With ``tipping`` (the default) repairs and replans refuse pushes that
    would tip an object over (:attr:`~planner.physics.PhysicsSettings.tipping`), so the push that
-   tilted it is not tried again.
+   tilted it is not tried again; with ``tilt_safety`` above 1 they also learn from the tilt: the object
+   seen tilting tips more easily than the model says, and replans push it only at ``1 / tilt_safety``
+   of its tipping condition (a replan that finds nothing so is tried again without that lesson).
 
 A state that cannot be started from and allows no retreat (none left, or none clear) is skipped
 (looked at again one period later; after ``MAX_SKIPS`` in a row the trial goes on open-loop). An
