@@ -61,7 +61,7 @@ import numpy as np
 from ..collision import ContactKind, ViolationKind
 from ..errors import InvalidStateError, RearrangementError
 from ..physics import PhysicsSettings
-from ..planning.problem import PlanningProblem
+from ..planning.problem import PlanningProblem, is_safety_factor
 from ..planning.propagation import Action
 from ..planning.registry import DEFAULT_PLANNER, planner_info
 from ..planning.replay import rollout
@@ -161,7 +161,7 @@ class ClosedLoopSettings:
                 raise RearrangementError(f"--{name.replace('_', '-')}: needs a whole number >= 1, got {value!r}")
         for name in ("tipping_safety", "tilt_safety"):
             value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value >= 1.0):
+            if not is_safety_factor(value):
                 raise RearrangementError(f"--{name.replace('_', '-')}: needs a number >= 1 (1: the tipping condition "
                                          f"itself), got {value!r}")
         planner_info(self.algorithm)  # an unknown planner: one line

@@ -193,16 +193,18 @@ def check_search_settings(settings: PlannerSettings, where: str = "") -> None:
         raise RearrangementError(f"{where}actions.duration: needs 0 < min <= max seconds, got {settings.actions.duration!r}")
 
 
+def is_safety_factor(value: Any) -> bool:
+    """Whether ``value`` is a tipping safety factor: a finite number >= 1 (``physics.tipping_safety``)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value >= 1.0
+
+
 def _check_tipping_safety(physics: PhysicsSettings, scene: Scene) -> None:
     """Refuse a tipping safety factor below 1, and an object's own factor for an object the scene lacks."""
-    def factor_ok(value: Any) -> bool:
-        return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value >= 1.0
-
-    if not factor_ok(physics.tipping_safety):
+    if not is_safety_factor(physics.tipping_safety):
         raise RearrangementError(f"physics.tipping_safety: needs a number >= 1 (1: the tipping condition itself), "
                                  f"got {physics.tipping_safety!r}")
     for pair in physics.tipping_safety_of:
-        if not (isinstance(pair, tuple) and len(pair) == 2 and pair[0] in scene.object_names and factor_ok(pair[1])):
+        if not (isinstance(pair, tuple) and len(pair) == 2 and pair[0] in scene.object_names and is_safety_factor(pair[1])):
             raise RearrangementError(f"physics.tipping_safety_of: needs (object name, factor >= 1) pairs naming objects "
                                      f"of the scene ({', '.join(scene.object_names)}), got {pair!r}")
 
