@@ -437,6 +437,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="watch the objects every --period s of plan time; when one drifts past --threshold, "
                         "re-propagate the remaining actions (repair) or replan from what MuJoCo shows")
     from .execution.closed_loop import ClosedLoopSettings
+    from .physics import TippingModel
 
     loop = ClosedLoopSettings()   # the defaults, named once
     x.add_argument("--threshold", type=float, default=loop.threshold, metavar="M",
@@ -462,6 +463,10 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--tipping-safety", type=float, default=loop.tipping_safety, metavar="F",
                    help=f"closed loop: repairs and replans refuse a push already at 1/F of the tipping condition "
                         f"(default {loop.tipping_safety:g}; 1: the condition itself)")
+    x.add_argument("--tipping-model", choices=[m.value for m in TippingModel], default=loop.tipping_model.value,
+                   help=f"closed loop: what the tipping check of repairs and replans judges (default {loop.tipping_model.value}: "
+                        "pushes by links and objects, pivoting on the support on the table; links: links only, the "
+                        "whole projection, as before)")
     x.add_argument("--tilt-safety", type=float, default=loop.tilt_safety, metavar="F",
                    help=f"closed loop: once an object has tilted, replans push it only at 1/F of its tipping condition "
                         f"(default {loop.tilt_safety:g}; 1: no such lesson)")
@@ -522,6 +527,7 @@ def _cmd_execute(args: argparse.Namespace) -> int:
     import json
 
     from .execution.closed_loop import ClosedLoopSettings
+    from .physics import TippingModel
     from .execution.mujoco import ExecutionSettings, parse_perturbation, require_mujoco, run_trials
     from .planning.plan_file import load_plan
 
@@ -537,6 +543,7 @@ def _cmd_execute(args: argparse.Namespace) -> int:
                                   tilt_threshold=args.tilt_threshold, max_retreats=args.max_retreats,
                                   replan_iterations=args.replan_iterations,
                                   tipping=not args.no_tipping, tipping_safety=args.tipping_safety,
+                                  tipping_model=TippingModel(args.tipping_model),
                                   tilt_safety=args.tilt_safety)
         loop.check()
     if args.out is not None and not args.out.resolve().parent.is_dir():

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from planner import CollisionWorld, scene_from_dict
-from planner.physics import PhysicsSettings, PushingModel
+from planner.physics import PhysicsSettings, PushingModel, TippingModel
 
 from conftest import base_scene_dict
 
@@ -298,6 +298,46 @@ def test_the_tipping_check_refuses_a_push_high_on_a_narrow_object_only(width, ti
             assert results[-1].tipped
         else:
             assert poses[0, 0] - 0.5 > 0.015
+
+
+def _tipping_case(case: str):
+    """A scene and a paddle push (start, distance) that tips an object only by the support model's reckoning."""
+    import planner
+
+    if case == "bowl":   # stands on its 4.1 cm base ring, not its 8 cm rim: 0.9 * 4.8 cm > 4.1 cm
+        mesh = str(planner.scenes_dir().parent / "static" / "meshes" / "bowl.stl")
+        objects = [{"name": "bowl", "shape": "mesh", "mesh": mesh, "pose": [0.5, 0.1, 0.0], "friction": 0.9}]
+        start = (0.5 - 0.08 - PADDLE_HALF_THICKNESS - 0.001, 0.1, None)   # (x, y, poses: None for the scene's)
+    elif case == "edge":   # 12 cm box, pushed over to 3.5 cm from the table's edge: 0.5 * 8 cm > 3.5 cm (own reach 6 cm)
+        objects = [{"name": "box", "shape": "box", "size": [0.12, 0.12, 0.3], "pose": [0.7, 0.1, 0.0], "friction": 0.5}]
+        start = (0.765 - 0.06 - PADDLE_HALF_THICKNESS - 0.001, 0.1, np.array([[0.765, 0.1, 0.0]]))
+    else:   # the paddle pushes a wide box into a narrow one: their 30 cm patch, 15 cm up: 0.4 * 15 cm > 2.5 cm
+        objects = [{"name": "wide", "shape": "box", "size": [0.1, 0.1, 0.3], "pose": [0.45, 0.1, 0.0], "friction": 0.4},
+                   {"name": "narrow", "shape": "box", "size": [0.05, 0.05, 0.3], "pose": [0.525, 0.1, 0.0], "friction": 0.4}]
+        start = (0.45 - 0.05 - PADDLE_HALF_THICKNESS - 0.001, 0.1, None)
+    return make_scene(objects), start
+
+
+@pytest.mark.parametrize("case, why", [
+    ("bowl", "link 'hand' would tip object 'bowl' over (pushed 4.8 cm above the table; it tips above 4.6 cm)"),
+    ("edge", "link 'hand' would tip object 'box' over (pushed 8.0 cm above the table; it tips above 7.0 cm)"),
+    ("object", "object 'wide' would tip object 'narrow' over (pushed 15.0 cm above the table; it tips above 6.2 cm)")])
+def test_the_support_tipping_model_pivots_on_the_base_on_the_table_and_judges_object_pushes(case, why):
+    # TippingModel.SUPPORT refuses each of these pushes; LINKS (the first check: links only, the whole projection)
+    # lets them through.
+    scene, (x, y, poses0) = _tipping_case(case)
+    poses0 = scene.start_poses() if poses0 is None else poses0
+    for model_kind in (TippingModel.LINKS, TippingModel.SUPPORT):
+        model = PushingModel(scene, settings=PhysicsSettings(tipping=True, tipping_model=model_kind))
+        q0 = hand_at(model, (x, y, scene.push_plane_z), poses=poses0)
+        distance = 0.008 if case == "edge" else 0.02   # the edge margin (2.5 cm) stops the box 1 cm on
+        _, poses, results = push(model, q0, poses0, (1, 0, 0), distance)
+        if model_kind is TippingModel.LINKS:
+            assert all(r.valid for r in results), results[-1].reason
+            assert poses[0, 0] - poses0[0, 0] > distance - 0.005
+        else:
+            assert not results[-1].valid and results[-1].tipped, results[-1].reason
+            assert why in results[-1].reason
 
 
 @pytest.mark.parametrize("safety, own, refused", [(1.5, (), False), (2.0, (), True), (2.0, (("box", 1.5),), False),

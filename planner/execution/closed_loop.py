@@ -60,7 +60,7 @@ import numpy as np
 
 from ..collision import ContactKind, ViolationKind
 from ..errors import InvalidStateError, RearrangementError
-from ..physics import PhysicsSettings
+from ..physics import PhysicsSettings, TippingModel
 from ..planning.problem import PlanningProblem, is_safety_factor
 from ..planning.propagation import Action
 from ..planning.registry import DEFAULT_PLANNER, planner_info
@@ -141,6 +141,9 @@ class ClosedLoopSettings:
     tipping_safety: float = 1.0
     """with ``tipping``: repairs and replans refuse a push already at ``1 / tipping_safety`` of the tipping
     condition (``physics.tipping_safety``: a perturbed world's friction, and a push's start)."""
+    tipping_model: TippingModel = TippingModel.SUPPORT
+    """with ``tipping``: what repairs' and replans' tipping check judges (``physics.tipping_model``; ``links``: as
+    before this setting, whatever the plan recorded)."""
     tilt_safety: float = 1.0
     """with ``tipping``: once an object has tilted, replans push it only at ``1 / tilt_safety`` of its tipping
     condition (``physics.tipping_safety_of``; MuJoCo has shown it tips more easily than the model says). A replan
@@ -423,9 +426,9 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
 
 def _correction_physics(physics: PhysicsSettings, loop: ClosedLoopSettings) -> PhysicsSettings:
     """The physics repairs and replans use: ``physics`` with resting overlaps taken as touching and, with
-    ``loop.tipping``, the tipping check with ``loop.tipping_safety``."""
+    ``loop.tipping``, the tipping check with ``loop.tipping_safety`` and ``loop.tipping_model``."""
     if loop.tipping:
-        physics = replace(physics, tipping=True, tipping_safety=loop.tipping_safety)
+        physics = replace(physics, tipping=True, tipping_safety=loop.tipping_safety, tipping_model=loop.tipping_model)
     return replace(physics, resting_overlaps=True)
 
 

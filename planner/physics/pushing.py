@@ -34,7 +34,7 @@ from ..scene.footprint import Footprint
 from .limit_surface import GRAVITY, LimitSurface
 from .quasistatic import Jammed, PlanarContact, solve_quasistatic
 
-__all__ = ["ContactNormals", "PhysicsSettings", "Pseudoinverse", "PushingModel", "StepResult"]
+__all__ = ["ContactNormals", "PhysicsSettings", "Pseudoinverse", "PushingModel", "StepResult", "TippingModel"]
 
 
 class ContactNormals(StrEnum):
@@ -49,6 +49,19 @@ class ContactNormals(StrEnum):
     issue #12, with its contact points) were off by up to 23° at a paddle's edge on a cylinder, and
     two boxes touching face to face met at one corner; coal's agree with the footprints' and come
     with the whole patch. Plans made before record no setting and replay with it and python-fcl."""
+
+
+class TippingModel(StrEnum):
+    """What the tipping check (``PhysicsSettings.tipping``) judges, and on what it lets an object pivot."""
+
+    SUPPORT = "support"
+    """Pushes by links and by other objects; the pivot is the edge of the object's support, the part of
+    its base on the table (for a mesh the hull of its lowest vertices: a bowl stands on its 4.1 cm base
+    ring, not its 8 cm rim), cut by the table's edge. An object pushed by another object is pushed at the
+    mean height of their contact patch."""
+    LINKS = "links"
+    """Pushes by links only, pivoting on the edge of the object's whole projection (issue #14's first
+    tipping check; plans recorded before this setting replay with it)."""
 
 
 class Pseudoinverse(StrEnum):
@@ -109,6 +122,7 @@ class PhysicsSettings:
             see: a support friction larger than the scene's (a perturbed world), and the push's dynamics
             (in MuJoCo a link reaching a 0.35 kg can 8 cm up pushed it with 2.4 N at first and 1.4-1.55 N
             after, against μ m g = 1.34 N, and the can tilted at ``μ h / reach`` = 0.95).
+        tipping_model: what the check judges and where an object pivots (:class:`TippingModel`).
         tipping_safety_of: objects' own safety factors, ``(object name, factor)`` pairs, in place of
             ``tipping_safety`` for those objects (closed-loop replans use it for an object MuJoCo showed
             tilting: ``ClosedLoopSettings.tilt_safety``).
@@ -136,6 +150,7 @@ class PhysicsSettings:
     tipping: bool = False
     tipping_safety: float = 1.0
     tipping_safety_of: tuple[tuple[str, float], ...] = ()
+    tipping_model: TippingModel = TippingModel.SUPPORT
     resting_overlaps: bool = False
 
     @property
@@ -194,6 +209,39 @@ def _se2_displacement(v: np.ndarray, omega: float) -> np.ndarray:
     return np.array([[s, -(1.0 - c)], [1.0 - c, s]]) @ v / omega
 
 
+def _support_footprint(obj, footprint: Footprint) -> Footprint:
+    """The part of ``obj``'s base that stands on the table, as a footprint in its own frame: a box's and a
+    cylinder's whole projection, a mesh's hull of the vertices within 1 mm of its bottom (its projection
+    when those are too few or too thin to stand on)."""
+    if obj.shape != "mesh":
+        return footprint
+    v = np.asarray(obj.geometry().mesh.vertices, dtype=float)
+    low = v[v[:, 2] <= v[:, 2].min() + 1e-3, :2]
+    if len(low) < 3:
+        return footprint
+    try:
+        from scipy.spatial import ConvexHull
+
+        hull = low[ConvexHull(low).vertices]   # counter-clockwise
+        return Footprint(hull)
+    except Exception:   # collinear or too thin: scipy's QhullError, FootprintError
+        return footprint
+
+
+def _ray_to_rectangle_edge(px: float, py: float, dx: float, dy: float, centre, size) -> float:
+    """How far (m) the ray from (px, py) along the unit (dx, dy) runs before it leaves the axis-aligned
+    rectangle of ``centre`` and ``size`` (0 from a point outside it)."""
+    best = math.inf
+    for p, d, c, half in ((px, dx, centre[0], size[0] / 2), (py, dy, centre[1], size[1] / 2)):
+        if abs(p - c) > half:
+            return 0.0
+        if d > 1e-12:
+            best = min(best, (c + half - p) / d)
+        elif d < -1e-12:
+            best = min(best, (c - half - p) / d)
+    return best
+
+
 class PushingModel:
     """Quasistatic whole-arm pushing in one scene.
 
@@ -228,8 +276,12 @@ class PushingModel:
         # (link, object, inward normal).
         self._pushes: list[tuple[str, int, float, float]] = []
         self._link_boxes: dict[str, list[tuple[int, pin.SE3, np.ndarray]]] = {}
+        self._object_pushes: list[tuple[int, int, float, float, float]] = []
         if settings.tipping:
-            self._tip_footprints = footprints
+            support = settings.tipping_model == TippingModel.SUPPORT
+            self._tip_footprints = [_support_footprint(o, fp) for o, fp in zip(scene.objects, footprints)] \
+                if support else footprints
+            self._tip_table = scene.table if support else None
             self._mu_support = [float(o.friction) for o in scene.objects]
             own = dict(settings.tipping_safety_of)
             self._tip_safety = [float(own.get(o.name, settings.tipping_safety)) for o in scene.objects]
@@ -265,6 +317,9 @@ class PushingModel:
         kinds = _KINDS_COUPLED if settings.object_contact else _KINDS_PAPER
         pushes = self._pushes
         pushes.clear()
+        object_pushes = self._object_pushes
+        object_pushes.clear()
+        judge_objects = settings.tipping and settings.tipping_model == TippingModel.SUPPORT
         raw, violations = self.world.query(q_new, poses, margin=settings.margin, kinds=kinds,
                                            touching_patches=settings.contact_normals == ContactNormals.FOOTPRINT)
         # The arm's own problems (table, obstacles, itself, joint limits) do not depend on how
@@ -326,6 +381,8 @@ class PushingModel:
             nx, ny = nx / norm, ny / norm
             if self._footprints is not None:
                 nx, ny = self._footprint_normal(a, b, px, py, nx, ny, -gap, poses)
+            if judge_objects and a >= 0 and gap <= _TOUCH:   # an object pushes another: both sides, each point of the patch
+                object_pushes.append((a, b, nx, ny, pz))
             if resting and not tangential_only and gap < 0.0:   # after the normal: it needs the true depth
                 gap = 0.0
             if tangential_only:
@@ -382,25 +439,59 @@ class PushingModel:
         hi = min(hi - self._table_z, self._heights[b])
         return 0.5 * (lo + hi) if hi > lo else max(lo, 0.0)
 
-    def _tipping(self, poses: np.ndarray, moved: tuple[int, ...]) -> str:
-        """Why a link push of this step would tip a moving object over ("" if none would; see ``tipping``)."""
+    def _tipping(self, poses: np.ndarray, new: np.ndarray, moved: tuple[int, ...]) -> str:
+        """Why a push of this step would tip a moving object over ("" if none would; see ``tipping``).
+
+        ``poses``/``new``: (M, 3) the objects before and after the step. Link pushes are judged at
+        :meth:`_push_height`; with :attr:`TippingModel.SUPPORT` also each object pushed by another (the
+        mean height of their contact patch, the side of the pair whose step goes along the push).
+        """
         done: set[tuple[str, int]] = set()
         for link, b, nx, ny in self._pushes:
             if b not in moved or (link, b) in done:
                 continue
             done.add((link, b))
-            h = self._push_height(link, b)
-            th = float(poses[b, 2])
-            c, s = math.cos(th), math.sin(th)
-            d_local = (c * nx + s * ny, -s * nx + c * ny)      # the push direction in the object's frame
-            reach = self._tip_footprints[b].reach(self._com[b], d_local)  # type: ignore[index]
-            mu, safety = self._mu_support[b], self._tip_safety[b]
-            if safety * mu * h > reach:
-                name = self.scene.objects[b].name
-                kept = f", pushes kept below {100 * reach / (safety * mu):.1f} cm" if safety != 1.0 else ""
-                return (f"link {link!r} would tip object {name!r} over (pushed {100 * h:.1f} cm above the table; "
-                        f"it tips above {100 * reach / mu:.1f} cm{kept})")
+            why = self._tips(b, self._push_height(link, b), nx, ny, poses)
+            if why:
+                return f"link {link!r} would tip {why}"
+        if not self._object_pushes:
+            return ""
+        patches: dict[tuple[int, int], list[tuple[float, float, float]]] = {}
+        for a, b, nx, ny, pz in self._object_pushes:
+            patches.setdefault((a, b), []).append((nx, ny, pz))
+        for (a, b), points in patches.items():
+            h = max(0.0, sum(p[2] for p in points) / len(points) - self._table_z)
+            nx, ny = points[0][0], points[0][1]
+            for pushed, pusher, sx, sy in ((b, a, nx, ny), (a, b, -nx, -ny)):   # the force on each, away from the other
+                if pushed not in moved:
+                    continue
+                step = new[pushed, :2] - poses[pushed, :2]
+                if step[0] * sx + step[1] * sy <= 0.0:   # it is not being pushed along the force
+                    continue
+                why = self._tips(pushed, h, sx, sy, poses)
+                if why:
+                    return f"object {self.scene.objects[pusher].name!r} would tip {why}"
         return ""
+
+    def _tips(self, b: int, h: float, nx: float, ny: float, poses: np.ndarray) -> str:
+        """Why a push on object ``b`` at height ``h`` (m above the table) along the world direction (nx, ny)
+        would tip it over ("" if it would not): ``safety · μ h`` beyond the reach of its support."""
+        x, y, th = (float(v) for v in poses[b])
+        c, s = math.cos(th), math.sin(th)
+        d_local = (c * nx + s * ny, -s * nx + c * ny)      # the push direction in the object's frame
+        com = self._com[b]
+        reach = self._tip_footprints[b].reach(com, d_local)  # type: ignore[index]
+        table = self._tip_table
+        if table is not None:   # the support ends at the table's edge too
+            cx, cy = x + c * com[0] - s * com[1], y + s * com[0] + c * com[1]
+            reach = min(reach, _ray_to_rectangle_edge(cx, cy, nx, ny, table.position, table.size))
+        mu, safety = self._mu_support[b], self._tip_safety[b]
+        if safety * mu * h <= reach:
+            return ""
+        name = self.scene.objects[b].name
+        kept = f", pushes kept below {100 * reach / (safety * mu):.1f} cm" if safety != 1.0 else ""
+        return (f"object {name!r} over (pushed {100 * h:.1f} cm above the table; "
+                f"it tips above {100 * reach / mu:.1f} cm{kept})")
 
     # ------------------------------------------------------------------ the step
     def step(self, q: np.ndarray, q_new: np.ndarray, poses: np.ndarray) -> StepResult:
@@ -431,7 +522,7 @@ class PushingModel:
                     new[i, 2] = theta
                 moved = tuple(int(i) for i in moving)
         if moved and self.settings.tipping:
-            tipped = self._tipping(poses, moved)
+            tipped = self._tipping(poses, new, moved)
             if tipped:
                 return StepResult(poses, False, tipped, tuple(touching), moved, attempted=new, tipped=True)
         if not moved:  # nothing moved: the one query already judged the new state
