@@ -464,9 +464,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"closed loop: repairs and replans refuse a push already at 1/F of the tipping condition "
                         f"(default {loop.tipping_safety:g}; 1: the condition itself)")
     x.add_argument("--tipping-model", choices=[m.value for m in TippingModel], default=loop.tipping_model.value,
-                   help=f"closed loop: what the tipping check of repairs and replans judges (default {loop.tipping_model.value}: "
-                        "pushes by links and objects, pivoting on the support on the table; links: links only, the "
-                        "whole projection, as before)")
+                   help=f"closed loop: what the tipping check of repairs and replans judges (default "
+                        f"{loop.tipping_model.value}; links: pushes by links, pivoting on the whole projection; support: "
+                        "pushes by links and objects, pivoting on the support on the table)")
     x.add_argument("--tilt-safety", type=float, default=loop.tilt_safety, metavar="F",
                    help=f"closed loop: once an object has tilted, replans push it only at 1/F of its tipping condition "
                         f"(default {loop.tilt_safety:g}; 1: no such lesson)")
