@@ -226,7 +226,7 @@ def _support_footprint(obj, footprint: Footprint) -> Footprint:
 
         hull = low[ConvexHull(low).vertices]   # counter-clockwise
         return Footprint(hull)
-    except Exception:   # collinear or too thin: scipy's QhullError, FootprintError
+    except (RuntimeError, ValueError):   # collinear or too thin: scipy's QhullError, FootprintError
         return footprint
 
 
