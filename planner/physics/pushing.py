@@ -30,7 +30,7 @@ from ..collision import (DEFAULT_EDGE_MARGIN, DEFAULT_PENETRATION_TOLERANCE, Col
                          CollisionWorld, ContactKind)
 from ..scene import Scene
 from ..util import StrEnum
-from ..scene.footprint import Footprint
+from ..scene.footprint import Footprint, FootprintError
 from .limit_surface import GRAVITY, LimitSurface
 from .quasistatic import Jammed, PlanarContact, solve_quasistatic
 
@@ -212,21 +212,13 @@ def _se2_displacement(v: np.ndarray, omega: float) -> np.ndarray:
 
 
 def _support_footprint(obj, footprint: Footprint) -> Footprint:
-    """The part of ``obj``'s base that stands on the table, as a footprint in its own frame: a box's and a
-    cylinder's whole projection, a mesh's hull of the vertices within 1 mm of its bottom (its projection
-    when those are too few or too thin to stand on)."""
+    """The part of ``obj``'s base that stands on the table as a footprint (its geometry's ``base()``); its whole
+    footprint when that base is too thin to stand on."""
     if obj.shape != "mesh":
         return footprint
-    v = np.asarray(obj.geometry().mesh.vertices, dtype=float)
-    low = v[v[:, 2] <= v[:, 2].min() + 1e-3, :2]
-    if len(low) < 3:
-        return footprint
     try:
-        from scipy.spatial import ConvexHull
-
-        hull = low[ConvexHull(low).vertices]   # counter-clockwise
-        return Footprint(hull)
-    except (RuntimeError, ValueError):   # collinear or too thin: scipy's QhullError, FootprintError
+        return Footprint(obj.geometry().base())
+    except FootprintError:
         return footprint
 
 
@@ -278,9 +270,10 @@ class PushingModel:
         # (link, object, inward normal).
         self._pushes: list[tuple[str, int, float, float]] = []
         self._link_boxes: dict[str, list[tuple[int, pin.SE3, np.ndarray]]] = {}
-        self._object_pushes: list[tuple[int, int, float, float, float]] = []
+        self._object_pushes: list[tuple[int, int, float, float, float]] = []   # (a, b, nx, ny, z) of patch points
+        support = settings.tipping_model == TippingModel.SUPPORT
+        self._judge_object_pushes = settings.tipping and support
         if settings.tipping:
-            support = settings.tipping_model == TippingModel.SUPPORT
             self._tip_footprints = [_support_footprint(o, fp) for o, fp in zip(scene.objects, footprints)] \
                 if support else footprints
             self._tip_table = scene.table if support else None
@@ -321,7 +314,7 @@ class PushingModel:
         pushes.clear()
         object_pushes = self._object_pushes
         object_pushes.clear()
-        judge_objects = settings.tipping and settings.tipping_model == TippingModel.SUPPORT
+        judge_objects = self._judge_object_pushes
         raw, violations = self.world.query(q_new, poses, margin=settings.margin, kinds=kinds,
                                            touching_patches=settings.contact_normals == ContactNormals.FOOTPRINT)
         # The arm's own problems (table, obstacles, itself, joint limits) do not depend on how

@@ -60,6 +60,24 @@ class ShapeGeometry:
         of the convex hull, centred at ``collision_offset``; each collision library builds its own from it."""
         return self._fcl_args
 
+    def base(self, tolerance: float = 1e-3) -> np.ndarray:
+        """(N, 2) counter-clockwise polygon, shape frame: the part of the shape that stands on the table. A box's
+        or cylinder's footprint; for a mesh the hull of its convex hull's vertices (what MuJoCo collides) within
+        ``tolerance`` (m) of its bottom, or its footprint when those span no area (a bowl stands on its 4.1 cm
+        base ring, its footprint is its 8 cm rim)."""
+        if self.kind != "mesh":
+            return self.footprint
+        vertices = self._fcl_args[1]
+        low = vertices[vertices[:, 2] <= vertices[:, 2].min() + tolerance, :2]
+        if len(low) < 3:
+            return self.footprint
+        from scipy.spatial import ConvexHull
+
+        try:
+            return _ccw(low[ConvexHull(low).vertices])
+        except RuntimeError:   # scipy's QhullError: the low vertices are collinear
+            return self.footprint
+
     def fcl_geometry(self) -> fcl.CollisionGeometry:
         """Return a new FCL geometry of the shape, centred at ``collision_offset``."""
         kind, args = self._fcl_args[0], self._fcl_args[1:]
