@@ -90,7 +90,8 @@ def test_past_the_replan_bound_the_trial_goes_on_open_loop(one_push):
                                                 ("tilt_threshold", 0.0, "--tilt-threshold"),
                                                 ("max_retreats", 0, "--max-retreats"),
                                                 ("replan_iterations", 0, "--replan-iterations"),
-                                                ("tipping_safety", 0.9, "--tipping-safety")])
+                                                ("tipping_safety", 0.9, "--tipping-safety"),
+                                                ("tilt_safety", 0.5, "--tilt-safety")])
 def test_bounds_that_are_not_positive_are_refused_in_one_line(field, value, flag, one_push, run_cli, tmp_path):
     with pytest.raises(RearrangementError, match=f"^{flag}: needs a"):
         execute_closed_loop(one_push, loop=replace(ClosedLoopSettings(), **{field: value}))
@@ -209,7 +210,6 @@ def test_an_object_that_starts_to_tip_makes_the_arm_back_off_and_it_stands_again
     T = np.array([s.t for s in plan.states]) * settings.slowdown
     seen = _interpolate(T, np.array([s.q for s in plan.states]), first["t"] - settings.timestep)
     assert np.abs(Q[0] - seen).max() < 1e-9, np.abs(Q[0] - seen).max()
-
 
 
 def test_after_a_tilt_replans_push_that_object_with_its_own_safety_factor_then_without(narrow_push, monkeypatch):
