@@ -135,6 +135,10 @@ class ExecutionSettings:
     velocity_blend: float = 0.0
     support_radius: float = 0.004  # the support spheres, m
     support_grid: int = 5          # uniform pressure: this many spheres per side of the footprint's box
+    # The support's outline on the footprint's outline, so that objects tip about their footprint's edge
+    # (:func:`support_layout`); False: inset by the spheres' radius and scaled with the rest, as issues #7
+    # to #14's MuJoCo figures ran (the can's support reached 2.6 of its 3.3 cm).
+    support_outline: bool = True
 
 
 @dataclass
@@ -252,43 +256,73 @@ def _arm_xml(robot: Robot, settings: ExecutionSettings) -> tuple[str, list[str]]
     return "\n".join([x for x in base if x] + [bodies]), names
 
 
-def _support_points(obj, settings: ExecutionSettings) -> np.ndarray:
-    """(K, 2) support sphere centres in the object frame, laid out as the pressure model assumes."""
-    g = obj.geometry()
-    fp = np.asarray(g.footprint, dtype=float)
-    inset = settings.support_radius
-    centre = fp.mean(axis=0)
-    shrink = lambda p: centre + (p - centre) * max(0.0, 1 - inset / max(np.linalg.norm(p - centre), 1e-9))  # noqa: E731
-    if obj.pressure == "corners" or (obj.pressure == "rim" and len(fp) <= 4):
-        return np.array([shrink(p) for p in fp])
-    step = max(1, len(fp) // 16)  # rim of a round or many-sided footprint: about 16 points on the outline
-    return np.array([shrink(p) for p in fp[::step]])
+def support_layout(obj, settings: ExecutionSettings = None) -> np.ndarray:  # type: ignore[assignment]
+    """(K, 2) support sphere centres of a :class:`~planner.scene.MovableObject` in its frame (m).
 
-
-def _matched_support(obj, points: np.ndarray) -> np.ndarray:
-    """The support points moved radially about the centre of pressure so that their mean distance
-    from it is the planner's ``c`` (a 5 × 5 grid on an 8 cm box has c 10% above the continuous
-    uniform pressure's): MuJoCo's object then resists turning exactly as the planner's does."""
+    Laid out as its pressure model assumes (``uniform``: a grid over the footprint; ``rim``: about 16
+    points on the outline; ``corners``: the footprint's corners) and matched to the planner's limit
+    surface: their mean distance from the centre of pressure is the planner's ``c`` (so MuJoCo's
+    object resists turning as the planner's does). With ``settings.support_outline`` (the default)
+    the outline's points stand on the footprint's outline itself (a sphere touches the table right
+    below its centre), so MuJoCo's object tips about its footprint's edge, as the planner's tipping
+    check and a real object do; for ``uniform`` only the points inside are moved to match ``c``.
+    Without it (the layout issues #7 to #14 measured with) every point is inset by the sphere's
+    radius and all are moved to match ``c``: the support's hull then reached 78-82% of the
+    footprint's (a 3.3 cm can stood on 2.6 cm) and MuJoCo's objects tipped under pushes the planner
+    rightly let through.
+    """
+    settings = ExecutionSettings() if settings is None else settings
     from ..physics import LimitSurface
 
-    ls = LimitSurface.for_object(obj)
-    centre = np.asarray(ls.centre, dtype=float)
-    mean = float(np.linalg.norm(points - centre, axis=1).mean())
-    return centre + (points - centre) * (ls.c / mean) if mean > 1e-9 else points
-
-
-def _grid_support(obj, settings: ExecutionSettings) -> np.ndarray:
     g = obj.geometry()
     fp = np.asarray(g.footprint, dtype=float)
-    lo, hi = fp.min(axis=0) + settings.support_radius, fp.max(axis=0) - settings.support_radius
+    ls = LimitSurface.for_object(obj)
+    centre = np.asarray(ls.centre, dtype=float)
+    ring = fp if (obj.pressure == "corners" or len(fp) <= 4) else fp[::max(1, len(fp) // 16)]
+    if not settings.support_outline:
+        inset = settings.support_radius
+        middle = fp.mean(axis=0)
+        shrink = lambda p: middle + (p - middle) * max(0.0, 1 - inset / max(np.linalg.norm(p - middle), 1e-9))  # noqa: E731
+        pts = _grid_support(fp, settings) if obj.pressure == "uniform" else np.array([shrink(p) for p in ring])
+        return _scaled(pts, centre, ls.c, np.ones(len(pts), dtype=bool))
+    if obj.pressure != "uniform":   # the outline (its points' mean distance is the ring's c up to the sampling)
+        return _scaled(ring, centre, ls.c, np.ones(len(ring), dtype=bool)) if obj.pressure == "rim" else ring
+    inner = _grid_support(fp, settings, inset=2 * settings.support_radius)
+    pts = np.concatenate([ring, inner])
+    return _scaled(pts, centre, ls.c, np.arange(len(pts)) >= len(ring))
+
+
+def _scaled(points: np.ndarray, centre: np.ndarray, c: float, movable: np.ndarray) -> np.ndarray:
+    """``points`` (K, 2) with the ``movable`` ones moved radially about ``centre`` so that the mean distance of all
+    from it is ``c`` (m); the others stay. The movable ones stay within [0, 1.5] times their distance (and so inside a
+    convex footprint's outline when that is where the fixed ones are, for the layouts above)."""
+    d = np.linalg.norm(points - centre, axis=1)
+    if movable.all():   # written as issue #12 wrote it, so that its layout is the same to the last bit
+        mean = float(d.mean())
+        return centre + (points - centre) * (c / mean) if mean > 1e-9 else points
+    fixed_sum, moving_sum = float(d[~movable].sum()), float(d[movable].sum())
+    if moving_sum <= 1e-12:
+        return points
+    scale = min(1.5, max(0.0, (c * len(points) - fixed_sum) / moving_sum))
+    out = points.copy()
+    out[movable] = centre + (points[movable] - centre) * scale
+    return out
+
+
+def _grid_support(fp: np.ndarray, settings: ExecutionSettings, inset: float | None = None) -> np.ndarray:
+    """A ``support_grid`` × ``support_grid`` grid over the box of the (convex) footprint ``fp`` (K, 2), inset by
+    ``inset`` (default: the spheres' radius), the points inside the footprint kept (farther than ``inset`` from its
+    outline when ``inset`` is given)."""
+    margin = settings.support_radius if inset is None else inset
+    lo, hi = fp.min(axis=0) + margin, fp.max(axis=0) - margin
     n = settings.support_grid
     xs, ys = np.meshgrid(np.linspace(lo[0], hi[0], n), np.linspace(lo[1], hi[1], n))
     pts = np.stack([xs.ravel(), ys.ravel()], axis=1)
-    # keep the points inside the (convex) footprint
     inside = np.ones(len(pts), dtype=bool)
     for a, b in zip(fp, np.roll(fp, -1, axis=0)):
         edge = b - a
-        inside &= (edge[0] * (pts[:, 1] - a[1]) - edge[1] * (pts[:, 0] - a[0])) >= -1e-12
+        cross = edge[0] * (pts[:, 1] - a[1]) - edge[1] * (pts[:, 0] - a[0])
+        inside &= cross >= (-1e-12 if inset is None else margin * float(np.linalg.norm(edge)))
     return pts[inside]
 
 
@@ -317,7 +351,7 @@ def _object_xml(scene: Scene, index: int, pose: np.ndarray, mass_scale: float, f
         shape = f'<geom name="{o.name}" type="mesh" mesh="mesh_{o.name}" rgba="{r}" {solid}/>'
         ext = np.asarray(g.half_extents) * 2
         inertia = (mass / 12 * (ext[1]**2 + ext[2]**2), mass / 12 * (ext[0]**2 + ext[2]**2), mass / 12 * (ext[0]**2 + ext[1]**2))
-    pts = _matched_support(o, _grid_support(o, settings) if o.pressure == "uniform" else _support_points(o, settings))
+    pts = support_layout(o, settings)
     support = "\n".join(f'<geom name="{o.name}_support{k}" type="sphere" size="{gcol:.9g}" pos="{p[0]:.9g} {p[1]:.9g} {gcol:.9g}" '
                         f'contype="0" conaffinity="{_SUPPORT}" friction="{mu:.9g} 0.005 0.0001" mass="0" rgba="0.2 0.2 0.2 1"/>'
                         for k, p in enumerate(pts))
