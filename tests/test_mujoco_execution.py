@@ -159,3 +159,65 @@ def test_the_blended_velocity_reference_is_continuous_and_keeps_the_plan_s_path(
     assert np.array_equal(_reference(T, Q, 0.5, 0.1)[1], np.zeros(2))              # held at the end
     assert np.array_equal(_reference(T, Q, -0.1, 0.1)[1], np.zeros(2))
     assert ExecutionSettings().velocity_blend == 0.0                               # as issues #9 and #12 ran it
+
+
+def _tilt_under_push(ratio: float, settings: ExecutionSettings) -> float:
+    """The largest tilt (rad) of the shipped red can (3.3 cm, 12 cm tall), alone mid-table, pushed along +x for 0.6 s by a
+    horizontal force of 1.05 mu m g on its axis at the height h where mu h / r is ``ratio`` (1: the tipping condition)."""
+    from planner.execution.mujoco import hold
+
+    scene = planner.load_scene(ROOT / "scenes" / "seven_objects.yaml")
+    can = scene.objects[scene.object_index("red_can")]
+    alone = replace(scene, objects=(replace(can, pose=(*scene.table.position[:2], 0.0)),), obstacles=())
+    xml, joints = build_mjcf(alone, planner.build_robot(alone), settings=settings)
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    data.qpos[[model.jnt_qposadr[model.joint(j).id] for j in joints]] = alone.robot.start
+    hold(data, np.asarray(alone.robot.start))
+    body = model.body("obj_red_can").id
+    mu, r = can.friction, can.size[0]
+    force = np.array([1.05 * mu * can.mass * 9.81, 0.0, 0.0])
+    tilt = 0.0
+    for _ in range(int(round(0.6 / settings.timestep))):
+        mujoco.mj_forward(model, data)
+        point = data.xpos[body] + data.xmat[body].reshape(3, 3) @ np.array([0.0, 0.0, ratio * r / mu])
+        data.xfrc_applied[body, :3] = force
+        data.xfrc_applied[body, 3:] = np.cross(point - data.xipos[body], force)
+        mujoco.mj_step(model, data)
+        tilt = max(tilt, float(np.arccos(np.clip(data.xmat[body, 8], -1.0, 1.0))))
+    return tilt
+
+
+def test_an_object_tips_in_mujoco_about_its_footprint_s_edge_as_the_tipping_check_assumes() -> None:
+    # The planner's tipping check (mu h > r, r to the footprint's edge) and MuJoCo's support must agree: pushed at 0.85 of
+    # the condition the can slides upright, at 1.2 it tips. The layout issues #7-#14 ran stood it on 2.6 of its 3.3 cm,
+    # so it tipped at 0.85 too (MuJoCo then tilted cans under pushes the check rightly let through).
+    assert _tilt_under_push(0.85, ExecutionSettings()) < 0.02
+    assert _tilt_under_push(1.2, ExecutionSettings()) > 0.05
+    assert _tilt_under_push(0.85, ExecutionSettings(support_outline=False)) > 0.05
+
+
+@pytest.mark.parametrize("outline", [True, False])
+def test_the_support_matches_the_planner_s_c_and_with_the_outline_reaches_the_footprint_s_edge(outline: bool) -> None:
+    from scipy.spatial import ConvexHull
+
+    from planner.execution.mujoco import support_layout
+    from planner.physics import LimitSurface
+
+    def reach(points: np.ndarray, com: np.ndarray) -> float:   # from the centre of mass to the nearest edge of their hull
+        return float(min(-(e[:2] @ com + e[2]) for e in ConvexHull(points).equations))
+
+    settings = ExecutionSettings(support_outline=outline)
+    least = 1.0
+    for name in ("low_clutter", "table_edge", "high_clutter", "seven_objects"):
+        for obj in planner.load_scene(ROOT / "scenes" / f"{name}.yaml").objects:
+            g, ls = obj.geometry(), LimitSurface.for_object(obj)
+            points, fp, com = support_layout(obj, settings), np.asarray(g.footprint), np.asarray(g.com_xy)
+            assert np.linalg.norm(points - np.asarray(ls.centre), axis=1).mean() == pytest.approx(ls.c, rel=1e-9)
+            hull = ConvexHull(fp)
+            assert (points @ hull.equations[:, :2].T + hull.equations[:, 2] <= 1e-9).all(), obj.name   # on the footprint
+            least = min(least, reach(points, com) / reach(fp, com))
+    if outline:
+        assert least > 0.97          # 16 points on a round outline: cos(pi / 16) of its radius between two of them
+    else:
+        assert least < 0.85          # the old layout: the can's support reached 2.6 of its 3.3 cm

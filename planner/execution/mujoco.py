@@ -15,7 +15,8 @@ The model is written from the same sources the planner uses (one truth):
   spheres laid out as the planner's pressure model assumes (``uniform``: a grid over the
   footprint; ``rim``: the outline; ``corners``: the footprint's corners). A box resting on its
   face touches MuJoCo's plane at its corners only (MuJoCo issue #1414), which would change the
-  friction torque; the spheres make the support what the planner assumed. Only the spheres touch
+  friction torque; the spheres make the support what the planner assumed (the outline on the
+  footprint's, so that it tips about the footprint's edge; :func:`support_layout`). Only the spheres touch
   the table (friction = the object's ``friction``); the object's solid touches the arm and the
   other objects (friction = its ``contact_friction``). Elliptic friction cones with a high
   ``impratio``, as MuJoCo's maintainers advise for sliding friction (issue #449).
@@ -39,7 +40,8 @@ from ..scene.robot import LinkShape, PrimitiveKind, link_shape
 from ..util import wrap_angle
 
 __all__ = ["Perturbation", "PerturbationDraw", "ExecutionSettings", "TrialResult", "Simulation", "parse_perturbation",
-           "draw_perturbation", "build_mjcf", "execute_plan", "run_trials", "require_mujoco", "executed_plan", "divergence"]
+           "draw_perturbation", "build_mjcf", "execute_plan", "run_trials", "require_mujoco", "executed_plan", "divergence",
+           "support_layout"]
 
 _ARM, _OBJECT, _SUPPORT = 2, 4, 1   # contype bits: arm links, object solids, the table's support contacts
 
@@ -256,7 +258,7 @@ def _arm_xml(robot: Robot, settings: ExecutionSettings) -> tuple[str, list[str]]
     return "\n".join([x for x in base if x] + [bodies]), names
 
 
-def support_layout(obj, settings: ExecutionSettings = None) -> np.ndarray:  # type: ignore[assignment]
+def support_layout(obj, settings: ExecutionSettings | None = None) -> np.ndarray:
     """(K, 2) support sphere centres of a :class:`~planner.scene.MovableObject` in its frame (m).
 
     Laid out as its pressure model assumes (``uniform``: a grid over the footprint; ``rim``: about 16
@@ -267,7 +269,7 @@ def support_layout(obj, settings: ExecutionSettings = None) -> np.ndarray:  # ty
     below its centre), so MuJoCo's object tips about its footprint's edge, as the planner's tipping
     check and a real object do; for ``uniform`` only the points inside are moved to match ``c``.
     Without it (the layout issues #7 to #14 measured with) every point is inset by the sphere's
-    radius and all are moved to match ``c``: the support's hull then reached 78-82% of the
+    radius and all are moved to match ``c``: the support's hull then reached 70-82% of the
     footprint's (a 3.3 cm can stood on 2.6 cm) and MuJoCo's objects tipped under pushes the planner
     rightly let through.
     """
