@@ -178,7 +178,7 @@ def _tilt_under_push(ratio: float, settings: ExecutionSettings) -> float:
     mu, r = can.friction, can.size[0]
     force = np.array([1.05 * mu * can.mass * 9.81, 0.0, 0.0])
     tilt = 0.0
-    for _ in range(int(round(0.6 / settings.timestep))):
+    for _ in range(round(0.6 / settings.timestep)):
         mujoco.mj_forward(model, data)
         point = data.xpos[body] + data.xmat[body].reshape(3, 3) @ np.array([0.0, 0.0, ratio * r / mu])
         data.xfrc_applied[body, :3] = force
