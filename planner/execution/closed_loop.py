@@ -144,7 +144,9 @@ class ClosedLoopSettings:
     tipping_model: TippingModel = TippingModel.LINKS
     """with ``tipping``: what repairs' and replans' tipping check judges (``physics.tipping_model``). ``links``, the
     first check: 86/92 trials reached the goal (``closed_loop_v10``); ``support`` (object pushes judged, the pivot
-    on the support on the table): 82/92 (``closed_loop_v12_support``), seven-object replans running out of budget."""
+    on the support on the table): 82/92 (``closed_loop_v12_support``), seven-object replans running out of budget.
+    Both on MuJoCo's old support layout; on the footprint's outline (the default since) ``links`` reaches 90/92
+    (``closed_loop_v13_outline``)."""
     tilt_safety: float = 1.0
     """with ``tipping``: once an object has tilted, replans push it only at ``1 / tilt_safety`` of its tipping
     condition (``physics.tipping_safety_of``; MuJoCo has shown it tips more easily than the model says). A replan

@@ -296,8 +296,9 @@ def support_layout(obj, settings: ExecutionSettings | None = None) -> np.ndarray
 
 def _scaled(points: np.ndarray, centre: np.ndarray, c: float, movable: np.ndarray) -> np.ndarray:
     """``points`` (K, 2) with the ``movable`` ones moved radially about ``centre`` so that the mean distance of all
-    from it is ``c`` (m); the others stay. The movable ones stay within [0, 1.5] times their distance (and so inside a
-    convex footprint's outline when that is where the fixed ones are, for the layouts above)."""
+    from it is ``c`` (m); the others stay. Moved ones come no farther out than they were (so they stay inside a convex
+    footprint about a centre inside it): with fixed points on the outline, farther than ``c`` on average, that
+    always matches ``c``."""
     d = np.linalg.norm(points - centre, axis=1)
     if movable.all():   # written as issue #12 wrote it, so that its layout is the same to the last bit
         mean = float(d.mean())
@@ -305,7 +306,7 @@ def _scaled(points: np.ndarray, centre: np.ndarray, c: float, movable: np.ndarra
     fixed_sum, moving_sum = float(d[~movable].sum()), float(d[movable].sum())
     if moving_sum <= 1e-12:
         return points
-    scale = min(1.5, max(0.0, (c * len(points) - fixed_sum) / moving_sum))
+    scale = min(1.0, max(0.0, (c * len(points) - fixed_sum) / moving_sum))
     out = points.copy()
     out[movable] = centre + (points[movable] - centre) * scale
     return out
