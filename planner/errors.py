@@ -35,6 +35,18 @@ class _LocatedError(RearrangementError):
         where = _where(source, field)
         super().__init__(f"{where}: {message}" if where else message)
 
+    def __reduce__(self):
+        # Rebuilt from its three parts, not from ``args`` (its one message): else it cannot cross a process boundary
+        # (a worker's SceneError left a multiprocessing pool's result thread dead and its caller waiting forever).
+        return _rebuild_located, (type(self), self.source, self.field, self.reason)
+
+
+def _rebuild_located(cls: type, source: str | None, field: str | None, reason: str) -> _LocatedError:
+    """A :class:`_LocatedError` subclass ``cls`` from its parts, whatever the order of its own ``__init__``."""
+    error = cls.__new__(cls)
+    _LocatedError.__init__(error, source, field, reason)
+    return error
+
 
 class SceneError(_LocatedError):
     """A scene file or scene value is malformed: ``FILE: FIELD: what is wrong, got VALUE``."""

@@ -277,3 +277,21 @@ def test_start_poses_array(scene_dict):
     moved = scene.with_object_poses(poses + [0.01, 0.0, 0.0])
     assert moved.objects[1].pose == pytest.approx((0.71, -0.2, 0.0))
     assert scene.objects[1].pose == (0.7, -0.2, 0.0)
+
+
+def test_located_errors_cross_a_process_boundary_whole():
+    # A worker's SceneError once left a multiprocessing pool's result thread dead (it could not be unpickled) and the
+    # benchmark waiting forever; it must arrive as itself, with its file, field and reason.
+    import multiprocessing
+    import pickle
+
+    from planner.errors import InvalidStateError, RobotModelError
+
+    for error in (SceneError("a.yaml", "objects[0].size", "needs 3 numbers"), RobotModelError("r.urdf", "no such frame"),
+                  InvalidStateError(None, "robot.start", "the hand is off the push plane")):
+        back = pickle.loads(pickle.dumps(error))
+        assert type(back) is type(error) and str(back) == str(error)
+        assert (back.source, back.field, back.reason) == (error.source, error.field, error.reason)
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        with pytest.raises(SceneError, match="no-such-scene.yaml"):
+            pool.apply_async(load_scene, ("/no-such-scene.yaml",)).get(timeout=60)
