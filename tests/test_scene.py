@@ -292,6 +292,5 @@ def test_located_errors_cross_a_process_boundary_whole():
         back = pickle.loads(pickle.dumps(error))
         assert type(back) is type(error) and str(back) == str(error)
         assert (back.source, back.field, back.reason) == (error.source, error.field, error.reason)
-    with multiprocessing.get_context("fork").Pool(1) as pool:
-        with pytest.raises(SceneError, match="no-such-scene.yaml"):
-            pool.apply_async(load_scene, ("/no-such-scene.yaml",)).get(timeout=60)
+    with multiprocessing.get_context("fork").Pool(1) as pool, pytest.raises(SceneError, match="no-such-scene.yaml"):
+        pool.apply_async(load_scene, ("/no-such-scene.yaml",)).get(timeout=60)
