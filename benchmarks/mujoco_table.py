@@ -50,7 +50,11 @@ def run_job(job: tuple[str, int, float, int, str, str, str]) -> dict:
     name, seed, budget, trials, plans_dir, algorithm, changes = job
     path = Path(plans_dir) / f"{name}_seed{seed}.json"
     if path.exists():
-        result = planner.load_plan(path)
+        try:
+            result = planner.load_plan(path)
+        except planner.RearrangementError as exc:   # e.g. a plan file moved away from the meshes it names
+            print(f"  {name} seed {seed}: error: {exc}", flush=True)
+            return {"scene": name, "seed": seed, "error": str(exc)}
     else:
         settings = settings_with(planner.planner_info(algorithm).default_settings(), changes)
         result = planner.plan(planner.load_scene(scene_path(name)), algorithm, time_budget=budget, seed=seed,
@@ -132,10 +136,16 @@ def main() -> None:
     from planner import exit_with_parent
 
     with mp.get_context("spawn").Pool(args.workers, initializer=exit_with_parent, initargs=(0.2, os.getpid())) as pool:
+        failed = []
         for row in pool.imap_unordered(run_job, todo, chunksize=1):
+            if "error" in row:   # not logged: a rerun tries it again once the file is mended
+                failed.append(row)
+                continue
             done[(row["scene"], row["seed"])] = row
             with log.open("a") as f:
                 f.write(json.dumps(row) + "\n")
+    if failed:
+        raise SystemExit(f"error: {len(failed)} of {len(jobs)} jobs failed, no table written; the first: {failed[0]['error']}")
     rows = [done[(j[0], j[1])] for j in jobs]
     lines = table(rows)
     (args.out / "table.json").write_text(json.dumps({"machine": describe(), "budget": args.budget,
