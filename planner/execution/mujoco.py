@@ -273,9 +273,9 @@ def support_layout(obj, settings: ExecutionSettings | None = None) -> np.ndarray
     footprint's (a 3.3 cm can stood on 2.6 cm) and MuJoCo's objects tipped under pushes the planner
     rightly let through.
     """
-    settings = ExecutionSettings() if settings is None else settings
     from ..physics import LimitSurface
 
+    settings = ExecutionSettings() if settings is None else settings
     g = obj.geometry()
     fp = np.asarray(g.footprint, dtype=float)
     ls = LimitSurface.for_object(obj)

@@ -62,9 +62,9 @@ class ShapeGeometry:
 
     def base(self, tolerance: float = 1e-3) -> np.ndarray:
         """(N, 2) counter-clockwise polygon, shape frame: the part of the shape that stands on the table. A box's
-        or cylinder's footprint; for a mesh the hull of its convex hull's vertices (what MuJoCo collides) within
-        ``tolerance`` (m) of its bottom, or its footprint when those span no area (a bowl stands on its 4.1 cm
-        base ring, its footprint is its 8 cm rim)."""
+        or cylinder's footprint; for a mesh the hull of its convex hull's vertices (the hull the collision
+        libraries use) within ``tolerance`` (m) of its bottom, or its footprint when those span no area (a bowl
+        stands on its 4.1 cm base ring, its footprint is its 8 cm rim)."""
         if self.kind != "mesh":
             return self.footprint
         vertices = self._fcl_args[1]
