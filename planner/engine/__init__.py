@@ -1,28 +1,42 @@
-"""The compiled propagation engine: the pushing physics and Alg. 2's propagation in numba, one call per action.
+"""The compiled propagation engine: the pushing physics and Alg. 2's propagation in C++, one call per action.
 
-The reference engine (:class:`planner.physics.PushingModel` with coal, :class:`planner.planning.propagation.Propagator`)
-runs every contact through Python. This package computes the same model in compiled code:
+The reference engine (:class:`planner.physics.PushingModel` on coal, :class:`planner.planning.propagation.Propagator`)
+runs every contact through Python. This package computes the same model in compiled code
+(``src/``: ``geometry.hpp`` and ``patch.hpp`` coal's signed distances and contact patches, ``kinematics.hpp``
+forward kinematics, the hand Jacobian and Alg. 2's step, ``lcp.hpp`` and ``solve.hpp`` the quasistatic solve,
+``step.hpp`` the physics step, ``engine.cpp`` its C interface):
 
 * :mod:`.model`: the problem's numbers, read once from Pinocchio, coal and the scene;
-* :mod:`.kinematics`: forward kinematics, the hand Jacobian, one step of Alg. 2 on the push plane;
-* :mod:`.geometry`, :mod:`.patch`: signed distances and contact patches of the collision solids, as coal's;
-* :mod:`.solve`: the quasistatic solve (active set, islands, motion cones, LCPs, coupled objects);
-* :mod:`.step`: one physics step, :func:`.step.physics_step`.
+* :mod:`.native`: building, caching and loading the library;
+* :class:`CompiledEngine`: the Python face. :meth:`~CompiledEngine.step` answers as
+  :meth:`PushingModel.step` does; :meth:`~CompiledEngine.propagate` runs a whole action and
+  :meth:`~CompiledEngine.follow` a joint path, each in one call.
 
-:class:`CompiledEngine` is the Python face: :meth:`CompiledEngine.step` answers as
-:meth:`PushingModel.step` does. Which engine a plan ran on is a physics setting
-(``PhysicsSettings.engine``), recorded in plan files.
+Which engine a plan ran on is a physics setting (``PhysicsSettings.engine``), recorded in plan files.
 """
 
 from __future__ import annotations
 
+import ctypes
+from dataclasses import dataclass
+
 import numpy as np
 
 from .model import EngineModel, EngineUnsupported, build_model
+from .native import GoalIn, ModelIn, NativeUnavailable, library
 
-__all__ = ["CompiledEngine", "EngineModel", "EngineUnsupported", "build_model", "supports"]
+__all__ = ["CompiledEngine", "EngineModel", "EngineUnsupported", "NativeUnavailable", "build_model", "supports",
+           "Goal", "Rollout", "End"]
 
 _KIND_NAMES = ("link-object", "object-object", "link-table", "link-obstacle", "object-obstacle", "link-link")
+OK, JOINT_LIMIT, OFF_TABLE, PENETRATION, PRESSES, JAMMED = 0, 1, 2, 3, 4, 5
+"""Step statuses (``src/step.hpp``)."""
+
+
+class End:
+    """How a compiled action ended (``src/engine.cpp``)."""
+
+    COMPLETED, GOAL, PROJECTION_FAILED, TOO_FAST, INVALID = 0, 1, 2, 3, 4
 
 
 def supports(settings) -> str:
@@ -41,12 +55,49 @@ def supports(settings) -> str:
     return ""
 
 
+@dataclass(frozen=True)
+class Goal:
+    """A goal test the engine evaluates after each step: an object within ``radius`` (m) of ``centre``, or the
+    arm within ``radius`` of ``configuration`` (joint-space norm)."""
+
+    object_index: int | None = None
+    centre: tuple[float, float] = (0.0, 0.0)
+    radius: float = 0.0
+    configuration: tuple[float, ...] | None = None
+
+
+@dataclass
+class Rollout:
+    """What one compiled call computed: the states after each step done, and how it ended.
+
+    Attributes:
+        q: (n, nq) joint configurations after each step.
+        poses: (n, M, 3) object poses after each step.
+        contacts: for each step, the sorted (link, object) name pairs touching during it.
+        end: an :class:`End` code; ``status`` the failing step's status and ``reason`` its one-line reason.
+    """
+
+    q: np.ndarray
+    poses: np.ndarray
+    contacts: list[tuple[tuple[str, str], ...]]
+    end: int
+    status: int = OK
+    reason: str = ""
+
+
+def _ptr(a: np.ndarray) -> int:
+    return a.__array_interface__["data"][0]
+
+
 class CompiledEngine:
     """The compiled engine of one :class:`~planner.physics.PushingModel` (its scene, world and settings).
 
     Raises:
         EngineUnsupported: the physics' settings or the robot's model are not the engine's (the message says what).
+        NativeUnavailable: the library cannot be built here (no C++ compiler).
     """
+
+    TOUCH_CAPACITY = 4096
 
     def __init__(self, physics, *, dt: float | None = None, plane_z: float | None = None,
                  up_axis=(1.0, 0.0, 0.0), projection_tolerance: float = 1e-4, rcond: float = 1e-4,
@@ -54,8 +105,6 @@ class CompiledEngine:
         why = supports(physics.settings)
         if why:
             raise EngineUnsupported(why)
-        from . import step as _step
-
         self.physics = physics
         self.world = physics.world
         settings = physics.settings
@@ -63,13 +112,99 @@ class CompiledEngine:
             physics, dt=settings.step_duration if dt is None else dt,
             plane_z=physics.scene.push_plane_z if plane_z is None else plane_z, up_axis=up_axis,
             projection_tolerance=projection_tolerance, rcond=rcond, max_joint_step=max_joint_step)
-        self.ws = _step.make_workspace(self.model)
-        self._step = _step
+        self._lib = library()
+        self._handle = self._lib.engine_new(ctypes.byref(self._model_in()))
         world = self.world
-        self._links = tuple(sorted(set(world.link_geometry_names), key=world.link_geometry_names.index))
-        self._new = np.zeros((max(self.model.M, 1), 3))
+        self.link_names = tuple(sorted(set(world.link_geometry_names), key=world.link_geometry_names.index))
+        self.nq = int(self.model.kin[6].shape[0])
+        self.M = int(self.model.M)
+        M = max(self.M, 1)
+        self._out = np.zeros((M, 3))
+        self._touch = np.zeros((self.TOUCH_CAPACITY, 3), np.int64)
+        self._nt = np.zeros(1, np.int64)
+        self._moved = np.zeros(M, np.uint8)
+        self._info = np.zeros(4)
+        self._done = np.zeros(1, np.int64)
+        self._status = np.zeros(1, np.int64)
+        self._pair_names: dict[tuple[int, int], tuple[str, str]] = {}
 
-    # ------------------------------------------------------------------ one step
+    def _model_in(self) -> ModelIn:
+        m = self.model
+        jR, jp, jkind, jaxis, parent, qidx, lower, upper, ee_joint, ee_R, ee_p, up = m.kin
+        keep = []   # the arrays must outlive engine_new (it copies them)
+
+        def p(a, dtype=float):
+            a = np.ascontiguousarray(a, dtype=dtype)
+            keep.append(a)
+            return _ptr(a) if a.size else _ptr(np.zeros(1, dtype=dtype))
+
+        i64 = np.int64
+        fields = dict(
+            nj=jR.shape[0], nq=lower.shape[0], G=m.G, M=m.M, S=m.S, P=m.self_pairs.shape[0], L=m.ljoint.shape[0],
+            nverts=m.verts.shape[0], fpmax=m.fp_verts.shape[1],
+            jR=p(jR), jp=p(jp), jkind=p(jkind, i64), parent=p(parent, i64), qidx=p(qidx, i64), jaxis=p(jaxis),
+            lower=p(lower), upper=p(upper), ee_joint=ee_joint, ee_R=p(ee_R), ee_p=p(ee_p), up=p(up),
+            max_step=p(m.max_step), speed_limited=int(m.max_step.size > 0),
+            skind=p(m.skind, i64), ssize=p(m.ssize), sv0=p(m.sv0, i64), sv1=p(m.sv1, i64), verts=p(m.verts),
+            gjoint=p(m.gjoint, i64), glink=p(m.glink, i64), gR=p(m.gR), gp=p(m.gp), gradius=p(m.gradius),
+            ljoint=p(m.ljoint, i64), lR=p(m.lR), lp=p(m.lp), self_pairs=p(m.self_pairs, i64),
+            obj_offset=p(m.obj_offset), obj_box_centre=p(m.obj_box_centre), obj_half=p(m.obj_half), obj_com=p(m.obj_com),
+            cop=p(m.cop), adiag=p(m.adiag), ls_c=p(m.ls_c), mu=p(m.mu), fp_radius=p(m.fp_radius),
+            fp_count=p(m.fp_count, i64), fp_verts=p(m.fp_verts), fp_edges=p(m.fp_edges), fp_len=p(m.fp_len),
+            fp_out=p(m.fp_out), stat_R=p(m.stat_R), stat_t=p(m.stat_t), stat_lo=p(m.stat_lo), stat_hi=p(m.stat_hi),
+            table_z=m.table_z, com_lo=p(m.com_lo), com_hi=p(m.com_hi), tol=m.tol, margin=m.margin, sin_max=m.sin_max,
+            object_contact=int(m.object_contact), resting=int(m.resting), dt=m.dt, plane_z=m.plane_z, rcond=m.rcond,
+            projection_tolerance=m.projection_tolerance)
+        model_in = ModelIn(**fields)
+        model_in._keep = keep
+        return model_in
+
+    def __del__(self) -> None:
+        handle = getattr(self, "_handle", None)
+        if handle:
+            self._lib.engine_free(handle)
+            self._handle = None
+
+    def __getstate__(self):
+        raise TypeError("a CompiledEngine holds a native handle; build one in each process from its PushingModel")
+
+    # ------------------------------------------------------------------ results
+    def _pairs(self, rows: np.ndarray) -> tuple[tuple[str, str], ...]:
+        names = self._pair_names
+        out = []
+        for link, obj in rows.tolist():
+            pair = names.get((link, obj))
+            if pair is None:
+                pair = names[(link, obj)] = (self.link_names[link], self.world.object_names[obj])
+            out.append(pair)
+        return tuple(sorted(out))
+
+    def describe(self, status: int, touching) -> str:
+        """The reference engine's one-line reason for a failing step (its details in the last call's info)."""
+        from ..collision import ContactKind, Violation, ViolationKind
+
+        kind, a, b, depth = (float(v) for v in self._info)
+        a, b = int(a), int(b)
+        world = self.world
+        tol = world.settings.penetration_tolerance
+        if status == JOINT_LIMIT:   # depth holds the joint's value
+            return Violation(ViolationKind.JOINT_LIMIT, world.robot.joint_names[a], "", detail=f"{depth:g}").describe(tol)
+        if status == OFF_TABLE:
+            margin = world.settings.edge_margin
+            detail = f"or within {margin * 100:g} cm of its edge" if margin > 0 else ""
+            return Violation(ViolationKind.OFF_TABLE, world.object_names[a], "table", detail=detail).describe(tol)
+        if status == PRESSES:
+            return f"link {world.link_geometry_names[a]!r} presses object {world.object_names[b]!r} from above"
+        if status == JAMMED:
+            who = ", ".join(f"{x}-{y}" for x, y in touching) or "contacts"
+            return f"jammed: no quasistatic motion for {who}"
+        k = int(kind)
+        links, objects, statics = world.link_geometry_names, world.object_names, world.static_names
+        names = ((links, objects), (objects, objects), (links, statics), (links, statics), (objects, statics),
+                 (links, links))[k]
+        return Violation(ContactKind(_KIND_NAMES[k]), names[0][a], names[1][b], depth).describe(tol)
+
+    # ------------------------------------------------------------------ calls
     def step(self, q: np.ndarray, q_new: np.ndarray, poses: np.ndarray):
         """One physics step, as :meth:`planner.physics.PushingModel.step` (a :class:`~planner.physics.StepResult`)."""
         from ..physics.pushing import StepResult
@@ -77,44 +212,105 @@ class CompiledEngine:
         q = np.ascontiguousarray(q, dtype=float)
         q_new = np.ascontiguousarray(q_new, dtype=float)
         poses = np.ascontiguousarray(np.asarray(poses, dtype=float).reshape(-1, 3))
-        M = self.model.M
-        new = np.empty((M, 3))
-        status, T = self._step.physics_step(self.model, self.ws, q, q_new, poses, new)
-        touching = self._touching(T)
-        moved = tuple(int(i) for i in np.nonzero(self.ws.moved[:M])[0]) if M else ()
-        if status == self._step.OK:
-            return StepResult(new if moved else poses, True, "", touching, moved)
-        reason = self.describe(status, touching, q_new)
-        attempted = new if moved else None
-        return StepResult(poses, False, reason, touching, moved if attempted is not None else (), attempted=attempted)
+        out = np.empty((self.M, 3))
+        status = self._lib.engine_step(self._handle, _ptr(q), _ptr(q_new), _ptr(poses), _ptr(out), _ptr(self._touch),
+                                       self.TOUCH_CAPACITY, _ptr(self._nt), _ptr(self._moved), _ptr(self._info))
+        touching = self._pairs(self._touch[:int(self._nt[0]), 1:])
+        moved = tuple(int(i) for i in np.nonzero(self._moved[:self.M])[0])
+        if status == OK:
+            return StepResult(out if moved else poses, True, "", touching, moved)
+        reason = self.describe(status, touching)
+        if moved:
+            return StepResult(poses, False, reason, touching, moved, attempted=out)
+        return StepResult(poses, False, reason, touching)
 
-    def _touching(self, T: int) -> tuple[tuple[str, str], ...]:
-        names = self.world.object_names
-        return tuple(sorted((self._links[int(l)], names[int(b)]) for l, b in self.ws.touching[:T]))
+    def _contacts_by_step(self, n: int) -> list[tuple[tuple[str, str], ...]]:
+        rows = self._touch[:int(self._nt[0])]
+        out: list[tuple[tuple[str, str], ...]] = [()] * n
+        if len(rows):
+            steps = rows[:, 0]
+            for s in np.unique(steps).tolist():
+                if s < n:
+                    out[s] = self._pairs(rows[steps == s, 1:])
+        return out
 
-    # ------------------------------------------------------------------ reasons
-    def describe(self, status: int, touching, q_new) -> str:
-        """The reference engine's one-line reason for a step status (and ``self.ws.info``)."""
-        from ..collision import ContactKind, Violation, ViolationKind
+    def propagate(self, q: np.ndarray, poses: np.ndarray, velocity, yaw_rate: float, nullspace, steps: int,
+                  goal: Goal | None = None) -> Rollout:
+        """One action (Alg. 2) of ``steps`` physics steps, in one call: the hand's ``velocity`` (2,) (m/s) on the push
+        plane, its ``yaw_rate`` (rad/s) and the ``nullspace`` coefficient (nq,), from ``(q, poses)``; stops early at
+        an invalid step, a failed projection, a joint too fast, or (with ``goal``) when the goal is reached."""
+        q = np.ascontiguousarray(q, dtype=float)
+        poses = np.ascontiguousarray(np.asarray(poses, dtype=float).reshape(-1, 3))
+        z = np.ascontiguousarray(nullspace, dtype=float)
+        qs = np.empty((steps, self.nq))
+        ps = np.empty((steps, self.M, 3))
+        g = self._goal_in(goal)
+        end = self._lib.engine_propagate(self._handle, _ptr(q), _ptr(poses), float(velocity[0]), float(velocity[1]),
+                                         float(yaw_rate), _ptr(z), int(steps), ctypes.byref(g) if g is not None else None,
+                                         _ptr(qs), _ptr(ps), _ptr(self._touch), self.TOUCH_CAPACITY, _ptr(self._nt),
+                                         _ptr(self._done), _ptr(self._status), _ptr(self._info))
+        n = int(self._done[0])
+        contacts = self._contacts_by_step(n)
+        rollout = Rollout(qs[:n], ps[:n], contacts, int(end))
+        if end == End.INVALID:
+            status = int(self._status[0])
+            rollout.status = status
+            # the failing step's contacts are not kept: its reason names them from the touching rows after n
+            rows = self._touch[:int(self._nt[0])]
+            tail = rows[rows[:, 0] == n, 1:] if len(rows) else rows
+            rollout.reason = self.describe(status, self._pairs(tail))
+        return rollout
 
-        s = self._step
-        kind, a, b, depth = (float(v) for v in self.ws.info)
-        a, b = int(a), int(b)
-        world = self.world
-        tol = world.settings.penetration_tolerance
-        if status == s.JOINT_LIMIT:
-            return Violation(ViolationKind.JOINT_LIMIT, world.robot.joint_names[a], "", detail=f"{q_new[a]:g}").describe(tol)
-        if status == s.OFF_TABLE:
-            margin = world.settings.edge_margin
-            detail = f"or within {margin * 100:g} cm of its edge" if margin > 0 else ""
-            return Violation(ViolationKind.OFF_TABLE, world.object_names[a], "table", detail=detail).describe(tol)
-        if status == s.PRESSES:
-            return f"link {world.link_geometry_names[a]!r} presses object {world.object_names[b]!r} from above"
-        if status == s.JAMMED:
-            who = ", ".join(f"{x}-{y}" for x, y in touching) or "contacts"
-            return f"jammed: no quasistatic motion for {who}"
-        k = int(kind)
-        links, objects, statics = world.link_geometry_names, world.object_names, world.static_names
-        names = {s.LINK_OBJECT: (links, objects), s.OBJECT_OBJECT: (objects, objects), s.LINK_TABLE: (links, statics),
-                 s.LINK_OBSTACLE: (links, statics), s.OBJECT_OBSTACLE: (objects, statics), s.LINK_LINK: (links, links)}[k]
-        return Violation(ContactKind(_KIND_NAMES[k]), names[0][a], names[1][b], depth).describe(tol)
+    def _goal_in(self, goal: Goal | None) -> GoalIn | None:
+        if goal is None:
+            return None
+        if goal.object_index is not None:
+            return GoalIn(1, int(goal.object_index), float(goal.centre[0]), float(goal.centre[1]), float(goal.radius), None)
+        q_goal = np.ascontiguousarray(goal.configuration, dtype=float)
+        g = GoalIn(2, 0, 0.0, 0.0, float(goal.radius), _ptr(q_goal))
+        g._keep = q_goal
+        return g
+
+    def follow(self, qs: np.ndarray, poses: np.ndarray, *, carry_on: bool = False) -> Rollout:
+        """The physics along a joint path ``qs`` (n + 1, nq) from ``poses`` (M, 3), in one call: the states after each
+        step. Stops at the first invalid step unless ``carry_on``: then it continues from the poses that step computed."""
+        qs = np.ascontiguousarray(qs, dtype=float).reshape(-1, self.nq)
+        poses = np.ascontiguousarray(np.asarray(poses, dtype=float).reshape(-1, 3))
+        n = len(qs) - 1
+        ps = np.empty((max(n, 0), self.M, 3))
+        done = self._lib.engine_follow(self._handle, _ptr(qs), n, _ptr(poses), _ptr(ps), _ptr(self._touch),
+                                       self.TOUCH_CAPACITY, _ptr(self._nt), int(carry_on), _ptr(self._status),
+                                       _ptr(self._info))
+        status = int(self._status[0])
+        rollout = Rollout(qs[1:done + 1].copy(), ps[:done], self._contacts_by_step(int(done)),
+                          End.COMPLETED if status == OK else End.INVALID, status)
+        if status != OK:
+            rows = self._touch[:int(self._nt[0])]
+            rollout.reason = self.describe(status, self._pairs(rows[rows[:, 0] == done, 1:]) if len(rows) else ())
+        return rollout
+
+    # ------------------------------------------------------------------ parts (for tests)
+    def joint_placements(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Every joint's world placement at ``q``: rotations (J, 3, 3) and translations (J, 3)."""
+        q = np.ascontiguousarray(q, dtype=float)
+        J = self.model.kin[0].shape[0]
+        R = np.empty((J, 3, 3))
+        t = np.empty((J, 3))
+        self._lib.engine_forward(self._handle, _ptr(q), _ptr(R), _ptr(t))
+        return R, t
+
+    def hand_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """The hand frame's (6, nq) Jacobian at ``q``, linear rows first, world axes (LOCAL_WORLD_ALIGNED)."""
+        q = np.ascontiguousarray(q, dtype=float)
+        Jac = np.empty((6, self.nq))
+        self._lib.engine_hand_jacobian(self._handle, _ptr(q), _ptr(Jac))
+        return Jac
+
+    def next_configuration(self, q: np.ndarray, velocity, yaw_rate: float, nullspace) -> tuple[np.ndarray, bool]:
+        """Alg. 2, lines 5-6 (:meth:`Propagator.next_configuration` without the joint-speed test): ``(q_new, ok)``."""
+        q = np.ascontiguousarray(q, dtype=float)
+        z = np.ascontiguousarray(nullspace, dtype=float)
+        out = np.empty(self.nq)
+        ok = self._lib.engine_next_configuration(self._handle, _ptr(q), float(velocity[0]), float(velocity[1]),
+                                                 float(yaw_rate), _ptr(z), _ptr(out))
+        return out, bool(ok)

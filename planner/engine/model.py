@@ -24,9 +24,11 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from .geometry import BOX, CAPSULE, CONVEX, CYLINDER, SPHERE
 
-__all__ = ["EngineModel", "build_model", "EngineUnsupported"]
+__all__ = ["EngineModel", "build_model", "EngineUnsupported", "SPHERE", "CAPSULE", "CYLINDER", "BOX", "CONVEX"]
+
+SPHERE, CAPSULE, CYLINDER, BOX, CONVEX = 0, 1, 2, 3, 4
+"""Solid kinds, as ``src/geometry.hpp`` numbers them."""
 
 MAX_FOOTPRINT = 64
 """Most corners a polygonal footprint may have here (the shipped meshes have under 40)."""

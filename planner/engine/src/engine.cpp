@@ -1,0 +1,353 @@
+// The compiled propagation engine's C interface (loaded by planner/engine/native.py through ctypes).
+//
+// One engine_new() per planning problem copies the model (planner/engine/model.py: EngineModel) into a World;
+// engine_step() is one physics step, engine_propagate() one whole action (Alg. 2) and engine_follow() a joint
+// path, each in one call: nothing returns to Python within them. The geometry_* and lcp_* functions expose the
+// parts to the tests, which check them against Pinocchio, coal and the reference engine's kernels.
+#include <cstring>
+
+#include "step.hpp"
+
+using namespace engine;
+
+namespace {
+
+Pose pose_of(const double* R, const double* t) {
+  Pose p;
+  for (int i = 0; i < 9; ++i) p.R.m[i] = R[i];
+  p.t = {t[0], t[1], t[2]};
+  return p;
+}
+
+}  // namespace
+
+extern "C" {
+
+// Everything engine_new() reads; the arrays are C-contiguous (numpy), int64 for indices. See model.py.
+struct ModelIn {
+  int64_t nj, nq, G, M, S, P, L, nverts, fpmax;
+  const double *jR, *jp;
+  const int64_t *jkind, *parent, *qidx;
+  const double *jaxis, *lower, *upper;
+  int64_t ee_joint;
+  const double *ee_R, *ee_p, *up, *max_step;
+  int64_t speed_limited;
+  const int64_t* skind;
+  const double* ssize;
+  const int64_t *sv0, *sv1;
+  const double* verts;
+  const int64_t *gjoint, *glink;
+  const double *gR, *gp, *gradius;
+  const int64_t* ljoint;
+  const double *lR, *lp;
+  const int64_t* self_pairs;
+  const double *obj_offset, *obj_box_centre, *obj_half, *obj_com, *cop, *adiag, *ls_c, *mu;
+  const double* fp_radius;
+  const int64_t* fp_count;
+  const double *fp_verts, *fp_edges, *fp_len, *fp_out;
+  const double *stat_R, *stat_t, *stat_lo, *stat_hi;
+  double table_z;
+  const double *com_lo, *com_hi;
+  double tol, margin, sin_max;
+  int64_t object_contact, resting;
+  double dt, plane_z, rcond, projection_tolerance;
+};
+
+int64_t engine_abi_version() { return 1; }
+
+void* engine_new(const ModelIn* in) {
+  World* w = new World();
+  Kinematics& k = w->arm.kin;
+  k.nj = (int)in->nj;
+  k.nq = (int)in->nq;
+  for (int j = 0; j < k.nj; ++j) {
+    k.placement.push_back(pose_of(in->jR + 9 * j, in->jp + 3 * j));
+    k.kind.push_back((int)in->jkind[j]);
+    k.parent.push_back((int)in->parent[j]);
+    k.qidx.push_back((int)in->qidx[j]);
+    k.axis.push_back({in->jaxis[3 * j], in->jaxis[3 * j + 1], in->jaxis[3 * j + 2]});
+  }
+  k.lower.assign(in->lower, in->lower + k.nq);
+  k.upper.assign(in->upper, in->upper + k.nq);
+  k.ee_joint = (int)in->ee_joint;
+  k.ee_placement = pose_of(in->ee_R, in->ee_p);
+  k.up = {in->up[0], in->up[1], in->up[2]};
+  if (in->speed_limited) w->max_step.assign(in->max_step, in->max_step + k.nq);
+  w->G = (int)in->G;
+  w->M = (int)in->M;
+  w->S = (int)in->S;
+  const int N = w->G + w->M + w->S, G = w->G, M = w->M, S = w->S;
+  w->verts.assign(in->verts, in->verts + 3 * in->nverts);
+  w->solids.resize(N);
+  for (int i = 0; i < N; ++i) {
+    Solid& s = w->solids[i];
+    s.kind = (int)in->skind[i];
+    s.s0 = in->ssize[3 * i];
+    s.s1 = in->ssize[3 * i + 1];
+    s.s2 = in->ssize[3 * i + 2];
+    s.verts = w->verts.data() + 3 * in->sv0[i];
+    s.nv = (int)(in->sv1[i] - in->sv0[i]);
+  }
+  for (int g = 0; g < G; ++g) {
+    w->gjoint.push_back((int)in->gjoint[g]);
+    w->glink.push_back((int)in->glink[g]);
+    w->gplace.push_back(pose_of(in->gR + 9 * g, in->gp + 3 * g));
+    w->gradius.push_back(in->gradius[g]);
+  }
+  for (int l = 0; l < in->L; ++l) {
+    w->ljoint.push_back((int)in->ljoint[l]);
+    w->lplace.push_back(pose_of(in->lR + 9 * l, in->lp + 3 * l));
+  }
+  for (int p = 0; p < 2 * in->P; ++p) w->self_pairs.push_back((int)in->self_pairs[p]);
+  for (int i = 0; i < M; ++i) {
+    w->obj_offset.push_back({in->obj_offset[3 * i], in->obj_offset[3 * i + 1], in->obj_offset[3 * i + 2]});
+    w->obj_box_centre.push_back({in->obj_box_centre[3 * i], in->obj_box_centre[3 * i + 1], in->obj_box_centre[3 * i + 2]});
+    w->obj_half.push_back({in->obj_half[3 * i], in->obj_half[3 * i + 1], in->obj_half[3 * i + 2]});
+    Footprint f;
+    f.radius = in->fp_radius[i];
+    f.n = (int)in->fp_count[i];
+    const int64_t K = in->fpmax;
+    f.v.assign(in->fp_verts + 2 * K * i, in->fp_verts + 2 * K * i + 2 * f.n);
+    f.e.assign(in->fp_edges + 2 * K * i, in->fp_edges + 2 * K * i + 2 * f.n);
+    f.len.assign(in->fp_len + K * i, in->fp_len + K * i + f.n);
+    f.out.assign(in->fp_out + 2 * K * i, in->fp_out + 2 * K * i + 2 * f.n);
+    w->footprints.push_back(f);
+  }
+  w->obj_com.assign(in->obj_com, in->obj_com + 2 * M);
+  w->cop.assign(in->cop, in->cop + 2 * M);
+  w->adiag.assign(in->adiag, in->adiag + 3 * M);
+  w->ls_c.assign(in->ls_c, in->ls_c + M);
+  w->mu.assign(in->mu, in->mu + M);
+  for (int s = 0; s < S; ++s) {
+    w->solids[G + M + s].pose = pose_of(in->stat_R + 9 * s, in->stat_t + 3 * s);
+    w->stat_lo.push_back({in->stat_lo[3 * s], in->stat_lo[3 * s + 1], in->stat_lo[3 * s + 2]});
+    w->stat_hi.push_back({in->stat_hi[3 * s], in->stat_hi[3 * s + 1], in->stat_hi[3 * s + 2]});
+  }
+  w->table_z = in->table_z;
+  for (int a = 0; a < 2; ++a) {
+    w->com_lo[a] = in->com_lo[a];
+    w->com_hi[a] = in->com_hi[a];
+  }
+  w->tol = in->tol;
+  w->margin = in->margin;
+  w->sin_max = in->sin_max;
+  w->object_contact = in->object_contact != 0;
+  w->resting = in->resting != 0;
+  w->dt = in->dt;
+  w->plane_z = in->plane_z;
+  w->rcond = in->rcond;
+  w->projection_tolerance = in->projection_tolerance;
+  w->init();
+  return w;
+}
+
+void engine_free(void* e) { delete static_cast<World*>(e); }
+
+static void write_touching(const World& w, int64_t step, int64_t* touch, int64_t cap, int64_t* nt) {
+  for (size_t t = 0; t < w.touching.size(); t += 2) {
+    if (*nt >= cap) return;
+    touch[3 * *nt] = step;
+    touch[3 * *nt + 1] = w.touching[t];
+    touch[3 * *nt + 2] = w.touching[t + 1];
+    ++*nt;
+  }
+}
+
+static void write_info(const World& w, double* info) {
+  info[0] = w.info.kind;
+  info[1] = w.info.a;
+  info[2] = w.info.b;
+  info[3] = w.info.depth;
+}
+
+// One physics step: the status (StepStatus); out (M, 3) the poses after it; touching (cap, 3) rows (0, link,
+// object), *nt their count; moved (M) flags; info (4) what a failing step names.
+int64_t engine_step(void* e, const double* q, const double* q_new, const double* poses, double* out, int64_t* touch,
+                    int64_t cap, int64_t* nt, uint8_t* moved, double* info) {
+  World& w = *static_cast<World*>(e);
+  int status = w.step(q, q_new, poses, out);
+  *nt = 0;
+  write_touching(w, 0, touch, cap, nt);
+  for (int i = 0; i < w.M; ++i) moved[i] = (uint8_t)w.moved[i];
+  write_info(w, info);
+  return status;
+}
+
+enum End { COMPLETED = 0, GOAL = 1, PROJECTION_FAILED = 2, TOO_FAST = 3, INVALID = 4 };
+
+struct GoalIn {
+  int64_t kind;     // 0: none; 1: object `index` within `radius` of (x, y); 2: the arm within `radius` of q_goal
+  int64_t index;
+  double x, y, radius;  // radius: the goal region's, less the goal margin
+  const double* q_goal;
+};
+
+static bool reached(const World& w, const GoalIn* goal, const double* q, const double* poses) {
+  if (goal == nullptr || goal->kind == 0) return false;
+  if (goal->kind == 1) {
+    double dx = poses[3 * goal->index] - goal->x, dy = poses[3 * goal->index + 1] - goal->y;
+    return std::hypot(dx, dy) - goal->radius <= 0.0;
+  }
+  double s = 0;
+  for (int k = 0; k < w.arm.kin.nq; ++k) s += (q[k] - goal->q_goal[k]) * (q[k] - goal->q_goal[k]);
+  return std::sqrt(s) - goal->radius <= 0.0;
+}
+
+// One action (Alg. 2): n_steps physics steps of the hand velocity (vx, vy), yaw rate and nullspace term z from
+// (q0, poses0). qs (n_steps, nq), ps (n_steps, M, 3): the states after each step done; touch (cap, 3) rows
+// (step, link, object). Returns the End; *done the steps done; *status and info the failing step's.
+int64_t engine_propagate(void* e, const double* q0, const double* poses0, double vx, double vy, double yaw,
+                         const double* z, int64_t n_steps, const GoalIn* goal, double* qs, double* ps, int64_t* touch,
+                         int64_t cap, int64_t* nt, int64_t* done, int64_t* status, double* info) {
+  World& w = *static_cast<World*>(e);
+  const int nq = w.arm.kin.nq, M = w.M;
+  std::vector<double> q(q0, q0 + nq), q_new(nq), poses(poses0, poses0 + 3 * M), out(3 * M);
+  *nt = 0;
+  *done = 0;
+  *status = OK;
+  for (int s = 0; s < n_steps; ++s) {
+    bool ok = w.arm.next_configuration(q.data(), vx, vy, yaw, z, w.dt, w.plane_z, w.rcond, w.projection_tolerance,
+                                       q_new.data());
+    bool fast = false;
+    if (!w.max_step.empty())
+      for (int k = 0; k < nq; ++k)
+        if (std::fabs(q_new[k] - q[k]) > w.max_step[k]) fast = true;
+    if (!ok || fast) return fast ? TOO_FAST : PROJECTION_FAILED;
+    int st = w.step(q.data(), q_new.data(), poses.data(), out.data());
+    if (st != OK) {  // its touching pairs too (rows of step s): a jam's reason names them
+      *status = st;
+      write_info(w, info);
+      write_touching(w, s, touch, cap, nt);
+      return INVALID;
+    }
+    q = q_new;
+    poses = out;
+    std::memcpy(qs + (size_t)s * nq, q.data(), sizeof(double) * nq);
+    std::memcpy(ps + (size_t)s * 3 * M, poses.data(), sizeof(double) * 3 * M);
+    write_touching(w, s, touch, cap, nt);
+    *done = s + 1;
+    if (reached(w, goal, q.data(), poses.data())) return GOAL;
+  }
+  return COMPLETED;
+}
+
+// The physics along a joint path qs (n + 1, nq) from poses0: ps (n, M, 3) after each step; stops at the first
+// invalid step (*status, info) unless `carry_on`, which continues from the poses that step computed.
+int64_t engine_follow(void* e, const double* qs, int64_t n, const double* poses0, double* ps, int64_t* touch,
+                      int64_t cap, int64_t* nt, int64_t carry_on, int64_t* status, double* info) {
+  World& w = *static_cast<World*>(e);
+  const int nq = w.arm.kin.nq, M = w.M;
+  std::vector<double> poses(poses0, poses0 + 3 * M), out(3 * M);
+  *nt = 0;
+  *status = OK;
+  int64_t done = 0;
+  for (int64_t s = 0; s < n; ++s) {
+    int st = w.step(qs + s * nq, qs + (s + 1) * nq, poses.data(), out.data());
+    if (st != OK && *status == OK) {
+      *status = st;
+      write_info(w, info);
+    }
+    if (st != OK && !carry_on) {
+      write_touching(w, s, touch, cap, nt);
+      break;
+    }
+    poses = out;
+    std::memcpy(ps + (size_t)s * 3 * M, poses.data(), sizeof(double) * 3 * M);
+    write_touching(w, s, touch, cap, nt);
+    done = s + 1;
+  }
+  return done;
+}
+
+// ------------------------------------------------------------------ parts, for the tests
+void engine_forward(void* e, const double* q, double* R, double* t) {  // every joint's world placement
+  World& w = *static_cast<World*>(e);
+  w.arm.kin.forward(q, w.o_new.data());
+  for (int j = 0; j < w.arm.kin.nj; ++j) {
+    std::memcpy(R + 9 * j, w.o_new[j].R.m, sizeof(double) * 9);
+    t[3 * j] = w.o_new[j].t.x;
+    t[3 * j + 1] = w.o_new[j].t.y;
+    t[3 * j + 2] = w.o_new[j].t.z;
+  }
+}
+
+void engine_hand_jacobian(void* e, const double* q, double* J) {  // (6, nq), LOCAL_WORLD_ALIGNED
+  World& w = *static_cast<World*>(e);
+  w.arm.kin.forward(q, w.o_new.data());
+  Pose h = compose(w.o_new[w.arm.kin.ee_joint], w.arm.kin.ee_placement);
+  w.arm.kin.frame_jacobian(w.o_new.data(), w.arm.kin.ee_joint, h.t, J);
+}
+
+int64_t engine_next_configuration(void* e, const double* q, double vx, double vy, double yaw, const double* z,
+                                  double* q_new) {
+  World& w = *static_cast<World*>(e);
+  return w.arm.next_configuration(q, vx, vy, yaw, z, w.dt, w.plane_z, w.rcond, w.projection_tolerance, q_new) ? 1 : 0;
+}
+
+static Solid solid_in(int64_t kind, const double* size, const double* R, const double* t, const double* verts, int64_t nv) {
+  Solid s;
+  s.kind = (int)kind;
+  s.s0 = size[0];
+  s.s1 = size[1];
+  s.s2 = size[2];
+  s.pose = pose_of(R, t);
+  s.verts = verts;
+  s.nv = (int)nv;
+  return s;
+}
+
+// Signed distance of two solids: out = [status, sd, n(3), p1(3), p2(3)].
+void geometry_pair(int64_t k1, const double* size1, const double* R1, const double* t1, const double* v1, int64_t nv1,
+                   int64_t k2, const double* size2, const double* R2, const double* t2, const double* v2, int64_t nv2,
+                   double upper, double* out) {
+  static thread_local EpaWork ws;
+  Distance d = pair_distance(solid_in(k1, size1, R1, t1, v1, nv1), solid_in(k2, size2, R2, t2, v2, nv2), upper, ws);
+  double vals[11] = {double(d.status), d.sd, d.n.x, d.n.y, d.n.z, d.p1.x, d.p1.y, d.p1.z, d.p2.x, d.p2.y, d.p2.z};
+  std::memcpy(out, vals, sizeof(vals));
+}
+
+// The contact patch of two solids (after geometry_pair): points (kMaxPatch, 3); returns their count.
+int64_t geometry_patch(int64_t k1, const double* size1, const double* R1, const double* t1, const double* v1, int64_t nv1,
+                       int64_t k2, const double* size2, const double* R2, const double* t2, const double* v2, int64_t nv2,
+                       const double* n, const double* p1, double sd, double* points) {
+  static thread_local PatchWork pw;
+  V3 pts[kMaxPatch];
+  int m = contact_patch(solid_in(k1, size1, R1, t1, v1, nv1), solid_in(k2, size2, R2, t2, v2, nv2), {n[0], n[1], n[2]},
+                        {p1[0], p1[1], p1[2]}, sd, pts, pw);
+  for (int k = 0; k < m; ++k) {
+    points[3 * k] = pts[k].x;
+    points[3 * k + 1] = pts[k].y;
+    points[3 * k + 2] = pts[k].z;
+  }
+  return m;
+}
+
+// The LCP (M (n, n), q): z into z; returns the status (lcp.hpp).
+int64_t lcp_solve(const double* M, const double* q, int64_t n, double tol, double* z) {
+  std::vector<double> Mv(M, M + n * n), qv(q, q + n), zv;
+  int status = lcp(Mv, qv, (int)n, tol, zv);
+  for (int i = 0; i < n; ++i) z[i] = zv[i];
+  return status;
+}
+
+// The quasistatic solve of one step (solve.hpp) for n bodies and K contacts: twists (n, 3); returns the status.
+int64_t quasistatic_solve(int64_t n, const double* centres, const double* adiag, const double* ls_c, int64_t K,
+                          const int64_t* a, const int64_t* b, const double* point, const double* normal,
+                          const double* mu, const double* motion, const double* gap, double* twists) {
+  Solver s;
+  s.init((int)n, (int)K);
+  s.centres.assign(centres, centres + 2 * n);
+  s.adiag.assign(adiag, adiag + 3 * n);
+  s.ls_c.assign(ls_c, ls_c + n);
+  Contacts c;
+  c.reserve((int)K);
+  for (int k = 0; k < K; ++k)
+    c.set(k, (int)a[k], (int)b[k], point[2 * k], point[2 * k + 1], normal[2 * k], normal[2 * k + 1], mu[k],
+          motion[2 * k], motion[2 * k + 1], gap[k]);
+  c.K = (int)K;
+  int status = s.solve(c);
+  for (int i = 0; i < 3 * n; ++i) twists[i] = s.twists[i];
+  return status;
+}
+
+}  // extern "C"

@@ -1,0 +1,464 @@
+// One physics step of the whole arm (PushingModel.step), and the actions built from it (Alg. 2).
+//
+// step() takes an arm step q -> q_new and the objects' poses and computes the poses after it, in the reference
+// engine's order:
+//  1. the state's own problems, which pushing cannot resolve: joint limits at q_new, an object's centre of mass
+//     beyond the table's edge margin, objects in each other or in obstacles, the arm in the table, an obstacle or
+//     itself;
+//  2. the contacts within the contact margin: arm geometries against objects, objects against objects and against
+//     obstacles, each pair's contact patch reduced to its two ends along the table plane;
+//  3. each projected into the plane with its footprint normal and (a link's) the tangential part of the link's
+//     motion over the step at its point; contacts at the same planar point merged, the deeper kept;
+//  4. the objects' twists (solve.hpp), each moved object along its SE(2) exponential about its centre of
+//     pressure (an untouched object keeps its pose bit for bit);
+//  5. the moved objects checked: the edge margin, objects in each other and in obstacles, links in them.
+// Broad phases (a link's bounding sphere against an axis-aligned box, two links' spheres) only skip pairs that
+// cannot be within the margin: which pairs reach the narrow phase, and so the answers, do not depend on them.
+#pragma once
+
+#include "kinematics.hpp"
+#include "patch.hpp"
+#include "solve.hpp"
+
+namespace engine {
+
+enum StepStatus { OK = 0, JOINT_LIMIT = 1, OFF_TABLE = 2, PENETRATION = 3, PRESSES = 4, JAMMED = 5 };
+enum PairKind { LINK_OBJECT = 0, OBJECT_OBJECT = 1, LINK_TABLE = 2, LINK_OBSTACLE = 3, OBJECT_OBSTACLE = 4, LINK_LINK = 5 };
+
+constexpr int kMaxContacts = 128;
+constexpr double kTouching = 1e-6;      // a gap this small (m) counts as touching
+constexpr double kThreshold = 1e-12;    // coal's collision_distance_threshold
+constexpr double kEdgeTolerance = 1e-4; // a point this close to a footprint's corner (along its edge) is at it
+
+struct Info {  // what a failing step names: the pair kind, two indices, a depth (m) or a value
+  double kind = 0, a = 0, b = 0, depth = 0;
+};
+
+struct Footprint {
+  double radius = 0;  // > 0: a circle about the origin
+  int n = 0;          // else a counter-clockwise polygon
+  std::vector<double> v, e, len, out;  // corners, edge vectors, lengths, outward unit normals (object frame)
+};
+
+struct World {
+  Arm arm;
+  int G = 0, M = 0, S = 0;
+  std::vector<double> verts;
+  std::vector<Solid> solids;  // arm [0, G), objects [G, G + M), statics after (the table first)
+  std::vector<int> gjoint, glink, ljoint, self_pairs;
+  std::vector<Pose> gplace, lplace;
+  std::vector<double> gradius;
+  std::vector<V3> obj_offset, obj_box_centre, obj_half;
+  std::vector<double> obj_com, cop, adiag, ls_c, mu;  // (M,2) (M,2) (M,3) (M) (M)
+  std::vector<Footprint> footprints;
+  std::vector<V3> stat_lo, stat_hi;
+  double table_z = 0, com_lo[2] = {0, 0}, com_hi[2] = {0, 0};
+  double tol = 1e-3, margin = 0.01, sin_max = 0.866;
+  bool object_contact = true, resting = false;
+  // propagation
+  double dt = 0.05, plane_z = 0, rcond = 1e-4, projection_tolerance = 1e-4;
+  std::vector<double> max_step;  // empty: no joint speed limit
+
+  // scratch
+  std::vector<Pose> o_new, o_old;
+  std::vector<V3> box_lo, box_hi;
+  EpaWork epa;
+  PatchWork pw;
+  V3 patch[kMaxPatch];
+  int nraw = 0;
+  int raw_kind[kMaxContacts], raw_i[kMaxContacts], raw_j[kMaxContacts];
+  V3 raw_point[kMaxContacts], raw_normal[kMaxContacts];
+  double raw_depth[kMaxContacts];
+  Contacts planar;
+  std::vector<int> touching;  // (T, 2): link, object
+  std::vector<double> deep;   // (G, M) depths beyond the tolerance at the step's start
+  std::vector<char> moved;
+  Solver solver;
+  Info info;
+
+  void init() {
+    arm.init();
+    o_new.resize(arm.kin.nj);
+    o_old.resize(arm.kin.nj);
+    box_lo.resize(M);
+    box_hi.resize(M);
+    planar.reserve(kMaxContacts);
+    touching.reserve(2 * kMaxContacts);
+    deep.assign(G * M, 0.0);
+    moved.assign(M, 0);
+    solver.init(M, kMaxContacts);
+    solver.adiag = adiag;
+    solver.ls_c = ls_c;
+  }
+
+  int fail(int code, int kind, int a, int b, double depth) {
+    info = {double(kind), double(a), double(b), depth};
+    return code;
+  }
+
+  // ------------------------------------------------------------------ placing solids
+  void place_arm(const double* q, std::vector<Pose>& o) {
+    arm.kin.forward(q, o.data());
+    for (int g = 0; g < G; ++g) solids[g].pose = compose(o[gjoint[g]], gplace[g]);
+  }
+
+  // The objects' solids, bounding boxes; returns the first object whose centre of mass is off the table, or -1.
+  int place_objects(const double* poses) {
+    int off = -1;
+    for (int i = 0; i < M; ++i) {
+      double x = poses[3 * i], y = poses[3 * i + 1], th = poses[3 * i + 2];
+      double c = std::cos(th), s = std::sin(th);
+      Pose& P = solids[G + i].pose;
+      P.R.m[0] = c; P.R.m[1] = -s; P.R.m[2] = 0;
+      P.R.m[3] = s; P.R.m[4] = c; P.R.m[5] = 0;
+      P.R.m[6] = 0; P.R.m[7] = 0; P.R.m[8] = 1;
+      V3 o = obj_offset[i];
+      P.t = {c * o.x - s * o.y + x, s * o.x + c * o.y + y, o.z + table_z};
+      V3 b = obj_box_centre[i], h = obj_half[i];
+      double cx = c * b.x - s * b.y + x, cy = s * b.x + c * b.y + y, cz = b.z + table_z;
+      double ex = std::fabs(c) * h.x + std::fabs(s) * h.y, ey = std::fabs(s) * h.x + std::fabs(c) * h.y;
+      box_lo[i] = {cx - ex, cy - ey, cz - h.z};
+      box_hi[i] = {cx + ex, cy + ey, cz + h.z};
+      double mx = obj_com[2 * i], my = obj_com[2 * i + 1];
+      double px = x + c * mx - s * my, py = y + s * mx + c * my;
+      if (off < 0 && !(com_lo[0] <= px && px <= com_hi[0] && com_lo[1] <= py && py <= com_hi[1])) off = i;
+    }
+    return off;
+  }
+
+  static bool sphere_meets_box(V3 c, double r, V3 lo, V3 hi) {
+    double dx = std::fmax(std::fmax(lo.x - c.x, 0.0), c.x - hi.x);
+    double dy = std::fmax(std::fmax(lo.y - c.y, 0.0), c.y - hi.y);
+    double dz = std::fmax(std::fmax(lo.z - c.z, 0.0), c.z - hi.z);
+    return dx * dx + dy * dy + dz * dz < r * r;
+  }
+  static bool boxes_meet(V3 lo1, V3 hi1, V3 lo2, V3 hi2, double m) {
+    return lo1.x - m <= hi2.x + m && lo2.x - m <= hi1.x + m && lo1.y - m <= hi2.y + m && lo2.y - m <= hi1.y + m &&
+           lo1.z - m <= hi2.z + m && lo2.z - m <= hi1.z + m;
+  }
+
+  // The penetration (m) of solids i, j when it exceeds the tolerance, else -1 (coal's validity: margin -tol).
+  double depth(int i, int j) {
+    Distance d = pair_distance(solids[i], solids[j], 0.0, epa);
+    if (d.status == 0 && d.sd + tol <= kThreshold) return -d.sd;
+    return -1.0;
+  }
+
+  // The first penetration among objects and obstacles (with only_moved, of pairs with a moved object), or OK.
+  int object_violation(bool only_moved) {
+    for (int i = 0; i < M; ++i)
+      for (int j = i + 1; j < M; ++j) {
+        if (only_moved && !(moved[i] || moved[j])) continue;
+        if (boxes_meet(box_lo[i], box_hi[i], box_lo[j], box_hi[j], 0.0)) {
+          double d = depth(G + i, G + j);
+          if (d > tol) return fail(PENETRATION, OBJECT_OBJECT, i, j, d);
+        }
+      }
+    for (int i = 0; i < M; ++i) {
+      if (only_moved && !moved[i]) continue;
+      for (int s = 1; s < S; ++s)
+        if (boxes_meet(box_lo[i], box_hi[i], stat_lo[s], stat_hi[s], 0.0)) {
+          double d = depth(G + i, G + M + s);
+          if (d > tol) return fail(PENETRATION, OBJECT_OBSTACLE, i, s, d);
+        }
+    }
+    return OK;
+  }
+
+  // The first penetration of the arm into the table, an obstacle or itself, or OK.
+  int fixed_violation() {
+    for (int g = 0; g < G; ++g)
+      for (int s = 0; s < S; ++s)
+        if (sphere_meets_box(solids[g].pose.t, gradius[g], stat_lo[s], stat_hi[s])) {
+          double d = depth(g, G + M + s);
+          if (d > tol) return fail(PENETRATION, s == 0 ? LINK_TABLE : LINK_OBSTACLE, g, s, d);
+        }
+    for (size_t p = 0; p < self_pairs.size(); p += 2) {
+      int g = self_pairs[p], h = self_pairs[p + 1];
+      V3 d = solids[g].pose.t - solids[h].pose.t;
+      double reach = gradius[g] + gradius[h];
+      if (dot(d, d) < reach * reach) {
+        double dd = depth(g, h);
+        if (dd > tol) return fail(PENETRATION, LINK_LINK, g, h, dd);
+      }
+    }
+    return OK;
+  }
+
+  // ------------------------------------------------------------------ contacts
+  // The contacts of solids si, sj if within the margin, appended to the raw contacts (their patch's ends along
+  // the table plane); returns the pair's depth (-inf when farther apart).
+  double add_contacts(int kind, int i, int j, int si, int sj) {
+    Distance d = pair_distance(solids[si], solids[sj], margin, epa);
+    if (d.status != 0 || d.sd - margin > kThreshold) return -kInf;
+    int np = contact_patch(solids[si], solids[sj], d.n, d.p1, d.sd, patch, pw);
+    int lo = 0, hi = 0;
+    if (np > 1) {
+      double tx = -d.n.y, ty = d.n.x, best_lo = kInf, best_hi = -kInf;
+      for (int k = 0; k < np; ++k) {
+        double along = tx * patch[k].x + ty * patch[k].y;
+        if (along < best_lo) { best_lo = along; lo = k; }
+        if (along > best_hi) { best_hi = along; hi = k; }
+      }
+      if (best_hi - best_lo < 1e-6) hi = lo;
+    }
+    for (int c = 0; c < (hi == lo ? 1 : 2) && nraw < kMaxContacts; ++c) {
+      int k = c == 0 ? lo : hi;
+      raw_kind[nraw] = kind; raw_i[nraw] = i; raw_j[nraw] = j;
+      raw_point[nraw] = patch[k];
+      raw_normal[nraw] = d.n;
+      raw_depth[nraw] = -d.sd;
+      ++nraw;
+    }
+    return -d.sd;
+  }
+
+  void link_object_contacts() {
+    for (int g = 0; g < G; ++g)
+      for (int i = 0; i < M; ++i) {
+        deep[g * M + i] = 0;
+        if (!sphere_meets_box(solids[g].pose.t, gradius[g] + margin, box_lo[i], box_hi[i])) continue;
+        double dd = add_contacts(LINK_OBJECT, g, i, g, G + i);
+        if (dd > tol) deep[g * M + i] = dd;
+      }
+  }
+
+  void object_contacts() {
+    if (object_contact)
+      for (int i = 0; i < M; ++i)
+        for (int j = i + 1; j < M; ++j)
+          if (boxes_meet(box_lo[i], box_hi[i], box_lo[j], box_hi[j], margin)) add_contacts(OBJECT_OBJECT, i, j, G + i, G + j);
+    for (int i = 0; i < M; ++i)
+      for (int s = 1; s < S; ++s)
+        if (boxes_meet(box_lo[i], box_hi[i], stat_lo[s], stat_hi[s], margin)) add_contacts(OBJECT_OBSTACLE, i, s, G + i, G + M + s);
+  }
+
+  // ------------------------------------------------------------------ footprint normals
+  // Object i's inward unit footprint normal at its local point p, hint h into it; rank 2 edge, 1 circle, 0 corner.
+  int footprint_normal_local(int i, double px, double py, double hx, double hy, double dep, double& nx, double& ny) const {
+    const Footprint& f = footprints[i];
+    if (f.radius > 0) {
+      double d = std::hypot(-px, -py);
+      if (d < 1e-9) { nx = hx; ny = hy; }
+      else { nx = -px / d; ny = -py / d; }
+      return 1;
+    }
+    double best = kInf, along = 0;
+    int e = 0;
+    for (int k = 0; k < f.n; ++k) {
+      double vx = f.v[2 * k], vy = f.v[2 * k + 1], ex = f.e[2 * k], ey = f.e[2 * k + 1], length = f.len[k];
+      double t = ((px - vx) * ex + (py - vy) * ey) / (length * length);
+      t = t < 0 ? 0 : (t > 1 ? 1 : t);
+      double dx = vx + t * ex - px, dy = vy + t * ey - py, d2 = dx * dx + dy * dy;
+      if (d2 < best) { best = d2; e = k; along = t * length; }
+    }
+    double length = f.len[e], slack = kEdgeTolerance + std::fmax(dep, 0.0);
+    if (slack < along && along < length - slack) {
+      nx = -f.out[2 * e];
+      ny = -f.out[2 * e + 1];
+      return 2;
+    }
+    int corner = along <= length / 2 ? e : (e + 1) % f.n;
+    int prev = corner > 0 ? corner - 1 : f.n - 1;
+    double bx = f.out[2 * prev], by = f.out[2 * prev + 1], ax = f.out[2 * corner], ay = f.out[2 * corner + 1];
+    double ox = -hx, oy = -hy, nrm = std::hypot(ox, oy);  // the hint, outward
+    if (nrm > 1e-9 && bx * oy - by * ox >= 0 && ox * ay - oy * ax >= 0) {
+      nx = -ox / nrm;
+      ny = -oy / nrm;
+    } else if (ox * bx + oy * by >= ox * ax + oy * ay) {
+      nx = -bx; ny = -by;
+    } else {
+      nx = -ax; ny = -ay;
+    }
+    return 0;
+  }
+
+  int local_normal(int i, double px, double py, double nx, double ny, double dep, const double* poses, double& ox,
+                   double& oy) const {
+    double x = poses[3 * i], y = poses[3 * i + 1], th = poses[3 * i + 2], c = std::cos(th), s = std::sin(th);
+    double dx = px - x, dy = py - y, lx, ly;
+    int rank = footprint_normal_local(i, c * dx + s * dy, -s * dx + c * dy, c * nx + s * ny, -s * nx + c * ny, dep, lx, ly);
+    ox = c * lx - s * ly;
+    oy = s * lx + c * ly;
+    return rank;
+  }
+
+  // The planar normal from a (-1: a link or an obstacle) into object b at world (px, py), from the footprints.
+  void footprint_normal(int a, int b, double px, double py, double& nx, double& ny, double dep, const double* poses) const {
+    double bx, by, ax, ay;
+    int rb = local_normal(b, px, py, nx, ny, dep, poses, bx, by);
+    if (a >= 0) {
+      int ra = local_normal(a, px, py, -nx, -ny, dep, poses, ax, ay);
+      if (ra > rb) { nx = -ax; ny = -ay; return; }
+    }
+    nx = bx;
+    ny = by;
+  }
+
+  // ------------------------------------------------------------------ planar contacts
+  // How far the point of `link` now at world p moved over the step (q -> q_new).
+  V3 link_motion(int link, V3 p) const {
+    int j = ljoint[link];
+    Pose f0 = compose(o_old[j], lplace[link]), f1 = compose(o_new[j], lplace[link]);
+    V3 local = f1.R.tmul(p - f1.t);
+    return p - f0 * local;
+  }
+
+  // The raw contacts in the table plane (`planar`) and the touching (link, object) pairs; OK or PRESSES.
+  int planar_contacts(const double* poses) {
+    int K = 0;
+    touching.clear();
+    for (int r = 0; r < nraw; ++r) {
+      V3 p = raw_point[r], n = raw_normal[r];
+      double nx = n.x, ny = n.y, gap = -raw_depth[r], mx = 0, my = 0, mu_ = 0;
+      int kind = raw_kind[r], a = -1, b = 0;
+      bool tangential = false;
+      if (kind == LINK_OBJECT) {
+        int g = raw_i[r];
+        b = raw_j[r];
+        int link = glink[g];
+        V3 m = link_motion(link, p);
+        mx = m.x;
+        my = m.y;
+        mu_ = mu[b];
+        bool pushing_in = gap <= kTouching;
+        if (std::fabs(n.z) > sin_max) {
+          if (pushing_in && dot(m, n) > 0) return fail(PRESSES, 0, g, b, 0.0);
+          continue;
+        }
+        if (pushing_in) {
+          bool seen = false;
+          for (size_t t = 0; t < touching.size(); t += 2)
+            if (touching[t] == link && touching[t + 1] == b) seen = true;
+          if (!seen) {
+            touching.push_back(link);
+            touching.push_back(b);
+          }
+        }
+        tangential = true;
+      } else if (kind == OBJECT_OBJECT) {
+        a = raw_i[r];
+        b = raw_j[r];
+        mu_ = (mu[a] + mu[b]) / 2;
+      } else {  // an object against an obstacle: the obstacle is a pusher that does not move
+        b = raw_i[r];
+        nx = -nx;
+        ny = -ny;
+        mu_ = mu[b];
+      }
+      double nn = std::hypot(nx, ny);
+      if (nn < 1e-9) continue;
+      nx /= nn;
+      ny /= nn;
+      footprint_normal(a, b, p.x, p.y, nx, ny, -gap, poses);
+      if (resting && !tangential && gap < 0) gap = 0;
+      if (tangential) {  // keep only the tangential part of the motion
+        double along = -ny * mx + nx * my;
+        mx = -ny * along;
+        my = nx * along;
+      }
+      long k2 = (long)(p.x * 1000.0), k3 = (long)(p.y * 1000.0), k4 = (long)(nx * 100.0), k5 = (long)(ny * 100.0);
+      int found = -1;
+      for (int k = 0; k < K; ++k)
+        if (planar.a[k] == a && planar.b[k] == b && (long)(planar.px[k] * 1000.0) == k2 &&
+            (long)(planar.py[k] * 1000.0) == k3 && (long)(planar.nx[k] * 100.0) == k4 && (long)(planar.ny[k] * 100.0) == k5) {
+          found = k;
+          break;
+        }
+      int k;
+      if (found >= 0) {
+        if (gap >= planar.gap[found]) continue;  // the same planar contact at another height: keep the deeper
+        k = found;
+      } else {
+        if (K >= kMaxContacts) continue;
+        k = K++;
+      }
+      planar.set(k, a, b, p.x, p.y, nx, ny, mu_, mx, my, gap);
+    }
+    planar.K = K;
+    return OK;
+  }
+
+  // ------------------------------------------------------------------ the step
+  // One physics step: the poses after it into `out` (M, 3). When the step is invalid, `out` holds the poses it
+  // computed before its final check refused them (the input when it refused before anything moved).
+  int step(const double* q, const double* q_new, const double* poses, double* out) {
+    for (int i = 0; i < 3 * M; ++i) out[i] = poses[i];
+    for (int i = 0; i < M; ++i) moved[i] = 0;
+    touching.clear();
+    const auto& kin = arm.kin;
+    for (int k = 0; k < kin.nq; ++k)
+      if (!(kin.lower[k] - 1e-9 <= q_new[k] && q_new[k] <= kin.upper[k] + 1e-9)) return fail(JOINT_LIMIT, 0, k, 0, q_new[k]);
+    int off = place_objects(poses);
+    if (off >= 0) return fail(OFF_TABLE, 0, off, 0, 0.0);
+    int code = object_violation(false);
+    if (code != OK) return code;
+    place_arm(q_new, o_new);
+    code = fixed_violation();
+    if (code != OK) return code;
+    nraw = 0;
+    link_object_contacts();
+    int nlinks = nraw;
+    object_contacts();
+    if (nraw == 0) return OK;
+    if (nlinks > 0) kin.forward(q, o_old.data());
+    code = planar_contacts(poses);
+    if (code != OK) return code;
+    bool overlap = false, any = false;
+    for (int k = 0; k < planar.K; ++k)
+      if (planar.gap[k] < 0) overlap = true;
+    if (overlap) {  // something overlaps: something must move
+      for (int i = 0; i < M; ++i) {
+        double x = poses[3 * i], y = poses[3 * i + 1], th = poses[3 * i + 2], c = std::cos(th), s = std::sin(th);
+        solver.centres[2 * i] = x + c * cop[2 * i] - s * cop[2 * i + 1];
+        solver.centres[2 * i + 1] = y + s * cop[2 * i] + c * cop[2 * i + 1];
+      }
+      int status = solver.solve(planar);
+      if (status != SOLVED) return fail(JAMMED, 0, status, 0, 0.0);
+      for (int i = 0; i < M; ++i) {
+        double vx = solver.twists[3 * i], vy = solver.twists[3 * i + 1], om = solver.twists[3 * i + 2];
+        if (vx == 0 && vy == 0 && om == 0) continue;
+        moved[i] = 1;
+        any = true;
+        double dx, dy;  // the SE(2) exponential of the twist about the centre of pressure
+        if (std::fabs(om) < 1e-9) {
+          double k = 1 - om * om / 6.0;
+          dx = vx * k - vy * (om / 2.0);
+          dy = vy * k + vx * (om / 2.0);
+        } else {
+          double s = std::sin(om), c = std::cos(om);
+          dx = (s * vx - (1 - c) * vy) / om;
+          dy = ((1 - c) * vx + s * vy) / om;
+        }
+        double cx = solver.centres[2 * i] + dx, cy = solver.centres[2 * i + 1] + dy;
+        double theta = poses[3 * i + 2] + om, c = std::cos(theta), s = std::sin(theta);
+        out[3 * i] = cx - (c * cop[2 * i] - s * cop[2 * i + 1]);
+        out[3 * i + 1] = cy - (s * cop[2 * i] + c * cop[2 * i + 1]);
+        out[3 * i + 2] = theta;
+      }
+    }
+    for (int g = 0; g < G; ++g)  // links left inside objects that did not move are not resolved by this step
+      for (int i = 0; i < M; ++i)
+        if (deep[g * M + i] > 0 && !moved[i]) return fail(PENETRATION, LINK_OBJECT, g, i, deep[g * M + i]);
+    if (!any) return OK;
+    return moved_violation(out);
+  }
+
+  // What is wrong with the moved objects at their new poses: off the table, in each other or in obstacles, links
+  // in them; OK when nothing is.
+  int moved_violation(const double* poses) {
+    int off = place_objects(poses);
+    if (off >= 0) return fail(OFF_TABLE, 0, off, 0, 0.0);
+    int code = object_violation(true);
+    if (code != OK) return code;
+    for (int g = 0; g < G; ++g)
+      for (int i = 0; i < M; ++i) {
+        if (!moved[i] || !sphere_meets_box(solids[g].pose.t, gradius[g], box_lo[i], box_hi[i])) continue;
+        double d = depth(g, G + i);
+        if (d > tol) return fail(PENETRATION, LINK_OBJECT, g, i, d);
+      }
+    return OK;
+  }
+};
+
+}  // namespace engine
