@@ -169,15 +169,13 @@ class CompiledEngine:
         raise TypeError("a CompiledEngine holds a native handle; build one in each process from its PushingModel")
 
     # ------------------------------------------------------------------ results
-    def _pairs(self, rows: np.ndarray) -> tuple[tuple[str, str], ...]:
-        names = self._pair_names
-        out = []
-        for link, obj in rows.tolist():
-            pair = names.get((link, obj))
-            if pair is None:
-                pair = names[(link, obj)] = (self.link_names[link], self.world.object_names[obj])
-            out.append(pair)
-        return tuple(sorted(out))
+    def _pairs(self, rows) -> tuple[tuple[str, str], ...]:
+        """The sorted (link, object) names of (link, object) index rows (cached per set of rows)."""
+        key = tuple(map(tuple, rows)) if not isinstance(rows, tuple) else rows
+        names = self._pair_names.get(key)
+        if names is None:
+            names = self._pair_names[key] = tuple(sorted((self.link_names[l], self.world.object_names[o]) for l, o in key))
+        return names
 
     def describe(self, status: int, touching) -> str:
         """The reference engine's one-line reason for a failing step (its details in the last call's info)."""
@@ -215,7 +213,7 @@ class CompiledEngine:
         out = np.empty((self.M, 3))
         status = self._lib.engine_step(self._handle, _ptr(q), _ptr(q_new), _ptr(poses), _ptr(out), _ptr(self._touch),
                                        self.TOUCH_CAPACITY, _ptr(self._nt), _ptr(self._moved), _ptr(self._info))
-        touching = self._pairs(self._touch[:int(self._nt[0]), 1:])
+        touching = self._failing_pairs(0)
         moved = tuple(int(i) for i in np.nonzero(self._moved[:self.M])[0])
         if status == OK:
             return StepResult(out if moved else poses, True, "", touching, moved)
@@ -225,14 +223,23 @@ class CompiledEngine:
         return StepResult(poses, False, reason, touching)
 
     def _contacts_by_step(self, n: int) -> list[tuple[tuple[str, str], ...]]:
-        rows = self._touch[:int(self._nt[0])]
+        """Each of the first n steps' touching pairs, from the touching rows (step, link, object) of the last call."""
         out: list[tuple[tuple[str, str], ...]] = [()] * n
-        if len(rows):
-            steps = rows[:, 0]
-            for s in np.unique(steps).tolist():
-                if s < n:
-                    out[s] = self._pairs(rows[steps == s, 1:])
+        rows = self._touch[:int(self._nt[0])].tolist()
+        i = 0
+        while i < len(rows):
+            s = rows[i][0]
+            j = i
+            while j < len(rows) and rows[j][0] == s:
+                j += 1
+            if s < n:
+                out[s] = self._pairs(tuple((r[1], r[2]) for r in rows[i:j]))
+            i = j
         return out
+
+    def _failing_pairs(self, step: int) -> tuple[tuple[str, str], ...]:
+        rows = self._touch[:int(self._nt[0])].tolist()
+        return self._pairs(tuple((r[1], r[2]) for r in rows if r[0] == step))
 
     def propagate(self, q: np.ndarray, poses: np.ndarray, velocity, yaw_rate: float, nullspace, steps: int,
                   goal: Goal | None = None) -> Rollout:
@@ -255,10 +262,7 @@ class CompiledEngine:
         if end == End.INVALID:
             status = int(self._status[0])
             rollout.status = status
-            # the failing step's contacts are not kept: its reason names them from the touching rows after n
-            rows = self._touch[:int(self._nt[0])]
-            tail = rows[rows[:, 0] == n, 1:] if len(rows) else rows
-            rollout.reason = self.describe(status, self._pairs(tail))
+            rollout.reason = self.describe(status, self._failing_pairs(n))   # the failing step's touching pairs
         return rollout
 
     def _goal_in(self, goal: Goal | None) -> GoalIn | None:
@@ -285,9 +289,17 @@ class CompiledEngine:
         rollout = Rollout(qs[1:done + 1].copy(), ps[:done], self._contacts_by_step(int(done)),
                           End.COMPLETED if status == OK else End.INVALID, status)
         if status != OK:
-            rows = self._touch[:int(self._nt[0])]
-            rollout.reason = self.describe(status, self._pairs(rows[rows[:, 0] == done, 1:]) if len(rows) else ())
+            rollout.reason = self.describe(status, self._failing_pairs(int(done)))
         return rollout
+
+    COUNTERS = ("steps", "validity_pairs", "contact_pairs", "patches", "solves", "gjk_runs", "gjk_iterations",
+                "epa_runs", "epa_iterations")
+
+    def counters(self) -> dict[str, int]:
+        """What the engine has done since the last call (profiling): steps, pair queries, GJK and EPA work."""
+        out = np.zeros(len(self.COUNTERS), np.int64)
+        self._lib.engine_counters(self._handle, _ptr(out))
+        return dict(zip(self.COUNTERS, out.tolist()))
 
     # ------------------------------------------------------------------ parts (for tests)
     def joint_placements(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

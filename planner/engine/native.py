@@ -70,6 +70,7 @@ _SIGNATURES = {
     "engine_step": (_I, [_P, _P, _P, _P, _P, _P, _I, _P, _P, _P]),
     "engine_propagate": (_I, [_P, _P, _P, _D, _D, _D, _P, _I, ctypes.POINTER(GoalIn), _P, _P, _P, _I, _P, _P, _P, _P]),
     "engine_follow": (_I, [_P, _P, _I, _P, _P, _P, _I, _P, _I, _P, _P]),
+    "engine_counters": (None, [_P, _P]),
     "engine_forward": (None, [_P, _P, _P, _P]),
     "engine_hand_jacobian": (None, [_P, _P, _P]),
     "engine_next_configuration": (_I, [_P, _P, _D, _D, _D, _P, _P]),

@@ -259,6 +259,17 @@ int64_t engine_follow(void* e, const double* qs, int64_t n, const double* poses0
   return done;
 }
 
+// Profiling counters since the last call: steps, validity pair queries, contact pair queries, patches, quasistatic
+// solves, GJK runs, GJK iterations, EPA runs, EPA iterations (out: 9); reset to zero.
+void engine_counters(void* e, int64_t* out) {
+  World& w = *static_cast<World*>(e);
+  int64_t vals[9] = {w.steps, w.validity_pairs, w.contact_pairs, w.patches, w.solves, w.epa.gjk_calls,
+                     w.epa.gjk_iterations, w.epa.epa_calls, w.epa.epa_iterations};
+  std::memcpy(out, vals, sizeof(vals));
+  w.steps = w.validity_pairs = w.contact_pairs = w.patches = w.solves = 0;
+  w.epa.gjk_calls = w.epa.gjk_iterations = w.epa.epa_calls = w.epa.epa_iterations = 0;
+}
+
 // ------------------------------------------------------------------ parts, for the tests
 void engine_forward(void* e, const double* q, double* R, double* t) {  // every joint's world placement
   World& w = *static_cast<World*>(e);

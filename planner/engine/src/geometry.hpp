@@ -48,9 +48,14 @@ inline V3 support(const Solid& s, V3 d) {
       p = {0, 0, l.z > 0 ? s.s1 : -s.s1};
       break;
     case CYLINDER: {
-      double r = std::sqrt(l.x * l.x + l.y * l.y);
+      double r2 = l.x * l.x + l.y * l.y;
       double z = l.z > 0 ? s.s1 : -s.s1;
-      p = r > 0 ? V3{s.s0 * l.x / r, s.s0 * l.y / r, z} : V3{0, 0, z};
+      if (r2 > 0) {
+        double k = s.s0 / std::sqrt(r2);
+        p = {k * l.x, k * l.y, z};
+      } else {
+        p = {0, 0, z};
+      }
       break;
     }
     case BOX:
@@ -292,14 +297,18 @@ inline V3 combine(const Simplex& S, int part) {
   return out;
 }
 
-constexpr double kGjkRelative = 1e-14;  // stop when |v|^2 - v.w <= this * |v|^2 ...
-constexpr double kGjkAbsolute = 1e-13;  // ... or <= this * |v|: the distance known to this (m)
+// GJK stops when |v|^2 - v.w <= kGjkRelative |v|^2 or <= kGjkAbsolute |v| (v: the simplex's point nearest the
+// origin, w: the new support point): the distance is then known to 1e-14 of itself or to 1e-11 m. Between two
+// curved solids GJK converges linearly; 1e-11 m is where coal's own tolerance (1e-9 of |v|^2) stops for the
+// separations of pushing (a few mm), and costs a third fewer iterations than 1e-13 m.
+constexpr double kGjkRelative = 1e-14;
+constexpr double kGjkAbsolute = 1e-11;
 constexpr int kGjkMaxIterations = 128;
 constexpr double kTouch2 = 1e-30;       // a squared core distance below this (m^2) is contact
 
 // GJK on the cores: 0 apart (S gives the closest points), 1 overlapping or touching (S holds the origin),
 // 2 proved farther apart than `upper`.
-inline int gjk(const Solid& s1, const Solid& s2, double upper, Simplex& S) {
+inline int gjk(const Solid& s1, const Solid& s2, double upper, Simplex& S, int64_t* iterations = nullptr) {
   V3 d = s2.pose.t - s1.pose.t;
   if (dot(d, d) < 1e-24) d = {1, 0, 0};
   S.p[0] = support_pair(s1, s2, -d);
@@ -308,6 +317,7 @@ inline int gjk(const Solid& s1, const Solid& s2, double upper, Simplex& S) {
   V3 v = S.p[0].w;
   double upper2 = upper * upper;
   for (int it = 0; it < kGjkMaxIterations; ++it) {
+    if (iterations) ++*iterations;
     double vv = dot(v, v);
     if (vv < kTouch2) return 1;
     SimplexPoint p = support_pair(s1, s2, -v);
@@ -316,15 +326,14 @@ inline int gjk(const Solid& s1, const Solid& s2, double upper, Simplex& S) {
     if (vv - vw <= kGjkRelative * vv || vv - vw <= kGjkAbsolute * std::sqrt(vv)) return 0;
     for (int i = 0; i < S.n; ++i)
       if (S.p[i].w.x == p.w.x && S.p[i].w.y == p.w.y && S.p[i].w.z == p.w.z) return 0;
-    Simplex T = S;
-    T.p[T.n++] = p;
-    if (simplex_closest(T)) {
+    Simplex T = S;  // kept: should the new point bring no progress, the last simplex is the answer
+    S.p[S.n++] = p;
+    if (simplex_closest(S)) return 1;
+    V3 nv = combine(S, 0);
+    if (dot(nv, nv) >= vv) {  // no progress: the last simplex is as close as round-off allows
       S = T;
-      return 1;
+      return 0;
     }
-    V3 nv = combine(T, 0);
-    if (dot(nv, nv) >= vv) return 0;  // no progress: the last simplex is as close as round-off allows
-    S = T;
     v = nv;
   }
   return 0;
@@ -335,6 +344,7 @@ constexpr double kEpaTolerance = 1e-9;  // m
 constexpr int kEpaMaxIterations = 96;
 
 struct EpaWork {
+  int64_t gjk_calls = 0, gjk_iterations = 0, epa_calls = 0, epa_iterations = 0;  // counters, for profiling
   std::vector<SimplexPoint> V;
   std::vector<int> F;  // 3 per face
   std::vector<V3> FN;
@@ -443,7 +453,9 @@ inline Penetration epa(const Solid& s1, const Solid& s2, Simplex S, EpaWork& ws)
     alive[f] = 1;
   }
   int nf = 4, nv = 4, best = 0;
+  ++ws.epa_calls;
   for (int it = 0; it < kEpaMaxIterations; ++it) {
+    ++ws.epa_iterations;
     best = -1;
     double dmin = kInf;
     for (int f = 0; f < nf; ++f)
@@ -502,13 +514,13 @@ inline Penetration epa(const Solid& s1, const Solid& s2, Simplex S, EpaWork& ws)
   V3 p = FN[best] * dmin;
   double l[3];
   triangle_weights(p, V[F[3 * best]].w, V[F[3 * best + 1]].w, V[F[3 * best + 2]].w, l);
-  double worst = std::fmin(l[0], std::fmin(l[1], l[2]));
+  double worst = fmin_(l[0], fmin_(l[1], l[2]));
   if (worst < 0) {
     for (int f = 0; f < nf; ++f) {
       if (!alive[f] || FD[f] > dmin + 1e-12 || f == best) continue;
       double lf[3];
       triangle_weights(p, V[F[3 * f]].w, V[F[3 * f + 1]].w, V[F[3 * f + 2]].w, lf);
-      double wf = std::fmin(lf[0], std::fmin(lf[1], lf[2]));
+      double wf = fmin_(lf[0], fmin_(lf[1], lf[2]));
       if (wf > worst) {
         best = f;
         worst = wf;
@@ -520,7 +532,7 @@ inline Penetration epa(const Solid& s1, const Solid& s2, Simplex S, EpaWork& ws)
   const SimplexPoint& B = V[F[3 * best + 1]];
   const SimplexPoint& C = V[F[3 * best + 2]];
   if (worst < 0) closest_on_triangle(A.w - p, B.w - p, C.w - p, l);  // round-off outside the face
-  out.depth = std::fmax(FD[best], 0.0);
+  out.depth = fmax_(FD[best], 0.0);
   out.n = FN[best];
   out.p1 = A.a * l[0] + B.a * l[1] + C.a * l[2];
   out.p2 = A.b * l[0] + B.b * l[1] + C.b * l[2];
@@ -551,7 +563,8 @@ inline Distance pair_distance(const Solid& s1, const Solid& s2, double upper, Ep
   }
   double r1 = swept_radius(s1), r2 = swept_radius(s2);
   Simplex S;
-  int status = gjk(s1, s2, upper + r1 + r2, S);
+  ++ws.gjk_calls;
+  int status = gjk(s1, s2, upper + r1 + r2, S, &ws.gjk_iterations);
   Distance out;
   if (status == 2) {
     out.status = 1;

@@ -178,7 +178,7 @@ struct Arm {
       kin.forward(q, o.data());
       hand_error(target, e, upw, t);
       double emax = 0;
-      for (double v : e) emax = std::fmax(emax, std::fabs(v));
+      for (double v : e) emax = fmax_(emax, std::fabs(v));
       if (emax < tolerance) return true;
       kin.frame_jacobian(o.data(), kin.ee_joint, t, J.data());
       for (int k = 0; k < nq; ++k) {
@@ -198,13 +198,13 @@ struct Arm {
       for (int k = 0; k < nq; ++k) {
         double s = 0;
         for (int i = 0; i < 6; ++i) s += A[i * nq + k] * y[i];
-        q[k] = std::fmin(std::fmax(q[k] + s, kin.lower[k]), kin.upper[k]);
+        q[k] = fmin_(fmax_(q[k] + s, kin.lower[k]), kin.upper[k]);
       }
     }
     kin.forward(q, o.data());
     hand_error(target, e, upw, t);
     double emax = 0;
-    for (double v : e) emax = std::fmax(emax, std::fabs(v));
+    for (double v : e) emax = fmax_(emax, std::fabs(v));
     return emax < tolerance;
   }
 
@@ -252,7 +252,7 @@ struct Arm {
     kin.frame_jacobian(o.data(), kin.ee_joint, h.t, J.data());
     double xdot[6] = {vx, vy, 0, 0, 0, yaw};
     joint_velocity(xdot, z, rcond, dq.data());
-    for (int k = 0; k < nq; ++k) q_new[k] = std::fmin(std::fmax(q[k] + dt * dq[k], kin.lower[k]), kin.upper[k]);
+    for (int k = 0; k < nq; ++k) q_new[k] = fmin_(fmax_(q[k] + dt * dq[k], kin.lower[k]), kin.upper[k]);
     return project(q_new, target, tolerance, 8);
   }
 };

@@ -39,8 +39,11 @@ struct Contacts {  // structure of arrays, K contacts
 // Lemke's pivoting on the tableau T (n rows, 2n + 2 columns, row-major) in place; basis updated in place.
 inline int lemke(std::vector<double>& T, std::vector<int>& basis, int n, double eps, int max_pivots) {
   const int z0 = 2 * n, last = 2 * n + 1, width = 2 * n + 2;
-  std::vector<int> rows(n);
-  std::vector<double> ratios(n), factors(n);
+  static thread_local std::vector<int> rows;  // scratch: a step solves many small problems
+  static thread_local std::vector<double> ratios, factors;
+  rows.resize(n);
+  ratios.resize(n);
+  factors.resize(n);
   auto pivot = [&](int row, int column) {
     double p = T[row * width + column];
     for (int j = 0; j < width; ++j) T[row * width + j] /= p;
@@ -72,7 +75,7 @@ inline int lemke(std::vector<double>& T, std::vector<int>& basis, int n, double 
         ratios[r] = T[rows[r] * width + column] / T[rows[r] * width + entering];
         if (ratios[r] < best) best = ratios[r];
       }
-      double bound = best + 1e-11 * std::fmax(1.0, std::fabs(best));
+      double bound = best + 1e-11 * fmax_(1.0, std::fabs(best));
       int kept = 0;
       for (int r = 0; r < m; ++r)
         if (ratios[r] <= bound) rows[kept++] = rows[r];
@@ -129,49 +132,53 @@ inline int lcp(const std::vector<double>& M, const std::vector<double>& q, int n
   if (n == 0) return SOLVED;
   double qmin = kInf, qscale = 0, scale = 1.0;
   for (int i = 0; i < n; ++i) {
-    qmin = std::fmin(qmin, q[i]);
-    qscale = std::fmax(qscale, std::fabs(q[i]));
+    qmin = fmin_(qmin, q[i]);
+    qscale = fmax_(qscale, std::fabs(q[i]));
   }
   if (qmin >= 0) return SOLVED;
-  for (int i = 0; i < n * n; ++i) scale = std::fmax(scale, std::fabs(M[i]));
-  std::vector<double> qs(n);
+  for (int i = 0; i < n * n; ++i) scale = fmax_(scale, std::fabs(M[i]));
+  static thread_local std::vector<double> qs, T, T0, x, B, sol, Mz;
+  static thread_local std::vector<int> basis;
+  qs.resize(n);
   for (int i = 0; i < n; ++i) qs[i] = q[i] / qscale;
   const int width = 2 * n + 2;
-  std::vector<double> T(n * width, 0.0);
+  T.assign(n * width, 0.0);
   for (int i = 0; i < n; ++i) {
     T[i * width + i] = 1.0;
     for (int j = 0; j < n; ++j) T[i * width + n + j] = -M[i * n + j];
     T[i * width + 2 * n] = -1.0;
     T[i * width + width - 1] = qs[i];
   }
-  std::vector<double> T0 = T;  // [I, -M, -e, q]: the original columns, for the refinement
-  std::vector<int> basis(n);
+  T0 = T;  // [I, -M, -e, q]: the original columns, for the refinement
+  basis.resize(n);
   for (int i = 0; i < n; ++i) basis[i] = i;
   int status = lemke(T, basis, n, tol * scale, 50 * (n + 1));
   if (status != SOLVED) return status;
   // refine: solve for the final basis from the original data, free of pivoting round-off
-  std::vector<double> x(2 * n + 1, 0.0), B(n * n), sol(qs);
+  x.assign(2 * n + 1, 0.0);
+  B.resize(n * n);
+  sol = qs;
   for (int k = 0; k < n; ++k)
     for (int i = 0; i < n; ++i) B[i * n + k] = T0[i * width + basis[k]];
   bool ok = lu_solve(B, sol, n);
   for (int k = 0; k < n; ++k) x[basis[k]] = ok ? sol[k] : T[k * width + width - 1];
-  for (int i = 0; i < n; ++i) z[i] = std::fmax(x[n + i], 0.0);
+  for (int i = 0; i < n; ++i) z[i] = fmax_(x[n + i], 0.0);
   double size = 1.0, wmin = kInf, zw = 0, zmax = 0;
-  std::vector<double> Mz(n);
+  Mz.resize(n);
   for (int i = 0; i < n; ++i) {
     double s = 0;
     for (int j = 0; j < n; ++j) s += M[i * n + j] * z[j];
     Mz[i] = s;
-    size = std::fmax(size, std::fabs(s));
+    size = fmax_(size, std::fabs(s));
   }
   for (int i = 0; i < n; ++i) {
     double w = Mz[i] + qs[i];
-    wmin = std::fmin(wmin, w);
+    wmin = fmin_(wmin, w);
     zw += z[i] * w;
-    zmax = std::fmax(zmax, z[i]);
+    zmax = fmax_(zmax, z[i]);
   }
   // a larger residual than round-off, or a solution of enormous size for a unit q: a jam
-  if (zmax > 1e6 || wmin < -1e-10 * size || std::fabs(zw) > 1e-10 * size * std::fmax(1.0, zmax)) return NOT_A_SOLUTION;
+  if (zmax > 1e6 || wmin < -1e-10 * size || std::fabs(zw) > 1e-10 * size * fmax_(1.0, zmax)) return NOT_A_SOLUTION;
   for (int i = 0; i < n; ++i) z[i] *= qscale;
   return SOLVED;
 }
@@ -185,7 +192,10 @@ inline int island(int n, const double* centres, const double* adiag, const doubl
   fn.assign(K, 0.0);
   ft.assign(K, 0.0);
   const int cols = 3 * n;
-  std::vector<double> B(2 * K * cols, 0.0), cn(K), ct(K);
+  static thread_local std::vector<double> B, cn, ct, At, P, M, q, z;
+  B.assign(2 * K * cols, 0.0);
+  cn.resize(K);
+  ct.resize(K);
   bool closes = false;
   for (int k = 0; k < K; ++k) {
     double nx = c.nx[k], ny = c.ny[k], tx = -ny, ty = nx;
@@ -212,11 +222,11 @@ inline int island(int n, const double* centres, const double* adiag, const doubl
     if (cn[k] < 0) closes = true;
   }
   if (!closes) return SOLVED;  // no contact closes: no force, no motion
-  std::vector<double> At(cols);
+  At.resize(cols);
   for (int i = 0; i < n; ++i)
     for (int d = 0; d < 3; ++d) At[3 * i + d] = gains[i] * adiag[3 * i + d];
   const int R = 2 * K, N = 4 * K;
-  std::vector<double> P(R * R, 0.0);
+  P.assign(R * R, 0.0);
   for (int r = 0; r < R; ++r)
     for (int s = r; s < R; ++s) {
       double acc = 0;
@@ -224,7 +234,8 @@ inline int island(int n, const double* centres, const double* adiag, const doubl
       P[r * R + s] = acc;
       P[s * R + r] = acc;
     }
-  std::vector<double> M(N * N, 0.0), q(N, 0.0), z;
+  M.assign(N * N, 0.0);
+  q.assign(N, 0.0);
   for (int r = 0; r < R; ++r) {
     for (int s = 0; s < R; ++s) M[r * N + s] = P[r * R + s];
     for (int s = 0; s < K; ++s) M[r * N + 2 * K + s] = -P[r * R + K + s];
@@ -334,7 +345,7 @@ inline int coupled(int n, const double* centres, const double* adiag, const Cont
       int j = active[i];
       double s = 0;
       for (int d = 0; d < 3; ++d) s += Wa[3 * i + d] * adiag[3 * j + d] * Wa[3 * i + d];
-      e[i] = std::sqrt(std::fmax(s, 0.0));
+      e[i] = std::sqrt(fmax_(s, 0.0));
       moving[i] = std::sqrt(Va[3 * i] * Va[3 * i] + Va[3 * i + 1] * Va[3 * i + 1] + Va[3 * i + 2] * Va[3 * i + 2]) > 1e-15;
       if (moving[i] && !(std::fabs(e[i] - 1.0) < tolerance)) converged = false;
       if (!moving[i] && !(e[i] <= 1.0 + tolerance)) converged = false;
@@ -344,11 +355,11 @@ inline int coupled(int n, const double* centres, const double* adiag, const Cont
       if (!is_static[j]) continue;
       double s = 0;
       for (int d = 0; d < 3; ++d) s += w_static[3 * j + d] * adiag[3 * j + d] * w_static[3 * j + d];
-      double ej = std::sqrt(std::fmax(s, 0.0));
+      double ej = std::sqrt(fmax_(s, 0.0));
       if (ej > 1.0 + tolerance || pushed[j]) {
         released = true;
         is_static[j] = 0;
-        gains[j] = ej > 0 ? 1.0 / std::fmax(ej, 1e-12) : 1.0;
+        gains[j] = ej > 0 ? 1.0 / fmax_(ej, 1e-12) : 1.0;
       }
     }
     if (converged && !released) return SOLVED;

@@ -160,7 +160,7 @@ inline int support_set(const Solid& s, V3 d, const PatchFrame& fr, P2* cloud, P2
   double value = -kInf;  // a hull: its vertices within the tolerance of its support plane
   for (int i = 0; i < s.nv; ++i) {
     const double* v = s.verts + 3 * i;
-    value = std::fmax(value, v[0] * dl.x + v[1] * dl.y + v[2] * dl.z);
+    value = fmax_(value, v[0] * dl.x + v[1] * dl.y + v[2] * dl.z);
   }
   for (int i = 0; i < s.nv && m < kMaxPatch; ++i) {
     const double* v = s.verts + 3 * i;
@@ -176,7 +176,7 @@ inline P2 line_segment(P2 a, P2 b, P2 c, P2 d) {
   double den = nx * (c.x - d.x) + ny * (c.y - d.y);
   if (std::fabs(den) < kEps) return d;
   double alpha = (nx * (a.x - d.x) + ny * (a.y - d.y)) / den;
-  alpha = std::fmin(1.0, std::fmax(0.0, alpha));
+  alpha = fmin_(1.0, fmax_(0.0, alpha));
   return {alpha * c.x + (1 - alpha) * d.x, alpha * c.y + (1 - alpha) * d.y};
 }
 

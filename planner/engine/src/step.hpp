@@ -16,6 +16,8 @@
 // cannot be within the margin: which pairs reach the narrow phase, and so the answers, do not depend on them.
 #pragma once
 
+#include <cstring>
+
 #include "kinematics.hpp"
 #include "patch.hpp"
 #include "solve.hpp"
@@ -75,6 +77,16 @@ struct World {
   std::vector<char> moved;
   Solver solver;
   Info info;
+  // What depends on the objects' poses alone, kept for the poses it was found at (free-space steps repeat them,
+  // and a step's start repeats the last step's end): no object penetrates another or an obstacle at clean_poses;
+  // the object-object and object-obstacle contacts at contact_poses are raw contacts [nlink_raw, ...) of cached.
+  std::vector<double> clean_poses, contact_poses;
+  bool clean_valid = false, contacts_valid = false;
+  int cached_n = 0;
+  int cached_kind[kMaxContacts], cached_i[kMaxContacts], cached_j[kMaxContacts];
+  V3 cached_point[kMaxContacts], cached_normal[kMaxContacts];
+  double cached_depth[kMaxContacts];
+  int64_t steps = 0, validity_pairs = 0, contact_pairs = 0, patches = 0, solves = 0;  // counters, for profiling
 
   void init() {
     arm.init();
@@ -127,9 +139,9 @@ struct World {
   }
 
   static bool sphere_meets_box(V3 c, double r, V3 lo, V3 hi) {
-    double dx = std::fmax(std::fmax(lo.x - c.x, 0.0), c.x - hi.x);
-    double dy = std::fmax(std::fmax(lo.y - c.y, 0.0), c.y - hi.y);
-    double dz = std::fmax(std::fmax(lo.z - c.z, 0.0), c.z - hi.z);
+    double dx = fmax_(fmax_(lo.x - c.x, 0.0), c.x - hi.x);
+    double dy = fmax_(fmax_(lo.y - c.y, 0.0), c.y - hi.y);
+    double dz = fmax_(fmax_(lo.z - c.z, 0.0), c.z - hi.z);
     return dx * dx + dy * dy + dz * dz < r * r;
   }
   static bool boxes_meet(V3 lo1, V3 hi1, V3 lo2, V3 hi2, double m) {
@@ -139,6 +151,7 @@ struct World {
 
   // The penetration (m) of solids i, j when it exceeds the tolerance, else -1 (coal's validity: margin -tol).
   double depth(int i, int j) {
+    ++validity_pairs;
     Distance d = pair_distance(solids[i], solids[j], 0.0, epa);
     if (d.status == 0 && d.sd + tol <= kThreshold) return -d.sd;
     return -1.0;
@@ -189,8 +202,10 @@ struct World {
   // The contacts of solids si, sj if within the margin, appended to the raw contacts (their patch's ends along
   // the table plane); returns the pair's depth (-inf when farther apart).
   double add_contacts(int kind, int i, int j, int si, int sj) {
+    ++contact_pairs;
     Distance d = pair_distance(solids[si], solids[sj], margin, epa);
     if (d.status != 0 || d.sd - margin > kThreshold) return -kInf;
+    ++patches;
     int np = contact_patch(solids[si], solids[sj], d.n, d.p1, d.sd, patch, pw);
     int lo = 0, hi = 0;
     if (np > 1) {
@@ -252,7 +267,7 @@ struct World {
       double dx = vx + t * ex - px, dy = vy + t * ey - py, d2 = dx * dx + dy * dy;
       if (d2 < best) { best = d2; e = k; along = t * length; }
     }
-    double length = f.len[e], slack = kEdgeTolerance + std::fmax(dep, 0.0);
+    double length = f.len[e], slack = kEdgeTolerance + fmax_(dep, 0.0);
     if (slack < along && along < length - slack) {
       nx = -f.out[2 * e];
       ny = -f.out[2 * e + 1];
@@ -383,6 +398,7 @@ struct World {
   // One physics step: the poses after it into `out` (M, 3). When the step is invalid, `out` holds the poses it
   // computed before its final check refused them (the input when it refused before anything moved).
   int step(const double* q, const double* q_new, const double* poses, double* out) {
+    ++steps;
     for (int i = 0; i < 3 * M; ++i) out[i] = poses[i];
     for (int i = 0; i < M; ++i) moved[i] = 0;
     touching.clear();
@@ -391,15 +407,35 @@ struct World {
       if (!(kin.lower[k] - 1e-9 <= q_new[k] && q_new[k] <= kin.upper[k] + 1e-9)) return fail(JOINT_LIMIT, 0, k, 0, q_new[k]);
     int off = place_objects(poses);
     if (off >= 0) return fail(OFF_TABLE, 0, off, 0, 0.0);
-    int code = object_violation(false);
-    if (code != OK) return code;
+    if (!(clean_valid && same_poses(clean_poses, poses))) {
+      int code = object_violation(false);
+      if (code != OK) return code;
+      clean_poses.assign(poses, poses + 3 * M);
+      clean_valid = true;
+    }
+    int code;
     place_arm(q_new, o_new);
     code = fixed_violation();
     if (code != OK) return code;
     nraw = 0;
     link_object_contacts();
     int nlinks = nraw;
-    object_contacts();
+    if (contacts_valid && same_poses(contact_poses, poses)) {
+      for (int c = 0; c < cached_n && nraw < kMaxContacts; ++c, ++nraw) {
+        raw_kind[nraw] = cached_kind[c]; raw_i[nraw] = cached_i[c]; raw_j[nraw] = cached_j[c];
+        raw_point[nraw] = cached_point[c]; raw_normal[nraw] = cached_normal[c]; raw_depth[nraw] = cached_depth[c];
+      }
+    } else {
+      object_contacts();
+      cached_n = nraw - nlinks;
+      for (int c = 0; c < cached_n; ++c) {
+        int r = nlinks + c;
+        cached_kind[c] = raw_kind[r]; cached_i[c] = raw_i[r]; cached_j[c] = raw_j[r];
+        cached_point[c] = raw_point[r]; cached_normal[c] = raw_normal[r]; cached_depth[c] = raw_depth[r];
+      }
+      contact_poses.assign(poses, poses + 3 * M);
+      contacts_valid = true;
+    }
     if (nraw == 0) return OK;
     if (nlinks > 0) kin.forward(q, o_old.data());
     code = planar_contacts(poses);
@@ -413,6 +449,7 @@ struct World {
         solver.centres[2 * i] = x + c * cop[2 * i] - s * cop[2 * i + 1];
         solver.centres[2 * i + 1] = y + s * cop[2 * i] + c * cop[2 * i + 1];
       }
+      ++solves;
       int status = solver.solve(planar);
       if (status != SOLVED) return fail(JAMMED, 0, status, 0, 0.0);
       for (int i = 0; i < M; ++i) {
@@ -441,7 +478,16 @@ struct World {
       for (int i = 0; i < M; ++i)
         if (deep[g * M + i] > 0 && !moved[i]) return fail(PENETRATION, LINK_OBJECT, g, i, deep[g * M + i]);
     if (!any) return OK;
-    return moved_violation(out);
+    code = moved_violation(out);
+    if (code == OK) {  // the unmoved objects' pairs were clean at the start, the moved ones' are now
+      clean_poses.assign(out, out + 3 * M);
+      clean_valid = true;
+    }
+    return code;
+  }
+
+  bool same_poses(const std::vector<double>& a, const double* b) const {
+    return (int)a.size() == 3 * M && std::memcmp(a.data(), b, sizeof(double) * 3 * M) == 0;
   }
 
   // What is wrong with the moved objects at their new poses: off the table, in each other or in obstacles, links

@@ -12,6 +12,10 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kEps = 2.220446049250313e-16;  // machine epsilon
 constexpr double kDummy = 1e-12;                // Eigen's dummy_precision for double (coal's thresholds)
 
+// max and min without libm's NaN handling (a call each; the engine's values are never NaN)
+inline double fmax_(double a, double b) { return a > b ? a : b; }
+inline double fmin_(double a, double b) { return a < b ? a : b; }
+
 struct V3 {
   double x = 0, y = 0, z = 0;
 };
