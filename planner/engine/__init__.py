@@ -23,13 +23,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from .model import EngineModel, EngineUnsupported, build_model
-from .native import GoalIn, ModelIn, NativeUnavailable, library
+from .native import GoalIn, ModelIn, NativeUnavailable, PropagationIn, library
 
 __all__ = ["CompiledEngine", "EngineModel", "EngineUnsupported", "NativeUnavailable", "build_model", "supports",
-           "Goal", "Rollout", "End"]
+           "Goal", "Rollout", "End", "PushPlane"]
 
 _KIND_NAMES = ("link-object", "object-object", "link-table", "link-obstacle", "object-obstacle", "link-link")
-OK, JOINT_LIMIT, OFF_TABLE, PENETRATION, PRESSES, JAMMED = 0, 1, 2, 3, 4, 5
+OK, JOINT_LIMIT, OFF_TABLE, PENETRATION, PRESSES, JAMMED, TIPPED = 0, 1, 2, 3, 4, 5, 6
 """Step statuses (``src/step.hpp``)."""
 
 
@@ -50,20 +50,62 @@ def supports(settings) -> str:
         return f"contact_normals={settings.contact_normals.value}"
     if settings.pseudoinverse != Pseudoinverse.EIGH:
         return f"pseudoinverse={settings.pseudoinverse.value}"
-    if settings.tipping:
-        return "tipping=true"
     return ""
+
+
+@dataclass(frozen=True, eq=False)
+class PushPlane:
+    """The propagator's constants an action needs (:class:`planner.planning.propagation.Propagator`'s).
+
+    Attributes:
+        dt: seconds per physics step.
+        plane_z: the push plane's height (m, world).
+        up_axis: the paddle's local axis held along world z.
+        rcond: singular values of the hand Jacobian below this share of the largest are dropped.
+        tolerance: the projection's tolerance (m, and the up axis's error).
+        max_joint_step: (nq,) each joint's largest motion per step (rad or m), or None: no limit.
+    """
+
+    dt: float
+    plane_z: float
+    up_axis: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    rcond: float = 1e-4
+    tolerance: float = 1e-4
+    max_joint_step: np.ndarray | None = None
+
+    def native(self) -> PropagationIn:
+        """The C structure (cached on the instance, with the array it points into)."""
+        cached = self.__dict__.get("_native")
+        if cached is None:
+            steps = np.ascontiguousarray(self.max_joint_step if self.max_joint_step is not None else np.zeros(1), float)
+            up = (ctypes.c_double * 3)(*(float(v) for v in self.up_axis))
+            cached = PropagationIn(float(self.dt), float(self.plane_z), up, float(self.rcond), float(self.tolerance),
+                                   _ptr(steps), int(self.max_joint_step is not None))
+            cached._keep = steps
+            object.__setattr__(self, "_native", cached)
+        return cached
 
 
 @dataclass(frozen=True)
 class Goal:
     """A goal test the engine evaluates after each step: an object within ``radius`` (m) of ``centre``, or the
-    arm within ``radius`` of ``configuration`` (joint-space norm)."""
+    arm within ``radius`` of ``configuration`` (joint-space norm). Called on a step (``goal(step)``), it answers
+    the same in Python, for the reference engine."""
 
     object_index: int | None = None
     centre: tuple[float, float] = (0.0, 0.0)
     radius: float = 0.0
     configuration: tuple[float, ...] | None = None
+
+    def reached(self, q: np.ndarray, poses: np.ndarray) -> bool:
+        """Whether the state ``(q (nq,), poses (M, 3))`` meets the goal."""
+        if self.object_index is not None:   # libm's hypot, as the engine's (not math.hypot's own algorithm)
+            d = np.asarray(poses[self.object_index][:2], dtype=float) - self.centre
+            return float(np.hypot(d[0], d[1])) - self.radius <= 0.0
+        return float(np.linalg.norm(np.asarray(q, dtype=float) - self.configuration)) - self.radius <= 0.0
+
+    def __call__(self, step) -> bool:
+        return self.reached(step.q, step.poses)
 
 
 @dataclass
@@ -99,19 +141,13 @@ class CompiledEngine:
 
     TOUCH_CAPACITY = 4096
 
-    def __init__(self, physics, *, dt: float | None = None, plane_z: float | None = None,
-                 up_axis=(1.0, 0.0, 0.0), projection_tolerance: float = 1e-4, rcond: float = 1e-4,
-                 max_joint_step: np.ndarray | None = None) -> None:
+    def __init__(self, physics) -> None:
         why = supports(physics.settings)
         if why:
             raise EngineUnsupported(why)
         self.physics = physics
         self.world = physics.world
-        settings = physics.settings
-        self.model: EngineModel = build_model(
-            physics, dt=settings.step_duration if dt is None else dt,
-            plane_z=physics.scene.push_plane_z if plane_z is None else plane_z, up_axis=up_axis,
-            projection_tolerance=projection_tolerance, rcond=rcond, max_joint_step=max_joint_step)
+        self.model: EngineModel = build_model(physics)
         self._lib = library()
         self._handle = self._lib.engine_new(ctypes.byref(self._model_in()))
         world = self.world
@@ -123,14 +159,14 @@ class CompiledEngine:
         self._touch = np.zeros((self.TOUCH_CAPACITY, 3), np.int64)
         self._nt = np.zeros(1, np.int64)
         self._moved = np.zeros(M, np.uint8)
-        self._info = np.zeros(4)
+        self._info = np.zeros(5)
         self._done = np.zeros(1, np.int64)
         self._status = np.zeros(1, np.int64)
         self._pair_names: dict[tuple[int, int], tuple[str, str]] = {}
 
     def _model_in(self) -> ModelIn:
         m = self.model
-        jR, jp, jkind, jaxis, parent, qidx, lower, upper, ee_joint, ee_R, ee_p, up = m.kin
+        jR, jp, jkind, jaxis, parent, qidx, lower, upper, ee_joint, ee_R, ee_p = m.kin
         keep = []   # the arrays must outlive engine_new (it copies them)
 
         def p(a, dtype=float):
@@ -143,8 +179,7 @@ class CompiledEngine:
             nj=jR.shape[0], nq=lower.shape[0], G=m.G, M=m.M, S=m.S, P=m.self_pairs.shape[0], L=m.ljoint.shape[0],
             nverts=m.verts.shape[0], fpmax=m.fp_verts.shape[1],
             jR=p(jR), jp=p(jp), jkind=p(jkind, i64), parent=p(parent, i64), qidx=p(qidx, i64), jaxis=p(jaxis),
-            lower=p(lower), upper=p(upper), ee_joint=ee_joint, ee_R=p(ee_R), ee_p=p(ee_p), up=p(up),
-            max_step=p(m.max_step), speed_limited=int(m.max_step.size > 0),
+            lower=p(lower), upper=p(upper), ee_joint=ee_joint, ee_R=p(ee_R), ee_p=p(ee_p),
             skind=p(m.skind, i64), ssize=p(m.ssize), sv0=p(m.sv0, i64), sv1=p(m.sv1, i64), verts=p(m.verts),
             gjoint=p(m.gjoint, i64), glink=p(m.glink, i64), gR=p(m.gR), gp=p(m.gp), gradius=p(m.gradius),
             ljoint=p(m.ljoint, i64), lR=p(m.lR), lp=p(m.lp), self_pairs=p(m.self_pairs, i64),
@@ -153,8 +188,12 @@ class CompiledEngine:
             fp_count=p(m.fp_count, i64), fp_verts=p(m.fp_verts), fp_edges=p(m.fp_edges), fp_len=p(m.fp_len),
             fp_out=p(m.fp_out), stat_R=p(m.stat_R), stat_t=p(m.stat_t), stat_lo=p(m.stat_lo), stat_hi=p(m.stat_hi),
             table_z=m.table_z, com_lo=p(m.com_lo), com_hi=p(m.com_hi), tol=m.tol, margin=m.margin, sin_max=m.sin_max,
-            object_contact=int(m.object_contact), resting=int(m.resting), dt=m.dt, plane_z=m.plane_z, rcond=m.rcond,
-            projection_tolerance=m.projection_tolerance)
+            object_contact=int(m.object_contact), resting=int(m.resting),
+            tipping=int(m.tipping), judge_objects=int(m.judge_objects), tip_table=int(m.tip_table),
+            table_pos=p(m.table_pos), table_size=p(m.table_size), mu_support=p(m.mu_support), tip_safety=p(m.tip_safety),
+            heights=p(m.heights), gbox_lo=p(m.gbox_lo), gbox_hi=p(m.gbox_hi), tfp_radius=p(m.tfp[0]),
+            tfp_count=p(m.tfp[1], i64), tfp_verts=p(m.tfp[2]), tfp_edges=p(m.tfp[3]), tfp_len=p(m.tfp[4]),
+            tfp_out=p(m.tfp[5]))
         model_in = ModelIn(**fields)
         model_in._keep = keep
         return model_in
@@ -181,10 +220,17 @@ class CompiledEngine:
         """The reference engine's one-line reason for a failing step (its details in the last call's info)."""
         from ..collision import ContactKind, Violation, ViolationKind
 
-        kind, a, b, depth = (float(v) for v in self._info)
+        kind, a, b, depth, extra = (float(v) for v in self._info)
         a, b = int(a), int(b)
         world = self.world
         tol = world.settings.penetration_tolerance
+        if status == TIPPED:   # kind 0: link a's push, 1: object a's; depth: its height, extra: the reach
+            m = self.model
+            mu, safety = float(m.mu_support[b]), float(m.tip_safety[b])
+            kept = f", pushes kept below {100 * extra / (safety * mu):.1f} cm" if safety != 1.0 else ""
+            why = (f"object {world.object_names[b]!r} over (pushed {100 * depth:.1f} cm above the table; "
+                   f"it tips above {100 * extra / mu:.1f} cm{kept})")
+            return f"link {self.link_names[a]!r} would tip {why}" if kind == 0 else f"object {world.object_names[a]!r} would tip {why}"
         if status == JOINT_LIMIT:   # depth holds the joint's value
             return Violation(ViolationKind.JOINT_LIMIT, world.robot.joint_names[a], "", detail=f"{depth:g}").describe(tol)
         if status == OFF_TABLE:
@@ -219,7 +265,7 @@ class CompiledEngine:
             return StepResult(out if moved else poses, True, "", touching, moved)
         reason = self.describe(status, touching)
         if moved:
-            return StepResult(poses, False, reason, touching, moved, attempted=out)
+            return StepResult(poses, False, reason, touching, moved, attempted=out, tipped=status == TIPPED)
         return StepResult(poses, False, reason, touching)
 
     def _contacts_by_step(self, n: int) -> list[tuple[tuple[str, str], ...]]:
@@ -241,18 +287,19 @@ class CompiledEngine:
         rows = self._touch[:int(self._nt[0])].tolist()
         return self._pairs(tuple((r[1], r[2]) for r in rows if r[0] == step))
 
-    def propagate(self, q: np.ndarray, poses: np.ndarray, velocity, yaw_rate: float, nullspace, steps: int,
-                  goal: Goal | None = None) -> Rollout:
-        """One action (Alg. 2) of ``steps`` physics steps, in one call: the hand's ``velocity`` (2,) (m/s) on the push
-        plane, its ``yaw_rate`` (rad/s) and the ``nullspace`` coefficient (nq,), from ``(q, poses)``; stops early at
-        an invalid step, a failed projection, a joint too fast, or (with ``goal``) when the goal is reached."""
+    def propagate(self, plane: PushPlane, q: np.ndarray, poses: np.ndarray, velocity, yaw_rate: float, nullspace,
+                  steps: int, goal: Goal | None = None) -> Rollout:
+        """One action (Alg. 2) of ``steps`` physics steps on ``plane``, in one call: the hand's ``velocity`` (2,) (m/s)
+        on the push plane, its ``yaw_rate`` (rad/s) and the ``nullspace`` coefficient (nq,), from ``(q, poses)``; stops
+        early at an invalid step, a failed projection, a joint too fast, or (with ``goal``) when the goal is reached."""
         q = np.ascontiguousarray(q, dtype=float)
         poses = np.ascontiguousarray(np.asarray(poses, dtype=float).reshape(-1, 3))
         z = np.ascontiguousarray(nullspace, dtype=float)
         qs = np.empty((steps, self.nq))
         ps = np.empty((steps, self.M, 3))
         g = self._goal_in(goal)
-        end = self._lib.engine_propagate(self._handle, _ptr(q), _ptr(poses), float(velocity[0]), float(velocity[1]),
+        end = self._lib.engine_propagate(self._handle, ctypes.byref(plane.native()), _ptr(q), _ptr(poses),
+                                         float(velocity[0]), float(velocity[1]),
                                          float(yaw_rate), _ptr(z), int(steps), ctypes.byref(g) if g is not None else None,
                                          _ptr(qs), _ptr(ps), _ptr(self._touch), self.TOUCH_CAPACITY, _ptr(self._nt),
                                          _ptr(self._done), _ptr(self._status), _ptr(self._info))
@@ -318,11 +365,12 @@ class CompiledEngine:
         self._lib.engine_hand_jacobian(self._handle, _ptr(q), _ptr(Jac))
         return Jac
 
-    def next_configuration(self, q: np.ndarray, velocity, yaw_rate: float, nullspace) -> tuple[np.ndarray, bool]:
+    def next_configuration(self, plane: PushPlane, q: np.ndarray, velocity, yaw_rate: float,
+                           nullspace) -> tuple[np.ndarray, bool]:
         """Alg. 2, lines 5-6 (:meth:`Propagator.next_configuration` without the joint-speed test): ``(q_new, ok)``."""
         q = np.ascontiguousarray(q, dtype=float)
         z = np.ascontiguousarray(nullspace, dtype=float)
         out = np.empty(self.nq)
-        ok = self._lib.engine_next_configuration(self._handle, _ptr(q), float(velocity[0]), float(velocity[1]),
-                                                 float(yaw_rate), _ptr(z), _ptr(out))
+        ok = self._lib.engine_next_configuration(self._handle, ctypes.byref(plane.native()), _ptr(q), float(velocity[0]),
+                                                 float(velocity[1]), float(yaw_rate), _ptr(z), _ptr(out))
         return out, bool(ok)

@@ -42,14 +42,12 @@ class EngineModel(NamedTuple):
     """One problem's constants for the kernels (arrays are C-contiguous float64 / int64 unless noted).
 
     Kinematics (``kin``): ``(jR (J,3,3), jp (J,3), jkind (J,), jaxis (J,3), parent (J,), qidx (J,), lower (nq,),
-    upper (nq,), ee_joint, ee_R (3,3), ee_p (3,), up (3,))``: joint placements in their parents, kinds
-    (0 revolute, 1 prismatic), unit axes in their own frames, parents, coordinates; joint limits; the
-    hand frame's joint and placement; the paddle's local up axis.
+    upper (nq,), ee_joint, ee_R (3,3), ee_p (3,))``: joint placements in their parents, kinds (0 revolute,
+    1 prismatic), unit axes in their own frames, parents, coordinates; joint limits; the hand frame's joint
+    and placement.
     """
 
     kin: tuple
-    max_step: np.ndarray
-    """(nq,) largest joint motion per physics step (rad or m); empty: no speed limit."""
     # the solid table: arm geometries [0, G), objects [G, G + M), statics [G + M, G + M + S) (the table first)
     skind: np.ndarray
     ssize: np.ndarray
@@ -115,11 +113,22 @@ class EngineModel(NamedTuple):
     sin_max: float
     object_contact: bool
     resting: bool
-    # propagation settings
-    dt: float
-    plane_z: float
-    rcond: float
-    projection_tolerance: float
+    # tipping (PhysicsSettings.tipping): zeros and empty footprints when it is off
+    tipping: bool
+    judge_objects: bool
+    """Pushes by other objects are judged too (the support model)."""
+    tip_table: bool
+    """The support ends at the table's edge (the support model)."""
+    table_pos: np.ndarray
+    table_size: np.ndarray
+    mu_support: np.ndarray
+    tip_safety: np.ndarray
+    heights: np.ndarray
+    gbox_lo: np.ndarray
+    gbox_hi: np.ndarray
+    """(G, 3) each arm geometry's local bounding box (a link's push height)."""
+    tfp: tuple
+    """The footprints an object pivots on: ``(radius, count, verts, edges, len, out)`` as the ``fp_*`` fields."""
 
 
 def _solid_of(geometry) -> tuple[int, tuple[float, float, float], np.ndarray]:
@@ -176,9 +185,8 @@ def _footprints(objects, footprints) -> tuple[np.ndarray, ...]:
     return radius, count, V, E, L, O
 
 
-def build_model(physics, *, dt: float, plane_z: float, up_axis, projection_tolerance: float, rcond: float,
-                max_joint_step: np.ndarray | None) -> EngineModel:
-    """The :class:`EngineModel` of a :class:`~planner.physics.PushingModel` and its propagator's constants.
+def build_model(physics) -> EngineModel:
+    """The :class:`EngineModel` of a :class:`~planner.physics.PushingModel`.
 
     Raises:
         EngineUnsupported: the world does not collide with coal, or holds a joint or geometry the kernels lack.
@@ -208,8 +216,7 @@ def build_model(physics, *, dt: float, plane_z: float, up_axis, projection_toler
         qidx[j] = joint.idx_q
     ee = model.frames[robot.end_effector]
     kin = (jR, jp, jkind, jaxis, parent, qidx, np.asarray(robot.lower, float).copy(), np.asarray(robot.upper, float).copy(),
-           int(ee.parentJoint), np.ascontiguousarray(ee.placement.rotation), np.ascontiguousarray(ee.placement.translation),
-           np.asarray(up_axis, dtype=float).copy())
+           int(ee.parentJoint), np.ascontiguousarray(ee.placement.rotation), np.ascontiguousarray(ee.placement.translation))
 
     gm = pairs.gm
     G = len(world.link_geometry_names)
@@ -248,13 +255,27 @@ def build_model(physics, *, dt: float, plane_z: float, up_axis, projection_toler
     if footprints is None:
         raise EngineUnsupported("contact normals from the collision library (contact_normals=collision)")
     fp = _footprints(scene.objects, footprints)
+    tipping = bool(settings.tipping)
+    gbox_lo, gbox_hi = np.zeros((G, 3)), np.zeros((G, 3))
+    if tipping:
+        tfp = _footprints(scene.objects, physics._tip_footprints)
+        for k, g in enumerate(robot.collision_model.geometryObjects):
+            geo = g.geometry
+            geo.computeLocalAABB()
+            gbox_lo[k], gbox_hi[k] = np.asarray(geo.aabb_local.min_), np.asarray(geo.aabb_local.max_)
+        table = physics._tip_table
+        tip = dict(mu_support=np.asarray(physics._mu_support, float), tip_safety=np.asarray(physics._tip_safety, float),
+                   heights=np.asarray(physics._heights, float))
+    else:
+        tfp = _footprints([], [])
+        table = None
+        tip = dict(mu_support=np.zeros(M), tip_safety=np.zeros(M), heights=np.zeros(M))
     static_R = [np.asarray(gm.geometryObjects[G + M + s].placement.rotation) for s in range(S)]
     static_t = [np.asarray(gm.geometryObjects[G + M + s].placement.translation) for s in range(S)]
     ints = lambda a: np.ascontiguousarray(np.asarray(a, dtype=np.int64))  # noqa: E731
     floats = lambda a, shape: np.ascontiguousarray(np.asarray(a, dtype=float).reshape(shape))  # noqa: E731
-    max_step = np.zeros(0) if max_joint_step is None else np.asarray(max_joint_step, dtype=float).copy()
     return EngineModel(
-        kin=kin, max_step=max_step,
+        kin=kin,
         skind=ints(kinds), ssize=floats(sizes, (-1, 3)), sv0=ints(v0), sv1=ints(v1), verts=verts, G=G, M=M, S=S,
         gjoint=ints(gjoint), gR=floats(gR, (G, 3, 3)), gp=floats(gp, (G, 3)),
         gradius=floats(world._link_radius, (G,)),
@@ -272,5 +293,8 @@ def build_model(physics, *, dt: float, plane_z: float, up_axis, projection_toler
         tol=float(world.settings.penetration_tolerance), margin=float(settings.margin),
         sin_max=float(math.sin(settings.max_push_angle)), object_contact=bool(settings.object_contact),
         resting=bool(settings.resting_overlaps),
-        dt=float(dt), plane_z=float(plane_z), rcond=float(rcond), projection_tolerance=float(projection_tolerance),
+        tipping=tipping, judge_objects=bool(tipping and physics._judge_object_pushes), tip_table=table is not None,
+        table_pos=floats(table.position if table is not None else (0.0, 0.0), (2,)),
+        table_size=floats(table.size if table is not None else (0.0, 0.0), (2,)),
+        gbox_lo=gbox_lo, gbox_hi=gbox_hi, tfp=tfp, **{k: floats(v, (M,)) for k, v in tip.items()},
     )

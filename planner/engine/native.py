@@ -24,11 +24,11 @@ import tempfile
 from functools import lru_cache
 from pathlib import Path
 
-__all__ = ["library", "NativeUnavailable", "ModelIn", "GoalIn", "SOURCE_DIR", "build_command"]
+__all__ = ["library", "NativeUnavailable", "ModelIn", "GoalIn", "PropagationIn", "SOURCE_DIR", "build_command"]
 
 SOURCE_DIR = Path(__file__).resolve().parent / "src"
 FLAGS = ("-O2", "-std=c++17", "-ffp-contract=off", "-fPIC", "-shared")
-ABI_VERSION = 1
+ABI_VERSION = 3
 
 
 class NativeUnavailable(RuntimeError):
@@ -45,7 +45,7 @@ class ModelIn(ctypes.Structure):
 
     _fields_ = [(n, _I) for n in ("nj", "nq", "G", "M", "S", "P", "L", "nverts", "fpmax")] + [
         ("jR", _P), ("jp", _P), ("jkind", _P), ("parent", _P), ("qidx", _P), ("jaxis", _P), ("lower", _P), ("upper", _P),
-        ("ee_joint", _I), ("ee_R", _P), ("ee_p", _P), ("up", _P), ("max_step", _P), ("speed_limited", _I),
+        ("ee_joint", _I), ("ee_R", _P), ("ee_p", _P),
         ("skind", _P), ("ssize", _P), ("sv0", _P), ("sv1", _P), ("verts", _P),
         ("gjoint", _P), ("glink", _P), ("gR", _P), ("gp", _P), ("gradius", _P),
         ("ljoint", _P), ("lR", _P), ("lp", _P), ("self_pairs", _P),
@@ -53,8 +53,18 @@ class ModelIn(ctypes.Structure):
         ("ls_c", _P), ("mu", _P), ("fp_radius", _P), ("fp_count", _P), ("fp_verts", _P), ("fp_edges", _P), ("fp_len", _P),
         ("fp_out", _P), ("stat_R", _P), ("stat_t", _P), ("stat_lo", _P), ("stat_hi", _P),
         ("table_z", _D), ("com_lo", _P), ("com_hi", _P), ("tol", _D), ("margin", _D), ("sin_max", _D),
-        ("object_contact", _I), ("resting", _I), ("dt", _D), ("plane_z", _D), ("rcond", _D), ("projection_tolerance", _D),
+        ("object_contact", _I), ("resting", _I),
+        ("tipping", _I), ("judge_objects", _I), ("tip_table", _I), ("table_pos", _P), ("table_size", _P), ("mu_support", _P),
+        ("tip_safety", _P), ("heights", _P), ("gbox_lo", _P), ("gbox_hi", _P), ("tfp_radius", _P), ("tfp_count", _P),
+        ("tfp_verts", _P), ("tfp_edges", _P), ("tfp_len", _P), ("tfp_out", _P),
     ]
+
+
+class PropagationIn(ctypes.Structure):
+    """``engine.cpp``'s ``PropagationIn``: the propagator's constants for one call."""
+
+    _fields_ = [("dt", _D), ("plane_z", _D), ("up", _D * 3), ("rcond", _D), ("tolerance", _D), ("max_step", _P),
+                ("speed_limited", _I)]
 
 
 class GoalIn(ctypes.Structure):
@@ -68,12 +78,13 @@ _SIGNATURES = {
     "engine_new": (_P, [ctypes.POINTER(ModelIn)]),
     "engine_free": (None, [_P]),
     "engine_step": (_I, [_P, _P, _P, _P, _P, _P, _I, _P, _P, _P]),
-    "engine_propagate": (_I, [_P, _P, _P, _D, _D, _D, _P, _I, ctypes.POINTER(GoalIn), _P, _P, _P, _I, _P, _P, _P, _P]),
+    "engine_propagate": (_I, [_P, ctypes.POINTER(PropagationIn), _P, _P, _D, _D, _D, _P, _I, ctypes.POINTER(GoalIn), _P,
+                              _P, _P, _I, _P, _P, _P, _P]),
     "engine_follow": (_I, [_P, _P, _I, _P, _P, _P, _I, _P, _I, _P, _P]),
     "engine_counters": (None, [_P, _P]),
     "engine_forward": (None, [_P, _P, _P, _P]),
     "engine_hand_jacobian": (None, [_P, _P, _P]),
-    "engine_next_configuration": (_I, [_P, _P, _D, _D, _D, _P, _P]),
+    "engine_next_configuration": (_I, [_P, ctypes.POINTER(PropagationIn), _P, _D, _D, _D, _P, _P]),
     "geometry_pair": (None, [_I, _P, _P, _P, _P, _I, _I, _P, _P, _P, _P, _I, _D, _P]),
     "geometry_patch": (_I, [_I, _P, _P, _P, _P, _I, _I, _P, _P, _P, _P, _I, _P, _P, _D, _P]),
     "lcp_solve": (_I, [_P, _P, _I, _D, _P]),

@@ -34,7 +34,18 @@ from ..scene.footprint import Footprint, FootprintError
 from .limit_surface import GRAVITY, LimitSurface
 from .quasistatic import Jammed, PlanarContact, solve_quasistatic
 
-__all__ = ["ContactNormals", "PhysicsSettings", "Pseudoinverse", "PushingModel", "StepResult", "TippingModel"]
+__all__ = ["ContactNormals", "Engine", "PhysicsSettings", "Pseudoinverse", "PushingModel", "StepResult", "TippingModel"]
+
+
+class Engine(StrEnum):
+    """Which implementation computes the pushing physics and the propagation of actions."""
+
+    COMPILED = "compiled"
+    """The compiled engine (:mod:`planner.engine`, C++): the same model as the reference, a whole action in one
+    call. The default for new plans."""
+    REFERENCE = "reference"
+    """This module on coal (or python-fcl) and :class:`~planner.planning.propagation.Propagator` in Python, step by
+    step: the model's reference, and the engine of plan files that name none."""
 
 
 class ContactNormals(StrEnum):
@@ -128,6 +139,9 @@ class PhysicsSettings:
         tipping_safety_of: objects' own safety factors, ``(object name, factor)`` pairs, in place of
             ``tipping_safety`` for those objects (closed-loop replans use it for an object MuJoCo showed
             tilting: ``ClosedLoopSettings.tilt_safety``).
+        engine: which implementation computes the physics (:class:`Engine`): the compiled engine (the default)
+            or this module's reference (plan files written before the compiled engine record none and replay
+            with it).
         resting_overlaps: objects that overlap each other (or an obstacle) within the penetration
             tolerance before a step are taken as touching (gap 0): the step must not deepen the overlap
             but need not undo it. ``False`` (plans made before): the step must push them apart, which
@@ -154,6 +168,7 @@ class PhysicsSettings:
     tipping_safety_of: tuple[tuple[str, float], ...] = ()
     tipping_model: TippingModel = TippingModel.LINKS
     resting_overlaps: bool = False
+    engine: Engine = Engine.COMPILED
 
     @property
     def collision(self) -> CollisionSettings:
@@ -236,12 +251,30 @@ def _ray_to_rectangle_edge(px: float, py: float, dx: float, dy: float, centre, s
     return best
 
 
+def _compiled_engine(model: "PushingModel"):
+    """The compiled engine of a model (:mod:`planner.engine`).
+
+    Raises:
+        RearrangementError: ``physics.engine: ...``, one line, when the engine cannot run these settings or cannot
+            be built here (no C++ compiler); ``physics.engine=reference`` runs without it.
+    """
+    from ..engine import CompiledEngine, EngineUnsupported, NativeUnavailable
+    from ..errors import RearrangementError
+
+    try:
+        return CompiledEngine(model)
+    except (EngineUnsupported, NativeUnavailable) as exc:
+        raise RearrangementError(f"physics.engine: the compiled engine cannot run here ({exc}); "
+                                 "physics.engine=reference runs the same model in Python") from None
+
+
 class PushingModel:
     """Quasistatic whole-arm pushing in one scene.
 
     Holds the scene's :class:`~planner.collision.CollisionWorld` (shared, or built here), each
     object's :class:`~.limit_surface.LimitSurface` with its centre of pressure, and a
-    Pinocchio data of its own for the link motions.
+    Pinocchio data of its own for the link motions. With ``settings.engine`` compiled (the default),
+    :meth:`step` is answered by the compiled engine (:attr:`engine`), which computes this model.
     """
 
     def __init__(self, scene: Scene, world: CollisionWorld | None = None, settings: PhysicsSettings = PhysicsSettings()) -> None:
@@ -250,6 +283,8 @@ class PushingModel:
         if world is None:
             world = CollisionWorld(scene, settings=settings.collision)
         self.world = world
+        self.engine = None
+        """The compiled engine that answers :meth:`step` (``settings.engine`` compiled), or None: this class does."""
         self.robot = world.robot
         self.surfaces = [LimitSurface.for_object(o, settings.gravity) for o in scene.objects]
         # Centre of pressure in each object's frame: the limit surface's own centre (meshes).
@@ -290,6 +325,9 @@ class PushingModel:
                 corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
                 link = self.robot.model.frames[g.parentFrame].name
                 self._link_boxes.setdefault(link, []).append((int(g.parentJoint), g.placement, corners))
+
+        if settings.engine == Engine.COMPILED:
+            self.engine = _compiled_engine(self)
 
     # ------------------------------------------------------------------ helpers
     def centres_of_pressure(self, poses: np.ndarray) -> np.ndarray:
@@ -491,6 +529,8 @@ class PushingModel:
     # ------------------------------------------------------------------ the step
     def step(self, q: np.ndarray, q_new: np.ndarray, poses: np.ndarray) -> StepResult:
         """Return the object poses after the arm moves from ``q`` to ``q_new`` (one physics step)."""
+        if self.engine is not None:
+            return self.engine.step(q, q_new, poses)
         q = np.asarray(q, dtype=float)
         q_new = np.asarray(q_new, dtype=float)
         poses = np.asarray(poses, dtype=float).reshape(-1, 3)

@@ -24,7 +24,7 @@ import enum
 
 from ..collision import CollisionBackend, CollisionWorld
 from ..errors import InvalidStateError, RearrangementError
-from ..physics import ContactNormals, PhysicsSettings, Pseudoinverse, PushingModel
+from ..physics import ContactNormals, Engine, PhysicsSettings, Pseudoinverse, PushingModel
 from ..scene import ObjectGoal, Obstacle, RobotGoal, Scene
 from ..util import StrEnum
 from .analysis import PathMetrics, path_metrics
@@ -115,9 +115,10 @@ def experiment_settings(settings: PlannerSettings) -> PlannerSettings:
 
 LEGACY_SETTINGS = PlannerSettings(goal_margin=0.0, physics=PhysicsSettings(
     contact_normals=ContactNormals.COLLISION, joint_speed_limits=False, collision_backend=CollisionBackend.FCL,
-    edge_margin=0.0, pseudoinverse=Pseudoinverse.SVD))
+    edge_margin=0.0, pseudoinverse=Pseudoinverse.SVD, engine=Engine.REFERENCE))
 """The settings of plans whose file records none: written before issue #12, with python-fcl and its
-contact normals, no joint speed limits, and every other setting at its default then (the defaults now)."""
+contact normals, no joint speed limits, the reference engine, and every other setting at its default then
+(the defaults now)."""
 
 
 def settings_to_dict(settings: PlannerSettings) -> dict[str, Any]:
@@ -332,6 +333,13 @@ class PlanningProblem:
                                      f"({size:g}), got {settings.goal_margin!r}")
         self.goal_margin = float(margin)
         """The goal margin in use (m, or rad for an arm goal)."""
+        from ..engine import Goal
+
+        if isinstance(goal, ObjectGoal):
+            self.goal_test = Goal(self.goal_index, (float(goal.position[0]), float(goal.position[1])), goal.radius - margin)
+        else:
+            self.goal_test = Goal(None, (0.0, 0.0), goal.tolerance - margin, tuple(float(v) for v in goal.configuration))
+        """The planning goal as a test the propagation evaluates after each step (:meth:`reached`'s)."""
         weights = np.full(len(search.objects), settings.weight_object)
         if self.goal_index is not None:
             weights[self.goal_index] = settings.weight_goal_object
@@ -381,8 +389,8 @@ class PlanningProblem:
         return max(0.0, float(np.linalg.norm(np.asarray(q) - np.asarray(goal.configuration))) - (goal.tolerance - margin))
 
     def reached(self, q: np.ndarray, poses: np.ndarray) -> bool:
-        """Whether a search state is in the goal region."""
-        return self.goal_distance(q, poses) == 0.0
+        """Whether a search state is in the goal region (shrunk by the goal margin): :attr:`goal_test`."""
+        return self.goal_test.reached(q, poses)
 
     def goal_xy(self, poses: np.ndarray) -> np.ndarray | None:
         """The goal object's (N, 2) world positions from (N, M, 3) search poses; None without an object goal."""

@@ -11,7 +11,9 @@ with ``J`` the hand's 6×7 Jacobian and ``ẋ = (v_x, v_y, 0, 0, 0, ω_z)``. ``P
 hand back onto the plane ``push_height`` above the table with its paddle upright (its local
 ``up_axis`` along world z), within ``projection_tolerance``, keeping the joints in their limits.
 The physics of :mod:`planner.physics` then moves the objects; propagation stops at the first
-invalid state (or failed projection) and returns what it reached and the time applied.
+invalid state (or failed projection) and returns what it reached and the time applied. With the
+compiled engine (``PhysicsSettings.engine``, the default) a whole action runs in one call
+(:meth:`planner.engine.CompiledEngine.propagate`); with the reference engine, step by step here.
 """
 
 from __future__ import annotations
@@ -131,6 +133,14 @@ class Propagator:
         usable = self.settings.joint_speed_limits and bool(np.all(np.isfinite(limits) & (limits > 0)))
         self.max_joint_step: np.ndarray | None = limits * self.dt if usable else None
         """Largest joint motion in one physics step (rad or m), from the URDF's velocity limits; None: no limit."""
+        self.engine = self.model.engine
+        """The compiled engine that propagates actions (the physics model's), or None: this class does, step by step."""
+        self.plane = None
+        if self.engine is not None:
+            from ..engine import PushPlane
+
+            self.plane = PushPlane(self.dt, self.plane_z, tuple(float(v) for v in self.up_axis), _RCOND, self.tolerance,
+                                   self.max_joint_step)
 
     # ------------------------------------------------------------------ kinematics
     def hand_pose(self, q: np.ndarray) -> pin.SE3:
@@ -246,6 +256,11 @@ class Propagator:
 
     def next_configuration(self, q: np.ndarray, action: Action) -> tuple[np.ndarray, bool]:
         """One step of Alg. 2, lines 5–6: the predicted configuration, projected onto the manifold."""
+        if self.engine is not None:
+            q_new, ok = self.engine.next_configuration(self.plane, q, action.velocity, action.yaw_rate, action.nullspace)
+            if ok and self.too_fast(np.asarray(q, dtype=float), q_new):
+                return q_new, False
+            return q_new, ok
         M = self.hand_pose(q)
         target = M.translation[:2] + self.dt * np.asarray(action.velocity)
         qdot = self.joint_velocity(q, action)
@@ -260,7 +275,14 @@ class Propagator:
         return self.max_joint_step is not None and bool(np.any(np.abs(q_new - q) > self.max_joint_step))
 
     def propagate(self, q: np.ndarray, poses: np.ndarray, action: Action, *, stop=None) -> Propagation:
-        """Apply ``action`` from ``(q, poses)``: Alg. 2. ``stop(step) -> bool`` ends it early (goal reached)."""
+        """Apply ``action`` from ``(q, poses)``: Alg. 2. ``stop(step) -> bool`` ends it early (goal reached).
+
+        ``stop`` may be a :class:`planner.engine.Goal` (a problem's :attr:`~.problem.PlanningProblem.goal_test`):
+        the compiled engine then tests it after each step itself. Any other callable is tested on the steps
+        the engine returns, which are cut after the first that meets it: the same steps either way.
+        """
+        if self.engine is not None:
+            return self._propagate_compiled(q, poses, action, stop)
         out = Propagation()
         q = np.asarray(q, dtype=float)
         for _ in range(self.steps_of(action)):
@@ -279,4 +301,31 @@ class Propagator:
             if stop is not None and stop(step):
                 out.end = PropagationEnd.GOAL
                 break
+        return out
+
+    def _propagate_compiled(self, q: np.ndarray, poses: np.ndarray, action: Action, stop) -> Propagation:
+        from ..engine import End, Goal
+
+        goal = stop if isinstance(stop, Goal) else None
+        roll = self.engine.propagate(self.plane, q, poses, action.velocity, action.yaw_rate, action.nullspace,
+                                     self.steps_of(action), goal)
+        out = Propagation()
+        qs, ps, contacts = roll.q, roll.poses, roll.contacts
+        steps = out.steps
+        for k in range(len(qs)):
+            step = PropagatedStep(qs[k], ps[k], contacts[k])
+            steps.append(step)
+            if goal is None and stop is not None and stop(step):
+                out.end = PropagationEnd.GOAL
+                out.time = len(steps) * self.dt
+                return out
+        out.time = len(steps) * self.dt
+        if roll.end == End.GOAL:
+            out.end = PropagationEnd.GOAL
+        elif roll.end == End.PROJECTION_FAILED:
+            out.end = PropagationEnd.PROJECTION_FAILED
+        elif roll.end == End.TOO_FAST:
+            out.end = PropagationEnd.TOO_FAST
+        elif roll.end == End.INVALID:
+            out.end, out.reason = PropagationEnd.INVALID, roll.reason
         return out

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from .problem import PlanningProblem
-from .propagation import Action, PropagatedStep, PropagationEnd
+from .propagation import Action, PropagationEnd
 from .types import PlanAction, PlanResult, PlanState
 
 __all__ = ["rollout", "replay_plan"]
@@ -29,11 +29,9 @@ def rollout(problem: PlanningProblem, start: PlanState, actions: list[Action], *
     spans: list[PlanAction] = []
     dt = propagator.dt
 
-    def reached(step: PropagatedStep) -> bool:
-        return problem.reached(step.q, step.poses)
-
     for action in actions:
-        prop = propagator.propagate(states[-1].q, states[-1].poses, action, stop=reached if stop_at_goal else None)
+        prop = propagator.propagate(states[-1].q, states[-1].poses, action,
+                                    stop=problem.goal_test if stop_at_goal else None)
         if not prop.steps:
             return states, spans, False
         begin = len(states) - 1

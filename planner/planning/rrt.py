@@ -140,12 +140,9 @@ def plan_rrt(problem: PlanningProblem, search: Search) -> PlanResult:
 
     search.new_nodes = new_nodes
 
-    def reached(step: PropagatedStep) -> bool:
-        return problem.reached(step.q, step.poses)
-
     def propagate(node: int, action: Action) -> Propagation:
         """Apply ``action`` from tree node ``node``, counted in the search's statistics."""
-        prop = propagator.propagate(tree.q[node], tree.poses[node], action, stop=reached)
+        prop = propagator.propagate(tree.q[node], tree.poses[node], action, stop=problem.goal_test)
         search.propagations += 1
         search.physics_steps += len(prop.steps)
         return prop

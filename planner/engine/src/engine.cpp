@@ -30,8 +30,7 @@ struct ModelIn {
   const int64_t *jkind, *parent, *qidx;
   const double *jaxis, *lower, *upper;
   int64_t ee_joint;
-  const double *ee_R, *ee_p, *up, *max_step;
-  int64_t speed_limited;
+  const double *ee_R, *ee_p;
   const int64_t* skind;
   const double* ssize;
   const int64_t *sv0, *sv1;
@@ -50,10 +49,53 @@ struct ModelIn {
   const double *com_lo, *com_hi;
   double tol, margin, sin_max;
   int64_t object_contact, resting;
-  double dt, plane_z, rcond, projection_tolerance;
+  int64_t tipping, judge_objects, tip_table;  // tipping (PhysicsSettings.tipping, tipping_model)
+  const double *table_pos, *table_size, *mu_support, *tip_safety, *heights, *gbox_lo, *gbox_hi;
+  const double* tfp_radius;
+  const int64_t* tfp_count;
+  const double *tfp_verts, *tfp_edges, *tfp_len, *tfp_out;
 };
 
-int64_t engine_abi_version() { return 1; }
+// The propagator's constants (planner/planning/propagation.py): the physics step's duration (s), the push plane's
+// height (m), the paddle's local up axis, the pseudoinverse's rcond, the projection's tolerance, and each joint's
+// largest motion per step (speed_limited: whether it applies).
+struct PropagationIn {
+  double dt, plane_z, up[3], rcond, tolerance;
+  const double* max_step;
+  int64_t speed_limited;
+};
+
+static void write_touching(const World& w, int64_t step, int64_t* touch, int64_t cap, int64_t* nt) {
+  for (size_t t = 0; t < w.touching.size(); t += 2) {
+    if (*nt >= cap) return;
+    touch[3 * *nt] = step;
+    touch[3 * *nt + 1] = w.touching[t];
+    touch[3 * *nt + 2] = w.touching[t + 1];
+    ++*nt;
+  }
+}
+
+static void write_info(const World& w, double* info) {
+  info[0] = w.info.kind;
+  info[1] = w.info.a;
+  info[2] = w.info.b;
+  info[3] = w.info.depth;
+  info[4] = w.info.extra;
+}
+
+static Footprint footprint_in(const double* radius, const int64_t* count, const double* verts, const double* edges,
+                              const double* len, const double* out, int64_t K, int i) {
+  Footprint f;
+  f.radius = radius[i];
+  f.n = (int)count[i];
+  f.v.assign(verts + 2 * K * i, verts + 2 * K * i + 2 * f.n);
+  f.e.assign(edges + 2 * K * i, edges + 2 * K * i + 2 * f.n);
+  f.len.assign(len + K * i, len + K * i + f.n);
+  f.out.assign(out + 2 * K * i, out + 2 * K * i + 2 * f.n);
+  return f;
+}
+
+int64_t engine_abi_version() { return 3; }
 
 void* engine_new(const ModelIn* in) {
   World* w = new World();
@@ -71,8 +113,6 @@ void* engine_new(const ModelIn* in) {
   k.upper.assign(in->upper, in->upper + k.nq);
   k.ee_joint = (int)in->ee_joint;
   k.ee_placement = pose_of(in->ee_R, in->ee_p);
-  k.up = {in->up[0], in->up[1], in->up[2]};
-  if (in->speed_limited) w->max_step.assign(in->max_step, in->max_step + k.nq);
   w->G = (int)in->G;
   w->M = (int)in->M;
   w->S = (int)in->S;
@@ -103,15 +143,11 @@ void* engine_new(const ModelIn* in) {
     w->obj_offset.push_back({in->obj_offset[3 * i], in->obj_offset[3 * i + 1], in->obj_offset[3 * i + 2]});
     w->obj_box_centre.push_back({in->obj_box_centre[3 * i], in->obj_box_centre[3 * i + 1], in->obj_box_centre[3 * i + 2]});
     w->obj_half.push_back({in->obj_half[3 * i], in->obj_half[3 * i + 1], in->obj_half[3 * i + 2]});
-    Footprint f;
-    f.radius = in->fp_radius[i];
-    f.n = (int)in->fp_count[i];
-    const int64_t K = in->fpmax;
-    f.v.assign(in->fp_verts + 2 * K * i, in->fp_verts + 2 * K * i + 2 * f.n);
-    f.e.assign(in->fp_edges + 2 * K * i, in->fp_edges + 2 * K * i + 2 * f.n);
-    f.len.assign(in->fp_len + K * i, in->fp_len + K * i + f.n);
-    f.out.assign(in->fp_out + 2 * K * i, in->fp_out + 2 * K * i + 2 * f.n);
-    w->footprints.push_back(f);
+    w->footprints.push_back(footprint_in(in->fp_radius, in->fp_count, in->fp_verts, in->fp_edges, in->fp_len, in->fp_out,
+                                         in->fpmax, i));
+    if (in->tipping)
+      w->tip_footprints.push_back(footprint_in(in->tfp_radius, in->tfp_count, in->tfp_verts, in->tfp_edges, in->tfp_len,
+                                               in->tfp_out, in->fpmax, i));
   }
   w->obj_com.assign(in->obj_com, in->obj_com + 2 * M);
   w->cop.assign(in->cop, in->cop + 2 * M);
@@ -133,32 +169,27 @@ void* engine_new(const ModelIn* in) {
   w->sin_max = in->sin_max;
   w->object_contact = in->object_contact != 0;
   w->resting = in->resting != 0;
-  w->dt = in->dt;
-  w->plane_z = in->plane_z;
-  w->rcond = in->rcond;
-  w->projection_tolerance = in->projection_tolerance;
+  w->tipping = in->tipping != 0;
+  w->judge_objects = in->judge_objects != 0;
+  w->tip_table = in->tip_table != 0;
+  if (w->tipping) {
+    for (int a = 0; a < 2; ++a) {
+      w->table_pos[a] = in->table_pos[a];
+      w->table_size[a] = in->table_size[a];
+    }
+    w->mu_support.assign(in->mu_support, in->mu_support + M);
+    w->tip_safety.assign(in->tip_safety, in->tip_safety + M);
+    w->heights.assign(in->heights, in->heights + M);
+    for (int g = 0; g < G; ++g) {
+      w->gbox_lo.push_back({in->gbox_lo[3 * g], in->gbox_lo[3 * g + 1], in->gbox_lo[3 * g + 2]});
+      w->gbox_hi.push_back({in->gbox_hi[3 * g], in->gbox_hi[3 * g + 1], in->gbox_hi[3 * g + 2]});
+    }
+  }
   w->init();
   return w;
 }
 
 void engine_free(void* e) { delete static_cast<World*>(e); }
-
-static void write_touching(const World& w, int64_t step, int64_t* touch, int64_t cap, int64_t* nt) {
-  for (size_t t = 0; t < w.touching.size(); t += 2) {
-    if (*nt >= cap) return;
-    touch[3 * *nt] = step;
-    touch[3 * *nt + 1] = w.touching[t];
-    touch[3 * *nt + 2] = w.touching[t + 1];
-    ++*nt;
-  }
-}
-
-static void write_info(const World& w, double* info) {
-  info[0] = w.info.kind;
-  info[1] = w.info.a;
-  info[2] = w.info.b;
-  info[3] = w.info.depth;
-}
 
 // One physics step: the status (StepStatus); out (M, 3) the poses after it; touching (cap, 3) rows (0, link,
 // object), *nt their count; moved (M) flags; info (4) what a failing step names.
@@ -196,22 +227,23 @@ static bool reached(const World& w, const GoalIn* goal, const double* q, const d
 // One action (Alg. 2): n_steps physics steps of the hand velocity (vx, vy), yaw rate and nullspace term z from
 // (q0, poses0). qs (n_steps, nq), ps (n_steps, M, 3): the states after each step done; touch (cap, 3) rows
 // (step, link, object). Returns the End; *done the steps done; *status and info the failing step's.
-int64_t engine_propagate(void* e, const double* q0, const double* poses0, double vx, double vy, double yaw,
-                         const double* z, int64_t n_steps, const GoalIn* goal, double* qs, double* ps, int64_t* touch,
-                         int64_t cap, int64_t* nt, int64_t* done, int64_t* status, double* info) {
+int64_t engine_propagate(void* e, const PropagationIn* pr, const double* q0, const double* poses0, double vx, double vy,
+                         double yaw, const double* z, int64_t n_steps, const GoalIn* goal, double* qs, double* ps,
+                         int64_t* touch, int64_t cap, int64_t* nt, int64_t* done, int64_t* status, double* info) {
   World& w = *static_cast<World*>(e);
   const int nq = w.arm.kin.nq, M = w.M;
+  w.arm.kin.up = {pr->up[0], pr->up[1], pr->up[2]};
   std::vector<double> q(q0, q0 + nq), q_new(nq), poses(poses0, poses0 + 3 * M), out(3 * M);
   *nt = 0;
   *done = 0;
   *status = OK;
   for (int s = 0; s < n_steps; ++s) {
-    bool ok = w.arm.next_configuration(q.data(), vx, vy, yaw, z, w.dt, w.plane_z, w.rcond, w.projection_tolerance,
+    bool ok = w.arm.next_configuration(q.data(), vx, vy, yaw, z, pr->dt, pr->plane_z, pr->rcond, pr->tolerance,
                                        q_new.data());
     bool fast = false;
-    if (!w.max_step.empty())
+    if (pr->speed_limited)
       for (int k = 0; k < nq; ++k)
-        if (std::fabs(q_new[k] - q[k]) > w.max_step[k]) fast = true;
+        if (std::fabs(q_new[k] - q[k]) > pr->max_step[k]) fast = true;
     if (!ok || fast) return fast ? TOO_FAST : PROJECTION_FAILED;
     int st = w.step(q.data(), q_new.data(), poses.data(), out.data());
     if (st != OK) {  // its touching pairs too (rows of step s): a jam's reason names them
@@ -289,10 +321,11 @@ void engine_hand_jacobian(void* e, const double* q, double* J) {  // (6, nq), LO
   w.arm.kin.frame_jacobian(w.o_new.data(), w.arm.kin.ee_joint, h.t, J);
 }
 
-int64_t engine_next_configuration(void* e, const double* q, double vx, double vy, double yaw, const double* z,
-                                  double* q_new) {
+int64_t engine_next_configuration(void* e, const PropagationIn* pr, const double* q, double vx, double vy, double yaw,
+                                  const double* z, double* q_new) {
   World& w = *static_cast<World*>(e);
-  return w.arm.next_configuration(q, vx, vy, yaw, z, w.dt, w.plane_z, w.rcond, w.projection_tolerance, q_new) ? 1 : 0;
+  w.arm.kin.up = {pr->up[0], pr->up[1], pr->up[2]};
+  return w.arm.next_configuration(q, vx, vy, yaw, z, pr->dt, pr->plane_z, pr->rcond, pr->tolerance, q_new) ? 1 : 0;
 }
 
 static Solid solid_in(int64_t kind, const double* size, const double* R, const double* t, const double* verts, int64_t nv) {

@@ -24,7 +24,7 @@
 
 namespace engine {
 
-enum StepStatus { OK = 0, JOINT_LIMIT = 1, OFF_TABLE = 2, PENETRATION = 3, PRESSES = 4, JAMMED = 5 };
+enum StepStatus { OK = 0, JOINT_LIMIT = 1, OFF_TABLE = 2, PENETRATION = 3, PRESSES = 4, JAMMED = 5, TIPPED = 6 };
 enum PairKind { LINK_OBJECT = 0, OBJECT_OBJECT = 1, LINK_TABLE = 2, LINK_OBSTACLE = 3, OBJECT_OBSTACLE = 4, LINK_LINK = 5 };
 
 constexpr int kMaxContacts = 128;
@@ -32,8 +32,8 @@ constexpr double kTouching = 1e-6;      // a gap this small (m) counts as touchi
 constexpr double kThreshold = 1e-12;    // coal's collision_distance_threshold
 constexpr double kEdgeTolerance = 1e-4; // a point this close to a footprint's corner (along its edge) is at it
 
-struct Info {  // what a failing step names: the pair kind, two indices, a depth (m) or a value
-  double kind = 0, a = 0, b = 0, depth = 0;
+struct Info {  // what a failing step names: the pair kind, two indices, a depth (m) or a value, and one more
+  double kind = 0, a = 0, b = 0, depth = 0, extra = 0;
 };
 
 struct Footprint {
@@ -57,9 +57,6 @@ struct World {
   double table_z = 0, com_lo[2] = {0, 0}, com_hi[2] = {0, 0};
   double tol = 1e-3, margin = 0.01, sin_max = 0.866;
   bool object_contact = true, resting = false;
-  // propagation
-  double dt = 0.05, plane_z = 0, rcond = 1e-4, projection_tolerance = 1e-4;
-  std::vector<double> max_step;  // empty: no joint speed limit
 
   // scratch
   std::vector<Pose> o_new, o_old;
@@ -103,9 +100,114 @@ struct World {
     solver.ls_c = ls_c;
   }
 
-  int fail(int code, int kind, int a, int b, double depth) {
-    info = {double(kind), double(a), double(b), depth};
+  int fail(int code, int kind, int a, int b, double depth, double extra = 0) {
+    info = {double(kind), double(a), double(b), depth, extra};
     return code;
+  }
+
+  // ------------------------------------------------------------------ tipping (PhysicsSettings.tipping)
+  // A push on an object at height h above the table along (nx, ny) tips it when safety * mu h exceeds the reach of
+  // its support from its centre of mass in that direction (cut by the table's edge with the support model).
+  bool tipping = false, judge_objects = false, tip_table = false;
+  std::vector<Footprint> tip_footprints;
+  std::vector<double> mu_support, tip_safety, heights;
+  double table_pos[2] = {0, 0}, table_size[2] = {0, 0};
+  std::vector<V3> gbox_lo, gbox_hi;  // each arm geometry's local bounding box
+  std::vector<int> push_link, push_obj, opush_a, opush_b;  // this step's pushes: link (link, object), object (a, b)
+  std::vector<double> push_nx, push_ny, opush_nx, opush_ny, opush_z;
+
+  // How far (m) from p (inside, object frame) the footprint's edge is along the unit direction d (0 outside).
+  static double reach(const Footprint& f, double px, double py, double dx, double dy) {
+    if (f.radius > 0) {
+      double b = px * dx + py * dy, c = px * px + py * py - f.radius * f.radius, disc = b * b - c;
+      return disc > 0 ? fmax_(0.0, -b + std::sqrt(disc)) : 0.0;
+    }
+    double best = kInf;
+    for (int k = 0; k < f.n; ++k) {
+      double ox = f.out[2 * k], oy = f.out[2 * k + 1], towards = ox * dx + oy * dy;
+      if (towards > 1e-12) best = fmin_(best, (ox * (f.v[2 * k] - px) + oy * (f.v[2 * k + 1] - py)) / towards);
+    }
+    return std::isfinite(best) ? fmax_(0.0, best) : 0.0;
+  }
+
+  // How far the ray from (px, py) along the unit (dx, dy) runs before it leaves the table top (0 from outside it).
+  double ray_to_table_edge(double px, double py, double dx, double dy) const {
+    double best = kInf, p[2] = {px, py}, d[2] = {dx, dy};
+    for (int a = 0; a < 2; ++a) {
+      double c = table_pos[a], half = table_size[a] / 2;
+      if (std::fabs(p[a] - c) > half) return 0.0;
+      if (d[a] > 1e-12) best = fmin_(best, (c + half - p[a]) / d[a]);
+      else if (d[a] < -1e-12) best = fmin_(best, (c - half - p[a]) / d[a]);
+    }
+    return best;
+  }
+
+  // The height (m above the table) of link `link`'s push on object b at q_new: the middle of the heights both span.
+  double push_height(int link, int b) const {
+    double lo = kInf, hi = -kInf;
+    for (int g = 0; g < G; ++g) {
+      if (glink[g] != link) continue;
+      const Pose& P = solids[g].pose;
+      for (int k = 0; k < 8; ++k) {
+        V3 c{(k & 4) ? gbox_hi[g].x : gbox_lo[g].x, (k & 2) ? gbox_hi[g].y : gbox_lo[g].y, (k & 1) ? gbox_hi[g].z : gbox_lo[g].z};
+        double z = P.R.m[6] * c.x + P.R.m[7] * c.y + P.R.m[8] * c.z + P.t.z;
+        lo = fmin_(lo, z);
+        hi = fmax_(hi, z);
+      }
+    }
+    lo = fmax_(lo - table_z, 0.0);
+    hi = fmin_(hi - table_z, heights[b]);
+    return hi > lo ? 0.5 * (lo + hi) : fmax_(lo, 0.0);
+  }
+
+  // Whether a push on object b at height h along the world direction (nx, ny) would tip it (reach into *r).
+  bool tips(int b, double h, double nx, double ny, const double* poses, double* r) const {
+    double x = poses[3 * b], y = poses[3 * b + 1], th = poses[3 * b + 2], c = std::cos(th), s = std::sin(th);
+    double dlx = c * nx + s * ny, dly = -s * nx + c * ny;
+    double mx = obj_com[2 * b], my = obj_com[2 * b + 1];
+    double rch = reach(tip_footprints[b], mx, my, dlx, dly);
+    if (tip_table) rch = fmin_(rch, ray_to_table_edge(x + c * mx - s * my, y + s * mx + c * my, nx, ny));
+    *r = rch;
+    return !(tip_safety[b] * mu_support[b] * h <= rch);
+  }
+
+  // TIPPED (info: kind 0 a link push / 1 an object's, the pusher, the pushed object, the height, the reach) or OK.
+  int tipping_check(const double* poses, const double* out) {
+    double r;
+    for (size_t p = 0; p < push_link.size(); ++p) {
+      int link = push_link[p], b = push_obj[p];
+      if (!moved[b]) continue;
+      bool seen = false;
+      for (size_t q = 0; q < p; ++q)
+        if (push_link[q] == link && push_obj[q] == b) seen = true;
+      if (seen) continue;
+      double h = push_height(link, b);
+      if (tips(b, h, push_nx[p], push_ny[p], poses, &r)) return fail(TIPPED, 0, link, b, h, r);
+    }
+    for (size_t p = 0; p < opush_a.size(); ++p) {  // each touching pair once, at its patch's mean height
+      int a = opush_a[p], b = opush_b[p];
+      bool seen = false;
+      for (size_t q = 0; q < p; ++q)
+        if (opush_a[q] == a && opush_b[q] == b) seen = true;
+      if (seen) continue;
+      double z = 0;
+      int n = 0;
+      for (size_t q = p; q < opush_a.size(); ++q)
+        if (opush_a[q] == a && opush_b[q] == b) {
+          z += opush_z[q];
+          ++n;
+        }
+      double h = fmax_(0.0, z / n - table_z), nx = opush_nx[p], ny = opush_ny[p];
+      for (int side = 0; side < 2; ++side) {  // the force on each, away from the other
+        int pushed = side == 0 ? b : a, pusher = side == 0 ? a : b;
+        double sx = side == 0 ? nx : -nx, sy = side == 0 ? ny : -ny;
+        if (!moved[pushed]) continue;
+        double stepx = out[3 * pushed] - poses[3 * pushed], stepy = out[3 * pushed + 1] - poses[3 * pushed + 1];
+        if (stepx * sx + stepy * sy <= 0) continue;
+        if (tips(pushed, h, sx, sy, poses, &r)) return fail(TIPPED, 1, pusher, pushed, h, r);
+      }
+    }
+    return OK;
   }
 
   // ------------------------------------------------------------------ placing solids
@@ -207,20 +309,35 @@ struct World {
     if (d.status != 0 || d.sd - margin > kThreshold) return -kInf;
     ++patches;
     int np = contact_patch(solids[si], solids[sj], d.n, d.p1, d.sd, patch, pw);
-    int lo = 0, hi = 0;
+    V3 ends[2] = {patch[0], patch[0]};
+    int nends = 1;
     if (np > 1) {
+      // In the table plane the patch of two upright solids is a segment (or a point): its two ends along the
+      // plane's tangent carry every planar wrench the patch can. Patch points that share an end (a vertical edge
+      // of a face: the same plane point at several heights) give their mean, so that the end sits at the middle of
+      // the edge's height, where a push over the face puts its resultant.
       double tx = -d.n.y, ty = d.n.x, best_lo = kInf, best_hi = -kInf;
       for (int k = 0; k < np; ++k) {
         double along = tx * patch[k].x + ty * patch[k].y;
-        if (along < best_lo) { best_lo = along; lo = k; }
-        if (along > best_hi) { best_hi = along; hi = k; }
+        best_lo = fmin_(best_lo, along);
+        best_hi = fmax_(best_hi, along);
       }
-      if (best_hi - best_lo < 1e-6) hi = lo;
+      nends = best_hi - best_lo < 1e-6 ? 1 : 2;
+      for (int e = 0; e < nends; ++e) {
+        double target = e == 0 ? best_lo : best_hi;
+        V3 sum{0, 0, 0};
+        int count = 0;
+        for (int k = 0; k < np; ++k)
+          if (std::fabs(tx * patch[k].x + ty * patch[k].y - target) <= 1e-9) {
+            sum = sum + patch[k];
+            ++count;
+          }
+        ends[e] = sum * (1.0 / count);
+      }
     }
-    for (int c = 0; c < (hi == lo ? 1 : 2) && nraw < kMaxContacts; ++c) {
-      int k = c == 0 ? lo : hi;
+    for (int c = 0; c < nends && nraw < kMaxContacts; ++c) {
       raw_kind[nraw] = kind; raw_i[nraw] = i; raw_j[nraw] = j;
-      raw_point[nraw] = patch[k];
+      raw_point[nraw] = ends[c];
       raw_normal[nraw] = d.n;
       raw_depth[nraw] = -d.sd;
       ++nraw;
@@ -323,15 +440,17 @@ struct World {
   int planar_contacts(const double* poses) {
     int K = 0;
     touching.clear();
+    push_link.clear(); push_obj.clear(); push_nx.clear(); push_ny.clear();
+    opush_a.clear(); opush_b.clear(); opush_nx.clear(); opush_ny.clear(); opush_z.clear();
     for (int r = 0; r < nraw; ++r) {
       V3 p = raw_point[r], n = raw_normal[r];
       double nx = n.x, ny = n.y, gap = -raw_depth[r], mx = 0, my = 0, mu_ = 0;
-      int kind = raw_kind[r], a = -1, b = 0;
+      int kind = raw_kind[r], a = -1, b = 0, link = -1;
       bool tangential = false;
       if (kind == LINK_OBJECT) {
         int g = raw_i[r];
         b = raw_j[r];
-        int link = glink[g];
+        link = glink[g];
         V3 m = link_motion(link, p);
         mx = m.x;
         my = m.y;
@@ -366,6 +485,12 @@ struct World {
       nx /= nn;
       ny /= nn;
       footprint_normal(a, b, p.x, p.y, nx, ny, -gap, poses);
+      if (judge_objects && a >= 0 && gap <= kTouching) {  // an object pushes another: each point of the patch
+        opush_a.push_back(a); opush_b.push_back(b); opush_nx.push_back(nx); opush_ny.push_back(ny); opush_z.push_back(p.z);
+      }
+      if (tipping && tangential && gap <= kTouching) {
+        push_link.push_back(link); push_obj.push_back(b); push_nx.push_back(nx); push_ny.push_back(ny);
+      }
       if (resting && !tangential && gap < 0) gap = 0;
       if (tangential) {  // keep only the tangential part of the motion
         double along = -ny * mx + nx * my;
@@ -473,6 +598,10 @@ struct World {
         out[3 * i + 1] = cy - (s * cop[2 * i] + c * cop[2 * i + 1]);
         out[3 * i + 2] = theta;
       }
+    }
+    if (any && tipping) {
+      code = tipping_check(poses, out);
+      if (code != OK) return code;
     }
     for (int g = 0; g < G; ++g)  // links left inside objects that did not move are not resolved by this step
       for (int i = 0; i < M; ++i)

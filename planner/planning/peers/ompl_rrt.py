@@ -412,7 +412,7 @@ class _OmplRrt:
             c = path.getControl(i)
             steps = round(path.getControlDuration(i) / dt)
             action = _action([c[k] for k in range(self.n_controls)], self.speed, steps * dt)
-            prop = propagator.propagate(states[-1].q, states[-1].poses, action, stop=lambda s: problem.reached(s.q, s.poses))
+            prop = propagator.propagate(states[-1].q, states[-1].poses, action, stop=problem.goal_test)
             begin = len(states) - 1
             for s in prop.steps:
                 states.append(PlanState(states[-1].t + dt, s.q, s.poses, s.contacts))
