@@ -35,6 +35,7 @@ from _machine import describe  # noqa: E402
 import planner  # noqa: E402
 from planner import CollisionBackend, ContactNormals, MovableObject, ObjectGoal, PhysicsSettings, PlanResult, PlanState  # noqa: E402
 from planner.execution.mujoco import ExecutionSettings, execute_plan  # noqa: E402
+from planner.physics import Engine  # noqa: E402
 
 BOX, CAN = ("box", (0.08, 0.08, 0.15)), ("cylinder", (0.04, 0.15))
 
@@ -105,7 +106,8 @@ def main() -> None:
     parser.add_argument("--normals", choices=[c.value for c in ContactNormals], default=ContactNormals.FOOTPRINT.value)
     parser.add_argument("--backend", choices=[c.value for c in CollisionBackend], default=CollisionBackend.COAL.value)
     args = parser.parse_args()
-    settings = PhysicsSettings(contact_normals=ContactNormals(args.normals), collision_backend=CollisionBackend(args.backend))
+    settings = PhysicsSettings(contact_normals=ContactNormals(args.normals), collision_backend=CollisionBackend(args.backend),
+                               engine=Engine.REFERENCE)
     print(describe())
     print(f"push length {args.length * 100:.0f} cm at {0.1 / args.slowdown * 100:.0f} cm/s in MuJoCo "
           f"(planner: 10 cm/s quasistatic, contact normals: {args.normals}, collision: {args.backend}); objects 0.4 kg, mu table 0.4, mu paddle 0.3")

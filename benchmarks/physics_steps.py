@@ -35,7 +35,7 @@ from _machine import describe, median_seconds  # noqa: E402
 import pinocchio as pin  # noqa: E402
 
 from planner import CollisionBackend, PhysicsSettings, load_scene, scenes_dir  # noqa: E402
-from planner.physics import PushingModel  # noqa: E402
+from planner.physics import Engine, PushingModel  # noqa: E402
 
 FACE_PLUS_X = [((1, 0, 0), (0, 0, 1)), ((0, 1, 0), (1, 0, 0))]
 
@@ -103,7 +103,7 @@ def main() -> None:
     poses[names.index("bowl")] = [0.7, 0.28, 0.0]
     scene = scene.with_object_poses(poses)
     model = PushingModel(scene)
-    legacy = PushingModel(scene, settings=PhysicsSettings(collision_backend=CollisionBackend.FCL))
+    legacy = PushingModel(scene, settings=PhysicsSettings(collision_backend=CollisionBackend.FCL, engine=Engine.REFERENCE))
     floor_episode = floor_function(model)
     q0 = hand_at(model, (0.5 - 0.033 - 0.02 - 0.001, y, scene.push_plane_z), poses)
     push_path = line_path(model, q0, (1, 0, 0), 12, 0.004)

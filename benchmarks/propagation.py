@@ -37,7 +37,7 @@ from planner import load_scene, scenes_dir  # noqa: E402
 import pinocchio as pin  # noqa: E402
 
 from planner import CollisionBackend, PhysicsSettings  # noqa: E402
-from planner.physics import PushingModel  # noqa: E402
+from planner.physics import Engine, PushingModel  # noqa: E402
 from planner.planning.metric import Metric  # noqa: E402
 from planner.planning.propagation import Action, ActionBounds, Propagator  # noqa: E402
 from planner.planning.rrt import Tree  # noqa: E402
@@ -54,7 +54,7 @@ def floor_rate(prop: Propagator, configurations: list[np.ndarray]) -> float:
 
 
 def legacy(scene) -> Propagator:
-    return Propagator(scene, PushingModel(scene, settings=PhysicsSettings(collision_backend=CollisionBackend.FCL)))
+    return Propagator(scene, PushingModel(scene, settings=PhysicsSettings(collision_backend=CollisionBackend.FCL, engine=Engine.REFERENCE)))
 
 
 def main() -> None:

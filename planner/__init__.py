@@ -21,7 +21,7 @@ from .execution.mujoco import ExecutionSettings, Perturbation, TrialResult, exec
 from .execution.closed_loop import ClosedLoopSettings, execute_closed_loop
 from .execution.robustness import choose_robust_plan, estimate_robustness
 from .experiments.generator import random_scene
-from .physics import ContactNormals, PhysicsSettings, Pseudoinverse
+from .physics import ContactNormals, Engine, PhysicsSettings, Pseudoinverse
 from .planning.analysis import (
     ContactInterval,
     PathMetrics,
@@ -79,7 +79,7 @@ from .scene.robot import LinkShape, PrimitiveKind, link_shape
 __all__ = [
     # planning
     "plan", "shortcut", "replay", "check_start", "PlanningProblem", "PlannerSettings", "PhysicsSettings",
-    "Budget", "Search", "Metric", "static_scene", "LEGACY_SETTINGS", "PAPER_SETTINGS", "ContactNormals", "Pseudoinverse", "ArmSampling",
+    "Budget", "Search", "Metric", "static_scene", "LEGACY_SETTINGS", "PAPER_SETTINGS", "ContactNormals", "Engine", "Pseudoinverse", "ArmSampling",
     # the planners
     "planners", "planner_names", "planner_info", "DEFAULT_PLANNER", "planner_runner", "register", "unregister", "PlannerInfo",
     # what planning passes around

@@ -10,7 +10,7 @@ import trimesh
 
 import planner
 from planner import CollisionBackend, ContactNormals, MovableObject, ObjectGoal, PhysicsSettings, PlannerSettings, PlanningProblem
-from planner.physics import Feature, Footprint, FootprintError
+from planner.physics import Engine, Feature, Footprint, FootprintError
 
 from conftest import base_scene_dict
 
@@ -108,7 +108,9 @@ def test_a_frictionless_paddle_edge_turns_a_cylinder_less_than_a_degree(normals,
     # can's centre. python-fcl's normal (libccd's, 23° off at the paddle's edge) turned it 13.7°; coal's
     # own normal is radial too, and the footprint's is radial by construction.
     can = MovableObject("can", "cylinder", (0.04, 0.15), (0.5, 0.0, 0.0), contact_friction=0.0)
-    _, poses, _ = _paddle_push([can], 0.09, PhysicsSettings(contact_normals=normals, collision_backend=backend))
+    reference = normals != ContactNormals.FOOTPRINT or backend != CollisionBackend.COAL   # the compiled engine's is coal's
+    _, poses, _ = _paddle_push([can], 0.09, PhysicsSettings(contact_normals=normals, collision_backend=backend,
+                                                          engine=Engine.REFERENCE if reference else Engine.COMPILED))
     assert (abs(math.degrees(poses[0, 2])) > 1.0) == turns, math.degrees(poses[0, 2])
     assert poses[0, 0] - 0.5 > 0.005  # it was pushed (off the edge, it slides aside: 9 mm with the old normals)
 

@@ -278,7 +278,8 @@ def test_plan_files_written_before_still_load_replay_and_keep_their_content(name
 
 def test_a_plan_file_without_the_pseudoinverse_setting_replays_with_the_svd_it_was_made_with(tmp_path):
     scene = easy_scene()
-    svd = planner.PlannerSettings(physics=planner.PhysicsSettings(pseudoinverse=planner.Pseudoinverse.SVD))
+    svd = planner.PlannerSettings(physics=planner.PhysicsSettings(pseudoinverse=planner.Pseudoinverse.SVD,
+                                                                  engine=planner.Engine.REFERENCE))
     result = planner.plan(scene, seed=0, time_budget=300, max_iterations=4000, settings=svd)
     assert result.success, result.why()
     data = json.loads(planner.save_plan(result, tmp_path / "p.json").read_text())

@@ -36,9 +36,9 @@ from ..scene import Scene, build_robot
 from ..scene.robot import LinkShape, PrimitiveKind, Robot, link_shape
 from ..scene.shapes import load_mesh
 from .types import (DEFAULT_EDGE_MARGIN, DEFAULT_PENETRATION_TOLERANCE, TOUCHING_DEPTH, CollisionBackend,
-                    CollisionSettings, Contact, ContactKind, Violation, ViolationKind)
+                    CollisionSettings, Contact, ContactKind, PatchEnds, Violation, ViolationKind)
 
-__all__ = ["CollisionBackend", "CollisionSettings", "ContactKind", "ViolationKind", "Contact", "Violation",
+__all__ = ["CollisionBackend", "CollisionSettings", "PatchEnds", "ContactKind", "ViolationKind", "Contact", "Violation",
            "CollisionWorld", "DEFAULT_PENETRATION_TOLERANCE", "DEFAULT_EDGE_MARGIN", "TOUCHING_DEPTH"]
 
 _LINK_OBJECT, _OBJECT_OBJECT, _LINK_TABLE = ContactKind.LINK_OBJECT, ContactKind.OBJECT_OBJECT, ContactKind.LINK_TABLE

@@ -36,17 +36,22 @@ import pinocchio as pin
 from ..errors import RobotModelError
 from ..scene.robot import PrimitiveKind, link_shape
 from ..scene.shapes import load_mesh
-from .types import Contact, ContactKind
+from .types import Contact, ContactKind, PatchEnds
 
 if TYPE_CHECKING:
     from . import CollisionWorld
 
 GJK_TOLERANCE = 1e-9
 """coal's GJK convergence tolerance (m) for separated pairs: distances and normals to about this (its
-default, 1e-6, turns a face normal by 1e-6 rad and puts distances 1e-7 m off). EPA, for overlapping
-pairs, keeps coal's default tolerance (1e-6): tighter, it fails to converge on a box against a
-cylinder's side and returns the vertical direction with the whole height as depth (measured: 389 of
-4,000 paddle-on-can placements at 1e-9, 5 of 20,000 at 1e-7, none of 20,000 at 1e-6)."""
+default, 1e-6, turns a face normal by 1e-6 rad and puts distances 1e-7 m off)."""
+EPA_TOLERANCE = 1e-6
+"""coal's EPA tolerance (m) for overlapping pairs, its default: tighter, it fails to converge on a box against a
+cylinder's side and returns the vertical direction with the whole height as depth (measured: 389 of 4,000
+paddle-on-can placements at 1e-9, 5 of 20,000 at 1e-7, none of 20,000 at 1e-6). Between polytopes it then stops
+up to 1e-6 m short of the exact face (a depth 7e-7 m short, a normal 5e-6 off, measured on a paddle on a box)."""
+EPA_TOLERANCE_POLYTOPES = EPA_TOLERANCE
+"""The same for pairs with no cylinder (boxes, hulls, spheres, capsules), where EPA converges at any tolerance. The
+engine cross-checks (tests/test_engine_crosscheck.py) set it to 1e-9, the compiled engine's."""
 
 
 _GUESS = np.array([1.0, 0.0, 0.0])
@@ -72,6 +77,16 @@ def _link_geometry(g: pin.GeometryObject, where: str):
         raise RobotModelError(shape.mesh_path, f"cannot load the mesh of {where} ({exc})") from None
     mesh.apply_scale(np.asarray(shape.mesh_scale, dtype=float))
     return _hull(mesh.convex_hull.vertices)
+
+
+def _mean(points: list[np.ndarray]) -> np.ndarray:
+    """The mean of world points (3,), in the order given."""
+    if len(points) == 1:
+        return points[0]
+    total = np.zeros(3)
+    for p in points:
+        total = total + p
+    return total / len(points)
 
 
 def shape_geometry(kind: str, *args):
@@ -125,13 +140,16 @@ class CoalPairs:
         pairs += [(ContactKind.OBJECT_OBSTACLE, m, s, self._object_ids[m], self._static_ids[s])
                   for m in range(M) for s in range(1, S)]
         self.pair_id: dict[tuple[ContactKind, int, int], int] = {}
+        self._curved: list[bool] = []
         for k, (kind, i, j, gi, gj) in enumerate(pairs):
             gm.addCollisionPair(pin.CollisionPair(gi, gj))
             self.pair_id[(kind, i, j)] = k
+            self._curved.append(any(isinstance(gm.geometryObjects[g].geometry, coal.Cylinder) for g in (gi, gj)))
         self.model, self.gm = model, gm
         self._data = world._data
         self._objects = [gm.geometryObjects[k] for k in self._object_ids]
         self._tol = float(world.settings.penetration_tolerance)
+        self._patch_mean = world.settings.patch_ends == PatchEnds.MEAN
         self._requests: dict[int, list] = {}
         self._valid = self._geometry_data(-self._tol)  # pair by pair (computeCollision ignores activity)
         # Validity in one call: every pair, with a data and a broad phase of its own (sweep and
@@ -159,11 +177,12 @@ class CoalPairs:
             for (kind, _, _), k in self.pair_id.items():
                 if kind not in kinds:
                     gd.deactivateCollisionPair(k)
-        for request in gd.collisionRequests:
+        for request, curved in zip(gd.collisionRequests, self._curved):
             request.security_margin = security_margin
             request.enable_contact = True
             request.num_max_contacts = 1
             request.gjk_tolerance = GJK_TOLERANCE
+            request.epa_tolerance = EPA_TOLERANCE if curved else EPA_TOLERANCE_POLYTOPES
         self._requests[id(gd)] = list(gd.collisionRequests)
         return gd
 
@@ -266,9 +285,14 @@ class CoalPairs:
             # In the table plane the patch of two upright solids is a segment (a face on a face: the
             # overlap polygon seen from above) or a point: its two ends carry every planar wrench the
             # patch can, so the other points only enlarge the quasistatic problem. Ends closer than a
-            # micron (a vertical segment on a cylinder's side) are one point.
+            # micron (a vertical segment on a cylinder's side) are one point. Points that share an end
+            # (a face's vertical edge) give their mean, or the first of them (PatchEnds).
             tx, ty = -float(normal[1]), float(normal[0])
             along = [tx * p[0] + ty * p[1] for p in points]
             lo, hi = along.index(min(along)), along.index(max(along))
-            points = [points[lo]] if along[hi] - along[lo] < 1e-6 else [points[lo], points[hi]]
+            if self._patch_mean:
+                ends = [_mean([p for p, t in zip(points, along) if abs(t - along[k]) <= 1e-9]) for k in (lo, hi)]
+            else:
+                ends = [points[lo], points[hi]]
+            points = [ends[0]] if along[hi] - along[lo] < 1e-6 else ends
         return depth, [Contact(kind, a, b, p, normal, depth) for p in points]

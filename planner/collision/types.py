@@ -8,7 +8,7 @@ import numpy as np
 
 from ..util import StrEnum
 
-__all__ = ["CollisionBackend", "CollisionSettings", "ContactKind", "ViolationKind", "Contact", "Violation",
+__all__ = ["CollisionBackend", "CollisionSettings", "PatchEnds", "ContactKind", "ViolationKind", "Contact", "Violation",
            "DEFAULT_PENETRATION_TOLERANCE", "DEFAULT_EDGE_MARGIN", "TOUCHING_DEPTH"]
 
 DEFAULT_PENETRATION_TOLERANCE = 1e-3
@@ -35,6 +35,22 @@ class CollisionBackend(StrEnum):
     work, kept so that their files replay bit for bit."""
 
 
+class PatchEnds(StrEnum):
+    """Which points stand for a contact patch's ends in the table plane, where several share one.
+
+    The patch of two upright solids seen from above is a segment; its two ends carry every planar wrench it can.
+    Where a face touches a face, each end is a vertical edge: several patch points at one plane point, at
+    different heights (which matter for a link's motion there and for the height of an object's push).
+    """
+
+    MEAN = "mean"
+    """Their mean: the middle of the edge's height, where a push over the face puts its resultant. Continuous in
+    the state, so the same on every machine. The default."""
+    FIRST = "first"
+    """The first in coal's patch order (which of them is first turns on round-off): plans made before this
+    setting replay with it."""
+
+
 @dataclass(frozen=True)
 class CollisionSettings:
     """Settings of the validity check.
@@ -48,12 +64,14 @@ class CollisionSettings:
         edge_margin: metres an object's centre of mass must stay inside the table's edge
             (:data:`DEFAULT_EDGE_MARGIN`); 0: anywhere over the table (the paper, and plans made
             before issue #12).
+        patch_ends: the points that stand for a contact patch's ends (:class:`PatchEnds`).
     """
 
     penetration_tolerance: float = DEFAULT_PENETRATION_TOLERANCE
     max_contacts: int = 4
     backend: CollisionBackend = CollisionBackend.COAL
     edge_margin: float = DEFAULT_EDGE_MARGIN
+    patch_ends: PatchEnds = PatchEnds.MEAN
 
 
 class ContactKind(StrEnum):

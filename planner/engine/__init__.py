@@ -188,7 +188,7 @@ class CompiledEngine:
             fp_count=p(m.fp_count, i64), fp_verts=p(m.fp_verts), fp_edges=p(m.fp_edges), fp_len=p(m.fp_len),
             fp_out=p(m.fp_out), stat_R=p(m.stat_R), stat_t=p(m.stat_t), stat_lo=p(m.stat_lo), stat_hi=p(m.stat_hi),
             table_z=m.table_z, com_lo=p(m.com_lo), com_hi=p(m.com_hi), tol=m.tol, margin=m.margin, sin_max=m.sin_max,
-            object_contact=int(m.object_contact), resting=int(m.resting),
+            object_contact=int(m.object_contact), resting=int(m.resting), patch_mean=int(m.patch_mean),
             tipping=int(m.tipping), judge_objects=int(m.judge_objects), tip_table=int(m.tip_table),
             table_pos=p(m.table_pos), table_size=p(m.table_size), mu_support=p(m.mu_support), tip_safety=p(m.tip_safety),
             heights=p(m.heights), gbox_lo=p(m.gbox_lo), gbox_hi=p(m.gbox_hi), tfp_radius=p(m.tfp[0]),
@@ -347,6 +347,41 @@ class CompiledEngine:
         out = np.zeros(len(self.COUNTERS), np.int64)
         self._lib.engine_counters(self._handle, _ptr(out))
         return dict(zip(self.COUNTERS, out.tolist()))
+
+    # ------------------------------------------------------------------ queries on a state (for tests)
+    def contacts(self, q: np.ndarray, poses: np.ndarray) -> list[tuple[int, int, int, np.ndarray, np.ndarray, float]]:
+        """The raw contacts of a state within the contact margin, before the planar projection: ``(kind, i, j, point
+        (3,), normal (3,) from i into j, depth)`` with the kinds and indices of ``src/step.hpp`` (``PairKind``)."""
+        q = np.ascontiguousarray(q, dtype=float)
+        poses = np.ascontiguousarray(np.asarray(poses, dtype=float).reshape(-1, 3))
+        cap = 256
+        kind, ia, ib = (np.zeros(cap, np.int64) for _ in range(3))
+        point, normal, depth = np.zeros((cap, 3)), np.zeros((cap, 3)), np.zeros(cap)
+        n = self._lib.engine_query(self._handle, _ptr(q), _ptr(poses), cap, _ptr(kind), _ptr(ia), _ptr(ib), _ptr(point),
+                                   _ptr(normal), _ptr(depth))
+        return [(int(kind[k]), int(ia[k]), int(ib[k]), point[k].copy(), normal[k].copy(), float(depth[k])) for k in range(n)]
+
+    def is_valid(self, q: np.ndarray, poses: np.ndarray) -> bool:
+        """Whether a state is in the free state space (:meth:`planner.collision.CollisionWorld.is_valid`'s answer)."""
+        q = np.ascontiguousarray(q, dtype=float)
+        poses = np.ascontiguousarray(np.asarray(poses, dtype=float).reshape(-1, 3))
+        return self._lib.engine_valid(self._handle, _ptr(q), _ptr(poses), _ptr(self._info)) == OK
+
+    def planar_contacts(self, q: np.ndarray, q_new: np.ndarray, poses: np.ndarray):
+        """The planar contacts of an arm step (:meth:`PushingModel.planar_contacts`'s), as
+        :class:`~planner.physics.quasistatic.PlanarContact` s; empty when the step is invalid before them."""
+        from ..physics.quasistatic import PlanarContact
+
+        q, q_new = np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(q_new, dtype=float)
+        poses = np.ascontiguousarray(np.asarray(poses, dtype=float).reshape(-1, 3))
+        cap = 128
+        a, b = np.zeros(cap, np.int64), np.zeros(cap, np.int64)
+        point, normal, motion = np.zeros((cap, 2)), np.zeros((cap, 2)), np.zeros((cap, 2))
+        mu, gap = np.zeros(cap), np.zeros(cap)
+        n = self._lib.engine_planar(self._handle, _ptr(q), _ptr(q_new), _ptr(poses), cap, _ptr(a), _ptr(b), _ptr(point),
+                                    _ptr(normal), _ptr(mu), _ptr(motion), _ptr(gap))
+        return [PlanarContact(int(a[k]), int(b[k]), point[k].copy(), normal[k].copy(), float(mu[k]), motion[k].copy(),
+                              float(gap[k])) for k in range(max(n, 0))]
 
     # ------------------------------------------------------------------ parts (for tests)
     def joint_placements(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

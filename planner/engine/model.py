@@ -113,6 +113,8 @@ class EngineModel(NamedTuple):
     sin_max: float
     object_contact: bool
     resting: bool
+    patch_mean: bool
+    """A patch's shared ends are their points' mean (``PatchEnds.MEAN``), else the first."""
     # tipping (PhysicsSettings.tipping): zeros and empty footprints when it is off
     tipping: bool
     judge_objects: bool
@@ -292,7 +294,7 @@ def build_model(physics) -> EngineModel:
         table_z=float(scene.table.height), com_lo=floats(world._table_lo, (2,)), com_hi=floats(world._table_hi, (2,)),
         tol=float(world.settings.penetration_tolerance), margin=float(settings.margin),
         sin_max=float(math.sin(settings.max_push_angle)), object_contact=bool(settings.object_contact),
-        resting=bool(settings.resting_overlaps),
+        resting=bool(settings.resting_overlaps), patch_mean=settings.patch_ends.value == "mean",
         tipping=tipping, judge_objects=bool(tipping and physics._judge_object_pushes), tip_table=table is not None,
         table_pos=floats(table.position if table is not None else (0.0, 0.0), (2,)),
         table_size=floats(table.size if table is not None else (0.0, 0.0), (2,)),

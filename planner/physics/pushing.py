@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from ..collision import (DEFAULT_EDGE_MARGIN, DEFAULT_PENETRATION_TOLERANCE, CollisionBackend, CollisionSettings,
+from ..collision import (DEFAULT_EDGE_MARGIN, DEFAULT_PENETRATION_TOLERANCE, CollisionBackend, CollisionSettings, PatchEnds,
                          CollisionWorld, ContactKind)
 from ..scene import Scene
 from ..util import StrEnum
@@ -139,6 +139,9 @@ class PhysicsSettings:
         tipping_safety_of: objects' own safety factors, ``(object name, factor)`` pairs, in place of
             ``tipping_safety`` for those objects (closed-loop replans use it for an object MuJoCo showed
             tilting: ``ClosedLoopSettings.tilt_safety``).
+        patch_ends: the points that stand for a contact patch's ends where several share one (a face's vertical
+            edge, :class:`~planner.collision.PatchEnds`): their mean (the default), or the first in coal's order
+            (plans made before this setting).
         engine: which implementation computes the physics (:class:`Engine`): the compiled engine (the default)
             or this module's reference (plan files written before the compiled engine record none and replay
             with it).
@@ -168,13 +171,14 @@ class PhysicsSettings:
     tipping_safety_of: tuple[tuple[str, float], ...] = ()
     tipping_model: TippingModel = TippingModel.LINKS
     resting_overlaps: bool = False
+    patch_ends: PatchEnds = PatchEnds.MEAN
     engine: Engine = Engine.COMPILED
 
     @property
     def collision(self) -> CollisionSettings:
         """The collision world's settings these physics need."""
         return CollisionSettings(penetration_tolerance=self.penetration_tolerance, backend=self.collision_backend,
-                                 edge_margin=self.edge_margin)
+                                 edge_margin=self.edge_margin, patch_ends=self.patch_ends)
 
     @property
     def margin(self) -> float:

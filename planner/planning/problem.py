@@ -22,7 +22,7 @@ import numpy as np
 
 import enum
 
-from ..collision import CollisionBackend, CollisionWorld
+from ..collision import CollisionBackend, CollisionWorld, PatchEnds
 from ..errors import InvalidStateError, RearrangementError
 from ..physics import ContactNormals, Engine, PhysicsSettings, Pseudoinverse, PushingModel
 from ..scene import ObjectGoal, Obstacle, RobotGoal, Scene
@@ -115,7 +115,7 @@ def experiment_settings(settings: PlannerSettings) -> PlannerSettings:
 
 LEGACY_SETTINGS = PlannerSettings(goal_margin=0.0, physics=PhysicsSettings(
     contact_normals=ContactNormals.COLLISION, joint_speed_limits=False, collision_backend=CollisionBackend.FCL,
-    edge_margin=0.0, pseudoinverse=Pseudoinverse.SVD, engine=Engine.REFERENCE))
+    edge_margin=0.0, pseudoinverse=Pseudoinverse.SVD, engine=Engine.REFERENCE, patch_ends=PatchEnds.FIRST))
 """The settings of plans whose file records none: written before issue #12, with python-fcl and its
 contact normals, no joint speed limits, the reference engine, and every other setting at its default then
 (the defaults now)."""

@@ -48,7 +48,7 @@ struct ModelIn {
   double table_z;
   const double *com_lo, *com_hi;
   double tol, margin, sin_max;
-  int64_t object_contact, resting;
+  int64_t object_contact, resting, patch_mean;
   int64_t tipping, judge_objects, tip_table;  // tipping (PhysicsSettings.tipping, tipping_model)
   const double *table_pos, *table_size, *mu_support, *tip_safety, *heights, *gbox_lo, *gbox_hi;
   const double* tfp_radius;
@@ -95,7 +95,7 @@ static Footprint footprint_in(const double* radius, const int64_t* count, const 
   return f;
 }
 
-int64_t engine_abi_version() { return 3; }
+int64_t engine_abi_version() { return 4; }
 
 void* engine_new(const ModelIn* in) {
   World* w = new World();
@@ -169,6 +169,7 @@ void* engine_new(const ModelIn* in) {
   w->sin_max = in->sin_max;
   w->object_contact = in->object_contact != 0;
   w->resting = in->resting != 0;
+  w->patch_mean = in->patch_mean != 0;
   w->tipping = in->tipping != 0;
   w->judge_objects = in->judge_objects != 0;
   w->tip_table = in->tip_table != 0;
@@ -300,6 +301,88 @@ void engine_counters(void* e, int64_t* out) {
   std::memcpy(out, vals, sizeof(vals));
   w.steps = w.validity_pairs = w.contact_pairs = w.patches = w.solves = 0;
   w.epa.gjk_calls = w.epa.gjk_iterations = w.epa.epa_calls = w.epa.epa_iterations = 0;
+}
+
+// ------------------------------------------------------------------ queries on a state (the tests' cross-checks)
+// The raw contacts of a state within the contact margin (arm geometries against objects, objects against objects
+// and obstacles), before the planar projection: kind, the two indices (PairKind's numbering), the point on the
+// first, the normal from the first into the second, the depth (negative: the gap). Returns their count.
+int64_t engine_query(void* e, const double* q, const double* poses, int64_t cap, int64_t* kind, int64_t* ia,
+                     int64_t* ib, double* point, double* normal, double* depth) {
+  World& w = *static_cast<World*>(e);
+  w.place_objects(poses);
+  w.place_arm(q, w.o_new);
+  w.nraw = 0;
+  w.link_object_contacts();
+  w.object_contacts();
+  int n = 0;
+  for (; n < w.nraw && n < cap; ++n) {
+    kind[n] = w.raw_kind[n];
+    ia[n] = w.raw_i[n];
+    ib[n] = w.raw_j[n];
+    V3 p = w.raw_point[n], nn = w.raw_normal[n];
+    point[3 * n] = p.x; point[3 * n + 1] = p.y; point[3 * n + 2] = p.z;
+    normal[3 * n] = nn.x; normal[3 * n + 1] = nn.y; normal[3 * n + 2] = nn.z;
+    depth[n] = w.raw_depth[n];
+  }
+  w.contacts_valid = w.clean_valid = false;  // the caches describe the steps' poses, not this query's
+  return n;
+}
+
+// Whether a state is in the free state space (CollisionWorld.is_valid): OK or why not (info as a step's).
+int64_t engine_valid(void* e, const double* q, const double* poses, double* info) {
+  World& w = *static_cast<World*>(e);
+  w.clean_valid = w.contacts_valid = false;
+  const auto& kin = w.arm.kin;
+  int code = OK;
+  for (int k = 0; k < kin.nq && code == OK; ++k)
+    if (!(kin.lower[k] - 1e-9 <= q[k] && q[k] <= kin.upper[k] + 1e-9)) code = w.fail(JOINT_LIMIT, 0, k, 0, q[k]);
+  if (code == OK) {
+    int off = w.place_objects(poses);
+    if (off >= 0) code = w.fail(OFF_TABLE, 0, off, 0, 0.0);
+  }
+  if (code == OK) code = w.object_violation(false);
+  if (code == OK) {
+    w.place_arm(q, w.o_new);
+    code = w.fixed_violation();
+  }
+  for (int g = 0; g < w.G && code == OK; ++g)
+    for (int i = 0; i < w.M && code == OK; ++i)
+      if (World::sphere_meets_box(w.solids[g].pose.t, w.gradius[g], w.box_lo[i], w.box_hi[i])) {
+        double d = w.depth(g, w.G + i);
+        if (d > w.tol) code = w.fail(PENETRATION, LINK_OBJECT, g, i, d);
+      }
+  write_info(w, info);
+  return code;
+}
+
+// The planar contacts of an arm step q -> q_new at poses (a, b, point (2), normal (2), mu, motion (2), gap), as the
+// physics step projects them; returns their count, or -1 - status when the step is invalid before they exist.
+int64_t engine_planar(void* e, const double* q, const double* q_new, const double* poses, int64_t cap, int64_t* a,
+                      int64_t* b, double* point, double* normal, double* mu, double* motion, double* gap) {
+  World& w = *static_cast<World*>(e);
+  w.clean_valid = w.contacts_valid = false;
+  w.place_objects(poses);
+  w.place_arm(q_new, w.o_new);
+  w.nraw = 0;
+  w.link_object_contacts();
+  w.object_contacts();
+  w.arm.kin.forward(q, w.o_old.data());
+  int code = w.planar_contacts(poses);
+  w.contacts_valid = w.clean_valid = false;
+  if (code != OK) return -1 - code;
+  const Contacts& c = w.planar;
+  int n = 0;
+  for (; n < c.K && n < cap; ++n) {
+    a[n] = c.a[n];
+    b[n] = c.b[n];
+    point[2 * n] = c.px[n]; point[2 * n + 1] = c.py[n];
+    normal[2 * n] = c.nx[n]; normal[2 * n + 1] = c.ny[n];
+    mu[n] = c.mu[n];
+    motion[2 * n] = c.mx[n]; motion[2 * n + 1] = c.my[n];
+    gap[n] = c.gap[n];
+  }
+  return n;
 }
 
 // ------------------------------------------------------------------ parts, for the tests

@@ -297,18 +297,21 @@ inline V3 combine(const Simplex& S, int part) {
   return out;
 }
 
-// GJK stops when |v|^2 - v.w <= kGjkRelative |v|^2 or <= kGjkAbsolute |v| (v: the simplex's point nearest the
-// origin, w: the new support point): the distance is then known to 1e-14 of itself or to 1e-11 m. Between two
-// curved solids GJK converges linearly; 1e-11 m is where coal's own tolerance (1e-9 of |v|^2) stops for the
-// separations of pushing (a few mm), and costs a third fewer iterations than 1e-13 m.
+// GJK stops when |v|^2 - v.w <= kGjkRelative |v|^2 or <= tolerance * |v| (v: the simplex's point nearest the
+// origin, w: the new support point): the distance is then known to 1e-14 of itself or to `tolerance` (m). Cores
+// that are polytopes (boxes, hulls, a sphere's point, a capsule's segment) converge in finitely many iterations:
+// 1e-13 m. With a cylinder GJK converges linearly: 1e-11 m, where coal's own tolerance (1e-9 of |v|^2) stops for
+// the separations of pushing (a few mm), a third fewer iterations than 1e-13 m.
 constexpr double kGjkRelative = 1e-14;
-constexpr double kGjkAbsolute = 1e-11;
+constexpr double kGjkPolytope = 1e-13;
+constexpr double kGjkCurved = 1e-11;
 constexpr int kGjkMaxIterations = 128;
 constexpr double kTouch2 = 1e-30;       // a squared core distance below this (m^2) is contact
 
 // GJK on the cores: 0 apart (S gives the closest points), 1 overlapping or touching (S holds the origin),
 // 2 proved farther apart than `upper`.
 inline int gjk(const Solid& s1, const Solid& s2, double upper, Simplex& S, int64_t* iterations = nullptr) {
+  const double tolerance = (s1.kind == CYLINDER || s2.kind == CYLINDER) ? kGjkCurved : kGjkPolytope;
   V3 d = s2.pose.t - s1.pose.t;
   if (dot(d, d) < 1e-24) d = {1, 0, 0};
   S.p[0] = support_pair(s1, s2, -d);
@@ -323,7 +326,7 @@ inline int gjk(const Solid& s1, const Solid& s2, double upper, Simplex& S, int64
     SimplexPoint p = support_pair(s1, s2, -v);
     double vw = dot(v, p.w);
     if (vw > 0 && vw * vw > upper2 * vv) return 2;
-    if (vv - vw <= kGjkRelative * vv || vv - vw <= kGjkAbsolute * std::sqrt(vv)) return 0;
+    if (vv - vw <= kGjkRelative * vv || vv - vw <= tolerance * std::sqrt(vv)) return 0;
     for (int i = 0; i < S.n; ++i)
       if (S.p[i].w.x == p.w.x && S.p[i].w.y == p.w.y && S.p[i].w.z == p.w.z) return 0;
     Simplex T = S;  // kept: should the new point bring no progress, the last simplex is the answer

@@ -56,7 +56,7 @@ struct World {
   std::vector<V3> stat_lo, stat_hi;
   double table_z = 0, com_lo[2] = {0, 0}, com_hi[2] = {0, 0};
   double tol = 1e-3, margin = 0.01, sin_max = 0.866;
-  bool object_contact = true, resting = false;
+  bool object_contact = true, resting = false, patch_mean = true;
 
   // scratch
   std::vector<Pose> o_new, o_old;
@@ -309,31 +309,34 @@ struct World {
     if (d.status != 0 || d.sd - margin > kThreshold) return -kInf;
     ++patches;
     int np = contact_patch(solids[si], solids[sj], d.n, d.p1, d.sd, patch, pw);
+    // In the table plane the patch of two upright solids is a segment (or a point): its two ends along the plane's
+    // tangent carry every planar wrench the patch can. Points that share an end (a face's vertical edge: one plane
+    // point at several heights) give their mean (PatchEnds.MEAN), or the first of them in the patch's order.
     V3 ends[2] = {patch[0], patch[0]};
     int nends = 1;
     if (np > 1) {
-      // In the table plane the patch of two upright solids is a segment (or a point): its two ends along the
-      // plane's tangent carry every planar wrench the patch can. Patch points that share an end (a vertical edge
-      // of a face: the same plane point at several heights) give their mean, so that the end sits at the middle of
-      // the edge's height, where a push over the face puts its resultant.
       double tx = -d.n.y, ty = d.n.x, best_lo = kInf, best_hi = -kInf;
+      int lo = 0, hi = 0;
       for (int k = 0; k < np; ++k) {
         double along = tx * patch[k].x + ty * patch[k].y;
-        best_lo = fmin_(best_lo, along);
-        best_hi = fmax_(best_hi, along);
+        if (along < best_lo) { best_lo = along; lo = k; }
+        if (along > best_hi) { best_hi = along; hi = k; }
       }
       nends = best_hi - best_lo < 1e-6 ? 1 : 2;
-      for (int e = 0; e < nends; ++e) {
-        double target = e == 0 ? best_lo : best_hi;
-        V3 sum{0, 0, 0};
-        int count = 0;
-        for (int k = 0; k < np; ++k)
-          if (std::fabs(tx * patch[k].x + ty * patch[k].y - target) <= 1e-9) {
-            sum = sum + patch[k];
-            ++count;
-          }
-        ends[e] = sum * (1.0 / count);
-      }
+      ends[0] = patch[lo];
+      ends[1] = patch[hi];
+      if (patch_mean)
+        for (int e = 0; e < 2; ++e) {
+          double target = e == 0 ? best_lo : best_hi;
+          V3 sum{0, 0, 0};
+          int count = 0;
+          for (int k = 0; k < np; ++k)
+            if (std::fabs(tx * patch[k].x + ty * patch[k].y - target) <= 1e-9) {
+              sum = sum + patch[k];
+              ++count;
+            }
+          if (count > 1) ends[e] = sum * (1.0 / count);
+        }
     }
     for (int c = 0; c < nends && nraw < kMaxContacts; ++c) {
       raw_kind[nraw] = kind; raw_i[nraw] = i; raw_j[nraw] = j;

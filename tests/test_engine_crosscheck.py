@@ -1,0 +1,195 @@
+"""The compiled engine against the reference engine, on every shipped scene.
+
+Two questions, each at the level where its answer is exact:
+
+1. **The geometry**: on 10,000 random states per scene with the arm near an object, the engine finds coal's
+   contact pairs within the contact margin (a pair within 1e-6 m of the margin may be on either side), the same
+   validity verdict (a penetration within 2e-6 m of the tolerance may be judged either way: coal's EPA stops at
+   1e-6 m), and for each pair a depth within 2e-6 m of coal's and a normal near coal's (to 1e-5 between polytopes;
+   with a cylinder to 0.05: coal's EPA answers a curved penetration to 1e-6 m in depth, which the normal's
+   direction only bounds loosely, see test_engine_parts.py).
+2. **The physics on those contacts**: along realistic pushes, each step's raw contacts from the engine are given
+   to the reference physics (its planar projection, footprint normals, link motions, the quasistatic solve and
+   its SE(2) update); the planar contacts and the poses after the step must be the engine's to 1e-9.
+
+A wrong normal fails (1) (and (2) if it is made in the planar projection); a missed pair fails (1).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from planner import ContactKind, PlannerSettings, PlanningProblem, load_scene, scenes_dir, shipped_scenes
+from planner.collision import Contact
+from planner.physics import Engine, PhysicsSettings, PushingModel
+from planner.physics.pushing import _KINDS_COUPLED
+from planner.planning.propagation import ActionBounds
+from planner.planning.pushes import ObjectPushes
+
+SCENES = [p.stem for p in shipped_scenes()]
+STATES = 10_000
+KIND = {0: ContactKind.LINK_OBJECT, 1: ContactKind.OBJECT_OBJECT, 4: ContactKind.OBJECT_OBSTACLE}
+CYLINDER = 2
+
+
+def _reference(scene) -> PushingModel:
+    return PushingModel(scene, settings=PhysicsSettings(engine=Engine.REFERENCE))
+
+
+def near_contact_states(model: PushingModel, rng: np.random.Generator, n: int):
+    """``n`` states ``(q, poses)``: the arm anywhere in its limits, the objects jittered about their start, one of
+    them moved to within a few cm of an arm geometry that is at its height."""
+    world, scene = model.world, model.scene
+    robot = world.robot
+    gm = robot.collision_model
+    gd, data = gm.createData(), robot.model.createData()
+    start = scene.start_poses()
+    M = len(start)
+    reach = np.array([float(np.max(np.hypot(*o.geometry().footprint.T))) for o in scene.objects])
+    heights = np.array([o.geometry().height for o in scene.objects])
+    table_z = scene.table.height
+    for _ in range(n):
+        q = robot.random_configuration(rng)
+        pin.forwardKinematics(robot.model, data, q)
+        pin.updateGeometryPlacements(robot.model, data, gm, gd)
+        centres = np.array([gd.oMg[g].translation for g in range(gm.ngeoms)])
+        poses = start + np.column_stack([rng.normal(scale=0.01, size=(M, 2)), rng.normal(scale=0.2, size=M)])
+        m = int(rng.integers(M))
+        level = [g for g in range(gm.ngeoms) if table_z - 0.05 < centres[g, 2] < table_z + heights[m] + 0.05]
+        if level:
+            g = level[int(rng.integers(len(level)))]
+            angle = rng.uniform(-math.pi, math.pi)
+            distance = 0.6 * world._link_radius[g] + 0.8 * reach[m] + rng.uniform(-0.01, 0.02)
+            poses[m, :2] = centres[g, :2] + distance * np.array([math.cos(angle), math.sin(angle)])
+        yield q, poses
+
+
+def _names(world, kind: int, i: int, j: int) -> tuple[ContactKind, str, str]:
+    if kind == 0:
+        return ContactKind.LINK_OBJECT, world.link_geometry_names[i], world.object_names[j]
+    if kind == 1:
+        return ContactKind.OBJECT_OBJECT, world.object_names[i], world.object_names[j]
+    return ContactKind.OBJECT_OBSTACLE, world.object_names[i], world.static_names[j]
+
+
+@pytest.mark.parametrize("scene_name", SCENES)
+def test_the_engine_finds_coals_contacts_and_verdicts_on_near_contact_states(scene_name):
+    scene = load_scene(scenes_dir() / f"{scene_name}.yaml")
+    reference = _reference(scene)
+    engine = PushingModel(scene).engine
+    world, margin = reference.world, reference.settings.margin
+    tol = world.settings.penetration_tolerance
+    curved_geometry = {n for g, n in enumerate(world.link_geometry_names) if engine.model.skind[g] == CYLINDER}
+    curved_object = {o.name for o in scene.objects if o.shape == "cylinder"}
+    missed, extra, verdicts, excused = [], [], [], 0
+    worst_depth = worst_polytope_normal = worst_curved_normal = 0.0
+    with_contacts = 0
+    for q, poses in near_contact_states(reference, np.random.default_rng(0), STATES):
+        raw, _ = world.query(q, poses, margin=margin, kinds=_KINDS_COUPLED, touching_patches=True)
+        theirs: dict[tuple, Contact] = {}
+        for c in raw:
+            theirs.setdefault((c.kind, c.a, c.b), c)
+        ours: dict[tuple, tuple] = {}
+        for kind, i, j, point, normal, depth in engine.contacts(q, poses):
+            ours.setdefault(_names(world, kind, i, j), (normal, depth))
+        with_contacts += bool(theirs or ours)
+        for key in set(theirs) - set(ours):
+            if abs(-theirs[key].depth - margin) > 1e-6:
+                missed.append((key, theirs[key].depth))
+        for key in set(ours) - set(theirs):
+            if abs(-ours[key][1] - margin) > 1e-6:
+                extra.append((key, ours[key][1]))
+        for key in set(ours) & set(theirs):
+            normal, depth = ours[key]
+            c = theirs[key]
+            worst_depth = max(worst_depth, abs(depth - c.depth))
+            curved = key[1] in curved_geometry or key[1] in curved_object or key[2] in curved_object
+            dn = float(np.linalg.norm(normal - c.normal))
+            if curved:
+                worst_curved_normal = max(worst_curved_normal, dn)
+            else:
+                worst_polytope_normal = max(worst_polytope_normal, dn)
+        if world.is_valid(q, poses) != engine.is_valid(q, poses):
+            depths = [v.depth for v in world.violations(q, poses) if v.depth]
+            if any(abs(d - tol) < 2e-6 for d in depths):
+                excused += 1
+            else:
+                verdicts.append((q, poses, world.first_violation(q, poses)))
+    assert with_contacts > 0.95 * STATES
+    assert not missed and not extra, (missed[:3], extra[:3])
+    assert not verdicts and excused <= 5, (len(verdicts), excused, verdicts[:1])
+    assert worst_depth < 2e-6, worst_depth
+    assert worst_polytope_normal < 1e-5 and worst_curved_normal < 0.05, (worst_polytope_normal, worst_curved_normal)
+
+
+def _pushing_steps(problem: PlanningProblem, pushes: int, seed: int):
+    """``(q, q_new, poses)`` of every physics step of ``pushes`` object-centric push sequences from the start (the
+    compiled engine's propagation), restarting from the start every few pushes."""
+    prop = problem.propagator
+    rng = np.random.default_rng(seed)
+    sampler = ObjectPushes(problem)
+    out = []
+    q, poses = problem.start.q, problem.start.poses
+    for k in range(pushes):
+        if k % 4 == 0:
+            q, poses = problem.start.q, problem.start.poses
+        for action in sampler.actions(rng, q, poses, ActionBounds()):
+            for _ in range(prop.steps_of(action)):
+                q_new, ok = prop.next_configuration(q, action)
+                if not ok:
+                    break
+                result = problem.physics.step(q, q_new, poses)
+                out.append((q, q_new, poses))
+                if not result.valid:
+                    break
+                q, poses = q_new, result.poses
+    return out
+
+
+class _EngineContacts:
+    """The reference world, with the raw contacts of its queries taken from the compiled engine."""
+
+    def __init__(self, world, engine) -> None:
+        self._world, self._engine = world, engine
+
+    def __getattr__(self, name):
+        return getattr(self._world, name)
+
+    def query(self, q, poses, *, margin, kinds, touching_patches=False):
+        _, violations = self._world.query(q, poses, margin=margin, kinds=kinds, touching_patches=touching_patches)
+        raw = [Contact(*_names(self._world, kind, i, j), point, normal, depth)
+               for kind, i, j, point, normal, depth in self._engine.contacts(q, poses)]
+        return [c for c in raw if c.kind in kinds], violations
+
+
+@pytest.mark.parametrize("scene_name", SCENES)
+def test_the_engine_computes_the_reference_physics_on_the_same_contacts(scene_name):
+    scene = load_scene(scenes_dir() / f"{scene_name}.yaml")
+    problem = PlanningProblem(scene, PlannerSettings())
+    engine = problem.physics.engine
+    reference = _reference(scene)
+    reference.world = _EngineContacts(reference.world, engine)
+    steps = _pushing_steps(problem, 40, seed=1)
+    moved = verdicts = 0
+    worst_planar = worst_poses = 0.0
+    for q, q_new, poses in steps:
+        ours, theirs = engine.planar_contacts(q, q_new, poses), reference.planar_contacts(q, q_new, poses)
+        assert len(ours) == len(theirs)
+        for a, b in zip(ours, theirs):
+            assert (a.a, a.b) == (b.a, b.b)
+            worst_planar = max(worst_planar, np.abs(a.point - b.point).max(), np.abs(a.normal - b.normal).max(),
+                               np.abs(a.pusher_motion - b.pusher_motion).max(), abs(a.gap - b.gap), abs(a.mu - b.mu))
+        e, r = engine.step(q, q_new, poses), reference.step(q, q_new, poses)
+        if e.valid != r.valid:   # the final check is coal's: a penetration at the tolerance may be judged either way
+            verdicts += 1
+            continue
+        assert e.moved == r.moved and e.contacts == r.contacts
+        moved += bool(e.moved)
+        worst_poses = max(worst_poses, np.abs(e.poses - r.poses).max())
+    assert len(steps) > 500 and moved > 100, (len(steps), moved)
+    assert worst_planar < 1e-12 and worst_poses < 1e-9 and verdicts <= 0.01 * len(steps), (worst_planar, worst_poses,
+                                                                                          verdicts)
