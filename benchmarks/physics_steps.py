@@ -1,19 +1,22 @@
-"""Physics steps per second on high_clutter.yaml: the hand pushing two objects at once, and free space.
+"""Physics steps per second on high_clutter.yaml, both engines side by side: the hand pushing two objects, and free space.
 
-    .venv/bin/python benchmarks/physics_steps.py [--repeats 7]
+    .venv/bin/python benchmarks/physics_steps.py [--repeats 7] [--episodes 40]
 
-One core (BLAS threads pinned to 1), median of the repeats. The arm paths are computed first
-(IK, not timed); each timed call is one ``PushingModel.step``. The floor beside each figure is
-issue #12's, measured in the same run: one ``pin.computeCollisions`` call per step, forward
-kinematics included, over every pair the step's query must cover (arm against objects, table and
-itself, objects against objects), each with the step's contact margin as coal's security margin:
-what C++ alone takes to say which pairs are in contact. The ratio step/floor is what everything
-else adds (target: at most 3). The python-fcl back end (``CollisionBackend.FCL``, that of plans
-made before issue #12) is timed on the same steps.
+One core (BLAS threads pinned to 1), median of the repeats, all rows in one process so that their ratios
+hold on a noisy machine. The arm paths are computed first (IK, not timed). Rows:
 
-* pushing: the paddle pushes a red can and the green box side by side, 4 mm per step, for
-  12 steps (both objects move in every step after the first);
-* free space: the arm moves 4 mm per step near its start pose, touching nothing.
+* ``reference``: one :meth:`PushingModel.step` per step on the reference engine (coal and Python);
+* ``compiled, step``: one :meth:`CompiledEngine.step` per step (a call from Python each);
+* ``compiled, path``: the whole path in one :meth:`CompiledEngine.follow` call (``paths`` of them back to
+  back in each episode, 12 steps each), the engine's rate when nothing returns to Python;
+* ``floor``: issue #12's floor, one ``pin.computeCollisions`` per step (forward kinematics included) over
+  every pair the step must cover, each at the step's contact margin: what coal alone takes to say which
+  pairs are in contact;
+* ``python-fcl``: the reference engine on python-fcl (plans made before issue #12).
+
+Cases: pushing (the paddle pushes a red can and the green box side by side, 4 mm per step, 12 steps, both
+objects moving in every step after the first); free space (the arm moves 4 mm per step near its start
+pose, touching nothing).
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
+import subprocess
 import sys
 from pathlib import Path
 
@@ -87,10 +91,19 @@ def floor_function(model: PushingModel):
     return floor_episode
 
 
+def commit() -> str:
+    try:
+        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                              cwd=Path(__file__).resolve().parent).stdout.strip() or "unknown"
+    except OSError:
+        return "unknown"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--episodes", type=int, default=40)
+    parser.add_argument("--paths", type=int, default=100, help="paths per compiled-path episode")
     args = parser.parse_args()
 
     scene = load_scene(scenes_dir() / "high_clutter.yaml")
@@ -102,31 +115,43 @@ def main() -> None:
     poses[names.index("blue_box")] = [0.72, -0.25, 0.3]
     poses[names.index("bowl")] = [0.7, 0.28, 0.0]
     scene = scene.with_object_poses(poses)
-    model = PushingModel(scene)
+    reference = PushingModel(scene, settings=PhysicsSettings(engine=Engine.REFERENCE))
+    compiled = PushingModel(scene)
+    engine = compiled.engine
     legacy = PushingModel(scene, settings=PhysicsSettings(collision_backend=CollisionBackend.FCL, engine=Engine.REFERENCE))
-    floor_episode = floor_function(model)
-    q0 = hand_at(model, (0.5 - 0.033 - 0.02 - 0.001, y, scene.push_plane_z), poses)
-    push_path = line_path(model, q0, (1, 0, 0), 12, 0.004)
+    floor_episode = floor_function(reference)
+    q0 = hand_at(reference, (0.5 - 0.033 - 0.02 - 0.001, y, scene.push_plane_z), poses)
+    push_path = line_path(reference, q0, (1, 0, 0), 12, 0.004)
 
     free_q0 = np.asarray(scene.robot.start)
     free_path = [free_q0 + np.array([0.0, -0.004, 0.0, 0.004, 0.0, 0.0, 0.0]) * k for k in range(13)]
 
-    results = {}
+    rows = {}
     for label, path in [("pushing two objects", push_path), ("free space", free_path)]:
-        steps, moved_two = run_episode(model, path, poses)
-        t_step = median_seconds(lambda: [run_episode(model, path, poses) for _ in range(args.episodes)], args.repeats)
-        t_floor = median_seconds(lambda: [floor_episode(path) for _ in range(args.episodes)], args.repeats)
-        t_legacy = median_seconds(lambda: [run_episode(legacy, path, poses) for _ in range(args.episodes)], args.repeats)
+        steps, moved_two = run_episode(reference, path, poses)
+        run_episode(compiled, path, poses)
+        arr = np.array(path)
+        roll = engine.follow(arr, poses)
+        if roll.end != 0 or len(roll.q) != steps:
+            raise SystemExit(f"the compiled path stopped: {roll.reason}")
         n = steps * args.episodes
-        results[label] = (n / t_step, n / t_floor, moved_two, steps, n / t_legacy)
+        t_ref = median_seconds(lambda: [run_episode(reference, path, poses) for _ in range(args.episodes)], args.repeats)
+        t_step = median_seconds(lambda: [run_episode(compiled, path, poses) for _ in range(args.episodes)], args.repeats)
+        t_path = median_seconds(lambda: [engine.follow(arr, poses) for _ in range(args.paths)], args.repeats)
+        t_floor = median_seconds(lambda: [floor_episode(path) for _ in range(args.episodes)], args.repeats)
+        t_fcl = median_seconds(lambda: [run_episode(legacy, path, poses) for _ in range(args.episodes)], args.repeats)
+        rows[label] = dict(reference=n / t_ref, step=n / t_step, path=steps * args.paths / t_path, floor=n / t_floor,
+                           fcl=n / t_fcl, moved_two=moved_two, steps=steps)
 
-    print(f"machine: {describe()}")
-    print(f"scene: high_clutter.yaml, 4 objects; 12 steps of 4 mm per episode, {args.episodes} episodes, median of {args.repeats}")
-    print(f"{'case':22s} {'steps/s':>9s} {'us/step':>8s} {'floor steps/s':>14s} {'step/floor':>11s} "
-          f"{'python-fcl steps/s':>19s}  notes")
-    for label, (r, f, two, steps, legacy_rate) in results.items():
-        note = f"{two}/{steps} steps move two objects" if label.startswith("pushing") else "no contact"
-        print(f"{label:22s} {r:9.0f} {1e6 / r:8.1f} {f:14.0f} {f / r:11.2f} {legacy_rate:19.0f}  {note}")
+    print(f"machine: {describe()}; commit {commit()}")
+    print(f"scene: high_clutter.yaml, 4 objects; 12 steps of 4 mm per episode, median of {args.repeats}")
+    print(f"{'case':22s} {'reference':>10s} {'compiled,':>10s} {'compiled,':>10s} {'path/ref':>9s} {'floor':>9s} "
+          f"{'path/floor':>10s} {'python-fcl':>10s}  notes")
+    print(f"{'':22s} {'steps/s':>10s} {'step':>10s} {'path':>10s}")
+    for label, r in rows.items():
+        note = f"{r['moved_two']}/{r['steps']} steps move two objects" if label.startswith("pushing") else "no contact"
+        print(f"{label:22s} {r['reference']:10.0f} {r['step']:10.0f} {r['path']:10.0f} {r['path'] / r['reference']:8.1f}x "
+              f"{r['floor']:9.0f} {r['path'] / r['floor']:9.2f}x {r['fcl']:10.0f}  {note}")
 
 
 if __name__ == "__main__":

@@ -1,11 +1,12 @@
-"""Constrained-propagation throughput and nearest-neighbour cost at 100,000 nodes.
+"""Constrained-propagation throughput, both engines side by side, and nearest-neighbour cost at 100,000 nodes.
 
     .venv/bin/python benchmarks/propagation.py
 
 * steps per second of :meth:`planner.Propagator.propagate` (Alg. 2: Jacobian pseudoinverse,
-  nullspace, projection onto the push plane, pushing physics, validity), in free space (random
-  actions from the start of high_clutter.yaml, touching nothing) and while pushing (the hand
-  driving straight through the green box of low_clutter.yaml);
+  nullspace, projection onto the push plane, pushing physics, validity) on the compiled engine (a
+  whole action in one call, the Python ``Propagation`` built around it included) and on the
+  reference engine, in free space (random actions from the start of high_clutter.yaml, touching
+  nothing) and while pushing (the hand driving straight through the green box of low_clutter.yaml);
 * the RRT's nearest-neighbour query (weighted metric over preallocated arrays) at 1,000,
   10,000 and 100,000 nodes of seven_objects.yaml's state (7 joints, 7 objects).
 
@@ -53,6 +54,10 @@ def floor_rate(prop: Propagator, configurations: list[np.ndarray]) -> float:
     return len(configurations) / t
 
 
+def reference(scene) -> Propagator:
+    return Propagator(scene, PushingModel(scene, settings=PhysicsSettings(engine=Engine.REFERENCE)))
+
+
 def legacy(scene) -> Propagator:
     return Propagator(scene, PushingModel(scene, settings=PhysicsSettings(collision_backend=CollisionBackend.FCL, engine=Engine.REFERENCE)))
 
@@ -71,12 +76,15 @@ def main() -> None:
             free.append(a)
     n_free = sum(prop.steps_of(a) for a in free)
     t = median_seconds(lambda: [prop.propagate(q0, p0, a) for a in free], 5)
+    ref = reference(scene)
+    t_ref = median_seconds(lambda: [ref.propagate(q0, p0, a) for a in free], 5)
     old = legacy(scene)
     t_old = median_seconds(lambda: [old.propagate(q0, p0, a) for a in free], 5)
     passed = [s.q for a in free for s in prop.propagate(q0, p0, a).steps]
-    f = floor_rate(prop, passed)
-    print(f"propagation, free space:   {n_free / t:8.0f} steps/s ({1e6 * t / n_free:.0f} us/step, {n_free} steps); "
-          f"python-fcl {n_free / t_old:.0f}/s; floor {f:.0f}/s, {f * t / n_free:.1f}x")
+    f = floor_rate(ref, passed)
+    print(f"propagation, free space:   compiled {n_free / t:8.0f} steps/s ({1e6 * t / n_free:.1f} us/step, {n_free} steps); "
+          f"reference {n_free / t_ref:.0f}/s ({t_ref / t:.1f}x slower); python-fcl {n_free / t_old:.0f}/s; "
+          f"floor {f:.0f}/s ({f * t / n_free:.2f}x the compiled)")
 
     low = load_scene(scenes_dir() / "low_clutter.yaml")
     lp = Propagator(low)
@@ -93,13 +101,17 @@ def main() -> None:
     r = lp.propagate(q, low.start_poses(), push)
     pushing = sum(1 for s in r.steps if s.contacts)
     t = median_seconds(lambda: lp.propagate(q, low.start_poses(), push), 5)
+    ref = reference(low)
+    r_ref = ref.propagate(q, low.start_poses(), push)
+    t_ref = median_seconds(lambda: ref.propagate(q, low.start_poses(), push), 5)
     old = legacy(low)
     t_old = median_seconds(lambda: old.propagate(q, low.start_poses(), push), 5)
-    f = floor_rate(lp, [s.q for s in r.steps])
-    n = len(r.steps)
-    print(f"propagation, pushing:      {n / t:8.0f} steps/s ({1e6 * t / n:.0f} us/step, "
-          f"{n} steps, {pushing} in contact; ended: {r.reason or r.end}); python-fcl {n / t_old:.0f}/s; "
-          f"floor {f:.0f}/s, {f * t / n:.1f}x")
+    f = floor_rate(ref, [s.q for s in r.steps])
+    n, n_ref = len(r.steps), len(r_ref.steps)
+    print(f"propagation, pushing:      compiled {n / t:8.0f} steps/s ({1e6 * t / n:.1f} us/step, "
+          f"{n} steps, {pushing} in contact; ended: {r.reason or r.end}); reference {n_ref / t_ref:.0f}/s "
+          f"({(n / t) / (n_ref / t_ref):.1f}x slower); python-fcl {n_ref / t_old:.0f}/s; floor {f:.0f}/s "
+          f"({f * t / n:.2f}x the compiled)")
 
     seven = load_scene(scenes_dir() / "seven_objects.yaml")
     m = len(seven.objects)

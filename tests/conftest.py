@@ -17,12 +17,19 @@ BOWL = ROOT / "static" / "meshes" / "bowl.stl"
 
 
 def pytest_sessionstart(session) -> None:
-    """Compile the pushing physics' numba kernels before any test's clock runs: on a fresh clone that
-    takes about 10 s once (they are cached beside the module), which a test with a short planning
-    budget would otherwise spend in its first step."""
+    """Build the compiled engine's library and compile the reference physics' numba kernels before any test's clock
+    runs: on a fresh clone that takes about 10 s and 10-35 s once (both are cached), which a test with a short
+    planning budget would otherwise spend in its first step. The C++ build runs in its own process meanwhile."""
+    import threading
+
+    from planner.engine.native import library
     from planner.physics.compiled import warm_up
 
+    build = threading.Thread(target=library)
+    build.start()
     warm_up()
+    build.join()
+    library()   # raises here, once, if the build failed
 
 
 def base_scene_dict() -> dict:

@@ -115,9 +115,13 @@ def test_a_frictionless_paddle_edge_turns_a_cylinder_less_than_a_degree(normals,
     assert poses[0, 0] - 0.5 > 0.005  # it was pushed (off the edge, it slides aside: 9 mm with the old normals)
 
 
-def test_a_chain_of_boxes_keeps_face_normals_and_moves_straight():
+@pytest.mark.parametrize("engine", [Engine.REFERENCE, Engine.COMPILED])
+def test_a_chain_of_boxes_keeps_face_normals_and_moves_straight(engine):
+    # The paddle (10 cm) is wider than the first box (8 cm): its patch ends at the box's corners, where the paddle's
+    # normal, a round-off of its yaw off the face's, becomes the face's (corner_snap). Without that the two pusher
+    # contacts are so nearly parallel that Lemke's method calls the step a jam (both engines did, at the sixth step).
     boxes = [MovableObject(f"box{i}", "box", (0.08, 0.08, 0.15), (0.45 + 0.085 * i, 0.01 * i, 0.0)) for i in range(3)]
-    _, poses, contacts = _paddle_push(boxes, 0.0, PhysicsSettings(), length=0.08)
+    _, poses, contacts = _paddle_push(boxes, 0.0, PhysicsSettings(engine=engine), length=0.08)
     between = [c for cs in contacts for c in cs if c.a >= 0]
     assert {(c.a, c.b) for c in between} == {(0, 1), (1, 2)}          # the push went down the chain
     for c in between:

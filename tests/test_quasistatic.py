@@ -239,8 +239,18 @@ def _planning_lcps(monkeypatch) -> list[tuple[np.ndarray, np.ndarray]]:
     monkeypatch.setattr(quasistatic, "_solve_island", quasistatic_reference.reference_island)
     monkeypatch.setattr(quasistatic, "_coupled", quasistatic_reference.reference_coupled)
     scene = planner.load_scene(planner.scenes_dir() / "seven_objects.yaml")
-    planner.plan(scene, "push_rrt", max_iterations=150, time_budget=300, seed=3)
+    planner.plan(scene, "push_rrt", max_iterations=150, time_budget=300, seed=3, settings=_reference_push_rrt())
     return seen
+
+
+def _reference_push_rrt():
+    """push_rrt's settings on the reference engine, whose quasistatic solve these kernels are."""
+    from dataclasses import replace
+
+    import planner
+
+    settings = planner.planner_info("push_rrt").default_settings()
+    return replace(settings, physics=replace(settings.physics, engine=planner.Engine.REFERENCE))
 
 
 def test_the_compiled_lemke_kernel_pivots_as_the_numpy_method_to_the_bit(monkeypatch):
@@ -307,6 +317,6 @@ def test_the_compiled_coupled_solve_gives_the_python_versions_twists_and_jams(mo
 
     monkeypatch.setattr(quasistatic, "_coupled", both)
     scene = planner.load_scene(planner.scenes_dir() / "seven_objects.yaml")
-    planner.plan(scene, "push_rrt", max_iterations=150, time_budget=300, seed=3)
+    planner.plan(scene, "push_rrt", max_iterations=150, time_budget=300, seed=3, settings=_reference_push_rrt())
     assert seen["solved"] > 100, seen
     assert seen["worst"] < 1e-7, seen

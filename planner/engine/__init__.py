@@ -188,7 +188,7 @@ class CompiledEngine:
             fp_count=p(m.fp_count, i64), fp_verts=p(m.fp_verts), fp_edges=p(m.fp_edges), fp_len=p(m.fp_len),
             fp_out=p(m.fp_out), stat_R=p(m.stat_R), stat_t=p(m.stat_t), stat_lo=p(m.stat_lo), stat_hi=p(m.stat_hi),
             table_z=m.table_z, com_lo=p(m.com_lo), com_hi=p(m.com_hi), tol=m.tol, margin=m.margin, sin_max=m.sin_max,
-            object_contact=int(m.object_contact), resting=int(m.resting), patch_mean=int(m.patch_mean),
+            object_contact=int(m.object_contact), resting=int(m.resting), patch_mean=int(m.patch_mean), corner_snap=m.corner_snap,
             tipping=int(m.tipping), judge_objects=int(m.judge_objects), tip_table=int(m.tip_table),
             table_pos=p(m.table_pos), table_size=p(m.table_size), mu_support=p(m.mu_support), tip_safety=p(m.tip_safety),
             heights=p(m.heights), gbox_lo=p(m.gbox_lo), gbox_hi=p(m.gbox_hi), tfp_radius=p(m.tfp[0]),

@@ -115,6 +115,8 @@ class EngineModel(NamedTuple):
     resting: bool
     patch_mean: bool
     """A patch's shared ends are their points' mean (``PatchEnds.MEAN``), else the first."""
+    corner_snap: float
+    """At a footprint's corner, a pusher's normal this near (rad) an edge's normal is that edge's."""
     # tipping (PhysicsSettings.tipping): zeros and empty footprints when it is off
     tipping: bool
     judge_objects: bool
@@ -295,6 +297,7 @@ def build_model(physics) -> EngineModel:
         tol=float(world.settings.penetration_tolerance), margin=float(settings.margin),
         sin_max=float(math.sin(settings.max_push_angle)), object_contact=bool(settings.object_contact),
         resting=bool(settings.resting_overlaps), patch_mean=settings.patch_ends.value == "mean",
+        corner_snap=float(settings.corner_snap),
         tipping=tipping, judge_objects=bool(tipping and physics._judge_object_pushes), tip_table=table is not None,
         table_pos=floats(table.position if table is not None else (0.0, 0.0), (2,)),
         table_size=floats(table.size if table is not None else (0.0, 0.0), (2,)),

@@ -139,6 +139,11 @@ class PhysicsSettings:
         tipping_safety_of: objects' own safety factors, ``(object name, factor)`` pairs, in place of
             ``tipping_safety`` for those objects (closed-loop replans use it for an object MuJoCo showed
             tilting: ``ClosedLoopSettings.tilt_safety``).
+        corner_snap: at a footprint's corner, a pusher's normal within this angle (rad) of an edge's normal is that
+            edge's (:meth:`~planner.scene.footprint.Footprint.normal`): a paddle pushed flat on a box whose patch
+            ends at the box's corner pushes along the face's normal, not one its yaw's round-off away, and two such
+            nearly parallel contacts no longer make a near-degenerate problem that Lemke's method calls a jam
+            (default 0.1°; 0: plans made before this setting).
         patch_ends: the points that stand for a contact patch's ends where several share one (a face's vertical
             edge, :class:`~planner.collision.PatchEnds`): their mean (the default), or the first in coal's order
             (plans made before this setting).
@@ -172,6 +177,7 @@ class PhysicsSettings:
     tipping_model: TippingModel = TippingModel.LINKS
     resting_overlaps: bool = False
     patch_ends: PatchEnds = PatchEnds.MEAN
+    corner_snap: float = math.radians(0.1)
     engine: Engine = Engine.COMPILED
 
     @property
@@ -460,7 +466,7 @@ class PushingModel:
         dx, dy = px - x, py - y
         p_local = (c * dx + s * dy, -s * dx + c * dy)
         hint_local = (c * nx + s * ny, -s * nx + c * ny)
-        lx, ly, feature = self._footprints[i].normal(p_local, hint_local, depth)  # type: ignore[index]
+        lx, ly, feature = self._footprints[i].normal(p_local, hint_local, depth, self.settings.corner_snap)  # type: ignore[index]
         return (c * lx - s * ly, s * lx + c * ly), feature
 
     def _push_height(self, link: str, b: int) -> float:

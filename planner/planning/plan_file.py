@@ -85,10 +85,11 @@ def _numbers(path: Path, field: str, value: Any, n: int | None) -> list[float]:
 
 _PHYSICS_BEFORE = {"collision_backend": "fcl", "edge_margin": 0.0, "pseudoinverse": "svd", "tipping": False,
                    "tipping_safety": 1.0, "tipping_safety_of": [], "tipping_model": "links",
-                   "resting_overlaps": False, "engine": "reference", "patch_ends": "first"}
+                   "resting_overlaps": False, "engine": "reference", "patch_ends": "first",
+                   "corner_snap": 0.0}
 """Physics settings added after plan files began to record settings, with the value that a file
 recording none of them was made under (python-fcl; an object anywhere over the table; numpy's SVD
-pseudoinverse; the reference engine; a patch's first point at each end)."""
+pseudoinverse; the reference engine; a patch's first point at each end; corners that keep any pusher's normal)."""
 
 
 def plan_from_dict(data: Any, path: Path) -> PlanResult:

@@ -108,14 +108,16 @@ class Footprint:
                 best = min(best, (ox * (vx - px) + oy * (vy - py)) / towards)
         return max(0.0, best) if math.isfinite(best) else 0.0
 
-    def normal(self, p: np.ndarray, hint: np.ndarray, depth: float = 0.0) -> tuple[float, float, Feature]:
+    def normal(self, p: np.ndarray, hint: np.ndarray, depth: float = 0.0, snap: float = 0.0) -> tuple[float, float, Feature]:
         """The inward unit normal ``(n_x, n_y)`` at the contact point ``p`` (2,), and the feature it is on.
 
         ``hint`` (2,) is the collision library's normal into the object: kept at a corner (clamped
         into the corner's normal cone), and where the geometry gives no direction (a point at a
         circle's centre). ``depth`` (m) is how far the pusher overlaps the object: a point that far
         from a corner along an edge may be the corner pushed in (an overlap's points lie on both
-        faces near a corner), so it counts as at the corner.
+        faces near a corner), so it counts as at the corner. At a corner, a hint within ``snap`` (rad)
+        of one of its edges' normals is that edge's (a face pushed flat on a face whose end is at the
+        corner: its normal is the face's, not one a round-off of the pusher's yaw away from it).
         """
         px, py = float(p[0]), float(p[1])
         if self.radius > 0:
@@ -141,6 +143,11 @@ class Footprint:
         before, after = outward[corner - 1], outward[corner]  # the edges meeting at the corner, ccw
         hx, hy = -float(hint[0]), -float(hint[1])  # the hint, outward
         norm = math.hypot(hx, hy)
+        if norm > 1e-9 and snap > 0.0:
+            limit = math.sin(snap) * norm
+            for e in (before, after):
+                if hx * e[0] + hy * e[1] > 0.0 and abs(hx * e[1] - hy * e[0]) <= limit:
+                    return float(-e[0]), float(-e[1]), Feature.EDGE
         if norm > 1e-9 and _between(hx, hy, before, after):
             return -hx / norm, -hy / norm, Feature.CORNER
         nearer = before if hx * before[0] + hy * before[1] >= hx * after[0] + hy * after[1] else after

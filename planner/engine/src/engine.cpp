@@ -49,6 +49,7 @@ struct ModelIn {
   const double *com_lo, *com_hi;
   double tol, margin, sin_max;
   int64_t object_contact, resting, patch_mean;
+  double corner_snap;
   int64_t tipping, judge_objects, tip_table;  // tipping (PhysicsSettings.tipping, tipping_model)
   const double *table_pos, *table_size, *mu_support, *tip_safety, *heights, *gbox_lo, *gbox_hi;
   const double* tfp_radius;
@@ -95,7 +96,7 @@ static Footprint footprint_in(const double* radius, const int64_t* count, const 
   return f;
 }
 
-int64_t engine_abi_version() { return 4; }
+int64_t engine_abi_version() { return 5; }
 
 void* engine_new(const ModelIn* in) {
   World* w = new World();
@@ -170,6 +171,7 @@ void* engine_new(const ModelIn* in) {
   w->object_contact = in->object_contact != 0;
   w->resting = in->resting != 0;
   w->patch_mean = in->patch_mean != 0;
+  w->corner_snap = in->corner_snap;
   w->tipping = in->tipping != 0;
   w->judge_objects = in->judge_objects != 0;
   w->tip_table = in->tip_table != 0;

@@ -306,7 +306,11 @@ constexpr double kGjkRelative = 1e-14;
 constexpr double kGjkPolytope = 1e-13;
 constexpr double kGjkCurved = 1e-11;
 constexpr int kGjkMaxIterations = 128;
-constexpr double kTouch2 = 1e-30;       // a squared core distance below this (m^2) is contact
+// Cores closer than kTouch (m) touch: coal's GJK reports contact below its tolerance (1e-9 m) and lets EPA give
+// the depth (about 0). Exact gaps of a few picometres, left by the quasistatic step between objects it has put in
+// contact, would otherwise stay apart, and the coupled solve meets them as closing contacts of round-off size.
+constexpr double kTouch = 1e-9;
+constexpr double kTouch2 = kTouch * kTouch;
 
 // GJK on the cores: 0 apart (S gives the closest points), 1 overlapping or touching (S holds the origin),
 // 2 proved farther apart than `upper`.
@@ -577,7 +581,7 @@ inline Distance pair_distance(const Solid& s1, const Solid& s2, double upper, Ep
     V3 p1 = combine(S, 1), p2 = combine(S, 2);
     V3 d = p2 - p1;
     double dist = norm(d);
-    if (dist * dist >= kTouch2) {
+    if (dist >= kTouch) {
       V3 n = d * (1.0 / dist);
       return {0, dist - r1 - r2, n, p1 + n * r1, p2 - n * r2};
     }

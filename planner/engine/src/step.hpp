@@ -57,6 +57,7 @@ struct World {
   double table_z = 0, com_lo[2] = {0, 0}, com_hi[2] = {0, 0};
   double tol = 1e-3, margin = 0.01, sin_max = 0.866;
   bool object_contact = true, resting = false, patch_mean = true;
+  double corner_snap = 0;  // rad (PhysicsSettings.corner_snap)
 
   // scratch
   std::vector<Pose> o_new, o_old;
@@ -397,6 +398,17 @@ struct World {
     int prev = corner > 0 ? corner - 1 : f.n - 1;
     double bx = f.out[2 * prev], by = f.out[2 * prev + 1], ax = f.out[2 * corner], ay = f.out[2 * corner + 1];
     double ox = -hx, oy = -hy, nrm = std::hypot(ox, oy);  // the hint, outward
+    if (nrm > 1e-9 && corner_snap > 0) {  // a hint within corner_snap of an edge's normal is that edge's
+      double limit = std::sin(corner_snap) * nrm;
+      for (int k = 0; k < 2; ++k) {
+        double ex = k == 0 ? bx : ax, ey = k == 0 ? by : ay;
+        if (ox * ex + oy * ey > 0 && std::fabs(ox * ey - oy * ex) <= limit) {
+          nx = -ex;
+          ny = -ey;
+          return 2;
+        }
+      }
+    }
     if (nrm > 1e-9 && bx * oy - by * ox >= 0 && ox * ay - oy * ax >= 0) {
       nx = -ox / nrm;
       ny = -oy / nrm;
