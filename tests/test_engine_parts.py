@@ -10,7 +10,6 @@
 
 from __future__ import annotations
 
-import ctypes
 import math
 import zlib
 
@@ -28,7 +27,7 @@ from planner.physics import Engine, PhysicsSettings, PushingModel
 from planner.physics import compiled as numba_kernels
 from planner.physics.limit_surface import LimitSurface
 from planner.physics.quasistatic import PlanarContact, solve_quasistatic
-from planner.planning.propagation import Action, Propagator
+from planner.planning.propagation import Propagator
 
 SPHERE, CAPSULE, CYLINDER, BOX, CONVEX = 0, 1, 2, 3, 4
 KINDS = ("sphere", "capsule", "cylinder", "box", "convex")

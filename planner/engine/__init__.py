@@ -163,6 +163,13 @@ class CompiledEngine:
         self._done = np.zeros(1, np.int64)
         self._status = np.zeros(1, np.int64)
         self._pair_names: dict[tuple[int, int], tuple[str, str]] = {}
+        # Inputs are copied into buffers of their own, whose addresses are taken once: numpy's __array_interface__
+        # costs about 7 us a call here, as much as a physics step in free space.
+        self._q_in, self._q2_in, self._z_in = np.zeros(self.nq), np.zeros(self.nq), np.zeros(self.nq)
+        self._poses_in = np.zeros((M, 3))
+        self._out_capacity = 0
+        self._p = {name: _ptr(getattr(self, name)) for name in (
+            "_out", "_touch", "_nt", "_moved", "_info", "_done", "_status", "_q_in", "_q2_in", "_z_in", "_poses_in")}
 
     def _model_in(self) -> ModelIn:
         m = self.model
@@ -187,7 +194,7 @@ class CompiledEngine:
             cop=p(m.cop), adiag=p(m.adiag), ls_c=p(m.ls_c), mu=p(m.mu), fp_radius=p(m.fp_radius),
             fp_count=p(m.fp_count, i64), fp_verts=p(m.fp_verts), fp_edges=p(m.fp_edges), fp_len=p(m.fp_len),
             fp_out=p(m.fp_out), stat_R=p(m.stat_R), stat_t=p(m.stat_t), stat_lo=p(m.stat_lo), stat_hi=p(m.stat_hi),
-            table_z=m.table_z, com_lo=p(m.com_lo), com_hi=p(m.com_hi), tol=m.tol, margin=m.margin, sin_max=m.sin_max,
+            table_z=m.table_z, com_lo=p(m.com_lo), com_hi=p(m.com_hi), table_lo=p(m.table_lo), table_hi=p(m.table_hi), tol=m.tol, margin=m.margin, sin_max=m.sin_max,
             object_contact=int(m.object_contact), resting=int(m.resting), patch_mean=int(m.patch_mean), corner_snap=m.corner_snap,
             tipping=int(m.tipping), judge_objects=int(m.judge_objects), tip_table=int(m.tip_table),
             table_pos=p(m.table_pos), table_size=p(m.table_size), mu_support=p(m.mu_support), tip_safety=p(m.tip_safety),
@@ -253,12 +260,14 @@ class CompiledEngine:
         """One physics step, as :meth:`planner.physics.PushingModel.step` (a :class:`~planner.physics.StepResult`)."""
         from ..physics.pushing import StepResult
 
-        q = np.ascontiguousarray(q, dtype=float)
-        q_new = np.ascontiguousarray(q_new, dtype=float)
-        poses = np.ascontiguousarray(np.asarray(poses, dtype=float).reshape(-1, 3))
-        out = np.empty((self.M, 3))
-        status = self._lib.engine_step(self._handle, _ptr(q), _ptr(q_new), _ptr(poses), _ptr(out), _ptr(self._touch),
-                                       self.TOUCH_CAPACITY, _ptr(self._nt), _ptr(self._moved), _ptr(self._info))
+        p = self._p
+        self._q_in[:] = q
+        self._q2_in[:] = q_new
+        poses = np.asarray(poses, dtype=float).reshape(-1, 3)
+        self._poses_in[:self.M] = poses
+        status = self._lib.engine_step(self._handle, p["_q_in"], p["_q2_in"], p["_poses_in"], p["_out"], p["_touch"],
+                                       self.TOUCH_CAPACITY, p["_nt"], p["_moved"], p["_info"])
+        out = self._out[:self.M].copy()
         touching = self._failing_pairs(0)
         moved = tuple(int(i) for i in np.nonzero(self._moved[:self.M])[0])
         if status == OK:
@@ -292,20 +301,24 @@ class CompiledEngine:
         """One action (Alg. 2) of ``steps`` physics steps on ``plane``, in one call: the hand's ``velocity`` (2,) (m/s)
         on the push plane, its ``yaw_rate`` (rad/s) and the ``nullspace`` coefficient (nq,), from ``(q, poses)``; stops
         early at an invalid step, a failed projection, a joint too fast, or (with ``goal``) when the goal is reached."""
-        q = np.ascontiguousarray(q, dtype=float)
-        poses = np.ascontiguousarray(np.asarray(poses, dtype=float).reshape(-1, 3))
-        z = np.ascontiguousarray(nullspace, dtype=float)
-        qs = np.empty((steps, self.nq))
-        ps = np.empty((steps, self.M, 3))
+        p = self._p
+        self._q_in[:] = q
+        self._poses_in[:self.M] = np.asarray(poses, dtype=float).reshape(-1, 3)
+        self._z_in[:] = nullspace
+        if steps > self._out_capacity:
+            self._out_capacity = max(steps, 2 * self._out_capacity, 64)
+            self._qs_out = np.empty((self._out_capacity, self.nq))
+            self._ps_out = np.empty((self._out_capacity, max(self.M, 1), 3))
+            p["_qs_out"], p["_ps_out"] = _ptr(self._qs_out), _ptr(self._ps_out)
         g = self._goal_in(goal)
-        end = self._lib.engine_propagate(self._handle, ctypes.byref(plane.native()), _ptr(q), _ptr(poses),
+        end = self._lib.engine_propagate(self._handle, ctypes.byref(plane.native()), p["_q_in"], p["_poses_in"],
                                          float(velocity[0]), float(velocity[1]),
-                                         float(yaw_rate), _ptr(z), int(steps), ctypes.byref(g) if g is not None else None,
-                                         _ptr(qs), _ptr(ps), _ptr(self._touch), self.TOUCH_CAPACITY, _ptr(self._nt),
-                                         _ptr(self._done), _ptr(self._status), _ptr(self._info))
+                                         float(yaw_rate), p["_z_in"], int(steps), ctypes.byref(g) if g is not None else None,
+                                         p["_qs_out"], p["_ps_out"], p["_touch"], self.TOUCH_CAPACITY, p["_nt"],
+                                         p["_done"], p["_status"], p["_info"])
         n = int(self._done[0])
         contacts = self._contacts_by_step(n)
-        rollout = Rollout(qs[:n], ps[:n], contacts, int(end))
+        rollout = Rollout(self._qs_out[:n].copy(), self._ps_out[:n, :self.M].copy(), contacts, int(end))
         if end == End.INVALID:
             status = int(self._status[0])
             rollout.status = status
@@ -361,11 +374,21 @@ class CompiledEngine:
                                    _ptr(normal), _ptr(depth))
         return [(int(kind[k]), int(ia[k]), int(ib[k]), point[k].copy(), normal[k].copy(), float(depth[k])) for k in range(n)]
 
-    def is_valid(self, q: np.ndarray, poses: np.ndarray) -> bool:
-        """Whether a state is in the free state space (:meth:`planner.collision.CollisionWorld.is_valid`'s answer)."""
-        q = np.ascontiguousarray(q, dtype=float)
-        poses = np.ascontiguousarray(np.asarray(poses, dtype=float).reshape(-1, 3))
-        return self._lib.engine_valid(self._handle, _ptr(q), _ptr(poses), _ptr(self._info)) == OK
+    def is_valid(self, q: np.ndarray, poses: np.ndarray, *, edge_margin: float | None = None) -> bool:
+        """Whether a state is in the free state space (:meth:`planner.collision.CollisionWorld.is_valid`'s answer);
+        ``edge_margin`` (m) replaces the world's for this check."""
+        p = self._p
+        self._q_in[:] = q
+        self._poses_in[:self.M] = np.asarray(poses, dtype=float).reshape(-1, 3)
+        margin = -1.0 if edge_margin is None else float(edge_margin)
+        return self._lib.engine_valid(self._handle, p["_q_in"], p["_poses_in"], margin, p["_info"]) == OK
+
+    def project(self, plane: PushPlane, q: np.ndarray, target_xy, iterations: int) -> tuple[np.ndarray, bool]:
+        """:meth:`Propagator.project`: ``q`` onto the push plane with the hand at ``target_xy``; ``(q', ok)``."""
+        self._q_in[:] = q
+        ok = self._lib.engine_project(self._handle, ctypes.byref(plane.native()), self._p["_q_in"], float(target_xy[0]),
+                                      float(target_xy[1]), int(iterations))
+        return self._q_in.copy(), bool(ok)
 
     def planar_contacts(self, q: np.ndarray, q_new: np.ndarray, poses: np.ndarray):
         """The planar contacts of an arm step (:meth:`PushingModel.planar_contacts`'s), as
@@ -403,9 +426,9 @@ class CompiledEngine:
     def next_configuration(self, plane: PushPlane, q: np.ndarray, velocity, yaw_rate: float,
                            nullspace) -> tuple[np.ndarray, bool]:
         """Alg. 2, lines 5-6 (:meth:`Propagator.next_configuration` without the joint-speed test): ``(q_new, ok)``."""
-        q = np.ascontiguousarray(q, dtype=float)
-        z = np.ascontiguousarray(nullspace, dtype=float)
-        out = np.empty(self.nq)
-        ok = self._lib.engine_next_configuration(self._handle, ctypes.byref(plane.native()), _ptr(q), float(velocity[0]),
-                                                 float(velocity[1]), float(yaw_rate), _ptr(z), _ptr(out))
-        return out, bool(ok)
+        p = self._p
+        self._q_in[:] = q
+        self._z_in[:] = nullspace
+        ok = self._lib.engine_next_configuration(self._handle, ctypes.byref(plane.native()), p["_q_in"], float(velocity[0]),
+                                                 float(velocity[1]), float(yaw_rate), p["_z_in"], p["_q2_in"])
+        return self._q2_in.copy(), bool(ok)

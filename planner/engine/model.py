@@ -107,6 +107,9 @@ class EngineModel(NamedTuple):
     com_lo: np.ndarray
     com_hi: np.ndarray
     """(2,) where an object's centre of mass may be: the table top shrunk by the edge margin."""
+    table_lo: np.ndarray
+    table_hi: np.ndarray
+    """(2,) the table top's corners."""
     # physics settings
     tol: float
     margin: float
@@ -294,6 +297,7 @@ def build_model(physics) -> EngineModel:
         stat_R=floats(static_R, (S, 3, 3)), stat_t=floats(static_t, (S, 3)),
         stat_lo=floats(world._static_lo, (S, 3)), stat_hi=floats(world._static_hi, (S, 3)),
         table_z=float(scene.table.height), com_lo=floats(world._table_lo, (2,)), com_hi=floats(world._table_hi, (2,)),
+        table_lo=floats(world._table_edge_lo, (2,)), table_hi=floats(world._table_edge_hi, (2,)),
         tol=float(world.settings.penetration_tolerance), margin=float(settings.margin),
         sin_max=float(math.sin(settings.max_push_angle)), object_contact=bool(settings.object_contact),
         resting=bool(settings.resting_overlaps), patch_mean=settings.patch_ends.value == "mean",

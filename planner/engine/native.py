@@ -28,7 +28,7 @@ __all__ = ["library", "NativeUnavailable", "ModelIn", "GoalIn", "PropagationIn",
 
 SOURCE_DIR = Path(__file__).resolve().parent / "src"
 FLAGS = ("-O2", "-std=c++17", "-ffp-contract=off", "-fPIC", "-shared")
-ABI_VERSION = 5
+ABI_VERSION = 6
 
 
 class NativeUnavailable(RuntimeError):
@@ -52,7 +52,7 @@ class ModelIn(ctypes.Structure):
         ("obj_offset", _P), ("obj_box_centre", _P), ("obj_half", _P), ("obj_com", _P), ("cop", _P), ("adiag", _P),
         ("ls_c", _P), ("mu", _P), ("fp_radius", _P), ("fp_count", _P), ("fp_verts", _P), ("fp_edges", _P), ("fp_len", _P),
         ("fp_out", _P), ("stat_R", _P), ("stat_t", _P), ("stat_lo", _P), ("stat_hi", _P),
-        ("table_z", _D), ("com_lo", _P), ("com_hi", _P), ("tol", _D), ("margin", _D), ("sin_max", _D),
+        ("table_z", _D), ("com_lo", _P), ("com_hi", _P), ("table_lo", _P), ("table_hi", _P), ("tol", _D), ("margin", _D), ("sin_max", _D),
         ("object_contact", _I), ("resting", _I), ("patch_mean", _I), ("corner_snap", _D),
         ("tipping", _I), ("judge_objects", _I), ("tip_table", _I), ("table_pos", _P), ("table_size", _P), ("mu_support", _P),
         ("tip_safety", _P), ("heights", _P), ("gbox_lo", _P), ("gbox_hi", _P), ("tfp_radius", _P), ("tfp_count", _P),
@@ -83,7 +83,8 @@ _SIGNATURES = {
     "engine_follow": (_I, [_P, _P, _I, _P, _P, _P, _I, _P, _I, _P, _P]),
     "engine_counters": (None, [_P, _P]),
     "engine_query": (_I, [_P, _P, _P, _I, _P, _P, _P, _P, _P, _P]),
-    "engine_valid": (_I, [_P, _P, _P, _P]),
+    "engine_valid": (_I, [_P, _P, _P, _D, _P]),
+    "engine_project": (_I, [_P, ctypes.POINTER(PropagationIn), _P, _D, _D, _I]),
     "engine_planar": (_I, [_P, _P, _P, _P, _I, _P, _P, _P, _P, _P, _P, _P]),
     "engine_forward": (None, [_P, _P, _P, _P]),
     "engine_hand_jacobian": (None, [_P, _P, _P]),

@@ -163,6 +163,8 @@ class Propagator:
         Gauss–Newton on the hand's position (x, y from the target, z on the plane) and its
         up-axis, damped, from ``q``; joints clipped to their limits.
         """
+        if self.engine is not None:
+            return self.engine.project(self.plane, np.asarray(q, dtype=float), target_xy, iterations)
         lower, upper = self.robot.lower, self.robot.upper
         target = np.array([target_xy[0], target_xy[1], self.plane_z])
         ez = np.array([0.0, 0.0, 1.0])

@@ -46,7 +46,7 @@ struct ModelIn {
   const double *fp_verts, *fp_edges, *fp_len, *fp_out;
   const double *stat_R, *stat_t, *stat_lo, *stat_hi;
   double table_z;
-  const double *com_lo, *com_hi;
+  const double *com_lo, *com_hi, *table_lo, *table_hi;
   double tol, margin, sin_max;
   int64_t object_contact, resting, patch_mean;
   double corner_snap;
@@ -96,7 +96,7 @@ static Footprint footprint_in(const double* radius, const int64_t* count, const 
   return f;
 }
 
-int64_t engine_abi_version() { return 5; }
+int64_t engine_abi_version() { return 6; }
 
 void* engine_new(const ModelIn* in) {
   World* w = new World();
@@ -164,6 +164,8 @@ void* engine_new(const ModelIn* in) {
   for (int a = 0; a < 2; ++a) {
     w->com_lo[a] = in->com_lo[a];
     w->com_hi[a] = in->com_hi[a];
+    w->table_lo[a] = in->table_lo[a];
+    w->table_hi[a] = in->table_hi[a];
   }
   w->tol = in->tol;
   w->margin = in->margin;
@@ -331,8 +333,9 @@ int64_t engine_query(void* e, const double* q, const double* poses, int64_t cap,
   return n;
 }
 
-// Whether a state is in the free state space (CollisionWorld.is_valid): OK or why not (info as a step's).
-int64_t engine_valid(void* e, const double* q, const double* poses, double* info) {
+// Whether a state is in the free state space (CollisionWorld.is_valid): OK or why not (info as a step's). An
+// edge_margin >= 0 (m) replaces the model's for the centres of mass (the sampler judges with 0).
+int64_t engine_valid(void* e, const double* q, const double* poses, double edge_margin, double* info) {
   World& w = *static_cast<World*>(e);
   w.clean_valid = w.contacts_valid = false;
   const auto& kin = w.arm.kin;
@@ -340,7 +343,17 @@ int64_t engine_valid(void* e, const double* q, const double* poses, double* info
   for (int k = 0; k < kin.nq && code == OK; ++k)
     if (!(kin.lower[k] - 1e-9 <= q[k] && q[k] <= kin.upper[k] + 1e-9)) code = w.fail(JOINT_LIMIT, 0, k, 0, q[k]);
   if (code == OK) {
+    double lo[2] = {w.com_lo[0], w.com_lo[1]}, hi[2] = {w.com_hi[0], w.com_hi[1]};
+    if (edge_margin >= 0)
+      for (int a = 0; a < 2; ++a) {
+        w.com_lo[a] = w.table_lo[a] + edge_margin;
+        w.com_hi[a] = w.table_hi[a] - edge_margin;
+      }
     int off = w.place_objects(poses);
+    for (int a = 0; a < 2; ++a) {
+      w.com_lo[a] = lo[a];
+      w.com_hi[a] = hi[a];
+    }
     if (off >= 0) code = w.fail(OFF_TABLE, 0, off, 0, 0.0);
   }
   if (code == OK) code = w.object_violation(false);
@@ -404,6 +417,14 @@ void engine_hand_jacobian(void* e, const double* q, double* J) {  // (6, nq), LO
   w.arm.kin.forward(q, w.o_new.data());
   Pose h = compose(w.o_new[w.arm.kin.ee_joint], w.arm.kin.ee_placement);
   w.arm.kin.frame_jacobian(w.o_new.data(), w.arm.kin.ee_joint, h.t, J);
+}
+
+// Propagator.project: q (in place) onto the push plane with the hand at (x, y) and its paddle upright, in at
+// most `iterations` damped Gauss-Newton steps; returns whether it converged.
+int64_t engine_project(void* e, const PropagationIn* pr, double* q, double x, double y, int64_t iterations) {
+  World& w = *static_cast<World*>(e);
+  w.arm.kin.up = {pr->up[0], pr->up[1], pr->up[2]};
+  return w.arm.project(q, {x, y, pr->plane_z}, pr->tolerance, (int)iterations) ? 1 : 0;
 }
 
 int64_t engine_next_configuration(void* e, const PropagationIn* pr, const double* q, double vx, double vy, double yaw,

@@ -54,7 +54,7 @@ struct World {
   std::vector<double> obj_com, cop, adiag, ls_c, mu;  // (M,2) (M,2) (M,3) (M) (M)
   std::vector<Footprint> footprints;
   std::vector<V3> stat_lo, stat_hi;
-  double table_z = 0, com_lo[2] = {0, 0}, com_hi[2] = {0, 0};
+  double table_z = 0, com_lo[2] = {0, 0}, com_hi[2] = {0, 0}, table_lo[2] = {0, 0}, table_hi[2] = {0, 0};
   double tol = 1e-3, margin = 0.01, sin_max = 0.866;
   bool object_contact = true, resting = false, patch_mean = true;
   double corner_snap = 0;  // rad (PhysicsSettings.corner_snap)
