@@ -28,7 +28,7 @@ __all__ = ["library", "NativeUnavailable", "ModelIn", "GoalIn", "PropagationIn",
 
 SOURCE_DIR = Path(__file__).resolve().parent / "src"
 FLAGS = ("-O2", "-std=c++17", "-ffp-contract=off", "-fPIC", "-shared")
-ABI_VERSION = 6
+ABI_VERSION = 7
 
 
 class NativeUnavailable(RuntimeError):
@@ -93,6 +93,12 @@ _SIGNATURES = {
     "geometry_patch": (_I, [_I, _P, _P, _P, _P, _I, _I, _P, _P, _P, _P, _I, _P, _P, _D, _P]),
     "lcp_solve": (_I, [_P, _P, _I, _D, _P]),
     "quasistatic_solve": (_I, [_I, _P, _P, _P, _I, _P, _P, _P, _P, _P, _P, _P, _P]),
+    "nn_new": (_P, [_I, _I, _D, _P, _D]),
+    "nn_free": (None, [_P]),
+    "nn_rebuild": (None, [_P]),
+    "nn_add": (_I, [_P, _P, _P, _I]),
+    "nn_nearest": (_I, [_P, _P, _P, _P]),
+    "nn_distances": (None, [_P, _P, _P, _P]),
 }
 
 

@@ -173,7 +173,7 @@ class _Darrt:
         out = []
         for i in range(1, n + 1):
             q = a + (b - a) * (i / n)
-            if not self.world.is_valid(q, poses):
+            if not self.problem.is_valid(q, poses):
                 return None
             out.append(q)
         return out
@@ -190,7 +190,7 @@ class _Darrt:
         node = self.nodes[parent]
         cap = min(self.deadline, time.perf_counter() + self.settings.rrt_transit_cap)
         poses = node.poses
-        path = rrt_connect(node.q, q_goal, lambda q: self.world.is_valid(q, poses), self.robot, self.rng, cap,
+        path = rrt_connect(node.q, q_goal, lambda q: self.problem.is_valid(q, poses), self.robot, self.rng, cap,
                            self.settings.connect_step, self.settings.joint_step, self.should_stop)
         self.search.propagations += 1
         if path is None:
@@ -221,7 +221,7 @@ class _Darrt:
                                                  axes=[(self.up_local, (0, 0, 1)),
                                                        (tuple(sign * v for v in self.FACE_LOCAL), face)],
                                                  max_iterations=100, tolerance=1e-4)
-                if ok and self.world.is_valid(q, node.poses):
+                if ok and self.problem.is_valid(q, node.poses):
                     return q
         return None
 
@@ -285,7 +285,7 @@ class _Darrt:
         if choice == 0:  # a new arm configuration: Transit, else RRTTransit
             q_rand = robot.random_configuration(rng)
             near = int(np.argmin([np.linalg.norm(n.q - q_rand) for n in nodes]))
-            if not world.is_valid(q_rand, nodes[near].poses):
+            if not self.problem.is_valid(q_rand, nodes[near].poses):
                 return -1
             qs = self.joint_segment(nodes[near].q, q_rand, nodes[near].poses)
             self.search.propagations += 1

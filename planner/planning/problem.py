@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, fields, replace
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -346,6 +347,11 @@ class PlanningProblem:
             weights[self.goal_index] = settings.weight_goal_object
         self.metric = Metric(settings.weight_arm, weights, settings.angle_scale)
         self._keep = [scene.object_index(n) for n in search.object_names]
+        engine = self.physics.engine
+        self.is_valid: Callable[..., bool] = engine.is_valid if engine is not None else self.world.is_valid
+        """``is_valid(q, poses, *, edge_margin=None)``: whether a state of ``search_scene`` is in the free
+        state space, by the physics' engine (the compiled engine's check, cross-checked against the
+        collision world's; or the collision world's own)."""
 
     @classmethod
     def for_algorithm(cls, scene: Scene, algorithm: str, settings: PlannerSettings | None = None) -> PlanningProblem:

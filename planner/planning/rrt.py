@@ -19,7 +19,9 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..engine.native import NativeUnavailable
 from .metric import Metric
+from .nearest import MetricTree
 from .problem import ArmSampling, PlannerSettings, PlanningProblem
 from .propagation import Action, Propagation, PropagatedStep, PropagationEnd
 from .pushes import ObjectPushes
@@ -34,9 +36,11 @@ __all__ = ["Tree", "plan_rrt", "PUSH_RRT_SETTINGS"]
 class Tree:
     """The search tree in preallocated arrays: configurations, object poses, parents, edges.
 
-    Nodes whose object poses equal their parent's (the arm moved through free space) share one
-    entry of :attr:`layouts`, the distinct object arrangements: the nearest-neighbour query
-    computes the objects' part of the metric once per arrangement, not once per node.
+    Nearest-neighbour queries go to an exact k-d tree in the compiled library (:class:`~.nearest.MetricTree`),
+    filled as nodes are added. Where the library cannot be built they scan every node with numpy; then
+    nodes whose object poses equal their parent's (the arm moved through free space) share one entry
+    of :attr:`layouts`, the distinct object arrangements, and the scan computes the objects' part of
+    the metric once per arrangement, not once per node.
     """
 
     def __init__(self, nq: int, m: int, capacity: int = 1024) -> None:
@@ -51,6 +55,9 @@ class Tree:
         self.edges: list[tuple[Action, list[PropagatedStep]] | None] = []
         self.size = 0
         self._scratch: tuple[np.ndarray, np.ndarray] | None = None
+        self._index: MetricTree | None = None
+        self._indexed_metric: Metric | None = None
+        self._scan = False  # no compiled library: nearest() scans
 
     def add(self, q: np.ndarray, poses: np.ndarray, parent: int, edge: tuple[Action, list[PropagatedStep]] | None) -> int:
         """Append a node (its state, parent index and the edge that reached it); return its index."""
@@ -79,8 +86,26 @@ class Tree:
     def nearest(self, metric: Metric, q: np.ndarray, poses: np.ndarray) -> int:
         """The index of the node nearest ``(q, poses)`` under ``metric`` (exact; the first of equals).
 
-        The arm's part over every node, the objects' part over the distinct arrangements only.
+        The k-d tree is built on the first query (with the nodes so far) and kept up to date after it,
+        so a tree only drawn (the OMPL peer's) never builds one.
         """
+        if not self._scan:
+            index = self._index
+            if index is None or self._indexed_metric is not metric:
+                try:
+                    index = self._index = MetricTree(metric, self.q.shape[1], self.poses.shape[1])
+                    self._indexed_metric = metric
+                except NativeUnavailable:
+                    self._scan = True
+            if index is not None and not self._scan:
+                for i in range(len(index), self.size):
+                    index.add(self.q[i], self.poses[i])
+                return index.nearest(q, poses)
+        return self.scan(metric, q, poses)
+
+    def scan(self, metric: Metric, q: np.ndarray, poses: np.ndarray) -> int:
+        """:meth:`nearest` by a scan over every node with numpy: the arm's part over every node, the
+        objects' part over the distinct arrangements only."""
         n, L = self.size, self.n_layouts
         dq, dp = self.scratch()
         d = metric.arm_distances(self.q[:n], q, dq)

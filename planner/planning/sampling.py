@@ -89,9 +89,6 @@ class StateSampler:
         self._start = scene.start_poses()
         self._route = route_objects(problem)
         self._pool = [np.asarray(scene.robot.start, dtype=float)]  # seeds of push-plane samples
-        engine = problem.physics.engine
-        self._valid = engine.is_valid if engine is not None else problem.world.is_valid
-        """The validity check of the problem's engine (the compiled engine's, or the collision world's)."""
 
     def _arm_on_plane(self, xy: np.ndarray) -> np.ndarray | None:
         """A configuration with the hand at ``xy`` on the push plane, paddle upright; None when none is found.
@@ -156,7 +153,7 @@ class StateSampler:
             # the tree to grow in, not a state it must reach; the propagated states keep the margin.
             # Measured on low_clutter, seeds 0-9, 1,200 iterations: samples judged with the 2.5 cm
             # margin solved 2 of 10, judged without it 6 of 10 (no margin anywhere: 7 of 10).
-            if self._valid(q, poses, edge_margin=0.0):
+            if problem.is_valid(q, poses, edge_margin=0.0):
                 return State(q, poses)
         self.failures += 1
         if q is None or poses is None:  # not one arm found (every IK failed): a joint-space draw

@@ -6,6 +6,7 @@
 // parts to the tests, which check them against Pinocchio, coal and the reference engine's kernels.
 #include <cstring>
 
+#include "nearest.hpp"
 #include "step.hpp"
 
 using namespace engine;
@@ -96,7 +97,7 @@ static Footprint footprint_in(const double* radius, const int64_t* count, const 
   return f;
 }
 
-int64_t engine_abi_version() { return 6; }
+int64_t engine_abi_version() { return 7; }
 
 void* engine_new(const ModelIn* in) {
   World* w = new World();
@@ -498,6 +499,41 @@ int64_t quasistatic_solve(int64_t n, const double* centres, const double* adiag,
   int status = s.solve(c);
   for (int i = 0; i < 3 * n; ++i) twists[i] = s.twists[i];
   return status;
+}
+
+// Nearest neighbour under the planner's metric (nearest.hpp): w_q, the objects' weights (m,), s_theta.
+void* nn_new(int64_t nq, int64_t m, double weight_arm, const double* weights, double angle_scale) {
+  return new nn::Tree((int)nq, (int)m, weight_arm, weights, angle_scale);
+}
+
+void nn_free(void* t) { delete static_cast<nn::Tree*>(t); }
+
+// Append states (count, nq) and (count, m, 3); returns the index of the first.
+int64_t nn_add(void* t, const double* q, const double* poses, int64_t count) {
+  nn::Tree* tree = static_cast<nn::Tree*>(t);
+  int64_t first = tree->n;
+  for (int64_t i = 0; i < count; ++i) tree->add(q + i * tree->nq, poses + i * 3 * tree->m);
+  return first;
+}
+
+// Rebuild the tree over every state added so far (the same answers, better cells).
+void nn_rebuild(void* t) { static_cast<nn::Tree*>(t)->rebuild(); }
+
+// The index of the state nearest (q, poses), the lowest of equals (-1 when empty); visited (2,): states evaluated, cells bounded.
+int64_t nn_nearest(void* t, const double* q, const double* poses, int64_t* visited) {
+  nn::Tree* tree = static_cast<nn::Tree*>(t);
+  int64_t i = tree->nearest(q, poses);
+  if (visited) {
+    visited[0] = tree->visited;
+    visited[1] = tree->bounded;
+  }
+  return i;
+}
+
+// The metric from each stored state to (q, poses), into out (n,): what nn_nearest minimises.
+void nn_distances(void* t, const double* q, const double* poses, double* out) {
+  nn::Tree* tree = static_cast<nn::Tree*>(t);
+  for (int64_t i = 0; i < tree->n; ++i) out[i] = tree->distance(i, q, poses);
 }
 
 }  // extern "C"

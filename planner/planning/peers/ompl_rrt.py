@@ -271,7 +271,7 @@ class _OmplRrt:
             last = self.last_valid
             if last is not None and np.array_equal(q, last[0]) and np.array_equal(poses, last[1]):
                 return True  # the physics step that made it checked it
-            return bool(self.world.is_valid(q, poses))
+            return bool(self.problem.is_valid(q, poses))
         except BaseException as e:  # noqa: BLE001
             self.error = self.error or e
             return False
