@@ -1,11 +1,13 @@
-"""Shared by the benchmarks: a one-line description of the machine, and median timing."""
+"""Shared by the benchmarks: a one-line description of the machine, the commit, and median timing."""
 
 from __future__ import annotations
 
 import os
 import platform
 import statistics
+import subprocess
 import time
+from pathlib import Path
 from typing import Callable
 
 
@@ -13,6 +15,19 @@ def describe() -> str:
     from planner.experiments.bench import cpu_name
 
     return f"{cpu_name()}, {os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()} {platform.release()}"
+
+
+def commit() -> str:
+    """The checkout's short commit hash, with "+changes" when tracked files differ from it."""
+    root = Path(__file__).resolve().parent.parent
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True, text=True,
+                              check=False).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
+                               capture_output=True, text=True, check=False).stdout.strip()
+    except OSError:
+        return "unknown"
+    return (head or "unknown") + ("+changes" if dirty else "")
 
 
 def median_seconds(fn: Callable[[], object], repeats: int) -> float:

@@ -24,7 +24,6 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import argparse
 import dataclasses
 import statistics
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -32,18 +31,13 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _machine import describe  # noqa: E402
+from _machine import commit, describe
 
-import planner  # noqa: E402
-from planner.planning import rrt  # noqa: E402
-from planner.planning.problem import PlanningProblem  # noqa: E402
+import planner
+from planner.planning import rrt
+from planner.planning.problem import PlanningProblem
 
 
-def commit() -> str:
-    root = Path(__file__).resolve().parent.parent
-    out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True, text=True)
-    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root, capture_output=True, text=True)
-    return (out.stdout.strip() or "unknown") + ("+changes" if dirty.stdout.strip() else "")
 
 
 def unreachable(scene: planner.Scene) -> planner.Scene:

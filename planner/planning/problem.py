@@ -14,14 +14,13 @@ object made a static obstacle). Nothing else builds these from a scene.
 
 from __future__ import annotations
 
+import enum
 import math
-from dataclasses import asdict, dataclass, fields, replace
 from collections.abc import Callable
+from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
 import numpy as np
-
-import enum
 
 from ..collision import CollisionBackend, CollisionWorld, PatchEnds
 from ..errors import InvalidStateError, RearrangementError

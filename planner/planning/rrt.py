@@ -23,7 +23,7 @@ from ..engine.native import NativeUnavailable
 from .metric import Metric
 from .nearest import MetricTree
 from .problem import ArmSampling, PlannerSettings, PlanningProblem
-from .propagation import Action, Propagation, PropagatedStep, PropagationEnd
+from .propagation import Action, PropagatedStep, Propagation, PropagationEnd
 from .pushes import ObjectPushes
 from .registry import PlannerInfo, register
 from .sampling import StateSampler
