@@ -69,11 +69,21 @@ def _random_object(rng: np.random.Generator, index: int) -> MovableObject:
                          mass=float(rng.uniform(0.2, 0.8)), color=colour)
 
 
-def _fits(obj: MovableObject, pose: tuple[float, float, float], settings: GeneratorSettings) -> bool:
-    g = obj.geometry()
+def _outline(footprint: np.ndarray, pose: tuple[float, float, float]) -> np.ndarray:
+    """A footprint's vertices (K, 2), in the object's frame, placed at ``pose`` in the world frame."""
     c, s = math.cos(pose[2]), math.sin(pose[2])
-    outline = g.footprint @ np.array([[c, s], [-s, c]]) + np.array(pose[:2])
-    return bool(np.all(TABLE.contains(outline, margin=settings.edge_margin)))
+    return footprint @ np.array([[c, s], [-s, c]]) + np.array(pose[:2])
+
+
+def _overlap(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two convex polygons (K, 2) overlap: no edge normal of either separates them."""
+    for poly in (a, b):
+        edges = np.roll(poly, -1, axis=0) - poly
+        normals = np.column_stack([-edges[:, 1], edges[:, 0]])
+        pa, pb = a @ normals.T, b @ normals.T
+        if np.any((pa.max(axis=0) < pb.min(axis=0)) | (pb.max(axis=0) < pa.min(axis=0))):
+            return False
+    return True
 
 
 def random_scene(n_objects: int, rng: np.random.Generator, name: str = "random",
@@ -86,14 +96,21 @@ def random_scene(n_objects: int, rng: np.random.Generator, name: str = "random",
     (cx, cy), (sx, sy) = TABLE.position, TABLE.size
     for _ in range(50):
         objects: list[MovableObject] = []
+        outlines: list[np.ndarray] = []  # the placed objects' footprints in the world frame
         wanted = [TARGET] + [_random_object(rng, i) for i in range(1, n_objects)]
         for obj in wanted:
+            footprint = obj.geometry().footprint
             for _attempt in range(settings.max_attempts):
                 pose = (float(rng.uniform(cx - sx / 2, cx + sx / 2)), float(rng.uniform(cy - sy / 2, cy + sy / 2)),
                         float(rng.uniform(-math.pi, math.pi)))
                 if obj.name == TARGET.name and math.dist(pose[:2], GOAL.position) < GOAL.radius + settings.target_clearance:
                     continue
-                if not _fits(obj, pose, settings):
+                outline = _outline(footprint, pose)
+                if not np.all(TABLE.contains(outline, margin=settings.edge_margin)):
+                    continue
+                # Objects all stand on the table: overlapping footprints collide, and the collision
+                # world need not be built to say so. It decides every other placement.
+                if any(_overlap(outline, other) for other in outlines):
                     continue
                 placed = replace(obj, pose=pose)
                 trial = Scene(name=name, robot=robot, table=TABLE, objects=tuple(objects + [placed]), goal=GOAL)
@@ -102,6 +119,7 @@ def random_scene(n_objects: int, rng: np.random.Generator, name: str = "random",
                 q, poses = np.asarray(robot.start), trial.start_poses()
                 if world.is_valid(q, poses) and not world.contacts(q, poses, margin=settings.gap):
                     objects.append(placed)
+                    outlines.append(outline)
                     break
             else:
                 break  # this object found no place: draw the whole scene again

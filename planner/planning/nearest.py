@@ -3,8 +3,9 @@
 The metric (:class:`~.metric.Metric`) is a sum of norms over groups of coordinates (the arm's
 joints, each object's ``(x, y, s_θ θ)``), so a k-d tree over the single coordinates bounds it
 from below on every cell and prunes exactly: a query returns the node a scan over every node
-would (the lowest index among equal distances). Nodes are added one at a time as the tree grows;
-leaves split at their widest coordinate's median. See ``engine/src/nearest.hpp``.
+would (the lowest index among equal distances). Nodes are added one at a time as the tree grows:
+a full leaf splits at its widest coordinate's median, and the whole tree is rebuilt from all its
+nodes each time it has grown 1.2 times. See ``engine/src/nearest.hpp``.
 
 Measured at 50,000 nodes of ``push_rrt`` trees (``benchmarks/nearest.py``): see ``docs/benchmarks.md``.
 """
