@@ -34,7 +34,7 @@ from .planning.analysis import (
 )
 from .planning.metric import Metric
 from .planning.plan_file import PlanFileError, plan_from_dict, plan_to_dict
-from .planning.problem import LEGACY_SETTINGS, PAPER_SETTINGS, ArmSampling, PlannerSettings, PlanningProblem, static_scene
+from .planning.problem import LEGACY_SETTINGS, PAPER_SETTINGS, ArmSampling, PlannerSettings, PlanningProblem, SampleValidity, static_scene
 from .planning.propagation import Action, ActionBounds, Propagation, PropagationEnd, Propagator
 from .planning.registry import DEFAULT_PLANNER, PlannerInfo, planner_info, planner_names, planner_runner, planners, register, unregister
 from .planning.search import Budget, Search
@@ -79,7 +79,7 @@ from .scene.robot import LinkShape, PrimitiveKind, link_shape
 __all__ = [
     # planning
     "plan", "shortcut", "replay", "check_start", "PlanningProblem", "PlannerSettings", "PhysicsSettings",
-    "Budget", "Search", "Metric", "static_scene", "LEGACY_SETTINGS", "PAPER_SETTINGS", "ContactNormals", "Engine", "Pseudoinverse", "ArmSampling",
+    "Budget", "Search", "Metric", "static_scene", "LEGACY_SETTINGS", "PAPER_SETTINGS", "ContactNormals", "Engine", "Pseudoinverse", "ArmSampling", "SampleValidity",
     # the planners
     "planners", "planner_names", "planner_info", "DEFAULT_PLANNER", "planner_runner", "register", "unregister", "PlannerInfo",
     # what planning passes around

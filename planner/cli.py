@@ -34,6 +34,7 @@ from typing import Iterator, Sequence
 import numpy as np
 
 from .errors import RearrangementError
+from .experiments.generator import MAX_OBJECTS
 from .util import atomic_write_text
 from .planning.registry import DEFAULT_PLANNER, planner_info, planner_names, planners
 from .scene import PRESSURES, ObjectGoal, Scene, load_scene
@@ -380,11 +381,11 @@ def build_parser() -> argparse.ArgumentParser:
     gen = gsub.add_parser("generate", help="write a random scene set like the paper's 35 scenes",
                           description="Random scenes: the table, the same goal object at a random start pose, the "
                                       "goal region at the same place (radius 0.1 m), and N movable objects in all "
-                                      "(the goal object included), every scene valid.")
+                                      f"(the goal object included, up to {MAX_OBJECTS}), every scene valid.")
     gen.add_argument("--count", type=int, default=35, help="number of scenes (default 35)")
     gen.add_argument("--objects", default="1-7", metavar="N|LO-HI",
                      help="movable objects per scene, the goal object included; counts cycle through the range "
-                          "(default 1-7: five scenes of each for 35)")
+                          f"(default 1-7: five scenes of each for 35; at most {MAX_OBJECTS})")
     gen.add_argument("--seed", type=int, default=0)
     gen.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder for the scene files (created)")
     gen.set_defaults(run=_cmd_scenes_generate)

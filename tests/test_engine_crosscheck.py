@@ -126,6 +126,17 @@ def test_the_engine_finds_coals_contacts_and_verdicts_on_near_contact_states(sce
     assert worst_polytope_normal < 1e-5 and worst_curved_normal < 0.05, (worst_polytope_normal, worst_curved_normal)
 
 
+@pytest.mark.parametrize("scene_name", SCENES)
+def test_the_engine_judges_the_arm_alone_as_the_collision_world_does(scene_name):
+    scene = load_scene(scenes_dir() / f"{scene_name}.yaml")
+    reference = _reference(scene)
+    engine = PushingModel(scene).engine
+    verdicts = [(engine.arm_is_valid(q), reference.world.arm_is_valid(q))
+                for q, _ in near_contact_states(reference, np.random.default_rng(1), 300)]
+    assert all(a == b for a, b in verdicts), [i for i, (a, b) in enumerate(verdicts) if a != b][:5]
+    assert 0 < sum(a for a, _ in verdicts) < len(verdicts)  # both verdicts occur
+
+
 def _pushing_steps(problem: PlanningProblem, pushes: int, seed: int):
     """``(q, q_new, poses)`` of every physics step of ``pushes`` object-centric push sequences from the start (the
     compiled engine's propagation), restarting from the start every few pushes."""

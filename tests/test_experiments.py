@@ -20,7 +20,7 @@ import planner
 from planner import CollisionWorld, RearrangementError, load_scene, scene_to_dict
 from planner.experiments.bench import load_trials, run_bench
 from planner import ContactKind, PlanningProblem
-from planner.experiments.generator import GOAL, generate_scenes, parse_range, write_scenes
+from planner.experiments.generator import GOAL, MAX_OBJECTS, generate_scenes, parse_range, write_scenes
 
 DATA = Path(__file__).parent / "data"
 
@@ -62,7 +62,17 @@ def test_writing_a_scene_set_never_overwrites(tmp_path: Path) -> None:
     assert {p.name: p.read_bytes() for p in paths} == before
 
 
-@pytest.mark.parametrize("text", ["0-3", "3-1", "x", "1-99", ""])
+def test_twenty_objects_fit_on_the_table() -> None:
+    (scene,) = generate_scenes(1, (MAX_OBJECTS, MAX_OBJECTS), seed=1)
+    assert len(scene.objects) == MAX_OBJECTS == 20
+    world = CollisionWorld(scene)
+    assert world.is_valid(scene.robot.start, scene.start_poses())
+    assert not world.contacts(scene.robot.start, scene.start_poses(), margin=0.0)
+    assert len({o.name for o in scene.objects}) == MAX_OBJECTS
+    assert planner.scene_from_dict(scene_to_dict(scene)) == scene
+
+
+@pytest.mark.parametrize("text", ["0-3", "3-1", "x", "1-99", "21", ""])
 def test_bad_object_ranges_are_refused(text: str) -> None:
     with pytest.raises(RearrangementError, match="--objects"):
         parse_range(text)

@@ -8,12 +8,18 @@ import numpy as np
 import pytest
 
 import planner
-from planner import ArmSampling, PlannerSettings, RearrangementError, load_scene, scene_from_dict
+from planner import ArmSampling, PlannerSettings, SampleValidity, RearrangementError, load_scene, scene_from_dict
 from planner.planning.problem import PlanningProblem
 from planner.planning.pushes import ObjectPushes
+from planner.experiments.generator import generate_scenes
 from planner.planning.sampling import StateSampler, route_objects
 
 from conftest import SCENES, assert_actions_tile_states, base_scene_dict, easy_scene
+
+
+def generated_scene(objects: int):
+    (scene,) = generate_scenes(1, (objects, objects), seed=0)
+    return scene
 
 
 @pytest.fixture(scope="module")
@@ -43,6 +49,20 @@ def test_push_plane_samples_are_on_the_manifold_and_valid():
         assert problem.world.is_valid(s.q, s.poses, edge_margin=0.0)
     # random redundancy: the elbow (joint 3) differs between samples
     assert np.std([s.q[2] for s in qs]) > 0.1
+
+
+def test_arm_validity_samples_keep_the_arm_valid_and_the_objects_as_drawn():
+    scene = generated_scene(12)
+    settings = PlannerSettings(sample_validity=SampleValidity.ARM)
+    problem = PlanningProblem(scene, settings)
+    sampler = StateSampler(problem, np.random.default_rng(0))
+    samples = [sampler.sample() for _ in range(40)]
+    assert sampler.failures == 0
+    assert all(problem.world.arm_is_valid(s.q) for s in samples)
+    # twelve objects dropped at random on the table overlap in most draws: the whole state is seldom valid
+    assert sum(problem.world.is_valid(s.q, s.poses, edge_margin=0.0) for s in samples) < len(samples) / 2
+    paper = StateSampler(PlanningProblem(scene), np.random.default_rng(0))
+    assert all(paper.problem.world.is_valid(s.q, s.poses, edge_margin=0.0) for s in (paper.sample() for _ in range(5)))
 
 
 def test_joint_space_samples_are_the_paper_s_draws():

@@ -479,6 +479,13 @@ class CollisionWorld:
                     found[key] = v
         return list(found.values())
 
+    def arm_is_valid(self, q: Sequence[float]) -> bool:
+        """Whether the arm alone is valid at ``q`` (nq,): within its joint limits, clear of the table,
+        the obstacles and itself. The objects are not looked at (they stand at their start poses for
+        the query, and penetrations with them are left out)."""
+        arm_only = (ViolationKind.JOINT_LIMIT, ContactKind.LINK_TABLE, ContactKind.LINK_OBSTACLE, ContactKind.LINK_LINK)
+        return not any(v.kind in arm_only for v in self.violations(q, self.scene.start_poses()))
+
     def edge_clearance(self, poses: Sequence[Sequence[float]]) -> float:
         """How far (m) inside the table's edge the centre of mass nearest it is, for objects at ``poses`` (M, 3);
         negative beyond the edge, infinite with no objects."""

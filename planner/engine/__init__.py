@@ -383,6 +383,12 @@ class CompiledEngine:
         margin = -1.0 if edge_margin is None else float(edge_margin)
         return self._lib.engine_valid(self._handle, p["_q_in"], p["_poses_in"], margin, p["_info"]) == OK
 
+    def arm_is_valid(self, q: np.ndarray) -> bool:
+        """Whether the arm alone is valid at ``q`` (nq,): within its joint limits, clear of the table, the obstacles
+        and itself; the objects are not looked at."""
+        self._q_in[:] = q
+        return self._lib.engine_arm_valid(self._handle, self._p["_q_in"], self._p["_info"]) == OK
+
     def project(self, plane: PushPlane, q: np.ndarray, target_xy, iterations: int) -> tuple[np.ndarray, bool]:
         """:meth:`Propagator.project`: ``q`` onto the push plane with the hand at ``target_xy``; ``(q', ok)``."""
         self._q_in[:] = q

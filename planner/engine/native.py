@@ -28,7 +28,7 @@ __all__ = ["library", "NativeUnavailable", "ModelIn", "GoalIn", "PropagationIn",
 
 SOURCE_DIR = Path(__file__).resolve().parent / "src"
 FLAGS = ("-O2", "-std=c++17", "-ffp-contract=off", "-fPIC", "-shared")
-ABI_VERSION = 7
+ABI_VERSION = 8
 
 
 class NativeUnavailable(RuntimeError):
@@ -84,6 +84,7 @@ _SIGNATURES = {
     "engine_counters": (None, [_P, _P]),
     "engine_query": (_I, [_P, _P, _P, _I, _P, _P, _P, _P, _P, _P]),
     "engine_valid": (_I, [_P, _P, _P, _D, _P]),
+    "engine_arm_valid": (_I, [_P, _P, _P]),
     "engine_project": (_I, [_P, ctypes.POINTER(PropagationIn), _P, _D, _D, _I]),
     "engine_planar": (_I, [_P, _P, _P, _P, _I, _P, _P, _P, _P, _P, _P, _P]),
     "engine_forward": (None, [_P, _P, _P, _P]),

@@ -3,7 +3,7 @@
 Every generated scene has the same table (the only static obstacle), the same arm in the same
 start configuration, the same goal object (the green target box) with a random start pose,
 the goal region at the same place (radius 0.1 m), and between 1 and 7 movable objects in all
-(the goal object included) standing in the arm's reach. Every scene is valid: each object's
+(the goal object included; up to MAX_OBJECTS for larger scenes) standing in the arm's reach. Every scene is valid: each object's
 footprint lies on the table, nothing penetrates anything at the start, and the goal object
 does not start in the goal region. The same seed gives the same scenes.
 """
@@ -20,12 +20,17 @@ from ..collision import CollisionWorld
 from ..errors import RearrangementError
 from ..scene import PALETTE, MovableObject, ObjectGoal, RobotSpec, Scene, Table, build_robot, save_scene
 
-__all__ = ["GeneratorSettings", "random_scene", "generate_scenes", "write_scenes", "parse_range"]
+__all__ = ["MAX_OBJECTS", "GeneratorSettings", "random_scene", "generate_scenes", "write_scenes", "parse_range"]
 
 TABLE = Table(position=(0.5, 0.0), size=(0.6, 0.8), height=0.74)
 GOAL = ObjectGoal(object="target", position=(0.32, -0.22), radius=0.1)
 TARGET = MovableObject(name="target", shape="box", size=(0.08, 0.08, 0.18), pose=(0.0, 0.0, 0.0), mass=0.3,
                        color=PALETTE[0])
+
+
+# Objects are placed one by one at random poses. On the paper's 0.6 x 0.8 m table 20 of them
+# (a third of its area) take a few seconds; 24 take up to a minute, as the last ones search for a gap.
+MAX_OBJECTS = 20
 
 
 class GeneratorSettings:
@@ -45,8 +50,8 @@ def parse_range(text: str) -> tuple[int, int]:
         parts = []
     if len(parts) == 1:
         parts = parts * 2
-    if len(parts) != 2 or not 1 <= parts[0] <= parts[1] <= len(PALETTE):
-        raise RearrangementError(f"--objects: needs a count or a range like 1-7 (1 to {len(PALETTE)}), got {text!r}")
+    if len(parts) != 2 or not 1 <= parts[0] <= parts[1] <= MAX_OBJECTS:
+        raise RearrangementError(f"--objects: needs a count or a range like 1-7 (1 to {MAX_OBJECTS}), got {text!r}")
     return parts[0], parts[1]
 
 

@@ -33,7 +33,7 @@ from .propagation import ActionBounds, Propagator
 from .types import PlanState, State
 
 __all__ = ["PlannerSettings", "PlanningProblem", "static_scene", "settings_to_dict", "settings_from_dict",
-           "PAPER_SETTINGS", "LEGACY_SETTINGS", "DEFAULT_GOAL_MARGIN", "ArmSampling",
+           "PAPER_SETTINGS", "LEGACY_SETTINGS", "DEFAULT_GOAL_MARGIN", "ArmSampling", "SampleValidity",
            "experiment_settings", "settings_with", "check_search_settings"]
 
 
@@ -47,6 +47,19 @@ class ArmSampling(StrEnum):
     """On the manifold the actions move on: the hand over a uniform table point on the push plane, its
     paddle upright, the redundancy random (an earlier such sample, its joints moved at random,
     projected onto the manifold)."""
+
+
+class SampleValidity(StrEnum):
+    """What a random state of the search must satisfy to be kept (rejection sampling)."""
+
+    STATE = "state"
+    """The whole state is valid (the paper's Alg. 1, line 3): the arm within its limits and clear of
+    everything, every object on the table, nothing penetrating anything. Drawn again until it is, so
+    the draws needed grow steeply with the objects: about 5 a sample with 7 objects, 50 with 12."""
+    ARM = "arm"
+    """Only the arm is valid: within its joint limits and clear of the table, the obstacles and
+    itself. The objects are uniform over the table as drawn, overlapping each other or the arm: a
+    sample is a direction for the tree to grow in, not a state it reaches."""
 
 
 @dataclass(frozen=True)
@@ -69,6 +82,7 @@ class PlannerSettings:
             from it), both as ordinary actions through the same physics (0: the paper).
         actions: bounds that actions are drawn from.
         physics: the pushing physics' settings.
+        sample_validity: what a random state must satisfy (:class:`SampleValidity`; the paper: the whole state).
         max_sample_attempts: rejection-sampling attempts for one valid random state.
         progress_interval: seconds between progress reports (0.4: at least twice a second).
         goal_margin: metres; the search runs until the goal object is inside the goal region
@@ -96,6 +110,7 @@ class PlannerSettings:
     target_bias: float = 0.0
     arm_sampling: ArmSampling = ArmSampling.JOINT_SPACE
     object_pushes: float = 0.0
+    sample_validity: SampleValidity = SampleValidity.STATE
 
 
 DEFAULT_GOAL_MARGIN = 0.3
@@ -351,6 +366,9 @@ class PlanningProblem:
         """``is_valid(q, poses, *, edge_margin=None)``: whether a state of ``search_scene`` is in the free
         state space, by the physics' engine (the compiled engine's check, cross-checked against the
         collision world's; or the collision world's own)."""
+        self.arm_is_valid: Callable[[np.ndarray], bool] = engine.arm_is_valid if engine is not None \
+            else self.world.arm_is_valid
+        """``arm_is_valid(q)``: whether the arm alone is valid at ``q`` (limits, table, obstacles, itself)."""
 
     @classmethod
     def for_algorithm(cls, scene: Scene, algorithm: str, settings: PlannerSettings | None = None) -> PlanningProblem:

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from ..scene import ObjectGoal
-from .problem import ArmSampling, PlanningProblem
+from .problem import ArmSampling, PlanningProblem, SampleValidity
 from .types import State
 
 __all__ = ["StateSampler", "route_objects", "focus_object", "segment_distance"]
@@ -70,8 +70,10 @@ class StateSampler:
     * ``target_bias``: that share puts the hand on the push plane within :data:`TARGET_RADIUS` of the
       goal object's or a route object's start (:func:`route_objects`), half of them the goal object's.
 
-    Every other object is uniform over the table. With every bias 0 and joint-space sampling the
-    random draws are exactly the paper's (and those of plans made before these settings). When
+    Every other object is uniform over the table. ``sample_validity`` says what a draw must satisfy
+    (:class:`~.problem.SampleValidity`: the whole state, or the arm alone). With every bias 0, joint-space
+    sampling and whole-state validity the random draws are exactly the paper's (and those of plans
+    made before these settings). When
     ``max_sample_attempts`` draws are all invalid (a crowded table), the last draw is returned anyway
     (distances to it still guide the search) and :attr:`failures` counts it: the plan's statistics
     report it as ``sample_failures``.
@@ -153,7 +155,10 @@ class StateSampler:
             # the tree to grow in, not a state it must reach; the propagated states keep the margin.
             # Measured on low_clutter, seeds 0-9, 1,200 iterations: samples judged with the 2.5 cm
             # margin solved 2 of 10, judged without it 6 of 10 (no margin anywhere: 7 of 10).
-            if problem.is_valid(q, poses, edge_margin=0.0):
+            if settings.sample_validity == SampleValidity.ARM:
+                if problem.arm_is_valid(q):
+                    return State(q, poses)
+            elif problem.is_valid(q, poses, edge_margin=0.0):
                 return State(q, poses)
         self.failures += 1
         if q is None or poses is None:  # not one arm found (every IK failed): a joint-space draw

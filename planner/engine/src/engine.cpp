@@ -97,7 +97,7 @@ static Footprint footprint_in(const double* radius, const int64_t* count, const 
   return f;
 }
 
-int64_t engine_abi_version() { return 7; }
+int64_t engine_abi_version() { return 8; }
 
 void* engine_new(const ModelIn* in) {
   World* w = new World();
@@ -368,6 +368,23 @@ int64_t engine_valid(void* e, const double* q, const double* poses, double edge_
         double d = w.depth(g, w.G + i);
         if (d > w.tol) code = w.fail(PENETRATION, LINK_OBJECT, g, i, d);
       }
+  write_info(w, info);
+  return code;
+}
+
+// Whether the arm alone is valid at q: within its joint limits, clear of the table, the obstacles and itself (the
+// objects are not looked at). OK or why not (info as a step's).
+int64_t engine_arm_valid(void* e, const double* q, double* info) {
+  World& w = *static_cast<World*>(e);
+  w.clean_valid = w.contacts_valid = false;
+  const auto& kin = w.arm.kin;
+  int code = OK;
+  for (int k = 0; k < kin.nq && code == OK; ++k)
+    if (!(kin.lower[k] - 1e-9 <= q[k] && q[k] <= kin.upper[k] + 1e-9)) code = w.fail(JOINT_LIMIT, 0, k, 0, q[k]);
+  if (code == OK) {
+    w.place_arm(q, w.o_new);
+    code = w.fixed_violation();
+  }
   write_info(w, info);
   return code;
 }
