@@ -37,6 +37,7 @@ def test_the_paper_s_planner_keeps_the_paper_s_settings():
     assert paper.arm_sampling == ArmSampling.JOINT_SPACE
     ours = planner.planner_info("push_rrt").default_settings()
     assert ours.k == 1 and ours.goal_bias > 0 and ours.target_bias > 0 and ours.object_pushes > 0
+    assert paper.sample_validity == SampleValidity.STATE and ours.sample_validity == SampleValidity.ARM
 
 
 def test_push_plane_samples_are_on_the_manifold_and_valid():
