@@ -4,8 +4,8 @@
 
 ``push_rrt`` on a shipped scene with its goal moved out of reach (the search never stops early),
 a fixed number of iterations from seed 0, one core. Rows: the compiled engine with the planner's
-own settings, the same with ``sample_validity=arm``, and the reference engine (its Python physics)
-with the planner's settings. For the compiled rows, cProfile's split of the iteration (its own
+own settings, the same with whole-state sample validity (``sample_validity=state``, the paper's),
+and the reference engine (its Python physics) with the planner's settings. For the compiled rows, cProfile's split of the iteration (its own
 overhead inflates the Python parts): the state sampler, nearest neighbour, the propagation of
 actions, and everything else (the object-centric pushes' planning, the tree, the metric).
 """
@@ -55,7 +55,7 @@ def run(scene: planner.Scene, algorithm: str, changes: str, iterations: int, pro
     shares = {}
     if profiler:
         stats = pstats.Stats(profiler).stats  # type: ignore[attr-defined]
-        total = sum(tt for (_, _, _, tt, _) in stats.values())
+        total = sum(own for (_, _, own, _, _) in stats.values())  # every function's own time
         for (path, _, name), (_, _, _, cumulative, _) in stats.items():
             for (suffix, fn), part in PARTS.items():
                 if path.endswith(suffix) and name == fn:
@@ -72,7 +72,7 @@ def main() -> None:
     args = parser.parse_args()
     print(f"machine: {describe()}; commit {commit()}")
     scene = unreachable(planner.load_scene(planner.scenes_dir() / f"{args.scene}.yaml"))
-    rows = [("compiled", ""), ("compiled, sample_validity=arm", "sample_validity=arm"),
+    rows = [("compiled", ""), ("compiled, sample_validity=state", "sample_validity=state"),
             ("reference", "physics.engine=reference")]
     print(f"{args.algorithm} on {args.scene} (goal out of reach), seed 0, {args.iterations} iterations")
     print(f"{'engine':32s} {'it/s':>8s} {'nodes':>6s} {'x ref':>6s}   untimed cProfile split")

@@ -24,7 +24,7 @@ import pinocchio as pin
 import pytest
 
 from planner import ContactKind, PlannerSettings, PlanningProblem, load_scene, scenes_dir, shipped_scenes
-from planner.collision import Contact
+from planner.collision import Contact, coal_pairs
 from planner.physics import Engine, PhysicsSettings, PushingModel
 from planner.physics.pushing import _KINDS_COUPLED
 from planner.planning.propagation import ActionBounds
@@ -34,6 +34,13 @@ SCENES = [p.stem for p in shipped_scenes()]
 STATES = 10_000
 KIND = {0: ContactKind.LINK_OBJECT, 1: ContactKind.OBJECT_OBJECT, 4: ContactKind.OBJECT_OBSTACLE}
 CYLINDER = 2
+
+
+@pytest.fixture(autouse=True)
+def _exact_coal(monkeypatch):
+    """coal's EPA to 1e-9 m between polytopes, as the engine's (at its default, 1e-6, coal's own normal of two boxes
+    8 mm into each other tilts 2e-4 out of the table plane; the engine's is the exact face's)."""
+    monkeypatch.setattr(coal_pairs, "EPA_TOLERANCE_POLYTOPES", 1e-9)
 
 
 def _reference(scene) -> PushingModel:
@@ -185,7 +192,7 @@ def test_the_engine_computes_the_reference_physics_on_the_same_contacts(scene_na
     reference = _reference(scene)
     reference.world = _EngineContacts(reference.world, engine)
     steps = _pushing_steps(problem, 40, seed=1)
-    moved = verdicts = 0
+    moved = verdicts = roundoff_moved = 0
     worst_planar = worst_poses = 0.0
     for q, q_new, poses in steps:
         ours, theirs = engine.planar_contacts(q, q_new, poses), reference.planar_contacts(q, q_new, poses)
@@ -198,9 +205,16 @@ def test_the_engine_computes_the_reference_physics_on_the_same_contacts(scene_na
         if e.valid != r.valid:   # the final check is coal's: a penetration at the tolerance may be judged either way
             verdicts += 1
             continue
-        assert e.moved == r.moved and e.contacts == r.contacts
+        assert e.contacts == r.contacts
+        if e.moved != r.moved:
+            # An object of a coupled solve whose twist one engine computes as exactly 0 and the other as round-off
+            # (1e-17 rad on twelve_objects) moves in neither: its pose stays the same to the bit in both.
+            odd = sorted(set(e.moved) ^ set(r.moved))
+            assert all(np.array_equal(e.poses[i], poses[i]) and np.array_equal(r.poses[i], poses[i]) for i in odd), \
+                (e.moved, r.moved)
+            roundoff_moved += 1
         moved += bool(e.moved)
         worst_poses = max(worst_poses, np.abs(e.poses - r.poses).max())
-    assert len(steps) > 500 and moved > 100, (len(steps), moved)
+    assert len(steps) > 500 and moved > 100 and roundoff_moved <= 0.01 * len(steps), (len(steps), moved, roundoff_moved)
     assert worst_planar < 1e-12 and worst_poses < 1e-9 and verdicts <= 0.01 * len(steps), (worst_planar, worst_poses,
                                                                                           verdicts)

@@ -21,7 +21,8 @@ def test_planner_never_imports_viser():
 def test_resources_point_at_the_checkout():
     assert resources.data_root() == ROOT
     assert resources.shipped_robot_names() == ["wam7"]
-    assert [p.name for p in planner.shipped_scenes()] == ["high_clutter.yaml", "low_clutter.yaml", "seven_objects.yaml", "table_edge.yaml"]
+    assert [p.name for p in planner.shipped_scenes()] == ["high_clutter.yaml", "low_clutter.yaml", "seven_objects.yaml", "sixteen_objects.yaml",
+                                                          "table_edge.yaml", "twelve_objects.yaml"]
 
 
 def test_wheel_carries_static_and_scenes_and_runs_from_them(tmp_path):

@@ -14,7 +14,7 @@ from planner.scene import DEFAULT_CONTACT_FRICTION, DEFAULT_FRICTION, DEFAULT_MA
 
 from conftest import BOWL, SCENES
 
-SHIPPED = ["low_clutter", "table_edge", "high_clutter", "seven_objects"]
+SHIPPED = ["low_clutter", "table_edge", "high_clutter", "seven_objects", "twelve_objects", "sixteen_objects"]
 
 
 @pytest.mark.parametrize("name", SHIPPED)
@@ -26,9 +26,10 @@ def test_shipped_scene_loads_with_goal_radius_of_the_paper(name):
     assert scene.robot.model == "wam7" and len(scene.robot.start) == 7
 
 
-def test_shipped_scenes_are_the_four_of_the_issue():
+def test_shipped_scenes_are_the_four_of_the_issue_and_two_larger():
     assert sorted(p.stem for p in shipped_scenes()) == sorted(SHIPPED)
     assert len(load_scene(SCENES / "seven_objects.yaml").objects) == 7
+    assert [len(load_scene(SCENES / f"{n}.yaml").objects) for n in ("twelve_objects", "sixteen_objects")] == [12, 16]
     high = load_scene(SCENES / "high_clutter.yaml")
     assert {o.shape for o in high.objects} == {"box", "cylinder", "mesh"}
 
