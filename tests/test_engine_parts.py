@@ -21,7 +21,7 @@ from scipy.optimize import minimize
 from scipy.spatial import ConvexHull
 
 from planner import load_scene, scenes_dir
-from planner.engine import CompiledEngine
+from planner.engine import CompiledEngine, End
 from planner.engine.native import library
 from planner.physics import Engine, PhysicsSettings, PushingModel
 from planner.physics import compiled as numba_kernels
@@ -78,6 +78,38 @@ def test_a_step_of_alg2_is_the_propagators(engine):
             q = q_ref
     # the eigen-decomposition and the 6 x 6 solves are LAPACK's in one, the engine's own in the other: round-off
     assert agreed == 200 and worst < 1e-9, (agreed, worst)
+
+
+def test_following_a_path_in_one_call_is_stepping_it_one_call_a_step():
+    from planner import PlannerSettings, PlanningProblem
+    from planner.planning.pushes import ObjectPushes
+
+    problem = PlanningProblem(load_scene(scenes_dir() / "low_clutter.yaml"), PlannerSettings())
+    engine, propagator = problem.physics.engine, problem.propagator
+    pushes = ObjectPushes(problem)
+    rng = np.random.default_rng(4)
+    compared = pushed = 0
+    for _ in range(6):  # paths of different lengths: the path buffers grow and are reused
+        q, poses = problem.start.q, problem.start.poses
+        path = [q]
+        for action in pushes.actions(rng, q, poses, reference_bounds()):
+            for _ in range(propagator.steps_of(action)):
+                q_new, ok = propagator.next_configuration(path[-1], action)
+                if not ok:
+                    break
+                path.append(q_new)
+        rollout = engine.follow(np.array(path), poses)
+        for k, (q_k, q_next) in enumerate(zip(path[:-1], path[1:])):
+            one = engine.step(q_k, q_next, poses)
+            if not one.valid:
+                assert k == len(rollout.q) and rollout.end == End.INVALID, (k, len(rollout.q), rollout.end)
+                break
+            assert np.array_equal(rollout.q[k], q_next) and np.array_equal(rollout.poses[k], one.poses)
+            assert rollout.contacts[k] == one.contacts
+            pushed += bool(one.moved)
+            compared += 1
+            poses = one.poses
+    assert compared > 50 and pushed > 10, (compared, pushed)
 
 
 def reference_bounds():

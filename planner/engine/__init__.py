@@ -167,7 +167,7 @@ class CompiledEngine:
         # costs about 7 us a call here, as much as a physics step in free space.
         self._q_in, self._q2_in, self._z_in = np.zeros(self.nq), np.zeros(self.nq), np.zeros(self.nq)
         self._poses_in = np.zeros((M, 3))
-        self._out_capacity = 0
+        self._out_capacity = self._follow_capacity = 0
         self._p = {name: _ptr(getattr(self, name)) for name in (
             "_out", "_touch", "_nt", "_moved", "_info", "_done", "_status", "_q_in", "_q2_in", "_z_in", "_poses_in")}
 
@@ -338,16 +338,21 @@ class CompiledEngine:
     def follow(self, qs: np.ndarray, poses: np.ndarray, *, carry_on: bool = False) -> Rollout:
         """The physics along a joint path ``qs`` (n + 1, nq) from ``poses`` (M, 3), in one call: the states after each
         step. Stops at the first invalid step unless ``carry_on``: then it continues from the poses that step computed."""
-        qs = np.ascontiguousarray(qs, dtype=float).reshape(-1, self.nq)
-        poses = np.ascontiguousarray(np.asarray(poses, dtype=float).reshape(-1, 3))
+        qs = np.asarray(qs, dtype=float).reshape(-1, self.nq)
         n = len(qs) - 1
-        ps = np.empty((max(n, 0), self.M, 3))
-        done = self._lib.engine_follow(self._handle, _ptr(qs), n, _ptr(poses), _ptr(ps), _ptr(self._touch),
-                                       self.TOUCH_CAPACITY, _ptr(self._nt), int(carry_on), _ptr(self._status),
-                                       _ptr(self._info))
+        p = self._p
+        if n + 1 > self._follow_capacity:  # the path's buffers grow; their addresses are taken once per size
+            self._follow_capacity = max(n + 1, 2 * self._follow_capacity, 64)
+            self._qs_in = np.empty((self._follow_capacity, self.nq))
+            self._ps_follow = np.empty((self._follow_capacity, max(self.M, 1), 3))
+            p["_qs_in"], p["_ps_follow"] = _ptr(self._qs_in), _ptr(self._ps_follow)
+        self._qs_in[:n + 1] = qs
+        self._poses_in[:self.M] = np.asarray(poses, dtype=float).reshape(-1, 3)
+        done = int(self._lib.engine_follow(self._handle, p["_qs_in"], n, p["_poses_in"], p["_ps_follow"], p["_touch"],
+                                           self.TOUCH_CAPACITY, p["_nt"], int(carry_on), p["_status"], p["_info"]))
         status = int(self._status[0])
-        rollout = Rollout(qs[1:done + 1].copy(), ps[:done], self._contacts_by_step(int(done)),
-                          End.COMPLETED if status == OK else End.INVALID, status)
+        rollout = Rollout(self._qs_in[1:done + 1].copy(), self._ps_follow[:done, :self.M].copy(),
+                          self._contacts_by_step(done), End.COMPLETED if status == OK else End.INVALID, status)
         if status != OK:
             rollout.reason = self.describe(status, self._failing_pairs(int(done)))
         return rollout
