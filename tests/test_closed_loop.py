@@ -33,8 +33,8 @@ def one_push() -> planner.PlanResult:
 
 
 def test_a_perturbed_trial_is_repaired_and_replanned_and_reaches_the_goal(one_push):
-    closed = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=2, loop=GENEROUS)
-    opened = execute_plan(one_push, perturbation=DRIFT, seed=0, trial=2)
+    closed = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=5, loop=GENEROUS)   # two replans, a repair
+    opened = execute_plan(one_push, perturbation=DRIFT, seed=0, trial=5)
     assert closed.perturbation == opened.perturbation                 # the same world as the open-loop trial
     kinds = [e["kind"] for e in closed.events]
     assert "repair" in kinds and "replan" in kinds, kinds
@@ -45,7 +45,7 @@ def test_a_perturbed_trial_is_repaired_and_replanned_and_reaches_the_goal(one_pu
     assert len(closed.executed) == 1 + closed.repairs + kinds.count("replan")   # every reference followed is kept
     times = [t for t, _ in closed.executed]
     assert times == sorted(times) and times[0] == 0.0
-    again = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=2, loop=GENEROUS)
+    again = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=5, loop=GENEROUS)
     assert np.array_equal(again.final_poses, closed.final_poses)       # iteration-bounded replans: reproducible
     report = json.loads(json.dumps(closed.to_dict()))
     assert report["closed_loop"] and report["replans"] == closed.replans and report["events"][0]["kind"] == kinds[0]
@@ -78,7 +78,7 @@ def test_a_cancel_stops_a_replan_and_ends_the_trial(one_push):
 
 
 def test_past_the_replan_bound_the_trial_goes_on_open_loop(one_push):
-    r = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=2, loop=replace(GENEROUS, max_replans=1))
+    r = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=5, loop=replace(GENEROUS, max_replans=1))
     kinds = [e["kind"] for e in r.events]
     assert r.replans == 1 and kinds[-1] == "limit", kinds
     assert "replan limit (1)" in r.events[-1]["detail"] and not r.failure
