@@ -138,6 +138,10 @@ class _Darrt:
         self.up_local = tuple(problem.propagator.up_axis)
         start = problem.start
         self.nodes = [_Node(start.q, start.poses, -1)]
+        # every node's arm and object poses in arrays (grown by doubling), for the nearest-node scans
+        self._node_q = np.empty((64, len(start.q)))
+        self._node_poses = np.empty((64,) + start.poses.shape)
+        self._node_q[0], self._node_poses[0] = start.q, start.poses
         search.tree_size = 1
 
     # ------------------------------------------------------------------ bookkeeping
@@ -151,6 +155,11 @@ class _Darrt:
     def add(self, parent: int, qs: list[np.ndarray], poses_seq: list[np.ndarray], contacts: list[tuple]) -> int:
         edge = [PlanState(0.0, q, p, c) for q, p, c in zip(qs, poses_seq, contacts)]
         self.nodes.append(_Node(qs[-1], poses_seq[-1], parent, edge))
+        n = len(self.nodes)
+        if n > len(self._node_q):
+            self._node_q = np.concatenate([self._node_q, np.empty_like(self._node_q)])
+            self._node_poses = np.concatenate([self._node_poses, np.empty_like(self._node_poses)])
+        self._node_q[n - 1], self._node_poses[n - 1] = qs[-1], poses_seq[-1]
         self.search.physics_steps += len(edge)
         self.search.tree_size = len(self.nodes)
         return len(self.nodes) - 1
@@ -284,7 +293,7 @@ class _Darrt:
         choice = int(rng.integers(3))
         if choice == 0:  # a new arm configuration: Transit, else RRTTransit
             q_rand = robot.random_configuration(rng)
-            near = int(np.argmin([np.linalg.norm(n.q - q_rand) for n in nodes]))
+            near = int(np.argmin(np.linalg.norm(self._node_q[:len(nodes)] - q_rand, axis=1)))
             if not self.problem.is_valid(q_rand, nodes[near].poses):
                 return -1
             qs = self.joint_segment(nodes[near].q, q_rand, nodes[near].poses)
@@ -304,8 +313,8 @@ class _Darrt:
         p_rand = np.array([rng.uniform(cx - sx / 2, cx + sx / 2), rng.uniform(cy - sy / 2, cy + sy / 2),
                            rng.uniform(-math.pi, math.pi)])
         angle_scale = self.problem.settings.angle_scale
-        dists = [np.linalg.norm(n.poses[i, :2] - p_rand[:2]) + angle_scale * abs(wrap_angle(n.poses[i, 2] - p_rand[2]))
-                 for n in nodes]
+        at = self._node_poses[:len(nodes), i]
+        dists = np.linalg.norm(at[:, :2] - p_rand[:2], axis=1) + angle_scale * np.abs(wrap_angle(at[:, 2] - p_rand[2]))
         near = int(np.argmin(dists))
         delta = p_rand[:2] - nodes[near].poses[i, :2]
         if np.linalg.norm(delta) < 1e-6:
