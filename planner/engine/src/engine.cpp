@@ -334,15 +334,20 @@ int64_t engine_query(void* e, const double* q, const double* poses, int64_t cap,
   return n;
 }
 
+// The first joint of q outside its limits (to 1e-9) as a JOINT_LIMIT failure, or OK.
+static int joint_limit_violation(World& w, const double* q) {
+  const auto& kin = w.arm.kin;
+  for (int k = 0; k < kin.nq; ++k)
+    if (!(kin.lower[k] - 1e-9 <= q[k] && q[k] <= kin.upper[k] + 1e-9)) return w.fail(JOINT_LIMIT, 0, k, 0, q[k]);
+  return OK;
+}
+
 // Whether a state is in the free state space (CollisionWorld.is_valid): OK or why not (info as a step's). An
 // edge_margin >= 0 (m) replaces the model's for the centres of mass (the sampler judges with 0).
 int64_t engine_valid(void* e, const double* q, const double* poses, double edge_margin, double* info) {
   World& w = *static_cast<World*>(e);
-  w.clean_valid = w.contacts_valid = false;
-  const auto& kin = w.arm.kin;
-  int code = OK;
-  for (int k = 0; k < kin.nq && code == OK; ++k)
-    if (!(kin.lower[k] - 1e-9 <= q[k] && q[k] <= kin.upper[k] + 1e-9)) code = w.fail(JOINT_LIMIT, 0, k, 0, q[k]);
+  w.clean_valid = w.contacts_valid = false;  // the caches describe the steps' poses, not this query's
+  int code = joint_limit_violation(w, q);
   if (code == OK) {
     double lo[2] = {w.com_lo[0], w.com_lo[1]}, hi[2] = {w.com_hi[0], w.com_hi[1]};
     if (edge_margin >= 0)
@@ -376,11 +381,8 @@ int64_t engine_valid(void* e, const double* q, const double* poses, double edge_
 // objects are not looked at). OK or why not (info as a step's).
 int64_t engine_arm_valid(void* e, const double* q, double* info) {
   World& w = *static_cast<World*>(e);
-  w.clean_valid = w.contacts_valid = false;
-  const auto& kin = w.arm.kin;
-  int code = OK;
-  for (int k = 0; k < kin.nq && code == OK; ++k)
-    if (!(kin.lower[k] - 1e-9 <= q[k] && q[k] <= kin.upper[k] + 1e-9)) code = w.fail(JOINT_LIMIT, 0, k, 0, q[k]);
+  w.clean_valid = w.contacts_valid = false;  // the caches describe the steps' poses, not this query's
+  int code = joint_limit_violation(w, q);
   if (code == OK) {
     w.place_arm(q, w.o_new);
     code = w.fixed_violation();
