@@ -169,7 +169,7 @@ BAD_VALUES = [
 ]
 
 
-@pytest.mark.parametrize("field,value,where,words", BAD_VALUES, ids=[f"{b[0]}={b[1]!r}"[:50] for b in BAD_VALUES])
+@pytest.mark.parametrize("field,value,where,words", BAD_VALUES, ids=[(f"{b[0]} deleted" if b[1] is DELETE else f"{b[0]}={b[1]!r}")[:50] for b in BAD_VALUES])
 def test_bad_value_gives_one_line_naming_file_field_and_value(write_scene, scene_dict, field, value, where, words):
     _set(scene_dict, field, value)
     path = write_scene(scene_dict)
