@@ -195,7 +195,7 @@ class Ui:
 
 class PinnedNote:
     """A notification pinned on every tab of the workbench while something holds (the scene is invalid), updated
-    in place, gone when it no longer holds: it stays in view while the panel scrolls (issue #15)."""
+    in place, gone when it no longer holds: it stays in view while the panel scrolls."""
 
     def __init__(self, server: viser.ViserServer) -> None:
         self.server = server

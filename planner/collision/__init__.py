@@ -14,7 +14,7 @@ table, so object–table contact is not a collision.
 
 Geometry: arm links come from the robot's Pinocchio collision model (primitive shapes, or
 meshes as their convex hull), objects and obstacles from the scene. The pair queries run in
-Pinocchio's collision API (coal, C++: :mod:`.coal_pairs`); plans made before issue #12 replay
+Pinocchio's collision API (coal, C++: :mod:`.coal_pairs`); plans recorded with python-fcl replay
 with python-fcl (:mod:`.fcl_pairs`), as they were made (:class:`CollisionBackend`).
 
 Which pairs are tested: validity of the arm is one C++ call over all its pairs (coal); contact
@@ -231,7 +231,7 @@ class CollisionWorld:
             changed = list(range(len(poses)))
         else:
             changed = np.nonzero((poses != self._last_poses).any(axis=1))[0].tolist()
-        # With python-fcl (plans made before issue #12, replayed bit for bit) many moved objects are
+        # With python-fcl (plans recorded with it, replayed bit for bit) many moved objects are
         # placed in numpy, as then. With coal every object is placed from its own pose in plain
         # floats: numpy's arithmetic differs from it in the last bit, and which path ran depended
         # on how many objects the previous query had moved, so a plan's replay could part from its

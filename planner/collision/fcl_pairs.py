@@ -1,4 +1,4 @@
-"""The narrow phase of plans made before issue #12's collision back end: python-fcl, pair by pair.
+"""The narrow phase of plans recorded with the python-fcl back end: python-fcl, pair by pair.
 
 Kept so that a plan file written then replays bit for bit under the physics it was made with
 (``CollisionBackend.FCL``); new plans use :mod:`.coal_pairs`. The tests' independent all-pairs

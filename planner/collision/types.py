@@ -14,7 +14,7 @@ __all__ = ["CollisionBackend", "CollisionSettings", "PatchEnds", "ContactKind", 
 DEFAULT_PENETRATION_TOLERANCE = 1e-3
 """Largest penetration depth (m) still counted as contact rather than collision."""
 DEFAULT_EDGE_MARGIN = 0.025
-"""How far (m) inside the table's edge an object's centre of mass must stay (issue #12). Nearer,
+"""How far (m) inside the table's edge an object's centre of mass must stay. Nearer,
 objects tip over the edge: in MuJoCo (``benchmarks/mujoco_edge_check.py``) every shipped object
 with its centre 1 cm or less inside the edge fell, three of eight at 1.5 cm, none at 2 cm; 2.5 cm
 leaves room for the 5 mm start-pose perturbation of the MuJoCo table. Plans of the paper's model
@@ -29,9 +29,9 @@ class CollisionBackend(StrEnum):
     COAL = "coal"
     """Pinocchio's own collision API (coal, C++): the arm's geometries, the objects, the table and the
     obstacles in one ``pin.GeometryModel``; validity over every arm pair in one call, contacts with
-    coal's contact patches. The default since issue #12."""
+    coal's contact patches. The default."""
     FCL = "fcl"
-    """python-fcl, pair by pair from Python: the back end of plans made before issue #12's collision
+    """python-fcl, pair by pair from Python: the back end of plans recorded before coal's
     work, kept so that their files replay bit for bit."""
 
 
@@ -62,8 +62,8 @@ class CollisionSettings:
         max_contacts: contact points python-fcl returns per pair (:attr:`CollisionBackend.FCL`).
         backend: the collision library (:class:`CollisionBackend`).
         edge_margin: metres an object's centre of mass must stay inside the table's edge
-            (:data:`DEFAULT_EDGE_MARGIN`); 0: anywhere over the table (the paper, and plans made
-            before issue #12).
+            (:data:`DEFAULT_EDGE_MARGIN`); 0: anywhere over the table (the paper, and plans
+            recorded without the setting).
         patch_ends: the points that stand for a contact patch's ends (:class:`PatchEnds`).
     """
 

@@ -300,7 +300,7 @@ def _scaled(points: np.ndarray, centre: np.ndarray, c: float, movable: np.ndarra
     footprint about a centre inside it): with fixed points on the outline, farther than ``c`` on average, that
     always matches ``c``."""
     d = np.linalg.norm(points - centre, axis=1)
-    if movable.all():   # written as issue #12 wrote it, so that its layout is the same to the last bit
+    if movable.all():   # the old layout's formula, so that it is the same to the last bit
         mean = float(d.mean())
         return centre + (points - centre) * (c / mean) if mean > 1e-9 else points
     fixed_sum, moving_sum = float(d[~movable].sum()), float(d[movable].sum())

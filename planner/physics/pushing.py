@@ -114,20 +114,20 @@ class PhysicsSettings:
         contact_normals: where planar contact normals come from (:class:`ContactNormals`).
         joint_speed_limits: a step that would move a joint faster than the URDF's velocity limit
             is refused (the arm cannot follow it: near a wrist singularity the pseudoinverse asks for
-            12 rad/s). ``False``: the model before issue #12.
+            12 rad/s). ``False``: no joint speed limits (plans recorded without the setting).
         collision_backend: the collision library of the contact and validity queries
             (:class:`~planner.collision.CollisionBackend`): coal, or python-fcl for plans made
-            before issue #12's collision work, which replay with it bit for bit.
+            before the footprint normals, which replay with it bit for bit.
         edge_margin: metres an object's centre of mass must stay inside the table's edge (default
             2.5 cm, :data:`~planner.collision.DEFAULT_EDGE_MARGIN`); 0: anywhere over the table (the
-            paper's X_free, and plans made before issue #12).
+            paper's X_free, and plans recorded without the setting).
         pseudoinverse: how propagation applies the hand Jacobian's pseudoinverse (:class:`Pseudoinverse`).
         tipping: refuse a step in which a link pushes an object that moves at a height ``h`` above the
             table with ``μ h`` greater than the distance from the object's centre of mass to its
             footprint's edge in the push direction (``μ``: its support friction). That is the quasistatic
             tipping condition with the largest support friction force, ``μ m g``: the push's moment
             about the leading edge beats the weight's. The planar model cannot tip an object; MuJoCo
-            tips tall ones pushed high (issue #14). ``False``: the paper's model, and plans made before.
+            tips tall ones pushed high. ``False``: the paper's model, and plans made before.
         tipping_safety: with ``tipping``, a push is refused already when ``tipping_safety · μ h`` exceeds
             that distance (1: the condition itself). Above 1 it leaves room for what the condition does not
             see: a support friction larger than the scene's (a perturbed world), and the push's dynamics
@@ -156,7 +156,7 @@ class PhysicsSettings:
             jams when no link drives them, so every action from such a state fails. The planner's own
             steps rarely leave one (30 of 24,000 steps of a push_rrt search in seven_objects jammed so);
             states observed in MuJoCo, where resting objects sink into each other by a fraction of a
-            millimetre, often do: closed-loop corrections plan with it (issue #14).
+            millimetre, often do: closed-loop corrections plan with it.
     """
 
     step_length: float = 0.005

@@ -12,20 +12,15 @@ Measured at 50,000 nodes of ``push_rrt`` trees (``benchmarks/nearest.py``): see 
 
 from __future__ import annotations
 
-import ctypes
-
 import numpy as np
 
+from ..engine import _ptr  # a buffer's address, as the engine passes them
 from ..engine.native import library
 from .metric import Metric
 
 __all__ = ["MetricTree"]
 
-_P = ctypes.c_void_p
 
-
-def _ptr(a: np.ndarray) -> int:
-    return a.ctypes.data
 
 
 class MetricTree:

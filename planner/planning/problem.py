@@ -132,7 +132,7 @@ LEGACY_SETTINGS = PlannerSettings(goal_margin=0.0, physics=PhysicsSettings(
     contact_normals=ContactNormals.COLLISION, joint_speed_limits=False, collision_backend=CollisionBackend.FCL,
     edge_margin=0.0, pseudoinverse=Pseudoinverse.SVD, engine=Engine.REFERENCE, patch_ends=PatchEnds.FIRST,
     corner_snap=0.0))
-"""The settings of plans whose file records none: written before issue #12, with python-fcl and its
+"""The settings of plans whose file records none: written before the collision settings existed, with python-fcl and its
 contact normals, no joint speed limits, the reference engine, and every other setting at its default then
 (the defaults now)."""
 
