@@ -18,6 +18,11 @@ LAUNCH_ARGS = ["--no-sandbox", "--disable-gpu", "--use-angle=swiftshader", "--en
                "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run"]
 
 needs_chromium = pytest.mark.skipif(not CHROMIUM.exists(), reason=f"{CHROMIUM} is absent (apt-get install -y chromium)")
+# Every browser test runs on one pytest-xdist worker, one after another: two software-rendering Chromiums at once on
+# two cores starve each other past Playwright's time-outs (see conftest.pytest_collection_modifyitems).
+one_browser_at_a_time = pytest.mark.xdist_group("chromium")
+# Playwright's time-out for each action (click, screenshot) on a page: generous, for a loaded machine.
+ACTION_TIMEOUT_MS = 90_000
 
 
 def wait(predicate, timeout: float, what: str) -> None:
@@ -44,6 +49,7 @@ def workbench_page(app, tmp_path: Path, width: int = 1280, height: int = 760, **
         browser = p.chromium.launch(executable_path=str(CHROMIUM), args=LAUNCH_ARGS, headless=True)
         try:
             page = browser.new_page(viewport={"width": width, "height": height}, **page_options)
+            page.set_default_timeout(ACTION_TIMEOUT_MS)
             try:
                 page.goto(f"http://127.0.0.1:{app.server.get_port()}")
                 page.wait_for_function("() => window.__viserSceneTree !== undefined"

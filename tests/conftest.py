@@ -32,6 +32,14 @@ def pytest_sessionstart(session) -> None:
     library()   # raises here, once, if the build failed
 
 
+def pytest_collection_modifyitems(config, items) -> None:
+    """Under pytest-xdist's ``--dist loadgroup``: each test file is one group (its module fixtures built once, on one
+    worker), except tests marked with an ``xdist_group`` of their own (the browser tests share one)."""
+    for item in items:
+        if item.get_closest_marker("xdist_group") is None:
+            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))
+
+
 def base_scene_dict() -> dict:
     """A small valid scene (two objects, wam7), as parsed YAML, for tests to break."""
     return {

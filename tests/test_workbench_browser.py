@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from chromium import labelled as _labelled
-from chromium import needs_chromium, workbench_page
+from chromium import needs_chromium, one_browser_at_a_time, workbench_page
 from chromium import wait as _wait
 
 from workbench.view import CONTACT_RGB
@@ -18,7 +18,7 @@ from workbench.view import CONTACT_RGB
 SCENE = Path(__file__).resolve().parent / "data" / "first_push.yaml"
 HAND_MESH = "/robot/hand_0"
 
-pytestmark = needs_chromium
+pytestmark = [needs_chromium, one_browser_at_a_time]
 
 
 def _node_color(page, name: str):

@@ -12,12 +12,12 @@ from pathlib import Path
 
 import numpy as np
 from chromium import labelled as _labelled
-from chromium import needs_chromium, workbench_page
+from chromium import needs_chromium, one_browser_at_a_time, workbench_page
 from chromium import wait as _wait
 
 from workbench.view import CONTACT_RGB
 
-pytestmark = needs_chromium
+pytestmark = [needs_chromium, one_browser_at_a_time]
 
 
 def _node(page, name: str):

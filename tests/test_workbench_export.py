@@ -6,14 +6,13 @@ import re
 from pathlib import Path
 
 import pytest
+from chromium import ACTION_TIMEOUT_MS, CHROMIUM, LAUNCH_ARGS, needs_chromium, one_browser_at_a_time
 
 import planner
 from workbench.recording import export_recording
 
 DATA = Path(__file__).parent / "data"
-CHROMIUM = Path("/usr/bin/chromium")
-ARGS = ["--no-sandbox", "--disable-gpu", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run"]
+pytestmark = one_browser_at_a_time
 
 
 @pytest.fixture(scope="module")
@@ -36,14 +35,15 @@ def test_the_export_is_one_self_contained_page(recording: Path) -> None:
     assert 'class="contact-timeline"' in html and 'class="row-label"' in html and 'class="bar goal"' in html
 
 
-@pytest.mark.skipif(not CHROMIUM.exists(), reason="Debian's chromium is not installed (./run-tests installs it as root)")
+@needs_chromium
 def test_the_export_plays_from_file_in_chromium(recording: Path, tmp_path: Path) -> None:
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=LAUNCH_ARGS)
         try:
             page = browser.new_page(viewport={"width": 960, "height": 600})
+            page.set_default_timeout(ACTION_TIMEOUT_MS)
             page.goto(recording.as_uri())
             page.wait_for_function("() => window.__viserSceneTree && "
                                    "Object.keys(window.__viserSceneTree.getState()).includes('/robot/hand_0')",
