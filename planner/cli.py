@@ -439,6 +439,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "re-propagate the remaining actions (repair) or replan from what MuJoCo shows")
     from .execution.closed_loop import ClosedLoopSettings
     from .physics import TippingModel
+    from .planning.problem import SampleValidity
 
     loop = ClosedLoopSettings()   # the defaults, named once
     x.add_argument("--threshold", type=float, default=loop.threshold, metavar="M",
@@ -455,6 +456,9 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--replan-iterations", type=int, default=loop.replan_iterations, metavar="N",
                    help=f"closed loop: iteration budget of one replan (default {loop.replan_iterations}: the same seed, "
                         "the same replan)")
+    x.add_argument("--replan-sampling", choices=[v.value for v in SampleValidity], default=None,
+                   help="closed loop: what a replan's random states must satisfy (state: the whole state, the arm and "
+                        "the objects; arm: the arm only; default: the replanner's own)")
     x.add_argument("--tilt-threshold", type=float, default=loop.tilt_threshold, metavar="RAD",
                    help=f"closed loop: an object tilted this far makes the arm back off (default {loop.tilt_threshold:g} rad)")
     x.add_argument("--max-retreats", type=int, default=loop.max_retreats,
@@ -531,6 +535,7 @@ def _cmd_execute(args: argparse.Namespace) -> int:
     from .physics import TippingModel
     from .execution.mujoco import ExecutionSettings, parse_perturbation, require_mujoco, run_trials
     from .planning.plan_file import load_plan
+    from .planning.problem import SampleValidity
 
     perturbation = parse_perturbation(args.perturb)
     if not args.slowdown > 0:
@@ -545,7 +550,9 @@ def _cmd_execute(args: argparse.Namespace) -> int:
                                   replan_iterations=args.replan_iterations,
                                   tipping=not args.no_tipping, tipping_safety=args.tipping_safety,
                                   tipping_model=TippingModel(args.tipping_model),
-                                  tilt_safety=args.tilt_safety)
+                                  tilt_safety=args.tilt_safety,
+                                  replan_sampling=None if args.replan_sampling is None
+                                  else SampleValidity(args.replan_sampling))
         loop.check()
     if args.out is not None and not args.out.resolve().parent.is_dir():
         raise RearrangementError(f"--out {args.out}: folder does not exist")
@@ -575,7 +582,8 @@ def _cmd_execute(args: argparse.Namespace) -> int:
         if loop is not None:
             report["closed_loop"] = {k: getattr(loop, k) for k in ("threshold", "heading_threshold", "period",
                                                                   "max_replans", "planning_budget", "replan_budget",
-                                                                  "replan_iterations", "algorithm")}
+                                                                  "replan_iterations", "algorithm",
+                                                                  "replan_sampling")}
         folder = args.out.resolve().parent
         if not folder.is_dir():
             raise RearrangementError(f"--out {args.out}: folder does not exist")

@@ -92,6 +92,11 @@ def test_past_the_replan_bound_the_trial_goes_on_open_loop(one_push):
                                                 ("replan_iterations", 0, "--replan-iterations"),
                                                 ("tipping_safety", 0.9, "--tipping-safety"),
                                                 ("tilt_safety", 0.5, "--tilt-safety")])
+def test_an_unknown_replan_sampling_is_refused_in_one_line():
+    with pytest.raises(RearrangementError, match="^--replan-sampling: needs one of state, arm, got 'objects'$"):
+        replace(ClosedLoopSettings(), replan_sampling="objects").check()
+
+
 def test_bounds_that_are_not_positive_are_refused_in_one_line(field, value, flag, one_push, run_cli, tmp_path):
     with pytest.raises(RearrangementError, match=f"^{flag}: needs a"):
         execute_closed_loop(one_push, loop=replace(ClosedLoopSettings(), **{field: value}))

@@ -61,7 +61,7 @@ import numpy as np
 from ..collision import ContactKind, ViolationKind
 from ..errors import InvalidStateError, RearrangementError
 from ..physics import PhysicsSettings, TippingModel
-from ..planning.problem import PlanningProblem, is_safety_factor
+from ..planning.problem import PlanningProblem, SampleValidity, is_safety_factor
 from ..planning.propagation import Action
 from ..planning.registry import DEFAULT_PLANNER, planner_info
 from ..planning.replay import rollout
@@ -132,6 +132,9 @@ class ClosedLoopSettings:
     """the iteration budget of one replan (the same seed gives the same replan on any machine)."""
     algorithm: str = DEFAULT_PLANNER
     """the planner that replans."""
+    replan_sampling: SampleValidity | None = None
+    """what a replan's random states must satisfy (``PlannerSettings.sample_validity``); None: the replanner's
+    default."""
     tilt_threshold: float = 0.05
     """rad: an object tilted this far from upright (MuJoCo shows it; the planar model cannot) is a drift."""
     max_retreats: int = 10
@@ -171,6 +174,9 @@ class ClosedLoopSettings:
                 raise RearrangementError(f"--{name.replace('_', '-')}: needs a number >= 1 (1: the tipping condition "
                                          f"itself), got {value!r}")
         planner_info(self.algorithm)  # an unknown planner: one line
+        if self.replan_sampling is not None and self.replan_sampling not in set(SampleValidity):
+            raise RearrangementError(f"--replan-sampling: needs one of {', '.join(SampleValidity)}, "
+                                     f"got {self.replan_sampling!r}")
 
 
 def remaining_actions(plan: PlanResult, index: int, dt: float) -> list[Action]:
@@ -231,6 +237,8 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
     # millimetre taken as touching (``resting_overlaps``: else every action from such a state jams).
     checker = problem
     replan_settings = planner_info(loop.algorithm).default_settings()
+    if loop.replan_sampling is not None:
+        replan_settings = replace(replan_settings, sample_validity=SampleValidity(loop.replan_sampling))
     physics = _correction_physics(plan.settings.physics if plan.settings is not None else replan_settings.physics, loop)
     replan_settings = replace(replan_settings, physics=physics)
     if plan.settings is not None and physics != plan.settings.physics:
