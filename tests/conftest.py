@@ -110,8 +110,9 @@ _hypothesis_settings.load_profile("deterministic")
 # ---------------------------------------------------------------------- the workbench
 WORKBENCH_PLAN_TIMEOUT = 60.0
 """Seconds a workbench test waits for a plan of tests/data/first_push.yaml (typically 1-3 s)."""
-WORKBENCH_UI_TIMEOUT = 10.0
-"""Seconds a workbench test waits for the server to answer a click, a drag or a typed value."""
+WORKBENCH_UI_TIMEOUT = 30.0
+"""Seconds a workbench test waits for the server to answer a click, a drag or a typed value (typically well under
+one; opening a saved plan took over 10 s on a fresh clone with both cores busy)."""
 
 
 @pytest.fixture
