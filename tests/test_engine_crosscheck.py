@@ -218,3 +218,41 @@ def test_the_engine_computes_the_reference_physics_on_the_same_contacts(scene_na
     assert len(steps) > 500 and moved > 100 and roundoff_moved <= 0.01 * len(steps), (len(steps), moved, roundoff_moved)
     assert worst_planar < 1e-12 and worst_poses < 1e-9 and verdicts <= 0.01 * len(steps), (worst_planar, worst_poses,
                                                                                           verdicts)
+
+
+def test_an_arm_with_a_mesh_link_runs_on_the_engine_as_its_convex_hull(tmp_path):
+    """A URDF arm whose collision model has a mesh: both engines hold the mesh as its convex hull (as MuJoCo does),
+    so the compiled engine runs it, and its verdicts are the collision world's."""
+    from planner import scene_from_dict
+    from planner.resources import static_dir
+
+    from pathlib import Path
+
+    urdf = (Path(__file__).resolve().parents[1] / "examples" / "data" / "gantry.urdf").read_text(encoding="utf-8")
+    paddle = '<collision><geometry><box size="0.10 0.04 0.14"/></geometry></collision>'
+    assert paddle in urdf
+    (tmp_path / "bowl.stl").write_bytes((static_dir() / "meshes" / "bowl.stl").read_bytes())
+    (tmp_path / "arm.urdf").write_text(urdf.replace(paddle, '<collision><geometry><mesh filename="bowl.stl" '
+                                                            'scale="0.6 0.3 1.5"/></geometry></collision>'), encoding="utf-8")
+    scene = scene_from_dict({
+        "format": "rearrangement-scene/1", "name": "mesh_arm",
+        "robot": {"urdf": "arm.urdf", "end_effector": "paddle", "base": [0.2, 0.0, 1.5, 0.0],
+                  "start": [0.1, -0.1, -0.68, 0.0]},
+        "table": {"position": [0.5, 0.0], "size": [0.6, 0.8], "height": 0.74}, "push_height": 0.08,
+        "objects": [{"name": "target", "shape": "box", "size": [0.08, 0.08, 0.18], "pose": [0.45, 0.0, 0.0]},
+                    {"name": "can", "shape": "cylinder", "size": [0.033, 0.12], "pose": [0.6, -0.2, 0.0]}],
+        "goal": {"object": "target", "position": [0.6, 0.2], "radius": 0.08}}, base_dir=tmp_path)
+    problem = PlanningProblem(scene)
+    engine, world = problem.physics.engine, problem.world
+    assert engine is not None
+    rng = np.random.default_rng(3)
+    verdicts, paddle_hits = [], 0
+    for _ in range(2000):
+        q = rng.uniform(problem.robot.lower, problem.robot.upper)
+        poses = scene.start_poses()
+        poses[:, :2] = rng.uniform([0.3, -0.35], [0.75, 0.35], size=(len(poses), 2))
+        verdicts.append((engine.is_valid(q, poses), world.is_valid(q, poses)))
+        paddle_hits += any("paddle" in (v.a, v.b) for v in world.violations(q, poses))
+    assert all(a == b for a, b in verdicts), [i for i, (a, b) in enumerate(verdicts) if a != b][:5]
+    assert 0 < sum(b for _, b in verdicts) < len(verdicts)
+    assert paddle_hits > 20   # the mesh link itself decides many verdicts
