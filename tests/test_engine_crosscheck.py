@@ -223,10 +223,10 @@ def test_the_engine_computes_the_reference_physics_on_the_same_contacts(scene_na
 def test_an_arm_with_a_mesh_link_runs_on_the_engine_as_its_convex_hull(tmp_path):
     """A URDF arm whose collision model has a mesh: both engines hold the mesh as its convex hull (as MuJoCo does),
     so the compiled engine runs it, and its verdicts are the collision world's."""
+    from pathlib import Path
+
     from planner import scene_from_dict
     from planner.resources import static_dir
-
-    from pathlib import Path
 
     urdf = (Path(__file__).resolve().parents[1] / "examples" / "data" / "gantry.urdf").read_text(encoding="utf-8")
     paddle = '<collision><geometry><box size="0.10 0.04 0.14"/></geometry></collision>'
