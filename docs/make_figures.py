@@ -20,7 +20,7 @@ from matplotlib.patches import Circle, Polygon, Rectangle  # noqa: E402
 
 from planner import build_robot, load_scene, scenes_dir  # noqa: E402
 
-ORDER = ["low_clutter", "table_edge", "high_clutter", "seven_objects"]
+ORDER = ["low_clutter", "table_edge", "high_clutter", "seven_objects", "twelve_objects", "sixteen_objects"]
 
 
 def draw(ax, scene) -> None:
@@ -81,10 +81,12 @@ def main() -> None:
     if args.set is not None:
         draw_set(args.set, args.out or args.set.with_suffix(".png"))
         return
-    fig, axes = plt.subplots(1, 4, figsize=(12, 3.6))
+    fig, axes = plt.subplots(2, 3, figsize=(10.5, 6.6))
+    axes = axes.ravel()
     for ax, name in zip(axes, ORDER):
         draw(ax, load_scene(scenes_dir() / f"{name}.yaml"))
     axes[0].set_ylabel("y (m)", fontsize=7)
+    axes[3].set_ylabel("y (m)", fontsize=7)
     for ax in axes:
         ax.set_xlabel("x (m)", fontsize=7)
     fig.suptitle("Shipped scenes from above: table, objects, goal region (dashed), arm at its start", fontsize=9)
