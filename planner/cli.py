@@ -438,7 +438,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="watch the objects every --period s of plan time; when one drifts past --threshold, "
                         "re-propagate the remaining actions (repair) or replan from what MuJoCo shows")
     from .execution.closed_loop import ClosedLoopSettings
-    from .physics import TippingModel
+    from .physics import Engine, TippingModel
     from .planning.problem import SampleValidity
 
     loop = ClosedLoopSettings()   # the defaults, named once
@@ -456,6 +456,9 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--replan-iterations", type=int, default=loop.replan_iterations, metavar="N",
                    help=f"closed loop: iteration budget of one replan (default {loop.replan_iterations}: the same seed, "
                         "the same replan)")
+    x.add_argument("--correction-engine", choices=[e.value for e in Engine], default=loop.correction_engine.value,
+                   help=f"closed loop: the physics engine of repairs and replans (default {loop.correction_engine.value}: "
+                        "the compiled engine, also for a plan made on the reference; reference: the plan's own physics)")
     x.add_argument("--replan-sampling", choices=[v.value for v in SampleValidity], default=None,
                    help="closed loop: what a replan's random states must satisfy (state: the whole state, the arm and "
                         "the objects; arm: the arm only; default: the replanner's own)")
@@ -532,7 +535,7 @@ def _cmd_execute(args: argparse.Namespace) -> int:
     import json
 
     from .execution.closed_loop import ClosedLoopSettings
-    from .physics import TippingModel
+    from .physics import Engine, TippingModel
     from .execution.mujoco import ExecutionSettings, parse_perturbation, require_mujoco, run_trials
     from .planning.plan_file import load_plan
     from .planning.problem import SampleValidity
@@ -551,6 +554,7 @@ def _cmd_execute(args: argparse.Namespace) -> int:
                                   tipping=not args.no_tipping, tipping_safety=args.tipping_safety,
                                   tipping_model=TippingModel(args.tipping_model),
                                   tilt_safety=args.tilt_safety,
+                                  correction_engine=Engine(args.correction_engine),
                                   replan_sampling=None if args.replan_sampling is None
                                   else SampleValidity(args.replan_sampling))
         loop.check()
@@ -583,7 +587,7 @@ def _cmd_execute(args: argparse.Namespace) -> int:
             report["closed_loop"] = {k: getattr(loop, k) for k in ("threshold", "heading_threshold", "period",
                                                                   "max_replans", "planning_budget", "replan_budget",
                                                                   "replan_iterations", "algorithm",
-                                                                  "replan_sampling")}
+                                                                  "replan_sampling", "correction_engine")}
         folder = args.out.resolve().parent
         if not folder.is_dir():
             raise RearrangementError(f"--out {args.out}: folder does not exist")

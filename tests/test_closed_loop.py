@@ -84,6 +84,31 @@ def test_past_the_replan_bound_the_trial_goes_on_open_loop(one_push):
     assert "replan limit (1)" in r.events[-1]["detail"] and not r.failure
 
 
+def test_corrections_of_a_reference_plan_run_on_the_compiled_engine_unless_asked_not_to():
+    from planner.collision import PatchEnds
+    from planner.engine import supports
+    from planner.execution.closed_loop import _correction_physics
+    from planner.physics import Engine, PhysicsSettings, Pseudoinverse
+    from planner.planning.problem import LEGACY_SETTINGS
+
+    # As a plan made on coal before the compiled engine records it: the engine cannot run it as recorded.
+    old = PhysicsSettings(pseudoinverse=Pseudoinverse.SVD, engine=Engine.REFERENCE, patch_ends=PatchEnds.FIRST,
+                          corner_snap=0.0, edge_margin=0.025, step_length=0.004)
+    assert supports(old) == "pseudoinverse=svd"
+    new = _correction_physics(old, ClosedLoopSettings())
+    assert new.engine == Engine.COMPILED and supports(new) == ""
+    assert (new.edge_margin, new.step_length, new.tipping, new.resting_overlaps) == (0.025, 0.004, True, True)
+    kept = _correction_physics(old, replace(ClosedLoopSettings(), correction_engine=Engine.REFERENCE))
+    assert kept == replace(old, tipping=True, resting_overlaps=True)
+    fcl = LEGACY_SETTINGS.physics    # python-fcl and its normals: a model the engine does not compute
+    assert _correction_physics(fcl, ClosedLoopSettings()) == replace(fcl, tipping=True, resting_overlaps=True)
+
+
+def test_an_unknown_replan_sampling_is_refused_in_one_line():
+    with pytest.raises(RearrangementError, match="^--replan-sampling: needs one of state, arm, got 'objects'$"):
+        replace(ClosedLoopSettings(), replan_sampling="objects").check()
+
+
 @pytest.mark.parametrize("field, value, flag", [("threshold", 0.0, "--threshold"), ("period", -1.0, "--period"),
                                                 ("planning_budget", float("nan"), "--planning-budget"),
                                                 ("max_replans", 0, "--max-replans"),
@@ -92,11 +117,6 @@ def test_past_the_replan_bound_the_trial_goes_on_open_loop(one_push):
                                                 ("replan_iterations", 0, "--replan-iterations"),
                                                 ("tipping_safety", 0.9, "--tipping-safety"),
                                                 ("tilt_safety", 0.5, "--tilt-safety")])
-def test_an_unknown_replan_sampling_is_refused_in_one_line():
-    with pytest.raises(RearrangementError, match="^--replan-sampling: needs one of state, arm, got 'objects'$"):
-        replace(ClosedLoopSettings(), replan_sampling="objects").check()
-
-
 def test_bounds_that_are_not_positive_are_refused_in_one_line(field, value, flag, one_push, run_cli, tmp_path):
     with pytest.raises(RearrangementError, match=f"^{flag}: needs a"):
         execute_closed_loop(one_push, loop=replace(ClosedLoopSettings(), **{field: value}))

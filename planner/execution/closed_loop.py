@@ -60,7 +60,7 @@ import numpy as np
 
 from ..collision import ContactKind, ViolationKind
 from ..errors import InvalidStateError, RearrangementError
-from ..physics import PhysicsSettings, TippingModel
+from ..physics import Engine, PhysicsSettings, TippingModel
 from ..planning.problem import PlanningProblem, SampleValidity, is_safety_factor
 from ..planning.propagation import Action
 from ..planning.registry import DEFAULT_PLANNER, planner_info
@@ -132,6 +132,12 @@ class ClosedLoopSettings:
     """the iteration budget of one replan (the same seed gives the same replan on any machine)."""
     algorithm: str = DEFAULT_PLANNER
     """the planner that replans."""
+    correction_engine: Engine = Engine.COMPILED
+    """the physics engine of repairs and replans. ``compiled``: the compiled engine, with the numerics new plans have
+    (``PhysicsSettings``' defaults of ``pseudoinverse``, ``patch_ends`` and ``corner_snap``) and the plan's
+    physical settings otherwise; a plan whose model the engine cannot run (another collision backend or contact
+    normals) keeps its own physics. ``reference``: the plan's physics as recorded (a plan made before the
+    compiled engine: the reference engine)."""
     replan_sampling: SampleValidity | None = None
     """what a replan's random states must satisfy (``PlannerSettings.sample_validity``); None: the replanner's
     default."""
@@ -174,6 +180,9 @@ class ClosedLoopSettings:
                 raise RearrangementError(f"--{name.replace('_', '-')}: needs a number >= 1 (1: the tipping condition "
                                          f"itself), got {value!r}")
         planner_info(self.algorithm)  # an unknown planner: one line
+        if self.correction_engine not in set(Engine):
+            raise RearrangementError(f"--correction-engine: needs one of {', '.join(Engine)}, "
+                                     f"got {self.correction_engine!r}")
         if self.replan_sampling is not None and self.replan_sampling not in set(SampleValidity):
             raise RearrangementError(f"--replan-sampling: needs one of {', '.join(SampleValidity)}, "
                                      f"got {self.replan_sampling!r}")
@@ -436,8 +445,17 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
 
 
 def _correction_physics(physics: PhysicsSettings, loop: ClosedLoopSettings) -> PhysicsSettings:
-    """The physics repairs and replans use: ``physics`` with resting overlaps taken as touching and, with
-    ``loop.tipping``, the tipping check with ``loop.tipping_safety`` and ``loop.tipping_model``."""
+    """The physics repairs and replans use: ``physics`` on ``loop.correction_engine`` (see there), with resting overlaps
+    taken as touching and, with ``loop.tipping``, the tipping check with ``loop.tipping_safety`` and
+    ``loop.tipping_model``."""
+    from ..engine import supports
+
+    if loop.correction_engine == Engine.COMPILED and physics.engine != Engine.COMPILED:
+        new = PhysicsSettings()
+        compiled = replace(physics, engine=Engine.COMPILED, pseudoinverse=new.pseudoinverse,
+                           patch_ends=new.patch_ends, corner_snap=new.corner_snap)
+        if not supports(compiled):
+            physics = compiled
     if loop.tipping:
         physics = replace(physics, tipping=True, tipping_safety=loop.tipping_safety, tipping_model=loop.tipping_model)
     return replace(physics, resting_overlaps=True)
