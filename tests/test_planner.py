@@ -276,20 +276,31 @@ def test_plan_files_written_before_still_load_replay_and_keep_their_content(name
     assert planner.load_plan(tmp_path / name).settings == plan.settings
 
 
-def test_a_plan_file_without_the_pseudoinverse_setting_replays_with_the_svd_it_was_made_with(tmp_path):
-    scene = easy_scene()
+def test_a_plan_file_without_the_pseudoinverse_setting_replays_with_the_svd_it_was_made_with(solved, tmp_path):
+    from dataclasses import replace as with_
+
+    from planner.planning.replay import replay_plan
+
+    # A plan made with the SVD pseudoinverse: a solved plan's actions propagated under it (planning one anew on the
+    # reference engine took minutes).
     svd = planner.PlannerSettings(physics=planner.PhysicsSettings(pseudoinverse=planner.Pseudoinverse.SVD,
                                                                   engine=planner.Engine.REFERENCE))
-    result = planner.plan(scene, seed=0, time_budget=300, max_iterations=4000, settings=svd)
-    assert result.success, result.why()
+    scene, stored = solved
+    states = replay_plan(planner.PlanningProblem(scene, svd), stored)
+    assert len(states) > 50
+    result = with_(stored, settings=svd, states=states)
     data = json.loads(planner.save_plan(result, tmp_path / "p.json").read_text())
     assert data["settings"]["physics"]["pseudoinverse"] == "svd"
     del data["settings"]["physics"]["pseudoinverse"]  # as files written before the setting existed
     (tmp_path / "old.json").write_text(json.dumps(data))
     loaded = planner.load_plan(tmp_path / "old.json")
     assert loaded.settings.physics.pseudoinverse == planner.Pseudoinverse.SVD
-    states = planner.replay(scene, loaded)
-    assert all(np.array_equal(a.q, b.q) and np.array_equal(a.poses, b.poses) for a, b in zip(states, result.states))
+    replayed = planner.replay(scene, loaded)
+    assert len(replayed) == len(states)
+    assert all(np.array_equal(a.q, b.q) and np.array_equal(a.poses, b.poses) for a, b in zip(replayed, states))
+    eigh_states = replay_plan(planner.PlanningProblem(scene, with_(svd, physics=with_(
+        svd.physics, pseudoinverse=planner.Pseudoinverse.EIGH))), stored)
+    assert not all(np.array_equal(a.q, b.q) for a, b in zip(eigh_states, states))  # the check can tell them apart
     # The default (eigen-decomposition) applies the same pseudoinverse: the same joint velocities to round-off.
     assert planner.PlannerSettings().physics.pseudoinverse == planner.Pseudoinverse.EIGH
     eigh, old = planner.Propagator(scene), planner.Propagator(scene, settings=svd.physics)
