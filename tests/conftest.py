@@ -34,10 +34,14 @@ def pytest_sessionstart(session) -> None:
 
 def pytest_collection_modifyitems(config, items) -> None:
     """Under pytest-xdist's ``--dist loadgroup``: each test file is one group (its module fixtures built once, on one
-    worker), except tests marked with an ``xdist_group`` of their own (the browser tests share one)."""
+    worker), except tests marked with an ``xdist_group`` of their own (the browser tests share one). Those groups run
+    first, so that their one worker's serial share does not end the suite alone."""
     for item in items:
         if item.get_closest_marker("xdist_group") is None:
             item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))
+    first = [item for item in items if item.get_closest_marker("xdist_group").args[0] == "chromium"]
+    rest = [item for item in items if item.get_closest_marker("xdist_group").args[0] != "chromium"]
+    items[:] = first + rest
 
 
 def base_scene_dict() -> dict:
