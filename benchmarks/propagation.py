@@ -85,6 +85,17 @@ def main() -> None:
     print(f"propagation, free space:   compiled {n_free / t:8.0f} steps/s ({1e6 * t / n_free:.1f} us/step, {n_free} steps); "
           f"reference {n_free / t_ref:.0f}/s ({t_ref / t:.1f}x slower); python-fcl {n_free / t_old:.0f}/s; "
           f"floor {f:.0f}/s ({f * t / n_free:.2f}x the compiled)")
+    # Where a free-space step's time goes: the engine's whole-action call, the same joint path given to the engine
+    # (its physics and validity only), and the rest (Propagator's Python: one PropagatedStep per step).
+    eng = prop.engine
+    t_raw = median_seconds(lambda: [eng.propagate(prop.plane, q0, p0, a.velocity, a.yaw_rate, a.nullspace,
+                                                  prop.steps_of(a)) for a in free], 5)
+    paths = [np.vstack([q0] + [s.q for s in prop.propagate(q0, p0, a).steps]) for a in free]
+    t_path = median_seconds(lambda: [eng.follow(qs, p0) for qs in paths], 5)
+    us = 1e6 / n_free
+    print(f"free-space step split:     {us * t:.1f} us = the physics on the joint path {us * t_path:.1f} us + Alg. 2's "
+          f"next configuration (Jacobian, eigh, projection, speed check) {us * (t_raw - t_path):.1f} us + Python "
+          f"around the call {us * (t - t_raw):.1f} us")
 
     low = load_scene(scenes_dir() / "low_clutter.yaml")
     lp = Propagator(low)
