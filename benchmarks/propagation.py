@@ -87,11 +87,15 @@ def main() -> None:
           f"floor {f:.0f}/s ({f * t / n_free:.2f}x the compiled)")
     # Where a free-space step's time goes: the engine's whole-action call, the same joint path given to the engine
     # (its physics and validity only), and the rest (Propagator's Python: one PropagatedStep per step).
+    # Timed in turns (a busy machine slows all three alike), median of 15 rounds.
     eng = prop.engine
-    t_raw = median_seconds(lambda: [eng.propagate(prop.plane, q0, p0, a.velocity, a.yaw_rate, a.nullspace,
-                                                  prop.steps_of(a)) for a in free], 5)
     paths = [np.vstack([q0] + [s.q for s in prop.propagate(q0, p0, a).steps]) for a in free]
-    t_path = median_seconds(lambda: [eng.follow(qs, p0) for qs in paths], 5)
+    whole = lambda: [prop.propagate(q0, p0, a) for a in free]  # noqa: E731
+    call = lambda: [eng.propagate(prop.plane, q0, p0, a.velocity, a.yaw_rate, a.nullspace,  # noqa: E731
+                                  prop.steps_of(a)) for a in free]
+    path = lambda: [eng.follow(qs, p0) for qs in paths]  # noqa: E731
+    rounds = [[median_seconds(f, 1) for f in (whole, call, path)] for _ in range(15)]
+    t, t_raw, t_path = (float(np.median([r[k] for r in rounds])) for k in range(3))
     us = 1e6 / n_free
     print(f"free-space step split:     {us * t:.1f} us = the physics on the joint path {us * t_path:.1f} us + Alg. 2's "
           f"next configuration (Jacobian, eigh, projection, speed check) {us * (t_raw - t_path):.1f} us + Python "
