@@ -151,11 +151,9 @@ class ClosedLoopSettings:
     """with ``tipping``: repairs and replans refuse a push already at ``1 / tipping_safety`` of the tipping
     condition (``physics.tipping_safety``: a perturbed world's friction, and a push's start)."""
     tipping_model: TippingModel = TippingModel.LINKS
-    """with ``tipping``: what repairs' and replans' tipping check judges (``physics.tipping_model``). ``links``, the
-    first check: 86/92 trials reached the goal (``closed_loop_v10``); ``support`` (object pushes judged, the pivot
-    on the support on the table): 82/92 (``closed_loop_v12_support``), seven-object replans running out of budget.
-    Both on MuJoCo's old support layout; on the footprint's outline (the default since) ``links`` reaches 90/92
-    (``closed_loop_v13_outline``)."""
+    """with ``tipping``: what repairs' and replans' tipping check judges (``physics.tipping_model``). ``links``
+    reached the goal in more closed-loop trials than ``support`` (object pushes judged, the pivot on the support
+    on the table), whose stricter refusals left seven-object replans without a plan in budget (README, closed-loop execution)."""
     tilt_safety: float = 1.0
     """with ``tipping``: once an object has tilted, replans push it only at ``1 / tilt_safety`` of its tipping
     condition (``physics.tipping_safety_of``; MuJoCo has shown it tips more easily than the model says). A replan

@@ -56,8 +56,8 @@ class ContactNormals(StrEnum):
     normal; at a corner, the collision normal clamped into the corner's cone
     (:mod:`planner.scene.footprint`). Pairs that touch give their whole contact patch."""
     COLLISION = "collision"
-    """The collision library's 3-D normals projected into the plane. python-fcl's (the model before
-    issue #12, with its contact points) were off by up to 23° at a paddle's edge on a cylinder, and
+    """The collision library's 3-D normals projected into the plane. python-fcl's (with its contact
+    points) were off by up to 23° at a paddle's edge on a cylinder, and
     two boxes touching face to face met at one corner; coal's agree with the footprints' and come
     with the whole patch. Plans made before record no setting and replay with it and python-fcl."""
 
@@ -71,8 +71,8 @@ class TippingModel(StrEnum):
     ring, not its 8 cm rim), cut by the table's edge. An object pushed by another object is pushed at the
     mean height of their contact patch."""
     LINKS = "links"
-    """Pushes by links only, pivoting on the edge of the object's whole projection (issue #14's first
-    tipping check, the default; plans recorded before this setting replay with it)."""
+    """Pushes by links only, pivoting on the edge of the object's whole projection (the default; plans
+    that record no tipping model replay with it)."""
 
 
 class Pseudoinverse(StrEnum):
@@ -134,8 +134,8 @@ class PhysicsSettings:
             (in MuJoCo a link reaching a 0.35 kg can 8 cm up pushed it with 2.4 N at first and 1.4-1.55 N
             after, against μ m g = 1.34 N, and the can tilted at ``μ h / reach`` = 0.95).
         tipping_model: what the check judges and where an object pivots (:class:`TippingModel`; ``links``
-            by default: in issue #14's closed-loop trials ``support`` reached the goal in 82 of 92 against 86,
-            its stricter object pushes leaving seven-object replans without a plan within their budget).
+            by default: in closed-loop trials ``support`` reached the goal in 82 of 92 against 86, its stricter
+            object pushes leaving seven-object replans without a plan within their budget).
         tipping_safety_of: objects' own safety factors, ``(object name, factor)`` pairs, in place of
             ``tipping_safety`` for those objects (closed-loop replans use it for an object MuJoCo showed
             tilting: ``ClosedLoopSettings.tilt_safety``).
