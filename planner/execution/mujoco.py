@@ -126,20 +126,20 @@ class ExecutionSettings:
     kv: float = 600.0              # servo damping, N m s / rad
     # Damping on the velocity error (a velocity servo fed the plan's joint velocities beside each
     # position servo): without it the damping acts on the joint velocity itself and the arm lags
-    # the plan by kv / kp · q̇, 0.039 rad on joint 7 at 1.3 rad/s (issue #12's tracking audit).
+    # the plan by kv / kp · q̇, 0.039 rad on joint 7 at 1.3 rad/s (measured).
     velocity_feedforward: bool = True
     # s of simulated time over which the fed-forward joint velocity passes from one plan step's to the
     # next: the centred difference (q(t + b/2) - q(t - b/2)) / b of the plan's piecewise-linear path,
     # continuous, equal to each step's slope at its middle when b is at most a step long. 0: the step's
-    # own slope, jumping at every step, as issues #9 and #12 ran it; a jump is a torque step of kv times
-    # it, which a link touching an object passes on as a kick (issue #14: 56 N in one 2 ms step, the
+    # own slope, jumping at every step; a jump is a torque step of kv times
+    # it, which a link touching an object passes on as a kick (56 N in one 2 ms step was measured: the
     # box spun at 6.7 rad/s and toppled). The position reference is the plan's path either way.
     velocity_blend: float = 0.0
     support_radius: float = 0.004  # the support spheres, m
     support_grid: int = 5          # uniform pressure: this many spheres per side of the footprint's box
     # The support's outline on the footprint's outline, so that objects tip about their footprint's edge
-    # (:func:`support_layout`); False: inset by the spheres' radius and scaled with the rest, as issues #7
-    # to #14's MuJoCo figures ran (the can's support reached 2.6 of its 3.3 cm).
+    # (:func:`support_layout`); False: inset by the spheres' radius and scaled with the rest, the older
+    # layout (the can's support reached 2.6 of its 3.3 cm).
     support_outline: bool = True
 
 
@@ -268,7 +268,7 @@ def support_layout(obj, settings: ExecutionSettings | None = None) -> np.ndarray
     the outline's points stand on the footprint's outline itself (a sphere touches the table right
     below its centre), so MuJoCo's object tips about its footprint's edge, as the planner's tipping
     check and a real object do; for ``uniform`` only the points inside are moved to match ``c``.
-    Without it (the layout issues #7 to #14 measured with) every point is inset by the sphere's
+    Without it (the older layout) every point is inset by the sphere's
     radius and all are moved to match ``c``: the support's hull then reached 70-82% of the
     footprint's (a 3.3 cm can stood on 2.6 cm) and MuJoCo's objects tipped under pushes the planner
     rightly let through.
