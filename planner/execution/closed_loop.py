@@ -153,7 +153,8 @@ class ClosedLoopSettings:
     tipping_model: TippingModel = TippingModel.LINKS
     """with ``tipping``: what repairs' and replans' tipping check judges (``physics.tipping_model``). ``links``
     reached the goal in more closed-loop trials than ``support`` (object pushes judged, the pivot on the support
-    on the table), whose stricter refusals left seven-object replans without a plan in budget (README, closed-loop execution)."""
+    on the table), whose stricter refusals left seven-object replans without a plan in budget (README,
+    closed-loop execution)."""
     tilt_safety: float = 1.0
     """with ``tipping``: once an object has tilted, replans push it only at ``1 / tilt_safety`` of its tipping
     condition (``physics.tipping_safety_of``; MuJoCo has shown it tips more easily than the model says). A replan
@@ -178,12 +179,11 @@ class ClosedLoopSettings:
                 raise RearrangementError(f"--{name.replace('_', '-')}: needs a number >= 1 (1: the tipping condition "
                                          f"itself), got {value!r}")
         planner_info(self.algorithm)  # an unknown planner: one line
-        if self.correction_engine not in set(Engine):
-            raise RearrangementError(f"--correction-engine: needs one of {', '.join(Engine)}, "
-                                     f"got {self.correction_engine!r}")
-        if self.replan_sampling is not None and self.replan_sampling not in set(SampleValidity):
-            raise RearrangementError(f"--replan-sampling: needs one of {', '.join(SampleValidity)}, "
-                                     f"got {self.replan_sampling!r}")
+        for name, choices, value in (("correction_engine", Engine, self.correction_engine),
+                                     ("replan_sampling", SampleValidity, self.replan_sampling)):
+            if value is not None and value not in set(choices):
+                raise RearrangementError(f"--{name.replace('_', '-')}: needs one of {', '.join(choices)}, "
+                                         f"got {value!r}")
 
 
 def remaining_actions(plan: PlanResult, index: int, dt: float) -> list[Action]:
