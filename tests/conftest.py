@@ -39,9 +39,11 @@ def pytest_collection_modifyitems(config, items) -> None:
     for item in items:
         if item.get_closest_marker("xdist_group") is None:
             item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))
-    first = [item for item in items if item.get_closest_marker("xdist_group").args[0] == "chromium"]
-    rest = [item for item in items if item.get_closest_marker("xdist_group").args[0] != "chromium"]
-    items[:] = first + rest
+    from chromium import one_browser_at_a_time
+
+    browser = one_browser_at_a_time.args[0]
+    first = [item for item in items if item.get_closest_marker("xdist_group").args[0] == browser]
+    items[:] = first + [item for item in items if item.get_closest_marker("xdist_group").args[0] != browser]
 
 
 def base_scene_dict() -> dict:
