@@ -215,9 +215,9 @@ def test_cli_plan_replay_and_shortcut(run_cli, tmp_path, solved):
     scene_path = tmp_path / "easy.yaml"
     planner.save_scene(scene, scene_path)
     out = tmp_path / "p.json"
-    # One search (--workers 1): with the default race the winner depends on the clock, and some winners'
-    # plans do not replay to the bit in a fresh process (README: Planning from the command line).
-    r = run_cli("plan", scene_path, "--seed", "0", "--budget", "120", "--workers", "1", "--out", out)
+    # The default race of searches: with a time budget the winner depends on the clock, and whichever
+    # wins, its plan replays to the bit in the fresh process of `rearrange replay`.
+    r = run_cli("plan", scene_path, "--seed", "0", "--budget", "120", "--out", out)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "solved in" in r.stdout and out.exists()
     r = run_cli("replay", out)
