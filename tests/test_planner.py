@@ -197,6 +197,19 @@ def test_a_malformed_plan_file_gives_one_line(solved, tmp_path, mutate, words):
     assert words.replace("scene: ", "") in message
 
 
+def test_an_action_of_negative_duration_is_bad_input_not_an_unconfirmed_plan(run_cli, solved, tmp_path):
+    _, result = solved
+    path = planner.save_plan(result, tmp_path / "p.json")
+    data = json.loads(path.read_text())
+    data["actions"][1]["duration"] = -0.5
+    path.write_text(json.dumps(data))
+    with pytest.raises(PlanFileError, match=r"p.json: actions\[1\].duration: needs a positive duration \(s\), got -0.5$"):
+        planner.load_plan(path)
+    r = run_cli("replay", path)
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr.strip().splitlines() == [f"error: {path}: actions[1].duration: needs a positive duration (s), got -0.5"]
+
+
 def test_a_truncated_plan_file(solved, tmp_path):
     _, result = solved
     path = planner.save_plan(result, tmp_path / "p.json")

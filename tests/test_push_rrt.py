@@ -174,6 +174,27 @@ def test_two_workers_race_two_searches_and_pick_the_same_winner_every_time():
     assert all(np.array_equal(x.q, y.q) and np.array_equal(x.poses, y.poses) for x, y in zip(states, a.states))
 
 
+def test_a_script_that_plans_on_two_workers_without_a_main_guard_is_told_what_to_do(tmp_path):
+    # Spawned workers import the caller's script; unguarded, its top level plans again in each of
+    # them. The plan must end with one line saying what to do, not a traceback per worker.
+    import subprocess
+    import sys
+
+    from planner.planning.parallel import UNGUARDED
+
+    script = tmp_path / "unguarded.py"
+    script.write_text("import planner\n"
+                      f"scene = planner.load_scene({str(SCENES.parent / 'tests' / 'data' / 'first_push.yaml')!r})\n"
+                      "try:\n"
+                      "    planner.plan(scene, 'push_rrt', time_budget=60, max_iterations=5, seed=0, workers=2)\n"
+                      "except planner.RearrangementError as exc:\n"
+                      "    print(exc)\n")
+    r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == UNGUARDED and r.stderr.strip() == "", (r.stdout, r.stderr)
+    assert 'if __name__ == "__main__":' in UNGUARDED
+
+
 def test_a_worker_count_below_one_is_refused_in_one_line(run_cli, tmp_path):
     with pytest.raises(RearrangementError, match=r"^workers: needs a whole number >= 1, got 0$"):
         planner.plan(easy_scene(), workers=0)

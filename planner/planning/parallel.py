@@ -17,7 +17,7 @@ parent (SIGTERM, Ctrl-C or SIGKILL of the parent).
 
 Workers are spawned (not forked: Pinocchio and coal hold native state), so a script that plans with
 ``workers > 1`` keeps its top-level code under ``if __name__ == "__main__":``, as with any
-multiprocessing in Python. A planner registered at run time travels to the workers with its
+multiprocessing in Python (without it, the plan raises :class:`RearrangementError` with :data:`UNGUARDED`). A planner registered at run time travels to the workers with its
 function, which must then be a module-level function (picklable by reference); one that is not runs
 in the calling process alone.
 """
@@ -38,9 +38,13 @@ from ..errors import RearrangementError
 from .registry import planner_info, planner_runner
 from .types import Cancel, PlanResult, Progress
 
-__all__ = ["plan_in_parallel", "worker_seed"]
+__all__ = ["UNGUARDED", "plan_in_parallel", "worker_seed"]
 
 _POLL = 0.05  # s between the parent's looks at its queue and at cancel
+_UNGUARDED_EXIT = 3  # a worker's exit code when the caller's script planned again while the worker imported it
+UNGUARDED = ("planning with workers > 1 ran the script's top-level code again in each worker process: put it "
+             "under `if __name__ == \"__main__\":`, or plan with workers=1")
+"""The one-line error of a script that plans with several workers from its top level, unguarded."""
 
 
 def worker_seed(seed: int | None, worker: int) -> int | None:
@@ -81,6 +85,10 @@ def plan_in_parallel(scene: Any, algorithm: str, workers: int, *, time_budget: f
 
     Its statistics' planner entries gain ``workers`` and ``winner`` (the winning worker's index).
     """
+    if getattr(mp.current_process(), "_inheriting", False):
+        # This is a worker importing the caller's script as its ``__main__`` (spawn does), and the
+        # script's top level planned again: end quietly, and the parent says why in one line.
+        os._exit(_UNGUARDED_EXIT)
     started = time.monotonic()
     ctx = mp.get_context("spawn")
     messages = ctx.Queue()
@@ -107,7 +115,8 @@ def plan_in_parallel(scene: Any, algorithm: str, workers: int, *, time_budget: f
             except queue_module.Empty:
                 if any(not p.is_alive() and i not in results for i, p in enumerate(procs)) and messages.empty():
                     dead = next(i for i, p in enumerate(procs) if not p.is_alive() and i not in results)
-                    error = f"worker {dead} ended without a result (exit code {procs[dead].exitcode})"
+                    error = (UNGUARDED if procs[dead].exitcode == _UNGUARDED_EXIT else
+                             f"worker {dead} ended without a result (exit code {procs[dead].exitcode})")
                 continue
             if kind == "error":
                 error = value

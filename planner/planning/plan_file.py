@@ -127,6 +127,8 @@ def plan_from_dict(data: Any, path: Path) -> PlanResult:
             raise _fail(path, where, "needs an object")
         velocity = _numbers(path, f"{where}.velocity", a.get("velocity"), 2)
         duration = _numbers(path, f"{where}.duration", [a.get("duration")], 1)[0]
+        if duration <= 0.0:
+            raise _fail(path, f"{where}.duration", f"needs a positive duration (s), got {duration:g}")
         nullspace = _numbers(path, f"{where}.nullspace", a.get("nullspace"), nq)
         yaw = _numbers(path, f"{where}.yaw_rate", [a.get("yaw_rate", 0.0)], 1)[0]
         start, end = a.get("start"), a.get("end")
