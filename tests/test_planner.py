@@ -210,6 +210,21 @@ def test_an_action_of_negative_duration_is_bad_input_not_an_unconfirmed_plan(run
     assert r.stderr.strip().splitlines() == [f"error: {path}: actions[1].duration: needs a positive duration (s), got -0.5"]
 
 
+def test_every_plan_statistic_survives_a_plan_file():
+    # Each scalar field by its own name: a field added to PlanStats and not to its file keys fails here.
+    from dataclasses import fields
+
+    from planner.planning.types import PlanStats
+
+    nested = {"planner", "shortcut", "robustness"}
+    values = {f.name: (k + 1 if f.type == "int" else k + 0.25) for k, f in enumerate(fields(PlanStats))
+              if f.name not in nested}
+    stats = PlanStats(**values, planner={"workers": 2})
+    again = PlanStats.from_dict(json.loads(json.dumps(stats.to_dict())))
+    assert again == stats
+    assert PlanStats.from_dict(PlanStats().to_dict()) == PlanStats()
+
+
 def test_a_truncated_plan_file(solved, tmp_path):
     _, result = solved
     path = planner.save_plan(result, tmp_path / "p.json")

@@ -7,7 +7,7 @@ object order; times are seconds from the start of a plan.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
@@ -133,6 +133,13 @@ _SHORTCUT_KEYS = ("path_length_joint_before", "path_length_hand_before", "object
                   "shortcut_attempts", "shortcuts_accepted", "shortcut_time")
 
 
+_COUNTER_KEYS = ("iterations", "tree_size", "propagations", "physics_steps", "path_length_joint", "path_length_hand",
+                 "object_displacement")
+""":class:`PlanStats` fields a plan file always holds, under their own names."""
+_OPTIONAL_COUNTER_KEYS = ("sample_failures",)
+""":class:`PlanStats` fields a plan file holds only when they are not zero."""
+
+
 @dataclass(frozen=True)
 class PlanStats:
     """A plan's statistics: the search's counters and the path's lengths.
@@ -166,9 +173,8 @@ class PlanStats:
 
     def to_dict(self) -> dict[str, Any]:
         """Plain values, as plan files hold them (``sample_failures`` only when there were any)."""
-        out: dict[str, Any] = {f.name: getattr(self, f.name) for f in fields(self)[:7]}
-        if self.sample_failures:
-            out["sample_failures"] = self.sample_failures
+        out: dict[str, Any] = {k: getattr(self, k) for k in _COUNTER_KEYS}
+        out.update({k: getattr(self, k) for k in _OPTIONAL_COUNTER_KEYS if getattr(self, k)})
         out.update(self.planner)
         if self.shortcut is not None:
             out.update(self.shortcut.to_dict())
@@ -179,7 +185,7 @@ class PlanStats:
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> PlanStats:
         """The statistics in a plan file's ``stats`` (keys it does not know are kept in ``planner``)."""
-        base = {f.name: d[f.name] for f in fields(cls)[:8] if f.name in d}
+        base = {k: d[k] for k in _COUNTER_KEYS + _OPTIONAL_COUNTER_KEYS if k in d}
         shortcut = None
         if all(k in d for k in _SHORTCUT_KEYS):
             shortcut = ShortcutStats(float(d["path_length_joint_before"]), float(d["path_length_hand_before"]),
