@@ -584,10 +584,7 @@ def _cmd_execute(args: argparse.Namespace) -> int:
         report = {"plan": str(args.plan), "engine": args.engine, "perturbation": vars(perturbation), "seed": args.seed,
                   "slowdown": args.slowdown, "velocity_blend": args.velocity_blend, "successes": ok, "trials": [t.to_dict() for t in trials]}
         if loop is not None:
-            report["closed_loop"] = {k: getattr(loop, k) for k in ("threshold", "heading_threshold", "period",
-                                                                  "max_replans", "planning_budget", "replan_budget",
-                                                                  "replan_iterations", "algorithm",
-                                                                  "replan_sampling", "correction_engine")}
+            report["closed_loop"] = loop.to_dict()
         folder = args.out.resolve().parent
         if not folder.is_dir():
             raise RearrangementError(f"--out {args.out}: folder does not exist")

@@ -135,6 +135,12 @@ def test_the_execute_command_runs_closed_loop_and_reports_the_corrections(one_pu
     assert "replans" in r.stdout and "1 of 1 trials reached the goal closed-loop" in r.stdout
     report = json.loads((tmp_path / "r.json").read_text())
     assert report["closed_loop"]["threshold"] == 0.01 and report["trials"][0]["closed_loop"]
+    # the report holds every setting the run used, by name
+    from dataclasses import fields
+
+    assert set(report["closed_loop"]) == {f.name for f in fields(planner.ClosedLoopSettings)}
+    assert report["closed_loop"]["max_replans"] == 3 and report["closed_loop"]["replan_budget"] == 300
+    assert report["closed_loop"]["tipping_model"] == "links" and report["closed_loop"]["correction_engine"] == "compiled"
 
 
 # ---------------------------------------------------------------------- robustness

@@ -53,7 +53,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from typing import Callable
 
 import numpy as np
@@ -184,6 +184,11 @@ class ClosedLoopSettings:
             if value is not None and value not in set(choices):
                 raise RearrangementError(f"--{name.replace('_', '-')}: needs one of {', '.join(choices)}, "
                                          f"got {value!r}")
+
+    def to_dict(self) -> dict[str, object]:
+        """Every setting by name, as plain JSON values (enumerations as their names): what a run's report records."""
+        return {f.name: (str(v) if isinstance(v, StrEnum) else v)
+                for f in fields(self) for v in [getattr(self, f.name)]}
 
 
 def remaining_actions(plan: PlanResult, index: int, dt: float) -> list[Action]:
