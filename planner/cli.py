@@ -312,7 +312,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scene", type=Path, metavar="SCENE")
     p.add_argument("--algorithm", choices=list(planner_names()), default=DEFAULT_PLANNER,
                    help=f"the planner (default {DEFAULT_PLANNER}; pc_rrt: the paper's, as published)")
-    p.add_argument("--budget", type=_positive, default=60.0, metavar="SECONDS", help="time budget (default 60)")
+    p.add_argument("--time-budget", "--budget", dest="budget", type=_positive, default=60.0, metavar="SECONDS",
+                   help="time budget, planner.plan's time_budget (default 60)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--goal-margin", type=float, default=None, metavar="METRES",
                    help="plan until the goal object is this far inside the goal region (default: 30%% of its "
@@ -362,7 +363,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("shortcut", help="shortcut a plan (the paper's Sec. IV)")
     s.add_argument("plan", type=Path, metavar="PLAN")
-    s.add_argument("--budget", type=_positive, default=15.0, metavar="SECONDS", help="time budget (default 15)")
+    s.add_argument("--time-budget", "--budget", dest="budget", type=_positive, default=15.0, metavar="SECONDS",
+                   help="time budget, planner.shortcut's time_budget (default 15)")
     s.add_argument("--max-attempts", type=_count, default=None, metavar="N",
                    help="stop after N shortcut attempts (with a seed, the same shortcut on any machine)")
     s.add_argument("--seed", type=int, default=0)
@@ -402,7 +404,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="also run a registered planner with some of its settings changed, reported as NAME "
                         "(an ablation; repeatable), e.g. no_pushes=push_rrt:object_pushes=0")
     b.add_argument("--runs", type=int, default=20, help="runs per scene and planner (default 20)")
-    b.add_argument("--budget", type=_positive, default=300.0, metavar="SECONDS", help="time budget per trial (default 300)")
+    b.add_argument("--time-budget", "--budget", dest="budget", type=_positive, default=300.0, metavar="SECONDS",
+                   help="time budget per trial (default 300)")
     b.add_argument("--shortcut", type=float, default=5.0, metavar="SECONDS",
                    help="shortcut each solution for this long (default 5; 0: no shortcutting)")
     b.add_argument("--seed", type=int, default=0, help="base seed; trial seeds derive from it (default 0)")

@@ -159,3 +159,21 @@ def test_experiment_commands_refuse_bad_input_with_one_line(run_cli, tmp_path):
         assert words in out.stderr and "Traceback" not in out.stderr, out.stderr
         assert out.stderr.strip().count("\n") == 0, out.stderr
     assert not (tmp_path / "r").exists() and not (tmp_path / "g").exists()
+
+
+def test_time_budget_is_one_name_in_python_and_on_the_command_line_and_budget_stays_an_alias():
+    from planner.cli import build_parser
+
+    parser = build_parser()
+    for command, default in (("plan", 60.0), ("shortcut", 15.0), ("bench", 300.0)):
+        given = {"plan": ["scenes/low_clutter.yaml"], "shortcut": ["plan.json"],
+                 "bench": ["--scenes", "scenes", "--out", "out"]}[command]
+        assert parser.parse_args([command, *given]).budget == default
+        assert parser.parse_args([command, *given, "--time-budget", "7"]).budget == 7.0
+        assert parser.parse_args([command, *given, "--budget", "7"]).budget == 7.0
+    import inspect
+
+    import planner
+
+    assert "time_budget" in inspect.signature(planner.plan).parameters
+    assert "time_budget" in inspect.signature(planner.shortcut).parameters
