@@ -13,7 +13,7 @@ import planner
 from planner import (InvalidStateError, Metric, PlanFileError, Progress, Propagator, RearrangementError, StopReason,
                      scene_from_dict, static_scene)
 
-from conftest import CountingCancel, assert_actions_tile_states, base_scene_dict, easy_scene
+from conftest import SCENES, CountingCancel, assert_actions_tile_states, base_scene_dict, easy_scene
 
 
 @pytest.fixture(scope="module")
@@ -223,6 +223,37 @@ def test_every_plan_statistic_survives_a_plan_file():
     again = PlanStats.from_dict(json.loads(json.dumps(stats.to_dict())))
     assert again == stats
     assert PlanStats.from_dict(PlanStats().to_dict()) == PlanStats()
+
+
+def test_a_plan_file_moved_to_a_folder_of_another_depth_loads_and_replays(run_cli, tmp_path):
+    # Shipped meshes are named by resource name, a user's own by absolute path: both survive a move.
+    import shutil
+
+    scene = planner.load_scene(SCENES / "seven_objects.yaml")
+    result = planner.plan(scene, "push_rrt", seed=3, time_budget=300, max_iterations=800, workers=1)
+    assert result.success, result.why()
+    deep = tmp_path / "a" / "b" / "c"
+    deep.mkdir(parents=True)
+    path = planner.save_plan(result, deep / "p.json")
+    meshes = [o["mesh"] for o in json.loads(path.read_text())["scene"]["objects"] if o["shape"] == "mesh"]
+    assert meshes == ["static:meshes/bowl.stl"]
+    moved = tmp_path / "shared.json"
+    shutil.copy(path, moved)
+    plan = planner.load_plan(moved)
+    states = planner.replay(plan.scene, plan)
+    assert all(np.array_equal(a.poses, b.poses) and np.array_equal(a.q, b.q) for a, b in zip(states, plan.states))
+    r = run_cli("replay", moved)
+    assert r.returncode == 0 and "plan confirmed" in r.stdout, r.stdout + r.stderr
+    # a user's own mesh, beside the scene: named by its absolute path, it loads from any folder
+    own = tmp_path / "meshes" / "my_bowl.stl"
+    own.parent.mkdir()
+    shutil.copy(planner.resources.static_dir() / "meshes" / "bowl.stl", own)
+    data = planner.scene_to_dict(scene, tmp_path)
+    data["objects"] = [dict(o, mesh="meshes/my_bowl.stl") if o["shape"] == "mesh" else o for o in data["objects"]]
+    mine = planner.scene_from_dict(data, base_dir=tmp_path)
+    portable = planner.scene_to_dict(mine, portable=True)
+    assert [o["mesh"] for o in portable["objects"] if o["shape"] == "mesh"] == [str(own.resolve())]
+    assert planner.scene_from_dict(portable, base_dir=deep).objects == mine.objects
 
 
 def test_a_truncated_plan_file(solved, tmp_path):

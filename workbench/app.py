@@ -110,7 +110,7 @@ class Workbench:
 
     def plan_bytes(self) -> bytes:
         """The plan in the player as a plan file (JSON, ``rearrangement-plan/1``), without its search tree."""
-        return json.dumps(plan_to_dict(replace(self.current_plan(), tree=None), self.workspace.plans), indent=1).encode()
+        return json.dumps(plan_to_dict(replace(self.current_plan(), tree=None)), indent=1).encode()
 
     # ------------------------------------------------------------------ what the tabs share
     def refuse_while_busy(self, what: str) -> None:

@@ -35,11 +35,11 @@ class PlanFileError(RearrangementError):
     """A plan file is missing, not JSON, of another format, or malformed."""
 
 
-def plan_to_dict(plan: PlanResult, base_dir: str | Path | None = None) -> dict:
-    """Return the plan as plain values (the JSON document)."""
+def plan_to_dict(plan: PlanResult) -> dict:
+    """Return the plan as plain values (the JSON document; its scene names files so that it loads wherever it is moved)."""
     return {
         "format": PLAN_FORMAT,
-        "scene": scene_to_dict(plan.scene, base_dir),
+        "scene": scene_to_dict(plan.scene, portable=True),  # loads wherever the plan file is moved
         "algorithm": plan.algorithm,
         "seed": plan.seed,
         "success": bool(plan.success),
@@ -61,7 +61,7 @@ def save_plan(plan: PlanResult, path: str | Path) -> Path:
     folder = p.parent.resolve()
     if not folder.is_dir():
         raise PlanFileError(f"{p}: folder does not exist: {folder}")
-    text = json.dumps(plan_to_dict(plan, folder), indent=1)
+    text = json.dumps(plan_to_dict(plan), indent=1)
     try:
         atomic_write_text(p, text, fsync=False)
     except OSError as exc:

@@ -16,7 +16,7 @@ angles in radians. A scene file users write by hand::
     objects:                   # movable objects standing on the table
       - {name: target, shape: box, size: [0.08, 0.08, 0.18], pose: [x, y, theta]}
       - {name: can, shape: cylinder, size: [0.033, 0.12], pose: [x, y, 0]}   # [radius, height]
-      - {name: bowl, shape: mesh, mesh: ../static/meshes/bowl.stl, scale: 1.0, pose: [x, y, 0]}
+      - {name: bowl, shape: mesh, mesh: ../static/meshes/bowl.stl, scale: 1.0, pose: [x, y, 0]}  # or static:meshes/bowl.stl
     obstacles:                 # static, optional; pose [x, y, z, yaw] of the shape's centre
       - {name: shelf, shape: box, size: [0.3, 0.3, 0.4], pose: [x, y, z, yaw]}
     goal: {object: target, position: [x, y], radius: 0.1}   # or {robot: [q1..qn], tolerance: 0.05}
@@ -45,7 +45,7 @@ import numpy as np
 import yaml
 
 from ..errors import RobotModelError, SceneError
-from ..resources import robots_dir, shipped_robot_names
+from ..resources import robots_dir, shipped_robot_names, static_dir
 from ..util import atomic_write_text
 from .robot import Robot, RobotDescription, load_robot_description
 from .footprint import Footprint, FootprintError
@@ -275,6 +275,8 @@ class _Reader:
 
     def path(self, value: Any, where: str, base_dir: Path) -> Path:
         text = self.string(value, where)
+        if text.startswith(STATIC_PREFIX):  # a shipped asset by its resource name
+            return (static_dir() / text[len(STATIC_PREFIX):]).resolve()
         p = Path(text).expanduser()
         return (p if p.is_absolute() else base_dir / p).resolve()
 
@@ -597,7 +599,24 @@ def load_scene(path: str | Path) -> Scene:
 
 
 # --------------------------------------------------------------------------- writing
-def _rel(path: Path, base_dir: Path | None) -> str:
+STATIC_PREFIX = "static:"
+"""How a path names a shipped asset by its resource name: ``static:meshes/bowl.stl`` is that file of the package's
+``static/`` folder, wherever the package and the file that names it are."""
+
+
+def portable_path(path: Path) -> str:
+    """``path`` as a file that may be moved or shared should name it: a shipped asset by its resource name
+    (:data:`STATIC_PREFIX`), anything else by its absolute path."""
+    resolved = Path(path).resolve()
+    try:
+        return STATIC_PREFIX + resolved.relative_to(static_dir().resolve()).as_posix()
+    except ValueError:
+        return str(resolved)
+
+
+def _rel(path: Path, base_dir: Path | None, portable: bool = False) -> str:
+    if portable:
+        return portable_path(path)
     if base_dir is None:
         return str(path)
     try:
@@ -606,11 +625,11 @@ def _rel(path: Path, base_dir: Path | None) -> str:
         return str(path)
 
 
-def _shape_dict(item: MovableObject | Obstacle, base_dir: Path | None) -> dict:
+def _shape_dict(item: MovableObject | Obstacle, base_dir: Path | None, portable: bool) -> dict:
     d: dict[str, Any] = {"name": item.name, "shape": item.shape}
     if item.shape == "mesh":
         assert item.mesh is not None
-        d["mesh"] = _rel(item.mesh, base_dir)
+        d["mesh"] = _rel(item.mesh, base_dir, portable)
         d["scale"] = item.scale
     else:
         d["size"] = list(item.size or ())
@@ -618,24 +637,28 @@ def _shape_dict(item: MovableObject | Obstacle, base_dir: Path | None) -> dict:
     return d
 
 
-def scene_to_dict(scene: Scene, base_dir: str | Path | None = None) -> dict:
-    """Return the scene as plain values, as in a scene file; paths relative to ``base_dir`` if given."""
+def scene_to_dict(scene: Scene, base_dir: str | Path | None = None, *, portable: bool = False) -> dict:
+    """Return the scene as plain values, as in a scene file; paths relative to ``base_dir`` if given.
+
+    With ``portable``, files are named so that the document loads wherever it is moved (a plan file):
+    shipped assets by resource name, others by absolute path (:func:`portable_path`); ``base_dir`` is unused.
+    """
     bd = None if base_dir is None else Path(base_dir).resolve()
     robot: dict[str, Any] = {}
     if scene.robot.model is not None:
         robot["model"] = scene.robot.model
     else:
         assert scene.robot.urdf is not None
-        robot["urdf"] = _rel(scene.robot.urdf, bd)
+        robot["urdf"] = _rel(scene.robot.urdf, bd, portable)
     robot.update(end_effector=scene.robot.end_effector, base=list(scene.robot.base), start=list(scene.robot.start))
     objects = []
     for o in scene.objects:
-        d = _shape_dict(o, bd)
+        d = _shape_dict(o, bd, portable)
         d.update(mass=o.mass, friction=o.friction, contact_friction=o.contact_friction, pressure=o.pressure, color=o.color)
         objects.append(d)
     obstacles = []
     for o in scene.obstacles:
-        d = _shape_dict(o, bd)
+        d = _shape_dict(o, bd, portable)
         d["color"] = o.color
         obstacles.append(d)
     if isinstance(scene.goal, ObjectGoal):
