@@ -39,7 +39,8 @@ def _rev(rev: str) -> str:
 
 
 def _start(checkout: Path, log: Path, extra: list[str]) -> subprocess.Popen:
-    xdist = "xdist" in (checkout / "pyproject.toml").read_text() and "-n auto" in (checkout / "pyproject.toml").read_text()
+    config = (checkout / "pyproject.toml").read_text()
+    xdist = "xdist" in config and "-n auto" in config
     command = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *(["-n", "1"] if xdist else []), *extra]
     env = dict(os.environ, PYTHONPATH=str(checkout), OPENBLAS_NUM_THREADS="1")
     return subprocess.Popen(command, cwd=checkout, env=env, stdout=log.open("w"), stderr=subprocess.STDOUT)

@@ -53,7 +53,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, fields, replace
+from dataclasses import asdict, dataclass, replace
 from typing import Callable
 
 import numpy as np
@@ -186,9 +186,8 @@ class ClosedLoopSettings:
                                          f"got {value!r}")
 
     def to_dict(self) -> dict[str, object]:
-        """Every setting by name, as plain JSON values (enumerations as their names): what a run's report records."""
-        return {f.name: (str(v) if isinstance(v, StrEnum) else v)
-                for f in fields(self) for v in [getattr(self, f.name)]}
+        """Every setting by name, as plain values (enumerations are strings): what a run's report records."""
+        return asdict(self)
 
 
 def remaining_actions(plan: PlanResult, index: int, dt: float) -> list[Action]:

@@ -138,8 +138,8 @@ class ExecutionSettings:
     support_radius: float = 0.004  # the support spheres, m
     support_grid: int = 5          # uniform pressure: this many spheres per side of the footprint's box
     # The support's outline on the footprint's outline, so that objects tip about their footprint's edge
-    # (:func:`support_layout`); False: inset by the spheres' radius and scaled with the rest, the older
-    # layout (the can's support reached 2.6 of its 3.3 cm).
+    # (:func:`support_layout`); False: inset by the spheres' radius and scaled with the rest (a 3.3 cm
+    # can then stands on 2.6 cm).
     support_outline: bool = True
 
 
@@ -268,7 +268,7 @@ def support_layout(obj, settings: ExecutionSettings | None = None) -> np.ndarray
     the outline's points stand on the footprint's outline itself (a sphere touches the table right
     below its centre), so MuJoCo's object tips about its footprint's edge, as the planner's tipping
     check and a real object do; for ``uniform`` only the points inside are moved to match ``c``.
-    Without it (the older layout) every point is inset by the sphere's
+    Without it every point is inset by the sphere's
     radius and all are moved to match ``c``: the support's hull then reached 70-82% of the
     footprint's (a 3.3 cm can stood on 2.6 cm) and MuJoCo's objects tipped under pushes the planner
     rightly let through.

@@ -56,10 +56,10 @@ class ContactNormals(StrEnum):
     normal; at a corner, the collision normal clamped into the corner's cone
     (:mod:`planner.scene.footprint`). Pairs that touch give their whole contact patch."""
     COLLISION = "collision"
-    """The collision library's 3-D normals projected into the plane. python-fcl's (with its contact
-    points) were off by up to 23° at a paddle's edge on a cylinder, and
-    two boxes touching face to face met at one corner; coal's agree with the footprints' and come
-    with the whole patch. Plans made before record no setting and replay with it and python-fcl."""
+    """The collision library's 3-D normals projected into the plane. With python-fcl these can be off by
+    tens of degrees at a paddle's edge on a cylinder, and two boxes face to face touch at one corner;
+    coal's agree with the footprints' and come with the whole patch. Plan files that record no setting
+    replay with it and python-fcl."""
 
 
 class TippingModel(StrEnum):
