@@ -16,12 +16,12 @@ from here:
 
 from .api import check_start, load_plan, plan, replay, save_plan, shortcut
 from .collision import CollisionBackend, CollisionSettings, CollisionWorld, Contact, ContactKind, Violation, ViolationKind
-from .errors import InvalidStateError, RearrangementError, RobotModelError, SceneError
+from .errors import InvalidStateError, PhysicsUnavailable, RearrangementError, RobotModelError, SceneError
 from .execution.mujoco import ExecutionSettings, Perturbation, TrialResult, execute_plan, parse_perturbation, run_trials
 from .execution.closed_loop import ClosedLoopSettings, execute_closed_loop
 from .execution.robustness import choose_robust_plan, estimate_robustness
 from .experiments.generator import random_scene
-from .physics import ContactNormals, Engine, PhysicsSettings, Pseudoinverse
+from .physics import ContactNormals, Engine, PhysicsSettings, Pseudoinverse, QuasistaticSolve
 from .planning.analysis import (
     ContactInterval,
     PathMetrics,
@@ -79,7 +79,7 @@ from .scene.robot import LinkShape, PrimitiveKind, link_shape
 __all__ = [
     # planning
     "plan", "shortcut", "replay", "check_start", "PlanningProblem", "PlannerSettings", "PhysicsSettings",
-    "Budget", "Search", "Metric", "static_scene", "LEGACY_SETTINGS", "PAPER_SETTINGS", "ContactNormals", "Engine", "Pseudoinverse", "ArmSampling", "SampleValidity",
+    "Budget", "Search", "Metric", "static_scene", "LEGACY_SETTINGS", "PAPER_SETTINGS", "ContactNormals", "Engine", "Pseudoinverse", "QuasistaticSolve", "ArmSampling", "SampleValidity",
     # the planners
     "planners", "planner_names", "planner_info", "DEFAULT_PLANNER", "planner_runner", "register", "unregister", "PlannerInfo",
     # what planning passes around
@@ -104,7 +104,7 @@ __all__ = [
     # files shipped with the package
     "data_root", "scenes_dir", "shipped_scenes", "static_dir",
     # errors
-    "RearrangementError", "SceneError", "RobotModelError", "InvalidStateError",
+    "RearrangementError", "SceneError", "RobotModelError", "InvalidStateError", "PhysicsUnavailable",
 ]
 
 __version__ = "0.1.0"

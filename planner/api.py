@@ -19,7 +19,7 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 
-from .errors import RearrangementError
+from .errors import PhysicsUnavailable, RearrangementError
 from .planning.plan_file import load_plan, save_plan
 from .planning.problem import PlannerSettings, PlanningProblem
 from .planning.registry import DEFAULT_PLANNER, planner_info, planner_runner
@@ -28,6 +28,7 @@ from .planning.search import Budget, Search
 from .planning.shortcut import shortcut_plan
 from .planning.types import Cancel, PlanResult, PlanState, Progress, ShortcutProgress
 from .scene import ObjectGoal, Scene
+from .util import code_version
 
 __all__ = ["plan", "check_start", "shortcut", "replay", "save_plan", "load_plan"]
 
@@ -87,11 +88,13 @@ def plan(scene: Scene | PlanningProblem, algorithm: str = DEFAULT_PLANNER, *, ti
     if workers > 1 and _travels(algorithm):
         from .planning.parallel import plan_in_parallel
 
-        return plan_in_parallel(problem.scene, algorithm, workers, time_budget=time_budget,
-                                max_iterations=max_iterations, seed=seed, settings=problem.settings,
-                                progress=progress, cancel=cancel)
-    search = Search(problem, algorithm, seed, budget, progress=progress, cancel=cancel, started=started)
-    return planner_runner(algorithm)(problem, search)
+        result = plan_in_parallel(problem.scene, algorithm, workers, time_budget=time_budget,
+                                  max_iterations=max_iterations, seed=seed, settings=problem.settings,
+                                  progress=progress, cancel=cancel)
+    else:
+        search = Search(problem, algorithm, seed, budget, progress=progress, cancel=cancel, started=started)
+        result = planner_runner(algorithm)(problem, search)
+    return replace(result, written_by=code_version())
 
 
 def _travels(algorithm: str) -> bool:
@@ -131,9 +134,17 @@ def shortcut(scene: Scene | PlanningProblem, plan_result: PlanResult, *, time_bu
             replay through the physics (DARRT's rigid pushes).
     """
     budget = Budget(time_budget, max_attempts)
-    problem = _problem(scene, plan_result.algorithm, settings or plan_result.settings, replaying=True)
-    return shortcut_plan(problem, replace(plan_result, scene=problem.scene), budget, seed=seed, progress=progress,
-                         cancel=cancel)
+    problem = _problem(scene, plan_result.algorithm, _plan_settings(plan_result, settings), replaying=True)
+    result = shortcut_plan(problem, replace(plan_result, scene=problem.scene), budget, seed=seed, progress=progress,
+                           cancel=cancel)
+    return replace(result, written_by=code_version()) if result is not plan_result else result
+
+
+def _plan_settings(plan_result: PlanResult, settings: PlannerSettings | None) -> PlannerSettings | None:
+    """The settings to work on a plan under: ``settings`` if given, else the plan's own, which must be available."""
+    if settings is None and plan_result.unavailable:
+        raise PhysicsUnavailable(plan_result.unavailable)
+    return settings or plan_result.settings
 
 
 def replay(scene: Scene | PlanningProblem, plan_result: PlanResult, settings: PlannerSettings | None = None
@@ -145,5 +156,5 @@ def replay(scene: Scene | PlanningProblem, plan_result: PlanResult, settings: Pl
     Raises:
         RearrangementError: a plan whose planner's plans do not replay through the physics.
     """
-    problem = _problem(scene, plan_result.algorithm, settings or plan_result.settings, replaying=True)
+    problem = _problem(scene, plan_result.algorithm, _plan_settings(plan_result, settings), replaying=True)
     return replay_plan(problem, replace(plan_result, scene=problem.scene))

@@ -278,7 +278,10 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     from .planning.problem import PlanningProblem
 
     stored = load_plan(args.plan)
-    problem = PlanningProblem.for_algorithm(stored.scene, stored.algorithm, stored.settings)  # as it was made
+    if stored.unavailable:
+        print(stored.unavailable)
+        return EXIT_NO
+    problem = PlanningProblem.for_plan(stored)  # as it was made
     states = replay(problem, stored)
     n = min(len(states), len(stored.states))
     error = max((max(float(np.abs(a.q - b.q).max()), float(np.abs(a.poses - b.poses).max(initial=0.0)))

@@ -9,11 +9,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["RearrangementError", "SceneError", "RobotModelError", "InvalidStateError"]
+__all__ = ["RearrangementError", "SceneError", "RobotModelError", "InvalidStateError", "PhysicsUnavailable"]
 
 
 class RearrangementError(Exception):
     """Base class of every error this package raises for a user's mistake."""
+
+
+class PhysicsUnavailable(RearrangementError):
+    """A plan made with physics this release does not have: it loads, but cannot be replayed or shortcut."""
 
 
 def _where(source: str | Path | None, field: str | None) -> str:

@@ -1,4 +1,4 @@
-"""Small helpers every module shares: atomic file writes, angle wrapping, string-valued enums.
+"""Small helpers every module shares: atomic file writes, angle wrapping, string-valued enums, the code's version.
 
 One of each, so that a fix reaches every caller.
 """
@@ -16,7 +16,7 @@ from typing import overload
 
 import numpy as np
 
-__all__ = ["atomic_write_text", "wrap_angle", "StrEnum", "exit_with_parent"]
+__all__ = ["atomic_write_text", "wrap_angle", "StrEnum", "exit_with_parent", "code_version"]
 
 
 def atomic_write_text(path: str | Path, text: str, *, fsync: bool = True) -> Path:
@@ -101,3 +101,30 @@ def exit_with_parent(interval: float = 0.2, parent: int | None = None) -> None:
         os._exit(143)  # as if terminated: nothing of the parent's is left to report to
 
     threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
+
+
+_CODE_VERSION: str | None = None
+
+
+def code_version() -> str:
+    """``<package version>+<git commit>`` of the running code (``+unknown`` outside a checkout, ``.dirty`` with
+    uncommitted changes under ``planner/``): what trial records and plan files name as their writer."""
+    global _CODE_VERSION
+    if _CODE_VERSION is None:
+        import subprocess
+
+        from . import __version__
+
+        try:
+            root = Path(__file__).resolve().parent.parent
+
+            def git(*args: str) -> str:
+                return subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True, timeout=10).stdout.strip()
+
+            ours = git("rev-parse", "--show-toplevel") == str(root)   # not a repository the package is installed in
+            commit = git("rev-parse", "--short=12", "HEAD") if ours else ""
+            dirty = git("status", "--porcelain", "--", "planner") if ours else ""
+        except (OSError, subprocess.SubprocessError):
+            commit, dirty = "", ""
+        _CODE_VERSION = f"{__version__}+{commit or 'unknown'}{'.dirty' if dirty else ''}"
+    return _CODE_VERSION

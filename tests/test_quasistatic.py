@@ -223,11 +223,10 @@ def test_lemke_solves_a_known_lcp_and_reports_infeasible_ones():
 def _planning_lcps(monkeypatch) -> list[tuple[np.ndarray, np.ndarray]]:
     """The LCPs of a short search on seven_objects (box faces pushed at two points, objects pushing
     objects, resting bodies as obstacles): the degenerate, tied pivots the lexicographic rule exists for.
-    The island solves run in the Python reference (tests/quasistatic_reference.py), which assembles each
+    The island solves run in numpy (planner/physics/quasistatic_numpy.py), which assembles each
     LCP and hands it to ``solve_lcp``, where it is recorded."""
     import planner
-    import quasistatic_reference
-    from planner.physics import quasistatic
+    from planner.physics import quasistatic_numpy
 
     seen: list[tuple[np.ndarray, np.ndarray]] = []
 
@@ -235,22 +234,22 @@ def _planning_lcps(monkeypatch) -> list[tuple[np.ndarray, np.ndarray]]:
         seen.append((np.array(M), np.array(q)))
         return solve_lcp(M, q, **kwargs)
 
-    monkeypatch.setattr(quasistatic_reference, "solve_lcp", recording)
-    monkeypatch.setattr(quasistatic, "_solve_island", quasistatic_reference.reference_island)
-    monkeypatch.setattr(quasistatic, "_coupled", quasistatic_reference.reference_coupled)
+    monkeypatch.setattr(quasistatic_numpy, "solve_lcp", recording)
     scene = planner.load_scene(planner.scenes_dir() / "seven_objects.yaml")
-    planner.plan(scene, "push_rrt", max_iterations=150, time_budget=300, seed=3, settings=_reference_push_rrt())
+    planner.plan(scene, "push_rrt", max_iterations=150, time_budget=300, seed=3,
+                 settings=_reference_push_rrt(planner.QuasistaticSolve.NUMPY))
     return seen
 
 
-def _reference_push_rrt():
+def _reference_push_rrt(solve=None):
     """push_rrt's settings on the reference engine, whose quasistatic solve these kernels are."""
     from dataclasses import replace
 
     import planner
 
     settings = planner.planner_info("push_rrt").default_settings()
-    return replace(settings, physics=replace(settings.physics, engine=planner.Engine.REFERENCE))
+    solve = solve or settings.physics.quasistatic_solve
+    return replace(settings, physics=replace(settings.physics, engine=planner.Engine.REFERENCE, quasistatic_solve=solve))
 
 
 def test_the_compiled_lemke_kernel_pivots_as_the_numpy_method_to_the_bit(monkeypatch):
@@ -291,18 +290,19 @@ def test_the_compiled_lemke_kernel_pivots_as_the_numpy_method_to_the_bit(monkeyp
 
 def test_the_compiled_coupled_solve_gives_the_python_versions_twists_and_jams(monkeypatch):
     """The touching objects' gain iteration, compiled (planner/physics/compiled.py), against the Python it
-    replaced (tests/quasistatic_reference.py) on every coupled solve of a seven_objects search: the same
+    replaced (planner/physics/quasistatic_numpy.py) on every coupled solve of a seven_objects search: the same
     twists to round-off, and a jam exactly where the Python jams."""
     import planner
-    import quasistatic_reference
     from planner.physics import quasistatic
+    from planner.physics.quasistatic_numpy import numpy_coupled
 
     compiled = quasistatic._coupled
     seen = {"solved": 0, "jammed": 0, "worst": 0.0}
 
-    def both(centres, surfaces, contacts, max_iterations, tolerance):
+    def both(centres, surfaces, contacts, max_iterations, tolerance, solve):
+        assert solve is planner.QuasistaticSolve.COMPILED
         try:
-            expected = quasistatic_reference.reference_coupled(centres, surfaces, contacts, max_iterations, tolerance)
+            expected = numpy_coupled(centres, surfaces, contacts, max_iterations, tolerance)
         except Jammed:
             with pytest.raises(Jammed):
                 compiled(centres, surfaces, contacts, max_iterations, tolerance)

@@ -1,105 +1,155 @@
-"""The behaviour contract of a refactoring: plan files that must stay byte-identical.
+"""The behaviour contract: digests of what every planner computes, committed and checked by the suite.
 
-``write DIR`` plans every shipped scene (and ``tests/data/first_push.yaml``) with every planner
-on a fixed seed and an *iteration* budget (time budgets are not reproducible), shortcuts one
-solved plan with a fixed number of attempts, and saves each result as a plan file in DIR. The search
-tree (which a plan file does not hold) is written beside each as a digest. The wall-clock fields (``plan_time``, ``stats.shortcut_time``) are set to 0 before saving, since
-they differ from run to run; everything else is what the planner computed.
+Every registered planner plans every shipped scene on a fixed seed and an *iteration* budget (a
+time budget is not reproducible), in one search, and one solved plan is shortcut with a fixed number
+of attempts. Each case is kept as digests: the plan (its states, actions and outcome) and the search
+tree (its nodes and parents), with the statistics that are counts or lengths (not times) in the clear.
+``tests/data/behaviour_contract.json`` holds them; ``tests/test_behaviour_contract.py`` computes them
+again and compares. A change of behaviour is then a deliberate re-baselining::
 
-``compare A B`` says whether two such folders hold byte-identical files.
+    python tools/behaviour_contract.py baseline      # rewrites tests/data/behaviour_contract.json
+    git commit -m "Behaviour contract re-baselined: <why the plans changed>" tests/data/behaviour_contract.json
 
-Run it before a change that must not alter behaviour, and again after it, on the same machine::
-
-    python tools/behaviour_contract.py write /tmp/before
-    ...change the code...
-    python tools/behaviour_contract.py write /tmp/after
-    python tools/behaviour_contract.py compare /tmp/before /tmp/after
+``check`` compares without writing and lists the cases that differ (exit 1 if any).
 """
 
 from __future__ import annotations
 
 import argparse
-import dataclasses
-import filecmp
 import hashlib
 import json
 import sys
 import time
 from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 import planner
 
 ROOT = Path(__file__).resolve().parent.parent
-ITERATIONS = {"pc_rrt": 250, "static_rrt": 250, "darrt": 120, "ompl_rrt": 600}
+CONTRACT = ROOT / "tests" / "data" / "behaviour_contract.json"
 SEED = 7
+ITERATIONS = {"push_rrt": 150, "pc_rrt": 150, "static_rrt": 300, "darrt": 60, "ompl_rrt": 600}
+"""Iterations per planner: a few seconds a case on the compiled engine."""
+SHORTCUT = ("low_clutter", "push_rrt", 0, 300, 40)
+"""(scene, planner, seed, iterations, attempts) of the shortcut case: a plan solved within its budget."""
 
 
-def _scenes() -> list[Path]:
-    return list(planner.shipped_scenes()) + [ROOT / "tests" / "data" / "first_push.yaml"]
+def _floats(h: Any, values: Any) -> None:
+    h.update(np.ascontiguousarray(values, dtype=np.float64).tobytes())
 
 
-def _zero_times(result):
-    stats = result.stats
-    if stats.shortcut is not None:
-        stats = dataclasses.replace(stats, shortcut=dataclasses.replace(stats.shortcut, time=0.0))
-    return dataclasses.replace(result, plan_time=0.0, stats=stats)
+def plan_digest(result: planner.PlanResult) -> str:
+    """sha256 of a plan's outcome, states (time, q, poses, contacts) and actions, to the bit."""
+    h = hashlib.sha256()
+    h.update(f"{result.success}|{result.reason.value}|{result.detail}|{len(result.states)}|{len(result.actions)}".encode())
+    for s in result.states:
+        _floats(h, [s.t])
+        _floats(h, s.q)
+        _floats(h, s.poses)
+        h.update(repr(s.contacts).encode())
+    for a in result.actions:
+        _floats(h, [*a.action.velocity, a.action.yaw_rate, a.action.duration, *a.action.nullspace])
+        h.update(f"{a.start}|{a.end}".encode())
+    return h.hexdigest()
 
 
-def _tree_digest(result) -> dict:
-    """The search tree, which plan files do not hold, as a digest: a failed plan is compared too."""
-    tree, stats = result.tree, result.stats.to_dict()
+def tree_digest(result: planner.PlanResult) -> dict | None:
+    """The search tree (which a plan file does not hold): its size and sha256 of its nodes and parents."""
+    tree = result.tree
     if tree is None:
-        return {"tree": None, "stats": stats}
+        return None
     h = hashlib.sha256()
     for key in ("q", "poses", "parent"):
         h.update(key.encode())
-        h.update(getattr(tree, key).tobytes())
-    return {"tree": {"nodes": len(tree), "sha256": h.hexdigest()}, "stats": stats}
+        h.update(np.ascontiguousarray(getattr(tree, key)).tobytes())
+    return {"nodes": len(tree), "sha256": h.hexdigest()}
 
 
-def write(out: Path) -> None:
-    out.mkdir(parents=True, exist_ok=True)
-    for path in _scenes():
-        scene = planner.load_scene(path)
-        for algorithm, iterations in ITERATIONS.items():
-            started = time.perf_counter()
-            result = planner.plan(scene, algorithm, time_budget=3600.0, max_iterations=iterations, seed=SEED)
-            planner.save_plan(_zero_times(result), out / f"{scene.name}.{algorithm}.json")
-            (out / f"{scene.name}.{algorithm}.tree.json").write_text(json.dumps(_tree_digest(result), indent=1, default=str))
-            print(f"{scene.name:14s} {algorithm:10s} success={result.success!s:5s} states={len(result.states):4d} "
-                  f"({time.perf_counter() - started:.1f} s)", flush=True)
-    first = planner.load_scene(ROOT / "tests" / "data" / "first_push.yaml")
-    solved = planner.plan(first, "pc_rrt", time_budget=3600.0, max_iterations=400, seed=0)
-    assert solved.success, "first_push.yaml is expected to be solved within 400 iterations"
-    short = planner.shortcut(first, solved, time_budget=3600.0, max_attempts=40, seed=SEED)
-    planner.save_plan(_zero_times(solved), out / "first_push.solved.json")
-    planner.save_plan(_zero_times(short), out / "first_push.shortcut.json")
-    print(f"first_push     shortcut   {short.stats.shortcut.path_length_joint_before:.4f} -> "
-          f"{short.stats.path_length_joint:.4f} rad")
+def _stats(result: planner.PlanResult) -> dict:
+    stats = result.stats.to_dict()
+    stats.pop("shortcut", None)
+    return {k: v for k, v in stats.items() if "time" not in k}
 
 
-def compare(a: Path, b: Path) -> int:
-    names = sorted({p.name for p in a.glob("*.json")} | {p.name for p in b.glob("*.json")})
-    bad = [n for n in names if not ((a / n).is_file() and (b / n).is_file() and filecmp.cmp(a / n, b / n, shallow=False))]
-    for n in bad:
-        print(f"DIFFERENT: {n}")
-    print(f"{len(names) - len(bad)} of {len(names)} plan files byte-identical")
-    return 1 if bad or not names else 0
+def case_digest(result: planner.PlanResult) -> dict:
+    """What the contract keeps of one case."""
+    out = {"success": bool(result.success), "states": len(result.states), "plan": plan_digest(result),
+           "tree": tree_digest(result), "stats": _stats(result)}
+    if result.states:
+        out["final_poses_um"] = np.round(result.states[-1].poses * 1e6).astype(int).tolist()   # readable, to 1 um
+    return out
+
+
+def cases() -> list[tuple[str, str, int, int]]:
+    """(scene, planner, seed, iterations) for every registered planner and shipped scene."""
+    return [(path.stem, algorithm, SEED, ITERATIONS.get(algorithm, 150))
+            for path in planner.shipped_scenes() for algorithm in planner.planner_names()]
+
+
+def run_case(scene: str, algorithm: str, seed: int, iterations: int) -> dict:
+    result = planner.plan(planner.load_scene(planner.scenes_dir() / f"{scene}.yaml"), algorithm, seed=seed,
+                          time_budget=3600.0, max_iterations=iterations, workers=1)
+    return case_digest(result)
+
+
+def run_shortcut() -> dict:
+    scene_name, algorithm, seed, iterations, attempts = SHORTCUT
+    scene = planner.load_scene(planner.scenes_dir() / f"{scene_name}.yaml")
+    solved = planner.plan(scene, algorithm, seed=seed, time_budget=3600.0, max_iterations=iterations, workers=1)
+    if not solved.success:
+        return {"error": f"{scene_name} {algorithm} seed {seed} not solved in {iterations} iterations"}
+    short = planner.shortcut(scene, solved, time_budget=3600.0, max_attempts=attempts, seed=SEED)
+    return case_digest(short)
+
+
+def key(case: tuple) -> str:
+    return " ".join(map(str, case))
+
+
+def contract(progress: bool = False) -> dict:
+    """Every case's digests, as the committed file holds them."""
+    out: dict[str, Any] = {"seed": SEED, "iterations": ITERATIONS, "cases": {}}
+    for case in cases():
+        started = time.perf_counter()
+        out["cases"][key(case)] = run_case(*case)
+        if progress:
+            print(f"{key(case):34s} {out['cases'][key(case)]['states']:4d} states ({time.perf_counter() - started:.1f} s)",
+                  flush=True)
+    out["cases"]["shortcut " + key(SHORTCUT)] = run_shortcut()
+    return out
+
+
+def differences(expected: dict, actual: dict) -> list[str]:
+    """One line per case whose digests differ (or that one side lacks)."""
+    lines = []
+    for name in sorted(set(expected["cases"]) | set(actual["cases"])):
+        a, b = expected["cases"].get(name), actual["cases"].get(name)
+        if a == b:
+            continue
+        if a is None or b is None:
+            lines.append(f"{name}: {'new' if a is None else 'gone'}")
+            continue
+        parts = [k for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k)]
+        lines.append(f"{name}: {', '.join(parts)} differ (states {a.get('states')} -> {b.get('states')})")
+    return lines
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="cmd", required=True)
-    w = sub.add_parser("write")
-    w.add_argument("out", type=Path)
-    c = sub.add_parser("compare")
-    c.add_argument("a", type=Path)
-    c.add_argument("b", type=Path)
+    sub.add_parser("baseline", help=f"compute the contract and write it to {CONTRACT.relative_to(ROOT)}")
+    sub.add_parser("check", help="compute the contract and compare it with the committed one")
     args = parser.parse_args()
-    if args.cmd == "write":
-        write(args.out)
+    actual = contract(progress=True)
+    if args.cmd == "baseline":
+        CONTRACT.write_text(json.dumps(actual, indent=1) + "\n")
+        print(f"wrote {CONTRACT}")
         return 0
-    return compare(args.a, args.b)
+    lines = differences(json.loads(CONTRACT.read_text()), actual)
+    print("\n".join(lines) or f"all {len(actual['cases'])} cases as committed")
+    return 1 if lines else 0
 
 
 if __name__ == "__main__":

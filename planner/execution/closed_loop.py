@@ -242,7 +242,7 @@ def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Pertur
     scene = plan.scene
     info = planner_info(plan.algorithm)
     if problem is None:
-        problem = PlanningProblem.for_algorithm(scene, plan.algorithm, plan.settings)
+        problem = PlanningProblem.for_plan(plan, scene)
     # Repairs and replans: the plan's physics (the replanner's defaults for a plan without settings), with the
     # tipping check when asked for, and objects that MuJoCo left resting inside each other by a fraction of a
     # millimetre taken as touching (``resting_overlaps``: else every action from such a state jams).

@@ -656,7 +656,7 @@ def run_trials(plan: PlanResult, trials: int, *, perturbation: Perturbation = Pe
     if trials < 1:
         raise RearrangementError(f"--trials: needs at least 1, got {trials}")
     check_executable(plan)
-    problem = PlanningProblem.for_algorithm(plan.scene, plan.algorithm, plan.settings)
+    problem = PlanningProblem.for_plan(plan)
     out = []
     for i in range(trials):
         if loop is None:

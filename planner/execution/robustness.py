@@ -82,7 +82,7 @@ def _problem_for(plan: PlanResult, scene: Scene) -> PlanningProblem:
     if not info.replays:
         raise RearrangementError(f"a {plan.algorithm} plan holds no actions to re-propagate: its robustness "
                                  "cannot be estimated by replays")
-    return PlanningProblem.for_algorithm(scene, plan.algorithm, plan.settings)
+    return PlanningProblem.for_plan(plan, scene)
 
 
 def rollout_succeeds(plan: PlanResult, draw: PerturbationDraw, pressures: Sequence[str] | None = None) -> bool:

@@ -32,7 +32,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable
 
 from ..errors import RearrangementError
-from ..util import atomic_write_text, exit_with_parent
+from ..util import atomic_write_text, code_version, exit_with_parent
 
 __all__ = ["BENCH_FORMAT", "Trial", "Variant", "parse_variant", "plan_trials", "run_trial", "run_bench", "load_trials"]
 
@@ -120,29 +120,6 @@ def _machine() -> str:
     import platform
 
     return f"{platform.node()}: {cpu_name()}, {os.cpu_count()} cores, Python {platform.python_version()}"
-
-
-_CODE_VERSION: str | None = None
-
-
-def code_version() -> str:
-    """``<package version>+<git commit>`` of the code running the trial (``+unknown`` outside a checkout)."""
-    global _CODE_VERSION
-    if _CODE_VERSION is None:
-        import subprocess
-
-        from .. import __version__
-
-        try:
-            root = Path(__file__).resolve().parent.parent
-            commit = subprocess.run(["git", "-C", str(root), "rev-parse", "--short=12", "HEAD"], capture_output=True,
-                                    text=True, timeout=10).stdout.strip()
-            dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--", "planner"], capture_output=True,
-                                   text=True, timeout=10).stdout.strip()
-        except (OSError, subprocess.SubprocessError):
-            commit, dirty = "", ""
-        _CODE_VERSION = f"{__version__}+{commit or 'unknown'}{'.dirty' if dirty else ''}"
-    return _CODE_VERSION
 
 
 def _scenes(scenes_dir: Path) -> list[tuple[str, Path, str, int]]:

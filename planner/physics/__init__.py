@@ -11,7 +11,7 @@ from .lcp import LCPFailure, solve_lcp
 from .limit_surface import GRAVITY, LimitSurface, polygon_mean_distance
 from ..scene.footprint import Feature, Footprint, FootprintError
 from .pushing import ContactNormals, Engine, PhysicsSettings, Pseudoinverse, PushingModel, StepResult, TippingModel
-from .quasistatic import Contact, Jammed, PlanarContact, motion_cone_twist, object_twist, object_twist_and_forces, solve_quasistatic
+from .quasistatic import Contact, Jammed, PlanarContact, QuasistaticSolve, motion_cone_twist, object_twist, object_twist_and_forces, solve_quasistatic
 
 __all__ = [
     "GRAVITY",
@@ -29,6 +29,7 @@ __all__ = [
     "PhysicsSettings",
     "ContactNormals",
     "Engine",
+    "QuasistaticSolve",
     "TippingModel",
     "Pseudoinverse",
     "Footprint",

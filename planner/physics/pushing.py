@@ -32,7 +32,7 @@ from ..scene import Scene
 from ..util import StrEnum
 from ..scene.footprint import Footprint, FootprintError
 from .limit_surface import GRAVITY, LimitSurface
-from .quasistatic import Jammed, PlanarContact, solve_quasistatic
+from .quasistatic import Jammed, PlanarContact, QuasistaticSolve, solve_quasistatic
 
 __all__ = ["ContactNormals", "Engine", "PhysicsSettings", "Pseudoinverse", "PushingModel", "StepResult", "TippingModel"]
 
@@ -150,6 +150,9 @@ class PhysicsSettings:
         engine: which implementation computes the physics (:class:`Engine`): the compiled engine (the default)
             or this module's reference (plan files written before the compiled engine record none and replay
             with it).
+        quasistatic_solve: with the reference engine, how a step's LCPs and the touching objects' gain iteration are
+            computed (:class:`~planner.physics.quasistatic.QuasistaticSolve`): compiled kernels (the default), or numpy
+            for plans made before them, which replay with it bit for bit. The compiled engine has its own solve.
         resting_overlaps: objects that overlap each other (or an obstacle) within the penetration
             tolerance before a step are taken as touching (gap 0): the step must not deepen the overlap
             but need not undo it. ``False`` (plans made before): the step must push them apart, which
@@ -179,6 +182,7 @@ class PhysicsSettings:
     patch_ends: PatchEnds = PatchEnds.MEAN
     corner_snap: float = math.radians(0.1)
     engine: Engine = Engine.COMPILED
+    quasistatic_solve: QuasistaticSolve = QuasistaticSolve.COMPILED
 
     @property
     def collision(self) -> CollisionSettings:
@@ -552,7 +556,7 @@ class PushingModel:
         if any(c.gap < 0.0 for c in contacts):  # something overlaps: something must move
             centres = self.centres_of_pressure(poses)
             try:
-                twists = solve_quasistatic(centres, self.surfaces, contacts)
+                twists = solve_quasistatic(centres, self.surfaces, contacts, solve=self.settings.quasistatic_solve)
             except Jammed:
                 who = ", ".join(f"{a}-{b}" for a, b in touching) or "contacts"
                 return StepResult(poses, False, f"jammed: no quasistatic motion for {who}", tuple(touching))

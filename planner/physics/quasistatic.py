@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import StrEnum
 from typing import Sequence
 
 import numpy as np
@@ -40,8 +41,22 @@ import numpy as np
 from .lcp import _FAILURES
 from .limit_surface import LimitSurface
 
-__all__ = ["Contact", "PlanarContact", "Jammed", "object_twist", "object_twist_and_forces", "motion_cone_twist",
-           "solve_quasistatic"]
+__all__ = ["Contact", "PlanarContact", "Jammed", "QuasistaticSolve", "object_twist", "object_twist_and_forces",
+           "motion_cone_twist", "solve_quasistatic"]
+
+
+class QuasistaticSolve(StrEnum):
+    """How the reference engine solves a step's LCPs and the touching objects' gain iteration.
+
+    Both solve the same problems by the same algorithm and differ in round-off only (the compiled
+    engine has a solve of its own, in C++).
+    """
+
+    COMPILED = "compiled"
+    """The kernels of :mod:`.compiled` (numba), element by element: the default."""
+    NUMPY = "numpy"
+    """:mod:`.quasistatic_numpy`: the matrices assembled with numpy's products. Plan files made before the
+    kernels (files that record no ``resting_overlaps`` setting) replay with it, bit for bit."""
 
 
 class Jammed(RuntimeError):
@@ -175,15 +190,20 @@ def _a_diagonals(surfaces: Sequence[LimitSurface]) -> np.ndarray:
 
 
 def _solve_island(centres: np.ndarray, surfaces: Sequence[LimitSurface], contacts: Sequence[PlanarContact],
-                  gains: np.ndarray, forces: list | None = None, bodies: Sequence[int] | None = None
-                  ) -> tuple[np.ndarray, np.ndarray]:
+                  gains: np.ndarray, forces: list | None = None, bodies: Sequence[int] | None = None,
+                  solve: QuasistaticSolve = QuasistaticSolve.COMPILED) -> tuple[np.ndarray, np.ndarray]:
     """One LCP for the bodies of an island with fixed gains; returns (twists (n, 3), wrenches (n, 3)).
 
     ``bodies`` lists the global indices of the island's bodies (default: all, in order); the
     contacts' ``a``/``b`` are global indices, ``-1`` a pusher. ``centres``, ``surfaces`` and
     ``gains`` are indexed globally. With ``forces`` (a list) given, appends the contact forces
-    ``(f_n, f_t)``, each (K,). Solved by the compiled :func:`.compiled.island`.
+    ``(f_n, f_t)``, each (K,). Solved by the compiled :func:`.compiled.island`, or by
+    :func:`.quasistatic_numpy.numpy_island` with ``solve`` numpy.
     """
+    if solve is QuasistaticSolve.NUMPY:
+        from .quasistatic_numpy import numpy_island
+
+        return numpy_island(centres, surfaces, contacts, gains, forces, bodies)
     bodies = list(range(len(surfaces))) if bodies is None else list(bodies)
     local = {j: i for i, j in enumerate(bodies)}
     centres = np.ascontiguousarray(np.asarray(centres, dtype=float).reshape(-1, 2)[bodies])
@@ -232,7 +252,7 @@ def _gap_after(c: PlanarContact, centres: np.ndarray, twists: np.ndarray) -> flo
 
 
 def _solve_active(centres: np.ndarray, surfaces: Sequence[LimitSurface], contacts: list[PlanarContact],
-                  max_iterations: int, tolerance: float) -> np.ndarray:
+                  max_iterations: int, tolerance: float, solve: QuasistaticSolve) -> np.ndarray:
     """Twists for a set of contacts all taken as active, island by island."""
     n = len(surfaces)
     twists = np.zeros((n, 3))
@@ -249,19 +269,20 @@ def _solve_active(centres: np.ndarray, surfaces: Sequence[LimitSurface], contact
                 push = -_closing(c) * c.normal + float(t @ c.pusher_motion) * t
                 twists[j] = motion_cone_twist(surfaces[j], Contact(c.point - centres[j], c.normal, push, c.mu))
             else:
-                twists[j] = _solve_island(centres, surfaces, cs, np.ones(n), bodies=island)[0][0]
+                twists[j] = _solve_island(centres, surfaces, cs, np.ones(n), bodies=island, solve=solve)[0][0]
             continue
         local = {j: i for i, j in enumerate(island)}
         cs = [PlanarContact(-1 if c.a < 0 else local[c.a], local[c.b], c.point, c.normal, c.mu, c.pusher_motion, c.gap)
               for c in cs]
         surf = [surfaces[j] for j in island]
         cen = centres[island]
-        twists[island] = _coupled(cen, surf, cs, max_iterations, tolerance)
+        twists[island] = _coupled(cen, surf, cs, max_iterations, tolerance, solve)
     return twists
 
 
 def solve_quasistatic(centres: np.ndarray, surfaces: Sequence[LimitSurface], contacts: Sequence[PlanarContact],
-                      *, max_iterations: int = 60, tolerance: float = 1e-7) -> np.ndarray:
+                      *, max_iterations: int = 60, tolerance: float = 1e-7,
+                      solve: QuasistaticSolve = QuasistaticSolve.COMPILED) -> np.ndarray:
     """Return the bodies' twists ``(n, 3)`` (world axes, about each centre of pressure) for one step.
 
     Args:
@@ -269,6 +290,7 @@ def solve_quasistatic(centres: np.ndarray, surfaces: Sequence[LimitSurface], con
         surfaces: the bodies' limit surfaces (``f_max`` in newtons matters when bodies touch).
         contacts: pusher–body, static–body and body–body contacts. Pusher motions and the
             returned twists are in the same unit (per step, or per second).
+        solve: how the LCPs and the gain iteration are computed (:class:`QuasistaticSolve`).
 
     Contacts that are apart and would stay apart if nothing moved are left out at first; a
     contact that the resulting motion would close is added and the step solved again (an
@@ -281,7 +303,7 @@ def solve_quasistatic(centres: np.ndarray, surfaces: Sequence[LimitSurface], con
     active = [c for c in contacts if _closing(c) < 0.0]
     pending = [c for c in contacts if _closing(c) >= 0.0]
     for _ in range(len(pending) + 1):
-        twists = _solve_active(centres, surfaces, active, max_iterations, tolerance)
+        twists = _solve_active(centres, surfaces, active, max_iterations, tolerance, solve)
         closed = [c for c in pending if _gap_after(c, centres, twists) < -1e-12]
         if not closed:
             return twists
@@ -292,7 +314,7 @@ def solve_quasistatic(centres: np.ndarray, surfaces: Sequence[LimitSurface], con
 
 
 def _coupled(centres: np.ndarray, surfaces: list[LimitSurface], contacts: list[PlanarContact],
-             max_iterations: int, tolerance: float) -> np.ndarray:
+             max_iterations: int, tolerance: float, solve: QuasistaticSolve = QuasistaticSolve.COMPILED) -> np.ndarray:
     """Twists of touching bodies: every moving body's wrench on its limit surface, every resting one's inside.
 
     Moving bodies get gains ``s_j`` (``V_j = s_j A_j w_j``), rescaled by ``‖w_j‖_A`` until it is 1.
@@ -300,8 +322,12 @@ def _coupled(centres: np.ndarray, surfaces: list[LimitSurface], contacts: list[P
     obstacle for the others, and the wrench they then put on it is checked against its limit
     surface (a body pushed beyond it, or pushed by a pusher that closes on it, moves again).
     Contacts' ``a``/``b`` index ``centres`` and ``surfaces`` (the island's own bodies). Run compiled
-    (:func:`.compiled.coupled`; ``tests/quasistatic_reference.py`` keeps the Python it reproduces).
+    (:func:`.compiled.coupled`), or in numpy (:func:`.quasistatic_numpy.numpy_coupled`) with ``solve`` numpy.
     """
+    if solve is QuasistaticSolve.NUMPY:
+        from .quasistatic_numpy import numpy_coupled
+
+        return numpy_coupled(centres, surfaces, contacts, max_iterations, tolerance)
     status, V = _kernels().coupled(np.ascontiguousarray(centres, dtype=float), _a_diagonals(surfaces),
                                    *_contact_arrays(contacts), int(max_iterations), float(tolerance))
     if status:

@@ -12,17 +12,20 @@ replays to the last bit. Saving is atomic; loading rejects a malformed file with
 
 from __future__ import annotations
 
+import gzip
 import json
 import math
+from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..errors import RearrangementError
+from ..errors import PhysicsUnavailable, RearrangementError
 from ..scene import Scene, joint_names, scene_from_dict, scene_to_dict
-from ..util import atomic_write_text
+from ..util import atomic_write_text, code_version
 from .propagation import Action
+from ..physics import PhysicsSettings
 from .problem import LEGACY_SETTINGS, settings_from_dict, settings_to_dict
 from .types import PlanAction, PlanResult, PlanState, PlanStats, StopReason
 
@@ -36,7 +39,13 @@ class PlanFileError(RearrangementError):
 
 
 def plan_to_dict(plan: PlanResult) -> dict:
-    """Return the plan as plain values (the JSON document; its scene names files so that it loads wherever it is moved)."""
+    """Return the plan as plain values (the JSON document; its scene names files so that it loads wherever it is moved).
+
+    Raises:
+        PhysicsUnavailable: a loaded plan whose physics this release lacks (its settings would be lost).
+    """
+    if plan.unavailable:
+        raise PhysicsUnavailable(f"not saved: {plan.unavailable}")
     return {
         "format": PLAN_FORMAT,
         "scene": scene_to_dict(plan.scene, portable=True),  # loads wherever the plan file is moved
@@ -52,6 +61,7 @@ def plan_to_dict(plan: PlanResult) -> dict:
         "actions": [dict(a.action.to_dict(), start=a.start, end=a.end) for a in plan.actions],
         "stats": {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in plan.stats.to_dict().items()},
         **({"settings": settings_to_dict(plan.settings)} if plan.settings is not None else {}),
+        **({"written_by": plan.written_by} if plan.written_by is not None else {}),
     }
 
 
@@ -86,10 +96,24 @@ def _numbers(path: Path, field: str, value: Any, n: int | None) -> list[float]:
 _PHYSICS_BEFORE = {"collision_backend": "fcl", "edge_margin": 0.0, "pseudoinverse": "svd", "tipping": False,
                    "tipping_safety": 1.0, "tipping_safety_of": [], "tipping_model": "links",
                    "resting_overlaps": False, "engine": "reference", "patch_ends": "first",
-                   "corner_snap": 0.0}
+                   "corner_snap": 0.0, "quasistatic_solve": "compiled"}
 """Physics settings added after plan files began to record settings, with the value that a file
 recording none of them was made under (python-fcl; an object anywhere over the table; numpy's SVD
-pseudoinverse; the reference engine; a patch's first point at each end; corners that keep any pusher's normal)."""
+pseudoinverse; the reference engine; a patch's first point at each end; corners that keep any pusher's normal;
+the compiled quasistatic kernels, or numpy's solve for a file older than them: :func:`_physics_before`)."""
+
+
+def _physics_before(recorded: dict) -> dict:
+    """The values of the physics settings a file's recorded ``physics`` lacks: what it was made under.
+
+    The quasistatic solve became a setting long after the compiled kernels replaced numpy's; a file
+    is older than the kernels when it records no ``resting_overlaps``, the setting added just before them
+    (files of the three hours between the two replay with the kernels, to round-off).
+    """
+    before = {k: v for k, v in _PHYSICS_BEFORE.items() if k not in recorded}
+    if "quasistatic_solve" in before and "resting_overlaps" not in recorded:
+        before["quasistatic_solve"] = "numpy"
+    return before
 
 
 def plan_from_dict(data: Any, path: Path) -> PlanResult:
@@ -143,12 +167,17 @@ def plan_from_dict(data: Any, path: Path) -> PlanResult:
     text = str(data.get("reason", ""))
     known = {r.value: r for r in StopReason}
     reason, detail = (known[text], "") if text in known else (StopReason.NO_SOLUTION, text)
-    if "settings" in data:
+    written_by = data.get("written_by")
+    if written_by is not None and not isinstance(written_by, str):
+        raise _fail(path, "written_by", f"needs a string naming the code that wrote the plan, got {json.dumps(written_by)}")
+    unavailable = _unavailable_physics(path, data.get("settings"), written_by)
+    if unavailable:
+        settings = None
+    elif "settings" in data:
         recorded = data["settings"]
         if isinstance(recorded, dict) and isinstance(recorded.get("physics"), dict):
             # physics settings added after files began to record them: what a file without them was made with
-            before = {k: v for k, v in _PHYSICS_BEFORE.items() if k not in recorded["physics"]}
-            recorded = {**recorded, "physics": {**recorded["physics"], **before}}
+            recorded = {**recorded, "physics": {**recorded["physics"], **_physics_before(recorded["physics"])}}
         try:
             settings = settings_from_dict(recorded)
         except (ValueError, TypeError) as exc:
@@ -156,16 +185,36 @@ def plan_from_dict(data: Any, path: Path) -> PlanResult:
     else:  # written before plan files recorded their settings: the physics of then
         settings = LEGACY_SETTINGS
     return PlanResult(bool(data["success"]), reason, float(data.get("plan_time", 0.0)), str(data["algorithm"]),
-                      data.get("seed"), scene, states, actions, PlanStats.from_dict(stats), None, detail, settings)
+                      data.get("seed"), scene, states, actions, PlanStats.from_dict(stats), None, detail, settings,
+                      written_by, unavailable)
+
+
+def _unavailable_physics(path: Path, recorded: Any, written_by: str | None) -> str:
+    """Why this release cannot compute a file's physics: settings it records that this release does not have."""
+    if not (isinstance(recorded, dict) and isinstance(recorded.get("physics"), dict)):
+        return ""
+    known = {f.name for f in fields(PhysicsSettings)}
+    unknown = sorted(k for k in recorded["physics"] if k not in known)
+    if not unknown:
+        return ""
+    return (f"{path}: written by rearrangement-planner {written_by or '(a release that did not name itself)'}, with physics "
+            f"settings {code_version()} does not have ({', '.join('physics.' + k for k in unknown)}): its physics is "
+            "not available here; the plan loads, but cannot be replayed or shortcut")
 
 
 def load_plan(path: str | Path) -> PlanResult:
-    """Return the plan in the JSON file ``path``, validated (one-line :class:`PlanFileError` otherwise)."""
+    """Return the plan in the JSON file ``path`` (gzip-compressed or not), validated (one-line :class:`PlanFileError` otherwise)."""
     p = Path(path)
     if not p.is_file():
         raise PlanFileError(f"{p}: no such file" if not p.exists() else f"{p}: is a folder, not a plan file")
+    raw = p.read_bytes()
+    if raw[:2] == b"\x1f\x8b":
+        try:
+            raw = gzip.decompress(raw)
+        except (OSError, EOFError) as exc:
+            raise PlanFileError(f"{p}: a damaged gzip file ({exc})") from None
     try:
-        data = json.loads(p.read_text(encoding="utf-8"))
+        data = json.loads(raw.decode("utf-8"))
     except UnicodeDecodeError:
         raise PlanFileError(f"{p}: not a text file") from None
     except json.JSONDecodeError as exc:

@@ -23,14 +23,14 @@ from typing import Any
 import numpy as np
 
 from ..collision import CollisionBackend, CollisionWorld, PatchEnds
-from ..errors import InvalidStateError, RearrangementError
-from ..physics import ContactNormals, Engine, PhysicsSettings, Pseudoinverse, PushingModel
+from ..errors import InvalidStateError, PhysicsUnavailable, RearrangementError
+from ..physics import ContactNormals, Engine, PhysicsSettings, Pseudoinverse, PushingModel, QuasistaticSolve
 from ..scene import ObjectGoal, Obstacle, RobotGoal, Scene
 from ..util import StrEnum
 from .analysis import PathMetrics, path_metrics
 from .metric import Metric
 from .propagation import ActionBounds, Propagator
-from .types import PlanState, State
+from .types import PlanResult, PlanState, State
 
 __all__ = ["PlannerSettings", "PlanningProblem", "static_scene", "settings_to_dict", "settings_from_dict",
            "PAPER_SETTINGS", "LEGACY_SETTINGS", "DEFAULT_GOAL_MARGIN", "ArmSampling", "SampleValidity",
@@ -131,9 +131,9 @@ def experiment_settings(settings: PlannerSettings) -> PlannerSettings:
 LEGACY_SETTINGS = PlannerSettings(goal_margin=0.0, physics=PhysicsSettings(
     contact_normals=ContactNormals.COLLISION, joint_speed_limits=False, collision_backend=CollisionBackend.FCL,
     edge_margin=0.0, pseudoinverse=Pseudoinverse.SVD, engine=Engine.REFERENCE, patch_ends=PatchEnds.FIRST,
-    corner_snap=0.0))
+    corner_snap=0.0, quasistatic_solve=QuasistaticSolve.NUMPY))
 """The settings of plans whose file records none: written before the collision settings existed, with python-fcl and its
-contact normals, no joint speed limits, the reference engine, and every other setting at its default then
+contact normals, no joint speed limits, the reference engine with numpy's quasistatic solve, and every other setting at its default then
 (the defaults now)."""
 
 
@@ -378,6 +378,17 @@ class PlanningProblem:
 
         info = planner_info(algorithm)
         return cls(scene, settings if settings is not None else info.default_settings(), static_objects=info.static_objects)
+
+    @classmethod
+    def for_plan(cls, plan: PlanResult, scene: Scene | None = None) -> PlanningProblem:
+        """The problem ``plan`` was made in, under its own settings, in ``scene`` (default: the plan's).
+
+        Raises:
+            PhysicsUnavailable: the plan was made with physics this release does not have.
+        """
+        if plan.unavailable:
+            raise PhysicsUnavailable(plan.unavailable)
+        return cls.for_algorithm(plan.scene if scene is None else scene, plan.algorithm, plan.settings)
 
     # ------------------------------------------------------------------ states
     @property

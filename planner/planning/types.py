@@ -226,7 +226,12 @@ class PlanResult:
         tree: the search tree, for drawing (None once dropped, and for planners without one).
         detail: what a :attr:`StopReason.NO_SOLUTION` means in this case.
         settings: the settings it was planned with (its physics above all: a plan replays and is
-            shortcut under them); None for a result built by hand.
+            shortcut under them); None for a result built by hand, or one whose physics this release lacks.
+        written_by: the code that made it, ``<version>+<commit>`` (:func:`~planner.util.code_version`); None
+            for a result built by hand and for plan files written before files named their writer.
+        unavailable: why this release cannot compute the physics a loaded plan was made with (its file records
+            physics settings this release does not have); empty when it can. Such a plan loads, draws and
+            executes, but does not replay or shortcut.
     """
 
     success: bool
@@ -241,6 +246,8 @@ class PlanResult:
     tree: SearchTree | None = None
     detail: str = ""
     settings: PlannerSettings | None = None
+    written_by: str | None = None
+    unavailable: str = ""
 
     def why(self) -> str:
         """Why it was not solved, for people (the detail, else the reason's phrase)."""

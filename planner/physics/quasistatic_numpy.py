@@ -1,8 +1,11 @@
-"""The quasistatic solve of touching objects as it was written before it was compiled: Python and numpy.
+"""The quasistatic solve of touching objects in Python and numpy (``QuasistaticSolve.NUMPY``).
 
-Kept as the reference that ``planner.physics.compiled``'s kernels must reproduce
-(``tests/test_quasistatic.py``): the same LCPs (solved by ``solve_lcp``) and the same gain
-iteration, so that the compiled kernels change the twists by round-off only.
+The same LCPs (solved by :func:`.lcp.solve_lcp`) and the same gain iteration as the compiled kernels of
+:mod:`.compiled`, assembled with numpy's matrix products instead of element by element, so the twists
+differ from the kernels' by round-off only. Plan files made before the kernels replay with it to the
+bit: over a few hundred steps that round-off can flip a discrete outcome (a contact that closes or
+not, a body that rests or moves) and part a replay from its plan by millimetres. It is also the
+reference the kernels are tested against (``tests/test_quasistatic.py``).
 """
 
 from __future__ import annotations
@@ -12,11 +15,11 @@ from typing import Sequence
 
 import numpy as np
 
-from planner.physics.lcp import LCPFailure, solve_lcp
-from planner.physics.limit_surface import LimitSurface
-from planner.physics.quasistatic import Jammed, PlanarContact, _closing, _cross
+from .lcp import LCPFailure, solve_lcp
+from .limit_surface import LimitSurface
+from .quasistatic import Jammed, PlanarContact, _closing, _cross
 
-__all__ = ["reference_coupled", "reference_island"]
+__all__ = ["numpy_coupled", "numpy_island"]
 
 
 def _lcp_matrices(B_n: np.ndarray, B_t: np.ndarray, Atil: np.ndarray, mu: np.ndarray, c_n: np.ndarray, c_t: np.ndarray):
@@ -42,7 +45,7 @@ def _lcp_matrices(B_n: np.ndarray, B_t: np.ndarray, Atil: np.ndarray, mu: np.nda
     return M, q
 
 
-def reference_island(centres: np.ndarray, surfaces: Sequence[LimitSurface], contacts: Sequence[PlanarContact],
+def numpy_island(centres: np.ndarray, surfaces: Sequence[LimitSurface], contacts: Sequence[PlanarContact],
                   gains: np.ndarray, forces: list | None = None, bodies: Sequence[int] | None = None
                   ) -> tuple[np.ndarray, np.ndarray]:
     """One LCP for the bodies of an island with fixed gains; returns (twists (n, 3), wrenches (n, 3)).
@@ -98,7 +101,7 @@ def reference_island(centres: np.ndarray, surfaces: Sequence[LimitSurface], cont
     return (Atil @ wrench).reshape(n, 3), wrench.reshape(n, 3)
 
 
-def reference_coupled(centres: np.ndarray, surfaces: list[LimitSurface], contacts: list[PlanarContact],
+def numpy_coupled(centres: np.ndarray, surfaces: list[LimitSurface], contacts: list[PlanarContact],
              max_iterations: int, tolerance: float) -> np.ndarray:
     """Twists of touching bodies: every moving body's wrench on its limit surface, every resting one's inside.
 
@@ -138,7 +141,7 @@ def reference_coupled(centres: np.ndarray, surfaces: list[LimitSurface], contact
                 continue
             cs.append(PlanarContact(-1 if c.a < 0 else remap[c.a], remap[c.b], c.point, c.normal, c.mu, c.pusher_motion, c.gap))
         forces: list = []
-        Va, wa = reference_island(centres[active], [surfaces[j] for j in active], cs, gains[active], forces)
+        Va, wa = numpy_island(centres[active], [surfaces[j] for j in active], cs, gains[active], forces)
         V[active] = Va
         f_n, f_t = forces
         # The wrench each resting body receives: the reaction to what it exerts on the moving ones.
