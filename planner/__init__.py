@@ -14,7 +14,7 @@ from here:
 ['pc_rrt', 'static_rrt', 'darrt', 'ompl_rrt']
 """
 
-from .api import check_start, load_plan, plan, replay, save_plan, shortcut
+from .api import ReplayCheck, check_replay, check_start, load_plan, plan, replay, save_plan, shortcut
 from .collision import CollisionBackend, CollisionSettings, CollisionWorld, Contact, ContactKind, Violation, ViolationKind
 from .errors import InvalidStateError, PhysicsUnavailable, RearrangementError, RobotModelError, SceneError
 from .execution.mujoco import ExecutionSettings, Perturbation, TrialResult, execute_plan, parse_perturbation, run_trials
@@ -78,7 +78,7 @@ from .scene.robot import LinkShape, PrimitiveKind, link_shape
 
 __all__ = [
     # planning
-    "plan", "shortcut", "replay", "check_start", "PlanningProblem", "PlannerSettings", "PhysicsSettings",
+    "plan", "shortcut", "replay", "check_replay", "ReplayCheck", "check_start", "PlanningProblem", "PlannerSettings", "PhysicsSettings",
     "Budget", "Search", "Metric", "static_scene", "LEGACY_SETTINGS", "PAPER_SETTINGS", "ContactNormals", "Engine", "Pseudoinverse", "QuasistaticSolve", "ArmSampling", "SampleValidity",
     # the planners
     "planners", "planner_names", "planner_info", "DEFAULT_PLANNER", "planner_runner", "register", "unregister", "PlannerInfo",

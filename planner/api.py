@@ -22,24 +22,23 @@ from dataclasses import replace
 from .errors import PhysicsUnavailable, RearrangementError
 from .planning.plan_file import load_plan, save_plan
 from .planning.problem import PlannerSettings, PlanningProblem
-from .planning.registry import DEFAULT_PLANNER, planner_info, planner_runner
-from .planning.replay import replay_plan
+from .planning.registry import DEFAULT_PLANNER, planner_info, planner_runner, require_replays
+from .planning.replay import ReplayCheck, check_replay, replay_plan
 from .planning.search import Budget, Search
 from .planning.shortcut import shortcut_plan
 from .planning.types import Cancel, PlanResult, PlanState, Progress, ShortcutProgress
 from .scene import ObjectGoal, Scene
 from .util import code_version
 
-__all__ = ["plan", "check_start", "shortcut", "replay", "save_plan", "load_plan"]
+__all__ = ["plan", "check_start", "shortcut", "replay", "check_replay", "ReplayCheck", "save_plan", "load_plan"]
 
 
 def _problem(scene: Scene | PlanningProblem, algorithm: str, settings: PlannerSettings | None, *,
              replaying: bool = False) -> PlanningProblem:
     """The problem to work in: the one given (it must suit the algorithm), or one built from the scene."""
     info = planner_info(algorithm)
-    if replaying and not info.replays:
-        raise RearrangementError(f"a {algorithm} plan holds no actions to re-propagate: it cannot be replayed or "
-                                 "shortcut through the physics")
+    if replaying:
+        require_replays(algorithm)
     if not isinstance(scene, PlanningProblem):
         return PlanningProblem(scene, settings or info.default_settings(), static_objects=info.static_objects)
     if settings is not None and settings != scene.settings:

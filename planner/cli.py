@@ -35,7 +35,7 @@ import numpy as np
 
 from .errors import RearrangementError
 from .experiments.generator import MAX_OBJECTS
-from .util import atomic_write_text
+from .util import atomic_write_text, code_version
 from .planning.registry import DEFAULT_PLANNER, planner_info, planner_names, planners
 from .scene import PRESSURES, ObjectGoal, Scene, load_scene
 
@@ -274,25 +274,22 @@ def _cmd_shortcut(args: argparse.Namespace) -> int:
 
 
 def _cmd_replay(args: argparse.Namespace) -> int:
-    from .api import load_plan, replay
-    from .planning.problem import PlanningProblem
+    from .api import check_replay, load_plan
 
     stored = load_plan(args.plan)
     if stored.unavailable:
         print(stored.unavailable)
         return EXIT_NO
-    problem = PlanningProblem.for_plan(stored)  # as it was made
-    states = replay(problem, stored)
-    n = min(len(states), len(stored.states))
-    error = max((max(float(np.abs(a.q - b.q).max()), float(np.abs(a.poses - b.poses).max(initial=0.0)))
-                 for a, b in zip(states[:n], stored.states[:n])), default=0.0)
-    agree = len(states) == len(stored.states) and error <= args.tolerance
-    reached = bool(states) and problem.reached(states[-1].q, problem.to_search(states[-1].poses))
-    print(f"replayed {len(states)} of {len(stored.states)} states; largest difference {error:.3g} "
-          f"(tolerance {args.tolerance:g}); goal {'reached' if reached else 'not reached'}")
-    ok = agree and (reached or not stored.success)
-    print("plan confirmed" if ok else "plan NOT confirmed by the physics")
-    return EXIT_OK if ok else EXIT_NO
+    check = check_replay(stored, args.tolerance)   # under the settings it was made with
+    print(f"replayed {check.replayed} of {check.recorded} states; largest difference {check.difference:.3g} "
+          f"(tolerance {args.tolerance:g}); goal {'reached' if check.reached else 'not reached'}")
+    if check.settings != stored.settings and check.confirmed:
+        print(f"(its settings fit two releases; it replays under the later one's quasistatic solve, "
+              f"{check.settings.physics.quasistatic_solve.value})")
+    if not check.confirmed and stored.written_by and stored.written_by != code_version():
+        print(f"(written by {stored.written_by}; this is {code_version()})")
+    print("plan confirmed" if check.confirmed else "plan NOT confirmed by the physics")
+    return EXIT_OK if check.confirmed else EXIT_NO
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,4 +1,5 @@
-"""Small helpers every module shares: atomic file writes, angle wrapping, string-valued enums, the code's version.
+"""Small helpers every module shares: atomic file writes, angle wrapping, string-valued enums, the code's version,
+and sin, cos, atan2 and hypot computed the same on every CPU.
 
 One of each, so that a fix reaches every caller.
 """
@@ -16,7 +17,7 @@ from typing import overload
 
 import numpy as np
 
-__all__ = ["atomic_write_text", "wrap_angle", "StrEnum", "exit_with_parent", "code_version"]
+__all__ = ["atomic_write_text", "wrap_angle", "StrEnum", "exit_with_parent", "code_version", "sin_cos", "atan2", "hypot"]
 
 
 def atomic_write_text(path: str | Path, text: str, *, fsync: bool = True) -> Path:
@@ -128,3 +129,77 @@ def code_version() -> str:
             commit, dirty = "", ""
         _CODE_VERSION = f"{__version__}+{commit or 'unknown'}{'.dirty' if dirty else ''}"
     return _CODE_VERSION
+
+
+# sin, cos, atan2 and hypot from IEEE arithmetic alone: the compiled engine's (planner/engine/src/portable_math.hpp),
+# operation for operation, so that Python and the engine agree to the bit, and both on every CPU (glibc's libm
+# runs other code, with other last bits, on CPUs without FMA). tests/test_engine.py checks them against the engine.
+_PIO2_A, _PIO2_B, _PIO2_C = float.fromhex("0x1.921fb54400000p+0"), float.fromhex("0x1.0b4611a600000p-34"), \
+    float.fromhex("0x1.3198a2e037073p-69")
+_TWO_OVER_PI, _PIO2 = float.fromhex("0x1.45f306dc9c883p-1"), float.fromhex("0x1.921fb54442d18p+0")
+_SIN = tuple(float.fromhex(h) for h in (
+    "-0x1.5555555555555p-3", "0x1.1111111111111p-7", "-0x1.a01a01a01a01ap-13", "0x1.71de3a556c734p-19",
+    "-0x1.ae64567f544e4p-26", "0x1.6124613a86d09p-33", "-0x1.ae7f3e733b81fp-41", "0x1.952c77030ad4ap-49"))
+_COS = tuple(float.fromhex(h) for h in (
+    "-0x1.0000000000000p-1", "0x1.5555555555555p-5", "-0x1.6c16c16c16c17p-10", "0x1.a01a01a01a01ap-16",
+    "-0x1.27e4fb7789f5cp-22", "0x1.1eed8eff8d898p-29", "-0x1.93974a8c07c9dp-37", "0x1.ae7f3e733b81fp-45",
+    "-0x1.6827863b97d97p-53"))
+_ATAN = tuple(float.fromhex(h) for h in (
+    "-0x1.5555555555555p-2", "0x1.999999999999ap-3", "-0x1.2492492492492p-3", "0x1.c71c71c71c71cp-4",
+    "-0x1.745d1745d1746p-4", "0x1.3b13b13b13b14p-4", "-0x1.1111111111111p-4", "0x1.e1e1e1e1e1e1ep-5",
+    "-0x1.af286bca1af28p-5", "0x1.8618618618618p-5", "-0x1.642c8590b2164p-5", "0x1.47ae147ae147bp-5",
+    "-0x1.2f684bda12f68p-5"))
+
+
+def sin_cos(x: float, portable: bool = True) -> tuple[float, float]:
+    """``(sin x, cos x)`` (x in rad), within 1.5 units in the last place, the same bits on every CPU
+    (``portable=False``: libm's, for physics recorded before, ``PhysicsSettings.portable_math``)."""
+    x = float(x)
+    if not portable or not abs(x) < 1e5:   # far outside any angle planned with (and NaN)
+        return math.sin(x), math.cos(x)
+    t = x * _TWO_OVER_PI
+    k = int(t + 0.5) if t >= 0 else int(t - 0.5)
+    kd = float(k)
+    r = ((x - kd * _PIO2_A) - kd * _PIO2_B) - kd * _PIO2_C
+    r2 = r * r
+    ps = _SIN[7]
+    for c in _SIN[6::-1]:
+        ps = c + r2 * ps
+    pc = _COS[8]
+    for c in _COS[7::-1]:
+        pc = c + r2 * pc
+    sr, cr = r + r * (r2 * ps), 1.0 + r2 * pc
+    return ((sr, cr), (cr, -sr), (-sr, -cr), (-cr, sr))[k & 3]
+
+
+def _atan(x: float) -> float:
+    if x != x:
+        return x
+    if x < 0:
+        return -_atan(-x)
+    inverted = x > 1.0
+    t = 1.0 / x if inverted else x
+    for _ in range(2):
+        t = t / (1.0 + math.sqrt(1.0 + t * t))   # atan(t) = 2 atan(t / (1 + sqrt(1 + t^2)))
+    t2 = t * t
+    p = _ATAN[12]
+    for c in _ATAN[11::-1]:
+        p = c + t2 * p
+    a = 4.0 * (t + t * (t2 * p))
+    return _PIO2 - a if inverted else a
+
+
+def atan2(y: float, x: float) -> float:
+    """The angle of ``(x, y)`` in [-π, π] (rad), within a few units in the last place, the same bits on every CPU."""
+    y, x = float(y), float(x)
+    if x > 0.0:
+        return _atan(y / x)
+    if x < 0.0:
+        return _atan(y / x) + (2.0 * _PIO2 if y >= 0.0 else -2.0 * _PIO2)
+    return _PIO2 if y > 0.0 else (-_PIO2 if y < 0.0 else 0.0)
+
+
+def hypot(x: float, y: float) -> float:
+    """``sqrt(x² + y²)`` as the engine computes it (no guard against overflow: lengths of metres)."""
+    x, y = float(x), float(y)
+    return math.sqrt(x * x + y * y)

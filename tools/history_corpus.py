@@ -64,14 +64,15 @@ def _together(result) -> int:
 
 
 def write_multi(out: Path, release: str) -> None:
-    """A pc_rrt plan (push_rrt where the release has it) in which several objects move at once, added to OUT."""
+    """Plans in which several objects move at once, added to OUT: pc_rrt's (and push_rrt's where the release has it)
+    in ``tests/data/two_in_a_row.yaml``, where the target pushes a box on its way to the goal."""
     path = out / "manifest.json"
     manifest = json.loads(path.read_text())["files"] if path.exists() else {}
     algorithms = _algorithms()
-    for name in ("high_clutter", "seven_objects"):
-        scene = planner.load_scene(Path("scenes") / f"{name}.yaml")
+    for name in ("two_in_a_row",):
+        scene = planner.load_scene(Path(__file__).resolve().parent.parent / "tests" / "data" / f"{name}.yaml")
         for algorithm in [a for a in ("pc_rrt", "push_rrt") if a in algorithms]:
-            for seed in range(3, 9):
+            for seed in range(6):
                 result = _plan(scene, algorithm, seed)
                 if result.success and _together(result) > 0:
                     file = out / f"{name}.{algorithm}.multi.json"

@@ -35,6 +35,7 @@ from ..errors import RobotModelError
 from ..scene import Scene, build_robot
 from ..scene.robot import LinkShape, PrimitiveKind, Robot, link_shape
 from ..scene.shapes import load_mesh
+from ..util import sin_cos
 from .types import (DEFAULT_EDGE_MARGIN, DEFAULT_PENETRATION_TOLERANCE, TOUCHING_DEPTH, CollisionBackend,
                     CollisionSettings, Contact, ContactKind, PatchEnds, Violation, ViolationKind)
 
@@ -132,7 +133,7 @@ class CollisionWorld:
         hi.append([table.position[0] + sx / 2, table.position[1] + sy / 2, table.height])
         for ob in scene.obstacles:
             geometry = ob.geometry()
-            c, s = math.cos(ob.pose[3]), math.sin(ob.pose[3])
+            s, c = sin_cos(ob.pose[3], self.settings.portable_math)
             R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
             t = np.asarray(ob.pose[:3], dtype=float)
             corners = geometry.mesh.vertices @ R.T + t

@@ -36,6 +36,7 @@ import pinocchio as pin
 from ..errors import RobotModelError
 from ..scene.robot import PrimitiveKind, link_shape
 from ..scene.shapes import load_mesh
+from ..util import sin_cos
 from .types import Contact, ContactKind, PatchEnds
 
 if TYPE_CHECKING:
@@ -122,7 +123,7 @@ class CoalPairs:
             coal.Box(sx, sy, table.height)))]
         for ob in scene.obstacles:
             geometry = ob.geometry()
-            c, s = math.cos(ob.pose[3]), math.sin(ob.pose[3])
+            s, c = sin_cos(ob.pose[3], world.settings.portable_math)
             R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
             centre = R @ geometry.collision_offset + np.asarray(ob.pose[:3], dtype=float)
             self._static_ids.append(gm.addGeometryObject(pin.GeometryObject(

@@ -65,6 +65,8 @@ class CollisionSettings:
             (:data:`DEFAULT_EDGE_MARGIN`); 0: anywhere over the table (the paper, and plans
             recorded without the setting).
         patch_ends: the points that stand for a contact patch's ends (:class:`PatchEnds`).
+        portable_math: obstacles placed with :func:`planner.util.sin_cos` (the same on every CPU), else libm's
+            (``PhysicsSettings.portable_math``).
     """
 
     penetration_tolerance: float = DEFAULT_PENETRATION_TOLERANCE
@@ -72,6 +74,7 @@ class CollisionSettings:
     backend: CollisionBackend = CollisionBackend.COAL
     edge_margin: float = DEFAULT_EDGE_MARGIN
     patch_ends: PatchEnds = PatchEnds.MEAN
+    portable_math: bool = True
 
 
 class ContactKind(StrEnum):

@@ -24,6 +24,7 @@ import numpy as np
 
 from .model import EngineModel, EngineUnsupported, build_model
 from .native import GoalIn, ModelIn, NativeUnavailable, PropagationIn, library
+from ..util import hypot
 
 __all__ = ["CompiledEngine", "EngineModel", "EngineUnsupported", "NativeUnavailable", "build_model", "supports",
            "Goal", "Rollout", "End", "PushPlane"]
@@ -96,12 +97,15 @@ class Goal:
     centre: tuple[float, float] = (0.0, 0.0)
     radius: float = 0.0
     configuration: tuple[float, ...] | None = None
+    portable_math: bool = True
+    """The distance as the engine computes it: :func:`planner.util.hypot`, or libm's (``PhysicsSettings.portable_math``)."""
 
     def reached(self, q: np.ndarray, poses: np.ndarray) -> bool:
         """Whether the state ``(q (nq,), poses (M, 3))`` meets the goal."""
-        if self.object_index is not None:   # libm's hypot, as the engine's (not math.hypot's own algorithm)
+        if self.object_index is not None:   # as the engine (libm's hypot, not math.hypot's own algorithm)
             d = np.asarray(poses[self.object_index][:2], dtype=float) - self.centre
-            return float(np.hypot(d[0], d[1])) - self.radius <= 0.0
+            dist = hypot(d[0], d[1]) if self.portable_math else float(np.hypot(d[0], d[1]))
+            return dist - self.radius <= 0.0
         return float(np.linalg.norm(np.asarray(q, dtype=float) - self.configuration)) - self.radius <= 0.0
 
     def __call__(self, step) -> bool:
@@ -200,7 +204,7 @@ class CompiledEngine:
             table_pos=p(m.table_pos), table_size=p(m.table_size), mu_support=p(m.mu_support), tip_safety=p(m.tip_safety),
             heights=p(m.heights), gbox_lo=p(m.gbox_lo), gbox_hi=p(m.gbox_hi), tfp_radius=p(m.tfp[0]),
             tfp_count=p(m.tfp[1], i64), tfp_verts=p(m.tfp[2]), tfp_edges=p(m.tfp[3]), tfp_len=p(m.tfp[4]),
-            tfp_out=p(m.tfp[5]))
+            tfp_out=p(m.tfp[5]), portable_math=int(m.portable_math))
         model_in = ModelIn(**fields)
         model_in._keep = keep
         return model_in
@@ -426,6 +430,14 @@ class CompiledEngine:
         t = np.empty((J, 3))
         self._lib.engine_forward(self._handle, _ptr(q), _ptr(R), _ptr(t))
         return R, t
+
+    def hand_position(self, q: np.ndarray) -> np.ndarray:
+        """The hand frame's world position (3,) at ``q`` (m), from the engine's kinematics."""
+        R, t = self.joint_placements(q)
+        j = int(self.model.kin[8])
+        p = self.model.kin[10]
+        # element by element, as the engine's R * p + t (numpy's @ may sum in another order)
+        return np.array([R[j, r, 0] * p[0] + R[j, r, 1] * p[1] + R[j, r, 2] * p[2] + t[j, r] for r in range(3)])
 
     def hand_jacobian(self, q: np.ndarray) -> np.ndarray:
         """The hand frame's (6, nq) Jacobian at ``q``, linear rows first, world axes (LOCAL_WORLD_ALIGNED)."""

@@ -17,12 +17,13 @@ Units: metres, radians, seconds; frames as the docstring of each field says.
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import coal
 import numpy as np
 import pinocchio as pin
+
+from ..util import sin_cos
 
 
 __all__ = ["EngineModel", "build_model", "EngineUnsupported", "SPHERE", "CAPSULE", "CYLINDER", "BOX", "CONVEX"]
@@ -120,6 +121,8 @@ class EngineModel(NamedTuple):
     """A patch's shared ends are their points' mean (``PatchEnds.MEAN``), else the first."""
     corner_snap: float
     """At a footprint's corner, a pusher's normal this near (rad) an edge's normal is that edge's."""
+    portable_math: bool
+    """sin, cos, atan and hypot computed the same on every CPU (``portable_math.hpp``), else libm's."""
     # tipping (PhysicsSettings.tipping): zeros and empty footprints when it is off
     tipping: bool
     judge_objects: bool
@@ -299,9 +302,9 @@ def build_model(physics) -> EngineModel:
         table_z=float(scene.table.height), com_lo=floats(world._table_lo, (2,)), com_hi=floats(world._table_hi, (2,)),
         table_lo=floats(world._table_edge_lo, (2,)), table_hi=floats(world._table_edge_hi, (2,)),
         tol=float(world.settings.penetration_tolerance), margin=float(settings.margin),
-        sin_max=float(math.sin(settings.max_push_angle)), object_contact=bool(settings.object_contact),
+        sin_max=float(sin_cos(settings.max_push_angle, settings.portable_math)[0]), object_contact=bool(settings.object_contact),
         resting=bool(settings.resting_overlaps), patch_mean=settings.patch_ends.value == "mean",
-        corner_snap=float(settings.corner_snap),
+        corner_snap=float(settings.corner_snap), portable_math=bool(settings.portable_math),
         tipping=tipping, judge_objects=bool(tipping and physics._judge_object_pushes), tip_table=table is not None,
         table_pos=floats(table.position if table is not None else (0.0, 0.0), (2,)),
         table_size=floats(table.size if table is not None else (0.0, 0.0), (2,)),

@@ -153,6 +153,9 @@ class PhysicsSettings:
         quasistatic_solve: with the reference engine, how a step's LCPs and the touching objects' gain iteration are
             computed (:class:`~planner.physics.quasistatic.QuasistaticSolve`): compiled kernels (the default), or numpy
             for plans made before them, which replay with it bit for bit. The compiled engine has its own solve.
+        portable_math: the compiled engine computes sin, cos, atan and hypot from IEEE arithmetic alone, the same on
+            every CPU (glibc's libm picks other code on CPUs without FMA, and its last bits differ); ``False``: libm's
+            (plans made before this setting, which replay with it bit for bit).
         resting_overlaps: objects that overlap each other (or an obstacle) within the penetration
             tolerance before a step are taken as touching (gap 0): the step must not deepen the overlap
             but need not undo it. ``False`` (plans made before): the step must push them apart, which
@@ -183,12 +186,14 @@ class PhysicsSettings:
     corner_snap: float = math.radians(0.1)
     engine: Engine = Engine.COMPILED
     quasistatic_solve: QuasistaticSolve = QuasistaticSolve.COMPILED
+    portable_math: bool = True
 
     @property
     def collision(self) -> CollisionSettings:
         """The collision world's settings these physics need."""
         return CollisionSettings(penetration_tolerance=self.penetration_tolerance, backend=self.collision_backend,
-                                 edge_margin=self.edge_margin, patch_ends=self.patch_ends)
+                                 edge_margin=self.edge_margin, patch_ends=self.patch_ends,
+                                 portable_math=self.portable_math)
 
     @property
     def margin(self) -> float:

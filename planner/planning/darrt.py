@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..collision import ContactKind
-from ..util import wrap_angle
+from ..util import sin_cos, wrap_angle
 from .problem import PlanningProblem
 from .registry import PlannerInfo, register
 from .search import Search
@@ -209,7 +209,7 @@ class _Darrt:
     # ------------------------------------------------------------------ push
     def support(self, i: int, theta: float, d: np.ndarray) -> float:
         """Extent of object i's footprint (at heading theta) along world direction d from its centre."""
-        c, s = math.cos(theta), math.sin(theta)
+        s, c = sin_cos(theta)
         pts = self.footprints[i] @ np.array([[c, s], [-s, c]])
         return float((pts @ d).max())
 
@@ -253,7 +253,7 @@ class _Darrt:
             pose = np.array([start[0] + (p_goal[0] - start[0]) * s, start[1] + (p_goal[1] - start[1]) * s,
                              wrap_angle(start[2] + dtheta * s)])
             a = dtheta * s
-            c, sn = math.cos(a), math.sin(a)
+            sn, c = sin_cos(a)
             rot = np.array([[c, -sn], [sn, c]])
             target = np.array([*(pose[:2] + rot @ offset), scene.push_plane_z])
             face = rot @ d

@@ -96,24 +96,40 @@ def _numbers(path: Path, field: str, value: Any, n: int | None) -> list[float]:
 _PHYSICS_BEFORE = {"collision_backend": "fcl", "edge_margin": 0.0, "pseudoinverse": "svd", "tipping": False,
                    "tipping_safety": 1.0, "tipping_safety_of": [], "tipping_model": "links",
                    "resting_overlaps": False, "engine": "reference", "patch_ends": "first",
-                   "corner_snap": 0.0, "quasistatic_solve": "compiled"}
+                   "corner_snap": 0.0, "quasistatic_solve": "compiled",
+                   "portable_math": False}
 """Physics settings added after plan files began to record settings, with the value that a file
 recording none of them was made under (python-fcl; an object anywhere over the table; numpy's SVD
 pseudoinverse; the reference engine; a patch's first point at each end; corners that keep any pusher's normal;
-the compiled quasistatic kernels, or numpy's solve for a file older than them: :func:`_physics_before`)."""
+the compiled quasistatic kernels, or numpy's solve for a file older than them: :func:`_physics_before`; libm's elementary functions)."""
 
 
 def _physics_before(recorded: dict) -> dict:
     """The values of the physics settings a file's recorded ``physics`` lacks: what it was made under.
 
-    The quasistatic solve became a setting long after the compiled kernels replaced numpy's; a file
-    is older than the kernels when it records no ``resting_overlaps``, the setting added just before them
-    (files of the three hours between the two replay with the kernels, to round-off).
+    Two settings arrived after the code they name:
+
+    * the quasistatic solve became a setting long after the compiled kernels replaced numpy's; a file
+      is older than the kernels when it records no ``resting_overlaps``, the setting added just before them
+      (files of the three hours between the two replay with the kernels, to round-off);
+    * patch ends became a setting after the compiled engine, which took their mean from the start: a file
+      made on it that records no ``patch_ends`` was made with the mean (the reference took the first).
     """
     before = {k: v for k, v in _PHYSICS_BEFORE.items() if k not in recorded}
-    if "quasistatic_solve" in before and "resting_overlaps" not in recorded:
+    if "quasistatic_solve" in before and ("resting_overlaps" not in recorded or "tipping_safety" not in recorded):
         before["quasistatic_solve"] = "numpy"
+    if "patch_ends" in before and recorded.get("engine") == "compiled":
+        before["patch_ends"] = "mean"
     return before
+
+
+def _alternatives(recorded: dict) -> list[dict]:
+    """Other readings of a file's recorded physics: a file that records ``resting_overlaps`` but not
+    ``tipping_safety`` was written in the three hours in which the compiled kernels replaced numpy's quasistatic
+    solve with no setting to say so; it is read with numpy's, then the kernels'."""
+    if "quasistatic_solve" not in recorded and "resting_overlaps" in recorded and "tipping_safety" not in recorded:
+        return [{"quasistatic_solve": "compiled"}]
+    return []
 
 
 def plan_from_dict(data: Any, path: Path) -> PlanResult:
@@ -171,22 +187,27 @@ def plan_from_dict(data: Any, path: Path) -> PlanResult:
     if written_by is not None and not isinstance(written_by, str):
         raise _fail(path, "written_by", f"needs a string naming the code that wrote the plan, got {json.dumps(written_by)}")
     unavailable = _unavailable_physics(path, data.get("settings"), written_by)
+    alternatives: list[dict] = []
+    readings: tuple = ()
     if unavailable:
         settings = None
     elif "settings" in data:
         recorded = data["settings"]
         if isinstance(recorded, dict) and isinstance(recorded.get("physics"), dict):
             # physics settings added after files began to record them: what a file without them was made with
+            alternatives = [{**recorded, "physics": {**recorded["physics"], **_physics_before(recorded["physics"]), **other}}
+                            for other in _alternatives(recorded["physics"])]
             recorded = {**recorded, "physics": {**recorded["physics"], **_physics_before(recorded["physics"])}}
         try:
             settings = settings_from_dict(recorded)
+            readings = tuple(settings_from_dict(a) for a in alternatives)
         except (ValueError, TypeError) as exc:
             raise _fail(path, "settings", str(exc).removeprefix("settings")) from None
     else:  # written before plan files recorded their settings: the physics of then
         settings = LEGACY_SETTINGS
     return PlanResult(bool(data["success"]), reason, float(data.get("plan_time", 0.0)), str(data["algorithm"]),
                       data.get("seed"), scene, states, actions, PlanStats.from_dict(stats), None, detail, settings,
-                      written_by, unavailable)
+                      written_by, unavailable, readings)
 
 
 def _unavailable_physics(path: Path, recorded: Any, written_by: str | None) -> str:

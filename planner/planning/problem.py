@@ -26,7 +26,7 @@ from ..collision import CollisionBackend, CollisionWorld, PatchEnds
 from ..errors import InvalidStateError, PhysicsUnavailable, RearrangementError
 from ..physics import ContactNormals, Engine, PhysicsSettings, Pseudoinverse, PushingModel, QuasistaticSolve
 from ..scene import ObjectGoal, Obstacle, RobotGoal, Scene
-from ..util import StrEnum
+from ..util import StrEnum, hypot, sin_cos
 from .analysis import PathMetrics, path_metrics
 from .metric import Metric
 from .propagation import ActionBounds, Propagator
@@ -285,19 +285,19 @@ def settings_with(settings: PlannerSettings, changes: str, where: str = "--set")
     return changed
 
 
-def static_scene(scene: Scene) -> Scene:
+def static_scene(scene: Scene, portable_math: bool = True) -> Scene:
     """Return the scene with every object but the goal object made a static obstacle (Static RRT)."""
     if not isinstance(scene.goal, ObjectGoal):
-        return replace(scene, objects=(), obstacles=scene.obstacles + tuple(_as_obstacle(scene, o) for o in scene.objects))
+        return replace(scene, objects=(), obstacles=scene.obstacles + tuple(_as_obstacle(scene, o, portable_math) for o in scene.objects))
     keep = tuple(o for o in scene.objects if o.name == scene.goal.object)
-    fixed = tuple(_as_obstacle(scene, o) for o in scene.objects if o.name != scene.goal.object)
+    fixed = tuple(_as_obstacle(scene, o, portable_math) for o in scene.objects if o.name != scene.goal.object)
     return replace(scene, objects=keep, obstacles=scene.obstacles + fixed)
 
 
-def _as_obstacle(scene: Scene, obj) -> Obstacle:
+def _as_obstacle(scene: Scene, obj, portable_math: bool) -> Obstacle:
     g = obj.geometry()
     x, y, th = obj.pose
-    c, s = math.cos(th), math.sin(th)
+    s, c = sin_cos(th, portable_math)
     bx, by, bz = g.box_center
     return Obstacle(name=obj.name, shape=obj.shape, size=obj.size, mesh=obj.mesh, scale=obj.scale, color=obj.color,
                     pose=(x + c * bx - s * by, y + s * bx + c * by, scene.table.height + bz, th))
@@ -333,7 +333,7 @@ class PlanningProblem:
                                      f"({half:g}), got {edge!r}")
         _check_tipping_safety(settings.physics, scene)
         check_search_settings(settings)
-        self.search_scene = static_scene(scene) if static_objects else scene
+        self.search_scene = static_scene(scene, settings.physics.portable_math) if static_objects else scene
         search = self.search_scene
         self.world = CollisionWorld(search, settings=settings.physics.collision)
         self.robot = self.world.robot
@@ -352,9 +352,11 @@ class PlanningProblem:
         from ..engine import Goal
 
         if isinstance(goal, ObjectGoal):
-            self.goal_test = Goal(self.goal_index, (float(goal.position[0]), float(goal.position[1])), goal.radius - margin)
+            self.goal_test = Goal(self.goal_index, (float(goal.position[0]), float(goal.position[1])), goal.radius - margin,
+                                  portable_math=settings.physics.portable_math)
         else:
-            self.goal_test = Goal(None, (0.0, 0.0), goal.tolerance - margin, tuple(float(v) for v in goal.configuration))
+            self.goal_test = Goal(None, (0.0, 0.0), goal.tolerance - margin, tuple(float(v) for v in goal.configuration),
+                                  portable_math=settings.physics.portable_math)
         """The planning goal as a test the propagation evaluates after each step (:meth:`reached`'s)."""
         weights = np.full(len(search.objects), settings.weight_object)
         if self.goal_index is not None:
@@ -419,7 +421,8 @@ class PlanningProblem:
         """
         goal, margin = self.search_scene.goal, self.goal_margin
         if isinstance(goal, ObjectGoal):
-            return max(0.0, float(np.hypot(*(poses[self.goal_index, :2] - np.asarray(goal.position)))) - (goal.radius - margin))
+            d = poses[self.goal_index, :2] - np.asarray(goal.position)
+            return max(0.0, hypot(d[0], d[1]) - (goal.radius - margin))
         assert isinstance(goal, RobotGoal)
         return max(0.0, float(np.linalg.norm(np.asarray(q) - np.asarray(goal.configuration))) - (goal.tolerance - margin))
 

@@ -25,7 +25,7 @@ import pinocchio as pin
 
 from ..physics import PhysicsSettings, Pseudoinverse, PushingModel
 from ..scene import Scene
-from ..util import StrEnum
+from ..util import StrEnum, sin_cos
 
 _RCOND = 1e-4
 """Singular values of the hand Jacobian below this fraction of the largest are dropped from its pseudoinverse."""
@@ -148,6 +148,13 @@ class Propagator:
         pin.framesForwardKinematics(self.robot.model, self._data, np.asarray(q, dtype=float))
         return self._data.oMf[self._fid]
 
+    def hand_xy(self, q: np.ndarray) -> np.ndarray:
+        """The hand frame's world position on the table's plane (2,) at ``q`` (m): from the compiled engine's
+        kinematics when there is one (the same bits on every CPU), else Pinocchio's."""
+        if self.engine is not None:
+            return self.engine.hand_position(np.asarray(q, dtype=float))[:2]
+        return self.hand_pose(q).translation[:2].copy()
+
     def _jacobian(self, q: np.ndarray) -> np.ndarray:
         return pin.computeFrameJacobian(self.robot.model, self._data, q, self._fid, pin.LOCAL_WORLD_ALIGNED)
 
@@ -191,7 +198,7 @@ class Propagator:
         (out of reach), returns the last configuration that was on the manifold and ``False``.
         """
         q = np.asarray(q, dtype=float)
-        start = self.hand_pose(q).translation[:2].copy()
+        start = self.hand_xy(q)
         q, ok = self.project(q, start, iterations=30)
         if not ok:
             return q, False
@@ -231,7 +238,8 @@ class Propagator:
         """Return an action drawn uniformly within ``bounds``."""
         radius = bounds.max_speed * np.sqrt(rng.uniform())
         angle = rng.uniform(-np.pi, np.pi)
-        v = radius * np.array([np.cos(angle), np.sin(angle)])
+        s, c = sin_cos(angle)
+        v = radius * np.array([c, s])
         yaw = float(rng.uniform(-bounds.max_yaw_rate, bounds.max_yaw_rate)) if bounds.max_yaw_rate > 0 else 0.0
         d = float(rng.uniform(*bounds.duration))
         z = rng.uniform(-bounds.nullspace, bounds.nullspace, self.robot.nq)

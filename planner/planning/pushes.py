@@ -21,6 +21,7 @@ import math
 import numpy as np
 
 from ..scene import ObjectGoal
+from ..util import atan2, hypot, sin_cos
 from .problem import PlanningProblem
 from .propagation import Action, ActionBounds
 from .sampling import focus_object, route_objects, segment_distance
@@ -47,7 +48,7 @@ class ObjectPushes:
     def __init__(self, problem: PlanningProblem) -> None:
         self.problem = problem
         scene = problem.search_scene
-        self.radius = np.array([float(np.max(np.hypot(*o.geometry().footprint.T))) for o in scene.objects])
+        self.radius = np.array([max(hypot(x, y) for x, y in o.geometry().footprint) for o in scene.objects])
         self.route = route_objects(problem)
         self.goal = np.asarray(scene.goal.position, dtype=float) if isinstance(scene.goal, ObjectGoal) else None
 
@@ -57,16 +58,17 @@ class ObjectPushes:
         p = poses[i, :2]
         if i == gi and self.goal is not None:
             d = self.goal - p
-            base, noise = math.atan2(d[1], d[0]), GOAL_NOISE
+            base, noise = atan2(d[1], d[0]), GOAL_NOISE
         else:
             g = poses[gi, :2]
             route = self.goal - g
             normal = np.array([-route[1], route[0]])
             if float(normal @ (p - g)) < 0.0:
                 normal = -normal
-            base, noise = math.atan2(normal[1], normal[0]), CLEAR_NOISE
+            base, noise = atan2(normal[1], normal[0]), CLEAR_NOISE
         angle = base + noise * rng.standard_normal()
-        return np.array([math.cos(angle), math.sin(angle)])
+        s, c = sin_cos(angle)
+        return np.array([c, s])
 
     def actions(self, rng: np.random.Generator, q: np.ndarray, poses: np.ndarray, bounds: ActionBounds) -> list[Action]:
         """The approach and push actions from state ``(q, poses)``; empty when no push is possible from it."""
@@ -78,7 +80,7 @@ class ObjectPushes:
         centre = poses[i, :2]
         standoff = self.radius[i] + CLEARANCE
         pre = centre - standoff * d
-        hand = prop.hand_pose(q).translation[:2].copy()
+        hand = prop.hand_xy(q)
         speed = bounds.max_speed
         zero = (0.0,) * prop.robot.nq
         legs = [pre]
@@ -94,7 +96,7 @@ class ObjectPushes:
         at = hand
         for point in legs:
             step = point - at
-            dist = float(np.hypot(*step))
+            dist = hypot(step[0], step[1])
             if dist > 1e-3:
                 duration = dist / speed
                 total += duration
@@ -107,7 +109,7 @@ class ObjectPushes:
         push = float(rng.uniform(lo, hi))
         if i == self.problem.goal_index and self.goal is not None:
             # no farther than the goal's centre (plus a little: the region's edge is where it counts)
-            push = min(push, (float(np.hypot(*(self.goal - centre))) + 0.02) / speed)
+            push = min(push, (hypot(*(self.goal - centre)) + 0.02) / speed)
         push = max(push, prop.dt)
         out.append(Action((float(speed * d[0]), float(speed * d[1])), 0.0, push, zero))
         return out

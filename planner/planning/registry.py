@@ -137,3 +137,14 @@ def planner_runner(name: str) -> PlannerFn:
     """The function that runs the planner called ``name``."""
     planner_info(name)
     return _REGISTRY[name][1]
+
+
+def require_replays(algorithm: str) -> None:
+    """Raise unless the planner's plans replay through the physics (DARRT's rigid pushes do not).
+
+    Raises:
+        RearrangementError: one line saying so.
+    """
+    if not planner_info(algorithm).replays:
+        raise RearrangementError(f"a {algorithm} plan holds no actions to re-propagate: it cannot be replayed or "
+                                 "shortcut through the physics")

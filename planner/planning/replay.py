@@ -6,13 +6,19 @@ the last bit; re-propagating the actions after a shortcut shows where the object
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
-from .problem import PlanningProblem
+import numpy as np
+
+from .problem import PlannerSettings, PlanningProblem
 from .propagation import Action, PropagationEnd
+from .registry import require_replays
 from .types import PlanAction, PlanResult, PlanState
 
-__all__ = ["rollout", "replay_plan"]
+__all__ = ["rollout", "replay_plan", "ReplayCheck", "check_replay", "REPLAY_TOLERANCE"]
+
+REPLAY_TOLERANCE = 1e-9
+"""The largest difference (m, rad) between a replayed and a recorded state that still confirms a plan."""
 
 
 def rollout(problem: PlanningProblem, start: PlanState, actions: list[Action], *, stop_at_goal: bool = True
@@ -57,3 +63,51 @@ def replay_plan(problem: PlanningProblem, plan: PlanResult) -> list[PlanState]:
     start = replace(first, poses=problem.to_search(first.poses))
     states, _, _ = rollout(problem, start, [span.action for span in plan.actions], stop_at_goal=False)
     return [replace(s, poses=problem.to_scene(s.poses)) for s in states]
+
+
+@dataclass(frozen=True)
+class ReplayCheck:
+    """Whether the physics confirms a plan: its actions re-propagated from its start, against its states.
+
+    Attributes:
+        replayed: states the replay reached (the start included).
+        recorded: states the plan holds.
+        difference: the largest difference in any joint (rad) or object coordinate (m, rad) over the states both have.
+        reached: whether the replay's last state is in the goal region.
+        confirmed: the replay has every state, within the tolerance, and reaches the goal if the plan did.
+        settings: the settings it was replayed under (the plan's, or a reading of an ambiguous file's).
+    """
+
+    replayed: int
+    recorded: int
+    difference: float
+    reached: bool
+    confirmed: bool
+    settings: PlannerSettings
+
+
+def check_replay(plan: PlanResult, tolerance: float = REPLAY_TOLERANCE) -> ReplayCheck:
+    """Replay ``plan`` under the settings it was made with and compare (``rearrange replay``).
+
+    A plan file whose recorded settings two releases wrote alike (:attr:`PlanResult.alternatives`) is
+    replayed under each reading in turn, until one confirms it.
+
+    Raises:
+        PhysicsUnavailable: the plan was made with physics this release does not have.
+        RearrangementError: a plan whose planner's plans do not replay through the physics.
+    """
+    require_replays(plan.algorithm)
+    check = None
+    for settings in (plan.settings, *plan.alternatives):
+        problem = PlanningProblem.for_plan(replace(plan, settings=settings))
+        states = replay_plan(problem, plan)
+        n = min(len(states), len(plan.states))
+        worst = max((max(float(np.abs(a.q - b.q).max()), float(np.abs(a.poses - b.poses).max(initial=0.0)))
+                     for a, b in zip(states[:n], plan.states[:n])), default=0.0)
+        reached = bool(states) and problem.reached(states[-1].q, problem.to_search(states[-1].poses))
+        ok = len(states) == len(plan.states) and worst <= tolerance and (reached or not plan.success)
+        check = ReplayCheck(len(states), len(plan.states), worst, reached, ok, problem.settings)
+        if ok:
+            break
+    assert check is not None
+    return check

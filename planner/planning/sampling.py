@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from ..scene import ObjectGoal
+from ..util import hypot, sin_cos
 from .problem import ArmSampling, PlanningProblem, SampleValidity
 from .types import State
 
@@ -36,7 +37,8 @@ def segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[float
     ab = b - a
     length2 = float(ab @ ab)
     t = 0.0 if length2 == 0.0 else min(1.0, max(0.0, float((p - a) @ ab) / length2))
-    return float(np.hypot(*(p - (a + t * ab)))), t
+    d = p - (a + t * ab)
+    return hypot(d[0], d[1]), t
 
 
 def route_objects(problem: PlanningProblem, width: float = ROUTE_WIDTH) -> list[int]:
@@ -121,7 +123,8 @@ class StateSampler:
         focus = self._start[focus_object(rng, self.problem.goal_index, self._route), :2]  # type: ignore[arg-type]
         r = TARGET_RADIUS * math.sqrt(rng.uniform())
         a = rng.uniform(-math.pi, math.pi)
-        return focus + r * np.array([math.cos(a), math.sin(a)])
+        s, c = sin_cos(a)
+        return focus + r * np.array([c, s])
 
     def _arm(self) -> np.ndarray | None:
         """The arm of one sample (None: its IK failed, the attempt is spent)."""
@@ -150,7 +153,8 @@ class StateSampler:
                 goal = problem.search_scene.goal
                 r = goal.radius * math.sqrt(rng.uniform())  # type: ignore[union-attr]
                 a = rng.uniform(-math.pi, math.pi)
-                poses[goal_index, :2] = np.asarray(goal.position) + r * np.array([math.cos(a), math.sin(a)])  # type: ignore[union-attr]
+                s, c = sin_cos(a)
+                poses[goal_index, :2] = np.asarray(goal.position) + r * np.array([c, s])  # type: ignore[union-attr]
             # Objects anywhere over the table, the edge margin included: a sample is a direction for
             # the tree to grow in, not a state it must reach; the propagated states keep the margin.
             # Measured on low_clutter, seeds 0-9, 1,200 iterations: samples judged with the 2.5 cm

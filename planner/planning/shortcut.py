@@ -85,8 +85,8 @@ def shortcut_plan(problem: PlanningProblem, plan: PlanResult, budget: Budget, *,
         if j - i < 2:
             continue
         run.iterations += 1
-        hand_i = propagator.hand_pose(states[i].q).translation[:2].copy()
-        hand_j = propagator.hand_pose(states[j].q).translation[:2].copy()
+        hand_i = propagator.hand_xy(states[i].q)
+        hand_j = propagator.hand_xy(states[j].q)
         delta = hand_j - hand_i
         distance = float(np.linalg.norm(delta))
         steps = max(1, math.ceil(distance / (speed * dt)))

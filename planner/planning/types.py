@@ -232,6 +232,8 @@ class PlanResult:
         unavailable: why this release cannot compute the physics a loaded plan was made with (its file records
             physics settings this release does not have); empty when it can. Such a plan loads, draws and
             executes, but does not replay or shortcut.
+        alternatives: other readings of a loaded file's settings, for a file whose record two releases wrote alike
+            (their physics differing in round-off); :func:`~planner.planning.replay.check_replay` tries each.
     """
 
     success: bool
@@ -248,6 +250,7 @@ class PlanResult:
     settings: PlannerSettings | None = None
     written_by: str | None = None
     unavailable: str = ""
+    alternatives: tuple[PlannerSettings, ...] = ()
 
     def why(self) -> str:
         """Why it was not solved, for people (the detail, else the reason's phrase)."""

@@ -56,6 +56,7 @@ struct ModelIn {
   const double* tfp_radius;
   const int64_t* tfp_count;
   const double *tfp_verts, *tfp_edges, *tfp_len, *tfp_out;
+  int64_t portable_math;  // PhysicsSettings.portable_math
 };
 
 // The propagator's constants (planner/planning/propagation.py): the physics step's duration (s), the push plane's
@@ -97,7 +98,14 @@ static Footprint footprint_in(const double* radius, const int64_t* count, const 
   return f;
 }
 
-int64_t engine_abi_version() { return 8; }
+int64_t engine_abi_version() { return 9; }
+
+// The engine an entry point works on, with its choice of elementary functions made the thread's.
+static World& world(void* e) {
+  World& w = *static_cast<World*>(e);
+  portable_math = w.portable_math;
+  return w;
+}
 
 void* engine_new(const ModelIn* in) {
   World* w = new World();
@@ -175,6 +183,8 @@ void* engine_new(const ModelIn* in) {
   w->resting = in->resting != 0;
   w->patch_mean = in->patch_mean != 0;
   w->corner_snap = in->corner_snap;
+  w->portable_math = in->portable_math != 0;
+  portable_math = w->portable_math;
   w->tipping = in->tipping != 0;
   w->judge_objects = in->judge_objects != 0;
   w->tip_table = in->tip_table != 0;
@@ -201,7 +211,7 @@ void engine_free(void* e) { delete static_cast<World*>(e); }
 // object), *nt their count; moved (M) flags; info (4) what a failing step names.
 int64_t engine_step(void* e, const double* q, const double* q_new, const double* poses, double* out, int64_t* touch,
                     int64_t cap, int64_t* nt, uint8_t* moved, double* info) {
-  World& w = *static_cast<World*>(e);
+  World& w = world(e);
   int status = w.step(q, q_new, poses, out);
   *nt = 0;
   write_touching(w, 0, touch, cap, nt);
@@ -223,7 +233,7 @@ static bool reached(const World& w, const GoalIn* goal, const double* q, const d
   if (goal == nullptr || goal->kind == 0) return false;
   if (goal->kind == 1) {
     double dx = poses[3 * goal->index] - goal->x, dy = poses[3 * goal->index + 1] - goal->y;
-    return std::hypot(dx, dy) - goal->radius <= 0.0;
+    return hypot_(dx, dy) - goal->radius <= 0.0;
   }
   double s = 0;
   for (int k = 0; k < w.arm.kin.nq; ++k) s += (q[k] - goal->q_goal[k]) * (q[k] - goal->q_goal[k]);
@@ -236,7 +246,7 @@ static bool reached(const World& w, const GoalIn* goal, const double* q, const d
 int64_t engine_propagate(void* e, const PropagationIn* pr, const double* q0, const double* poses0, double vx, double vy,
                          double yaw, const double* z, int64_t n_steps, const GoalIn* goal, double* qs, double* ps,
                          int64_t* touch, int64_t cap, int64_t* nt, int64_t* done, int64_t* status, double* info) {
-  World& w = *static_cast<World*>(e);
+  World& w = world(e);
   const int nq = w.arm.kin.nq, M = w.M;
   w.arm.kin.up = {pr->up[0], pr->up[1], pr->up[2]};
   std::vector<double> q(q0, q0 + nq), q_new(nq), poses(poses0, poses0 + 3 * M), out(3 * M);
@@ -273,7 +283,7 @@ int64_t engine_propagate(void* e, const PropagationIn* pr, const double* q0, con
 // invalid step (*status, info) unless `carry_on`, which continues from the poses that step computed.
 int64_t engine_follow(void* e, const double* qs, int64_t n, const double* poses0, double* ps, int64_t* touch,
                       int64_t cap, int64_t* nt, int64_t carry_on, int64_t* status, double* info) {
-  World& w = *static_cast<World*>(e);
+  World& w = world(e);
   const int nq = w.arm.kin.nq, M = w.M;
   std::vector<double> poses(poses0, poses0 + 3 * M), out(3 * M);
   *nt = 0;
@@ -300,7 +310,7 @@ int64_t engine_follow(void* e, const double* qs, int64_t n, const double* poses0
 // Profiling counters since the last call: steps, validity pair queries, contact pair queries, patches, quasistatic
 // solves, GJK runs, GJK iterations, EPA runs, EPA iterations (out: 9); reset to zero.
 void engine_counters(void* e, int64_t* out) {
-  World& w = *static_cast<World*>(e);
+  World& w = world(e);
   int64_t vals[9] = {w.steps, w.validity_pairs, w.contact_pairs, w.patches, w.solves, w.epa.gjk_calls,
                      w.epa.gjk_iterations, w.epa.epa_calls, w.epa.epa_iterations};
   std::memcpy(out, vals, sizeof(vals));
@@ -314,7 +324,7 @@ void engine_counters(void* e, int64_t* out) {
 // first, the normal from the first into the second, the depth (negative: the gap). Returns their count.
 int64_t engine_query(void* e, const double* q, const double* poses, int64_t cap, int64_t* kind, int64_t* ia,
                      int64_t* ib, double* point, double* normal, double* depth) {
-  World& w = *static_cast<World*>(e);
+  World& w = world(e);
   w.place_objects(poses);
   w.place_arm(q, w.o_new);
   w.nraw = 0;
@@ -345,7 +355,7 @@ static int joint_limit_violation(World& w, const double* q) {
 // Whether a state is in the free state space (CollisionWorld.is_valid): OK or why not (info as a step's). An
 // edge_margin >= 0 (m) replaces the model's for the centres of mass (the sampler judges with 0).
 int64_t engine_valid(void* e, const double* q, const double* poses, double edge_margin, double* info) {
-  World& w = *static_cast<World*>(e);
+  World& w = world(e);
   w.clean_valid = w.contacts_valid = false;  // the caches describe the steps' poses, not this query's
   int code = joint_limit_violation(w, q);
   if (code == OK) {
@@ -380,7 +390,7 @@ int64_t engine_valid(void* e, const double* q, const double* poses, double edge_
 // Whether the arm alone is valid at q: within its joint limits, clear of the table, the obstacles and itself (the
 // objects are not looked at). OK or why not (info as a step's).
 int64_t engine_arm_valid(void* e, const double* q, double* info) {
-  World& w = *static_cast<World*>(e);
+  World& w = world(e);
   w.clean_valid = w.contacts_valid = false;  // the caches describe the steps' poses, not this query's
   int code = joint_limit_violation(w, q);
   if (code == OK) {
@@ -395,7 +405,7 @@ int64_t engine_arm_valid(void* e, const double* q, double* info) {
 // physics step projects them; returns their count, or -1 - status when the step is invalid before they exist.
 int64_t engine_planar(void* e, const double* q, const double* q_new, const double* poses, int64_t cap, int64_t* a,
                       int64_t* b, double* point, double* normal, double* mu, double* motion, double* gap) {
-  World& w = *static_cast<World*>(e);
+  World& w = world(e);
   w.clean_valid = w.contacts_valid = false;
   w.place_objects(poses);
   w.place_arm(q_new, w.o_new);
@@ -422,7 +432,7 @@ int64_t engine_planar(void* e, const double* q, const double* q_new, const doubl
 
 // ------------------------------------------------------------------ parts, for the tests
 void engine_forward(void* e, const double* q, double* R, double* t) {  // every joint's world placement
-  World& w = *static_cast<World*>(e);
+  World& w = world(e);
   w.arm.kin.forward(q, w.o_new.data());
   for (int j = 0; j < w.arm.kin.nj; ++j) {
     std::memcpy(R + 9 * j, w.o_new[j].R.m, sizeof(double) * 9);
@@ -433,7 +443,7 @@ void engine_forward(void* e, const double* q, double* R, double* t) {  // every 
 }
 
 void engine_hand_jacobian(void* e, const double* q, double* J) {  // (6, nq), LOCAL_WORLD_ALIGNED
-  World& w = *static_cast<World*>(e);
+  World& w = world(e);
   w.arm.kin.forward(q, w.o_new.data());
   Pose h = compose(w.o_new[w.arm.kin.ee_joint], w.arm.kin.ee_placement);
   w.arm.kin.frame_jacobian(w.o_new.data(), w.arm.kin.ee_joint, h.t, J);
@@ -442,14 +452,14 @@ void engine_hand_jacobian(void* e, const double* q, double* J) {  // (6, nq), LO
 // Propagator.project: q (in place) onto the push plane with the hand at (x, y) and its paddle upright, in at
 // most `iterations` damped Gauss-Newton steps; returns whether it converged.
 int64_t engine_project(void* e, const PropagationIn* pr, double* q, double x, double y, int64_t iterations) {
-  World& w = *static_cast<World*>(e);
+  World& w = world(e);
   w.arm.kin.up = {pr->up[0], pr->up[1], pr->up[2]};
   return w.arm.project(q, {x, y, pr->plane_z}, pr->tolerance, (int)iterations) ? 1 : 0;
 }
 
 int64_t engine_next_configuration(void* e, const PropagationIn* pr, const double* q, double vx, double vy, double yaw,
                                   const double* z, double* q_new) {
-  World& w = *static_cast<World*>(e);
+  World& w = world(e);
   w.arm.kin.up = {pr->up[0], pr->up[1], pr->up[2]};
   return w.arm.next_configuration(q, vx, vy, yaw, z, pr->dt, pr->plane_z, pr->rcond, pr->tolerance, q_new) ? 1 : 0;
 }
@@ -470,6 +480,7 @@ static Solid solid_in(int64_t kind, const double* size, const double* R, const d
 void geometry_pair(int64_t k1, const double* size1, const double* R1, const double* t1, const double* v1, int64_t nv1,
                    int64_t k2, const double* size2, const double* R2, const double* t2, const double* v2, int64_t nv2,
                    double upper, double* out) {
+  portable_math = true;
   static thread_local EpaWork ws;
   Distance d = pair_distance(solid_in(k1, size1, R1, t1, v1, nv1), solid_in(k2, size2, R2, t2, v2, nv2), upper, ws);
   double vals[11] = {double(d.status), d.sd, d.n.x, d.n.y, d.n.z, d.p1.x, d.p1.y, d.p1.z, d.p2.x, d.p2.y, d.p2.z};
@@ -480,6 +491,7 @@ void geometry_pair(int64_t k1, const double* size1, const double* R1, const doub
 int64_t geometry_patch(int64_t k1, const double* size1, const double* R1, const double* t1, const double* v1, int64_t nv1,
                        int64_t k2, const double* size2, const double* R2, const double* t2, const double* v2, int64_t nv2,
                        const double* n, const double* p1, double sd, double* points) {
+  portable_math = true;
   static thread_local PatchWork pw;
   V3 pts[kMaxPatch];
   int m = contact_patch(solid_in(k1, size1, R1, t1, v1, nv1), solid_in(k2, size2, R2, t2, v2, nv2), {n[0], n[1], n[2]},
@@ -493,6 +505,10 @@ int64_t geometry_patch(int64_t k1, const double* size1, const double* R1, const 
 }
 
 // The LCP (M (n, n), q): z into z; returns the status (lcp.hpp).
+void portable_functions(double x, double* out) {  // sin, cos, atan: for tests of planner/util.py's twins
+  engine::portable::sincos(x, out[0], out[1]);
+  out[2] = engine::portable::atan(x);
+}
 int64_t lcp_solve(const double* M, const double* q, int64_t n, double tol, double* z) {
   std::vector<double> Mv(M, M + n * n), qv(q, q + n), zv;
   int status = lcp(Mv, qv, (int)n, tol, zv);
@@ -504,6 +520,7 @@ int64_t lcp_solve(const double* M, const double* q, int64_t n, double tol, doubl
 int64_t quasistatic_solve(int64_t n, const double* centres, const double* adiag, const double* ls_c, int64_t K,
                           const int64_t* a, const int64_t* b, const double* point, const double* normal,
                           const double* mu, const double* motion, const double* gap, double* twists) {
+  portable_math = true;
   Solver s;
   s.init((int)n, (int)K);
   s.centres.assign(centres, centres + 2 * n);

@@ -389,7 +389,7 @@ inline int complete_simplex(const Solid& s1, const Solid& s2, Simplex& S) {
     V3 r = cross(u, q);
     for (int step = 0; step < 6 && S.n == 2; ++step) {
       double ang = step * M_PI / 3.0;
-      SimplexPoint p = support_pair(s1, s2, q * std::cos(ang) + r * std::sin(ang));
+      SimplexPoint p = support_pair(s1, s2, q * cos_(ang) + r * sin_(ang));
       V3 off = cross(p.w - S.p[0].w, u);
       if (dot(off, off) > 1e-24) S.p[S.n++] = p;
     }

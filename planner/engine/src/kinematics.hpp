@@ -36,7 +36,7 @@ struct Kinematics {
       double x = q[qidx[j]];
       Pose m;
       if (kind[j] == REVOLUTE) {
-        double c = std::cos(x), s = std::sin(x), k = 1 - c;
+        double c = cos_(x), s = sin_(x), k = 1 - c;
         V3 u = axis[j];
         m.R.m[0] = c + u.x * u.x * k; m.R.m[1] = u.x * u.y * k - u.z * s; m.R.m[2] = u.x * u.z * k + u.y * s;
         m.R.m[3] = u.y * u.x * k + u.z * s; m.R.m[4] = c + u.y * u.y * k; m.R.m[5] = u.y * u.z * k - u.x * s;

@@ -135,7 +135,7 @@ inline int support_set(const Solid& s, V3 d, const PatchFrame& fr, P2* cloud, P2
     if (value - dot(dl, p1) <= kPatchTolerance && value - dot(dl, p2) <= kPatchTolerance) {
       double step = 2.0 * M_PI / kCurvedSamples;
       for (int i = 0; i < kCurvedSamples; ++i)
-        out[m++] = fr.project(s.pose * V3{r * std::cos(i * step), r * std::sin(i * step), z});
+        out[m++] = fr.project(s.pose * V3{r * cos_(i * step), r * sin_(i * step), z});
       return m;
     }
     for (double zz : {-hl, hl}) {

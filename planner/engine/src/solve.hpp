@@ -25,14 +25,14 @@ inline void motion_cone(double c, double rx, double ry, double nx, double ny, do
   out[0] = out[1] = out[2] = 0;
   double vn = vx * nx + vy * ny;
   if (vn <= 0) return;
-  double c2 = c * c, half = std::atan(mu);
-  double cs = std::cos(half), sn = std::sin(half), cs2 = std::cos(-half), sn2 = std::sin(-half);
+  double c2 = c * c, half = atan_(mu);
+  double cs = cos_(half), sn = sin_(half), cs2 = cos_(-half), sn2 = sin_(-half);
   double fLx = cs * nx - sn * ny, fLy = sn * nx + cs * ny;
   double fRx = cs2 * nx - sn2 * ny, fRy = sn2 * nx + cs2 * ny;
   double VL[3] = {fLx, fLy, (-ry * fLx + rx * fLy) / c2}, VR[3] = {fRx, fRy, (-ry * fRx + rx * fRy) / c2};
   double vL[2] = {VL[0] - ry * VL[2], VL[1] + rx * VL[2]}, vR[2] = {VR[0] - ry * VR[2], VR[1] + rx * VR[2]};
   double cross_lr = vL[0] * vR[1] - vL[1] * vR[0];
-  if (mu <= 0 || std::fabs(cross_lr) <= 1e-14 * std::hypot(vL[0], vL[1]) * std::hypot(vR[0], vR[1])) {
+  if (mu <= 0 || std::fabs(cross_lr) <= 1e-14 * hypot_(vL[0], vL[1]) * hypot_(vR[0], vR[1])) {
     double Vn[3] = {nx, ny, (-ry * nx + rx * ny) / c2};
     double vnn = (Vn[0] - ry * Vn[2]) * nx + (Vn[1] + rx * Vn[2]) * ny;
     double k = vn / vnn;

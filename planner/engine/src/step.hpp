@@ -58,6 +58,7 @@ struct World {
   double tol = 1e-3, margin = 0.01, sin_max = 0.866;
   bool object_contact = true, resting = false, patch_mean = true;
   double corner_snap = 0;  // rad (PhysicsSettings.corner_snap)
+  bool portable_math = true;  // PhysicsSettings.portable_math (portable_math.hpp)
 
   // scratch
   std::vector<Pose> o_new, o_old;
@@ -163,7 +164,7 @@ struct World {
 
   // Whether a push on object b at height h along the world direction (nx, ny) would tip it (reach into *r).
   bool tips(int b, double h, double nx, double ny, const double* poses, double* r) const {
-    double x = poses[3 * b], y = poses[3 * b + 1], th = poses[3 * b + 2], c = std::cos(th), s = std::sin(th);
+    double x = poses[3 * b], y = poses[3 * b + 1], th = poses[3 * b + 2], c = cos_(th), s = sin_(th);
     double dlx = c * nx + s * ny, dly = -s * nx + c * ny;
     double mx = obj_com[2 * b], my = obj_com[2 * b + 1];
     double rch = reach(tip_footprints[b], mx, my, dlx, dly);
@@ -222,7 +223,7 @@ struct World {
     int off = -1;
     for (int i = 0; i < M; ++i) {
       double x = poses[3 * i], y = poses[3 * i + 1], th = poses[3 * i + 2];
-      double c = std::cos(th), s = std::sin(th);
+      double c = cos_(th), s = sin_(th);
       Pose& P = solids[G + i].pose;
       P.R.m[0] = c; P.R.m[1] = -s; P.R.m[2] = 0;
       P.R.m[3] = s; P.R.m[4] = c; P.R.m[5] = 0;
@@ -374,7 +375,7 @@ struct World {
   int footprint_normal_local(int i, double px, double py, double hx, double hy, double dep, double& nx, double& ny) const {
     const Footprint& f = footprints[i];
     if (f.radius > 0) {
-      double d = std::hypot(-px, -py);
+      double d = hypot_(-px, -py);
       if (d < 1e-9) { nx = hx; ny = hy; }
       else { nx = -px / d; ny = -py / d; }
       return 1;
@@ -397,9 +398,9 @@ struct World {
     int corner = along <= length / 2 ? e : (e + 1) % f.n;
     int prev = corner > 0 ? corner - 1 : f.n - 1;
     double bx = f.out[2 * prev], by = f.out[2 * prev + 1], ax = f.out[2 * corner], ay = f.out[2 * corner + 1];
-    double ox = -hx, oy = -hy, nrm = std::hypot(ox, oy);  // the hint, outward
+    double ox = -hx, oy = -hy, nrm = hypot_(ox, oy);  // the hint, outward
     if (nrm > 1e-9 && corner_snap > 0) {  // a hint within corner_snap of an edge's normal is that edge's
-      double limit = std::sin(corner_snap) * nrm;
+      double limit = sin_(corner_snap) * nrm;
       for (int k = 0; k < 2; ++k) {
         double ex = k == 0 ? bx : ax, ey = k == 0 ? by : ay;
         if (ox * ex + oy * ey > 0 && std::fabs(ox * ey - oy * ex) <= limit) {
@@ -422,7 +423,7 @@ struct World {
 
   int local_normal(int i, double px, double py, double nx, double ny, double dep, const double* poses, double& ox,
                    double& oy) const {
-    double x = poses[3 * i], y = poses[3 * i + 1], th = poses[3 * i + 2], c = std::cos(th), s = std::sin(th);
+    double x = poses[3 * i], y = poses[3 * i + 1], th = poses[3 * i + 2], c = cos_(th), s = sin_(th);
     double dx = px - x, dy = py - y, lx, ly;
     int rank = footprint_normal_local(i, c * dx + s * dy, -s * dx + c * dy, c * nx + s * ny, -s * nx + c * ny, dep, lx, ly);
     ox = c * lx - s * ly;
@@ -495,7 +496,7 @@ struct World {
         ny = -ny;
         mu_ = mu[b];
       }
-      double nn = std::hypot(nx, ny);
+      double nn = hypot_(nx, ny);
       if (nn < 1e-9) continue;
       nx /= nn;
       ny /= nn;
@@ -585,7 +586,7 @@ struct World {
       if (planar.gap[k] < 0) overlap = true;
     if (overlap) {  // something overlaps: something must move
       for (int i = 0; i < M; ++i) {
-        double x = poses[3 * i], y = poses[3 * i + 1], th = poses[3 * i + 2], c = std::cos(th), s = std::sin(th);
+        double x = poses[3 * i], y = poses[3 * i + 1], th = poses[3 * i + 2], c = cos_(th), s = sin_(th);
         solver.centres[2 * i] = x + c * cop[2 * i] - s * cop[2 * i + 1];
         solver.centres[2 * i + 1] = y + s * cop[2 * i] + c * cop[2 * i + 1];
       }
@@ -603,12 +604,12 @@ struct World {
           dx = vx * k - vy * (om / 2.0);
           dy = vy * k + vx * (om / 2.0);
         } else {
-          double s = std::sin(om), c = std::cos(om);
+          double s = sin_(om), c = cos_(om);
           dx = (s * vx - (1 - c) * vy) / om;
           dy = ((1 - c) * vx + s * vy) / om;
         }
         double cx = solver.centres[2 * i] + dx, cy = solver.centres[2 * i + 1] + dy;
-        double theta = poses[3 * i + 2] + om, c = std::cos(theta), s = std::sin(theta);
+        double theta = poses[3 * i + 2] + om, c = cos_(theta), s = sin_(theta);
         out[3 * i] = cx - (c * cop[2 * i] - s * cop[2 * i + 1]);
         out[3 * i + 1] = cy - (s * cop[2 * i] + c * cop[2 * i + 1]);
         out[3 * i + 2] = theta;

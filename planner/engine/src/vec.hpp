@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "portable_math.hpp"
+
 namespace engine {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();

@@ -76,6 +76,7 @@ from dataclasses import replace
 import numpy as np
 
 from ...errors import RearrangementError
+from ...util import sin_cos
 from ..problem import PlanningProblem
 from ..propagation import Action, PropagationEnd
 from ..registry import PlannerInfo, register
@@ -103,7 +104,8 @@ def _action(values, speed: float, duration: float) -> Action:
     """The action of a control ``(u, α, ω_z, z_1 … z_n)`` (the same doubles in, the same action out)."""
     radius = speed * math.sqrt(values[0])
     angle = values[1]
-    return Action((radius * math.cos(angle), radius * math.sin(angle)), float(values[2]), float(duration),
+    s, c = sin_cos(angle)
+    return Action((radius * c, radius * s), float(values[2]), float(duration),
                   tuple(float(v) for v in values[3:]))
 
 
@@ -337,7 +339,8 @@ class _OmplRrt:
                                              rng.uniform(-np.pi, np.pi, m)])
                     r = goal_radius * math.sqrt(rng.uniform())
                     a = rng.uniform(-math.pi, math.pi)
-                    poses[goal_index, :2] = goal_centre + r * np.array([math.cos(a), math.sin(a)])
+                    s, c = sin_cos(a)
+                    poses[goal_index, :2] = goal_centre + r * np.array([c, s])
                     owner.write(state, q, poses)
                 except BaseException as e:  # noqa: BLE001
                     owner.error = owner.error or e
