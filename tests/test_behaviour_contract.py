@@ -11,6 +11,7 @@ import importlib.util
 import json
 import multiprocessing as mp
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -42,18 +43,41 @@ def test_every_planner_on_every_shipped_scene_computes_what_the_contract_says():
     lines = tool.differences(expected, actual)
     assert not lines, ("behaviour changed; if that is meant, re-baseline with `python tools/behaviour_contract.py "
                        "baseline` in a commit that says why:\n" + "\n".join(lines))
-    assert sum(c["success"] for c in actual["cases"].values()) >= len(actual["cases"]) // 2   # the cases plan something
+    solved = sum(c["success"] for c in actual["cases"].values())
+    assert solved >= 5 and all(c["tree"] is None or c["tree"]["nodes"] > 1 for c in actual["cases"].values()), solved
+
+
+def _solved() -> planner.PlanResult:
+    scene = planner.load_scene(planner.scenes_dir() / "low_clutter.yaml")
+    result = planner.plan(scene, "push_rrt", seed=1, max_iterations=100, time_budget=300)
+    assert result.success
+    return result
 
 
 def test_the_contract_sees_a_change_of_one_bit():
     tool = _tool()
-    scene = planner.load_scene(planner.scenes_dir() / "low_clutter.yaml")
-    result = planner.plan(scene, "push_rrt", seed=1, max_iterations=60, time_budget=300)
-    assert result.success
+    result = _solved()
     digest = tool.case_digest(result)
     s = result.states[len(result.states) // 2]
     s.poses[0, 0] = float(np.nextafter(s.poses[0, 0], 1.0))
     changed = tool.case_digest(result)
     assert changed["plan"] != digest["plan"] and changed["tree"] == digest["tree"]
-    lines = tool.differences({"cases": {"x": digest}}, {"cases": {"x": changed}})
-    assert lines == [f"x: plan differ (states {digest['states']} -> {digest['states']})"]
+    lines = tool.differences({"cases": {"x push_rrt": digest}}, {"cases": {"x push_rrt": changed}})
+    assert lines == [f"x push_rrt: objects, plan differ (states {digest['states']} -> {digest['states']})"]
+
+
+def test_a_round_off_planners_arm_path_is_compared_to_its_tolerance_and_the_rest_to_the_bit():
+    tool = _tool()
+    assert "darrt" in tool.ROUND_OFF
+    result = _solved()
+    digest = tool.case_digest(result)
+
+    def verdict(states) -> list[str]:
+        other = tool.case_digest(replace(result, states=states))
+        return tool.differences({"cases": {"x darrt": digest}}, {"cases": {"x darrt": other}})
+
+    assert verdict([replace(s, q=s.q * (1 + 1e-15)) for s in result.states]) == []       # round-off: tolerated
+    moved = verdict([replace(s, q=s.q + 1e-9) for s in result.states])
+    assert len(moved) == 1 and "arm_samples" in moved[0], moved
+    pushed = verdict([replace(s, poses=s.poses * (1 + 1e-15)) for s in result.states])   # the objects: to the bit
+    assert len(pushed) == 1 and "objects" in pushed[0], pushed

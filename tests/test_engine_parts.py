@@ -357,3 +357,26 @@ def test_the_quasistatic_solve_is_the_reference_engines():
         if status == 0 and ref is not None:
             worst = max(worst, np.abs(twists - ref).max())
     assert same_status >= trials - 2 and worst < 1e-9, (same_status, worst)
+
+
+def test_the_portable_elementary_functions_are_accurate_and_python_computes_the_engines_bits():
+    """sin, cos and atan of portable_math.hpp within a few units in the last place of libm's, and planner.util's
+    twins the same bits; one ulp more in the engine's constants (a wrong coefficient) fails it."""
+    from planner.util import _atan, atan2, sin_cos
+
+    lib = library()
+    out = np.zeros(3)
+    rng = np.random.default_rng(5)
+    xs = np.concatenate([rng.uniform(-40.0, 40.0, 20000), rng.uniform(-1.0, 1.0, 5000), rng.uniform(0.0, 6.0, 5000),
+                         [0.0, math.pi, -math.pi / 2, 1e-300, 0.4142135623730951, 1.0]])
+    worst = {"sin": 0.0, "cos": 0.0, "atan": 0.0}
+    for x in xs:
+        x = float(x)
+        lib.portable_functions(x, _ptr(out))
+        s, c = sin_cos(x)
+        assert (s, c, _atan(x)) == (out[0], out[1], out[2]), x
+        for name, mine, libm in (("sin", s, math.sin(x)), ("cos", c, math.cos(x)), ("atan", out[2], math.atan(x))):
+            worst[name] = max(worst[name], abs(mine - libm) / math.ulp(max(abs(libm), 1e-300)))
+    assert worst["sin"] <= 4 and worst["cos"] <= 4 and worst["atan"] <= 8, worst
+    for y, x in ((1.0, 1.0), (-1.0, -2.0), (0.5, -3.0), (-2.0, 0.0), (0.0, 0.0), (3.0, 1e-9)):
+        assert abs(atan2(y, x) - math.atan2(y, x)) <= 8 * math.ulp(math.pi), (y, x)

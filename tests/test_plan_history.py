@@ -3,8 +3,9 @@
 ``tests/data/plans_history/<date>_<commit>/`` holds the plan files one release of the physics wrote
 (``tools/history_corpus.py``: every planner it had, three shipped scenes, iteration budgets, one search,
 a shortcut plan and a plan in which several objects move at once), each one its own release confirmed in
-a fresh process (the manifest records that answer). Each folder is replayed in a freshly spawned process,
-as ``rearrange replay`` would: every file is confirmed under the settings it records or implies.
+a fresh process (the manifest records that answer; a file the same as an earlier release's is named there
+instead). Each folder is replayed in a freshly spawned process, as ``rearrange replay`` would (through
+:func:`planner.check_replay`): every file is confirmed under the settings it records or implies.
 """
 
 from __future__ import annotations
@@ -32,29 +33,29 @@ def _manifest(folder: Path) -> dict:
     return json.loads((folder / "manifest.json").read_text())
 
 
-def _replay_folder(folder: str) -> dict[str, tuple[int, int, float, bool, str]]:
-    """Each file of a release: (states replayed, states recorded, largest difference, goal reached, error)."""
+def _files(folder: Path) -> dict[str, dict]:
+    """The manifest's entries of the files the folder holds (not those the same as an earlier release's)."""
+    return {n: e for n, e in _manifest(folder)["files"].items() if "same_as" not in e}
+
+
+def _replay_folder(folder: str) -> dict[str, tuple[int, int, float, bool, bool, str]]:
+    """Each file of a release: (states replayed, recorded, largest difference, goal reached, confirmed, error)."""
     import planner as fresh
-    from planner.planning.problem import PlanningProblem
 
     out = {}
-    for name in _manifest(Path(folder))["files"]:
+    for name in _files(Path(folder)):
         stored = fresh.load_plan(Path(folder) / name)
         try:
-            states = fresh.replay(stored.scene, stored)
+            c = fresh.check_replay(stored)
         except fresh.RearrangementError as exc:
-            out[name] = (0, len(stored.states), 0.0, False, str(exc))
+            out[name] = (0, len(stored.states), 0.0, False, False, str(exc))
             continue
-        worst = max((max(float(np.abs(a.q - b.q).max()), float(np.abs(a.poses - b.poses).max(initial=0.0)))
-                     for a, b in zip(states, stored.states)), default=0.0)
-        problem = PlanningProblem.for_plan(stored)
-        reached = bool(states) and problem.reached(states[-1].q, problem.to_search(states[-1].poses))
-        out[name] = (len(states), len(stored.states), worst, reached, "")
+        out[name] = (c.replayed, c.recorded, c.difference, c.reached, c.confirmed, "")
     return out
 
 
 @pytest.fixture(scope="module")
-def replays() -> dict[str, dict[str, tuple[int, int, float, bool, str]]]:
+def replays() -> dict[str, dict[str, tuple[int, int, float, bool, bool, str]]]:
     with ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context("spawn"), max_tasks_per_child=1) as pool:
         futures = {folder.name: pool.submit(_replay_folder, str(folder)) for folder in RELEASES}
         return {name: f.result(timeout=900) for name, f in futures.items()}
@@ -62,18 +63,17 @@ def replays() -> dict[str, dict[str, tuple[int, int, float, bool, str]]]:
 
 @pytest.mark.parametrize("release", [p.name for p in RELEASES])
 def test_every_plan_file_of_an_earlier_release_is_confirmed(replays, release):
-    manifest = _manifest(HISTORY / release)
-    for name, entry in manifest["files"].items():
-        assert entry["own_replay"]["exit"] == 0 and "plan confirmed" in entry["own_replay"]["output"], (name, entry)
-        replayed, recorded, worst, reached, error = replays[release][name]
+    for name, entry in _files(HISTORY / release).items():
+        replayed, recorded, worst, reached, confirmed, error = replays[release][name]
         if not planner_info(entry["algorithm"]).replays:   # DARRT's rigid pushes: no actions to re-propagate
             assert "holds no actions" in error, (name, error)
             assert recorded == entry["states"]
             continue
+        assert entry["own_replay"]["exit"] == 0 and "plan confirmed" in entry["own_replay"]["output"], (name, entry)
         assert not error, (name, error)
         assert (replayed, recorded) == (entry["states"], entry["states"]), (name, replayed, recorded)
         assert worst <= TOLERANCE, (name, worst)
-        assert reached, name
+        assert reached and confirmed, name
 
 
 def test_the_corpus_covers_each_state_of_the_physics():
@@ -82,11 +82,16 @@ def test_the_corpus_covers_each_state_of_the_physics():
     in each, a shortcut plan and a plan in which several objects move at once."""
     assert len(RELEASES) >= 7, [p.name for p in RELEASES]
     for folder in RELEASES:
-        files = _manifest(folder)["files"]
+        files = _manifest(folder)["files"]   # with those the same as an earlier release's
         assert any("shortcut_of" in e for e in files.values()), folder.name
         assert any(e["moving_together"] > 0 and planner_info(e["algorithm"]).replays for e in files.values()), folder.name
     current = _manifest(RELEASES[-1])["files"]
     assert {e["algorithm"] for e in current.values()} == set(planner_names())
+    for folder in RELEASES:
+        for name, entry in _manifest(folder)["files"].items():
+            assert ("same_as" in entry) != (folder / name).is_file(), (folder.name, name)
+            if "same_as" in entry:
+                assert (HISTORY / entry["same_as"]).is_file() and entry["same_as"] < f"{folder.name}/", entry
 
 
 def test_a_plan_whose_physics_this_release_lacks_loads_and_replay_says_so_in_one_line(tmp_path, capsys):

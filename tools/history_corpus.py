@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import gzip
+import hashlib
 import inspect
 import json
 import os
@@ -127,11 +128,14 @@ def _moving_together(states: list[dict]) -> int:
 
 
 def collect(folders: list[Path], into: Path) -> None:
+    """Folders in the order their releases were made: a file the same as an earlier release's (states, actions and
+    recorded settings alike) is left out, and its manifest entry names the one it is the same as."""
     root = Path(__file__).resolve().parent.parent
+    seen: dict[str, str] = {}
     for folder in folders:
         manifest = json.loads((folder / "manifest.json").read_text())
         release = manifest["release"]
-        date = subprocess.run(["git", "-C", str(root), "log", "-1", "--format=%ad", "--date=short", release],
+        date = subprocess.run(["git", "-C", str(root), "log", "-1", "--format=%ad", "--date=format-local:%Y-%m-%dT%H%M", release],
                               capture_output=True, text=True, check=True).stdout.strip()
         commit = subprocess.run(["git", "-C", str(root), "rev-parse", "--short=7", release],
                                 capture_output=True, text=True, check=True).stdout.strip()
@@ -142,10 +146,16 @@ def collect(folders: list[Path], into: Path) -> None:
             if not entry["success"]:
                 continue
             text = (folder / name).read_text()
+            data = json.loads(text)
+            key = hashlib.sha256(json.dumps([data["states"], data["actions"], data.get("settings")]).encode()).hexdigest()
+            if key in seen:
+                kept[f"{name}.gz"] = dict(entry, moving_together=_moving_together(data["states"]), same_as=seen[key])
+                continue
+            seen[key] = f"{out.name}/{name}.gz"
             mesh = os.path.relpath(root / "static" / "meshes", out)
             text = re.sub(r'"mesh": "[^"]*?/static/meshes/', f'"mesh": "{mesh}/', text)
             (out / f"{name}.gz").write_bytes(gzip.compress(text.encode(), compresslevel=9, mtime=0))
-            kept[f"{name}.gz"] = dict(entry, moving_together=_moving_together(json.loads(text)["states"]))
+            kept[f"{name}.gz"] = dict(entry, moving_together=_moving_together(data["states"]))
         (out / "manifest.json").write_text(json.dumps({"release": commit, "date": date, "files": kept}, indent=1) + "\n")
         print(out, len(kept), "files")
 

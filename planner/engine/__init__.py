@@ -204,7 +204,8 @@ class CompiledEngine:
             table_pos=p(m.table_pos), table_size=p(m.table_size), mu_support=p(m.mu_support), tip_safety=p(m.tip_safety),
             heights=p(m.heights), gbox_lo=p(m.gbox_lo), gbox_hi=p(m.gbox_hi), tfp_radius=p(m.tfp[0]),
             tfp_count=p(m.tfp[1], i64), tfp_verts=p(m.tfp[2]), tfp_edges=p(m.tfp[3]), tfp_len=p(m.tfp[4]),
-            tfp_out=p(m.tfp[5]), portable_math=int(m.portable_math))
+            tfp_out=p(m.tfp[5]), portable_math=int(m.portable_math),
+            coal_touch=int(m.coal_touch))
         model_in = ModelIn(**fields)
         model_in._keep = keep
         return model_in

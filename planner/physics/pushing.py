@@ -156,6 +156,9 @@ class PhysicsSettings:
         portable_math: the compiled engine computes sin, cos, atan and hypot from IEEE arithmetic alone, the same on
             every CPU (glibc's libm picks other code on CPUs without FMA, and its last bits differ); ``False``: libm's
             (plans made before this setting, which replay with it bit for bit).
+        coal_touch: in the compiled engine, solids whose cores are within 1e-9 m touch (coal's GJK stops there
+            and lets EPA give the depth): picometre gaps the quasistatic step leaves between objects it put in
+            contact are contact, not closing gaps of round-off size. ``False``: within 1e-15 m (plans made before).
         resting_overlaps: objects that overlap each other (or an obstacle) within the penetration
             tolerance before a step are taken as touching (gap 0): the step must not deepen the overlap
             but need not undo it. ``False`` (plans made before): the step must push them apart, which
@@ -187,6 +190,7 @@ class PhysicsSettings:
     engine: Engine = Engine.COMPILED
     quasistatic_solve: QuasistaticSolve = QuasistaticSolve.COMPILED
     portable_math: bool = True
+    coal_touch: bool = True
 
     @property
     def collision(self) -> CollisionSettings:

@@ -97,7 +97,7 @@ _PHYSICS_BEFORE = {"collision_backend": "fcl", "edge_margin": 0.0, "pseudoinvers
                    "tipping_safety": 1.0, "tipping_safety_of": [], "tipping_model": "links",
                    "resting_overlaps": False, "engine": "reference", "patch_ends": "first",
                    "corner_snap": 0.0, "quasistatic_solve": "compiled",
-                   "portable_math": False}
+                   "portable_math": False, "coal_touch": False}
 """Physics settings added after plan files began to record settings, with the value that a file
 recording none of them was made under (python-fcl; an object anywhere over the table; numpy's SVD
 pseudoinverse; the reference engine; a patch's first point at each end; corners that keep any pusher's normal;
@@ -113,13 +113,17 @@ def _physics_before(recorded: dict) -> dict:
       is older than the kernels when it records no ``resting_overlaps``, the setting added just before them
       (files of the three hours between the two replay with the kernels, to round-off);
     * patch ends became a setting after the compiled engine, which took their mean from the start: a file
-      made on it that records no ``patch_ends`` was made with the mean (the reference took the first).
+      made on it that records no ``patch_ends`` was made with the mean (the reference took the first);
+    * the compiled engine's cores have touched within 1e-9 m since ``corner_snap`` was added (a file that records it
+      touched so), and within 1e-15 m before.
     """
     before = {k: v for k, v in _PHYSICS_BEFORE.items() if k not in recorded}
     if "quasistatic_solve" in before and ("resting_overlaps" not in recorded or "tipping_safety" not in recorded):
         before["quasistatic_solve"] = "numpy"
     if "patch_ends" in before and recorded.get("engine") == "compiled":
         before["patch_ends"] = "mean"
+    if "coal_touch" in before and "corner_snap" in recorded:
+        before["coal_touch"] = True
     return before
 
 

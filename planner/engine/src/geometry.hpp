@@ -311,6 +311,10 @@ constexpr int kGjkMaxIterations = 128;
 // contact, would otherwise stay apart, and the coupled solve meets them as closing contacts of round-off size.
 constexpr double kTouch = 1e-9;
 constexpr double kTouch2 = kTouch * kTouch;
+constexpr double kTouchBefore2 = 1e-30;  // PhysicsSettings.coal_touch off: a squared core distance below this (m^2)
+// PhysicsSettings.coal_touch: cores within kTouch touch (true), or within sqrt(kTouchBefore2) (plans made before).
+// Set with portable_math by every entry point, per thread.
+inline thread_local bool coal_touch = true;
 
 // GJK on the cores: 0 apart (S gives the closest points), 1 overlapping or touching (S holds the origin),
 // 2 proved farther apart than `upper`.
@@ -326,7 +330,7 @@ inline int gjk(const Solid& s1, const Solid& s2, double upper, Simplex& S, int64
   for (int it = 0; it < kGjkMaxIterations; ++it) {
     if (iterations) ++*iterations;
     double vv = dot(v, v);
-    if (vv < kTouch2) return 1;
+    if (vv < (coal_touch ? kTouch2 : kTouchBefore2)) return 1;
     SimplexPoint p = support_pair(s1, s2, -v);
     double vw = dot(v, p.w);
     if (vw > 0 && vw * vw > upper2 * vv) return 2;
@@ -581,7 +585,7 @@ inline Distance pair_distance(const Solid& s1, const Solid& s2, double upper, Ep
     V3 p1 = combine(S, 1), p2 = combine(S, 2);
     V3 d = p2 - p1;
     double dist = norm(d);
-    if (dist >= kTouch) {
+    if (coal_touch ? dist >= kTouch : dist * dist >= kTouchBefore2) {
       V3 n = d * (1.0 / dist);
       return {0, dist - r1 - r2, n, p1 + n * r1, p2 - n * r2};
     }

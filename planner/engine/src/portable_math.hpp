@@ -2,7 +2,7 @@
 // computes the same bits on every CPU. glibc's libm picks an implementation by CPU at load time (FMA and AVX2
 // variants on CPUs that have them, SSE2 code on others), and those differ in the last bit; IEEE 754 arithmetic
 // with -ffp-contract=off does not. Accuracy is within a few units in the last place of libm's for the engine's
-// arguments (angles of a few turns at most); tests/test_engine.py checks both.
+// arguments (angles of a few turns at most); tests/test_engine_parts.py checks both, and planner/util.py's twins.
 #pragma once
 
 #include <cmath>

@@ -59,6 +59,7 @@ struct World {
   bool object_contact = true, resting = false, patch_mean = true;
   double corner_snap = 0;  // rad (PhysicsSettings.corner_snap)
   bool portable_math = true;  // PhysicsSettings.portable_math (portable_math.hpp)
+  bool coal_touch = true;     // PhysicsSettings.coal_touch (geometry.hpp)
 
   // scratch
   std::vector<Pose> o_new, o_old;
