@@ -13,6 +13,7 @@ from __future__ import annotations
 import gzip
 import json
 import multiprocessing as mp
+import platform
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -25,6 +26,17 @@ from planner.planning.registry import planner_info, planner_names
 from planner.util import code_version
 
 HISTORY = Path(__file__).resolve().parent / "data" / "plans_history"
+
+
+def _libm_fma() -> bool:
+    """Whether glibc's libm runs its FMA code here, as on the machines the corpus was written on (x86-64 with FMA
+    and AVX2): files made before ``physics.portable_math`` replay to the bit only there."""
+    try:
+        flags = Path("/proc/cpuinfo").read_text().split()
+    except OSError:
+        return False
+    return platform.machine() == "x86_64" and "fma" in flags and "avx2" in flags
+
 RELEASES = sorted(p for p in HISTORY.iterdir() if p.is_dir())
 TOLERANCE = 1e-9   # rearrange replay's
 
@@ -63,6 +75,9 @@ def replays() -> dict[str, dict[str, tuple[int, int, float, bool, bool, str]]]:
 
 @pytest.mark.parametrize("release", [p.name for p in RELEASES])
 def test_every_plan_file_of_an_earlier_release_is_confirmed(replays, release):
+    physics = [planner.load_plan(HISTORY / release / n).settings.physics for n in _files(HISTORY / release)]
+    if not _libm_fma() and not all(p.portable_math for p in physics):
+        pytest.skip("made with libm's sin and cos, which this CPU computes with other code (no FMA and AVX2)")
     for name, entry in _files(HISTORY / release).items():
         replayed, recorded, worst, reached, confirmed, error = replays[release][name]
         if not planner_info(entry["algorithm"]).replays:   # DARRT's rigid pushes: no actions to re-propagate
