@@ -319,9 +319,9 @@ def test_plan_files_written_before_still_load_replay_and_keep_their_content(name
         assert plan.stats.shortcut is not None and plan.stats.shortcut.attempts == 40
     else:
         assert plan.stats.planner["ompl_status"] == "Exact solution" and plan.stats.shortcut is None
-    # No settings recorded: the physics of then (the collision library's normals), under which it replays as it
-    # was written: bit for bit until the compiled coupled solve (#14), which sums in its own order and solves the
-    # final basis with numba's LAPACK; since, to round-off (seen: 6 of 47 states one ulp, 5.6e-17 m, apart).
+    # No settings recorded: the physics of then (the collision library's normals, numpy's quasistatic solve). The
+    # files are 6.1e-15 and 1.1e-16 from what 22d88e1 itself replays in a fresh process (they were written by a
+    # process with another history), and today's replay is that one to the bit (measured by digest at 22d88e1).
     assert plan.settings == planner.LEGACY_SETTINGS
     states = planner.replay(plan.scene, plan)
     assert len(states) == len(plan.states)
