@@ -380,3 +380,26 @@ def test_the_portable_elementary_functions_are_accurate_and_python_computes_the_
     assert worst["sin"] <= 4 and worst["cos"] <= 4 and worst["atan"] <= 8, worst
     for y, x in ((1.0, 1.0), (-1.0, -2.0), (0.5, -3.0), (-2.0, 0.0), (0.0, 0.0), (3.0, 1e-9)):
         assert abs(atan2(y, x) - math.atan2(y, x)) <= 8 * math.ulp(math.pi), (y, x)
+
+
+def test_epa_between_a_cylinder_and_a_box_holds_under_round_off_of_the_placement():
+    """A state of the engine's cross-check (sixteen_objects: link 5's cylinder 2.5 cm into the target box) on which
+    round-off in which faces a support point sees broke EPA's polytope: of 300 placements 1e-12 m apart, a few gave
+    depths between 0 and 27 cm against coal's 2.5 cm. Every one is coal's now, within 1e-6 m."""
+    R_cyl = np.array([float.fromhex("-0x1.cd05ee994c86ap-2"), float.fromhex("-0x1.7a88ece2ba1f5p-1"), float.fromhex("-0x1.005bd174bf323p-1"), float.fromhex("-0x1.9cc94c57a0a14p-1"), float.fromhex("0x1.27bc66f130f6ep-1"), float.fromhex("-0x1.060b5c43e20fap-3"), float.fromhex("0x1.8904b4916a59cp-2"), float.fromhex("0x1.626048af09d28p-2"), float.fromhex("-0x1.b65449bcb2dd1p-1")]).reshape(3, 3)
+    t_cyl = np.array([float.fromhex("-0x1.af323e3a23f0ep-2"), float.fromhex("-0x1.f90736fd9fb86p-2"), float.fromhex("0x1.db73696d326e2p-1")])
+    R_box = np.array([float.fromhex("-0x1.f311d3d22b991p-1"), float.fromhex("0x1.c95b88fbc3e63p-3"), float.fromhex("0x0.0p+0"), float.fromhex("-0x1.c95b88fbc3e63p-3"), float.fromhex("-0x1.f311d3d22b991p-1"), float.fromhex("0x0.0p+0"), float.fromhex("0x0.0p+0"), float.fromhex("0x0.0p+0"), float.fromhex("0x1.0000000000000p+0")]).reshape(3, 3)
+    t_box = np.array([float.fromhex("-0x1.ead4aaea3e03ap-2"), float.fromhex("-0x1.1fb9fa2f12bccp-1"), float.fromhex("0x1.a8f5c28f5c28fp-1")])
+    lib = library()
+    rng = np.random.default_rng(0)
+    cyl, box = coal.Cylinder(0.04, 0.11), coal.Box(0.08, 0.08, 0.18)
+    size_cyl, size_box, out, none = np.array([0.04, 0.055, 0.0]), np.array([0.04, 0.04, 0.09]), np.zeros(11), np.zeros(0)
+    worst = 0.0
+    for _ in range(300):
+        t = t_cyl + rng.normal(scale=1e-12, size=3)
+        lib.geometry_pair(CYLINDER, _ptr(size_cyl), _ptr(R_cyl), _ptr(t), _ptr(none), 0,
+                          BOX, _ptr(size_box), _ptr(R_box), _ptr(t_box), _ptr(none), 0, 1.0, _ptr(out))
+        req, res = coal.DistanceRequest(), coal.DistanceResult()
+        coal.distance(cyl, coal.Transform3s(R_cyl, t), box, coal.Transform3s(R_box, t_box), req, res)
+        worst = max(worst, abs(out[1] - res.min_distance))
+    assert worst < 2e-6, worst

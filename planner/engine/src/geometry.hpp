@@ -362,6 +362,13 @@ struct EpaWork {
   std::vector<double> FD;
   std::vector<char> alive;
   std::vector<int> edges;  // 2 per edge
+  struct Saved {
+    int slot, i, j, k;
+    V3 n;
+    double d;
+  };
+  std::vector<int> seen, component, removed;  // one expansion's faces
+  std::vector<Saved> saved;                   // what it overwrote, to undo it
   EpaWork() {
     const int nv = kEpaMaxIterations + 4, nf = 2 * nv + 64;
     V.resize(nv);
@@ -370,6 +377,10 @@ struct EpaWork {
     FD.resize(nf);
     alive.resize(nf);
     edges.resize(6 * nf);
+    seen.reserve(nf);
+    component.reserve(nf);
+    removed.reserve(nf);
+    saved.reserve(nf);
   }
 };
 
@@ -391,9 +402,13 @@ inline int complete_simplex(const Solid& s1, const Solid& s2, Simplex& S) {
     V3 q = (std::fabs(u.x) > 1e-6 || std::fabs(u.y) > 1e-6) ? V3{-u.y, u.x, 0} : V3{0, -u.z, u.y};
     q = q * (1.0 / norm(q));
     V3 r = cross(u, q);
+    // cos and sin of step * M_PI / 3, correctly rounded (libm's values): constants, the same on every CPU
+    static constexpr double kCos[6] = {1.0, 0x1.0000000000001p-1, -0x1.ffffffffffffcp-2, -1.0, -0x1.0000000000004p-1,
+                                       0x1.0000000000001p-1};
+    static constexpr double kSin[6] = {0.0, 0x1.bb67ae8584caap-1, 0x1.bb67ae8584cabp-1, 0x1.1a62633145c07p-53,
+                                       -0x1.bb67ae8584ca8p-1, -0x1.bb67ae8584caap-1};
     for (int step = 0; step < 6 && S.n == 2; ++step) {
-      double ang = step * M_PI / 3.0;
-      SimplexPoint p = support_pair(s1, s2, q * cos_(ang) + r * sin_(ang));
+      SimplexPoint p = support_pair(s1, s2, q * kCos[step] + r * kSin[step]);
       V3 off = cross(p.w - S.p[0].w, u);
       if (dot(off, off) > 1e-24) S.p[S.n++] = p;
     }
@@ -465,6 +480,75 @@ inline Penetration epa(const Solid& s1, const Solid& s2, Simplex S, EpaWork& ws)
   }
   int nf = 4, nv = 4, best = 0;
   ++ws.epa_calls;
+  // Remove the faces `drop` and add the cone from vertex nv over their horizon, recording what it overwrites;
+  // false when a new face faces away from the origin.
+  auto expand = [&](const std::vector<int>& drop, int& nf_) {
+    ws.saved.clear();
+    int ne = 0;
+    for (int f : drop) {
+      alive[f] = 0;
+      for (int e = 0; e < 3; ++e) {
+        edges[2 * ne] = F[3 * f + e];
+        edges[2 * ne + 1] = F[3 * f + (e + 1) % 3];
+        ++ne;
+      }
+    }
+    ws.removed.assign(drop.begin(), drop.end());
+    const V3 pw = V[nv].w;
+    bool ok = true;
+    int slot = 0;
+    for (int e = 0; e < ne; ++e) {
+      bool shared = false;
+      for (int g = 0; g < ne; ++g)
+        if (edges[2 * g] == edges[2 * e + 1] && edges[2 * g + 1] == edges[2 * e]) {
+          shared = true;
+          break;
+        }
+      if (shared) continue;
+      while (slot < nf_ && alive[slot]) ++slot;
+      if (slot >= maxf) break;
+      if (slot == nf_) ++nf_;
+      ws.saved.push_back({slot, F[3 * slot], F[3 * slot + 1], F[3 * slot + 2], FN[slot], FD[slot]});
+      int i = edges[2 * e], j = edges[2 * e + 1];
+      V3 a = V[i].w;
+      V3 nn = cross(V[j].w - a, pw - a);
+      double len = norm(nn);
+      F[3 * slot] = i; F[3 * slot + 1] = j; F[3 * slot + 2] = nv;
+      FN[slot] = len > 0 ? nn * (1.0 / len) : V3{0, 0, 0};
+      FD[slot] = len > 0 ? dot(FN[slot], a) : kInf;
+      alive[slot] = 1;
+      ok = ok && !(FD[slot] < -kEpaTolerance);
+    }
+    return ok;
+  };
+  auto undo = [&](int& nf_, int nf_before) {
+    for (auto it = ws.saved.rbegin(); it != ws.saved.rend(); ++it) {
+      F[3 * it->slot] = it->i; F[3 * it->slot + 1] = it->j; F[3 * it->slot + 2] = it->k;
+      FN[it->slot] = it->n;
+      FD[it->slot] = it->d;
+      alive[it->slot] = 0;
+    }
+    for (int f : ws.removed) alive[f] = 1;
+    nf_ = nf_before;
+  };
+  // ws.seen reduced to the seen faces connected to face `from` through shared edges.
+  auto connected = [&](int from) {
+    ws.component.assign(1, from);
+    for (size_t c = 0; c < ws.component.size(); ++c) {
+      int f = ws.component[c];
+      for (int g : ws.seen) {
+        bool in = false;
+        for (int h : ws.component) in = in || h == g;
+        if (in) continue;
+        bool adjacent = false;
+        for (int e = 0; e < 3 && !adjacent; ++e)
+          for (int k = 0; k < 3 && !adjacent; ++k)
+            adjacent = F[3 * f + e] == F[3 * g + (k + 1) % 3] && F[3 * f + (e + 1) % 3] == F[3 * g + k];
+        if (adjacent) ws.component.push_back(g);
+      }
+    }
+    ws.seen.swap(ws.component);
+  };
   for (int it = 0; it < kEpaMaxIterations; ++it) {
     ++ws.epa_iterations;
     best = -1;
@@ -477,41 +561,24 @@ inline Penetration epa(const Solid& s1, const Solid& s2, Simplex S, EpaWork& ws)
     if (best < 0 || nv >= maxv) break;
     SimplexPoint p = support_pair(s1, s2, FN[best]);
     if (dot(FN[best], p.w) - dmin <= kEpaTolerance) break;
-    // the faces the new point sees, and the horizon: their edges no other seen face shares
-    int ne = 0;
-    for (int f = 0; f < nf; ++f) {
-      if (!alive[f]) continue;
-      if (dot(FN[f], p.w - V[F[3 * f]].w) > 1e-14) {
-        alive[f] = 0;
-        for (int e = 0; e < 3; ++e) {
-          edges[2 * ne] = F[3 * f + e];
-          edges[2 * ne + 1] = F[3 * f + (e + 1) % 3];
-          ++ne;
-        }
-      }
-    }
-    if (ne == 0) break;
+    // The faces the new point sees. Replacing them by the cone from the point over their horizon (the edges no
+    // other seen face shares) expands the polytope. Round-off in which faces the point sees can leave a horizon
+    // that is not one loop, and then a new face turns its back on the origin: the polytope no longer bounds the
+    // depth. Such an expansion is undone and tried again with only the seen faces connected to the nearest one;
+    // if that breaks too, EPA stops at the last polytope, whose nearest face is within its gap of the answer.
+    ws.seen.clear();
+    for (int f = 0; f < nf; ++f)
+      if (alive[f] && dot(FN[f], p.w - V[F[3 * f]].w) > 1e-14) ws.seen.push_back(f);
+    if (ws.seen.empty()) break;
     V[nv] = p;
-    int slot = 0;
-    for (int e = 0; e < ne; ++e) {
-      bool shared = false;
-      for (int g = 0; g < ne; ++g)
-        if (edges[2 * g] == edges[2 * e + 1] && edges[2 * g + 1] == edges[2 * e]) {
-          shared = true;
-          break;
-        }
-      if (shared) continue;
-      while (slot < nf && alive[slot]) ++slot;
-      if (slot >= maxf) break;
-      if (slot == nf) ++nf;
-      int i = edges[2 * e], j = edges[2 * e + 1];
-      V3 a = V[i].w;
-      V3 nn = cross(V[j].w - a, p.w - a);
-      double len = norm(nn);
-      F[3 * slot] = i; F[3 * slot + 1] = j; F[3 * slot + 2] = nv;
-      FN[slot] = len > 0 ? nn * (1.0 / len) : V3{0, 0, 0};
-      FD[slot] = len > 0 ? dot(FN[slot], a) : kInf;
-      alive[slot] = 1;
+    int nf_before = nf;
+    if (!expand(ws.seen, nf)) {
+      undo(nf, nf_before);
+      connected(best);
+      if (!expand(ws.seen, nf)) {
+        undo(nf, nf_before);
+        break;
+      }
     }
     ++nv;
   }
