@@ -205,7 +205,7 @@ class CompiledEngine:
             heights=p(m.heights), gbox_lo=p(m.gbox_lo), gbox_hi=p(m.gbox_hi), tfp_radius=p(m.tfp[0]),
             tfp_count=p(m.tfp[1], i64), tfp_verts=p(m.tfp[2]), tfp_edges=p(m.tfp[3]), tfp_len=p(m.tfp[4]),
             tfp_out=p(m.tfp[5]), portable_math=int(m.portable_math),
-            coal_touch=int(m.coal_touch))
+            coal_touch=int(m.coal_touch), epa_repair=int(m.epa_repair))
         model_in = ModelIn(**fields)
         model_in._keep = keep
         return model_in

@@ -125,6 +125,8 @@ class EngineModel(NamedTuple):
     """sin, cos, atan and hypot computed the same on every CPU (``portable_math.hpp``), else libm's."""
     coal_touch: bool
     """Cores within 1e-9 m touch (coal's GJK tolerance), else within 1e-15 m."""
+    epa_repair: bool
+    """A broken EPA expansion is undone, else kept."""
     # tipping (PhysicsSettings.tipping): zeros and empty footprints when it is off
     tipping: bool
     judge_objects: bool
@@ -307,7 +309,7 @@ def build_model(physics) -> EngineModel:
         sin_max=float(sin_cos(settings.max_push_angle, settings.portable_math)[0]), object_contact=bool(settings.object_contact),
         resting=bool(settings.resting_overlaps), patch_mean=settings.patch_ends.value == "mean",
         corner_snap=float(settings.corner_snap), portable_math=bool(settings.portable_math),
-        coal_touch=bool(settings.coal_touch),
+        coal_touch=bool(settings.coal_touch), epa_repair=bool(settings.epa_repair),
         tipping=tipping, judge_objects=bool(tipping and physics._judge_object_pushes), tip_table=table is not None,
         table_pos=floats(table.position if table is not None else (0.0, 0.0), (2,)),
         table_size=floats(table.size if table is not None else (0.0, 0.0), (2,)),

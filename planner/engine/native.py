@@ -28,7 +28,7 @@ __all__ = ["library", "NativeUnavailable", "ModelIn", "GoalIn", "PropagationIn",
 
 SOURCE_DIR = Path(__file__).resolve().parent / "src"
 FLAGS = ("-O2", "-std=c++17", "-ffp-contract=off", "-fPIC", "-shared")
-ABI_VERSION = 10
+ABI_VERSION = 11
 
 
 class NativeUnavailable(RuntimeError):
@@ -56,7 +56,7 @@ class ModelIn(ctypes.Structure):
         ("object_contact", _I), ("resting", _I), ("patch_mean", _I), ("corner_snap", _D),
         ("tipping", _I), ("judge_objects", _I), ("tip_table", _I), ("table_pos", _P), ("table_size", _P), ("mu_support", _P),
         ("tip_safety", _P), ("heights", _P), ("gbox_lo", _P), ("gbox_hi", _P), ("tfp_radius", _P), ("tfp_count", _P),
-        ("tfp_verts", _P), ("tfp_edges", _P), ("tfp_len", _P), ("tfp_out", _P), ("portable_math", _I), ("coal_touch", _I),
+        ("tfp_verts", _P), ("tfp_edges", _P), ("tfp_len", _P), ("tfp_out", _P), ("portable_math", _I), ("coal_touch", _I), ("epa_repair", _I),
     ]
 
 

@@ -159,6 +159,9 @@ class PhysicsSettings:
         coal_touch: in the compiled engine, solids whose cores are within 1e-9 m touch (coal's GJK stops there
             and lets EPA give the depth): picometre gaps the quasistatic step leaves between objects it put in
             contact are contact, not closing gaps of round-off size. ``False``: within 1e-15 m (plans made before).
+        epa_repair: in the compiled engine, an EPA expansion that round-off breaks (a new face turning its back on the
+            origin) is undone and tried again on the connected faces, else EPA stops at the last polytope (a cylinder
+            2.5 cm into a box once came out 0 to 27 cm deep); ``False``: kept (plans made before).
         resting_overlaps: objects that overlap each other (or an obstacle) within the penetration
             tolerance before a step are taken as touching (gap 0): the step must not deepen the overlap
             but need not undo it. ``False`` (plans made before): the step must push them apart, which
@@ -191,6 +194,7 @@ class PhysicsSettings:
     quasistatic_solve: QuasistaticSolve = QuasistaticSolve.COMPILED
     portable_math: bool = True
     coal_touch: bool = True
+    epa_repair: bool = True
 
     @property
     def collision(self) -> CollisionSettings:

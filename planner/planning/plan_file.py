@@ -97,7 +97,7 @@ _PHYSICS_BEFORE = {"collision_backend": "fcl", "edge_margin": 0.0, "pseudoinvers
                    "tipping_safety": 1.0, "tipping_safety_of": [], "tipping_model": "links",
                    "resting_overlaps": False, "engine": "reference", "patch_ends": "first",
                    "corner_snap": 0.0, "quasistatic_solve": "compiled",
-                   "portable_math": False, "coal_touch": False}
+                   "portable_math": False, "coal_touch": False, "epa_repair": False}
 """Physics settings added after plan files began to record settings, with the value that a file
 recording none of them was made under (python-fcl; an object anywhere over the table; numpy's SVD
 pseudoinverse; the reference engine; a patch's first point at each end; corners that keep any pusher's normal;

@@ -58,6 +58,7 @@ struct ModelIn {
   const double *tfp_verts, *tfp_edges, *tfp_len, *tfp_out;
   int64_t portable_math;  // PhysicsSettings.portable_math
   int64_t coal_touch;     // PhysicsSettings.coal_touch
+  int64_t epa_repair;     // PhysicsSettings.epa_repair
 };
 
 // The propagator's constants (planner/planning/propagation.py): the physics step's duration (s), the push plane's
@@ -99,13 +100,14 @@ static Footprint footprint_in(const double* radius, const int64_t* count, const 
   return f;
 }
 
-int64_t engine_abi_version() { return 10; }
+int64_t engine_abi_version() { return 11; }
 
 // The engine an entry point works on, with its choice of elementary functions made the thread's.
 static World& world(void* e) {
   World& w = *static_cast<World*>(e);
   portable_math = w.portable_math;
   coal_touch = w.coal_touch;
+  epa_repair = w.epa_repair;
   return w;
 }
 
@@ -187,8 +189,10 @@ void* engine_new(const ModelIn* in) {
   w->corner_snap = in->corner_snap;
   w->portable_math = in->portable_math != 0;
   w->coal_touch = in->coal_touch != 0;
+  w->epa_repair = in->epa_repair != 0;
   portable_math = w->portable_math;
   coal_touch = w->coal_touch;
+  epa_repair = w->epa_repair;
   w->tipping = in->tipping != 0;
   w->judge_objects = in->judge_objects != 0;
   w->tip_table = in->tip_table != 0;
@@ -486,6 +490,7 @@ void geometry_pair(int64_t k1, const double* size1, const double* R1, const doub
                    double upper, double* out) {
   portable_math = true;
   coal_touch = true;
+  epa_repair = true;
   static thread_local EpaWork ws;
   Distance d = pair_distance(solid_in(k1, size1, R1, t1, v1, nv1), solid_in(k2, size2, R2, t2, v2, nv2), upper, ws);
   double vals[11] = {double(d.status), d.sd, d.n.x, d.n.y, d.n.z, d.p1.x, d.p1.y, d.p1.z, d.p2.x, d.p2.y, d.p2.z};
@@ -498,6 +503,7 @@ int64_t geometry_patch(int64_t k1, const double* size1, const double* R1, const 
                        const double* n, const double* p1, double sd, double* points) {
   portable_math = true;
   coal_touch = true;
+  epa_repair = true;
   static thread_local PatchWork pw;
   V3 pts[kMaxPatch];
   int m = contact_patch(solid_in(k1, size1, R1, t1, v1, nv1), solid_in(k2, size2, R2, t2, v2, nv2), {n[0], n[1], n[2]},
@@ -528,6 +534,7 @@ int64_t quasistatic_solve(int64_t n, const double* centres, const double* adiag,
                           const double* mu, const double* motion, const double* gap, double* twists) {
   portable_math = true;
   coal_touch = true;
+  epa_repair = true;
   Solver s;
   s.init((int)n, (int)K);
   s.centres.assign(centres, centres + 2 * n);

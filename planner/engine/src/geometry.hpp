@@ -315,6 +315,8 @@ constexpr double kTouchBefore2 = 1e-30;  // PhysicsSettings.coal_touch off: a sq
 // PhysicsSettings.coal_touch: cores within kTouch touch (true), or within sqrt(kTouchBefore2) (plans made before).
 // Set with portable_math by every entry point, per thread.
 inline thread_local bool coal_touch = true;
+// PhysicsSettings.epa_repair: a broken EPA expansion is undone (true), or kept (plans made before). Set likewise.
+inline thread_local bool epa_repair = true;
 
 // GJK on the cores: 0 apart (S gives the closest points), 1 overlapping or touching (S holds the origin),
 // 2 proved farther apart than `upper`.
@@ -517,7 +519,7 @@ inline Penetration epa(const Solid& s1, const Solid& s2, Simplex S, EpaWork& ws)
       FN[slot] = len > 0 ? nn * (1.0 / len) : V3{0, 0, 0};
       FD[slot] = len > 0 ? dot(FN[slot], a) : kInf;
       alive[slot] = 1;
-      ok = ok && !(FD[slot] < -kEpaTolerance);
+      ok = ok && !(epa_repair && FD[slot] < -kEpaTolerance);
     }
     return ok;
   };

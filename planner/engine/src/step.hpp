@@ -60,6 +60,7 @@ struct World {
   double corner_snap = 0;  // rad (PhysicsSettings.corner_snap)
   bool portable_math = true;  // PhysicsSettings.portable_math (portable_math.hpp)
   bool coal_touch = true;     // PhysicsSettings.coal_touch (geometry.hpp)
+  bool epa_repair = true;     // PhysicsSettings.epa_repair (geometry.hpp)
 
   // scratch
   std::vector<Pose> o_new, o_old;
