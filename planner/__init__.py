@@ -52,7 +52,7 @@ from .planning.types import (
     StopReason,
 )
 from .resources import data_root, scenes_dir, shipped_scenes, static_dir
-from .util import exit_with_parent, wrap_angle
+from .util import VERSION, exit_with_parent, wrap_angle
 from .scene import (
     PALETTE,
     PRESSURES,
@@ -107,4 +107,4 @@ __all__ = [
     "RearrangementError", "SceneError", "RobotModelError", "InvalidStateError", "PhysicsUnavailable",
 ]
 
-__version__ = "0.1.0"
+__version__ = VERSION

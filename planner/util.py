@@ -17,7 +17,7 @@ from typing import overload
 
 import numpy as np
 
-__all__ = ["atomic_write_text", "wrap_angle", "StrEnum", "exit_with_parent", "code_version", "sin_cos", "atan2", "hypot"]
+__all__ = ["atomic_write_text", "wrap_angle", "StrEnum", "exit_with_parent", "code_version", "VERSION", "sin_cos", "atan2", "hypot"]
 
 
 def atomic_write_text(path: str | Path, text: str, *, fsync: bool = True) -> Path:
@@ -104,6 +104,9 @@ def exit_with_parent(interval: float = 0.2, parent: int | None = None) -> None:
     threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
 
 
+VERSION = "0.1.0"
+"""The package's version (``planner.__version__``; pyproject.toml's)."""
+
 _CODE_VERSION: str | None = None
 
 
@@ -113,8 +116,6 @@ def code_version() -> str:
     global _CODE_VERSION
     if _CODE_VERSION is None:
         import subprocess
-
-        from . import __version__
 
         try:
             root = Path(__file__).resolve().parent.parent
@@ -127,7 +128,7 @@ def code_version() -> str:
             dirty = git("status", "--porcelain", "--", "planner") if ours else ""
         except (OSError, subprocess.SubprocessError):
             commit, dirty = "", ""
-        _CODE_VERSION = f"{__version__}+{commit or 'unknown'}{'.dirty' if dirty else ''}"
+        _CODE_VERSION = f"{VERSION}+{commit or 'unknown'}{'.dirty' if dirty else ''}"
     return _CODE_VERSION
 
 

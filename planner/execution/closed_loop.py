@@ -556,7 +556,7 @@ def _start_configuration(problem: PlanningProblem, reference: np.ndarray, measur
 def _replan(scene, loop: ClosedLoopSettings, settings, budget: float, seed: int | None,
             cancel: Cancel | None = None) -> PlanResult:
     """A new plan from the observed state (the planning problem is built, and its start checked, here)."""
-    from ..api import plan
+    from ..planning.run import plan
 
     return plan(scene, loop.algorithm, time_budget=budget, max_iterations=loop.replan_iterations, seed=seed,
                 settings=settings, cancel=cancel)

@@ -189,7 +189,7 @@ def run_trial(trial: Trial) -> dict:
     planner and the shortcutter share, with the paper's settings (no goal margin): this is the
     paper's experiment.
     """
-    from .. import api
+    from ..planning.run import plan, shortcut
     from ..planning.problem import PlanningProblem, experiment_settings, settings_with
     from ..planning.registry import planner_info
     from ..scene import parse_yaml, scene_from_dict
@@ -208,7 +208,7 @@ def run_trial(trial: Trial) -> dict:
         # the paper's experiment's conditions, each planner with its own search settings (pc_rrt: PAPER_SETTINGS)
         own = settings_with(info.default_settings(), trial.changes, where=f"--variant {trial.algorithm}:")
         problem = PlanningProblem.for_algorithm(scene, planner, experiment_settings(own))
-        result = api.plan(problem, planner, time_budget=trial.budget, seed=trial.seed)
+        result = plan(problem, planner, time_budget=trial.budget, seed=trial.seed)
         stats = result.stats
         record.update(success=bool(result.success), reason=result.detail or result.reason.value,
                       plan_time=float(result.plan_time), iterations=stats.iterations, tree_size=stats.tree_size,
@@ -218,7 +218,7 @@ def run_trial(trial: Trial) -> dict:
         record.update({f"short_{k}": None for k in keys}, shortcut_time=None)
         if result.success and trial.shortcut_budget > 0 and info.shortcuts and result.actions:
             started = time.perf_counter()
-            short = api.shortcut(problem, result, time_budget=trial.shortcut_budget, seed=trial.seed)
+            short = shortcut(problem, result, time_budget=trial.shortcut_budget, seed=trial.seed)
             record["shortcut_time"] = time.perf_counter() - started
             for k in keys:
                 record[f"short_{k}"] = float(getattr(short.stats, k))

@@ -56,7 +56,7 @@ def worker_seed(seed: int | None, worker: int) -> int | None:
 
 def _worker(w: int, job: dict, messages: Any, stop: Any, parent: int) -> None:
     """One worker's search; puts ("progress", w, Progress) now and then and ("done", w, PlanResult) last."""
-    from ..api import plan
+    from .run import plan
     from ..util import exit_with_parent
     from .registry import planner_names, register
 

@@ -1,0 +1,97 @@
+"""The codebase's shape: layers that import only downwards, and files and functions a reader can hold.
+
+Layers, lowest first: the shared helpers (errors, util, resources), scene, collision, physics (with the
+compiled engine, its implementation), planning, execution and experiments, the API (and the package's
+``__init__``), then the command line and the workbench. A module may import its own layer and those below.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+RANK = {"errors": 0, "util": 0, "resources": 0, "scene": 1, "collision": 2, "physics": 3, "engine": 3, "planning": 4,
+        "execution": 5, "experiments": 5, "api": 6, "": 6, "cli": 7}
+MAX_FILE, MAX_FUNCTION = 500, 100
+OVER = {
+    "planner/scene/format.py": 719, "planner/execution/mujoco.py": 672, "planner/cli.py": 670,
+    "planner/collision/__init__.py": 621, "planner/physics/pushing.py": 599, "planner/execution/closed_loop.py": 562,
+    "planner/experiments/bench.py": 553,
+    "planner/execution/closed_loop.py:execute_closed_loop": 220, "planner/cli.py:build_parser": 205,
+    "planner/physics/compiled.py:coupled": 129, "planner/engine/model.py:build_model": 116,
+}
+"""Files and functions over the limits today, with their lengths: they may shrink, not grow (issue #27 splits them)."""
+
+
+def _modules():
+    for path in sorted((ROOT / "planner").rglob("*.py")):
+        parts = path.relative_to(ROOT).with_suffix("").parts
+        yield path, parts, parts[:-1]
+
+
+def _layer(parts: tuple[str, ...]) -> str:
+    return parts[1] if len(parts) > 1 and parts[1] != "__init__" else ""
+
+
+def _imports(path: Path, package: tuple[str, ...]):
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = list(package[:len(package) - (node.level - 1)])
+                target = base + (node.module.split(".") if node.module else [])
+            elif node.module:
+                target = node.module.split(".")
+            else:
+                continue
+            if node.module is None:   # from .. import api: the names are modules
+                for alias in node.names:
+                    yield node.lineno, (*target, alias.name)
+            else:
+                yield node.lineno, tuple(target)
+        elif isinstance(node, ast.Import):
+            for alias in node.names:
+                yield node.lineno, tuple(alias.name.split("."))
+
+
+def test_no_module_imports_a_layer_above_its_own():
+    wrong = []
+    for path, parts, package in _modules():
+        mine = _layer(parts)
+        for line, target in _imports(path, package):
+            if target[0] in ("workbench", "viser") and RANK[mine] < RANK["cli"]:   # the core never imports the GUI
+                wrong.append(f"{path.relative_to(ROOT)}:{line} imports {'.'.join(target)}")
+            if target[0] != "planner" or len(target) < 2:
+                continue
+            theirs = target[1] if target[1] in RANK else ""
+            if RANK[theirs] > RANK[mine]:
+                wrong.append(f"{path.relative_to(ROOT)}:{line} ({mine or 'planner'}) imports {'.'.join(target)}")
+    assert not wrong, "\n".join(wrong)
+
+
+def test_the_layer_check_sees_an_import_from_above(tmp_path):
+    module = tmp_path / "planner" / "planning" / "x.py"
+    module.parent.mkdir(parents=True)
+    module.write_text("from ..api import plan\nfrom ...workbench import app\n")
+    found = list(_imports(module, ("planner", "planning")))
+    assert found == [(1, ("planner", "api")), (2, ("workbench",))]
+    assert RANK["api"] > RANK[_layer(("planner", "planning", "x"))]
+
+
+def _lengths():
+    for base in ("planner", "workbench"):
+        for path in sorted((ROOT / base).rglob("*.py")):
+            name = str(path.relative_to(ROOT))
+            text = path.read_text(encoding="utf-8")
+            yield name, len(text.splitlines()), MAX_FILE
+            for node in ast.walk(ast.parse(text)):
+                if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                    yield f"{name}:{node.name}", node.end_lineno - node.lineno + 1, MAX_FUNCTION
+
+
+def test_no_file_or_function_passes_its_limit_unless_listed_and_the_listed_do_not_grow():
+    over = {name: n for name, n, limit in _lengths() if n > limit}
+    new = {name: n for name, n in over.items() if name not in OVER}
+    grown = {name: (OVER[name], n) for name, n in over.items() if name in OVER and n > OVER[name]}
+    assert not new, f"over the limits ({MAX_FILE} lines a file, {MAX_FUNCTION} a function): {new}"
+    assert not grown, f"grown past their listed lengths: {grown}"
