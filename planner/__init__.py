@@ -11,7 +11,7 @@ from here:
 >>> scene = planner.load_scene("scenes/high_clutter.yaml")                    # doctest: +SKIP
 >>> result = planner.plan(scene, "pc_rrt", time_budget=60, seed=0)            # doctest: +SKIP
 >>> [p.name for p in planner.planners()]                                       # doctest: +SKIP
-['pc_rrt', 'static_rrt', 'darrt', 'ompl_rrt']
+['pc_rrt', 'static_rrt', 'push_rrt', 'darrt', 'ompl_rrt']
 """
 
 from .api import ReplayCheck, check_replay, check_start, load_plan, plan, replay, save_plan, shortcut

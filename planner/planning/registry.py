@@ -16,7 +16,7 @@ extra it needs) with the function that runs it, a :data:`PlannerFn`:
     register(PlannerInfo("straight_line", "Straight line", "pushes the goal object straight"), straight_line)
 
 >>> [p.name for p in planners()]                                      # doctest: +SKIP
-['pc_rrt', 'static_rrt', 'darrt', 'ompl_rrt']
+['pc_rrt', 'static_rrt', 'push_rrt', 'darrt', 'ompl_rrt']
 """
 
 from __future__ import annotations

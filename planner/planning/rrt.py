@@ -254,5 +254,5 @@ register(PlannerInfo("pc_rrt", "PC-RRT", "the paper's planner: a kinodynamic RRT
                      in_paper=True, color="#2ca02c"), plan_rrt)
 register(PlannerInfo("static_rrt", "Static RRT", "the paper's first baseline: PC-RRT with every object but the goal "
                      "object static", static_objects=True, in_paper=True, color="#9467bd"), plan_rrt)
-register(PlannerInfo("push_rrt", "Push-RRT", "PC-RRT with arm samples on the push plane, goal and target bias and "
-                     "object-centric pushes among its actions", color="#d62728", settings=PUSH_RRT_SETTINGS), plan_rrt)
+register(PlannerInfo("push_rrt", "Push-RRT", "PC-RRT with joint-space arm samples that need only the arm valid, goal and "
+                     "target bias, and object-centric pushes among its actions", color="#d62728", settings=PUSH_RRT_SETTINGS), plan_rrt)
