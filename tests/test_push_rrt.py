@@ -1,4 +1,4 @@
-"""push_rrt: PC-RRT with arm samples on the push plane, goal and target bias, and object-centric pushes."""
+"""push_rrt: PC-RRT with joint-space arm samples, goal and target bias, and object-centric pushes."""
 
 from __future__ import annotations
 

@@ -4,8 +4,7 @@
 returns the poses after it, or why the step is invalid:
 
 1. contacts between every arm link and every object, between objects and between objects
-   and obstacles, found by the collision world (coal; python-fcl for old plan files) at ``q_new`` with the
-   objects where they were (pairs
+   and obstacles, found by the collision world (coal) at ``q_new`` with the objects where they were (pairs
    up to ``contact_margin`` apart count, with their gap);
 2. each contact projected into the table plane; the pusher's motion at the contact point from
    the link's motion between ``q`` and ``q_new`` (Pinocchio frame placements);
