@@ -33,6 +33,7 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
+from .collision import ContactKind
 from .errors import RearrangementError
 from .experiments.generator import MAX_OBJECTS
 from .util import atomic_write_text, code_version
@@ -85,7 +86,7 @@ def describe_scene(scene: Scene) -> tuple[list[str], str | None]:
     lines.append(f"hand       {scene.robot.end_effector!r} at {_fmt(ee)}, "
                  f"{(ee[2] - scene.push_plane_z) * 1000:+.1f} mm from the push plane")
     violations = world.violations(q0, poses)
-    touching = sorted({(c.a, c.b) for c in world.contacts(q0, poses) if c.kind != "link-table" or c.depth > 0})
+    touching = sorted({(c.a, c.b) for c in world.contacts(q0, poses) if c.kind != ContactKind.LINK_TABLE or c.depth > 0})
     if violations:
         tol = world.settings.penetration_tolerance
         lines.append("start      INVALID: " + "; ".join(v.describe(tol) for v in violations))
@@ -284,8 +285,7 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     print(f"replayed {check.replayed} of {check.recorded} states; largest difference {check.difference:.3g} "
           f"(tolerance {args.tolerance:g}); goal {'reached' if check.reached else 'not reached'}")
     if check.settings != stored.settings and check.confirmed:
-        print(f"(its settings fit two releases; it replays under the later one's quasistatic solve, "
-              f"{check.settings.physics.quasistatic_solve.value})")
+        print(f"(its settings fit two releases: confirmed with quasistatic_solve={check.settings.physics.quasistatic_solve})")
     if not check.confirmed and stored.written_by and stored.written_by != code_version():
         print(f"(written by {stored.written_by}; this is {code_version()})")
     print("plan confirmed" if check.confirmed else "plan NOT confirmed by the physics")

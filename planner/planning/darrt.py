@@ -22,6 +22,7 @@ The RRT-Connect inside RRTTransit is our own short implementation on our collisi
 
 from __future__ import annotations
 
+import enum
 import math
 import time
 from collections.abc import Callable
@@ -68,6 +69,14 @@ class _Stop(Exception):
         self.reason = reason
 
 
+class Extension(enum.Enum):
+    """How one RRT-Connect extension of the transit planner ended."""
+
+    TRAPPED = "trapped"     # the segment towards the sample collides: nothing added
+    ADVANCED = "advanced"   # a step towards it added
+    REACHED = "reached"     # the sample itself added
+
+
 def rrt_connect(q_start: np.ndarray, q_goal: np.ndarray, valid: Callable[[np.ndarray], bool], robot, rng: np.random.Generator,
                 deadline: float, step: float, resolution: float, should_stop: Callable[[], None]) -> list[np.ndarray] | None:
     """A joint-space path from ``q_start`` to ``q_goal`` (both valid) by RRT-Connect, or None by ``deadline``."""
@@ -83,17 +92,17 @@ def rrt_connect(q_start: np.ndarray, q_goal: np.ndarray, valid: Callable[[np.nda
     def nearest(nodes: list[np.ndarray], q: np.ndarray) -> int:
         return int(np.argmin(np.linalg.norm(np.asarray(nodes) - q, axis=1)))
 
-    def extend(tree, q: np.ndarray) -> tuple[str, int]:
+    def extend(tree, q: np.ndarray) -> tuple[Extension, int]:
         nodes, parents = tree
         i = nearest(nodes, q)
         d = q - nodes[i]
         dist = float(np.linalg.norm(d))
         new = q if dist <= step else nodes[i] + d * (step / dist)
         if not segment_ok(nodes[i], new):
-            return "trapped", -1
+            return Extension.TRAPPED, -1
         nodes.append(new)
         parents.append(i)
-        return ("reached" if dist <= step else "advanced"), len(nodes) - 1
+        return (Extension.REACHED if dist <= step else Extension.ADVANCED), len(nodes) - 1
 
     def path_of(tree, i: int) -> list[np.ndarray]:
         nodes, parents = tree
@@ -108,13 +117,13 @@ def rrt_connect(q_start: np.ndarray, q_goal: np.ndarray, valid: Callable[[np.nda
         should_stop()
         q_rand = robot.random_configuration(rng)
         status, i = extend(trees[a], q_rand)
-        if status != "trapped":
+        if status is not Extension.TRAPPED:
             target = trees[a][0][i]
             while True:
                 status2, j = extend(trees[b], target)
-                if status2 != "advanced":
+                if status2 is not Extension.ADVANCED:
                     break
-            if status2 == "reached":
+            if status2 is Extension.REACHED:
                 pa, pb = path_of(trees[a], i), path_of(trees[b], j)
                 path = pa + pb[::-1][1:]
                 return path if a == 0 else path[::-1]
