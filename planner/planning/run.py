@@ -1,12 +1,5 @@
-"""The planning layer's entry points: plan, shortcut, replay and check a start (:mod:`planner.api` exports them).
-
->>> import planner
->>> scene = planner.load_scene("scenes/high_clutter.yaml")                       # doctest: +SKIP
->>> result = planner.plan(scene, "pc_rrt", time_budget=60, seed=0)                # doctest: +SKIP
->>> result.success, result.plan_time, len(result.states)                          # doctest: +SKIP
->>> short = planner.shortcut(scene, result, time_budget=15, seed=0)               # doctest: +SKIP
->>> planner.save_plan(short, "plan.json")                                         # doctest: +SKIP
->>> states = planner.replay(scene, planner.load_plan("plan.json"))                # doctest: +SKIP
+"""The planning layer's entry points: plan, shortcut, replay and check a start (:mod:`planner.api` names them,
+with an example).
 
 Each function takes a :class:`~planner.scene.Scene`, or a
 :class:`~planner.planning.problem.PlanningProblem` already built from one (the benchmark plans
