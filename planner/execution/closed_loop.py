@@ -123,7 +123,7 @@ class ClosedLoopSettings:
     period: float = 0.25
     """s of plan time between two looks at the objects."""
     max_replans: int = 10
-    """new plans per trial at most (10: 84/92 closed-loop trials reached the goal, against 77/92 with 5)."""
+    """new plans per trial at most (10 reached the goal more often than 5: README, "Closed-loop execution")."""
     planning_budget: float = 240.0
     """s (wall clock) of repairs and replans per trial in all."""
     replan_budget: float = 60.0

@@ -133,9 +133,8 @@ class PhysicsSettings:
             see: a support friction larger than the scene's (a perturbed world), and the push's dynamics
             (in MuJoCo a link reaching a 0.35 kg can 8 cm up pushed it with 2.4 N at first and 1.4-1.55 N
             after, against μ m g = 1.34 N, and the can tilted at ``μ h / reach`` = 0.95).
-        tipping_model: what the check judges and where an object pivots (:class:`TippingModel`; ``links``
-            by default: in closed-loop trials ``support`` reached the goal in 82 of 92 against 86, its stricter
-            object pushes leaving seven-object replans without a plan within their budget).
+        tipping_model: what the check judges and where an object pivots (:class:`TippingModel`; ``links`` by
+            default: ``support`` reached the goal less often in closed-loop trials, README "Closed-loop execution").
         tipping_safety_of: objects' own safety factors, ``(object name, factor)`` pairs, in place of
             ``tipping_safety`` for those objects (closed-loop replans use it for an object MuJoCo showed
             tilting: ``ClosedLoopSettings.tilt_safety``).
