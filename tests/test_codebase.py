@@ -16,12 +16,13 @@ RANK = {"errors": 0, "util": 0, "resources": 0, "scene": 1, "collision": 2, "phy
 MAX_FILE, MAX_FUNCTION = 500, 100
 OVER = {
     "planner/scene/format.py": 719, "planner/execution/mujoco.py": 672, "planner/cli.py": 670,
-    "planner/collision/__init__.py": 621, "planner/physics/pushing.py": 599, "planner/execution/closed_loop.py": 562,
+    "planner/collision/__init__.py": 621, "planner/physics/pushing.py": 598, "planner/execution/closed_loop.py": 562,
     "planner/experiments/bench.py": 553,
     "planner/execution/closed_loop.py:execute_closed_loop": 220, "planner/cli.py:build_parser": 205,
     "planner/physics/compiled.py:coupled": 129, "planner/engine/model.py:build_model": 116,
 }
-"""Files and functions over the limits today, with their lengths: they may shrink, not grow (issue #27 splits them)."""
+"""Files and functions over the limits today, with their lengths: a ratchet. They may not grow, and when one shrinks
+its length here is lowered with it (dropped once under the limit)."""
 
 
 def _modules():
@@ -93,5 +94,8 @@ def test_no_file_or_function_passes_its_limit_unless_listed_and_the_listed_do_no
     over = {name: n for name, n, limit in _lengths() if n > limit}
     new = {name: n for name, n in over.items() if name not in OVER}
     grown = {name: (OVER[name], n) for name, n in over.items() if name in OVER and n > OVER[name]}
+    shrunk = {name: (listed, over.get(name)) for name, listed in OVER.items() if over.get(name) != listed
+              and name not in grown}
     assert not new, f"over the limits ({MAX_FILE} lines a file, {MAX_FUNCTION} a function): {new}"
     assert not grown, f"grown past their listed lengths: {grown}"
+    assert not shrunk, f"shorter than listed (lower the listed length, or drop it when under the limit): {shrunk}"
