@@ -14,12 +14,12 @@ The model is written from the same sources the planner uses (one truth):
 * **each movable object** as a free body with its mass, standing on a set of small support
   spheres laid out as the planner's pressure model assumes (``uniform``: a grid over the
   footprint; ``rim``: the outline; ``corners``: the footprint's corners). A box resting on its
-  face touches MuJoCo's plane at its corners only (MuJoCo issue #1414), which would change the
+  face touches MuJoCo's plane at its corners only (a box-plane contact has at most 4 points), which would change the
   friction torque; the spheres make the support what the planner assumed (the outline on the
   footprint's, so that it tips about the footprint's edge; :func:`support_layout`). Only the spheres touch
   the table (friction = the object's ``friction``); the object's solid touches the arm and the
   other objects (friction = its ``contact_friction``). Elliptic friction cones with a high
-  ``impratio``, as MuJoCo's maintainers advise for sliding friction (issue #449).
+  ``impratio``, as MuJoCo's documentation advises for sliding friction.
 
 ``mujoco`` is an optional extra (``pip install 'whole-arm-rearrangement[mujoco]'``).
 """

@@ -24,8 +24,8 @@ import numpy as np
 from ..errors import PhysicsUnavailable, RearrangementError
 from ..scene import Scene, joint_names, scene_from_dict, scene_to_dict
 from ..util import atomic_write_text, code_version
-from .propagation import Action
 from ..physics import PhysicsSettings
+from .propagation import Action
 from .problem import LEGACY_SETTINGS, settings_from_dict, settings_to_dict
 from .types import PlanAction, PlanResult, PlanState, PlanStats, StopReason
 
@@ -101,39 +101,34 @@ _PHYSICS_BEFORE = {"collision_backend": "fcl", "edge_margin": 0.0, "pseudoinvers
 """Physics settings added after plan files began to record settings, with the value that a file
 recording none of them was made under (python-fcl; an object anywhere over the table; numpy's SVD
 pseudoinverse; the reference engine; a patch's first point at each end; corners that keep any pusher's normal;
-the compiled quasistatic kernels, or numpy's solve for a file older than them: :func:`_physics_before`; libm's elementary functions)."""
+the compiled quasistatic kernels, or numpy's solve for a file older than them (:func:`_readings`); libm's
+elementary functions; the engine's cores touching within 1e-15 m; EPA as it was)."""
 
 
-def _physics_before(recorded: dict) -> dict:
-    """The values of the physics settings a file's recorded ``physics`` lacks: what it was made under.
+def _readings(recorded: dict) -> list[dict]:
+    """A file's recorded ``physics`` completed with what it was made under (:data:`_PHYSICS_BEFORE`), one reading
+    or, for a file two releases wrote alike, two in the order to try them.
 
-    Two settings arrived after the code they name:
+    Three settings arrived after the code they name:
 
-    * the quasistatic solve became a setting long after the compiled kernels replaced numpy's; a file
-      is older than the kernels when it records no ``resting_overlaps``, the setting added just before them
-      (files of the three hours between the two replay with the kernels, to round-off);
+    * the quasistatic solve became a setting long after the compiled kernels replaced numpy's: a file that
+      records no ``resting_overlaps`` is older than the kernels (numpy's); one that records it but not
+      ``tipping_safety`` was written in the three hours around them, and is read with numpy's, then the kernels';
     * patch ends became a setting after the compiled engine, which took their mean from the start: a file
       made on it that records no ``patch_ends`` was made with the mean (the reference took the first);
     * the compiled engine's cores have touched within 1e-9 m since ``corner_snap`` was added (a file that records it
       touched so), and within 1e-15 m before.
     """
     before = {k: v for k, v in _PHYSICS_BEFORE.items() if k not in recorded}
-    if "quasistatic_solve" in before and ("resting_overlaps" not in recorded or "tipping_safety" not in recorded):
+    window = "quasistatic_solve" in before and "resting_overlaps" in recorded and "tipping_safety" not in recorded
+    if "quasistatic_solve" in before and ("resting_overlaps" not in recorded or window):
         before["quasistatic_solve"] = "numpy"
     if "patch_ends" in before and recorded.get("engine") == "compiled":
         before["patch_ends"] = "mean"
     if "coal_touch" in before and "corner_snap" in recorded:
         before["coal_touch"] = True
-    return before
-
-
-def _alternatives(recorded: dict) -> list[dict]:
-    """Other readings of a file's recorded physics: a file that records ``resting_overlaps`` but not
-    ``tipping_safety`` was written in the three hours in which the compiled kernels replaced numpy's quasistatic
-    solve with no setting to say so; it is read with numpy's, then the kernels'."""
-    if "quasistatic_solve" not in recorded and "resting_overlaps" in recorded and "tipping_safety" not in recorded:
-        return [{"quasistatic_solve": "compiled"}]
-    return []
+    first = {**recorded, **before}
+    return [first, {**first, "quasistatic_solve": "compiled"}] if window else [first]
 
 
 def plan_from_dict(data: Any, path: Path) -> PlanResult:
@@ -199,9 +194,9 @@ def plan_from_dict(data: Any, path: Path) -> PlanResult:
         recorded = data["settings"]
         if isinstance(recorded, dict) and isinstance(recorded.get("physics"), dict):
             # physics settings added after files began to record them: what a file without them was made with
-            alternatives = [{**recorded, "physics": {**recorded["physics"], **_physics_before(recorded["physics"]), **other}}
-                            for other in _alternatives(recorded["physics"])]
-            recorded = {**recorded, "physics": {**recorded["physics"], **_physics_before(recorded["physics"])}}
+            first, *others = _readings(recorded["physics"])
+            alternatives = [{**recorded, "physics": other} for other in others]
+            recorded = {**recorded, "physics": first}
         try:
             settings = settings_from_dict(recorded)
             readings = tuple(settings_from_dict(a) for a in alternatives)
