@@ -11,9 +11,10 @@ instead). Each folder is replayed in a freshly spawned process, as ``rearrange r
 from __future__ import annotations
 
 import gzip
+import hashlib
 import json
+import math
 import multiprocessing as mp
-import platform
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -28,14 +29,19 @@ from planner.util import code_version
 HISTORY = Path(__file__).resolve().parent / "data" / "plans_history"
 
 
-def _libm_fma() -> bool:
-    """Whether glibc's libm runs its FMA code here, as on the machines the corpus was written on (x86-64 with FMA
-    and AVX2): files made before ``physics.portable_math`` replay to the bit only there."""
-    try:
-        flags = Path("/proc/cpuinfo").read_text().split()
-    except OSError:
-        return False
-    return platform.machine() == "x86_64" and "fma" in flags and "avx2" in flags
+def math_fingerprint() -> str:
+    """sha256 of this machine's elementary functions on fixed arguments: libm's (``math``) and numpy's on arrays
+    (numpy runs its own SIMD code for them on some CPUs). Files made with them, before ``physics.portable_math``,
+    replay to the bit only where this is the corpus's (``FINGERPRINT``: the machine it was written on)."""
+    x = np.linspace(-7.0, 7.0, 4099)
+    h = hashlib.sha256()
+    h.update(np.array([(math.sin(v), math.cos(v), math.atan2(v, 1.7), math.hypot(v, 0.3)) for v in x]).tobytes())
+    h.update(np.sin(x).tobytes() + np.cos(x).tobytes() + np.arctan2(x, 1.7).tobytes() + np.hypot(x, 0.3).tobytes())
+    return h.hexdigest()
+
+
+FINGERPRINT = (HISTORY / "math_fingerprint.txt").read_text().split()[0]
+
 
 RELEASES = sorted(p for p in HISTORY.iterdir() if p.is_dir())
 TOLERANCE = 1e-9   # rearrange replay's
@@ -76,8 +82,9 @@ def replays() -> dict[str, dict[str, tuple[int, int, float, bool, bool, str]]]:
 @pytest.mark.parametrize("release", [p.name for p in RELEASES])
 def test_every_plan_file_of_an_earlier_release_is_confirmed(replays, release):
     physics = [planner.load_plan(HISTORY / release / n).settings.physics for n in _files(HISTORY / release)]
-    if not _libm_fma() and not all(p.portable_math for p in physics):
-        pytest.skip("made with libm's sin and cos, which this CPU computes with other code (no FMA and AVX2)")
+    if math_fingerprint() != FINGERPRINT and not all(p.portable_math for p in physics):
+        pytest.skip("made with libm's and numpy's sin, cos, atan2 and hypot, which this machine computes otherwise "
+                    "than the one that wrote them (tests/data/plans_history/math_fingerprint.txt)")
     for name, entry in _files(HISTORY / release).items():
         replayed, recorded, worst, reached, confirmed, error = replays[release][name]
         if not planner_info(entry["algorithm"]).replays:   # DARRT's rigid pushes: no actions to re-propagate

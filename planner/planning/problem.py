@@ -131,9 +131,10 @@ def experiment_settings(settings: PlannerSettings) -> PlannerSettings:
 LEGACY_SETTINGS = PlannerSettings(goal_margin=0.0, physics=PhysicsSettings(
     contact_normals=ContactNormals.COLLISION, joint_speed_limits=False, collision_backend=CollisionBackend.FCL,
     edge_margin=0.0, pseudoinverse=Pseudoinverse.SVD, engine=Engine.REFERENCE, patch_ends=PatchEnds.FIRST,
-    corner_snap=0.0, quasistatic_solve=QuasistaticSolve.NUMPY))
+    corner_snap=0.0, quasistatic_solve=QuasistaticSolve.NUMPY, portable_math=False, coal_touch=False, epa_repair=False))
 """The settings of plans whose file records none: written before the collision settings existed, with python-fcl and its
-contact normals, no joint speed limits, the reference engine with numpy's quasistatic solve, and every other setting at its default then
+contact normals, no joint speed limits, the reference engine with numpy's quasistatic solve and libm's
+elementary functions, and every other setting at its default then
 (the defaults now)."""
 
 
