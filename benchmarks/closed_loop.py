@@ -39,7 +39,13 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from _machine import describe  # noqa: E402
 
-PERTURB = "friction=0.2,mass=0.2,pose=0.005"
+from planner.execution import STANDARD_PERTURBATION, Failure  # noqa: E402
+from planner.execution.robustness import perturbation_text  # noqa: E402
+
+PERTURB = perturbation_text(STANDARD_PERTURBATION)
+MISS_LABELS = {Failure.FELL_OFF: "an object fell", Failure.TOPPLED: "an object toppled",
+               Failure.NO_PLAN: "a replan found nothing"}
+"""How the summary names a closed-loop trial's early failure (``failure`` in a row: a :class:`Failure` value)."""
 SHIPPED = ["low_clutter", "table_edge", "high_clutter", "seven_objects"]
 
 
@@ -64,7 +70,7 @@ def _changed(cls, changes: str, option: str):
 
 def loop_settings(changes: str):
     """``planner.ClosedLoopSettings`` with ``field=value,...`` (numbers, true/false) applied."""
-    from planner.execution.closed_loop import ClosedLoopSettings
+    from planner.execution import ClosedLoopSettings
 
     loop = _changed(ClosedLoopSettings, changes, "--loop")
     loop.check()
@@ -73,15 +79,15 @@ def loop_settings(changes: str):
 
 def execution_settings(changes: str):
     """``planner.ExecutionSettings`` with ``field=value,...`` applied: the servos of *both* modes of a pair."""
-    from planner.execution.mujoco import ExecutionSettings
+    from planner.execution import ExecutionSettings
 
     return _changed(ExecutionSettings, changes, "--exec")
 
 
 def pair_job(plan_file: str, trial: int, changes: str = "", exec_changes: str = "") -> dict:
     import planner
-    from planner.execution.closed_loop import execute_closed_loop
-    from planner.execution.mujoco import execute_plan, parse_perturbation
+    from planner.execution import execute_closed_loop
+    from planner.execution import execute_plan, parse_perturbation
 
     plan = planner.load_plan(plan_file)
     name, seed = _plan_meta(Path(plan_file))
@@ -91,17 +97,18 @@ def pair_job(plan_file: str, trial: int, changes: str = "", exec_changes: str = 
     started = time.perf_counter()
     closed = execute_closed_loop(plan, perturbation=p, seed=seed, trial=trial, loop=loop_settings(changes),
                                  settings=servos)
+    c = closed.corrections
     return {"kind": "pair", "scene": name, "seed": seed, "trial": trial, "open": opened.success,
             "open_miss_cm": round(100 * opened.goal_distance, 2), "closed": closed.success,
-            "closed_miss_cm": round(100 * closed.goal_distance, 2), "repairs": closed.repairs, "replans": closed.replans,
-            "retreats": closed.retreats,
-            "planning_time": closed.planning_time, "failure": closed.failure,
-            "events": [e["kind"] for e in closed.events], "closed_wall": time.perf_counter() - started}
+            "closed_miss_cm": round(100 * closed.goal_distance, 2), "repairs": c.repairs, "replans": c.replans,
+            "retreats": c.retreats, "planning_time": c.planning_time,
+            "failure": None if closed.failure is None else closed.failure.value, "failure_detail": closed.failure_detail,
+            "events": [e.kind.value for e in c.events], "closed_wall": time.perf_counter() - started}
 
 
 def robust_job(plan_file: str, samples: int) -> dict:
     import planner
-    from planner.execution.mujoco import parse_perturbation
+    from planner.execution import parse_perturbation
     from planner.execution.robustness import estimate_robustness
 
     plan = planner.load_plan(plan_file)
@@ -113,7 +120,7 @@ def robust_job(plan_file: str, samples: int) -> dict:
 
 def candidates_job(scene_name: str, case: int, trials: int, choose: int) -> dict:
     import planner
-    from planner.execution.mujoco import execute_plan, parse_perturbation
+    from planner.execution import execute_plan, parse_perturbation
     from planner.execution.robustness import choose_robust_plan
 
     scene = planner.load_scene(ROOT / "scenes" / f"{scene_name}.yaml")
@@ -154,17 +161,15 @@ def summary(rows: list[dict]) -> list[str]:
         both = sum(r["open"] and r["closed"] for r in pairs)
         only_closed = sum(r["closed"] and not r["open"] for r in pairs)
         only_open = sum(r["open"] and not r["closed"] for r in pairs)
-        reasons = [r["failure"] for r in pairs if r["failure"]]
+        reasons = [r["failure_detail"] for r in pairs if r.get("failure_detail")]
         out += ["", f"trial by trial: both {both}, closed only {only_closed}, open only {only_open}, neither "
                     f"{len(pairs) - both - only_closed - only_open}; closed-loop trials that gave up: {len(reasons)}"
                     + (f" (e.g. {reasons[0]})" if reasons else "")]
         misses: dict[str, int] = {}
         for r in pairs:
             if not r["closed"]:
-                why = ("an object fell" if "fell off" in r["failure"] else "an object toppled" if "toppled" in r["failure"]
-                       else "a replan found nothing" if "found no plan"
-                       in r["failure"] else "a bound, then open-loop" if r["events"] and r["events"][-1] == "limit"
-                       else "missed at the end")
+                why = MISS_LABELS.get(r["failure"]) or ("a bound, then open-loop" if r["events"] and r["events"][-1] == "limit"
+                                                        else "missed at the end")
                 misses[why] = misses.get(why, 0) + 1
         out += ["", "closed-loop misses: " + (", ".join(f"{k} {v}" for k, v in sorted(misses.items(), key=lambda kv: -kv[1]))
                                                or "none")]

@@ -26,12 +26,15 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from _machine import describe  # noqa: E402
 
 SCENES = ["low_clutter", "table_edge", "high_clutter", "seven_objects"]
-PERTURB = "friction=0.2,mass=0.2,pose=0.005"
+from planner.execution import STANDARD_PERTURBATION  # noqa: E402
+from planner.execution.robustness import perturbation_text  # noqa: E402
+
+PERTURB = perturbation_text(STANDARD_PERTURBATION)
 
 
 def run_job(job: tuple[str, float, int, float, int]) -> dict:
     import planner
-    from planner.execution.mujoco import parse_perturbation, run_trials
+    from planner.execution import parse_perturbation, run_trials
 
     name, margin, seed, budget, trials = job
     scene = planner.load_scene(ROOT / "scenes" / f"{name}.yaml")

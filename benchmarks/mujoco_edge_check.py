@@ -24,7 +24,9 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from _machine import describe  # noqa: E402
 
 import planner  # noqa: E402
-from planner.execution.mujoco import ExecutionSettings, build_mjcf, hold, require_mujoco  # noqa: E402
+from planner.execution import ExecutionSettings, require_mujoco  # noqa: E402
+from planner.execution.mjcf import build_mjcf  # noqa: E402
+from planner.execution.simulation import hold  # noqa: E402
 
 DISTANCES = (0.0, 0.002, 0.005, 0.01, 0.015, 0.02, 0.03)
 HEADINGS = (0.0, 0.4, 0.785)

@@ -2,7 +2,7 @@
 
 Each case is one straight push along +x by the paddle at the planner's push speed, ``--length``
 metres long, planned by ``planner.physics`` and then executed open-loop in MuJoCo
-(``planner.execution.mujoco``) with the same joint trajectory. For every object the final
+(``planner.execution``) with the same joint trajectory. For every object the final
 displacement and rotation are compared; the worst object of a case is reported. Targets
 (issue #12): displacement error within 10% of the push length, rotation within 5°.
 
@@ -34,7 +34,7 @@ from _machine import describe  # noqa: E402
 
 import planner  # noqa: E402
 from planner import CollisionBackend, ContactNormals, MovableObject, ObjectGoal, PhysicsSettings, PlanResult, PlanState  # noqa: E402
-from planner.execution.mujoco import ExecutionSettings, execute_plan  # noqa: E402
+from planner.execution import ExecutionSettings, execute_plan  # noqa: E402
 from planner.physics import Engine  # noqa: E402
 
 BOX, CAN = ("box", (0.08, 0.08, 0.15)), ("cylinder", (0.04, 0.15))

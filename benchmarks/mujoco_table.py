@@ -35,7 +35,10 @@ from _machine import describe  # noqa: E402
 
 SHIPPED = ["low_clutter", "table_edge", "high_clutter", "seven_objects"]
 SCENES35 = ["scene_01_2obj", "scene_02_3obj", "scene_03_4obj", "scene_04_5obj", "scene_05_6obj", "scene_06_7obj"]
-PERTURB = "friction=0.2,mass=0.2,pose=0.005"
+from planner.execution import STANDARD_PERTURBATION  # noqa: E402
+from planner.execution.robustness import perturbation_text  # noqa: E402
+
+PERTURB = perturbation_text(STANDARD_PERTURBATION)
 
 
 def scene_path(name: str) -> Path:
@@ -44,7 +47,7 @@ def scene_path(name: str) -> Path:
 
 def run_job(job: tuple[str, int, float, int, str, str, str]) -> dict:
     import planner
-    from planner.execution.mujoco import parse_perturbation, run_trials
+    from planner.execution import parse_perturbation, run_trials
     from planner.planning.problem import settings_with
 
     name, seed, budget, trials, plans_dir, algorithm, changes = job

@@ -37,7 +37,7 @@ TABLES = ["results/execution", "results/execution/push_rrt", "results/execution/
 def estimate_job(plan_file: str, seed: int, samples: int, perturb: str) -> tuple[float, float]:
     """The plan's estimate with each object's own pressure, and with the pressure drawn."""
     import planner
-    from planner.execution.mujoco import parse_perturbation
+    from planner.execution import parse_perturbation
     from planner.execution.robustness import estimate_robustness
 
     plan = planner.load_plan(plan_file)

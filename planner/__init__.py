@@ -17,8 +17,16 @@ from here:
 from .api import ReplayCheck, check_replay, check_start, load_plan, plan, replay, save_plan, shortcut
 from .collision import CollisionBackend, CollisionSettings, CollisionWorld, Contact, ContactKind, Violation, ViolationKind
 from .errors import InvalidStateError, PhysicsUnavailable, RearrangementError, RobotModelError, SceneError
-from .execution.mujoco import ExecutionSettings, Perturbation, TrialResult, execute_plan, parse_perturbation, run_trials
-from .execution.closed_loop import ClosedLoopSettings, execute_closed_loop
+from .execution import (
+    ClosedLoopSettings,
+    ExecutionSettings,
+    Perturbation,
+    TrialResult,
+    execute_closed_loop,
+    execute_plan,
+    parse_perturbation,
+    run_trials,
+)
 from .execution.robustness import choose_robust_plan, estimate_robustness
 from .experiments.generator import random_scene
 from .physics import ContactNormals, Engine, PhysicsSettings, Pseudoinverse, QuasistaticSolve

@@ -35,6 +35,8 @@ import numpy as np
 
 from .collision import ContactKind
 from .errors import RearrangementError
+from .execution import STANDARD_PERTURBATION, ExecutionSettings
+from .execution.robustness import perturbation_text
 from .experiments.generator import MAX_OBJECTS
 from .util import atomic_write_text, code_version
 from .planning.registry import DEFAULT_PLANNER, planner_info, planner_names, planners
@@ -173,7 +175,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         from .planning.problem import settings_with
 
         settings = settings_with(settings, args.set)
-    from .execution.mujoco import parse_perturbation
+    from .execution import parse_perturbation
 
     perturbation = parse_perturbation(args.perturb)
     if args.robustness < 0:
@@ -234,7 +236,7 @@ def _pressures(args: argparse.Namespace) -> tuple[str, ...]:
 
 def _cmd_robustness(args: argparse.Namespace) -> int:
     from .api import load_plan
-    from .execution.mujoco import parse_perturbation
+    from .execution import parse_perturbation
     from .execution.robustness import estimate_robustness
 
     perturbation = parse_perturbation(args.perturb)
@@ -340,8 +342,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--candidates", type=int, default=1, metavar="C",
                    help="plan C times (seeds SEED..SEED+C-1) and keep the most robust solution, choosing with "
                         "about N replays per candidate (needs --robustness N; default 1)")
-    p.add_argument("--perturb", default="friction=0.2,mass=0.2,pose=0.005", metavar="friction=F,mass=M,pose=P",
-                   help="the perturbation the robustness is estimated under (default friction=0.2,mass=0.2,pose=0.005)")
+    p.add_argument("--perturb", default=perturbation_text(STANDARD_PERTURBATION), metavar="friction=F,mass=M,pose=P",
+                   help="the perturbation the robustness is estimated under (default %(default)s)")
     p.add_argument("--own-pressure", action="store_true", help=_OWN_PRESSURE)
     p.add_argument("--out", type=Path, default=None, metavar="FILE", help="plan file (default: SCENE.plan.json)")
     p.set_defaults(run=_cmd_plan)
@@ -354,9 +356,9 @@ def build_parser() -> argparse.ArgumentParser:
                                     "object ends in the goal region. Exit 0; 2 on bad input.")
     rb.add_argument("plan", type=Path, metavar="PLAN")
     rb.add_argument("--samples", type=int, default=20, help="replays (default 20)")
-    rb.add_argument("--perturb", default="friction=0.2,mass=0.2,pose=0.005", metavar="friction=F,mass=M,pose=P",
+    rb.add_argument("--perturb", default=perturbation_text(STANDARD_PERTURBATION), metavar="friction=F,mass=M,pose=P",
                     help="per replay: friction and mass scaled by 1 +- U(F), U(M); start positions moved by +- U(P) m "
-                         "(default friction=0.2,mass=0.2,pose=0.005)")
+                         "(default %(default)s)")
     rb.add_argument("--seed", type=int, default=0)
     rb.add_argument("--own-pressure", action="store_true", help=_OWN_PRESSURE)
     rb.set_defaults(run=_cmd_robustness)
@@ -431,16 +433,18 @@ def build_parser() -> argparse.ArgumentParser:
     x.add_argument("--perturb", default=None, metavar="friction=F,mass=M,pose=P",
                    help="per trial: friction and mass scaled by 1 +- U(F), U(M); start positions moved by +- U(P) m")
     x.add_argument("--seed", type=int, default=0)
-    x.add_argument("--slowdown", type=float, default=2.0, help="play the plan this many times slower (default 2)")
-    x.add_argument("--velocity-blend", type=float, default=0.0, metavar="SECONDS",
+    servos = ExecutionSettings()
+    x.add_argument("--slowdown", type=float, default=servos.slowdown,
+                   help="play the plan this many times slower (default %(default)g)")
+    x.add_argument("--velocity-blend", type=float, default=servos.velocity_blend, metavar="SECONDS",
                    help="pass the servos' fed-forward joint velocity from one plan step's to the next over this "
-                        "much simulated time instead of jumping at every step (default 0: jump; 0.1 is one step "
-                        "at --slowdown 2; a jump kicks objects a link touches)")
+                        "much simulated time instead of jumping at every step (default %(default)g; 0: jump; 0.1 "
+                        "is one step at --slowdown 2; a jump kicks objects a link touches)")
     x.add_argument("--out", type=Path, default=None, metavar="FILE", help="a JSON report")
     x.add_argument("--closed-loop", action="store_true",
                    help="watch the objects every --period s of plan time; when one drifts past --threshold, "
                         "re-propagate the remaining actions (repair) or replan from what MuJoCo shows")
-    from .execution.closed_loop import ClosedLoopSettings
+    from .execution import ClosedLoopSettings
     from .physics import Engine, TippingModel
     from .planning.problem import SampleValidity
 
@@ -537,9 +541,9 @@ def _cmd_report(args: argparse.Namespace) -> int:
 def _cmd_execute(args: argparse.Namespace) -> int:
     import json
 
-    from .execution.closed_loop import ClosedLoopSettings
+    from .execution import ClosedLoopSettings
     from .physics import Engine, TippingModel
-    from .execution.mujoco import ExecutionSettings, parse_perturbation, require_mujoco, run_trials
+    from .execution import parse_perturbation, require_mujoco, run_trials
     from .planning.plan_file import load_plan
     from .planning.problem import SampleValidity
 
@@ -574,9 +578,10 @@ def _cmd_execute(args: argparse.Namespace) -> int:
                 f"{'' if t.success else f' by {t.goal_distance * 100:.1f} cm'}; largest object error {worst[1][0] * 100:.1f} cm "
                 f"({worst[0]}); arm tracking error median {t.median_tracking_error:.4f} rad, "
                 f"max {t.max_tracking_error:.4f} rad")
-        if t.closed_loop:
-            line += (f"; {t.repairs} repairs, {t.replans} replans, {t.retreats} retreats, {t.planning_time:.1f} s planning"
-                     + (f"; gave up: {t.failure}" if t.failure else ""))
+        c = t.corrections
+        if c is not None:
+            line += (f"; {c.repairs} repairs, {c.replans} replans, {c.retreats} retreats, {c.planning_time:.1f} s planning"
+                     + (f"; gave up: {t.failure_detail}" if t.failure_detail else ""))
         print(line, flush=True)
 
     trials = run_trials(plan, args.trials, perturbation=perturbation, seed=args.seed,

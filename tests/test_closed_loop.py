@@ -14,7 +14,7 @@ mujoco = pytest.importorskip("mujoco", reason="the optional mujoco extra is not 
 
 import planner  # noqa: E402
 from planner import ClosedLoopSettings, RearrangementError, execute_closed_loop  # noqa: E402
-from planner.execution.mujoco import Perturbation, execute_plan  # noqa: E402
+from planner.execution import Failure, Perturbation, execute_plan  # noqa: E402
 from planner.execution.robustness import estimate_robustness, most_robust  # noqa: E402
 from planner.scene import PRESSURES  # noqa: E402
 
@@ -36,33 +36,34 @@ def test_a_perturbed_trial_is_repaired_and_replanned_and_reaches_the_goal(one_pu
     closed = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=5, loop=GENEROUS)   # two replans, a repair
     opened = execute_plan(one_push, perturbation=DRIFT, seed=0, trial=5)
     assert closed.perturbation == opened.perturbation                 # the same world as the open-loop trial
-    kinds = [e["kind"] for e in closed.events]
+    kinds = [e.kind for e in closed.corrections.events]
     assert "repair" in kinds and "replan" in kinds, kinds
-    assert closed.repairs == kinds.count("repair") and closed.replans == kinds.count("replan") + kinds.count("no-plan")
-    assert all(e["drift"] > GENEROUS.threshold or e["turn"] > GENEROUS.heading_threshold for e in closed.events)
-    assert closed.success and closed.goal_distance == 0.0 and not closed.failure
-    assert closed.planning_time > 0.0
-    assert len(closed.executed) == 1 + closed.repairs + kinds.count("replan")   # every reference followed is kept
-    times = [t for t, _ in closed.executed]
+    assert closed.corrections.repairs == kinds.count("repair") and closed.corrections.replans == kinds.count("replan") + kinds.count("no-plan")
+    assert all(e.drift > GENEROUS.threshold or e.turn > GENEROUS.heading_threshold for e in closed.corrections.events)
+    assert closed.success and closed.goal_distance == 0.0 and closed.failure is None and not closed.failure_detail
+    assert closed.corrections.planning_time > 0.0
+    assert len(closed.corrections.executed) == 1 + closed.corrections.repairs + kinds.count("replan")   # every reference followed is kept
+    times = [t for t, _ in closed.corrections.executed]
     assert times == sorted(times) and times[0] == 0.0
     again = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=5, loop=GENEROUS)
     assert np.array_equal(again.final_poses, closed.final_poses)       # iteration-bounded replans: reproducible
     report = json.loads(json.dumps(closed.to_dict()))
-    assert report["closed_loop"] and report["replans"] == closed.replans and report["events"][0]["kind"] == kinds[0]
+    assert report["closed_loop"] and report["replans"] == closed.corrections.replans and report["events"][0]["kind"] == kinds[0]
 
 
 def test_a_replan_that_finds_nothing_is_tried_again_then_ends_the_trial_as_a_failure_with_its_reason(one_push):
     hopeless = replace(GENEROUS, replan_iterations=1)
     r = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=0, loop=hopeless)
-    assert not r.success and r.failure.startswith(f"replan {hopeless.max_replans} found no plan"), r.failure
-    kinds = [e["kind"] for e in r.events]
-    assert r.replans == hopeless.max_replans and kinds[-1] == "failed"
-    retries = [e for e in r.events if e["kind"] == "no-plan"]
+    assert not r.success and r.failure is Failure.NO_PLAN, r.failure
+    assert r.failure_detail.startswith(f"replan {hopeless.max_replans} found no plan"), r.failure_detail
+    kinds = [e.kind for e in r.corrections.events]
+    assert r.corrections.replans == hopeless.max_replans and kinds[-1] == "failed"
+    retries = [e for e in r.corrections.events if e.kind == "no-plan"]
     assert len(retries) == hopeless.max_replans - 1                      # each one tried again, from the same state
-    assert all(e["t"] == r.events[-1]["t"] for e in retries)             # the simulation waited meanwhile
-    assert [e["detail"].split(" found")[0] for e in retries] == [f"replan {i}" for i in range(1, hopeless.max_replans)]
+    assert all(e.t == r.corrections.events[-1].t for e in retries)             # the simulation waited meanwhile
+    assert [e.detail.split(" found")[0] for e in retries] == [f"replan {i}" for i in range(1, hopeless.max_replans)]
     once = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=0, loop=replace(hopeless, max_replans=1))
-    assert once.failure.startswith("replan 1 found no plan") and once.replans == 1   # no retry past the bound
+    assert once.failure_detail.startswith("replan 1 found no plan") and once.corrections.replans == 1   # no retry past the bound
 
 
 def test_a_cancel_stops_a_replan_and_ends_the_trial(one_push):
@@ -73,21 +74,21 @@ def test_a_cancel_stops_a_replan_and_ends_the_trial(one_push):
     cancel.set()
     started = time.perf_counter()
     r = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=0, loop=GENEROUS, cancel=cancel)
-    assert not r.success and r.failure.startswith("replan 1 found no plan (cancelled"), r.failure
-    assert r.planning_time < 10.0 and time.perf_counter() - started < 120.0   # the 300 s replan budget not spent
+    assert not r.success and r.failure_detail.startswith("replan 1 found no plan (cancelled"), r.failure_detail
+    assert r.corrections.planning_time < 10.0 and time.perf_counter() - started < 120.0   # the 300 s replan budget not spent
 
 
 def test_past_the_replan_bound_the_trial_goes_on_open_loop(one_push):
     r = execute_closed_loop(one_push, perturbation=DRIFT, seed=0, trial=5, loop=replace(GENEROUS, max_replans=1))
-    kinds = [e["kind"] for e in r.events]
-    assert r.replans == 1 and kinds[-1] == "limit", kinds
-    assert "replan limit (1)" in r.events[-1]["detail"] and not r.failure
+    kinds = [e.kind for e in r.corrections.events]
+    assert r.corrections.replans == 1 and kinds[-1] == "limit", kinds
+    assert "replan limit (1)" in r.corrections.events[-1].detail and r.failure in (None, Failure.MISSED)
 
 
 def test_corrections_of_a_reference_plan_run_on_the_compiled_engine_unless_asked_not_to():
     from planner.collision import PatchEnds
     from planner.engine import supports
-    from planner.execution.closed_loop import _correction_physics
+    from planner.execution.closed_loop import correction_physics
     from planner.physics import Engine, PhysicsSettings, Pseudoinverse
     from planner.planning.problem import LEGACY_SETTINGS
 
@@ -95,13 +96,13 @@ def test_corrections_of_a_reference_plan_run_on_the_compiled_engine_unless_asked
     old = PhysicsSettings(pseudoinverse=Pseudoinverse.SVD, engine=Engine.REFERENCE, patch_ends=PatchEnds.FIRST,
                           corner_snap=0.0, edge_margin=0.025, step_length=0.004)
     assert supports(old) == "pseudoinverse=svd"
-    new = _correction_physics(old, ClosedLoopSettings())
+    new = correction_physics(old, ClosedLoopSettings())
     assert new.engine == Engine.COMPILED and supports(new) == ""
     assert (new.edge_margin, new.step_length, new.tipping, new.resting_overlaps) == (0.025, 0.004, True, True)
-    kept = _correction_physics(old, replace(ClosedLoopSettings(), correction_engine=Engine.REFERENCE))
+    kept = correction_physics(old, replace(ClosedLoopSettings(), correction_engine=Engine.REFERENCE))
     assert kept == replace(old, tipping=True, resting_overlaps=True)
     fcl = LEGACY_SETTINGS.physics    # python-fcl and its normals: a model the engine does not compute
-    assert _correction_physics(fcl, ClosedLoopSettings()) == replace(fcl, tipping=True, resting_overlaps=True)
+    assert correction_physics(fcl, ClosedLoopSettings()) == replace(fcl, tipping=True, resting_overlaps=True)
 
 
 def test_an_unknown_replan_sampling_is_refused_in_one_line():
@@ -213,19 +214,19 @@ def test_an_object_that_starts_to_tip_makes_the_arm_back_off_and_it_stands_again
     assert not opened.success
     r = execute_closed_loop(plan, loop=replace(ClosedLoopSettings(), replan_iterations=300, replan_budget=300.0,
                                                             max_replans=1))
-    kinds = [e["kind"] for e in r.events]
-    assert kinds[0] == "retreat" and r.retreats == 1, kinds
-    first = r.events[0]
-    assert ClosedLoopSettings().tilt_threshold < first["tilt"] < 0.15 and "tilts by" in first["detail"]
-    assert r.events[1]["tilt"] < 0.03                                  # backed off: it stands again
-    assert "fell" not in r.failure and r.failure.startswith("replan 1 found no plan"), r.failure
-    assert len(r.executed) == 2 and not r.executed[1][1].actions       # the retreat is a reference of its own
+    kinds = [e.kind for e in r.corrections.events]
+    assert kinds[0] == "retreat" and r.corrections.retreats == 1, kinds
+    first = r.corrections.events[0]
+    assert ClosedLoopSettings().tilt_threshold < first.tilt < 0.15 and "tilts by" in first.detail
+    assert r.corrections.events[1].tilt < 0.03                                  # backed off: it stands again
+    assert r.failure is Failure.NO_PLAN and r.failure_detail.startswith("replan 1 found no plan"), r.failure_detail
+    assert len(r.corrections.executed) == 2 and not r.corrections.executed[1][1].actions       # the retreat is a reference of its own
     assert r.to_dict()["retreats"] == 1
     # The retreat stops first (an instant reversal jerks the links into what they leave), then backs off
     # along the plan's own configurations at half their speed, and holds at the end.
-    from planner.execution.closed_loop import RETREAT_PAUSE, RETREAT_SLOWDOWN
+    from planner.execution.settings import RETREAT_PAUSE, RETREAT_SLOWDOWN
 
-    Q = np.array([s.q for s in r.executed[1][1].states])
+    Q = np.array([s.q for s in r.corrections.executed[1][1].states])
     steps = np.abs(np.diff(Q, axis=0)).max(axis=1)
     assert steps[0] == 0.0 and np.all(steps[:RETREAT_PAUSE] == 0.0) and steps[RETREAT_PAUSE] > 0.0, steps[:4]
     forward = np.abs(np.diff(np.array([s.q for s in plan.states]), axis=0)).max(axis=1)
@@ -235,41 +236,43 @@ def test_an_object_that_starts_to_tip_makes_the_arm_back_off_and_it_stands_again
     assert min(np.abs(np.array([s.q for s in plan.states]) - back).max(axis=1)) < 1e-12   # it ends on the plan's path
     # It starts where the arm's reference was when the tilt was seen (between two plan states), not at the
     # plan state before it: jumping back there at once snapped the stiff arm into the objects it touched.
-    from planner.execution.mujoco import ExecutionSettings, _interpolate
+    from planner.execution import ExecutionSettings
+    from planner.execution.simulation import interpolate
 
     settings = ExecutionSettings()
     T = np.array([s.t for s in plan.states]) * settings.slowdown
-    seen = _interpolate(T, np.array([s.q for s in plan.states]), first["t"] - settings.timestep)
+    seen = interpolate(T, np.array([s.q for s in plan.states]), first.t - settings.timestep)
     assert np.abs(Q[0] - seen).max() < 1e-9, np.abs(Q[0] - seen).max()
 
 
 def test_after_a_tilt_replans_push_that_object_with_its_own_safety_factor_then_without(narrow_push, monkeypatch):
     # tilt_safety: the box MuJoCo showed tilting is pushed by the next replan only at 1/1.5 of its tipping
     # condition (physics.tipping_safety_of); that replan finds nothing, so the retry plans without the lesson.
-    import planner.execution.closed_loop as cl
+    import planner.planning.run as run
 
     asked = []
-    real = cl._replan
+    real = run.plan
 
-    def spy(scene, loop, settings, *args, **kwargs):
+    def spy(*args, settings, **kwargs):
         asked.append(settings.physics.tipping_safety_of)
-        return real(scene, loop, settings, *args, **kwargs)
+        return real(*args, settings=settings, **kwargs)
 
-    monkeypatch.setattr(cl, "_replan", spy)
+    monkeypatch.setattr(run, "plan", spy)
     r = execute_closed_loop(narrow_push, loop=replace(ClosedLoopSettings(), replan_iterations=300, replan_budget=300.0,
                                                       max_replans=2, tilt_safety=1.5))
-    kinds = [e["kind"] for e in r.events]
-    assert kinds[:2] == ["retreat", "no-plan"] and r.replans == 2, kinds
+    kinds = [e.kind for e in r.corrections.events]
+    assert kinds[:2] == ["retreat", "no-plan"] and r.corrections.replans == 2, kinds
     assert asked == [(("target", 1.5),), ()]
-    assert "and 'target' pushed as the tipping condition allows" in r.events[1]["detail"]
-    assert r.failure.startswith("replan 2 found no plan")
+    assert "and 'target' pushed as the tipping condition allows" in r.corrections.events[1].detail
+    assert r.failure_detail.startswith("replan 2 found no plan")
 
 
 def test_an_object_that_topples_over_ends_the_trial_with_the_reason(narrow_push):
     # With tilt watching as late as it may be (0.9 rad), the narrow box is not saved: it topples, and the trial
     # says so rather than planning around a box lying on its side.
     r = execute_closed_loop(narrow_push, loop=replace(ClosedLoopSettings(), tilt_threshold=0.9))
-    assert not r.success and "toppled over" in r.failure and "'target'" in r.failure, r.failure
-    assert r.events[-1]["kind"] == "failed" and r.events[-1]["tilt"] > 1.0
+    assert not r.success and r.failure is Failure.TOPPLED, r.failure
+    assert "toppled over" in r.failure_detail and "'target'" in r.failure_detail, r.failure_detail
+    assert r.corrections.events[-1].kind == "failed" and r.corrections.events[-1].tilt > 1.0
     with pytest.raises(RearrangementError, match=r"^--tilt-threshold: needs a number below 1 rad"):
         execute_closed_loop(narrow_push, loop=replace(ClosedLoopSettings(), tilt_threshold=1.2))

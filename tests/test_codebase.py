@@ -15,11 +15,8 @@ RANK = {"errors": 0, "util": 0, "resources": 0, "scene": 1, "collision": 2, "phy
         "execution": 5, "experiments": 5, "api": 6, "": 6, "cli": 7}
 MAX_FILE, MAX_FUNCTION = 500, 100
 OVER = {
-    "planner/scene/format.py": 719, "planner/execution/mujoco.py": 672, "planner/cli.py": 670,
-    "planner/collision/__init__.py": 621, "planner/physics/pushing.py": 598, "planner/execution/closed_loop.py": 562,
-    "planner/experiments/bench.py": 553,
-    "planner/execution/closed_loop.py:execute_closed_loop": 220, "planner/cli.py:build_parser": 205,
-    "planner/physics/compiled.py:coupled": 129, "planner/engine/model.py:build_model": 116,
+    "planner/cli.py": 670,
+    "planner/cli.py:build_parser": 205,
 }
 """Files and functions over the limits today, with their lengths: a ratchet. They may not grow, and when one shrinks
 its length here is lowered with it (dropped once under the limit)."""

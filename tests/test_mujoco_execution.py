@@ -14,13 +14,8 @@ mujoco = pytest.importorskip("mujoco", reason="the optional mujoco extra is not 
 
 import planner  # noqa: E402
 from planner import PlanResult, PlanState, RearrangementError  # noqa: E402
-from planner.execution.mujoco import (  # noqa: E402
-    ExecutionSettings,
-    Perturbation,
-    build_mjcf,
-    execute_plan,
-    parse_perturbation,
-)
+from planner.execution import ExecutionSettings, Perturbation, execute_plan, parse_perturbation  # noqa: E402
+from planner.execution.mjcf import build_mjcf  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = Path(__file__).parent / "data"
@@ -121,7 +116,7 @@ def test_execute_command_exit_codes_and_report(run_cli, tmp_path: Path) -> None:
 
 
 def test_a_missing_mujoco_package_says_how_to_install_it(monkeypatch) -> None:
-    from planner.execution.mujoco import require_mujoco
+    from planner.execution import require_mujoco
 
     monkeypatch.setitem(sys.modules, "mujoco", None)   # what an absent package looks like to import
     with pytest.raises(RearrangementError, match=r"pip install 'whole-arm-rearrangement\[mujoco\]'"):
@@ -142,29 +137,29 @@ def test_objects_stand_at_the_planner_s_edge_margin_and_fall_from_the_paper_s_ed
 
 def test_the_blended_velocity_reference_is_continuous_and_keeps_the_plan_s_path() -> None:
     # Three plan steps of 0.1 s: forwards, backwards (a reversal), still; two joints.
-    from planner.execution.mujoco import _reference
+    from planner.execution.simulation import reference_at
 
     T = np.array([0.0, 0.1, 0.2, 0.3])
     Q = np.array([[0.0, 0.0], [0.02, 0.01], [0.0, 0.02], [0.0, 0.02]])
     ts = np.arange(-0.05, 0.4, 0.002)
-    plain = [_reference(T, Q, t) for t in ts]
-    blended = [_reference(T, Q, t, 0.1) for t in ts]
+    plain = [reference_at(T, Q, t) for t in ts]
+    blended = [reference_at(T, Q, t, 0.1) for t in ts]
     assert all(np.array_equal(a[0], b[0]) for a, b in zip(plain, blended))          # the same path
     v0 = np.array([v for _, v in plain])
     v1 = np.array([v for _, v in blended])
     assert np.abs(np.diff(v0, axis=0)).max() > 0.3                                 # the plan's slope jumps by 0.4 rad/s
     assert np.abs(np.diff(v1, axis=0)).max() < 0.4 * 0.002 / 0.1 + 1e-9          # blended: at most 2% of it per 2 ms
     for k, mid in enumerate((0.05, 0.15, 0.25)):                                    # mid-step: the step's own slope
-        np.testing.assert_allclose(_reference(T, Q, mid, 0.1)[1], (Q[k + 1] - Q[k]) / 0.1, atol=1e-12)
-    assert np.array_equal(_reference(T, Q, 0.5, 0.1)[1], np.zeros(2))              # held at the end
-    assert np.array_equal(_reference(T, Q, -0.1, 0.1)[1], np.zeros(2))
+        np.testing.assert_allclose(reference_at(T, Q, mid, 0.1)[1], (Q[k + 1] - Q[k]) / 0.1, atol=1e-12)
+    assert np.array_equal(reference_at(T, Q, 0.5, 0.1)[1], np.zeros(2))              # held at the end
+    assert np.array_equal(reference_at(T, Q, -0.1, 0.1)[1], np.zeros(2))
     assert ExecutionSettings().velocity_blend == 0.0                               # as issues #9 and #12 ran it
 
 
 def _tilt_under_push(ratio: float, settings: ExecutionSettings) -> float:
     """The largest tilt (rad) of the shipped red can (3.3 cm, 12 cm tall), alone mid-table, pushed along +x for 0.6 s by a
     horizontal force of 1.05 mu m g on its axis at the height h where mu h / r is ``ratio`` (1: the tipping condition)."""
-    from planner.execution.mujoco import hold
+    from planner.execution.simulation import hold
 
     scene = planner.load_scene(ROOT / "scenes" / "seven_objects.yaml")
     can = scene.objects[scene.object_index("red_can")]
@@ -201,7 +196,7 @@ def test_an_object_tips_in_mujoco_about_its_footprint_s_edge_as_the_tipping_chec
 def test_the_support_matches_the_planner_s_c_and_with_the_outline_reaches_the_footprint_s_edge(outline: bool) -> None:
     from scipy.spatial import ConvexHull
 
-    from planner.execution.mujoco import support_layout
+    from planner.execution.mjcf import support_layout
     from planner.physics import LimitSurface
 
     def reach(points: np.ndarray, com: np.ndarray) -> float:   # from the centre of mass to the nearest edge of their hull

@@ -310,7 +310,7 @@ def test_execute_in_mujoco_shows_the_verdict_and_the_executed_paths(app, client)
 def test_execute_closed_loop_reports_its_corrections_and_marks_them_on_the_timeline(app, client):
     pytest.importorskip("mujoco")
     import planner
-    from planner.execution.mujoco import Perturbation
+    from planner.execution import Perturbation
 
     from workbench.worker import Report
 
@@ -328,12 +328,13 @@ def test_execute_closed_loop_reports_its_corrections_and_marks_them_on_the_timel
     run = planner.execute_closed_loop(plan, perturbation=Perturbation(0.2, 0.2, 0.02), seed=0, trial=2,
                                       loop=planner.ClosedLoopSettings(threshold=0.01, replan_budget=300.0,
                                                                       planning_budget=600.0))
-    assert run.repairs + run.replans > 0
+    c = run.corrections
+    assert c.repairs + c.replans > 0
     with app.lock:
         app.player._on_execute_message(plan, Report.DONE, run)
     svg = app.player.timeline.content
-    assert svg.count('class="mark repair"') == run.repairs and svg.count('class="mark replan"') == run.replans
-    assert svg.count('class="mark retreat"') == run.retreats
+    assert svg.count('class="mark repair"') == c.repairs and svg.count('class="mark replan"') == c.replans
+    assert svg.count('class="mark retreat"') == c.retreats
 
 
 def test_a_plan_with_a_robustness_estimate_shows_it_in_the_plan_table(app, client):

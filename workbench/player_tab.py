@@ -16,7 +16,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from planner import ExecutionSettings, PlanResult, RearrangementError, ShortcutProgress, planner_info
-from planner.execution.mujoco import divergence, executed_plan
+from planner.execution import STANDARD_PERTURBATION, divergence, executed_plan
+from planner.execution.robustness import perturbation_text
 
 from .editor import EditError
 from .geometry import rgb_to_hex
@@ -36,7 +37,7 @@ PLAY_RATE = 30.0
 NO_PLAN = "No plan yet: plan one in the Plan tab, or load a plan file."
 AFTER, BEFORE, CURRENT, RUN = "After shortcut", "Before shortcut", "Current", "Executed in MuJoCo"
 """The entries of the **Show** dropdown."""
-PERTURBATION = "friction=0.2,mass=0.2,pose=0.005"
+PERTURBATION = perturbation_text(STANDARD_PERTURBATION)
 """What *Perturb* perturbs in a MuJoCo execution (``planner.parse_perturbation``)."""
 OTHER_PATH_RGB = (120, 60, 170)
 """The other plan's object paths (before or after shortcutting), dashed beside the shown plan's solid ones."""
@@ -406,17 +407,18 @@ class PlayerTab:
             goal = plan.scene.goal.object  # type: ignore[union-attr]
             verdict = "**reached the goal**" if r.success else f"**missed the goal** by {100 * r.goal_distance:.1f} cm"
             loop = ""
-            if r.closed_loop:
-                loop = (f" Closed loop: {r.repairs} repairs, {r.replans} replans, {r.retreats} retreats, "
-                        f"{r.planning_time:.1f} s of planning" + (f"; gave up: {r.failure}" if r.failure else "")
+            c = r.corrections
+            if c is not None:
+                loop = (f" Closed loop: {c.repairs} repairs, {c.replans} replans, {c.retreats} retreats, "
+                        f"{c.planning_time:.1f} s of planning" + (f"; gave up: {r.failure_detail}" if r.failure_detail else "")
                         + " (marked on the timeline: ▲ repair, ◆ replan, ▼ retreat).")
             self._run_verdict = (f"{verdict}; {goal} ended {100 * r.object_errors[goal][0]:.1f} cm from the plan; arm "
                                  f"tracking error {r.max_tracking_error:.3f} rad.{loop}")
             self.execute_status.content = (f"MuJoCo ({self._mode}): {self._run_verdict} The run is in the player "
                                            f"(*Show*: {RUN}): scrub it beside the plan.")
             slowdown = ExecutionSettings().slowdown
-            self._run_marks = [Mark(e["t"] / slowdown, str(e["kind"]), str(e.get("detail", ""))) for e in r.events
-                               if e["kind"] in MARK_SYMBOLS]
+            self._run_marks = [Mark(e.t / slowdown, str(e.kind), e.detail) for e in (c.events if c is not None else [])
+                               if e.kind in MARK_SYMBOLS]
             parted = divergence(plan, r)
             if parted is not None:
                 t, name, d = parted

@@ -58,7 +58,7 @@ class WorkbenchState:
         job: the last background job started (None before the first).
         job_kind: what ``job`` does.
         busy: whether ``job`` runs, until its final message has been handled.
-        run: the last MuJoCo run, as a plan to scrub (``planner.execution.mujoco.executed_plan``), or None.
+        run: the last MuJoCo run, as a plan to scrub (``planner.execution.executed_plan``), or None.
         run_of: the plan of the history that ``run`` executed.
         showing_run: whether the player shows ``run`` rather than ``history[showing]``.
     """

@@ -1,89 +1,75 @@
 """Closed-loop execution in MuJoCo: watch the objects, repair the prediction or replan when they drift.
 
-The paper ran its plans open-loop and hoped for feedback (Sec. VI). :func:`execute_closed_loop`
-follows a plan in MuJoCo (:class:`~.mujoco.Simulation`, the same model, servos and perturbation
-draws as open-loop execution) and, every ``period`` seconds of plan time, compares the objects'
-observed poses with the plan's prediction for that moment. When an object has drifted by more
-than ``threshold`` (m) or ``heading_threshold`` (rad):
+The paper ran its plans open-loop and hoped for feedback (Sec. VI). :class:`ClosedLoop` follows a plan in
+MuJoCo (:class:`~.simulation.Simulation`: the same model, servos and perturbation draws as open-loop
+execution) and, every ``period`` s of plan time, compares the objects' observed poses with the plan's
+prediction. A drift is an object more than ``threshold`` (m) or ``heading_threshold`` (rad) off; at the
+reference's last state, a goal object outside the goal region; at any look, an object nearer the table's
+edge than plans may bring it (``physics.edge_margin``; corrections then plan with the margin it leaves, and
+it is a drift again only :data:`~.settings.EDGE_CREEP` nearer still). Corrections take objects that MuJoCo
+left resting inside each other as touching (``physics.resting_overlaps``). A drift is corrected by:
 
-At the end of the plan (its last state), a goal object outside the goal region is a drift too, and so
-is, at any look, an object whose centre of mass has come nearer the table's edge than plans may
-bring it (``physics.edge_margin``; corrections from there plan with the margin the object leaves, and
-it is a drift again only :data:`EDGE_CREEP` nearer still). Corrections take objects that MuJoCo left
-resting inside each other as touching (``physics.resting_overlaps``).
+1. **repair** (:meth:`ClosedLoop.repair`): the rest of the plan's actions re-propagated in the planner's
+   physics from the observed state (the arm at its reference, which the stiff servos hold to about 1e-3 rad).
+   If they still bring the goal object into the goal, the arm goes on and the new prediction is watched;
+2. **replan** (:meth:`ClosedLoop.replan`): otherwise a new plan from the observed state (``algorithm``, an
+   iteration budget so that it is reproducible, and a time cap), followed from there. One that finds nothing
+   is tried again with a new seed while the bounds allow; past them the trial ends as a failure. When the
+   arm's reference overlaps an object, MuJoCo's own arm configuration, moved onto the push plane, is tried;
+3. **retreat** (:meth:`ClosedLoop.retreat`): an object tilted past ``tilt_threshold`` (MuJoCo shows it; the
+   planar model cannot), or a state neither configuration can start from, makes the arm pause
+   (:data:`~.settings.RETREAT_PAUSE`), back off along its motion :data:`~.settings.RETREAT_SLOWDOWN` times
+   slower to the latest configuration clear of the objects and one period further, and hold one period, so
+   that a tilted object stands again; then it replans (no repair: the same motion would tilt it again). With
+   ``tipping`` corrections refuse pushes that would tip an object over; with ``tilt_safety`` above 1 replans
+   push an object seen tilting only at ``1 / tilt_safety`` of its tipping condition (retried without).
 
-1. **repair**: the rest of the plan's actions are re-propagated in the planner's own physics from
-   the observed state (the arm at its reference configuration, which the stiff servos hold to
-   about 1e-3 rad, the objects where MuJoCo has them). If they still bring the goal object into the
-   planning goal, the arm goes on with the same motion and the new prediction becomes the one
-   watched;
-2. **replan**: otherwise a new plan is made from the observed state (:data:`planner.DEFAULT_PLANNER`
-   unless told otherwise, an iteration budget so that it is reproducible, and a time cap), and the arm
-   follows it from there. A replan that finds nothing is tried again from the same state with a new
-   seed (a restart: an RRT's time to a solution varies widely from seed to seed), while the bounds
-   allow; past them it ends the trial as a failure, with its reason.
-
-The observed state starts a repair or replan with the arm at its reference; when that overlaps an
-object (MuJoCo's arm is held off where the plan's would pass through), MuJoCo's own arm configuration,
-moved onto the push plane, is tried instead.
-
-3. **retreat**: an object that tilts past ``tilt_threshold`` (MuJoCo shows it every 50 ms; the planar
-   model cannot: a tall object pushed high starts to tip over), or an observed state neither
-   configuration can start from, makes the arm stop where it is (:data:`RETREAT_PAUSE`), back off along the
-   motion it came by, :data:`RETREAT_SLOWDOWN` times slower (to the latest earlier configuration clear
-   of the observed objects, then one period further), and hold there one period, so that a tilted
-   object stands again. From there a new plan is made, as above (no repair: the same motion would
-   tilt the object again). With ``tipping`` (the default) repairs and replans refuse pushes that
-   would tip an object over (:attr:`~planner.physics.PhysicsSettings.tipping`), so the push that
-   tilted it is not tried again; with ``tilt_safety`` above 1 they also learn from the tilt: the object
-   seen tilting tips more easily than the model says, and replans push it only at ``1 / tilt_safety``
-   of its tipping condition (a replan that finds nothing so is tried again without that lesson).
-
-A state that cannot be started from and allows no retreat (none left, or none clear) is skipped
-(looked at again one period later; after ``MAX_SKIPS`` in a row the trial goes on open-loop). An
-object that falls off the table, or topples over (tilted past ``TOPPLED``), ends the trial as a
-failure. While it plans, the simulation waits (the arm holds still): the planning time is reported,
-not simulated; ``cancel`` stops a replan. Bounds: ``max_replans`` and
-``max_retreats`` per trial and ``planning_budget`` seconds of repairs and replans in all; past
-either, the trial goes on open-loop with what it has. A cylinder's heading is not watched (it does
-not change what the cylinder occupies). Units: metres, radians, seconds.
+A state that allows none of these is skipped (looked at again one period later; after
+:data:`~.settings.MAX_SKIPS` in a row the trial goes on open-loop). An object that falls off the table, or
+topples (tilted past :data:`~.settings.TOPPLED`), ends the trial as a failure. While it plans, the simulation
+waits: the planning time is reported, not simulated. Past ``max_replans``, ``max_retreats`` or
+``planning_budget`` the trial goes on open-loop. A cylinder's heading is not watched. Units: metres,
+radians, seconds.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
-from dataclasses import asdict, dataclass, replace
-from typing import Callable
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..collision import ContactKind, ViolationKind
-from ..errors import InvalidStateError, RearrangementError
-from ..physics import Engine, PhysicsSettings, TippingModel
-from ..planning.problem import PlanningProblem, SampleValidity, is_safety_factor
+from ..errors import InvalidStateError
+from ..physics import Engine, PhysicsSettings
+from ..planning import run as planning
+from ..planning.problem import PlanningProblem, SampleValidity
 from ..planning.propagation import Action
-from ..planning.registry import DEFAULT_PLANNER, planner_info
+from ..planning.registry import planner_info
 from ..planning.replay import rollout
 from ..planning.types import Cancel, PlanResult, PlanState
 from ..util import StrEnum, wrap_angle
-from .mujoco import (
+from .settings import (
+    EDGE_CREEP,
+    FALLEN,
+    MAX_SKIPS,
+    RETREAT_PAUSE,
+    RETREAT_SLOWDOWN,
+    SAMPLE_PERIOD,
+    TOPPLED,
+    ClosedLoopSettings,
     ExecutionSettings,
-    Perturbation,
-    Simulation,
-    TrialResult,
-    _reference,
-    check_executable,
-    draw_perturbation,
-    judge,
-    sampled_paths,
 )
+from .simulation import Failure, Reference, Run, Simulation
 
-__all__ = ["ClosedLoopSettings", "Correction", "execute_closed_loop", "remaining_actions", "MAX_SKIPS"]
+__all__ = ["ClosedLoop", "Correction", "CorrectionKind", "Corrections", "correction_physics", "remaining_actions"]
 
 
-class Correction(StrEnum):
-    """What a closed-loop trial did at a look that found drift (an event's ``kind``)."""
+class CorrectionKind(StrEnum):
+    """What a closed-loop trial did at a look that found drift (:attr:`Correction.kind`)."""
 
     REPAIR = "repair"
     """the remaining actions, re-propagated from the observed state, still reach the goal: go on"""
@@ -100,94 +86,39 @@ class Correction(StrEnum):
     """a replan found nothing within its budget: the trial replans again from the same state with a new seed
     (while ``max_replans`` and ``planning_budget`` allow; the simulation waits meanwhile)"""
     FAILED = "failed"
-    """the trial ends as a failure (a replan found nothing, an object fell off the table)"""
-
-MAX_SKIPS = 8
-"""Observed states in a row that no correction can start from, before the trial goes on open-loop."""
-
-FALLEN = 0.05
-"""m below the table top: an object's origin this low has fallen off the table."""
-
-TOPPLED = 1.0
-"""rad: an object tilted this far lies on its side (or upside down): the trial ends, as for a fall."""
+    """the trial ends as a failure (a replan found nothing, an object fell off the table or toppled over)"""
 
 
 @dataclass(frozen=True)
-class ClosedLoopSettings:
-    """When and how a closed-loop execution corrects itself (see the module docstring)."""
+class Correction:
+    """One look that found drift, and what the trial did: at ``t`` s of simulated time, the largest position drift
+    (m) and heading drift (rad) from the prediction, the largest tilt (rad), the object concerned, and why."""
 
-    threshold: float = 0.02
-    """m: an object this far from its predicted position triggers a correction."""
-    heading_threshold: float = 0.2
-    """rad: an object turned this far from its predicted heading triggers one too."""
-    period: float = 0.25
-    """s of plan time between two looks at the objects."""
-    max_replans: int = 10
-    """new plans per trial at most (10 reached the goal more often than 5: README, "Closed-loop execution")."""
-    planning_budget: float = 240.0
-    """s (wall clock) of repairs and replans per trial in all."""
-    replan_budget: float = 60.0
-    """s: the time cap of one replan."""
-    replan_iterations: int = 8000
-    """the iteration budget of one replan (the same seed gives the same replan on any machine)."""
-    algorithm: str = DEFAULT_PLANNER
-    """the planner that replans."""
-    correction_engine: Engine = Engine.COMPILED
-    """the physics engine of repairs and replans. ``compiled``: the compiled engine, with the numerics new plans have
-    (``PhysicsSettings``' defaults of ``pseudoinverse``, ``patch_ends`` and ``corner_snap``) and the plan's
-    physical settings otherwise; a plan whose model the engine cannot run (another collision backend or contact
-    normals) keeps its own physics. ``reference``: the plan's physics as recorded (a plan made before the
-    compiled engine: the reference engine)."""
-    replan_sampling: SampleValidity | None = None
-    """what a replan's random states must satisfy (``PlannerSettings.sample_validity``); None: the replanner's
-    default."""
-    tilt_threshold: float = 0.05
-    """rad: an object tilted this far from upright (MuJoCo shows it; the planar model cannot) is a drift."""
-    max_retreats: int = 10
-    """retreats per trial at most."""
-    tipping: bool = True
-    """repairs and replans refuse pushes that would tip an object over (``physics.tipping``)."""
-    tipping_safety: float = 1.0
-    """with ``tipping``: repairs and replans refuse a push already at ``1 / tipping_safety`` of the tipping
-    condition (``physics.tipping_safety``: a perturbed world's friction, and a push's start)."""
-    tipping_model: TippingModel = TippingModel.LINKS
-    """with ``tipping``: what repairs' and replans' tipping check judges (``physics.tipping_model``). ``links``
-    reached the goal in more closed-loop trials than ``support`` (object pushes judged, the pivot on the support
-    on the table), whose stricter refusals left seven-object replans without a plan in budget (README,
-    closed-loop execution)."""
-    tilt_safety: float = 1.0
-    """with ``tipping``: once an object has tilted, replans push it only at ``1 / tilt_safety`` of its tipping
-    condition (``physics.tipping_safety_of``; MuJoCo has shown it tips more easily than the model says). A replan
-    that finds nothing so is tried again without (the object may have to be pushed). 1: no such lesson."""
-
-    def check(self) -> None:
-        """Raise a one-line :class:`RearrangementError` for a threshold or bound that is not positive."""
-        for name in ("threshold", "heading_threshold", "period", "planning_budget", "replan_budget", "tilt_threshold"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise RearrangementError(f"--{name.replace('_', '-')}: needs a positive number, got {value!r}")
-        if self.tilt_threshold >= TOPPLED:
-            raise RearrangementError(f"--tilt-threshold: needs a number below {TOPPLED:g} rad (an object tilted that far "
-                                     f"has toppled over), got {self.tilt_threshold!r}")
-        for name in ("max_replans", "replan_iterations", "max_retreats"):
-            value = getattr(self, name)
-            if not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
-                raise RearrangementError(f"--{name.replace('_', '-')}: needs a whole number >= 1, got {value!r}")
-        for name in ("tipping_safety", "tilt_safety"):
-            value = getattr(self, name)
-            if not is_safety_factor(value):
-                raise RearrangementError(f"--{name.replace('_', '-')}: needs a number >= 1 (1: the tipping condition "
-                                         f"itself), got {value!r}")
-        planner_info(self.algorithm)  # an unknown planner: one line
-        for name, choices, value in (("correction_engine", Engine, self.correction_engine),
-                                     ("replan_sampling", SampleValidity, self.replan_sampling)):
-            if value is not None and value not in set(choices):
-                raise RearrangementError(f"--{name.replace('_', '-')}: needs one of {', '.join(choices)}, "
-                                         f"got {value!r}")
+    t: float
+    kind: CorrectionKind
+    drift: float
+    turn: float
+    tilt: float
+    object: str
+    detail: str = ""
 
     def to_dict(self) -> dict[str, object]:
-        """Every setting by name, as plain values (enumerations are strings): what a run's report records."""
-        return asdict(self)
+        """As a run's report records it (the kind as its string)."""
+        return {"t": self.t, "drift": self.drift, "turn": self.turn, "tilt": self.tilt, "object": self.object,
+                "kind": self.kind.value, "detail": self.detail}
+
+
+@dataclass
+class Corrections:
+    """What the closed loop did in one trial: its corrections in order, their counts, the wall-clock seconds spent
+    re-propagating and replanning, and the references followed, ``[(t_start s of simulated time, plan)]``."""
+
+    events: list[Correction]
+    repairs: int
+    replans: int
+    retreats: int
+    planning_time: float
+    executed: list[tuple[float, PlanResult]]
 
 
 def remaining_actions(plan: PlanResult, index: int, dt: float) -> list[Action]:
@@ -211,242 +142,264 @@ def _drift(observed: np.ndarray, predicted: np.ndarray, round_objects: np.ndarra
     return float(d.max()), float(h.max()), int(np.argmax(d))
 
 
-class _Reference:
-    """The trajectory being followed: a plan, from ``base`` s of simulated time, at the execution's slowdown."""
+class ClosedLoop:
+    """One closed-loop trial of ``plan`` in ``sim`` (module docstring): :meth:`run` steps it to the end.
 
-    def __init__(self, plan: PlanResult, base: float, slowdown: float) -> None:
-        self.plan, self.base = plan, base
-        self.T = np.array([s.t for s in plan.states], dtype=float) * slowdown
-        self.Q = np.array([s.q for s in plan.states], dtype=float)
-
-    @property
-    def end(self) -> float:
-        return self.base + float(self.T[-1])
-
-
-def execute_closed_loop(plan: PlanResult, *, perturbation: Perturbation = Perturbation(), seed: int | None = 0,
-                        trial: int = 0, settings: ExecutionSettings = ExecutionSettings(),
-                        loop: ClosedLoopSettings = ClosedLoopSettings(), problem: PlanningProblem | None = None,
-                        progress: Callable[[float], None] | None = None, cancel: Cancel | None = None) -> TrialResult:
-    """Execute ``plan`` in MuJoCo with feedback (module docstring); return the verdict, corrections and errors.
-
-    ``perturbation``, ``seed`` and ``trial`` draw exactly what :func:`~.mujoco.execute_plan` draws for
-    the same arguments, so a closed-loop trial and an open-loop one meet the same world. ``problem``:
-    the plan's own planning problem (its settings), built if absent. ``progress(fraction)`` about
-    every 50 ms of simulated time (the fraction of the reference followed so far). ``cancel`` (anything with
-    ``is_set()``) stops a replan within one extension (the trial then ends: "replan N found no plan
-    (cancelled ...)"); between replans the caller's ``progress`` is where to stop.
+    ``problem``: the plan's own planning problem. ``seed`` and ``trial`` seed the replans
+    (``SeedSequence([seed, trial, replan])``). ``progress(fraction)`` about every 50 ms of simulated time (the
+    fraction of the reference followed so far); ``cancel`` (anything with ``is_set()``) stops a replan within one
+    extension (the trial then ends: "replan N found no plan (cancelled ...)").
     """
-    check_executable(plan)
-    loop.check()
-    scene = plan.scene
-    info = planner_info(plan.algorithm)
-    if problem is None:
-        problem = PlanningProblem.for_plan(plan, scene)
-    # Repairs and replans: the plan's physics (the replanner's defaults for a plan without settings), with the
-    # tipping check when asked for, and objects that MuJoCo left resting inside each other by a fraction of a
-    # millimetre taken as touching (``resting_overlaps``: else every action from such a state jams).
-    checker = problem
-    replan_settings = planner_info(loop.algorithm).default_settings()
-    if loop.replan_sampling is not None:
-        replan_settings = replace(replan_settings, sample_validity=SampleValidity(loop.replan_sampling))
-    physics = _correction_physics(plan.settings.physics if plan.settings is not None else replan_settings.physics, loop)
-    replan_settings = replace(replan_settings, physics=physics)
-    if plan.settings is not None and physics != plan.settings.physics:
-        checker = PlanningProblem.for_algorithm(scene, plan.algorithm, replace(plan.settings, physics=physics))
-    dt = problem.propagator.dt
-    draw = draw_perturbation(perturbation, len(scene.objects), seed, trial)
-    sim = Simulation(scene, problem.robot, draw, settings, np.asarray(plan.states[0].q, dtype=float))
-    ref = _Reference(plan, 0.0, settings.slowdown)
-    executed: list[tuple[float, PlanResult]] = [(0.0, plan)]
-    stride = max(1, int(round(loop.period / dt)))  # plan states between two looks
-    look = stride
-    events: list[dict] = []
-    repairs = replans = retreats = skips = 0
-    spent = 0.0
-    planned_margin = checker.world.settings.edge_margin   # the table-edge margin the plan followed was made with
-    failure = ""
-    correcting = True   # False once a bound is reached: open-loop from then on
-    backing: tuple[PlanResult, int] | None = None   # during a retreat: the plan and the state it backs to
-    can_repair = info.replays
-    round_objects = np.array([o.shape == "cylinder" for o in scene.objects])   # their heading does not matter
-    tracking: list[float] = []
-    tilted_objects: dict[str, float] = {}   # objects seen tilting -> the safety factor replans push them with
-    trajectory = [sim.sample(settings.slowdown)]
-    every = max(1, int(round(0.05 / settings.timestep)))
-    while sim.t < ref.end + settings.settle - 1e-12:
-        local = sim.t - ref.base
-        q_ref, qd_ref = _reference(ref.T, ref.Q, local, settings.velocity_blend)
-        tracking.append(sim.step(q_ref, qd_ref))
-        tilted = False
-        if sim.steps % every == 0:
-            trajectory.append(sim.sample(settings.slowdown))
-            if progress is not None:
-                progress(min(1.0, sim.t / max(ref.end + settings.settle, 1e-9)))
-            most = float(sim.tilts().max())   # watched while backing off too: a box may topple all the same
-            tilted = correcting and ((backing is None and most > loop.tilt_threshold) or most > TOPPLED)
-        last = len(ref.T) - 1
+
+    def __init__(self, plan: PlanResult, sim: Simulation, problem: PlanningProblem, loop: ClosedLoopSettings,
+                 settings: ExecutionSettings, *, seed: int | None, trial: int,
+                 progress: Callable[[float], None] | None = None, cancel: Cancel | None = None) -> None:
+        self.plan, self.sim, self.loop, self.settings = plan, sim, loop, settings
+        self.seed, self.trial, self.progress, self.cancel = seed, trial, progress, cancel
+        self.scene = scene = plan.scene
+        # Repairs and replans: the plan's physics (the replanner's defaults for a plan without settings), with the
+        # tipping check when asked for, and objects that MuJoCo left resting inside each other by a fraction of a
+        # millimetre taken as touching (``resting_overlaps``: else every action from such a state jams).
+        self.checker = problem
+        replan_settings = planner_info(loop.algorithm).default_settings()
+        if loop.replan_sampling is not None:
+            replan_settings = replace(replan_settings, sample_validity=SampleValidity(loop.replan_sampling))
+        physics = correction_physics(plan.settings.physics if plan.settings is not None else replan_settings.physics, loop)
+        self.replan_settings = replace(replan_settings, physics=physics)
+        if plan.settings is not None and physics != plan.settings.physics:
+            self.checker = PlanningProblem.for_algorithm(scene, plan.algorithm, replace(plan.settings, physics=physics))
+        self.dt = problem.propagator.dt
+        self.ref = Reference(plan, 0.0, settings.slowdown)
+        self.executed: list[tuple[float, PlanResult]] = [(0.0, plan)]
+        self.stride = max(1, round(loop.period / self.dt))  # plan states between two looks
+        self.look = self.stride
+        self.events: list[Correction] = []
+        self.repairs = self.replans = self.retreats = self.skips = 0
+        self.spent = 0.0
+        self.planned_margin = self.checker.world.settings.edge_margin   # the edge margin the followed plan was made with
+        self.failure: Failure | None = None
+        self.detail = ""
+        self.correcting = True   # False once a bound is reached: open-loop from then on
+        self.backing: tuple[PlanResult, int] | None = None   # during a retreat: the plan and the state it backs to
+        self.can_repair = planner_info(plan.algorithm).replays
+        self.round_objects = np.array([o.shape == "cylinder" for o in scene.objects])   # their heading does not matter
+        self.tracking: list[float] = []
+        self.tilted_objects: dict[str, float] = {}   # objects seen tilting -> the safety factor replans push them with
+        self.trajectory = [sim.sample(settings.slowdown)]
+        self._seen = (0.0, 0.0, 0.0, 0.0, "")   # the look under way: t, drift, turn, tilt, object
+
+    def run(self) -> tuple[Run, Corrections]:
+        """Step the simulation to the end of the reference (and ``settle`` s beyond), correcting at each look."""
+        sim, settings, loop = self.sim, self.settings, self.loop
+        every = max(1, round(SAMPLE_PERIOD / settings.timestep))
+        while sim.t < self.ref.end + settings.settle - 1e-12:
+            local = sim.t - self.ref.base
+            q_ref, qd_ref = self.ref.at(sim.t, settings.velocity_blend)
+            self.tracking.append(sim.step(q_ref, qd_ref))
+            tilted = False
+            if sim.steps % every == 0:
+                self.trajectory.append(sim.sample(settings.slowdown))
+                if self.progress is not None:
+                    self.progress(min(1.0, sim.t / max(self.ref.end + settings.settle, 1e-9)))
+                most = float(sim.tilts().max())   # watched while backing off too: a box may topple all the same
+                tilted = self.correcting and ((self.backing is None and most > loop.tilt_threshold) or most > TOPPLED)
+            j = self._look_index(local, tilted)
+            if j is not None and self._look(j, tilted, q_ref):
+                break
+        tracking = np.asarray(self.tracking) if self.tracking else np.zeros(1)
+        run = Run(self.trajectory, tracking, sim.poses(), np.asarray(self.ref.plan.states[-1].poses, dtype=float),
+                  self.failure, self.detail)
+        return run, Corrections(self.events, self.repairs, self.replans, self.retreats, self.spent, self.executed)
+
+    def _look_index(self, local: float, tilted: bool) -> int | None:
+        """The reference's state to compare the objects with now (``local`` s into it), or None: not a look."""
+        ref, last = self.ref, len(self.ref.T) - 1
         if tilted:   # look now, at the state just passed
-            j = min(last, max(0, int(np.searchsorted(ref.T, local, side="right")) - 1))
-        else:
-            if not correcting or look >= len(ref.T) or local < ref.T[look] - 1e-9:
-                continue
-            j = look
-            look = last if j < last < j + stride else j + stride   # the reference's last state is always looked at
+            return min(last, max(0, int(np.searchsorted(ref.T, local, side="right")) - 1))
+        if not self.correcting or self.look >= len(ref.T) or local < ref.T[self.look] - 1e-9:
+            return None
+        j = self.look
+        self.look = last if j < last < j + self.stride else j + self.stride   # the reference's last state is looked at
+        return j
+
+    def _note(self, kind: CorrectionKind, detail: str) -> None:
+        t, drift, turn, tilt, name = self._seen
+        self.events.append(Correction(t, kind, drift, turn, tilt, name, detail))
+
+    def _fail(self, failure: Failure, detail: str) -> bool:
+        self.failure, self.detail = failure, detail
+        self._note(CorrectionKind.FAILED, detail)
+        return True
+
+    def _look(self, j: int, tilted: bool, q_ref: np.ndarray) -> bool:
+        """Compare the objects with the reference's state ``j`` and correct a drift; True when the trial ends."""
+        sim, scene, loop, checker, ref = self.sim, self.scene, self.loop, self.checker, self.ref
+        last = len(ref.T) - 1
         observed = sim.poses()
-        retreated = backing is not None and j == last   # a retreat is done: correct from where it backed to
-        drift, turn, worst = _drift(observed, np.asarray(ref.plan.states[j].poses, dtype=float), round_objects)
+        retreated = self.backing is not None and j == last   # a retreat is done: correct from where it backed to
+        drift, turn, worst = _drift(observed, np.asarray(ref.plan.states[j].poses, dtype=float), self.round_objects)
         margin = _edge_margin_for(checker, observed)
         relaxed = margin < checker.world.settings.edge_margin   # an object is nearer the table's edge than plans may go
-        nearer = margin < planned_margin - EDGE_CREEP    # ... and nearer than the plan followed was made for
+        nearer = margin < self.planned_margin - EDGE_CREEP    # ... and nearer than the plan followed was made for
         if not (tilted or retreated):
             short = j == last and not _in_goal(scene, observed)     # the plan is done, the goal object is not there
             if drift <= loop.threshold and turn <= loop.heading_threshold and not short and not nearer:
-                continue
+                return False
         tilts = sim.tilts()
         if tilted:
             worst = int(np.argmax(tilts))
-        event = {"t": sim.t, "drift": drift, "turn": turn, "tilt": float(tilts.max()), "object": scene.objects[worst].name}
+        self._seen = (sim.t, drift, turn, float(tilts.max()), scene.objects[worst].name)
         fallen = np.nonzero(sim.heights() < scene.table.height - FALLEN)[0]
         if len(fallen):
-            failure = f"object {scene.objects[int(fallen[0])].name!r} fell off the table"
-            events.append({**event, "kind": Correction.FAILED, "detail": failure})
-            break
+            return self._fail(Failure.FELL_OFF, f"object {scene.objects[int(fallen[0])].name!r} fell off the table")
         toppled = np.nonzero(tilts > TOPPLED)[0]
         if len(toppled):   # on its side or upside down: no planar pose to correct from
             k = int(toppled[0])
-            failure = f"object {scene.objects[k].name!r} toppled over (tilted by {tilts[k]:.2f} rad)"
-            events.append({**event, "kind": Correction.FAILED, "detail": failure})
-            break
+            return self._fail(Failure.TOPPLED, f"object {scene.objects[k].name!r} toppled over (tilted by {tilts[k]:.2f} rad)")
         started = time.perf_counter()
         if retreated:
-            source, index = backing   # type: ignore[misc]
-            backing = None
+            source, index = self.backing   # type: ignore[misc]
+            self.backing = None
         else:
             source, index = ref.plan, j
         source_q = np.asarray(source.states[index].q, dtype=float)
         q = None if tilted else _start_configuration(checker, source_q, sim.q(), observed, margin)
         if q is None:
-            back = None
-            if retreats < loop.max_retreats and not retreated:
-                back = _retreat_index(checker, ref.Q, j, observed, stride)
-            if back is not None:
-                spent += time.perf_counter() - started
-                retreats += 1
-                if tilted and loop.tipping and loop.tilt_safety > 1.0:
-                    tilted_objects[scene.objects[worst].name] = loop.tilt_safety
-                why = (f"{scene.objects[worst].name!r} tilts by {tilts.max():.2f} rad" if tilted else
-                       "the observed state cannot be started from: " + _first_violation(checker, source_q, observed))
-                retreat = _retreat_plan(ref.plan, j, back, observed, dt, hold=stride, start=q_ref)
-                events.append({**event, "kind": Correction.RETREAT,
-                               "detail": f"{why}: back {(j - back) * dt:.2f} s along the motion, then correct"})
-                backing = (ref.plan, back)
-                ref = _Reference(retreat, sim.t, settings.slowdown)
-                executed.append((sim.t, retreat))
-                look = len(retreat.states) - 1
-                continue
-            if tilted:   # no retreat left: watch as before
-                spent += time.perf_counter() - started
-                continue
-            spent += time.perf_counter() - started
-            skips += 1
-            events.append({**event, "kind": Correction.SKIPPED, "detail": "the observed state cannot be started from: "
-                           + _first_violation(checker, source_q, observed)})
-            if retreated:   # backed off in vain: go on with the plan it backed along, from where it stopped
-                ref = _Reference(_from_state(source, index), sim.t, settings.slowdown)
-                look = stride
-            if skips >= MAX_SKIPS:
-                events.append({**event, "kind": Correction.LIMIT, "detail": f"{MAX_SKIPS} observed states in a row could not be "
-                                                                  "started from: open-loop from here"})
-                correcting = False
-            continue
-        skips = 0
-        repaired = None
+            self._cannot_start(j, tilted, retreated, source, index, observed, q_ref, tilts, worst, started)
+            return False
+        self.skips = 0
         # No repair after a retreat (the same motion would tilt the object again) or near the table's edge.
-        if can_repair and not retreated and not relaxed and np.array_equal(q, source_q):
-            rest = remaining_actions(source, index, dt)
-            start = PlanState(0.0, q, checker.to_search(observed), ())
-            states, spans, reached = rollout(checker, start, rest)
-            if reached:
-                repaired = replace(source, states=[replace(s, poses=checker.to_scene(s.poses)) for s in states],
-                                   actions=spans, tree=None)
-        if repaired is not None:
-            spent += time.perf_counter() - started
-            repairs += 1
-            events.append({**event, "kind": Correction.REPAIR, "detail": f"the remaining {len(spans)} actions still reach the goal"})
-            ref = _Reference(repaired, sim.t, settings.slowdown)
-            executed.append((sim.t, repaired))
-            look = stride
-            continue
-        if replans >= loop.max_replans or spent >= loop.planning_budget:
-            spent += time.perf_counter() - started
-            why = (f"the replan limit ({loop.max_replans})" if replans >= loop.max_replans
+        if (self.can_repair and not retreated and not relaxed and np.array_equal(q, source_q)
+                and self.repair(source, index, q, observed, started)):
+            return False
+        if self.replans >= loop.max_replans or self.spent >= loop.planning_budget:
+            self.spent += time.perf_counter() - started
+            why = (f"the replan limit ({loop.max_replans})" if self.replans >= loop.max_replans
                    else f"the planning budget ({loop.planning_budget:g} s)")
-            events.append({**event, "kind": Correction.LIMIT, "detail": f"{why} is reached: open-loop from here"})
-            correcting = False
+            self._note(CorrectionKind.LIMIT, f"{why} is reached: open-loop from here")
+            self.correcting = False
             if retreated:   # the arm is backed off: carry on with the plan it backed along, from where it stopped
-                ref = _Reference(_from_state(source, index), sim.t, settings.slowdown)
-            continue
+                self.ref = Reference(_from_state(source, index), sim.t, self.settings.slowdown)
+            return False
+        return self.replan(q, observed, margin, relaxed, started)
+
+    def _cannot_start(self, j: int, tilted: bool, retreated: bool, source: PlanResult, index: int,
+                      observed: np.ndarray, q_ref: np.ndarray, tilts: np.ndarray, worst: int, started: float) -> None:
+        """No correction can start from the observed state (or an object tilts): retreat if allowed, else skip."""
+        checker, sim = self.checker, self.sim
+        source_q = np.asarray(source.states[index].q, dtype=float)
+        back = None
+        if self.retreats < self.loop.max_retreats and not retreated:
+            back = _retreat_index(checker, self.ref.Q, j, observed, self.stride)
+        if back is not None:
+            self.retreat(j, back, observed, q_ref, tilted, tilts, worst, source_q, started)
+            return
+        self.spent += time.perf_counter() - started
+        if tilted:   # no retreat left: watch as before
+            return
+        self.skips += 1
+        self._note(CorrectionKind.SKIPPED, "the observed state cannot be started from: "
+                   + _first_violation(checker, source_q, observed))
+        if retreated:   # backed off in vain: go on with the plan it backed along, from where it stopped
+            self.ref = Reference(_from_state(source, index), sim.t, self.settings.slowdown)
+            self.look = self.stride
+        if self.skips >= MAX_SKIPS:
+            self._note(CorrectionKind.LIMIT, f"{MAX_SKIPS} observed states in a row could not be started from: "
+                                             "open-loop from here")
+            self.correcting = False
+
+    def repair(self, source: PlanResult, index: int, q: np.ndarray, observed: np.ndarray, started: float) -> bool:
+        """Re-propagate ``source``'s actions from its state ``index`` with the arm at ``q`` and the objects where they
+        are observed (M, 3); follow them if they still reach the goal (True), else leave it to a replan."""
+        checker = self.checker
+        start = PlanState(0.0, q, checker.to_search(observed), ())
+        states, spans, reached = rollout(checker, start, remaining_actions(source, index, self.dt))
+        if not reached:
+            return False
+        repaired = replace(source, states=[replace(s, poses=checker.to_scene(s.poses)) for s in states],
+                           actions=spans, tree=None)
+        self.spent += time.perf_counter() - started
+        self.repairs += 1
+        self._note(CorrectionKind.REPAIR, f"the remaining {len(spans)} actions still reach the goal")
+        self._follow(repaired)
+        self.look = self.stride
+        return True
+
+    def retreat(self, j: int, back: int, observed: np.ndarray, q_ref: np.ndarray, tilted: bool, tilts: np.ndarray,
+                worst: int, source_q: np.ndarray, started: float) -> None:
+        """Back off from the reference's state ``j`` (the arm at ``q_ref``) along the motion to its state ``back``."""
+        loop, name = self.loop, self.scene.objects[worst].name
+        self.spent += time.perf_counter() - started
+        self.retreats += 1
+        if tilted and loop.tipping and loop.tilt_safety > 1.0:
+            self.tilted_objects[name] = loop.tilt_safety
+        why = (f"{name!r} tilts by {tilts.max():.2f} rad" if tilted else
+               "the observed state cannot be started from: " + _first_violation(self.checker, source_q, observed))
+        motion = _retreat_plan(self.ref.plan, j, back, observed, self.dt, hold=self.stride, start=q_ref)
+        self._note(CorrectionKind.RETREAT, f"{why}: back {(j - back) * self.dt:.2f} s along the motion, then correct")
+        self.backing = (self.ref.plan, back)
+        self._follow(motion)
+        self.look = len(motion.states) - 1
+
+    def replan(self, q: np.ndarray, observed: np.ndarray, margin: float, relaxed: bool, started: float) -> bool:
+        """Plan anew from the observed state with the arm at ``q`` (retried with new seeds within the bounds) and follow
+        the plan; True when no plan is found and the trial ends."""
+        scene, loop = self.scene, self.loop
         observed_scene = replace(scene.with_object_poses(observed), robot=replace(scene.robot, start=tuple(map(float, q))))
-        settings_now = replan_settings if not relaxed else replace(
-            replan_settings, physics=replace(replan_settings.physics, edge_margin=margin))
-        unplannable = ""
+        settings_now = self.replan_settings if not relaxed else replace(
+            self.replan_settings, physics=replace(self.replan_settings.physics, edge_margin=margin))
+        unplannable = detail = ""
         while True:   # a replan that finds nothing is tried again, from the same state with a new seed, within the bounds
-            budget = max(1e-3, min(loop.replan_budget, loop.planning_budget - spent))
-            replan_seed = None if seed is None else int(np.random.SeedSequence([seed, trial, replans]).generate_state(1)[0])
-            cautious = tuple(sorted(tilted_objects.items()))
+            budget = max(1e-3, min(loop.replan_budget, loop.planning_budget - self.spent))
+            seed = None if self.seed is None else int(
+                np.random.SeedSequence([self.seed, self.trial, self.replans]).generate_state(1)[0])
+            cautious = tuple(sorted(self.tilted_objects.items()))
             settings_try = settings_now if not cautious else replace(
                 settings_now, physics=replace(settings_now.physics, tipping_safety_of=cautious))
             try:
-                result = _replan(observed_scene, loop, settings_try, budget, replan_seed, cancel)
+                result = planning.plan(observed_scene, loop.algorithm, time_budget=budget,
+                                       max_iterations=loop.replan_iterations, seed=seed, settings=settings_try,
+                                       cancel=self.cancel)
             except InvalidStateError as exc:
                 unplannable = str(exc).rsplit(": ", 1)[-1]
                 break
-            spent += time.perf_counter() - started
+            self.spent += time.perf_counter() - started
             started = time.perf_counter()
-            replans += 1
+            self.replans += 1
             if result.success:
                 break
-            failure = f"replan {replans} found no plan ({result.why()}, {result.plan_time:.1f} s)"
-            if (cancel is not None and cancel.is_set()) or replans >= loop.max_replans or spent >= loop.planning_budget:
+            detail = f"replan {self.replans} found no plan ({result.why()}, {result.plan_time:.1f} s)"
+            if ((self.cancel is not None and self.cancel.is_set()) or self.replans >= loop.max_replans
+                    or self.spent >= loop.planning_budget):
                 break
             again = ": again with a new seed"
             if cautious:   # pushing the objects seen tilting only far from their tipping condition finds nothing
                 again += f" and {', '.join(repr(n) for n, _ in cautious)} pushed as the tipping condition allows"
-                tilted_objects.clear()
-            events.append({**event, "kind": Correction.NO_PLAN, "detail": failure + again})
-            failure = ""
+                self.tilted_objects.clear()
+            self._note(CorrectionKind.NO_PLAN, detail + again)
+            detail = ""
         if unplannable:
-            spent += time.perf_counter() - started
-            events.append({**event, "kind": Correction.SKIPPED, "detail": f"the observed state cannot be planned from: "
-                                                                f"{unplannable}"})
-            skips += 1
-            if skips >= MAX_SKIPS:
-                correcting = False
-            continue
+            self.spent += time.perf_counter() - started
+            self._note(CorrectionKind.SKIPPED, f"the observed state cannot be planned from: {unplannable}")
+            self.skips += 1
+            if self.skips >= MAX_SKIPS:
+                self.correcting = False
+            return False
         if not result.success:
-            events.append({**event, "kind": Correction.FAILED, "detail": failure})
-            break
-        events.append({**event, "kind": Correction.REPLAN, "detail": f"a new plan of {len(result.states)} steps in "
-                                                          f"{result.plan_time:.1f} s"})
-        ref = _Reference(result, sim.t, settings.slowdown)
-        executed.append((sim.t, result))
-        planned_margin = margin if relaxed else checker.world.settings.edge_margin
-        look = stride
-    final = sim.poses()
-    success, distance, errors = judge(scene, final, np.asarray(ref.plan.states[-1].poses, dtype=float))
-    if failure:
-        success = False
-    track = np.asarray(tracking) if tracking else np.zeros(1)
-    return TrialResult(success=success, goal_distance=distance, object_errors=errors,
-                       max_tracking_error=float(track.max()), median_tracking_error=float(np.median(track)),
-                       perturbation=draw.to_dict(), final_poses=final,
-                       paths=sampled_paths(trajectory), closed_loop=True,
-                       repairs=repairs, replans=replans, planning_time=spent, events=events, failure=failure,
-                       executed=executed, retreats=retreats, trajectory=trajectory)
+            return self._fail(Failure.NO_PLAN, detail)
+        self._note(CorrectionKind.REPLAN, f"a new plan of {len(result.states)} steps in {result.plan_time:.1f} s")
+        self._follow(result)
+        self.planned_margin = margin if relaxed else self.checker.world.settings.edge_margin
+        self.look = self.stride
+        return False
+
+    def _follow(self, plan: PlanResult) -> None:
+        """Follow ``plan`` from now on."""
+        self.ref = Reference(plan, self.sim.t, self.settings.slowdown)
+        self.executed.append((self.sim.t, plan))
 
 
-def _correction_physics(physics: PhysicsSettings, loop: ClosedLoopSettings) -> PhysicsSettings:
+def correction_physics(physics: PhysicsSettings, loop: ClosedLoopSettings) -> PhysicsSettings:
     """The physics repairs and replans use: ``physics`` on ``loop.correction_engine`` (see there), with resting overlaps
     taken as touching and, with ``loop.tipping``, the tipping check with ``loop.tipping_safety`` and
     ``loop.tipping_model``."""
@@ -499,17 +452,6 @@ def _from_state(plan: PlanResult, index: int) -> PlanResult:
     return replace(plan, states=[replace(s, t=s.t - t0) for s in plan.states[index:]], actions=[], tree=None)
 
 
-EDGE_CREEP = 0.005
-"""m: an object already nearer the table's edge than plans may go is a drift again only when it comes this much
-nearer than the plan being followed was made for (else every look replanned around a bottle at rest there)."""
-
-RETREAT_PAUSE = 2
-"""Plan states the arm holds still before it backs off: the servos stop the push before they reverse it (an
-instant reversal jerked the forearm into the tipping can it was meant to leave, 0.05 to 0.23 rad in 50 ms)."""
-RETREAT_SLOWDOWN = 2
-"""A retreat runs this many times slower than the motion it backs along."""
-
-
 def _retreat_plan(plan: PlanResult, j: int, back: int, observed: np.ndarray, dt: float, hold: int,
                   start: np.ndarray | None = None) -> PlanResult:
     """The arm's motion from ``start`` (n,), its reference when the retreat is decided (default: the plan's
@@ -524,7 +466,7 @@ def _retreat_plan(plan: PlanResult, j: int, back: int, observed: np.ndarray, dt:
     if start is not None and not np.allclose(start, path[0], rtol=0.0, atol=1e-12):
         path.insert(0, np.asarray(start, dtype=float))
     slow = [path[0]] * RETREAT_PAUSE
-    for a, b in zip(path, path[1:]):
+    for a, b in itertools.pairwise(path):
         slow += [a + (b - a) * (i / RETREAT_SLOWDOWN) for i in range(RETREAT_SLOWDOWN)]
     qs = slow + [path[-1]] * (hold + 1)
     states = [PlanState(k * dt, q, poses, ()) for k, q in enumerate(qs)]
@@ -551,12 +493,3 @@ def _start_configuration(problem: PlanningProblem, reference: np.ndarray, measur
     if ok and world.is_valid(q, poses, edge_margin=edge_margin):
         return q
     return None
-
-
-def _replan(scene, loop: ClosedLoopSettings, settings, budget: float, seed: int | None,
-            cancel: Cancel | None = None) -> PlanResult:
-    """A new plan from the observed state (the planning problem is built, and its start checked, here)."""
-    from ..planning.run import plan
-
-    return plan(scene, loop.algorithm, time_budget=budget, max_iterations=loop.replan_iterations, seed=seed,
-                settings=settings, cancel=cancel)

@@ -33,10 +33,21 @@ from ..planning.problem import PlanningProblem
 from ..planning.registry import planner_info
 from ..planning.types import PlanResult, RobustnessStats
 from ..scene import PRESSURES, ObjectGoal, Scene
-from .mujoco import Perturbation, PerturbationDraw, draw_perturbation
+from .settings import STANDARD_PERTURBATION, Perturbation
+from .simulation import PerturbationDraw
+from .trials import draw_perturbation
 
-__all__ = ["perturbed_scene", "draw_pressures", "rollout_succeeds", "estimate_robustness", "most_robust",
-           "perturbation_text", "CandidateChoice", "choose_robust_plan", "with_robustness"]
+__all__ = [
+    "CandidateChoice",
+    "choose_robust_plan",
+    "draw_pressures",
+    "estimate_robustness",
+    "most_robust",
+    "perturbation_text",
+    "perturbed_scene",
+    "rollout_succeeds",
+    "with_robustness",
+]
 
 
 def perturbation_text(p: Perturbation, pressures: Sequence[str] = ()) -> str:
@@ -132,7 +143,7 @@ def _stats(successes: int, samples: int, perturbation: Perturbation, seed: int |
                            perturbation_text(perturbation, pressures), seed)
 
 
-def estimate_robustness(plan: PlanResult, samples: int = 20, *, perturbation: Perturbation = Perturbation(0.2, 0.2, 0.005),
+def estimate_robustness(plan: PlanResult, samples: int = 20, *, perturbation: Perturbation = STANDARD_PERTURBATION,
                         seed: int | None = 0, pressures: Sequence[str] = PRESSURES,
                         progress: Callable[[int, bool], None] | None = None) -> RobustnessStats:
     """The plan's estimated chance of success: ``samples`` rollouts, draw ``i`` for rollout ``i``.
@@ -163,7 +174,7 @@ class CandidateChoice:
     estimates: tuple[RobustnessStats, ...]
 
 
-def most_robust(plans: Sequence[PlanResult], budget: int, *, perturbation: Perturbation = Perturbation(0.2, 0.2, 0.005),
+def most_robust(plans: Sequence[PlanResult], budget: int, *, perturbation: Perturbation = STANDARD_PERTURBATION,
                 seed: int | None = 0, pressures: Sequence[str] = PRESSURES,
                 progress: Callable[[int, int, bool], None] | None = None) -> CandidateChoice:
     """Choose the most robust of ``plans`` with at most ``budget`` rollouts in all, by successive rejects.
@@ -218,7 +229,7 @@ def with_robustness(plan: PlanResult, robustness: RobustnessStats, **planner_ent
 
 
 def choose_robust_plan(candidates: Sequence[PlanResult], samples: int, *,
-                       perturbation: Perturbation = Perturbation(0.2, 0.2, 0.005), seed: int | None = 0,
+                       perturbation: Perturbation = STANDARD_PERTURBATION, seed: int | None = 0,
                        pressures: Sequence[str] = PRESSURES,
                        progress: Callable[[int, int, bool], None] | None = None) -> PlanResult:
     """The most robust of the solved ``candidates`` (``samples`` rollouts per candidate on average, by
