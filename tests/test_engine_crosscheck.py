@@ -26,9 +26,10 @@ import pytest
 from planner import ContactKind, PlannerSettings, PlanningProblem, load_scene, scenes_dir, shipped_scenes
 from planner.collision import Contact, coal_pairs
 from planner.physics import Engine, PhysicsSettings, PushingModel
-from planner.physics.pushing import _KINDS_COUPLED
+from planner.physics.pushing import KINDS_COUPLED as _KINDS_COUPLED
 from planner.planning.propagation import ActionBounds
 from planner.planning.pushes import ObjectPushes
+from planner.scene import ShapeKind
 
 SCENES = [p.stem for p in shipped_scenes()]
 STATES = 10_000
@@ -91,7 +92,7 @@ def test_the_engine_finds_coals_contacts_and_verdicts_on_near_contact_states(sce
     world, margin = reference.world, reference.settings.margin
     tol = world.settings.penetration_tolerance
     curved_geometry = {n for g, n in enumerate(world.link_geometry_names) if engine.model.skind[g] == CYLINDER}
-    curved_object = {o.name for o in scene.objects if o.shape == "cylinder"}
+    curved_object = {o.name for o in scene.objects if o.shape == ShapeKind.CYLINDER}
     missed, extra, verdicts, excused = [], [], [], 0
     worst_depth = worst_polytope_normal = worst_curved_normal = 0.0
     with_contacts = 0

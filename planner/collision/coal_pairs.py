@@ -40,16 +40,15 @@ from ..util import sin_cos
 from .types import Contact, ContactKind, PatchEnds
 
 if TYPE_CHECKING:
-    from . import CollisionWorld
+    from .world import CollisionWorld
 
 GJK_TOLERANCE = 1e-9
 """coal's GJK convergence tolerance (m) for separated pairs: distances and normals to about this (its
 default, 1e-6, turns a face normal by 1e-6 rad and puts distances 1e-7 m off)."""
 EPA_TOLERANCE = 1e-6
-"""coal's EPA tolerance (m) for overlapping pairs, its default: tighter, it fails to converge on a box against a
-cylinder's side and returns the vertical direction with the whole height as depth (measured: 389 of 4,000
-paddle-on-can placements at 1e-9, 5 of 20,000 at 1e-7, none of 20,000 at 1e-6). Between polytopes it then stops
-up to 1e-6 m short of the exact face (a depth 7e-7 m short, a normal 5e-6 off, measured on a paddle on a box)."""
+"""coal's EPA tolerance (m) for overlapping pairs, its default: tighter, it can fail to converge on a box against a
+cylinder's side and return the vertical direction with the whole height as depth. Between polytopes it then stops
+up to 1e-6 m short of the exact face."""
 EPA_TOLERANCE_POLYTOPES = EPA_TOLERANCE
 """The same for pairs with no cylinder (boxes, hulls, spheres, capsules), where EPA converges at any tolerance. The
 engine cross-checks (tests/test_engine_crosscheck.py) set it to 1e-9, the compiled engine's."""
@@ -154,8 +153,8 @@ class CoalPairs:
         self._requests: dict[int, list] = {}
         self._valid = self._geometry_data(-self._tol)  # pair by pair (computeCollision ignores activity)
         # Validity in one call: every pair, with a data and a broad phase of its own (sweep and
-        # prune: measured fastest of coal's managers here, 6 us against 10 us for the dynamic AABB
-        # tree and 22 us for all pairs without one, on seven_objects' 159 arm pairs).
+        # prune: of coal's managers the fastest on these scenes, ahead of the dynamic AABB tree and
+        # of all pairs without one).
         self._all = self._geometry_data(-self._tol)
         self._all_data = model.createData()
         self._all_manager = pin.BroadPhaseManager_SSaPCollisionManager(model, gm, self._all)
@@ -192,9 +191,8 @@ class CoalPairs:
 
         Pinocchio keeps each pair's last separating direction in its request, and GJK starts from it
         (whatever ``gjk_initial_guess`` says); GJK stops within its tolerance, so where it stops
-        depends on where it started, and the answer on the pair's history (measured: 1,065 of 7,800
-        link-object queries differed from a fresh query's by ~1e-10 m). Plans must replay to the bit:
-        every Python-side query starts from the same guess.
+        depends on where it started, and the answer (to ~1e-10 m) on the pair's history. Plans must
+        replay to the bit: every Python-side query starts from the same guess.
         """
         self._requests[id(gd)][k].cached_gjk_guess = _GUESS
 
@@ -235,9 +233,8 @@ class CoalPairs:
         """Whether any arm geometry comes within ``margin`` (m, >= 0) of any object at ``q`` (one C++ call).
 
         The objects where they were last placed. coal's sweep-and-prune manager honours each pair's
-        security margin (measured: it agreed with ``distance < margin`` from ``pin.computeDistances``
-        on 400 of 400 configurations with a link within 3 cm of an object, and on 3,000 random ones).
-        A step in free space needs nothing more: no link-object pair can give a contact.
+        security margin, as ``distance < margin`` from ``pin.computeDistances`` would judge it. A step
+        in free space needs nothing more: no link-object pair can give a contact.
         """
         entry = self._links_near.get(margin)
         if entry is None:

@@ -1,8 +1,8 @@
-"""The narrow phase of plans recorded with the python-fcl back end: python-fcl, pair by pair.
+"""The narrow phase of the python-fcl back end (``CollisionBackend.FCL``): python-fcl, pair by pair.
 
-Kept so that a plan file written then replays bit for bit under the physics it was made with
-(``CollisionBackend.FCL``); new plans use :mod:`.coal_pairs`. The tests' independent all-pairs
-reference is python-fcl too, built there on its own.
+Plan files recorded with it replay with it bit for bit, under the physics they were made with; the
+default back end, and that of new plans, is coal (:mod:`.coal_pairs`). The tests' independent
+all-pairs reference is python-fcl too, built there on its own.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from ..scene.shapes import load_mesh
 from .types import Contact, ContactKind
 
 if TYPE_CHECKING:
-    from . import CollisionWorld
+    from .world import CollisionWorld
 
 _LINK_OBJECT, _OBJECT_OBJECT, _LINK_TABLE = ContactKind.LINK_OBJECT, ContactKind.OBJECT_OBJECT, ContactKind.LINK_TABLE
 _LINK_OBSTACLE, _LINK_LINK = ContactKind.LINK_OBSTACLE, ContactKind.LINK_LINK

@@ -14,11 +14,10 @@ __all__ = ["CollisionBackend", "CollisionSettings", "PatchEnds", "ContactKind", 
 DEFAULT_PENETRATION_TOLERANCE = 1e-3
 """Largest penetration depth (m) still counted as contact rather than collision."""
 DEFAULT_EDGE_MARGIN = 0.025
-"""How far (m) inside the table's edge an object's centre of mass must stay. Nearer,
-objects tip over the edge: in MuJoCo (``benchmarks/mujoco_edge_check.py``) every shipped object
-with its centre 1 cm or less inside the edge fell, three of eight at 1.5 cm, none at 2 cm; 2.5 cm
-leaves room for the 5 mm start-pose perturbation of the MuJoCo table. Plans of the paper's model
-(margin 0) parked objects 0.2 mm inside the edge, and MuJoCo dropped them."""
+"""How far (m) inside the table's edge an object's centre of mass must stay. Nearer, objects
+tip over the edge in MuJoCo (``benchmarks/mujoco_edge_check.py`` finds where); 2.5 cm leaves room
+for the 5 mm start-pose perturbation of the MuJoCo table. With the paper's model (margin 0) a plan
+may park an object a fraction of a millimetre inside the edge, where MuJoCo drops it."""
 TOUCHING_DEPTH = 1e-5
 """An overlap this shallow (m) counts as touching: :meth:`CollisionWorld.query` can give its whole patch."""
 
@@ -31,8 +30,8 @@ class CollisionBackend(StrEnum):
     obstacles in one ``pin.GeometryModel``; validity over every arm pair in one call, contacts with
     coal's contact patches. The default."""
     FCL = "fcl"
-    """python-fcl, pair by pair from Python: the back end of plans recorded before coal's
-    work, kept so that their files replay bit for bit."""
+    """python-fcl, pair by pair from Python: the back end of plan files that record none, kept so
+    that they replay bit for bit."""
 
 
 class PatchEnds(StrEnum):
@@ -47,8 +46,8 @@ class PatchEnds(StrEnum):
     """Their mean: the middle of the edge's height, where a push over the face puts its resultant. Continuous in
     the state, so the same on every machine. The default."""
     FIRST = "first"
-    """The first in coal's patch order (which of them is first turns on round-off): plans made before this
-    setting replay with it."""
+    """The first in coal's patch order (which of them is first turns on round-off): plan files of the
+    reference engine that record no setting replay with it."""
 
 
 @dataclass(frozen=True)
@@ -60,10 +59,10 @@ class CollisionSettings:
             touching, not colliding (default 1 mm). Pushing steps leave small overlaps; the
             tolerance keeps them from making every contact state invalid.
         max_contacts: contact points python-fcl returns per pair (:attr:`CollisionBackend.FCL`).
-        backend: the collision library (:class:`CollisionBackend`).
+        backend: the collision library (:class:`CollisionBackend`; coal by default).
         edge_margin: metres an object's centre of mass must stay inside the table's edge
-            (:data:`DEFAULT_EDGE_MARGIN`); 0: anywhere over the table (the paper, and plans
-            recorded without the setting).
+            (:data:`DEFAULT_EDGE_MARGIN`); 0: anywhere over the table (the paper, and plan files
+            that record no setting).
         patch_ends: the points that stand for a contact patch's ends (:class:`PatchEnds`).
         portable_math: obstacles placed with :func:`planner.util.sin_cos` (the same on every CPU), else libm's
             (``PhysicsSettings.portable_math``).

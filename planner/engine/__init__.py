@@ -27,7 +27,7 @@ from .native import GoalIn, ModelIn, NativeUnavailable, PropagationIn, library
 from ..util import hypot
 
 __all__ = ["CompiledEngine", "EngineModel", "EngineUnsupported", "NativeUnavailable", "build_model", "supports",
-           "Goal", "Rollout", "End", "PushPlane"]
+           "Goal", "Rollout", "End", "PushPlane", "ptr"]
 
 _KIND_NAMES = ("link-object", "object-object", "link-table", "link-obstacle", "object-obstacle", "link-link")
 OK, JOINT_LIMIT, OFF_TABLE, PENETRATION, PRESSES, JAMMED, TIPPED = 0, 1, 2, 3, 4, 5, 6
@@ -43,7 +43,7 @@ class End:
 def supports(settings) -> str:
     """Why the compiled engine cannot run these :class:`~planner.physics.PhysicsSettings` ("" when it can)."""
     from ..collision import CollisionBackend
-    from ..physics.pushing import ContactNormals, Pseudoinverse
+    from ..physics.settings import ContactNormals, Pseudoinverse
 
     if settings.collision_backend != CollisionBackend.COAL:
         return f"collision_backend={settings.collision_backend.value} (the engine computes coal's model)"
@@ -81,7 +81,7 @@ class PushPlane:
             steps = np.ascontiguousarray(self.max_joint_step if self.max_joint_step is not None else np.zeros(1), float)
             up = (ctypes.c_double * 3)(*(float(v) for v in self.up_axis))
             cached = PropagationIn(float(self.dt), float(self.plane_z), up, float(self.rcond), float(self.tolerance),
-                                   _ptr(steps), int(self.max_joint_step is not None))
+                                   ptr(steps), int(self.max_joint_step is not None))
             cached._keep = steps
             object.__setattr__(self, "_native", cached)
         return cached
@@ -131,8 +131,12 @@ class Rollout:
     reason: str = ""
 
 
-def _ptr(a: np.ndarray) -> int:
+def ptr(a: np.ndarray) -> int:
+    """The address of an array's first element, as the library's functions take their buffers (``a`` must be
+    C-contiguous, of the dtype the function reads, and outlive the call)."""
     return a.__array_interface__["data"][0]
+
+
 
 
 class CompiledEngine:
@@ -172,7 +176,7 @@ class CompiledEngine:
         self._q_in, self._q2_in, self._z_in = np.zeros(self.nq), np.zeros(self.nq), np.zeros(self.nq)
         self._poses_in = np.zeros((M, 3))
         self._out_capacity = self._follow_capacity = 0
-        self._p = {name: _ptr(getattr(self, name)) for name in (
+        self._p = {name: ptr(getattr(self, name)) for name in (
             "_out", "_touch", "_nt", "_moved", "_info", "_done", "_status", "_q_in", "_q2_in", "_z_in", "_poses_in")}
 
     def _model_in(self) -> ModelIn:
@@ -183,7 +187,7 @@ class CompiledEngine:
         def p(a, dtype=float):
             a = np.ascontiguousarray(a, dtype=dtype)
             keep.append(a)
-            return _ptr(a) if a.size else _ptr(np.zeros(1, dtype=dtype))
+            return ptr(a) if a.size else ptr(np.zeros(1, dtype=dtype))
 
         i64 = np.int64
         fields = dict(
@@ -314,7 +318,7 @@ class CompiledEngine:
             self._out_capacity = max(steps, 2 * self._out_capacity, 64)
             self._qs_out = np.empty((self._out_capacity, self.nq))
             self._ps_out = np.empty((self._out_capacity, max(self.M, 1), 3))
-            p["_qs_out"], p["_ps_out"] = _ptr(self._qs_out), _ptr(self._ps_out)
+            p["_qs_out"], p["_ps_out"] = ptr(self._qs_out), ptr(self._ps_out)
         g = self._goal_in(goal)
         end = self._lib.engine_propagate(self._handle, ctypes.byref(plane.native()), p["_q_in"], p["_poses_in"],
                                          float(velocity[0]), float(velocity[1]),
@@ -336,7 +340,7 @@ class CompiledEngine:
         if goal.object_index is not None:
             return GoalIn(1, int(goal.object_index), float(goal.centre[0]), float(goal.centre[1]), float(goal.radius), None)
         q_goal = np.ascontiguousarray(goal.configuration, dtype=float)
-        g = GoalIn(2, 0, 0.0, 0.0, float(goal.radius), _ptr(q_goal))
+        g = GoalIn(2, 0, 0.0, 0.0, float(goal.radius), ptr(q_goal))
         g._keep = q_goal
         return g
 
@@ -350,7 +354,7 @@ class CompiledEngine:
             self._follow_capacity = max(n + 1, 2 * self._follow_capacity, 64)
             self._qs_in = np.empty((self._follow_capacity, self.nq))
             self._ps_follow = np.empty((self._follow_capacity, max(self.M, 1), 3))
-            p["_qs_in"], p["_ps_follow"] = _ptr(self._qs_in), _ptr(self._ps_follow)
+            p["_qs_in"], p["_ps_follow"] = ptr(self._qs_in), ptr(self._ps_follow)
         self._qs_in[:n + 1] = qs
         self._poses_in[:self.M] = np.asarray(poses, dtype=float).reshape(-1, 3)
         done = int(self._lib.engine_follow(self._handle, p["_qs_in"], n, p["_poses_in"], p["_ps_follow"], p["_touch"],
@@ -368,7 +372,7 @@ class CompiledEngine:
     def counters(self) -> dict[str, int]:
         """What the engine has done since the last call (profiling): steps, pair queries, GJK and EPA work."""
         out = np.zeros(len(self.COUNTERS), np.int64)
-        self._lib.engine_counters(self._handle, _ptr(out))
+        self._lib.engine_counters(self._handle, ptr(out))
         return dict(zip(self.COUNTERS, out.tolist()))
 
     # ------------------------------------------------------------------ queries on a state (for tests)
@@ -380,8 +384,8 @@ class CompiledEngine:
         cap = 256
         kind, ia, ib = (np.zeros(cap, np.int64) for _ in range(3))
         point, normal, depth = np.zeros((cap, 3)), np.zeros((cap, 3)), np.zeros(cap)
-        n = self._lib.engine_query(self._handle, _ptr(q), _ptr(poses), cap, _ptr(kind), _ptr(ia), _ptr(ib), _ptr(point),
-                                   _ptr(normal), _ptr(depth))
+        n = self._lib.engine_query(self._handle, ptr(q), ptr(poses), cap, ptr(kind), ptr(ia), ptr(ib), ptr(point),
+                                   ptr(normal), ptr(depth))
         return [(int(kind[k]), int(ia[k]), int(ib[k]), point[k].copy(), normal[k].copy(), float(depth[k])) for k in range(n)]
 
     def is_valid(self, q: np.ndarray, poses: np.ndarray, *, edge_margin: float | None = None) -> bool:
@@ -417,8 +421,8 @@ class CompiledEngine:
         a, b = np.zeros(cap, np.int64), np.zeros(cap, np.int64)
         point, normal, motion = np.zeros((cap, 2)), np.zeros((cap, 2)), np.zeros((cap, 2))
         mu, gap = np.zeros(cap), np.zeros(cap)
-        n = self._lib.engine_planar(self._handle, _ptr(q), _ptr(q_new), _ptr(poses), cap, _ptr(a), _ptr(b), _ptr(point),
-                                    _ptr(normal), _ptr(mu), _ptr(motion), _ptr(gap))
+        n = self._lib.engine_planar(self._handle, ptr(q), ptr(q_new), ptr(poses), cap, ptr(a), ptr(b), ptr(point),
+                                    ptr(normal), ptr(mu), ptr(motion), ptr(gap))
         return [PlanarContact(int(a[k]), int(b[k]), point[k].copy(), normal[k].copy(), float(mu[k]), motion[k].copy(),
                               float(gap[k])) for k in range(max(n, 0))]
 
@@ -429,7 +433,7 @@ class CompiledEngine:
         J = self.model.kin[0].shape[0]
         R = np.empty((J, 3, 3))
         t = np.empty((J, 3))
-        self._lib.engine_forward(self._handle, _ptr(q), _ptr(R), _ptr(t))
+        self._lib.engine_forward(self._handle, ptr(q), ptr(R), ptr(t))
         return R, t
 
     def hand_position(self, q: np.ndarray) -> np.ndarray:
@@ -444,7 +448,7 @@ class CompiledEngine:
         """The hand frame's (6, nq) Jacobian at ``q``, linear rows first, world axes (LOCAL_WORLD_ALIGNED)."""
         q = np.ascontiguousarray(q, dtype=float)
         Jac = np.empty((6, self.nq))
-        self._lib.engine_hand_jacobian(self._handle, _ptr(q), _ptr(Jac))
+        self._lib.engine_hand_jacobian(self._handle, ptr(q), ptr(Jac))
         return Jac
 
     def next_configuration(self, plane: PushPlane, q: np.ndarray, velocity, yaw_rate: float,

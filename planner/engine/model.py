@@ -199,17 +199,22 @@ def _footprints(objects, footprints) -> tuple[np.ndarray, ...]:
     return radius, count, V, E, L, O
 
 
-def build_model(physics) -> EngineModel:
-    """The :class:`EngineModel` of a :class:`~planner.physics.PushingModel`.
+def _ints(a) -> np.ndarray:
+    """``a`` as a C-contiguous int64 array."""
+    return np.ascontiguousarray(np.asarray(a, dtype=np.int64))
+
+
+def _floats(a, shape) -> np.ndarray:
+    """``a`` as a C-contiguous float64 array of ``shape``."""
+    return np.ascontiguousarray(np.asarray(a, dtype=float).reshape(shape))
+
+
+def _kinematics(robot) -> tuple:
+    """The ``kin`` field of :class:`EngineModel`, from the robot's ``pin.Model``.
 
     Raises:
-        EngineUnsupported: the world does not collide with coal, or holds a joint or geometry the kernels lack.
+        EngineUnsupported: a joint with other than one coordinate, or of a kind the kernels lack.
     """
-    world = physics.world
-    pairs = getattr(world, "_pairs", None)
-    if pairs is None or not hasattr(pairs, "gm"):
-        raise EngineUnsupported("the collision world does not use coal")
-    robot = world.robot
     model: pin.Model = robot.model
     J = model.njoints
     jR = np.zeros((J, 3, 3))
@@ -229,15 +234,17 @@ def build_model(physics) -> EngineModel:
         parent[j] = model.parents[j]
         qidx[j] = joint.idx_q
     ee = model.frames[robot.end_effector]
-    kin = (jR, jp, jkind, jaxis, parent, qidx, np.asarray(robot.lower, float).copy(), np.asarray(robot.upper, float).copy(),
-           int(ee.parentJoint), np.ascontiguousarray(ee.placement.rotation), np.ascontiguousarray(ee.placement.translation))
+    return (jR, jp, jkind, jaxis, parent, qidx, np.asarray(robot.lower, float).copy(), np.asarray(robot.upper, float).copy(),
+            int(ee.parentJoint), np.ascontiguousarray(ee.placement.rotation), np.ascontiguousarray(ee.placement.translation))
 
-    gm = pairs.gm
-    G = len(world.link_geometry_names)
-    M = len(world.object_names)
-    S = len(world.static_names)
-    if gm.ngeoms != G + M + S:
-        raise EngineUnsupported("the coal geometry model does not have the expected layout")
+
+def _solids(gm: pin.GeometryModel) -> tuple[list, list, list, list, np.ndarray]:
+    """``(kinds, sizes, v0, v1, verts)``: each solid of the coal geometry model in its order, its hull vertices
+    ``verts[v0:v1]`` of all of them (V, 3), a row of zeros when none has any.
+
+    Raises:
+        EngineUnsupported: a geometry of a kind the kernels lack.
+    """
     kinds, sizes, v0, v1, chunks = [], [], [], [], []
     count = 0
     for g in gm.geometryObjects:
@@ -249,27 +256,31 @@ def build_model(physics) -> EngineModel:
         v1.append(count)
         chunks.append(verts)
     verts = np.ascontiguousarray(np.vstack(chunks)) if count else np.zeros((1, 3))
+    return kinds, sizes, v0, v1, verts
 
-    link_names = sorted(set(world.link_geometry_names), key=world.link_geometry_names.index)
+
+def _link_frames(model: pin.Model, geometry_links: tuple[str, ...]) -> tuple[list[str], list, list, list]:
+    """``(link_names, ljoint, lR, lp)``: the links of the arm geometries (first seen first), each body frame's
+    parent joint and placement in it."""
+    link_names = sorted(set(geometry_links), key=geometry_links.index)
     ljoint, lR, lp = [], [], []
     for name in link_names:
         f = model.frames[model.getFrameId(name)]
         ljoint.append(int(f.parentJoint))
         lR.append(f.placement.rotation)
         lp.append(f.placement.translation)
-    gjoint, gR, gp = [], [], []
-    for g in gm.geometryObjects[:G]:
-        gjoint.append(int(g.parentJoint))
-        gR.append(g.placement.rotation)
-        gp.append(g.placement.translation)
+    return link_names, ljoint, lR, lp
 
-    scene = physics.scene
-    settings = physics.settings
-    footprints = physics._footprints
-    if footprints is None:
-        raise EngineUnsupported("contact normals from the collision library (contact_normals=collision)")
-    fp = _footprints(scene.objects, footprints)
-    tipping = bool(settings.tipping)
+
+def _tipping_fields(physics, G: int, M: int) -> dict:
+    """The tipping fields of :class:`EngineModel` (``PhysicsSettings.tipping``): zeros and empty footprints
+    when it is off.
+
+    Raises:
+        EngineUnsupported: a footprint an object pivots on has too many corners.
+    """
+    scene, robot = physics.scene, physics.world.robot
+    tipping = bool(physics.settings.tipping)
     gbox_lo, gbox_hi = np.zeros((G, 3)), np.zeros((G, 3))
     if tipping:
         tfp = _footprints(scene.objects, physics._tip_footprints)
@@ -284,34 +295,67 @@ def build_model(physics) -> EngineModel:
         tfp = _footprints([], [])
         table = None
         tip = dict(mu_support=np.zeros(M), tip_safety=np.zeros(M), heights=np.zeros(M))
+    return dict(
+        tipping=tipping, judge_objects=bool(tipping and physics._judge_object_pushes), tip_table=table is not None,
+        table_pos=_floats(table.position if table is not None else (0.0, 0.0), (2,)),
+        table_size=_floats(table.size if table is not None else (0.0, 0.0), (2,)),
+        gbox_lo=gbox_lo, gbox_hi=gbox_hi, tfp=tfp, **{k: _floats(v, (M,)) for k, v in tip.items()})
+
+
+def build_model(physics) -> EngineModel:
+    """The :class:`EngineModel` of a :class:`~planner.physics.PushingModel`.
+
+    Raises:
+        EngineUnsupported: the world does not collide with coal, or holds a joint or geometry the kernels lack.
+    """
+    world = physics.world
+    pairs = getattr(world, "_pairs", None)
+    if pairs is None or not hasattr(pairs, "gm"):
+        raise EngineUnsupported("the collision world does not use coal")
+    robot = world.robot
+    model: pin.Model = robot.model
+    kin = _kinematics(robot)
+    gm = pairs.gm
+    G = len(world.link_geometry_names)
+    M = len(world.object_names)
+    S = len(world.static_names)
+    if gm.ngeoms != G + M + S:
+        raise EngineUnsupported("the coal geometry model does not have the expected layout")
+    kinds, sizes, v0, v1, verts = _solids(gm)
+    link_names, ljoint, lR, lp = _link_frames(model, world.link_geometry_names)
+    arm = gm.geometryObjects[:G]
+    gjoint = [int(g.parentJoint) for g in arm]
+    gR = [g.placement.rotation for g in arm]
+    gp = [g.placement.translation for g in arm]
+    scene = physics.scene
+    settings = physics.settings
+    footprints = physics._footprints
+    if footprints is None:
+        raise EngineUnsupported("contact normals from the collision library (contact_normals=collision)")
+    fp = _footprints(scene.objects, footprints)
+    tipping = _tipping_fields(physics, G, M)
     static_R = [np.asarray(gm.geometryObjects[G + M + s].placement.rotation) for s in range(S)]
     static_t = [np.asarray(gm.geometryObjects[G + M + s].placement.translation) for s in range(S)]
-    ints = lambda a: np.ascontiguousarray(np.asarray(a, dtype=np.int64))  # noqa: E731
-    floats = lambda a, shape: np.ascontiguousarray(np.asarray(a, dtype=float).reshape(shape))  # noqa: E731
     return EngineModel(
         kin=kin,
-        skind=ints(kinds), ssize=floats(sizes, (-1, 3)), sv0=ints(v0), sv1=ints(v1), verts=verts, G=G, M=M, S=S,
-        gjoint=ints(gjoint), gR=floats(gR, (G, 3, 3)), gp=floats(gp, (G, 3)),
-        gradius=floats(world._link_radius, (G,)),
-        glink=ints([link_names.index(n) for n in world.link_geometry_names]),
-        ljoint=ints(ljoint), lR=floats(lR, (-1, 3, 3)), lp=floats(lp, (-1, 3)),
-        self_pairs=ints(world._self_pairs).reshape(-1, 2),
-        obj_offset=floats(world._obj_offset, (M, 3)), obj_box_centre=floats(world._obj_box_center, (M, 3)),
-        obj_half=floats(world._obj_half, (M, 3)), obj_com=floats(world._obj_com, (M, 2)),
-        cop=floats(physics._cop, (M, 2)), adiag=floats([s.a_diagonal for s in physics.surfaces], (M, 3)),
-        ls_c=floats([s.c for s in physics.surfaces], (M,)), mu=floats(physics._mu_robot, (M,)),
+        skind=_ints(kinds), ssize=_floats(sizes, (-1, 3)), sv0=_ints(v0), sv1=_ints(v1), verts=verts, G=G, M=M, S=S,
+        gjoint=_ints(gjoint), gR=_floats(gR, (G, 3, 3)), gp=_floats(gp, (G, 3)),
+        gradius=_floats(world._link_radius, (G,)),
+        glink=_ints([link_names.index(n) for n in world.link_geometry_names]),
+        ljoint=_ints(ljoint), lR=_floats(lR, (-1, 3, 3)), lp=_floats(lp, (-1, 3)),
+        self_pairs=_ints(world._self_pairs).reshape(-1, 2),
+        obj_offset=_floats(world._obj_offset, (M, 3)), obj_box_centre=_floats(world._obj_box_center, (M, 3)),
+        obj_half=_floats(world._obj_half, (M, 3)), obj_com=_floats(world._obj_com, (M, 2)),
+        cop=_floats(physics._cop, (M, 2)), adiag=_floats([s.a_diagonal for s in physics.surfaces], (M, 3)),
+        ls_c=_floats([s.c for s in physics.surfaces], (M,)), mu=_floats(physics._mu_robot, (M,)),
         fp_radius=fp[0], fp_count=fp[1], fp_verts=fp[2], fp_edges=fp[3], fp_len=fp[4], fp_out=fp[5],
-        stat_R=floats(static_R, (S, 3, 3)), stat_t=floats(static_t, (S, 3)),
-        stat_lo=floats(world._static_lo, (S, 3)), stat_hi=floats(world._static_hi, (S, 3)),
-        table_z=float(scene.table.height), com_lo=floats(world._table_lo, (2,)), com_hi=floats(world._table_hi, (2,)),
-        table_lo=floats(world._table_edge_lo, (2,)), table_hi=floats(world._table_edge_hi, (2,)),
+        stat_R=_floats(static_R, (S, 3, 3)), stat_t=_floats(static_t, (S, 3)),
+        stat_lo=_floats(world._static_lo, (S, 3)), stat_hi=_floats(world._static_hi, (S, 3)),
+        table_z=float(scene.table.height), com_lo=_floats(world._table_lo, (2,)), com_hi=_floats(world._table_hi, (2,)),
+        table_lo=_floats(world._table_edge_lo, (2,)), table_hi=_floats(world._table_edge_hi, (2,)),
         tol=float(world.settings.penetration_tolerance), margin=float(settings.margin),
         sin_max=float(sin_cos(settings.max_push_angle, settings.portable_math)[0]), object_contact=bool(settings.object_contact),
         resting=bool(settings.resting_overlaps), patch_mean=settings.patch_ends.value == "mean",
         corner_snap=float(settings.corner_snap), portable_math=bool(settings.portable_math),
-        coal_touch=bool(settings.coal_touch), epa_repair=bool(settings.epa_repair),
-        tipping=tipping, judge_objects=bool(tipping and physics._judge_object_pushes), tip_table=table is not None,
-        table_pos=floats(table.position if table is not None else (0.0, 0.0), (2,)),
-        table_size=floats(table.size if table is not None else (0.0, 0.0), (2,)),
-        gbox_lo=gbox_lo, gbox_hi=gbox_hi, tfp=tfp, **{k: floats(v, (M,)) for k, v in tip.items()},
+        coal_touch=bool(settings.coal_touch), epa_repair=bool(settings.epa_repair), **tipping,
     )

@@ -1,10 +1,10 @@
 """The engine's compiled library: built once per machine from ``src/*.cpp`` with the system's C++ compiler, cached, loaded.
 
 The library has no dependency but the C++ standard library and is called through :mod:`ctypes`, so it
-does not depend on the Python version. It is built the first time an engine is made (about 10 s on a
-2-core Xeon) and cached under a name that carries a digest of its sources and flags, beside this module
-(``__pycache__``) or, where that is not writable, in ``$XDG_CACHE_HOME/whole-arm-rearrangement``. Builds
-write to a temporary file and rename it into place, so processes building at once do not corrupt it.
+does not depend on the Python version. It is built the first time an engine is made (seconds) and cached
+under a name that carries a digest of its sources and flags, beside this module (``__pycache__``) or,
+where that is not writable, in ``$XDG_CACHE_HOME/whole-arm-rearrangement``. Builds write to a temporary
+file and rename it into place, so processes building at once do not corrupt it.
 
 The compiler is ``$CXX``, else ``c++``, ``g++`` or ``clang++`` from ``PATH``. ``-ffp-contract=off`` keeps
 the compiler from fusing multiplies and adds, which would change results in the last bits from one CPU to

@@ -4,13 +4,15 @@
 * :class:`Contact`, :func:`object_twist`: one object pushed at any number of contacts, in its
   own frame; :func:`motion_cone_twist`: the closed form for a single contact.
 * :func:`solve_quasistatic`: several objects, coupled through object–object contacts.
-* :class:`PushingModel`, :class:`PhysicsSettings`: one physics step of the whole arm.
+* :class:`PushingModel`: one physics step of the whole arm (:mod:`.pushing`), under :class:`PhysicsSettings`
+  (:mod:`.settings`).
 """
 
 from .lcp import LCPFailure, solve_lcp
 from .limit_surface import GRAVITY, LimitSurface, polygon_mean_distance
 from ..scene.footprint import Feature, Footprint, FootprintError
-from .pushing import ContactNormals, Engine, PhysicsSettings, Pseudoinverse, PushingModel, StepResult, TippingModel
+from .pushing import PushingModel, StepResult
+from .settings import ContactNormals, Engine, PhysicsSettings, Pseudoinverse, TippingModel
 from .quasistatic import Contact, Jammed, PlanarContact, QuasistaticSolve, motion_cone_twist, object_twist, object_twist_and_forces, solve_quasistatic
 
 __all__ = [

@@ -4,7 +4,7 @@ Imported only when a pushing step first needs them (numba compiles them on first
 them beside this module: a few seconds once per machine, a fraction of a second per later process),
 so ``import planner`` does not import numba.
 
-* :func:`lcp`: Lemke's method (:func:`.lcp._lemke`) with the scaling, the refinement of the final
+* :func:`lcp`: Lemke's method (:func:`.lcp.lemke`) with the scaling, the refinement of the final
   basis and the checks of :func:`.lcp.solve_lcp`, which calls it.
 * :func:`island`: one LCP for the bodies of an island of touching bodies with fixed gains
   (the twists and wrenches of :func:`.quasistatic._solve_island`, which calls it).
@@ -15,9 +15,9 @@ Contacts cross as arrays (``K`` contacts): ``a``, ``b`` (K,) int64 body indices 
 ``point``, ``normal``, ``motion`` (K, 2) in metres in the world plane (``normal`` from ``a`` into
 ``b``, ``motion`` the pusher's displacement over the step), ``mu``, ``gap`` (K,). A body's limit
 surface crosses as the diagonal of its ``A`` (3,): ``(1/f_max², 1/f_max², 1/m_max²)``. The kernels
-return a status instead of raising (:data:`SOLVED` or one of the failures below); the callers raise.
+return a status instead of raising (:data:`SOLVED` or one of the failures of :data:`INCONSISTENT`); the callers raise.
 Written out element by element: the problems are small (a few bodies, a handful of contacts), where
-the Python and numpy call overhead of the code before them was most of a coupled step's time.
+Python's and numpy's overhead per call would be most of a coupled step's time.
 """
 
 from __future__ import annotations
@@ -27,13 +27,18 @@ import math
 import numba
 import numpy as np
 
-from .lcp import _CYCLING, _NOT_A_SOLUTION, _RAY, _SOLVED, _lemke
+from .lcp import CYCLING, NOT_A_SOLUTION, RAY, SOLVED
+from .lcp import lemke as lemke_python
 
-SOLVED, RAY, CYCLING, NOT_A_SOLUTION, INCONSISTENT = _SOLVED, _RAY, _CYCLING, _NOT_A_SOLUTION, 4
-"""Kernel statuses: solved; Lemke's method ended on a ray; it cycled; its end point is not a solution
-(forces without bound: a jam); the gain iteration found no consistent motion within its iterations."""
+__all__ = ["CYCLING", "INCONSISTENT", "NOT_A_SOLUTION", "RAY", "SOLVED", "coupled", "island", "lcp", "lemke", "warm_up"]
 
-lemke = numba.njit(cache=True, nogil=True)(_lemke)
+INCONSISTENT = 4
+"""Kernel statuses: those of Lemke's method (:data:`.lcp.SOLVED`: solved; :data:`.lcp.RAY`: it ended on a ray;
+:data:`.lcp.CYCLING`: it cycled; :data:`.lcp.NOT_A_SOLUTION`: its end point is not a solution, forces without
+bound: a jam), and this one: the gain iteration found no consistent motion within its iterations."""
+
+lemke = numba.njit(cache=True, nogil=True)(lemke_python)
+"""Lemke's pivoting (:func:`.lcp.lemke`), compiled."""
 
 
 @numba.njit(cache=True, nogil=True)
@@ -219,115 +224,171 @@ def coupled(centres, Adiag, a, b, point, normal, mu, motion, gap, max_iterations
     pushed = np.zeros(n, np.bool_)
     w_static = np.zeros((n, 3))
     for _ in range(max_iterations):
-        na = 0
-        for j in range(n):
-            if not static[j]:
-                remap[j] = na
-                active[na] = j
-                na += 1
+        na = _moving_bodies(static, remap, active)
         V[:] = 0.0
         if na == 0:
             return SOLVED, V
-        K = 0
-        pushed[:] = False
-        for c in range(K0):
-            ca, cb = a[c], b[c]
-            if static[cb]:
-                if ca < 0:
-                    if gap[c] - (normal[c, 0] * motion[c, 0] + normal[c, 1] * motion[c, 1]) < 0.0:
-                        pushed[cb] = True   # a pusher closes on a resting body: it cannot rest
-                    continue
-                if static[ca]:
-                    continue
-                # the moving body a runs against the resting body b: b acts as an obstacle for a
-                ka[K], kb[K], on[K] = -1, remap[ca], cb
-                kn[K, 0], kn[K, 1] = -normal[c, 0], -normal[c, 1]
-                km[K, 0], km[K, 1] = 0.0, 0.0
-            elif ca >= 0 and static[ca]:
-                ka[K], kb[K], on[K] = -1, remap[cb], ca
-                kn[K, 0], kn[K, 1] = normal[c, 0], normal[c, 1]
-                km[K, 0], km[K, 1] = 0.0, 0.0
-            else:
-                ka[K] = -1 if ca < 0 else remap[ca]
-                kb[K], on[K] = remap[cb], -1
-                kn[K, 0], kn[K, 1] = normal[c, 0], normal[c, 1]
-                km[K, 0], km[K, 1] = motion[c, 0], motion[c, 1]
-            kp[K, 0], kp[K, 1] = point[c, 0], point[c, 1]
-            kmu[K], kg[K] = mu[c], gap[c]
-            K += 1
-        sub_centres = np.empty((na, 2))
-        sub_A = np.empty((na, 3))
-        sub_gains = np.empty(na)
-        for i in range(na):
-            j = active[i]
-            sub_centres[i, 0], sub_centres[i, 1] = centres[j, 0], centres[j, 1]
-            sub_A[i, 0], sub_A[i, 1], sub_A[i, 2] = Adiag[j, 0], Adiag[j, 1], Adiag[j, 2]
-            sub_gains[i] = gains[j]
-        status, Va, wa, f_n, f_t = island(sub_centres, sub_A, sub_gains, ka[:K], kb[:K], kp[:K], kn[:K], kmu[:K],
-                                          km[:K], kg[:K])
+        K = _island_contacts(static, remap, a, b, point, normal, mu, motion, gap, ka, kb, kp, kn, kmu, km, kg, on,
+                             pushed)
+        status, Va, wa, f_n, f_t = _moving_island(centres, Adiag, gains, active, na, ka[:K], kb[:K], kp[:K], kn[:K],
+                                                  kmu[:K], km[:K], kg[:K])
         if status != SOLVED:
             return status, V
         for i in range(na):
             for d in range(3):
                 V[active[i], d] = Va[i, d]
-        # The wrench each resting body receives: the reaction to what it exerts on the moving ones.
-        w_static[:] = 0.0
-        for k in range(K):
-            j = on[k]
-            if j < 0:
-                continue
-            nx, ny = kn[k, 0], kn[k, 1]
-            Fx = -(f_n[k] * nx + f_t[k] * -ny)
-            Fy = -(f_n[k] * ny + f_t[k] * nx)
-            rx, ry = kp[k, 0] - centres[j, 0], kp[k, 1] - centres[j, 1]
-            w_static[j, 0] += Fx
-            w_static[j, 1] += Fy
-            w_static[j, 2] += rx * Fy - ry * Fx
-        e = np.empty(na)
-        moving = np.empty(na, np.bool_)
-        converged = True
-        for i in range(na):
-            j = active[i]
-            s = 0.0
-            for d in range(3):
-                s += wa[i, d] * Adiag[j, d] * wa[i, d]
-            e[i] = math.sqrt(max(s, 0.0))
-            moving[i] = math.sqrt(Va[i, 0] ** 2 + Va[i, 1] ** 2 + Va[i, 2] ** 2) > 1e-15
-            if moving[i] and not abs(e[i] - 1.0) < tolerance:
-                converged = False
-            if not moving[i] and not e[i] <= 1.0 + tolerance:
-                converged = False
-        released = False
-        for j in range(n):
-            if not static[j]:
-                continue
-            s = 0.0
-            for d in range(3):
-                s += w_static[j, d] * Adiag[j, d] * w_static[j, d]
-            e_j = math.sqrt(max(s, 0.0))
-            if e_j > 1.0 + tolerance or pushed[j]:
-                released = True
-                static[j] = False
-                gains[j] = 1.0 / max(e_j, 1e-12) if e_j > 0 else 1.0
+        _resting_wrenches(centres, on, kp, kn, f_n, f_t, K, w_static)
+        e, moving, converged = _calibration(Adiag, active, na, Va, wa, tolerance)
+        released = _release(Adiag, static, gains, pushed, w_static, tolerance)
         if converged and not released:
             return SOLVED, V
-        for i in range(na):
-            j = active[i]
-            if calibrated[j] and moving[i] and e[i] < 0.5 and na > 1:
-                static[j] = True   # well inside its limit surface after calibration: try it at rest
-            elif e[i] > 0:
-                gains[j] *= e[i]
-                calibrated[j] = True
-            if gains[j] < 1e-9:
-                static[j] = True
+        _rescale(static, gains, calibrated, active, na, e, moving)
     return INCONSISTENT, V
+
+
+@numba.njit(cache=True, nogil=True)
+def _moving_bodies(static, remap, active):
+    """How many bodies of :func:`coupled` move (``na``): their indices into ``active[:na]``, each body's place
+    among them into ``remap``."""
+    na = 0
+    for j in range(len(static)):
+        if not static[j]:
+            remap[j] = na
+            active[na] = j
+            na += 1
+    return na
+
+
+@numba.njit(cache=True, nogil=True)
+def _island_contacts(static, remap, a, b, point, normal, mu, motion, gap, ka, kb, kp, kn, kmu, km, kg, on, pushed):
+    """The contacts among :func:`coupled`'s moving bodies, into ``ka`` .. ``kg`` (bodies as ``remap`` numbers them);
+    returns how many (``K``).
+
+    A resting body is an obstacle: its contact with a moving body becomes a pusher's that does not move, and
+    ``on`` records the resting body it pushes on (-1: none). ``pushed`` marks the resting bodies a pusher closes on.
+    """
+    pushed[:] = False
+    K = 0
+    for c in range(len(a)):
+        ca, cb = a[c], b[c]
+        if static[cb]:
+            if ca < 0:
+                if gap[c] - (normal[c, 0] * motion[c, 0] + normal[c, 1] * motion[c, 1]) < 0.0:
+                    pushed[cb] = True   # a pusher closes on a resting body: it cannot rest
+                continue
+            if static[ca]:
+                continue
+            # the moving body a runs against the resting body b: b acts as an obstacle for a
+            ka[K], kb[K], on[K] = -1, remap[ca], cb
+            kn[K, 0], kn[K, 1] = -normal[c, 0], -normal[c, 1]
+            km[K, 0], km[K, 1] = 0.0, 0.0
+        elif ca >= 0 and static[ca]:
+            ka[K], kb[K], on[K] = -1, remap[cb], ca
+            kn[K, 0], kn[K, 1] = normal[c, 0], normal[c, 1]
+            km[K, 0], km[K, 1] = 0.0, 0.0
+        else:
+            ka[K] = -1 if ca < 0 else remap[ca]
+            kb[K], on[K] = remap[cb], -1
+            kn[K, 0], kn[K, 1] = normal[c, 0], normal[c, 1]
+            km[K, 0], km[K, 1] = motion[c, 0], motion[c, 1]
+        kp[K, 0], kp[K, 1] = point[c, 0], point[c, 1]
+        kmu[K], kg[K] = mu[c], gap[c]
+        K += 1
+    return K
+
+
+@numba.njit(cache=True, nogil=True)
+def _moving_island(centres, Adiag, gains, active, na, a, b, point, normal, mu, motion, gap):
+    """:func:`island` of the moving bodies ``active[:na]`` (their centres, limit surfaces and gains) and their contacts."""
+    sub_centres = np.empty((na, 2))
+    sub_A = np.empty((na, 3))
+    sub_gains = np.empty(na)
+    for i in range(na):
+        j = active[i]
+        sub_centres[i, 0], sub_centres[i, 1] = centres[j, 0], centres[j, 1]
+        sub_A[i, 0], sub_A[i, 1], sub_A[i, 2] = Adiag[j, 0], Adiag[j, 1], Adiag[j, 2]
+        sub_gains[i] = gains[j]
+    return island(sub_centres, sub_A, sub_gains, a, b, point, normal, mu, motion, gap)
+
+
+@numba.njit(cache=True, nogil=True)
+def _resting_wrenches(centres, on, kp, kn, f_n, f_t, K, w_static):
+    """The wrench each resting body receives, into ``w_static`` (n, 3): the reaction to what it exerts on the
+    moving ones through the first ``K`` contacts (``on``: the resting body of each, -1 none)."""
+    w_static[:] = 0.0
+    for k in range(K):
+        j = on[k]
+        if j < 0:
+            continue
+        nx, ny = kn[k, 0], kn[k, 1]
+        Fx = -(f_n[k] * nx + f_t[k] * -ny)
+        Fy = -(f_n[k] * ny + f_t[k] * nx)
+        rx, ry = kp[k, 0] - centres[j, 0], kp[k, 1] - centres[j, 1]
+        w_static[j, 0] += Fx
+        w_static[j, 1] += Fy
+        w_static[j, 2] += rx * Fy - ry * Fx
+
+
+@numba.njit(cache=True, nogil=True)
+def _calibration(Adiag, active, na, Va, wa, tolerance):
+    """``(e (na,), moving (na,), converged)`` of the moving bodies: each wrench's size ``‖w‖_A``, whether the body
+    moves, and whether every moving one's wrench is on its limit surface and every other's inside, to ``tolerance``."""
+    e = np.empty(na)
+    moving = np.empty(na, np.bool_)
+    converged = True
+    for i in range(na):
+        j = active[i]
+        s = 0.0
+        for d in range(3):
+            s += wa[i, d] * Adiag[j, d] * wa[i, d]
+        e[i] = math.sqrt(max(s, 0.0))
+        moving[i] = math.sqrt(Va[i, 0] ** 2 + Va[i, 1] ** 2 + Va[i, 2] ** 2) > 1e-15
+        if moving[i] and not abs(e[i] - 1.0) < tolerance:
+            converged = False
+        if not moving[i] and not e[i] <= 1.0 + tolerance:
+            converged = False
+    return e, moving, converged
+
+
+@numba.njit(cache=True, nogil=True)
+def _release(Adiag, static, gains, pushed, w_static, tolerance):
+    """Set moving again each resting body pushed beyond its limit surface (or ``pushed`` by a pusher), its gain
+    from the wrench it received; returns whether any was."""
+    released = False
+    for j in range(len(static)):
+        if not static[j]:
+            continue
+        s = 0.0
+        for d in range(3):
+            s += w_static[j, d] * Adiag[j, d] * w_static[j, d]
+        e_j = math.sqrt(max(s, 0.0))
+        if e_j > 1.0 + tolerance or pushed[j]:
+            released = True
+            static[j] = False
+            gains[j] = 1.0 / max(e_j, 1e-12) if e_j > 0 else 1.0
+    return released
+
+
+@numba.njit(cache=True, nogil=True)
+def _rescale(static, gains, calibrated, active, na, e, moving):
+    """Rescale each moving body's gain by its wrench's size ``e``, or take it to rest when, calibrated, it stays
+    well inside its limit surface (or its gain vanishes)."""
+    for i in range(na):
+        j = active[i]
+        if calibrated[j] and moving[i] and e[i] < 0.5 and na > 1:
+            static[j] = True   # well inside its limit surface after calibration: try it at rest
+        elif e[i] > 0:
+            gains[j] *= e[i]
+            calibrated[j] = True
+        if gains[j] < 1e-9:
+            static[j] = True
 
 
 def warm_up() -> None:
     """Compile (or load from numba's cache) every kernel now, on a problem of one contact.
 
-    The first call on a machine compiles them (about 10 s on a 2-core Xeon); later processes load
-    them in a fraction of a second. Without it, the first pushing step pays that, inside whatever
+    The first call on a machine compiles them (seconds); later processes load them in a fraction
+    of a second. Without it, the first pushing step pays that, inside whatever
     time budget runs then.
     """
     centres = np.zeros((2, 2))

@@ -16,23 +16,25 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["solve_lcp", "LCPFailure"]
+__all__ = ["solve_lcp", "LCPFailure", "lemke", "SOLVED", "RAY", "CYCLING", "NOT_A_SOLUTION", "FAILURES"]
 
 
 class LCPFailure(RuntimeError):
     """Lemke's method ended on a ray (no solution) or did not converge."""
 
 
-_SOLVED, _RAY, _CYCLING, _NOT_A_SOLUTION = 0, 1, 2, 3
+SOLVED, RAY, CYCLING, NOT_A_SOLUTION = 0, 1, 2, 3
+"""Statuses of Lemke's method (:func:`lemke`, :func:`.compiled.lcp`): solved; it ended on a ray; it cycled; its end
+point is not a solution (the checks of :func:`.compiled.lcp`)."""
 
 
-def _lemke(T: np.ndarray, basis: np.ndarray, n: int, eps: float, max_pivots: int) -> int:
+def lemke(T: np.ndarray, basis: np.ndarray, n: int, eps: float, max_pivots: int) -> int:
     """Lemke's pivoting on the tableau ``T`` (n, 2n + 2) in place, from the basis of the slacks ``w``.
 
     Columns of ``T``: ``w`` (0..n-1), ``z`` (n..2n-1), ``z0`` (2n), right-hand side (2n+1);
     ``basis`` (n,) holds the basic variable of each row and is updated in place. Returns
-    ``_SOLVED`` when ``z0`` leaves the basis, ``_RAY`` on ray termination (no entry of the entering
-    column above ``eps``), ``_CYCLING`` after ``max_pivots`` pivots.
+    ``SOLVED`` when ``z0`` leaves the basis, ``RAY`` on ray termination (no entry of the entering
+    column above ``eps``), ``CYCLING`` after ``max_pivots`` pivots.
 
     The leaving row is chosen by the lexicographic minimum ratio test (Cottle, Pang & Stone,
     Sec. 4.9): rows tie on ``rhs / col``, ties are broken on the columns of the initial basis
@@ -75,7 +77,7 @@ def _lemke(T: np.ndarray, basis: np.ndarray, n: int, eps: float, max_pivots: int
                 rows[m] = i
                 m += 1
         if m == 0:
-            return _RAY
+            return RAY
         # the leaving row: the smallest ratio on the right-hand side, then on columns 0..n-1 among ties
         chosen = -1
         for j in range(-1, n):
@@ -107,23 +109,23 @@ def _lemke(T: np.ndarray, basis: np.ndarray, n: int, eps: float, max_pivots: int
         leaving = basis[chosen]
         basis[chosen] = entering
         if leaving == z0:
-            return _SOLVED
-    return _CYCLING
+            return SOLVED
+    return CYCLING
 
 
-_FAILURES = {
-    _RAY: "ray termination: the LCP has no solution",
-    _CYCLING: "Lemke's method did not terminate (cycling)",
-    _NOT_A_SOLUTION: "Lemke's method ended on a point that is not a solution: the problem has none",
+FAILURES = {
+    RAY: "ray termination: the LCP has no solution",
+    CYCLING: "Lemke's method did not terminate (cycling)",
+    NOT_A_SOLUTION: "Lemke's method ended on a point that is not a solution: the problem has none",
 }
-"""The message of each failing status of :func:`.compiled.lcp` (``_NOT_A_SOLUTION`` is its own: the checks run there)."""
+"""The message of each failing status of :func:`.compiled.lcp` (``NOT_A_SOLUTION`` is its own: the checks run there)."""
 
 
 def solve_lcp(M: np.ndarray, q: np.ndarray, *, tol: float = 1e-10, max_pivots: int | None = None) -> np.ndarray:
     """Return ``z`` solving the LCP ``(M, q)`` (M (n, n), q (n,)).
 
     ``q`` is scaled to unit size first (the solution is homogeneous in ``q``) so that the
-    tolerances are relative; Lemke's pivoting (:func:`_lemke`) runs compiled
+    tolerances are relative; Lemke's pivoting (:func:`lemke`) runs compiled
     (:func:`.compiled.lcp`, numba, compiled on first use and cached beside the module), and the
     final basis is refined from the original data, free of pivoting round-off. A solution is
     returned only when its residual is round-off: a larger one, or forces of enormous size for a
@@ -138,6 +140,6 @@ def solve_lcp(M: np.ndarray, q: np.ndarray, *, tol: float = 1e-10, max_pivots: i
     M = np.ascontiguousarray(M, dtype=float)
     q = np.ascontiguousarray(q, dtype=float).reshape(-1)
     status, z = compiled.lcp(M, q, float(tol), int(max_pivots or 0))
-    if status != _SOLVED:
-        raise LCPFailure(_FAILURES[status])
+    if status != SOLVED:
+        raise LCPFailure(FAILURES[status])
     return z

@@ -38,7 +38,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .lcp import _FAILURES
+from .lcp import FAILURES
 from .limit_surface import LimitSurface
 
 __all__ = ["Contact", "PlanarContact", "Jammed", "QuasistaticSolve", "object_twist", "object_twist_and_forces",
@@ -55,8 +55,8 @@ class QuasistaticSolve(StrEnum):
     COMPILED = "compiled"
     """The kernels of :mod:`.compiled` (numba), element by element: the default."""
     NUMPY = "numpy"
-    """:mod:`.quasistatic_numpy`: the matrices assembled with numpy's products. Plan files made before the
-    kernels (files that record no ``resting_overlaps`` setting) replay with it, bit for bit."""
+    """:mod:`.quasistatic_numpy`: the matrices assembled with numpy's products. Plan files that record
+    neither this nor a ``resting_overlaps`` setting replay with it, bit for bit."""
 
 
 class Jammed(RuntimeError):
@@ -98,7 +98,8 @@ class PlanarContact:
     gap: float = 0.0
 
 
-def _cross(r: np.ndarray, v: np.ndarray) -> float:
+def cross(r: np.ndarray, v: np.ndarray) -> float:
+    """The planar cross product ``r × v`` (2,) × (2,): ``r_x v_y − r_y v_x``."""
     return float(r[0] * v[1] - r[1] * v[0])
 
 
@@ -125,13 +126,13 @@ def motion_cone_twist(ls: LimitSurface, contact: Contact) -> np.ndarray:
         V = A @ (W @ f)
         edges.append((V, W.T @ V))
     (VL, vL), (VR, vR) = edges
-    cross_lr = _cross(vL, vR)
+    cross_lr = cross(vL, vR)
     if contact.mu <= 0.0 or abs(cross_lr) <= 1e-14 * np.linalg.norm(vL) * np.linalg.norm(vR):
         # The cone is the normal alone: the object moves along the twist of a normal force.
         Vn = A @ (W @ n)
         return (v @ n) / ((W.T @ Vn) @ n) * Vn
-    beyond_l = _cross(vL, v) * cross_lr < 0.0   # v is on the far side of v_L from v_R
-    beyond_r = _cross(vR, v) * -cross_lr < 0.0  # v is on the far side of v_R from v_L
+    beyond_l = cross(vL, v) * cross_lr < 0.0   # v is on the far side of v_L from v_R
+    beyond_r = cross(vR, v) * -cross_lr < 0.0  # v is on the far side of v_R from v_L
     if not (beyond_l or beyond_r):
         d = c2 + x * x + y * y
         vx = ((c2 + x * x) * v[0] + x * y * v[1]) / d
@@ -155,11 +156,11 @@ def _kernels():
 
 
 _JAMS = {4: "no consistent quasistatic motion found for the touching objects"}
-"""Messages of the compiled kernels' failing statuses beyond the LCP's (:data:`.lcp._FAILURES`)."""
+"""Messages of the compiled kernels' failing statuses beyond the LCP's (:data:`.lcp.FAILURES`)."""
 
 
 def _jammed(status: int) -> Jammed:
-    return Jammed(_FAILURES.get(status) or _JAMS.get(status, f"status {status}"))
+    return Jammed(FAILURES.get(status) or _JAMS.get(status, f"status {status}"))
 
 
 def _contact_arrays(contacts: Sequence[PlanarContact], local: dict[int, int] | None = None) -> tuple[np.ndarray, ...]:
@@ -235,7 +236,7 @@ def _islands(n: int, contacts: Sequence[PlanarContact]) -> list[list[int]]:
     return list(groups.values())
 
 
-def _closing(c: PlanarContact) -> float:
+def closing_gap(c: PlanarContact) -> float:
     """The contact's normal gap after the step if the bodies stayed put (< 0: it closes)."""
     return c.gap - float(c.normal @ c.pusher_motion) if c.a < 0 else c.gap
 
@@ -259,14 +260,14 @@ def _solve_active(centres: np.ndarray, surfaces: Sequence[LimitSurface], contact
     for island in _islands(n, contacts):
         members = set(island)
         cs = [c for c in contacts if c.b in members]
-        if not cs or all(_closing(c) >= 0.0 for c in cs):
+        if not cs or all(closing_gap(c) >= 0.0 for c in cs):
             continue  # nothing closes or overlaps: no force, no motion
         if len(island) == 1:
             j = island[0]
             if len(cs) == 1:  # one pusher contact: the motion cone's closed form
                 c = cs[0]
                 t = np.array([-c.normal[1], c.normal[0]])
-                push = -_closing(c) * c.normal + float(t @ c.pusher_motion) * t
+                push = -closing_gap(c) * c.normal + float(t @ c.pusher_motion) * t
                 twists[j] = motion_cone_twist(surfaces[j], Contact(c.point - centres[j], c.normal, push, c.mu))
             else:
                 twists[j] = _solve_island(centres, surfaces, cs, np.ones(n), bodies=island, solve=solve)[0][0]
@@ -300,8 +301,8 @@ def solve_quasistatic(centres: np.ndarray, surfaces: Sequence[LimitSurface], con
         Jammed: no quasistatic motion satisfies the contacts.
     """
     centres = np.asarray(centres, dtype=float).reshape(-1, 2)
-    active = [c for c in contacts if _closing(c) < 0.0]
-    pending = [c for c in contacts if _closing(c) >= 0.0]
+    active = [c for c in contacts if closing_gap(c) < 0.0]
+    pending = [c for c in contacts if closing_gap(c) >= 0.0]
     for _ in range(len(pending) + 1):
         twists = _solve_active(centres, surfaces, active, max_iterations, tolerance, solve)
         closed = [c for c in pending if _gap_after(c, centres, twists) < -1e-12]

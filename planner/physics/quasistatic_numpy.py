@@ -2,10 +2,10 @@
 
 The same LCPs (solved by :func:`.lcp.solve_lcp`) and the same gain iteration as the compiled kernels of
 :mod:`.compiled`, assembled with numpy's matrix products instead of element by element, so the twists
-differ from the kernels' by round-off only. Plan files made before the kernels replay with it to the
-bit: over a few hundred steps that round-off can flip a discrete outcome (a contact that closes or
-not, a body that rests or moves) and part a replay from its plan by millimetres. It is also the
-reference the kernels are tested against (``tests/test_quasistatic.py``).
+differ from the kernels' by round-off only. Plan files made with it replay with it to the bit (over a
+few hundred steps that round-off can flip a discrete outcome, a contact that closes or not, a body that
+rests or moves, and part a replay from its plan by millimetres). It is also the reference the kernels
+are tested against (``tests/test_quasistatic.py``).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import numpy as np
 
 from .lcp import LCPFailure, solve_lcp
 from .limit_surface import LimitSurface
-from .quasistatic import Jammed, PlanarContact, _closing, _cross
+from .quasistatic import Jammed, PlanarContact, closing_gap, cross
 
 __all__ = ["numpy_coupled", "numpy_island"]
 
@@ -126,7 +126,7 @@ def numpy_coupled(centres: np.ndarray, surfaces: list[LimitSurface], contacts: l
         for c in contacts:
             if static[c.b]:
                 if c.a < 0:
-                    if _closing(c) < 0.0:
+                    if closing_gap(c) < 0.0:
                         pushed_static.add(c.b)  # a pusher closes on a resting body: it cannot rest
                     continue
                 if static[c.a]:
@@ -151,7 +151,7 @@ def numpy_coupled(centres: np.ndarray, surfaces: list[LimitSurface], contacts: l
             tan = np.array([-nrm[1], nrm[0]])
             F = -(f_n[k] * nrm + f_t[k] * tan)
             r = cs[k].point - centres[j]
-            w_static[j] += np.array([F[0], F[1], _cross(r, F)])
+            w_static[j] += np.array([F[0], F[1], cross(r, F)])
         e = np.array([math.sqrt(max(w @ surfaces[j].A @ w, 0.0)) for j, w in zip(active, wa)])
         e_static = {j: math.sqrt(max(w @ surfaces[j].A @ w, 0.0)) for j, w in w_static.items()}
         moving = np.linalg.norm(Va, axis=1) > 1e-15

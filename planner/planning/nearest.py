@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..engine import _ptr  # a buffer's address, as the engine passes them
+from ..engine import ptr  # a buffer's address, as the engine passes them
 from ..engine.native import library
 from .metric import Metric
 
@@ -33,13 +33,13 @@ class MetricTree:
         self._lib = library()
         self.nq, self.m = int(nq), int(m)
         weights = np.ascontiguousarray(metric.weights, dtype=float).reshape(self.m)
-        self._handle = self._lib.nn_new(self.nq, self.m, float(metric.weight_arm), _ptr(weights),
+        self._handle = self._lib.nn_new(self.nq, self.m, float(metric.weight_arm), ptr(weights),
                                         float(metric.angle_scale))
         self._q = np.zeros(self.nq)
         self._p = np.zeros((self.m, 3))
-        self._qp, self._pp = _ptr(self._q), _ptr(self._p)
+        self._qp, self._pp = ptr(self._q), ptr(self._p)
         self._visited = np.zeros(2, dtype=np.int64)
-        self._visited_p = _ptr(self._visited)
+        self._visited_p = ptr(self._visited)
         self.size = 0
 
     def __del__(self) -> None:
@@ -79,5 +79,5 @@ class MetricTree:
         self._q[:] = q
         self._p[:] = poses
         out = np.empty(self.size)
-        self._lib.nn_distances(self._handle, self._qp, self._pp, _ptr(out))
+        self._lib.nn_distances(self._handle, self._qp, self._pp, ptr(out))
         return out
