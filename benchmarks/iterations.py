@@ -30,7 +30,8 @@ from _machine import commit, describe
 from nearest import unreachable
 
 import planner
-from planner.planning.problem import PlanningProblem, settings_with
+from planner.planning.problem import PlanningProblem
+from planner.planning.settings import settings_with
 
 PARTS = {  # (file suffix, function name) -> part
     ("planning/sampling.py", "sample"): "sampler",

@@ -48,7 +48,7 @@ def scene_path(name: str) -> Path:
 def run_job(job: tuple[str, int, float, int, str, str, str]) -> dict:
     import planner
     from planner.execution import parse_perturbation, run_trials
-    from planner.planning.problem import settings_with
+    from planner.planning.settings import settings_with
 
     name, seed, budget, trials, plans_dir, algorithm, changes = job
     path = Path(plans_dir) / f"{name}_seed{seed}.json"
@@ -116,7 +116,7 @@ def main() -> None:
     parser.add_argument("--set", default="", help="field=value,... changes to its default settings")
     args = parser.parse_args()
     import planner
-    from planner.planning.problem import settings_with
+    from planner.planning.settings import settings_with
 
     try:
         settings_with(planner.planner_info(args.algorithm).default_settings(), args.set)

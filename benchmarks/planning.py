@@ -40,9 +40,9 @@ SCENES = ["low_clutter", "table_edge", "high_clutter", "seven_objects"]
 
 
 def settings_of(algorithm: str, overrides: str):
-    """The algorithm's default settings with ``field=value,...`` applied (``planner.planning.problem.settings_with``)."""
+    """The algorithm's default settings with ``field=value,...`` applied (``planner.planning.settings.settings_with``)."""
     import planner
-    from planner.planning.problem import settings_with
+    from planner.planning.settings import settings_with
 
     return settings_with(planner.planner_info(algorithm).default_settings(), overrides)
 

@@ -40,7 +40,8 @@ import pinocchio as pin  # noqa: E402
 from planner import CollisionBackend, PhysicsSettings  # noqa: E402
 from planner.physics import Engine, PushingModel  # noqa: E402
 from planner.planning.metric import Metric  # noqa: E402
-from planner.planning.propagation import Action, ActionBounds, Propagator  # noqa: E402
+from planner.planning.propagation import Action, Propagator  # noqa: E402
+from planner.planning.settings import ActionBounds  # noqa: E402
 from planner.planning.rrt import Tree  # noqa: E402
 
 

@@ -41,9 +41,18 @@ from .planning.analysis import (
     segments,
 )
 from .planning.metric import Metric
-from .planning.plan_file import PlanFileError, plan_from_dict, plan_to_dict
-from .planning.problem import LEGACY_SETTINGS, PAPER_SETTINGS, ArmSampling, PlannerSettings, PlanningProblem, SampleValidity, static_scene
-from .planning.propagation import Action, ActionBounds, Propagation, PropagationEnd, Propagator
+from .planning.plan_file import LEGACY_SETTINGS, PlanFileError, plan_from_dict, plan_to_dict
+from .planning.problem import PlanningProblem, static_scene
+from .planning.propagation import Action, Propagation, PropagationEnd, Propagator
+from .planning.settings import (
+    DEFAULT_SHORTCUT_BUDGET,
+    DEFAULT_TIME_BUDGET,
+    PAPER_SETTINGS,
+    ActionBounds,
+    ArmSampling,
+    PlannerSettings,
+    SampleValidity,
+)
 from .planning.registry import DEFAULT_PLANNER, PlannerInfo, planner_info, planner_names, planner_runner, planners, register, unregister
 from .planning.search import Budget, Search
 from .planning.types import (
@@ -87,7 +96,7 @@ from .scene.robot import LinkShape, PrimitiveKind, link_shape
 __all__ = [
     # planning
     "plan", "shortcut", "replay", "check_replay", "ReplayCheck", "check_start", "PlanningProblem", "PlannerSettings", "PhysicsSettings",
-    "Budget", "Search", "Metric", "static_scene", "LEGACY_SETTINGS", "PAPER_SETTINGS", "ContactNormals", "Engine", "Pseudoinverse", "QuasistaticSolve", "ArmSampling", "SampleValidity",
+    "Budget", "Search", "Metric", "static_scene", "LEGACY_SETTINGS", "PAPER_SETTINGS", "DEFAULT_TIME_BUDGET", "DEFAULT_SHORTCUT_BUDGET", "ContactNormals", "Engine", "Pseudoinverse", "QuasistaticSolve", "ArmSampling", "SampleValidity",
     # the planners
     "planners", "planner_names", "planner_info", "DEFAULT_PLANNER", "planner_runner", "register", "unregister", "PlannerInfo",
     # what planning passes around

@@ -1,5 +1,5 @@
 """Small helpers every module shares: atomic file writes, angle wrapping, string-valued enums, the code's version,
-and sin, cos, atan2 and hypot computed the same on every CPU.
+sin, cos, atan2 and hypot computed the same on every CPU, and child processes that end with their parent.
 
 One of each, so that a fix reaches every caller.
 """
@@ -12,12 +12,18 @@ import os
 import tempfile
 import threading
 import time
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
-from typing import overload
+from typing import TYPE_CHECKING, Any, Generic, TypeVar, overload
 
 import numpy as np
 
-__all__ = ["atomic_write_text", "wrap_angle", "StrEnum", "exit_with_parent", "code_version", "VERSION", "sin_cos", "atan2", "hypot"]
+if TYPE_CHECKING:
+    from multiprocessing.connection import Connection
+    from multiprocessing.synchronize import Event
+
+__all__ = ["atomic_write_text", "wrap_angle", "StrEnum", "exit_with_parent", "ChildProcess", "ParentLink", "wait_any",
+           "stop_all", "code_version", "VERSION", "sin_cos", "atan2", "hypot"]
 
 
 def atomic_write_text(path: str | Path, text: str, *, fsync: bool = True) -> Path:
@@ -85,7 +91,7 @@ class StrEnum(str, enum.Enum):
 def exit_with_parent(interval: float = 0.2, parent: int | None = None) -> None:
     """Make this (child) process exit soon after the process that started it is gone.
 
-    A worker started by ``rearrange bench`` or the workbench calls this first: if its parent is
+    Every :class:`ChildProcess` calls this first (and so can a pool's initializer): if its parent is
     killed (SIGTERM from a service manager, SIGKILL, a crash), the worker notices within
     ``interval`` seconds that it has been re-parented and exits at once, instead of computing
     on, unseen, until its budget runs out. Polling ``os.getppid()`` works for any way the
@@ -102,6 +108,173 @@ def exit_with_parent(interval: float = 0.2, parent: int | None = None) -> None:
         os._exit(143)  # as if terminated: nothing of the parent's is left to report to
 
     threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
+
+
+_Message = TypeVar("_Message")
+
+
+class ParentLink:
+    """A child's end of its :class:`ChildProcess`: the message channel to the parent and the parent's stop request.
+
+    ``cancel`` is the Event the parent sets to ask the child to stop; a long computation polls it
+    (``cancel.is_set()``), or hands it on as a planner's ``cancel``.
+    """
+
+    def __init__(self, connection: Connection, cancel: Event) -> None:
+        self.connection = connection
+        self.cancel = cancel
+
+    def send(self, message: object) -> None:
+        """Send ``message`` (picklable) to the parent; waits while the channel is full."""
+        self.connection.send(message)
+
+    def recv(self) -> Any:
+        """The parent's next message, waiting for it; ``EOFError`` once the parent has closed the channel."""
+        try:
+            return self.connection.recv()
+        except OSError:
+            raise EOFError("the parent closed the channel") from None
+
+
+def _child_main(target: Callable[..., object], args: tuple, connection: Connection, cancel: Event, parent: int,
+                parent_poll: float) -> None:
+    """A :class:`ChildProcess`'s first code in the child: watch the parent, then run ``target(link, *args)``."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # a terminal's Ctrl-C reaches the whole group: the parent ends us
+    exit_with_parent(parent_poll, parent)
+    try:
+        target(ParentLink(connection, cancel), *args)
+    finally:
+        connection.close()
+
+
+class ChildProcess(Generic[_Message]):
+    """``target(link, *args)`` in a child process that ends with this one; the type parameter: what the child sends.
+
+    The child is started with the "spawn" method (never fork: Pinocchio, coal and viser hold native
+    state and threads that a forked copy would share), so ``target`` and ``args`` must be picklable
+    (``target`` a module-level function). It gets a :class:`ParentLink`: a duplex channel to this
+    process (:meth:`send`, :meth:`recv`) and the Event :meth:`cancel` sets. In the child, SIGINT is
+    ignored (the parent decides how its children end) and :func:`exit_with_parent` watches this
+    process every ``parent_poll`` seconds, so the child exits soon after this process ends in any
+    way, SIGKILL included. ``daemon=False`` for a child that starts processes of its own (a daemon
+    may not); multiprocessing terminates daemon children when this process exits normally.
+    """
+
+    def __init__(self, target: Callable[..., object], *args: object, name: str | None = None, daemon: bool = True,
+                 parent_poll: float = 0.2) -> None:
+        import multiprocessing as mp
+
+        ctx = mp.get_context("spawn")
+        self._connection, self._child_end = ctx.Pipe(duplex=True)
+        self._cancel = ctx.Event()
+        self._ended = False  # the channel has reached its end: only the process is left to wait for
+        self._process = ctx.Process(target=_child_main, name=name, daemon=daemon,
+                                    args=(target, args, self._child_end, self._cancel, os.getpid(), parent_poll))
+
+    def start(self) -> ChildProcess[_Message]:
+        """Start the child; return self."""
+        self._process.start()
+        self._child_end.close()  # the child holds its own copy: the channel ends with the child
+        return self
+
+    @property
+    def pid(self) -> int | None:
+        """The child's process id (None before :meth:`start`)."""
+        return self._process.pid
+
+    @property
+    def alive(self) -> bool:
+        """Whether the child has started and not yet ended."""
+        return self._process.pid is not None and self._process.is_alive()
+
+    @property
+    def exitcode(self) -> int | None:
+        """The child's exit code (negative: the signal that ended it), None while it runs."""
+        return self._process.exitcode if self._process.pid is not None else None
+
+    def send(self, message: object) -> None:
+        """Send ``message`` (picklable) to the child. Raises ``OSError`` once the child has ended."""
+        self._connection.send(message)
+
+    def recv(self) -> _Message:
+        """The child's next message, waiting for it; ``EOFError`` once the child has ended and all it sent was read."""
+        try:
+            return self._connection.recv()
+        except (EOFError, OSError):
+            self._ended = True
+            raise EOFError(f"the child process ended (exit code {self.join(5.0)})") from None
+
+    def cancel(self) -> None:
+        """Ask the child to stop: set the Event it polls (:attr:`ParentLink.cancel`)."""
+        self._cancel.set()
+
+    @property
+    def cancelled(self) -> bool:
+        """Whether :meth:`cancel` was called."""
+        return self._cancel.is_set()
+
+    def join(self, timeout: float | None = None) -> int | None:
+        """Wait up to ``timeout`` seconds for the child to end; return its exit code (None: still running)."""
+        if self._process.pid is not None:
+            self._process.join(timeout)
+        return self.exitcode
+
+    def kill(self, timeout: float | None = 5.0) -> int | None:
+        """End the child at once (SIGKILL) and wait up to ``timeout`` seconds for it; return its exit code."""
+        if self.alive:
+            self._process.kill()
+        return self.join(timeout)
+
+    def stop(self, grace: float = 5.0, timeout: float = 5.0) -> int | None:
+        """:func:`stop_all` for this child alone; return its exit code."""
+        stop_all([self], grace, timeout)
+        return self.exitcode
+
+
+def wait_any(children: Sequence[ChildProcess], timeout: float | None) -> list[ChildProcess]:
+    """Those of ``children`` (in their order) with a message to read or that have ended; waits up to ``timeout`` s for one."""
+    from multiprocessing.connection import wait
+
+    owner: dict[Any, ChildProcess] = {}
+    for child in children:
+        if child.pid is None:
+            continue
+        if not child._ended:
+            owner[child._connection] = child
+        owner[child._process.sentinel] = child
+    ready = {id(owner[r]) for r in wait(list(owner), timeout)} if owner else set()
+    return [child for child in children if id(child) in ready]
+
+
+def stop_all(children: Iterable[ChildProcess], grace: float = 5.0, timeout: float = 5.0) -> None:
+    """End ``children``: cancel them all, wait up to ``grace`` seconds (together) for them to end by themselves,
+    reading and dropping what they still send; then SIGTERM those left and, ``timeout`` seconds later, SIGKILL.
+
+    Returns once every started child has ended, with its channel closed. The caller must not read
+    the children's channels from another thread meanwhile.
+    """
+    started = [c for c in children if c.pid is not None]
+    for child in started:
+        child.cancel()
+    deadline = time.monotonic() + grace
+    while (left := [c for c in started if c.alive]) and (remaining := deadline - time.monotonic()) > 0:
+        for child in wait_any(left, remaining):
+            if not child._ended and child._connection.poll():
+                try:
+                    child._connection.recv()
+                except (EOFError, OSError):
+                    child._ended = True
+    for child in started:
+        if child.alive:
+            child._process.terminate()
+    deadline = time.monotonic() + timeout
+    for child in started:
+        if child.join(max(0.0, deadline - time.monotonic())) is None:
+            child.kill(None)
+    for child in started:
+        child._connection.close()
 
 
 VERSION = "0.1.0"

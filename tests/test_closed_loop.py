@@ -16,6 +16,7 @@ import planner  # noqa: E402
 from planner import ClosedLoopSettings, RearrangementError, execute_closed_loop  # noqa: E402
 from planner.execution import Failure, Perturbation, execute_plan  # noqa: E402
 from planner.execution.robustness import estimate_robustness, most_robust  # noqa: E402
+from planner.physics import TippingCheck  # noqa: E402
 from planner.scene import PRESSURES  # noqa: E402
 
 DATA = Path(__file__).parent / "data"
@@ -90,7 +91,7 @@ def test_corrections_of_a_reference_plan_run_on_the_compiled_engine_unless_asked
     from planner.engine import supports
     from planner.execution.closed_loop import correction_physics
     from planner.physics import Engine, PhysicsSettings, Pseudoinverse
-    from planner.planning.problem import LEGACY_SETTINGS
+    from planner.planning.plan_file import LEGACY_SETTINGS
 
     # As a plan made on coal before the compiled engine records it: the engine cannot run it as recorded.
     old = PhysicsSettings(pseudoinverse=Pseudoinverse.SVD, engine=Engine.REFERENCE, patch_ends=PatchEnds.FIRST,
@@ -119,8 +120,10 @@ def test_an_unknown_replan_sampling_is_refused_in_one_line():
                                                 ("tipping_safety", 0.9, "--tipping-safety"),
                                                 ("tilt_safety", 0.5, "--tilt-safety")])
 def test_bounds_that_are_not_positive_are_refused_in_one_line(field, value, flag, one_push, run_cli, tmp_path):
+    loop = (replace(ClosedLoopSettings(), tipping=TippingCheck(safety=value)) if field == "tipping_safety"
+            else replace(ClosedLoopSettings(), **{field: value}))
     with pytest.raises(RearrangementError, match=f"^{flag}: needs a"):
-        execute_closed_loop(one_push, loop=replace(ClosedLoopSettings(), **{field: value}))
+        execute_closed_loop(one_push, loop=loop)
     path = planner.save_plan(one_push, tmp_path / "p.json")
     r = run_cli("execute", path, "--closed-loop", flag, str(value), "--out", tmp_path / "r.json")
     assert r.returncode == 2 and r.stderr.strip().startswith(f"error: {flag}: needs a") and len(r.stderr.splitlines()) == 1
@@ -141,7 +144,7 @@ def test_the_execute_command_runs_closed_loop_and_reports_the_corrections(one_pu
 
     assert set(report["closed_loop"]) == {f.name for f in fields(planner.ClosedLoopSettings)}
     assert report["closed_loop"]["max_replans"] == 3 and report["closed_loop"]["replan_budget"] == 300
-    assert report["closed_loop"]["tipping_model"] == "links" and report["closed_loop"]["correction_engine"] == "compiled"
+    assert report["closed_loop"]["tipping"] == {"safety": 1.0, "model": "links"} and report["closed_loop"]["correction_engine"] == "compiled"
 
 
 # ---------------------------------------------------------------------- robustness

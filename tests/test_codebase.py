@@ -15,8 +15,7 @@ RANK = {"errors": 0, "util": 0, "resources": 0, "scene": 1, "collision": 2, "phy
         "execution": 5, "experiments": 5, "api": 6, "": 6, "cli": 7}
 MAX_FILE, MAX_FUNCTION = 500, 100
 OVER = {
-    "planner/cli.py": 670,
-    "planner/cli.py:build_parser": 205,
+   
 }
 """Files and functions over the limits today, with their lengths: a ratchet. They may not grow, and when one shrinks
 its length here is lowered with it (dropped once under the limit)."""

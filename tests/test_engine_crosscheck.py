@@ -27,7 +27,7 @@ from planner import ContactKind, PlannerSettings, PlanningProblem, load_scene, s
 from planner.collision import Contact, coal_pairs
 from planner.physics import Engine, PhysicsSettings, PushingModel
 from planner.physics.pushing import KINDS_COUPLED as _KINDS_COUPLED
-from planner.planning.propagation import ActionBounds
+from planner.planning.settings import ActionBounds
 from planner.planning.pushes import ObjectPushes
 from planner.scene import ShapeKind
 

@@ -113,7 +113,7 @@ def test_following_a_path_in_one_call_is_stepping_it_one_call_a_step():
 
 
 def reference_bounds():
-    from planner.planning.propagation import ActionBounds
+    from planner.planning.settings import ActionBounds
 
     return ActionBounds()
 

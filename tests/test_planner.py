@@ -468,7 +468,7 @@ def test_plan_set_changes_any_setting_and_the_plan_file_records_it(tmp_path, run
         planner.PlanningProblem(planner.load_scene(path), own)
     from dataclasses import replace
 
-    from planner.planning.problem import settings_from_dict, settings_to_dict
+    from planner.planning.settings import settings_from_dict, settings_to_dict
 
     own = replace(own, physics=replace(own.physics, tipping_safety_of=(("can", 1.3),)))
     planner.PlanningProblem(planner.load_scene(path), own)

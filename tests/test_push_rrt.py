@@ -152,8 +152,8 @@ def test_a_bias_outside_zero_to_one_is_refused_in_one_line(field, run_cli, tmp_p
         planner.plan(easy_scene(), "push_rrt", settings=PlannerSettings(**{field: -0.1}))
     path = tmp_path / "easy.yaml"
     planner.save_scene(easy_scene(), path)
-    r = run_cli("plan", path, "--algorithm", "push_rrt", f"--{field.replace('_', '-')}", "-0.1", "--out", tmp_path / "x.json")
-    assert r.returncode == 2 and r.stderr.strip() == f"error: {field}: needs a probability in [0, 1], got -0.1"
+    r = run_cli("plan", path, "--algorithm", "push_rrt", "--set", f"{field}=-0.1", "--out", tmp_path / "x.json")
+    assert r.returncode == 2 and r.stderr.strip() == f"error: --set {field}: needs a probability in [0, 1], got -0.1"
     assert not (tmp_path / "x.json").exists()
 
 
@@ -206,7 +206,7 @@ def test_a_worker_count_below_one_is_refused_in_one_line(run_cli, tmp_path):
 
 
 def test_the_experiment_runs_each_planner_with_its_own_search_under_the_paper_s_conditions():
-    from planner.planning.problem import PAPER_SETTINGS, experiment_settings
+    from planner.planning.settings import PAPER_SETTINGS, experiment_settings
 
     assert experiment_settings(planner.planner_info("pc_rrt").default_settings()) == PAPER_SETTINGS
     ours = experiment_settings(planner.planner_info("push_rrt").default_settings())
@@ -225,7 +225,7 @@ def test_the_experiment_runs_each_planner_with_its_own_search_under_the_paper_s_
     ("goal_bias", r"^--set: needs field=value, got 'goal_bias'$"),
 ])
 def test_settings_changes_are_read_or_refused_in_one_line(changes, message):
-    from planner.planning.problem import settings_with
+    from planner.planning.settings import settings_with
 
     base = planner.planner_info("push_rrt").default_settings()
     with pytest.raises(RearrangementError, match=message):

@@ -228,7 +228,8 @@ def test_every_valid_step_passes_the_full_validity_check():
     """The step's shortcuts (one query before the objects move, a re-check of the moved ones only)
     never call a state valid that the full check of CollisionWorld rejects."""
     from planner import load_scene
-    from planner.planning.propagation import ActionBounds, Propagator
+    from planner.planning.propagation import Propagator
+    from planner.planning.settings import ActionBounds
 
     from conftest import SCENES
 

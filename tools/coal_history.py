@@ -44,7 +44,7 @@ def _queries() -> list[float]:
 def _run(scene: str | None, iterations: int) -> list[float]:
     if scene is not None:
         import planner
-        from planner.planning.problem import settings_with
+        from planner.planning.settings import settings_with
 
         settings = settings_with(planner.PlannerSettings(), "physics.engine=reference")
         planner.plan(planner.load_scene(scene), "pc_rrt", seed=5, time_budget=600, max_iterations=iterations,

@@ -1,30 +1,32 @@
 """Long work off the UI: one plan, shortcut or MuJoCo execution in a spawned process.
 
 CPU-heavy Python in a thread would hold the GIL and freeze the workbench, so each job runs in
-its own process ("spawn": viser runs threads, and fork would copy them). Progress and the
-result come back through a queue, read by a monitor thread that calls ``on_message``; cancel
-is an Event the child polls. A child that dies (killed, out of memory, a crash in compiled
-code) is reported as :attr:`Report.CRASHED`: the app keeps working. The child ends by itself
-if the workbench's process dies (:mod:`workbench.worker`).
+its own process, a :class:`planner.util.ChildProcess` ("spawn": viser runs threads, and fork
+would copy them). Progress and the result come back as :class:`JobMessage` s on its channel,
+read by a monitor thread that calls ``on_message``; cancel is the Event the child polls. A
+child that dies (killed, out of memory, a crash in compiled code) is reported as
+:attr:`Report.CRASHED`: the app keeps working. The child ends by itself if the workbench's
+process dies.
 """
 
 from __future__ import annotations
 
-import multiprocessing as mp
-import os
-import queue as queue_module
 import threading
 import time
 from collections.abc import Callable
 from typing import Any
 
-from .state import JobKind
-from .worker import Report, child_main
+from planner.util import ChildProcess
 
-__all__ = ["BackgroundJob", "Report"]
+from .state import JobKind
+from .worker import JobMessage, Report, child_main
+
+__all__ = ["PARENT_POLL", "BackgroundJob", "Report"]
 
 OnMessage = Callable[[Report, Any], None]
-_CONTEXT = mp.get_context("spawn")
+
+PARENT_POLL = 0.5
+"""Seconds between the child's looks at whether the workbench's process is still alive."""
 
 
 class BackgroundJob:
@@ -38,13 +40,11 @@ class BackgroundJob:
 
     def __init__(self, kind: JobKind, payload: dict, on_message: OnMessage) -> None:
         self.kind = kind
-        self._queue = _CONTEXT.Queue()
-        self._cancel = _CONTEXT.Event()
         self._on_message = on_message
         # not a daemon: a plan on several cores starts worker processes of its own (daemons may not). It ends
-        # with the workbench all the same: close() kills it, and it watches its parent (exit_with_parent)
-        self._process = _CONTEXT.Process(target=child_main, args=(kind, payload, self._queue, self._cancel, os.getpid()),
-                                         daemon=False, name=f"workbench-{kind.value}")
+        # with the workbench all the same: close() kills it, and it watches its parent
+        self._child: ChildProcess[JobMessage] = ChildProcess(child_main, kind, payload, name=f"workbench-{kind.value}",
+                                                             daemon=False, parent_poll=PARENT_POLL)
         self._monitor = threading.Thread(target=self._watch, daemon=True, name=f"workbench-{kind.value}-monitor")
         self.started = 0.0
         self.finished = threading.Event()
@@ -52,7 +52,7 @@ class BackgroundJob:
 
     def start(self) -> BackgroundJob:
         self.started = time.perf_counter()
-        self._process.start()
+        self._child.start()
         self._monitor.start()
         return self
 
@@ -62,17 +62,15 @@ class BackgroundJob:
 
     @property
     def pid(self) -> int | None:
-        return self._process.pid
+        return self._child.pid
 
     def cancel(self) -> None:
         """Ask the child to stop; it returns its (unsuccessful) result within one extension."""
-        self._cancel.set()
+        self._child.cancel()
 
     def kill(self, timeout: float = 5.0) -> None:
         """End the child at once and wait (up to ``timeout``) until it is gone (shutdown)."""
-        if self._process.is_alive():
-            self._process.kill()
-        self._process.join(timeout)
+        self._child.kill(timeout)
 
     def wait(self, timeout: float | None = None) -> bool:
         """Wait for the final message; return whether it came."""
@@ -87,25 +85,17 @@ class BackgroundJob:
             traceback.print_exc()
 
     def _watch(self) -> None:
-        final: tuple[Report, Any] | None = None
-        while final is None:
+        while True:
             try:
-                report, value = self._queue.get(timeout=0.1)
-            except queue_module.Empty:
-                if self._process.is_alive():
-                    continue
-                # Drain what the child flushed before it ended, then judge.
-                try:
-                    report, value = self._queue.get(timeout=0.5)
-                except queue_module.Empty:
-                    final = (Report.CRASHED, f"the background process stopped unexpectedly (exit code {self._process.exitcode})")
-                    break
-            if report.final:
-                final = (report, value)
-            else:
-                self._deliver(report, value)
-        self._process.join(timeout=5)
-        self._queue.close()
+                message = self._child.recv()
+            except EOFError:   # the child ended before its final message
+                final = (Report.CRASHED, f"the background process stopped unexpectedly (exit code {self._child.exitcode})")
+                break
+            if message.report.final:
+                final = (message.report, message.value)
+                break
+            self._deliver(message.report, message.value)
+        self._child.stop(grace=5.0)
         self.final = final
         self._deliver(*final)
         self.finished.set()

@@ -13,7 +13,7 @@ import os
 import pickle
 from typing import TYPE_CHECKING, Any
 
-from planner import DEFAULT_PLANNER, PlannerInfo, PlanResult, StopReason, planner_runner, planners, scene_to_dict
+from planner import DEFAULT_PLANNER, DEFAULT_TIME_BUDGET, PlannerInfo, PlanResult, StopReason, planner_runner, planners, scene_to_dict
 
 from .state import JobKind
 from .worker import Report, TreeProgress
@@ -50,7 +50,7 @@ class PlanTab:
         self.algorithm = gui.add_dropdown("Algorithm", tuple(self.choices), initial_value=first,
                                           hint="the registered planners; those marked 'not installed' need an extra")
         ui.on_change(self.algorithm, self._on_algorithm)
-        self.budget = gui.add_number("Time budget (s)", 60.0, min=0.5, max=3600.0, step=1.0)
+        self.budget = gui.add_number("Time budget (s)", DEFAULT_TIME_BUDGET, min=0.5, max=3600.0, step=1.0)
         self.seed = gui.add_number("Seed", 0, min=0, max=2**31 - 1, step=1)
         self.k = gui.add_number("k (actions per extension)", self.choices[first].default_settings().k, min=1, max=20,
                                 step=1, hint="random actions tried per extension; each planner has its own default")

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from planner import ExecutionSettings, PlanResult, RearrangementError, ShortcutProgress, planner_info
+from planner import DEFAULT_SHORTCUT_BUDGET, ExecutionSettings, PlanResult, RearrangementError, ShortcutProgress, planner_info
 from planner.execution import STANDARD_PERTURBATION, divergence, executed_plan
 from planner.execution.robustness import perturbation_text
 
@@ -82,7 +82,7 @@ class PlayerTab:
             ui.on_click(self.execute_button, lambda client: self.execute())
             self.execute_status = gui.add_markdown("")
         with gui.add_folder("Shortcutting"):
-            self.shortcut_budget = gui.add_number("Shortcut budget (s)", 15.0, min=0.5, max=600.0, step=1.0)
+            self.shortcut_budget = gui.add_number("Shortcut budget (s)", DEFAULT_SHORTCUT_BUDGET, min=0.5, max=600.0, step=1.0)
             self.shortcut_button = gui.add_button("Shortcut", disabled=True)
             ui.on_click(self.shortcut_button, lambda client: self.shortcut())
             self.undo_button = gui.add_button("Undo shortcut", disabled=True)

@@ -2,14 +2,14 @@
 
 This module is imported by a freshly spawned interpreter, so it imports only :mod:`planner`
 (no viser). Each entry point takes plain values, rebuilds the scene and the planner's
-Pinocchio/FCL objects in the child, streams progress through ``emit`` and returns the result.
-The child watches its parent: if the workbench dies without stopping it (SIGKILL, a crash),
-the child ends too instead of spending its budget for nobody.
+Pinocchio/FCL objects in the child, streams progress through ``emit`` and returns the result;
+:func:`child_main` sends each as a :class:`JobMessage`. The process is a
+:class:`planner.util.ChildProcess` (:mod:`workbench.jobs`): if the workbench dies without
+stopping it (SIGKILL, a crash), the child ends too instead of spending its budget for nobody.
 """
 
 from __future__ import annotations
 
-import enum
 import traceback
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -19,16 +19,14 @@ import numpy as np
 
 import planner
 from planner import PlannerSettings, Progress, RearrangementError, scene_from_dict
+from planner.util import ParentLink, StrEnum
 
 from .state import JobKind
 
-__all__ = ["PARENT_POLL", "Report", "TASKS", "TreeProgress", "child_main", "run_execute", "run_plan", "run_shortcut"]
-
-PARENT_POLL = 0.5
-"""Seconds between the child's looks at whether its parent is still alive."""
+__all__ = ["TASKS", "JobMessage", "Report", "TreeProgress", "child_main", "run_execute", "run_plan", "run_shortcut"]
 
 
-class Report(enum.Enum):
+class Report(StrEnum):
     """What a background process sends back: any number of ``PROGRESS``, then one final report."""
 
     PROGRESS = "progress"
@@ -42,6 +40,19 @@ class Report(enum.Enum):
     @property
     def final(self) -> bool:
         return self is not Report.PROGRESS
+
+
+@dataclass(frozen=True)
+class JobMessage:
+    """One message of the background process to the workbench.
+
+    ``value`` by ``report``: for ``PROGRESS`` a :class:`TreeProgress` (plan), a
+    :class:`planner.ShortcutProgress` (shortcut) or the fraction done (execution, a float); for
+    ``DONE`` the task's result; for ``REFUSED`` and ``CRASHED`` the text to show.
+    """
+
+    report: Report
+    value: Any
 
 
 Emit = Callable[[Report, Any], None]
@@ -159,7 +170,7 @@ def run_execute(payload: dict, emit: Emit, cancel) -> Any:
                                              progress=progress, cancel=cancel)
         if cancel.is_set():   # a replan stopped by it ended the trial: not a verdict to show
             raise RearrangementError("cancelled")
-        return replace(result, executed=None)  # the references followed stay here: the paths and events tell
+        return replace(result, corrections=replace(result.corrections, executed=[]))  # the references followed stay here
     return planner.execute_plan(payload["plan"], perturbation=perturbation, seed=payload.get("seed", 0),
                                 progress=progress)
 
@@ -168,15 +179,14 @@ TASKS: dict[JobKind, Callable[[dict, Emit, Any], Any]] = {
     JobKind.PLAN: run_plan, JobKind.SHORTCUT: run_shortcut, JobKind.EXECUTE: run_execute}
 
 
-def child_main(kind: JobKind, payload: dict, queue, cancel, parent: int) -> None:
-    """The background process's entry point: run ``kind``'s task; put a final :class:`Report` last."""
-    planner.exit_with_parent(PARENT_POLL, parent)  # nobody would listen: the budget must not run on
+def child_main(link: ParentLink, kind: JobKind, payload: dict) -> None:
+    """The background process's entry point: run ``kind``'s task, sending :class:`JobMessage` s, a final one last."""
 
     def emit(report: Report, value: Any) -> None:
-        queue.put((report, value))
+        link.send(JobMessage(report, value))
 
     try:
-        result = TASKS[kind](payload, emit, cancel)
+        result = TASKS[kind](payload, emit, link.cancel)
     except RearrangementError as exc:
         emit(Report.REFUSED, str(exc))
     except BaseException:  # reported to the app, which stays up: anything at all may go wrong in a child

@@ -8,8 +8,8 @@ from pathlib import Path
 
 from ..errors import RearrangementError
 from ..execution import ClosedLoopSettings, ExecutionSettings
-from ..physics import Engine, TippingModel
-from ..planning.problem import SampleValidity
+from ..physics import Engine, TippingCheck, TippingModel
+from ..planning.settings import SampleValidity
 from ..util import atomic_write_text
 from .common import EXIT_NO, EXIT_OK
 
@@ -66,12 +66,12 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                    help=f"closed loop: retreats per trial at most (default {loop.max_retreats})")
     x.add_argument("--no-tipping", action="store_true",
                    help="closed loop: repairs and replans ignore tipping (by default they refuse pushes that would tip)")
-    x.add_argument("--tipping-safety", type=float, default=loop.tipping_safety, metavar="F",
+    x.add_argument("--tipping-safety", type=float, default=TippingCheck().safety, metavar="F",
                    help=f"closed loop: repairs and replans refuse a push already at 1/F of the tipping condition "
-                        f"(default {loop.tipping_safety:g}; 1: the condition itself)")
-    x.add_argument("--tipping-model", choices=[m.value for m in TippingModel], default=loop.tipping_model.value,
+                        f"(default {TippingCheck().safety:g}; 1: the condition itself)")
+    x.add_argument("--tipping-model", choices=[m.value for m in TippingModel], default=TippingCheck().model.value,
                    help=f"closed loop: what the tipping check of repairs and replans judges (default "
-                        f"{loop.tipping_model.value}; links: pushes by links, pivoting on the whole projection; support: "
+                        f"{TippingCheck().model.value}; links: pushes by links, pivoting on the whole projection; support: "
                         "pushes by links and objects, pivoting on the support on the table)")
     x.add_argument("--tilt-safety", type=float, default=loop.tilt_safety, metavar="F",
                    help=f"closed loop: once an object has tilted, replans push it only at 1/F of its tipping condition "
@@ -96,8 +96,8 @@ def _cmd_execute(args: argparse.Namespace) -> int:
                                   planning_budget=args.planning_budget, replan_budget=args.replan_budget,
                                   tilt_threshold=args.tilt_threshold, max_retreats=args.max_retreats,
                                   replan_iterations=args.replan_iterations,
-                                  tipping=not args.no_tipping, tipping_safety=args.tipping_safety,
-                                  tipping_model=TippingModel(args.tipping_model),
+                                  tipping=None if args.no_tipping else TippingCheck(args.tipping_safety,
+                                                                                    TippingModel(args.tipping_model)),
                                   tilt_safety=args.tilt_safety,
                                   correction_engine=Engine(args.correction_engine),
                                   replan_sampling=None if args.replan_sampling is None

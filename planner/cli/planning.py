@@ -11,6 +11,7 @@ from ..errors import RearrangementError
 from ..execution import STANDARD_PERTURBATION
 from ..execution.robustness import perturbation_text
 from ..planning.registry import DEFAULT_PLANNER, planner_info, planner_names
+from ..planning.settings import DEFAULT_SHORTCUT_BUDGET, DEFAULT_TIME_BUDGET
 from ..scene import load_scene
 from ..util import code_version
 from .common import (
@@ -46,8 +47,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("scene", type=Path, metavar="SCENE")
     p.add_argument("--algorithm", choices=list(planner_names()), default=DEFAULT_PLANNER,
                    help=f"the planner (default {DEFAULT_PLANNER}; pc_rrt: the paper's, as published)")
-    p.add_argument("--time-budget", "--budget", dest="budget", type=positive_seconds, default=60.0, metavar="SECONDS",
-                   help="time budget, planner.plan's time_budget (default 60)")
+    p.add_argument("--time-budget", "--budget", dest="budget", type=positive_seconds, default=DEFAULT_TIME_BUDGET,
+                   metavar="SECONDS", help="time budget, planner.plan's time_budget (default %(default)g)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--goal-margin", type=float, default=None, metavar="METRES",
                    help="plan until the goal object is this far inside the goal region (default: 30%% of its "
@@ -58,13 +59,6 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--set", default="", metavar="FIELD=VALUE,...",
                    help="change any planner setting, dotted for nested ones (e.g. physics.tipping=true: refuse "
                         "pushes that would tip an object over, for plans meant for MuJoCo or a robot)")
-    p.add_argument("--goal-bias", type=float, default=None, metavar="P",
-                   help="share of samples with the goal object in the goal region (default: the planner's)")
-    p.add_argument("--target-bias", type=float, default=None, metavar="P",
-                   help="share of samples with the hand near the goal object or an object on its route "
-                        "(default: the planner's)")
-    p.add_argument("--object-pushes", type=float, default=None, metavar="P",
-                   help="share of extensions that push an object from behind (default: the planner's)")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, metavar="N",
                    help="independent searches raced on N cores, the first to solve wins (default: the number "
                         "of cores; 1: the plain search)")
@@ -101,8 +95,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
 
     s = sub.add_parser("shortcut", help="shortcut a plan (the paper's Sec. IV)")
     s.add_argument("plan", type=Path, metavar="PLAN")
-    s.add_argument("--time-budget", "--budget", dest="budget", type=positive_seconds, default=15.0, metavar="SECONDS",
-                   help="time budget, planner.shortcut's time_budget (default 15)")
+    s.add_argument("--time-budget", "--budget", dest="budget", type=positive_seconds, default=DEFAULT_SHORTCUT_BUDGET,
+                   metavar="SECONDS", help="time budget, planner.shortcut's time_budget (default %(default)g)")
     s.add_argument("--max-attempts", type=count, default=None, metavar="N",
                    help="stop after N shortcut attempts (with a seed, the same shortcut on any machine)")
     s.add_argument("--seed", type=int, default=0)
@@ -140,11 +134,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         settings = replace(settings, goal_margin=args.goal_margin)
     if args.edge_margin is not None:
         settings = replace(settings, physics=replace(settings.physics, edge_margin=args.edge_margin))
-    for name in ("goal_bias", "target_bias", "object_pushes"):
-        if getattr(args, name) is not None:
-            settings = replace(settings, **{name: getattr(args, name)})
     if args.set:
-        from ..planning.problem import settings_with
+        from ..planning.settings import settings_with
 
         settings = settings_with(settings, args.set)
     from ..execution import parse_perturbation

@@ -46,7 +46,8 @@ from ..collision import ContactKind, ViolationKind
 from ..errors import InvalidStateError
 from ..physics import Engine, PhysicsSettings
 from ..planning import run as planning
-from ..planning.problem import PlanningProblem, SampleValidity
+from ..planning.problem import PlanningProblem
+from ..planning.settings import SampleValidity
 from ..planning.propagation import Action
 from ..planning.registry import planner_info
 from ..planning.replay import rollout
@@ -331,7 +332,7 @@ class ClosedLoop:
         loop, name = self.loop, self.scene.objects[worst].name
         self.spent += time.perf_counter() - started
         self.retreats += 1
-        if tilted and loop.tipping and loop.tilt_safety > 1.0:
+        if tilted and loop.tipping is not None and loop.tilt_safety > 1.0:
             self.tilted_objects[name] = loop.tilt_safety
         why = (f"{name!r} tilts by {tilts.max():.2f} rad" if tilted else
                "the observed state cannot be started from: " + _first_violation(self.checker, source_q, observed))
@@ -401,8 +402,7 @@ class ClosedLoop:
 
 def correction_physics(physics: PhysicsSettings, loop: ClosedLoopSettings) -> PhysicsSettings:
     """The physics repairs and replans use: ``physics`` on ``loop.correction_engine`` (see there), with resting overlaps
-    taken as touching and, with ``loop.tipping``, the tipping check with ``loop.tipping_safety`` and
-    ``loop.tipping_model``."""
+    taken as touching and the tipping check ``loop.tipping`` (if any)."""
     from ..engine import supports
 
     if loop.correction_engine == Engine.COMPILED and physics.engine != Engine.COMPILED:
@@ -411,8 +411,8 @@ def correction_physics(physics: PhysicsSettings, loop: ClosedLoopSettings) -> Ph
                            patch_ends=new.patch_ends, corner_snap=new.corner_snap)
         if not supports(compiled):
             physics = compiled
-    if loop.tipping:
-        physics = replace(physics, tipping=True, tipping_safety=loop.tipping_safety, tipping_model=loop.tipping_model)
+    if loop.tipping is not None:
+        physics = physics.with_tipping(loop.tipping)
     return replace(physics, resting_overlaps=True)
 
 
@@ -459,8 +459,7 @@ def _retreat_plan(plan: PlanResult, j: int, back: int, observed: np.ndarray, dt:
     steps, then :data:`RETREAT_SLOWDOWN` times slower than it came, then held still ``hold`` steps; the
     objects predicted where they were observed (M, 3), nothing pushed on purpose. A tilt is seen between
     the plan's states, where the arm is up to a step past state ``j``: starting there, not at ``j``, keeps
-    the stiff servos from snapping the arm back by that much at once (seen: a box kicked into a 6 rad/s
-    spin, toppled)."""
+    the stiff servos from snapping the arm back by that much at once (a kick to what the arm touches)."""
     poses = [tuple(map(float, p)) for p in observed]
     path = [np.asarray(plan.states[k].q, dtype=float) for k in range(j, back - 1, -1)]
     if start is not None and not np.allclose(start, path[0], rtol=0.0, atol=1e-12):

@@ -124,10 +124,9 @@ def support_layout(obj, settings: ExecutionSettings | None = None) -> np.ndarray
     the outline's points stand on the footprint's outline itself (a sphere touches the table right
     below its centre), so MuJoCo's object tips about its footprint's edge, as the planner's tipping
     check and a real object do; for ``uniform`` only the points inside are moved to match ``c``.
-    Without it every point is inset by the sphere's
-    radius and all are moved to match ``c``: the support's hull then reached 70-82% of the
-    footprint's (a 3.3 cm can stood on 2.6 cm) and MuJoCo's objects tipped under pushes the planner
-    rightly let through.
+    Without it every point is inset by the sphere's radius and all are moved to match ``c``, so the
+    support's hull is smaller than the footprint and MuJoCo's objects tip under pushes the planner lets
+    through.
     """
     from ..physics import LimitSurface
 

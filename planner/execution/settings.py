@@ -12,8 +12,8 @@ import math
 from dataclasses import asdict, dataclass
 
 from ..errors import RearrangementError
-from ..physics import Engine, TippingModel
-from ..planning.problem import SampleValidity, is_safety_factor
+from ..physics import Engine, TippingCheck
+from ..planning.settings import SampleValidity, is_safety_factor
 from ..planning.registry import DEFAULT_PLANNER, planner_info
 
 __all__ = [
@@ -71,45 +71,27 @@ def parse_perturbation(text: str | None) -> Perturbation:
 
 @dataclass(frozen=True)
 class ExecutionSettings:
-    """How a plan is followed in MuJoCo."""
+    """How a plan is followed in MuJoCo (SI units)."""
 
-    slowdown: float = 2.0
-    """the plan's timing is stretched this much (quasistatic: slow)."""
-    settle: float = 1.0
-    """s of simulated time held at the end before the run is judged."""
-    timestep: float = 0.002
-    """s: MuJoCo's timestep."""
-    kp: float = 20000.0
-    """N m / rad: the servos' stiffness (a stiff position-controlled arm)."""
-    kv: float = 600.0
-    """N m s / rad: the servos' damping."""
+    slowdown: float = 2.0          # the plan's timing is stretched this much (quasistatic: slow)
+    settle: float = 1.0            # s of simulated time held at the end before the run is judged
+    timestep: float = 0.002        # s, MuJoCo's timestep
+    kp: float = 20000.0            # N m / rad, the servos' stiffness (a stiff position-controlled arm)
+    kv: float = 600.0              # N m s / rad, the servos' damping
+    # Damp the velocity error (a velocity servo fed the plan's joint velocities beside each position servo):
+    # without it the damping acts on the joint velocity itself and the arm lags the plan by kv / kp · q̇.
     velocity_feedforward: bool = True
-    """damp the velocity error (a velocity servo fed the plan's joint velocities beside each position servo); without
-    it the damping acts on the joint velocity itself and the arm lags the plan by kv / kp · q̇ (0.039 rad at
-    1.3 rad/s)."""
+    # s of simulated time over which the fed-forward joint velocity passes from one plan step's to the next: the
+    # centred difference (q(t + b/2) - q(t - b/2)) / b of the plan's piecewise-linear path, continuous, equal to
+    # each step's slope at its middle when b is at most a step long. 0: the step's own slope, jumping at every
+    # step (a jump is a torque step of kv times it, which a link touching an object passes on as a kick). The
+    # position reference is the plan's path either way.
     velocity_blend: float = 0.0
-    """s of simulated time over which the fed-forward joint velocity passes from one plan step's to the next: the
-    centred difference (q(t + b/2) - q(t - b/2)) / b of the plan's piecewise-linear path, continuous, equal to each
-    step's slope at its middle when b is at most a step long. 0: the step's own slope, jumping at every step (a jump
-    is a torque step of kv times it, which a link touching an object passes on as a kick). The position reference
-    is the plan's path either way."""
-    support_radius: float = 0.004
-    """m: the radius of the spheres each object stands on."""
-    support_grid: int = 5
-    """uniform pressure: this many support spheres per side of the footprint's bounding box."""
+    support_radius: float = 0.004  # m, the radius of the spheres each object stands on
+    support_grid: int = 5          # uniform pressure: this many support spheres per side of the footprint's box
+    # The support's outline on the footprint's outline, so that objects tip about their footprint's edge
+    # (:func:`~.mjcf.support_layout`); False: inset by the spheres' radius and scaled with the rest.
     support_outline: bool = True
-    """the support's outline on the footprint's outline, so that objects tip about their footprint's edge
-    (:func:`~.mjcf.support_layout`); False: inset by the spheres' radius and scaled with the rest."""
-
-
-MAX_SKIPS = 8
-"""Observed states in a row that no correction can start from, before the trial goes on open-loop."""
-
-FALLEN = 0.05
-"""m below the table top: an object's origin this low has fallen off the table."""
-
-TOPPLED = 1.0
-"""rad: an object tilted this far lies on its side (or upside down): the trial ends, as for a fall."""
 
 
 @dataclass(frozen=True)
@@ -145,15 +127,9 @@ class ClosedLoopSettings:
     """rad: an object tilted this far from upright (MuJoCo shows it; the planar model cannot) is a drift."""
     max_retreats: int = 10
     """retreats per trial at most."""
-    tipping: bool = True
-    """repairs and replans refuse pushes that would tip an object over (``physics.tipping``)."""
-    tipping_safety: float = 1.0
-    """with ``tipping``: repairs and replans refuse a push already at ``1 / tipping_safety`` of the tipping
-    condition (``physics.tipping_safety``: a perturbed world's friction, and a push's start)."""
-    tipping_model: TippingModel = TippingModel.LINKS
-    """with ``tipping``: what repairs' and replans' tipping check judges (``physics.tipping_model``): ``links``, the
-    arm's links' pushes; ``support``, object pushes too, pivoting on the support on the table (stricter: it refuses
-    more pushes, which can leave a crowded replan without a plan within its budget)."""
+    tipping: TippingCheck | None = TippingCheck()
+    """the tipping check repairs and replans make (:meth:`~planner.physics.PhysicsSettings.with_tipping`): they
+    refuse pushes that would tip an object over. None: no check (the plan's own physics)."""
     tilt_safety: float = 1.0
     """with ``tipping``: once an object has tilted, replans push it only at ``1 / tilt_safety`` of its tipping
     condition (``physics.tipping_safety_of``; MuJoCo has shown it tips more easily than the model says). A replan
@@ -172,9 +148,9 @@ class ClosedLoopSettings:
             value = getattr(self, name)
             if not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
                 raise RearrangementError(f"--{name.replace('_', '-')}: needs a whole number >= 1, got {value!r}")
-        for name in ("tipping_safety", "tilt_safety"):
-            value = getattr(self, name)
-            if not is_safety_factor(value):
+        for name, value in (("tipping_safety", None if self.tipping is None else self.tipping.safety),
+                            ("tilt_safety", self.tilt_safety)):
+            if value is not None and not is_safety_factor(value):
                 raise RearrangementError(f"--{name.replace('_', '-')}: needs a number >= 1 (1: the tipping condition "
                                          f"itself), got {value!r}")
         planner_info(self.algorithm)  # an unknown planner: one line
@@ -191,11 +167,11 @@ class ClosedLoopSettings:
 
 EDGE_CREEP = 0.005
 """m: an object already nearer the table's edge than plans may go is a drift again only when it comes this much
-nearer than the plan being followed was made for (else every look replanned around a bottle at rest there)."""
+nearer than the plan being followed was made for (else every look would replan around an object at rest there)."""
 
 RETREAT_PAUSE = 2
 """Plan states the arm holds still before it backs off: the servos stop the push before they reverse it (an
-instant reversal jerked the forearm into the tipping can it was meant to leave, 0.05 to 0.23 rad in 50 ms)."""
+instant reversal jerks the links into the tipping object they are meant to leave)."""
 RETREAT_SLOWDOWN = 2
 """A retreat runs this many times slower than the motion it backs along."""
 

@@ -27,12 +27,14 @@ import math
 import os
 import sys
 import time
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterable
+from typing import Any
 
 from ..errors import RearrangementError
-from ..util import atomic_write_text, code_version, exit_with_parent
+from ..util import atomic_write_text, code_version
+from .pools import make_pool
 
 __all__ = ["BENCH_FORMAT", "Trial", "Variant", "parse_variant", "plan_trials", "run_trial", "run_bench", "load_trials"]
 
@@ -66,7 +68,7 @@ class Variant:
     name: str
     planner: str
     changes: str
-    """``field=value,...``, as :func:`planner.planning.problem.settings_with` reads it."""
+    """``field=value,...``, as :func:`planner.planning.settings.settings_with` reads it."""
 
 
 def parse_variant(text: str) -> Variant:
@@ -78,7 +80,7 @@ def parse_variant(text: str) -> Variant:
     """
     import re
 
-    from ..planning.problem import settings_with
+    from ..planning.settings import settings_with
     from ..planning.registry import planner_info, planner_names
 
     name, eq, rest = text.partition("=")
@@ -190,7 +192,8 @@ def run_trial(trial: Trial) -> dict:
     paper's experiment.
     """
     from ..planning.run import plan, shortcut
-    from ..planning.problem import PlanningProblem, experiment_settings, settings_with
+    from ..planning.problem import PlanningProblem
+    from ..planning.settings import experiment_settings, settings_with
     from ..planning.registry import planner_info
     from ..scene import parse_yaml, scene_from_dict
 
@@ -322,160 +325,6 @@ class _ProgressBar:
         self.stream.flush()
 
 
-def _local_worker(connection: Any, parent: int) -> None:
-    """A local worker's loop: run each ``(fn, arg)`` it is sent and send back ``("ok", result)`` or ``("error", text)``."""
-    import traceback
-
-    exit_with_parent(0.2, parent)
-    while True:
-        try:
-            job = connection.recv()
-        except (EOFError, OSError):
-            return
-        if job is None:
-            return
-        fn, arg = job
-        try:
-            connection.send(("ok", fn(arg)))
-        except BaseException:  # noqa: BLE001 - reported to the runner
-            connection.send(("error", traceback.format_exc(limit=6)))
-
-
-class _LocalPool:
-    """Trials in spawned worker processes on this machine; ``close(interrupted=True)`` kills them.
-
-    Each worker has a pipe of its own to the runner and nothing shared with the others, so a worker
-    can be killed at any moment without leaving a lock held (``multiprocessing.Pool.terminate()``
-    waits for its shared task queue's lock, which an idle worker holds while it waits for work: a
-    Ctrl-C while a worker was idle hung the run). The processes start in :meth:`start`, after the
-    results folder holds its ``config.json``: a run stopped at any moment after its workers exist
-    leaves a folder that says what it was. Each worker also exits by itself if the runner dies
-    without closing it (SIGKILL, a crash).
-    """
-
-    def __init__(self, workers: int | None) -> None:
-        self.parallel = workers or os.cpu_count() or 1
-        self._workers: list[tuple[Any, Any]] = []   # (process, connection)
-        self._idle: list[int] = []
-        self._busy: dict[int, int] = {}             # handle -> worker index
-        self._next = 0
-
-    def start(self) -> None:
-        import multiprocessing as mp
-
-        ctx = mp.get_context("spawn")
-        for _ in range(self.parallel):
-            mine, theirs = ctx.Pipe(duplex=True)
-            proc = ctx.Process(target=_local_worker, args=(theirs, os.getpid()), daemon=True)
-            self._workers.append((proc, mine))
-            proc.start()
-            theirs.close()
-            self._idle.append(len(self._workers) - 1)
-
-    def submit(self, fn: Callable, arg: Any) -> Any:
-        w = self._idle.pop(0)
-        self._workers[w][1].send((fn, arg))
-        handle = self._next
-        self._next += 1
-        self._busy[handle] = w
-        return handle
-
-    def wait_one(self, pending: Iterable[Any]) -> list[Any]:
-        from multiprocessing.connection import wait
-
-        owner: dict[Any, Any] = {}  # a busy worker's pipe and process sentinel -> its handle
-        for h in pending:
-            proc, conn = self._workers[self._busy[h]]
-            owner[conn] = owner[proc.sentinel] = h
-        while True:
-            ready = wait(list(owner), timeout=0.5)
-            if ready:
-                return list(dict.fromkeys(owner[r] for r in ready))
-
-    def result(self, handle: Any) -> dict:
-        w = self._busy.pop(handle)
-        proc, conn = self._workers[w]
-        try:
-            kind, value = conn.recv()
-        except (EOFError, OSError):
-            raise RearrangementError(f"a benchmark worker ended without a result (exit code {proc.exitcode})") from None
-        self._idle.append(w)
-        if kind == "error":
-            raise RearrangementError(f"a benchmark trial failed in its worker:\n{value}")
-        return value
-
-    def close(self, interrupted: bool) -> None:
-        for proc, conn in self._workers:
-            if interrupted:
-                if proc.is_alive():
-                    proc.terminate()
-            else:
-                try:
-                    conn.send(None)
-                except (OSError, BrokenPipeError):
-                    pass
-        for proc, conn in self._workers:
-            if proc.pid is None:  # interrupted before it started
-                continue
-            proc.join(10.0)
-            if proc.is_alive():
-                proc.kill()
-                proc.join()
-            conn.close()
-        self._workers = []
-
-
-class _DaskPool:
-    """Trials on an existing Dask cluster; ``close(interrupted=True)`` cancels the unfinished ones there."""
-
-    def __init__(self, scheduler: str | None) -> None:
-        try:
-            from distributed import Client
-        except ImportError:
-            raise RearrangementError("--executor dask needs Dask: pip install 'whole-arm-rearrangement[experiments]'") from None
-        if not scheduler:
-            raise RearrangementError("--executor dask needs --scheduler tcp://HOST:PORT (an existing Dask scheduler)")
-        try:
-            self._client = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError) as exc:
-            raise RearrangementError(f"--scheduler {scheduler}: cannot reach a Dask scheduler there ({exc})") from None
-        workers = self._client.scheduler_info().get("workers", {}).values()
-        self.parallel = max(1, sum(w.get("nthreads", 1) for w in workers))
-        self._futures: list[Any] = []
-
-    def start(self) -> None:
-        """Nothing to start: the cluster's workers exist already."""
-
-    def submit(self, fn: Callable, arg: Any) -> Any:
-        key = f"trial-{hashlib.sha1(arg.trial.encode()).hexdigest()[:12]}-{time.time_ns()}"
-        future = self._client.submit(fn, arg, pure=False, key=key)
-        self._futures.append(future)
-        return future
-
-    def wait_one(self, pending: Iterable[Any]) -> list[Any]:
-        from distributed import wait as dask_wait
-
-        return list(dask_wait(list(pending), return_when="FIRST_COMPLETED").done)
-
-    @staticmethod
-    def result(handle: Any) -> dict:
-        return handle.result()
-
-    def close(self, interrupted: bool) -> None:
-        if interrupted:
-            self._client.cancel([f for f in self._futures if not f.done()])
-        self._client.close()
-
-
-def _executor(kind: str, scheduler: str | None, workers: int | None) -> _LocalPool | _DaskPool:
-    """The pool that runs the trials: local processes or a Dask cluster."""
-    if kind == "local":
-        return _LocalPool(workers)
-    if kind == "dask":
-        return _DaskPool(scheduler)
-    raise RearrangementError(f"--executor: needs local or dask, got {kind!r}")
-
-
 def run_bench(scenes_dir: str | Path, algorithms: Iterable[str], runs: int, budget: float, out_dir: str | Path, *,
               shortcut_budget: float = 5.0, seed: int = 0, executor: str = "local", scheduler: str | None = None,
               workers: int | None = None, progress: bool = True, variants: Iterable[Variant] = (),
@@ -493,7 +342,7 @@ def run_bench(scenes_dir: str | Path, algorithms: Iterable[str], runs: int, budg
     stored = _merge_config(out, config) if out.exists() else config
     done_ids = {r.get("trial") for r in load_trials(out)[0]}
     todo = [t for t in trials if t.trial not in done_ids]
-    pool = _executor(executor, scheduler, workers)  # may refuse: nothing written yet
+    pool = make_pool(executor, scheduler, workers)  # may refuse: nothing written yet
     out.mkdir(parents=True, exist_ok=True)
     _write_config(out, stored)
     bar = _ProgressBar(len(trials), len(trials) - len(todo), pool.parallel) if progress else None

@@ -12,7 +12,7 @@ from .lcp import LCPFailure, solve_lcp
 from .limit_surface import GRAVITY, LimitSurface, polygon_mean_distance
 from ..scene.footprint import Feature, Footprint, FootprintError
 from .pushing import PushingModel, StepResult
-from .settings import ContactNormals, Engine, PhysicsSettings, Pseudoinverse, TippingModel
+from .settings import ContactNormals, Engine, PhysicsSettings, Pseudoinverse, TippingCheck, TippingModel
 from .quasistatic import Contact, Jammed, PlanarContact, QuasistaticSolve, motion_cone_twist, object_twist, object_twist_and_forces, solve_quasistatic
 
 __all__ = [
@@ -32,6 +32,7 @@ __all__ = [
     "ContactNormals",
     "Engine",
     "QuasistaticSolve",
+    "TippingCheck",
     "TippingModel",
     "Pseudoinverse",
     "Footprint",

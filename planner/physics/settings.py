@@ -8,7 +8,7 @@ the plan file format.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from ..collision import (
     DEFAULT_EDGE_MARGIN,
@@ -79,6 +79,18 @@ class Pseudoinverse(StrEnum):
     SVD = "svd"
     """``numpy.linalg.pinv(J, rcond=1e-4)`` and the nullspace projector ``I − J⁺J``: plan files that record
     no pseudoinverse replay with it bit for bit."""
+
+
+@dataclass(frozen=True)
+class TippingCheck:
+    """The tipping check's parameters (:attr:`PhysicsSettings.tipping`): what turns it on in a settings object
+    (:meth:`PhysicsSettings.with_tipping`), and the defaults of the fields that record it there."""
+
+    safety: float = 1.0
+    """a push is refused already when ``safety · μ h`` exceeds the distance to the footprint's edge (1: the tipping
+    condition itself); :attr:`PhysicsSettings.tipping_safety`."""
+    model: TippingModel = TippingModel.LINKS
+    """what the check judges and where an object pivots; :attr:`PhysicsSettings.tipping_model`."""
 
 
 @dataclass(frozen=True)
@@ -173,9 +185,9 @@ class PhysicsSettings:
     edge_margin: float = DEFAULT_EDGE_MARGIN
     pseudoinverse: Pseudoinverse = Pseudoinverse.EIGH
     tipping: bool = False
-    tipping_safety: float = 1.0
+    tipping_safety: float = TippingCheck.safety
     tipping_safety_of: tuple[tuple[str, float], ...] = ()
-    tipping_model: TippingModel = TippingModel.LINKS
+    tipping_model: TippingModel = TippingCheck.model
     resting_overlaps: bool = False
     patch_ends: PatchEnds = PatchEnds.MEAN
     corner_snap: float = math.radians(0.1)
@@ -184,6 +196,10 @@ class PhysicsSettings:
     portable_math: bool = True
     coal_touch: bool = True
     epa_repair: bool = True
+
+    def with_tipping(self, check: TippingCheck) -> PhysicsSettings:
+        """These settings with the tipping check on, as ``check`` says."""
+        return replace(self, tipping=True, tipping_safety=check.safety, tipping_model=check.model)
 
     @property
     def collision(self) -> CollisionSettings:

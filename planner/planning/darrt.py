@@ -35,22 +35,10 @@ from ..util import sin_cos, wrap_angle
 from .problem import PlanningProblem
 from .registry import PlannerInfo, register
 from .search import Search
+from .settings import DarrtSettings
 from .types import PlanResult, PlanState, StopReason
 
 __all__ = ["DarrtSettings", "plan_darrt", "rrt_connect"]
-
-
-@dataclass(frozen=True)
-class DarrtSettings:
-    """Primitive resolutions and caps (SI units)."""
-
-    rrt_transit_cap: float = 15.0      # s, the paper's cap for one RRTTransit
-    joint_step: float = 0.03           # rad, collision-check resolution along joint-space segments
-    connect_step: float = 0.25         # rad, RRT-Connect extension length
-    push_step: float = 0.005           # m, resolution of a push (one state per step, like a physics step)
-    push_turn_step: float = 0.05       # rad, largest heading change per push step
-    standoff: float = 0.004            # m, gap between the paddle and the object when caging it
-    state_dt: float = 0.05             # s, time between consecutive states of the output plan
 
 
 @dataclass

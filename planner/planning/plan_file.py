@@ -6,7 +6,7 @@ file), ``algorithm``, ``seed``, ``success``, ``plan_time``, ``joint_names``, ``o
 ``actions`` (``{velocity, yaw_rate, duration, nullspace, start, end}``: the state indices each
 action spans), ``stats`` and ``settings`` (the planner settings, physics included, that the plan
 was made with: it replays and is shortcut under them; a file without them was written before
-they were recorded and replays under :data:`~.problem.LEGACY_SETTINGS`). Floats are written with full precision (``repr``), so a loaded plan
+they were recorded and replays under :data:`LEGACY_SETTINGS`). Floats are written with full precision (``repr``), so a loaded plan
 replays to the last bit. Saving is atomic; loading rejects a malformed file with one line.
 """
 
@@ -21,15 +21,16 @@ from typing import Any
 
 import numpy as np
 
+from ..collision import CollisionBackend, PatchEnds
 from ..errors import PhysicsUnavailable, RearrangementError
+from ..physics import ContactNormals, Engine, PhysicsSettings, Pseudoinverse, QuasistaticSolve
 from ..scene import Scene, joint_names, scene_from_dict, scene_to_dict
 from ..util import atomic_write_text, code_version
-from ..physics import PhysicsSettings
 from .propagation import Action
-from .problem import LEGACY_SETTINGS, settings_from_dict, settings_to_dict
+from .settings import PlannerSettings, settings_from_dict, settings_to_dict
 from .types import PlanAction, PlanResult, PlanState, PlanStats, StopReason
 
-__all__ = ["PLAN_FORMAT", "PlanFileError", "save_plan", "load_plan", "plan_to_dict", "plan_from_dict"]
+__all__ = ["LEGACY_SETTINGS", "PLAN_FORMAT", "PlanFileError", "save_plan", "load_plan", "plan_to_dict", "plan_from_dict"]
 
 PLAN_FORMAT = "rearrangement-plan/1"
 
@@ -92,6 +93,19 @@ def _numbers(path: Path, field: str, value: Any, n: int | None) -> list[float]:
         raise _fail(path, field, f"needs {want}, got {shown if len(shown) < 80 else shown[:77] + '...'}")
     return [float(v) for v in value]
 
+
+# ---------------------------------------------------------------------- reading older files
+# What a file that does not record a setting was made with: the migration from each earlier state of the physics
+# to today's settings. A file recording no settings at all (the first format) takes LEGACY_SETTINGS; a file recording
+# some takes, for each setting it lacks, the value of _PHYSICS_BEFORE, with the exceptions _readings names.
+
+LEGACY_SETTINGS = PlannerSettings(goal_margin=0.0, physics=PhysicsSettings(
+    contact_normals=ContactNormals.COLLISION, joint_speed_limits=False, collision_backend=CollisionBackend.FCL,
+    edge_margin=0.0, pseudoinverse=Pseudoinverse.SVD, engine=Engine.REFERENCE, patch_ends=PatchEnds.FIRST,
+    corner_snap=0.0, quasistatic_solve=QuasistaticSolve.NUMPY, portable_math=False, coal_touch=False, epa_repair=False))
+"""The settings of plans whose file records none: made before the collision settings existed, with python-fcl and its
+contact normals, no joint speed limits, the reference engine with numpy's quasistatic solve and libm's elementary
+functions, and every other setting at its default (the defaults now)."""
 
 _PHYSICS_BEFORE = {"collision_backend": "fcl", "edge_margin": 0.0, "pseudoinverse": "svd", "tipping": False,
                    "tipping_safety": 1.0, "tipping_safety_of": [], "tipping_model": "links",

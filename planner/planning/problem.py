@@ -14,276 +14,23 @@ object made a static obstacle). Nothing else builds these from a scene.
 
 from __future__ import annotations
 
-import enum
-import math
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, fields, replace
-from typing import Any
+from dataclasses import replace
 
 import numpy as np
 
-from ..collision import CollisionBackend, CollisionWorld, PatchEnds
+from ..collision import CollisionWorld
 from ..errors import InvalidStateError, PhysicsUnavailable, RearrangementError
-from ..physics import ContactNormals, Engine, PhysicsSettings, Pseudoinverse, PushingModel, QuasistaticSolve
+from ..physics import PushingModel
 from ..scene import ObjectGoal, Obstacle, RobotGoal, Scene
-from ..util import StrEnum, hypot, sin_cos
+from ..util import hypot, sin_cos
 from .analysis import PathMetrics, path_metrics
 from .metric import Metric
-from .propagation import ActionBounds, Propagator
+from .propagation import Propagator
+from .settings import DEFAULT_GOAL_MARGIN, PlannerSettings, check_search_settings, check_tipping_safety
 from .types import PlanResult, PlanState, State
 
-__all__ = ["PlannerSettings", "PlanningProblem", "static_scene", "settings_to_dict", "settings_from_dict",
-           "PAPER_SETTINGS", "LEGACY_SETTINGS", "DEFAULT_GOAL_MARGIN", "ArmSampling", "SampleValidity",
-           "experiment_settings", "settings_with", "check_search_settings"]
-
-
-class ArmSampling(StrEnum):
-    """Where the search's random states put the arm."""
-
-    JOINT_SPACE = "joint_space"
-    """Uniform in the joint limits (the paper's Alg. 1, line 3): most samples are off the push plane,
-    where no action can take the arm."""
-    PUSH_PLANE = "push_plane"
-    """On the manifold the actions move on: the hand over a uniform table point on the push plane, its
-    paddle upright, the redundancy random (an earlier such sample, its joints moved at random,
-    projected onto the manifold)."""
-
-
-class SampleValidity(StrEnum):
-    """What a random state of the search must satisfy to be kept (rejection sampling)."""
-
-    STATE = "state"
-    """The whole state is valid (the paper's Alg. 1, line 3): the arm within its limits and clear of
-    everything, every object on the table, nothing penetrating anything. Drawn again until it is, so
-    the draws needed grow steeply with the objects: about 5 a sample with 7 objects, 50 with 12."""
-    ARM = "arm"
-    """Only the arm is valid: within its joint limits and clear of the table, the obstacles and
-    itself. The objects are uniform over the table as drawn, overlapping each other or the arm: a
-    sample is a direction for the tree to grow in, not a state it reaches."""
-
-
-@dataclass(frozen=True)
-class PlannerSettings:
-    """Named settings of planning, with the paper's values where it gives them.
-
-    Attributes:
-        k: control samples per extension (the paper: 3).
-        weight_arm: ``w_q`` of the distance metric (per radian).
-        weight_object: ``w_i`` of each object but the goal object (per metre).
-        weight_goal_object: ``w_G``, higher: the planner prefers moving the goal object.
-        angle_scale: metres per radian of an object's turn in the metric.
-        goal_bias: probability of sampling the goal object inside the goal region (0: the paper).
-        target_bias: probability of a sample with the hand near the goal object or an object near
-            its route (the straight line from where it starts to the goal), on the push plane (0: the paper).
-        arm_sampling: where random states put the arm (:class:`ArmSampling`; the paper: joint space).
-        object_pushes: probability that an extension is an object-centric push instead of ``k``
-            random actions: the hand moves on the push plane to a point behind an object, then pushes
-            it along a direction (the goal object towards the goal, an object near its route away
-            from it), both as ordinary actions through the same physics (0: the paper).
-        actions: bounds that actions are drawn from.
-        physics: the pushing physics' settings.
-        sample_validity: what a random state must satisfy (:class:`SampleValidity`; the paper: the whole state).
-        max_sample_attempts: rejection-sampling attempts for one valid random state.
-        progress_interval: seconds between progress reports (0.4: at least twice a second).
-        goal_margin: metres; the search runs until the goal object is inside the goal region
-            shrunk by this much (radius − margin), so that a plan does not end on the region's
-            edge, where any model error misses it. Success is still judged at the full radius.
-            ``None`` (the default): :data:`DEFAULT_GOAL_MARGIN` of the goal's radius (of an arm
-            goal's tolerance), 3 cm for the usual 10 cm region. That default was chosen in MuJoCo
-            (``benchmarks/goal_margin.py``, 10 cm regions): 3 cm took open-loop success from 1 of 8
-            attempted plans to 4 of 8 (perturbed: 6 to 12 of 32 trials) at the cost of one more
-            unsolved search in 8; 5 cm did no better per attempt. 0 is the paper's
-            (:data:`PAPER_SETTINGS`): the search stops as soon as the centre enters the region.
-    """
-
-    k: int = 3
-    weight_arm: float = 1.0
-    weight_object: float = 1.0
-    weight_goal_object: float = 10.0
-    angle_scale: float = 0.05
-    goal_bias: float = 0.0
-    actions: ActionBounds = ActionBounds()
-    physics: PhysicsSettings = PhysicsSettings()
-    max_sample_attempts: int = 1000
-    progress_interval: float = 0.4
-    goal_margin: float | None = None
-    target_bias: float = 0.0
-    arm_sampling: ArmSampling = ArmSampling.JOINT_SPACE
-    object_pushes: float = 0.0
-    sample_validity: SampleValidity = SampleValidity.STATE
-
-
-DEFAULT_GOAL_MARGIN = 0.3
-"""The default goal margin as a share of the goal region's radius (see ``PlannerSettings.goal_margin``)."""
-
-PAPER_SETTINGS = PlannerSettings(goal_margin=0.0, physics=PhysicsSettings(edge_margin=0.0))
-"""The paper's settings, for reproducing its experiment (``rearrange bench``): no goal margin, and an
-object anywhere over the table is on it (no edge margin)."""
-
-def experiment_settings(settings: PlannerSettings) -> PlannerSettings:
-    """A planner's own settings under the paper's experiment's conditions (``rearrange bench``): no goal
-    margin, and an object anywhere over the table is on it, as in :data:`PAPER_SETTINGS` (which this
-    gives for the paper's own defaults). The planner's search settings (k, biases, pushes) are kept."""
-    return replace(settings, goal_margin=PAPER_SETTINGS.goal_margin,
-                   physics=replace(settings.physics, edge_margin=PAPER_SETTINGS.physics.edge_margin))
-
-
-LEGACY_SETTINGS = PlannerSettings(goal_margin=0.0, physics=PhysicsSettings(
-    contact_normals=ContactNormals.COLLISION, joint_speed_limits=False, collision_backend=CollisionBackend.FCL,
-    edge_margin=0.0, pseudoinverse=Pseudoinverse.SVD, engine=Engine.REFERENCE, patch_ends=PatchEnds.FIRST,
-    corner_snap=0.0, quasistatic_solve=QuasistaticSolve.NUMPY, portable_math=False, coal_touch=False, epa_repair=False))
-"""The settings of plans whose file records none: written before the collision settings existed, with python-fcl and its
-contact normals, no joint speed limits, the reference engine with numpy's quasistatic solve and libm's
-elementary functions, and every other setting at its default then
-(the defaults now)."""
-
-
-def settings_to_dict(settings: PlannerSettings) -> dict[str, Any]:
-    """The settings as plain values (plan files record them, so a plan replays under its own physics)."""
-    return asdict(settings)
-
-
-def settings_from_dict(data: Any, where: str = "settings") -> PlannerSettings:
-    """The settings of :func:`settings_to_dict`'s values; keys left out take their defaults.
-
-    Raises:
-        ValueError: ``where.key: ...`` for an unknown key or a value of the wrong kind.
-    """
-
-    def build(cls, raw: Any, at: str):
-        if not isinstance(raw, dict):
-            raise ValueError(f"{at}: needs a mapping of settings, got {raw!r}")
-        known = {f.name: f for f in fields(cls)}
-        values: dict[str, Any] = {}
-        for key, value in raw.items():
-            if key not in known:
-                raise ValueError(f"{at}.{key}: unknown setting (known: {', '.join(known)})")
-            default = getattr(cls(), key)
-            if isinstance(default, (ActionBounds, PhysicsSettings)):
-                values[key] = build(type(default), value, f"{at}.{key}")
-            elif isinstance(default, enum.Enum):
-                kind = type(default)
-                try:
-                    values[key] = kind(value)
-                except ValueError:
-                    raise ValueError(f"{at}.{key}: needs one of {', '.join(c.value for c in kind)}, "
-                                     f"got {value!r}") from None
-            elif key == "tipping_safety_of":   # (object name, factor) pairs
-                if not (isinstance(value, (list, tuple)) and all(
-                        isinstance(v, (list, tuple)) and len(v) == 2 and isinstance(v[0], str)
-                        and isinstance(v[1], (int, float)) and not isinstance(v[1], bool) for v in value)):
-                    raise ValueError(f"{at}.{key}: needs a list of [object name, factor] pairs, got {value!r}")
-                values[key] = tuple((str(n), float(f)) for n, f in value)
-            elif isinstance(default, tuple):
-                if (not isinstance(value, (list, tuple)) or len(value) != len(default)
-                        or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
-                    raise ValueError(f"{at}.{key}: needs a list of {len(default)} numbers, got {value!r}")
-                values[key] = tuple(float(v) for v in value)
-            elif isinstance(default, bool) or default is None:
-                values[key] = value
-            elif isinstance(default, (int, float)):
-                if not isinstance(value, (int, float)) or isinstance(value, bool):
-                    raise ValueError(f"{at}.{key}: needs a number, got {value!r}")
-                values[key] = type(default)(value)
-            else:
-                values[key] = value
-        return cls(**values)
-
-    return build(PlannerSettings, data, where)
-
-
-def check_search_settings(settings: PlannerSettings, where: str = "") -> None:
-    """Refuse search settings no search can use: a bias or push rate outside [0, 1], k below 1, action
-    durations that are not ``0 < min <= max``.
-
-    Raises:
-        RearrangementError: ``<where>field: needs ..., got <value>`` (``where`` prefixes the field,
-            e.g. ``"--variant no_pushes: "``).
-    """
-    for name in ("goal_bias", "target_bias", "object_pushes"):
-        value = getattr(settings, name)
-        if not (isinstance(value, (int, float)) and not isinstance(value, bool) and 0.0 <= value <= 1.0):
-            raise RearrangementError(f"{where}{name}: needs a probability in [0, 1], got {value!r}")
-    if not (isinstance(settings.k, int) and not isinstance(settings.k, bool) and settings.k >= 1):
-        raise RearrangementError(f"{where}k: needs a whole number >= 1, got {settings.k!r}")
-    lo, hi = settings.actions.duration
-    if not (0.0 < lo <= hi and math.isfinite(hi)):
-        raise RearrangementError(f"{where}actions.duration: needs 0 < min <= max seconds, got {settings.actions.duration!r}")
-
-
-def is_safety_factor(value: Any) -> bool:
-    """Whether ``value`` is a tipping safety factor: a finite number >= 1 (``physics.tipping_safety``)."""
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value >= 1.0
-
-
-def _check_tipping_safety(physics: PhysicsSettings, scene: Scene) -> None:
-    """Refuse a tipping safety factor below 1, and an object's own factor for an object the scene lacks."""
-    if not is_safety_factor(physics.tipping_safety):
-        raise RearrangementError(f"physics.tipping_safety: needs a number >= 1 (1: the tipping condition itself), "
-                                 f"got {physics.tipping_safety!r}")
-    for pair in physics.tipping_safety_of:
-        if not (isinstance(pair, tuple) and len(pair) == 2 and pair[0] in scene.object_names and is_safety_factor(pair[1])):
-            raise RearrangementError(f"physics.tipping_safety_of: needs (object name, factor >= 1) pairs naming objects "
-                                     f"of the scene ({', '.join(scene.object_names)}), got {pair!r}")
-
-
-def _top_level_items(text: str) -> list[str]:
-    """``text`` split at the commas outside brackets: ``"k=1,actions.duration=[0.25,3]"`` gives two items."""
-    items, depth, start = [], 0, 0
-    for i, ch in enumerate(text):
-        if ch in "[(":
-            depth += 1
-        elif ch in "])":
-            depth = max(0, depth - 1)
-        elif ch == "," and depth == 0:
-            items.append(text[start:i])
-            start = i + 1
-    items.append(text[start:])
-    return items
-
-
-def settings_with(settings: PlannerSettings, changes: str, where: str = "--set") -> PlannerSettings:
-    """The settings with ``field=value,...`` applied (a command line's form of :func:`dataclasses.replace`).
-
-    A value is read as JSON (``0``, ``0.2``, ``true``, ``null``, ``[0.25,3.0]``) or else taken as text (an
-    enum's value: ``arm_sampling=push_plane``); a nested field is dotted (``physics.edge_margin=0.01``,
-    ``actions.duration=[0.25,3.0]``). An empty
-    ``changes`` returns ``settings`` unchanged.
-
-    Raises:
-        RearrangementError: one line naming ``where``, the field and the value, for an item without
-            ``=``, an unknown field, a value of the wrong kind, or search settings that
-            :func:`check_search_settings` refuses.
-    """
-    import json
-
-    values = settings_to_dict(settings)
-    for item in (i.strip() for i in _top_level_items(changes)):
-        if not item:
-            continue
-        key, eq, text = item.partition("=")
-        key = key.strip()
-        if not eq or not key:
-            raise RearrangementError(f"{where}: needs field=value, got {item!r}")
-        try:
-            value: Any = json.loads(text)
-        except json.JSONDecodeError:
-            value = text.strip()
-        *parents, leaf = key.split(".")
-        target = values
-        for part in parents:
-            if not isinstance(target.get(part), dict):
-                raise RearrangementError(f"{where} {key}: unknown setting {part!r}")
-            target = target[part]
-        if leaf not in target:
-            raise RearrangementError(f"{where} {key}: unknown setting (known: {', '.join(target)})")
-        target[leaf] = value
-    try:
-        changed = settings_from_dict(values, where=where)
-    except (TypeError, ValueError) as exc:
-        raise RearrangementError(str(exc).replace(f"{where}.", f"{where} ", 1)) from None
-    check_search_settings(changed, f"{where} ")
-    return changed
+__all__ = ["PlanningProblem", "static_scene"]
 
 
 def static_scene(scene: Scene, portable_math: bool = True) -> Scene:
@@ -332,7 +79,7 @@ class PlanningProblem:
         if not 0.0 <= edge < half:
             raise RearrangementError(f"edge_margin: needs a number >= 0 and below half the table's smaller side "
                                      f"({half:g}), got {edge!r}")
-        _check_tipping_safety(settings.physics, scene)
+        check_tipping_safety(settings.physics, scene)
         check_search_settings(settings)
         self.search_scene = static_scene(scene, settings.physics.portable_math) if static_objects else scene
         search = self.search_scene

@@ -26,30 +26,12 @@ import pinocchio as pin
 from ..physics import PhysicsSettings, Pseudoinverse, PushingModel
 from ..scene import Scene
 from ..util import StrEnum, sin_cos
+from .settings import ActionBounds
 
 _RCOND = 1e-4
 """Singular values of the hand Jacobian below this fraction of the largest are dropped from its pseudoinverse."""
 
 __all__ = ["Action", "ActionBounds", "Propagation", "PropagationEnd", "Propagator", "PropagatedStep"]
-
-
-@dataclass(frozen=True)
-class ActionBounds:
-    """Named bounds that actions are sampled from, uniformly.
-
-    Attributes:
-        max_speed: largest end-effector speed in the plane (m/s); ``(v_x, v_y)`` is drawn
-            uniformly from the disc of this radius. With the default physics step (0.05 s) the
-            default 0.1 m/s moves the hand at most the physics ``step_length`` (5 mm) per step.
-        max_yaw_rate: largest yaw rate of the hand (rad/s); 0 holds the hand's yaw.
-        duration: ``(min, max)`` duration of an action (s).
-        nullspace: scale of the nullspace coefficient (rad/s per joint).
-    """
-
-    max_speed: float = 0.1
-    max_yaw_rate: float = 0.0
-    duration: tuple[float, float] = (0.25, 1.5)
-    nullspace: float = 0.5
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,8 @@ import numpy as np
 from ..scene import ObjectGoal
 from ..util import atan2, hypot, sin_cos
 from .problem import PlanningProblem
-from .propagation import Action, ActionBounds
+from .propagation import Action
+from .settings import ActionBounds
 from .sampling import focus_object, route_objects, segment_distance
 
 __all__ = ["ObjectPushes"]

@@ -30,7 +30,8 @@ from typing import TYPE_CHECKING
 from ..errors import RearrangementError
 
 if TYPE_CHECKING:
-    from .problem import PlannerSettings, PlanningProblem
+    from .problem import PlanningProblem
+    from .settings import PlannerSettings
     from .search import Search
     from .types import PlanResult
 
@@ -59,7 +60,7 @@ class PlannerInfo:
         module: the module that extra provides, imported to tell whether the planner is available.
         color: its colour in figures (``"#rrggbb"``).
         settings: the planner settings it runs with when the caller gives none (None: the
-            defaults of :class:`~.problem.PlannerSettings`, the paper's).
+            defaults of :class:`~.settings.PlannerSettings`, the paper's).
     """
 
     name: str
@@ -77,7 +78,7 @@ class PlannerInfo:
 
     def default_settings(self) -> PlannerSettings:
         """The settings it runs with when none are given."""
-        from .problem import PlannerSettings
+        from .settings import PlannerSettings
 
         return self.settings if self.settings is not None else PlannerSettings()
 

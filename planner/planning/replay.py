@@ -10,7 +10,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .problem import PlannerSettings, PlanningProblem
+from .problem import PlanningProblem
+from .settings import PlannerSettings
 from .propagation import Action, PropagationEnd
 from .registry import require_replays
 from .types import PlanAction, PlanResult, PlanState

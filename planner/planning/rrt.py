@@ -8,7 +8,7 @@ the one that ends nearest the sample. It stops when a state in the goal region i
 (checked after every physics step), or when the budget is spent.
 
 Registered as ``pc_rrt``, exactly as published (k = 3, uniform sampling, no bias, by the default
-:class:`~.problem.PlannerSettings`), and as ``static_rrt``, the paper's first baseline: the same
+:class:`~.settings.PlannerSettings`), and as ``static_rrt``, the paper's first baseline: the same
 search in a scene where every object but the goal object is a static obstacle
 (:func:`~.problem.static_scene`).
 """
@@ -22,7 +22,8 @@ import numpy as np
 from ..engine.native import NativeUnavailable
 from .metric import Metric
 from .nearest import MetricTree
-from .problem import ArmSampling, PlannerSettings, PlanningProblem, SampleValidity
+from .problem import PlanningProblem
+from .settings import PUSH_RRT_SETTINGS, ArmSampling
 from .propagation import Action, PropagatedStep, Propagation, PropagationEnd
 from .pushes import ObjectPushes
 from .registry import PlannerInfo, register
@@ -238,17 +239,6 @@ def plan_rrt(problem: PlanningProblem, search: Search) -> PlanResult:
         settings.arm_sampling != ArmSampling.JOINT_SPACE else {}
     return search.finish(reason=reason, states=states, actions=actions, tree=tree.frozen(), **extra)
 
-
-PUSH_RRT_SETTINGS = PlannerSettings(k=1, goal_bias=0.2, target_bias=0.2, arm_sampling=ArmSampling.JOINT_SPACE,
-                                    object_pushes=0.3, sample_validity=SampleValidity.ARM)
-"""``push_rrt``'s settings, chosen by measurement on the shipped scenes (``README.md``, "The default
-planner": 15 seeds per scene, 30 s): one action per extension (k = 3: 65% solved against 75%, 5
-seeds), goal and target bias 0.2, object-centric pushes in 3 extensions of 10 (none: 65%; half:
-87% against 90%), and the arm sampled in joint space: on the push plane (``ArmSampling.PUSH_PLANE``)
-it solved 75% against 90%. Samples need only their arm valid (``SampleValidity.ARM``): with the
-whole state (30 s, seeds 0-9 of the shipped scenes, one each of 30 generated 10-, 14- and 18-object
-scenes; ``benchmarks/planning.py``) the shipped scenes went from 39 of 40 solved to 40 of 40 (median
-0.8 s to 1.2 s), the generated ones from 10 of 30 to 19 of 30."""
 
 register(PlannerInfo("pc_rrt", "PC-RRT", "the paper's planner: a kinodynamic RRT through the pushing physics (Alg. 1)",
                      in_paper=True, color="#2ca02c"), plan_rrt)

@@ -14,7 +14,8 @@ from collections.abc import Callable
 from dataclasses import replace
 
 from ..errors import PhysicsUnavailable, RearrangementError
-from .problem import PlannerSettings, PlanningProblem
+from .problem import PlanningProblem
+from .settings import DEFAULT_SHORTCUT_BUDGET, DEFAULT_TIME_BUDGET, PlannerSettings
 from .registry import DEFAULT_PLANNER, planner_info, planner_runner, require_replays
 from .replay import replay_plan
 from .search import Budget, Search
@@ -43,7 +44,7 @@ def _problem(scene: Scene | PlanningProblem, algorithm: str, settings: PlannerSe
     return scene
 
 
-def plan(scene: Scene | PlanningProblem, algorithm: str = DEFAULT_PLANNER, *, time_budget: float = 60.0,
+def plan(scene: Scene | PlanningProblem, algorithm: str = DEFAULT_PLANNER, *, time_budget: float = DEFAULT_TIME_BUDGET,
          max_iterations: int | None = None, seed: int | None = 0, settings: PlannerSettings | None = None,
          progress: Callable[[Progress], None] | None = None, cancel: Cancel | None = None,
          workers: int = 1) -> PlanResult:
@@ -113,7 +114,7 @@ def check_start(scene: Scene | PlanningProblem, settings: PlannerSettings | None
     problem.check_start()
 
 
-def shortcut(scene: Scene | PlanningProblem, plan_result: PlanResult, *, time_budget: float = 15.0,
+def shortcut(scene: Scene | PlanningProblem, plan_result: PlanResult, *, time_budget: float = DEFAULT_SHORTCUT_BUDGET,
              max_attempts: int | None = None, seed: int | None = 0, settings: PlannerSettings | None = None,
              progress: Callable[[ShortcutProgress], None] | None = None, cancel: Cancel | None = None) -> PlanResult:
     """Shortcut a successful plan (Sec. IV) for ``time_budget`` seconds (at most ``max_attempts`` tries); return the new plan.

@@ -8,7 +8,8 @@ import numpy as np
 
 from ..scene import ObjectGoal
 from ..util import hypot, sin_cos
-from .problem import ArmSampling, PlanningProblem, SampleValidity
+from .problem import PlanningProblem
+from .settings import ArmSampling, SampleValidity
 from .types import State
 
 __all__ = ["StateSampler", "route_objects", "focus_object", "segment_distance"]
@@ -63,17 +64,17 @@ def focus_object(rng: np.random.Generator, goal_index: int, route: list[int]) ->
 class StateSampler:
     """Valid random states of a problem's search scene, by rejection (the paper's Alg. 1, line 3).
 
-    The settings (:class:`~.problem.PlannerSettings`) choose the distribution:
+    The settings (:class:`~.settings.PlannerSettings`) choose the distribution:
 
     * ``arm_sampling``: the arm uniform in its joint limits (the paper), or on the push plane
-      (:attr:`~.problem.ArmSampling.PUSH_PLANE`: the hand over a uniform table point, paddle upright,
+      (:attr:`~.settings.ArmSampling.PUSH_PLANE`: the hand over a uniform table point, paddle upright,
       the redundancy random: projected from an earlier such sample with random joint offsets);
     * ``goal_bias``: that share of samples puts the goal object uniformly inside the goal region;
     * ``target_bias``: that share puts the hand on the push plane within :data:`TARGET_RADIUS` of the
       goal object's or a route object's start (:func:`route_objects`), half of them the goal object's.
 
     Every other object is uniform over the table. ``sample_validity`` says what a draw must satisfy
-    (:class:`~.problem.SampleValidity`: the whole state, or the arm alone). With every bias 0, joint-space
+    (:class:`~.settings.SampleValidity`: the whole state, or the arm alone). With every bias 0, joint-space
     sampling and whole-state validity the random draws are exactly the paper's (and those of plans
     made before these settings). When
     ``max_sample_attempts`` draws are all invalid (a crowded table), the last draw is returned anyway
@@ -100,8 +101,7 @@ class StateSampler:
         The seed is an earlier push-plane sample (the start at first) with every joint moved by a
         random amount (:data:`SEED_SPREAD` rad, so the redundancy wanders), projected by the
         propagator's own damped least squares (:meth:`~.propagation.Propagator.project`). From a
-        uniform random configuration instead, IK takes 60 iterations and fails seven times in eight
-        (measured on high_clutter: 12 ms a sample).
+        uniform random configuration instead, IK needs many more iterations and mostly fails.
         """
         problem, rng = self.problem, self.rng
         robot, prop = problem.robot, problem.propagator
@@ -157,8 +157,8 @@ class StateSampler:
                 poses[goal_index, :2] = np.asarray(goal.position) + r * np.array([c, s])  # type: ignore[union-attr]
             # Objects anywhere over the table, the edge margin included: a sample is a direction for
             # the tree to grow in, not a state it must reach; the propagated states keep the margin.
-            # Measured on low_clutter, seeds 0-9, 1,200 iterations: samples judged with the 2.5 cm
-            # margin solved 2 of 10, judged without it 6 of 10 (no margin anywhere: 7 of 10).
+            # Judged with the margin, samples would seldom pull objects towards the table's edge,
+            # which pushes past an obstacle often must.
             if settings.sample_validity == SampleValidity.ARM:
                 if problem.arm_is_valid(q):
                     return State(q, poses)

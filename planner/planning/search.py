@@ -23,6 +23,7 @@ import numpy as np
 
 from ..errors import RearrangementError
 from .problem import PlanningProblem
+from .settings import DEFAULT_TIME_BUDGET
 from .types import Cancel, PlanAction, PlanResult, PlanState, PlanStats, Progress, SearchTree, StopReason
 
 __all__ = ["Budget", "Run", "Search"]
@@ -36,7 +37,7 @@ class Budget:
     same machine, however loaded it is.
     """
 
-    seconds: float = 60.0
+    seconds: float = DEFAULT_TIME_BUDGET
     iterations: int | None = None
 
     def __post_init__(self) -> None:

@@ -16,7 +16,7 @@ from ..util import StrEnum
 
 if TYPE_CHECKING:
     from ..scene import Scene
-    from .problem import PlannerSettings
+    from .settings import PlannerSettings
     from .propagation import Action
 
 __all__ = ["State", "PlanState", "PlanAction", "PlanResult", "PlanStats", "ShortcutStats", "RobustnessStats", "SearchTree", "Progress",
