@@ -94,6 +94,16 @@ class ExecutionSettings:
     support_outline: bool = True
 
 
+MAX_SKIPS = 8
+"""Observed states in a row that no correction can start from, before the trial goes on open-loop."""
+
+FALLEN = 0.05
+"""m below the table top: an object's origin this low has fallen off the table."""
+
+TOPPLED = 1.0
+"""rad: an object tilted this far lies on its side (or upside down): the trial ends, as for a fall."""
+
+
 @dataclass(frozen=True)
 class ClosedLoopSettings:
     """When and how a closed-loop execution corrects itself (:mod:`.closed_loop`)."""
