@@ -14,7 +14,7 @@ mujoco = pytest.importorskip("mujoco", reason="the optional mujoco extra is not 
 
 import planner  # noqa: E402
 from planner import ClosedLoopSettings, RearrangementError, execute_closed_loop  # noqa: E402
-from planner.execution import Failure, Perturbation, execute_plan  # noqa: E402
+from planner.execution import CorrectionKind, Failure, Perturbation, execute_plan  # noqa: E402
 from planner.execution.robustness import estimate_robustness, most_robust  # noqa: E402
 from planner.physics import TippingCheck  # noqa: E402
 from planner.scene import PRESSURES  # noqa: E402
@@ -139,6 +139,9 @@ def test_the_execute_command_runs_closed_loop_and_reports_the_corrections(one_pu
     assert "replans" in r.stdout and "1 of 1 trials reached the goal closed-loop" in r.stdout
     report = json.loads((tmp_path / "r.json").read_text())
     assert report["closed_loop"]["threshold"] == 0.01 and report["trials"][0]["closed_loop"]
+    kinds = [e["kind"] for e in report["trials"][0]["events"]]
+    assert kinds and set(kinds) <= {k.value for k in CorrectionKind}, kinds   # the report's kinds are the enum's
+    assert report["trials"][0]["failure"] is None and report["trials"][0]["failure_detail"] == ""
     # the report holds every setting the run used, by name
     from dataclasses import fields
 

@@ -14,11 +14,9 @@ ROOT = Path(__file__).resolve().parent.parent
 RANK = {"errors": 0, "util": 0, "resources": 0, "scene": 1, "collision": 2, "physics": 3, "engine": 3, "planning": 4,
         "execution": 5, "experiments": 5, "api": 6, "": 6, "cli": 7}
 MAX_FILE, MAX_FUNCTION = 500, 100
-OVER = {
-   
-}
-"""Files and functions over the limits today, with their lengths: a ratchet. They may not grow, and when one shrinks
-its length here is lowered with it (dropped once under the limit)."""
+KERNEL = "A compiled kernel, written element by element on purpose"
+"""The one line that exempts a function from the function limit: a compiled kernel whose loops stay unsplit for
+speed says so in its docstring, with this sentence."""
 
 
 def _modules():
@@ -75,23 +73,31 @@ def test_the_layer_check_sees_an_import_from_above(tmp_path):
     assert RANK["api"] > RANK[_layer(("planner", "planning", "x"))]
 
 
-def _lengths():
+def _lengths(root: Path = ROOT):
     for base in ("planner", "workbench"):
-        for path in sorted((ROOT / base).rglob("*.py")):
-            name = str(path.relative_to(ROOT))
+        for path in sorted((root / base).rglob("*.py")):
+            name = str(path.relative_to(root))
             text = path.read_text(encoding="utf-8")
             yield name, len(text.splitlines()), MAX_FILE
             for node in ast.walk(ast.parse(text)):
                 if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                    if KERNEL in (ast.get_docstring(node) or ""):
+                        continue
                     yield f"{name}:{node.name}", node.end_lineno - node.lineno + 1, MAX_FUNCTION
 
 
-def test_no_file_or_function_passes_its_limit_unless_listed_and_the_listed_do_not_grow():
-    over = {name: n for name, n, limit in _lengths() if n > limit}
-    new = {name: n for name, n in over.items() if name not in OVER}
-    grown = {name: (OVER[name], n) for name, n in over.items() if name in OVER and n > OVER[name]}
-    shrunk = {name: (listed, over.get(name)) for name, listed in OVER.items() if over.get(name) != listed
-              and name not in grown}
-    assert not new, f"over the limits ({MAX_FILE} lines a file, {MAX_FUNCTION} a function): {new}"
-    assert not grown, f"grown past their listed lengths: {grown}"
-    assert not shrunk, f"shorter than listed (lower the listed length, or drop it when under the limit): {shrunk}"
+def _over(root: Path = ROOT) -> dict[str, int]:
+    return {name: n for name, n, limit in _lengths(root) if n > limit}
+
+
+def test_no_file_is_over_500_lines_and_no_function_over_100():
+    over = _over()
+    assert not over, f"over the limits ({MAX_FILE} lines a file, {MAX_FUNCTION} a function): {over}"
+
+
+def test_the_length_check_sees_a_long_file_and_function_and_exempts_a_kernel_that_says_so(tmp_path):
+    body = "\n".join(f"    x{i} = {i}" for i in range(101))
+    (tmp_path / "planner").mkdir()
+    (tmp_path / "planner" / "long.py").write_text(f"def f():\n{body}\n" + "\n" * 400)
+    (tmp_path / "planner" / "kernel.py").write_text(f'def g():\n    """{KERNEL}: its loops."""\n{body}\n')
+    assert _over(tmp_path) == {"planner/long.py": 502, "planner/long.py:f": 102}

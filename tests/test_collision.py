@@ -11,6 +11,7 @@ import pytest
 
 from planner import CollisionSettings, CollisionWorld, load_scene, scene_from_dict
 from planner.collision.fcl_pairs import fcl_link_geometry, rotz as _rotz
+from planner.scene import ShapeKind
 from planner.scene.robot import link_shape
 
 from conftest import SCENES, base_scene_dict
@@ -116,7 +117,7 @@ def test_validity_agrees_with_brute_force_on_random_states(seven):
     (x0, y0), (sx, sy) = scene.table.position, scene.table.size
     configurations = [seven.robot.random_configuration(rng) for _ in range(60)] + _arm_near_table(seven, rng, 60)
     seen_kinds: set[str] = set()
-    boxes = {o.name for o in scene.objects if o.shape == "box"}
+    boxes = {o.name for o in scene.objects if o.shape == ShapeKind.BOX}
     compared = 0
     for q in configurations:
         # objects scattered at random (some overlap, some hang off the table edge)

@@ -4,13 +4,22 @@ from __future__ import annotations
 
 import copy
 import os
+import pickle
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from planner import SceneError, load_scene, save_scene, scene_from_dict, shipped_scenes
-from planner.scene import DEFAULT_CONTACT_FRICTION, DEFAULT_FRICTION, DEFAULT_MASS, PALETTE, dump_scene
+from planner import SceneError, load_scene, save_scene, scene_from_dict, scene_to_dict, shipped_scenes
+from planner.scene import (
+    DEFAULT_CONTACT_FRICTION,
+    DEFAULT_FRICTION,
+    DEFAULT_MASS,
+    PALETTE,
+    Pressure,
+    ShapeKind,
+    dump_scene,
+)
 
 from conftest import BOWL, SCENES
 
@@ -31,14 +40,14 @@ def test_shipped_scenes_are_the_four_of_the_issue_and_two_larger():
     assert len(load_scene(SCENES / "seven_objects.yaml").objects) == 7
     assert [len(load_scene(SCENES / f"{n}.yaml").objects) for n in ("twelve_objects", "sixteen_objects")] == [12, 16]
     high = load_scene(SCENES / "high_clutter.yaml")
-    assert {o.shape for o in high.objects} == {"box", "cylinder", "mesh"}
+    assert {o.shape for o in high.objects} == set(ShapeKind)
 
 
 def test_defaults_are_filled_in(write_scene, scene_dict):
     scene = load_scene(write_scene(scene_dict))
     target, can = scene.objects
     assert (target.mass, target.friction, target.contact_friction) == (DEFAULT_MASS, DEFAULT_FRICTION, DEFAULT_CONTACT_FRICTION)
-    assert target.pressure == "uniform"
+    assert target.pressure is Pressure.UNIFORM
     assert (target.color, can.color) == (PALETTE[0], PALETTE[1])
     assert scene.robot.end_effector == "hand"
     assert scene.robot.base == (0.0, 0.0, 0.794, 0.0)
@@ -56,12 +65,21 @@ def test_save_then_load_gives_an_equal_scene(tmp_path, name):
     assert text.startswith("format: rearrangement-scene/1\n")
 
 
+def test_shapes_and_pressures_are_enum_members_written_as_plain_strings():
+    scene = load_scene(SCENES / "high_clutter.yaml")
+    assert all(isinstance(o.shape, ShapeKind) and isinstance(o.pressure, Pressure) for o in scene.objects)
+    assert pickle.loads(pickle.dumps(scene)) == scene
+    written = scene_to_dict(scene, portable=True)["objects"]
+    assert {(type(o["shape"]), type(o["pressure"])) for o in written} == {(str, str)}
+    assert "!!python" not in dump_scene(scene)
+
+
 def test_saving_elsewhere_rewrites_relative_mesh_paths(tmp_path):
     scene = load_scene(SCENES / "high_clutter.yaml")
     deep = tmp_path / "a" / "b"
     deep.mkdir(parents=True)
     again = load_scene(save_scene(scene, deep / "s.yaml"))
-    bowl = next(o for o in again.objects if o.shape == "mesh")
+    bowl = next(o for o in again.objects if o.shape is ShapeKind.MESH)
     assert bowl.mesh == BOWL.resolve()
 
 

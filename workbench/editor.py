@@ -49,10 +49,11 @@ from planner import (
     scene_to_dict,
     wrap_angle,
 )
+from planner.scene import ShapeKind
 
 __all__ = ["DECIMALS", "DEFAULT_SIZES", "EditError", "SceneEditor", "Validity", "rounded"]
 
-DEFAULT_SIZES = {"box": [0.08, 0.08, 0.15], "cylinder": [0.04, 0.15]}
+DEFAULT_SIZES = {ShapeKind.BOX: [0.08, 0.08, 0.15], ShapeKind.CYLINDER: [0.04, 0.15]}
 """Sizes of new objects: box ``[sx, sy, sz]``, cylinder ``[radius, height]`` (m)."""
 DECIMALS = {"length": 4, "angle": 3, "joint": 5, "property": 4}
 """Decimals values set in the GUI are stored with: lengths 0.1 mm, object angles 1 mrad, masses and
@@ -281,7 +282,7 @@ class SceneEditor:
             raise EditError(f"shape: needs one of {', '.join(DEFAULT_SIZES)}, got {shape!r}")
         name = self._unique_name(shape)
         colour = PALETTE[len(self.data["objects"]) % len(PALETTE)]
-        item = {"name": name, "shape": shape, "size": list(DEFAULT_SIZES[shape]), "pose": [0.0, 0.0, 0.0], "color": colour}
+        item = {"name": name, "shape": str(shape), "size": list(DEFAULT_SIZES[shape]), "pose": [0.0, 0.0, 0.0], "color": colour}
         self.data["objects"].append(item)
         t = self.data["table"]
         (cx, cy), (sx, sy) = t["position"], t["size"]

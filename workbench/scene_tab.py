@@ -18,6 +18,7 @@ import numpy as np
 import viser
 
 from planner import PRESSURES, random_scene
+from planner.scene import Pressure, ShapeKind
 
 from .editor import DEFAULT_SIZES, rounded
 from .geometry import yaw_of, yaw_wxyz
@@ -82,7 +83,7 @@ class SceneTab:
             self.object_contact_friction = gui.add_number("Arm friction", 0.3, min=0.0, step=0.01)
             ui.on_change(self.object_contact_friction,
                          lambda v, c: self._on_property("contact_friction", rounded(v, "property")))
-            self.object_pressure = gui.add_dropdown("Pressure", PRESSURES, initial_value="uniform",
+            self.object_pressure = gui.add_dropdown("Pressure", PRESSURES, initial_value=Pressure.UNIFORM,
                                                     hint="support pressure: uniform, on the rim, or at the corners")
             ui.on_change(self.object_pressure, lambda v, c: self._on_property("pressure", v))
             self.make_goal_button = gui.add_button("Make goal object")
@@ -222,7 +223,7 @@ class SceneTab:
             self.object_mass.value = float(o.get("mass", 0.5))
             self.object_friction.value = float(o.get("friction", 0.4))
             self.object_contact_friction.value = float(o.get("contact_friction", 0.3))
-            self.object_pressure.value = str(o.get("pressure", "uniform"))
+            self.object_pressure.value = str(o.get("pressure", Pressure.UNIFORM))
         goal = editor.data["goal"]
         if "radius" in goal or "object" in goal:
             self.goal_radius.value = float(goal.get("radius", 0.1))
@@ -356,7 +357,7 @@ class SceneTab:
         self.undo_delete_button.label = "Undo delete" if last is None else f"Undo delete ({last})"
 
     def _on_add(self, option: str, _: Any) -> None:
-        name = self.app.editor.add_object({"Box": "box", "Cylinder": "cylinder"}[option])
+        name = self.app.editor.add_object({"Box": ShapeKind.BOX, "Cylinder": ShapeKind.CYLINDER}[option])
         self.object_choice.options = self.app.editor.object_names
         self.object_choice.value = name
         self._edited(structural=True)

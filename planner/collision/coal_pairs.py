@@ -35,7 +35,7 @@ import pinocchio as pin
 
 from ..errors import RobotModelError
 from ..scene.robot import PrimitiveKind, link_shape
-from ..scene.shapes import load_mesh
+from ..scene.shapes import ShapeKind, load_mesh
 from ..util import sin_cos
 from .types import Contact, ContactKind, PatchEnds
 
@@ -91,9 +91,9 @@ def _mean(points: list[np.ndarray]) -> np.ndarray:
 
 def shape_geometry(kind: str, *args):
     """coal's solid for a scene shape's ``(kind, *args)``: a box's sides, a cylinder's radius and height, a hull's vertices."""
-    if kind == "box":
+    if kind is ShapeKind.BOX:
         return coal.Box(*args)
-    if kind == "cylinder":
+    if kind is ShapeKind.CYLINDER:
         return coal.Cylinder(*args)
     return _hull(args[0])
 

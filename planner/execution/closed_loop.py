@@ -47,11 +47,12 @@ from ..errors import InvalidStateError
 from ..physics import Engine, PhysicsSettings
 from ..planning import run as planning
 from ..planning.problem import PlanningProblem
-from ..planning.settings import SampleValidity
 from ..planning.propagation import Action
 from ..planning.registry import planner_info
 from ..planning.replay import rollout
+from ..planning.settings import SampleValidity
 from ..planning.types import Cancel, PlanResult, PlanState
+from ..scene import ShapeKind
 from ..util import StrEnum, wrap_angle
 from .settings import (
     EDGE_CREEP,
@@ -183,7 +184,7 @@ class ClosedLoop:
         self.correcting = True   # False once a bound is reached: open-loop from then on
         self.backing: tuple[PlanResult, int] | None = None   # during a retreat: the plan and the state it backs to
         self.can_repair = planner_info(plan.algorithm).replays
-        self.round_objects = np.array([o.shape == "cylinder" for o in scene.objects])   # their heading does not matter
+        self.round_objects = np.array([o.shape is ShapeKind.CYLINDER for o in scene.objects])   # their heading does not matter
         self.tracking: list[float] = []
         self.tilted_objects: dict[str, float] = {}   # objects seen tilting -> the safety factor replans push them with
         self.trajectory = [sim.sample(settings.slowdown)]

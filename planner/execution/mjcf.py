@@ -26,7 +26,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..errors import RearrangementError
-from ..scene import Robot, Scene
+from ..scene import Pressure, Robot, Scene, ShapeKind
 from ..scene.robot import LinkShape, PrimitiveKind, link_shape
 from .settings import ExecutionSettings
 
@@ -135,15 +135,15 @@ def support_layout(obj, settings: ExecutionSettings | None = None) -> np.ndarray
     fp = np.asarray(g.footprint, dtype=float)
     ls = LimitSurface.for_object(obj)
     centre = np.asarray(ls.centre, dtype=float)
-    ring = fp if (obj.pressure == "corners" or len(fp) <= 4) else fp[::max(1, len(fp) // 16)]
+    ring = fp if (obj.pressure is Pressure.CORNERS or len(fp) <= 4) else fp[::max(1, len(fp) // 16)]
     if not settings.support_outline:
         inset = settings.support_radius
         middle = fp.mean(axis=0)
         shrink = lambda p: middle + (p - middle) * max(0.0, 1 - inset / max(np.linalg.norm(p - middle), 1e-9))
-        pts = _grid_support(fp, settings) if obj.pressure == "uniform" else np.array([shrink(p) for p in ring])
+        pts = _grid_support(fp, settings) if obj.pressure is Pressure.UNIFORM else np.array([shrink(p) for p in ring])
         return _scaled(pts, centre, ls.c, np.ones(len(pts), dtype=bool))
     if obj.pressure != "uniform":   # the outline (its points' mean distance is the ring's c up to the sampling)
-        return _scaled(ring, centre, ls.c, np.ones(len(ring), dtype=bool)) if obj.pressure == "rim" else ring
+        return _scaled(ring, centre, ls.c, np.ones(len(ring), dtype=bool)) if obj.pressure is Pressure.RIM else ring
     inner = _grid_support(fp, settings, inset=2 * settings.support_radius)
     pts = np.concatenate([ring, inner])
     return _scaled(pts, centre, ls.c, np.arange(len(pts)) >= len(ring))
@@ -193,11 +193,11 @@ def _object_xml(scene: Scene, index: int, pose: np.ndarray, mass_scale: float, f
     mu, mu_c = o.friction * friction_scale, o.contact_friction * friction_scale
     solid = f'contype="{_OBJECT}" conaffinity="{_OBJECT | _ARM}" friction="{mu_c:.9g} 0.005 0.0001" mass="0"'
     r, gcol = hex_rgba(o.color), settings.support_radius
-    if o.shape == "box":
+    if o.shape is ShapeKind.BOX:
         sx, sy, sz = o.size  # type: ignore[misc]
         shape = f'<geom name="{o.name}" type="box" size="{sx / 2:.9g} {sy / 2:.9g} {sz / 2:.9g}" pos="0 0 {sz / 2:.9g}" rgba="{r}" {solid}/>'
         inertia = (mass / 12 * (sy**2 + sz**2), mass / 12 * (sx**2 + sz**2), mass / 12 * (sx**2 + sy**2))
-    elif o.shape == "cylinder":
+    elif o.shape is ShapeKind.CYLINDER:
         rad, height = o.size  # type: ignore[misc]
         shape = (f'<geom name="{o.name}" type="cylinder" size="{rad:.9g} {height / 2:.9g}" pos="0 0 {height / 2:.9g}" '
                  f'rgba="{r}" {solid}/>')
@@ -243,13 +243,13 @@ def build_mjcf(scene: Scene, robot: Robot, *, poses: np.ndarray | None = None, m
     objects = "\n".join(_object_xml(scene, i, poses[i], mass_scales[i], friction_scales[i], settings, assets) for i in range(m))
     obstacles = []
     for ob in scene.obstacles:
-        if ob.shape == "box":
+        if ob.shape is ShapeKind.BOX:
             sx, sy, sz = ob.size  # type: ignore[misc]
             half = ob.pose[3] / 2
             obstacles.append(f'<geom name="obstacle_{ob.name}" type="box" size="{sx / 2:.9g} {sy / 2:.9g} {sz / 2:.9g}" '
                              f'pos="{_f(ob.pose[:3])}" quat="{math.cos(half):.9g} 0 0 {math.sin(half):.9g}" '
                              f'contype="{_SUPPORT}" conaffinity="{_OBJECT | _ARM}"/>')
-        elif ob.shape == "cylinder":
+        elif ob.shape is ShapeKind.CYLINDER:
             rad, height = ob.size  # type: ignore[misc]
             obstacles.append(f'<geom name="obstacle_{ob.name}" type="cylinder" size="{rad:.9g} {height / 2:.9g}" '
                              f'pos="{_f(ob.pose[:3])}" contype="{_SUPPORT}" conaffinity="{_OBJECT | _ARM}"/>')

@@ -13,8 +13,8 @@ from dataclasses import asdict, dataclass
 
 from ..errors import RearrangementError
 from ..physics import Engine, TippingCheck
-from ..planning.settings import SampleValidity, is_safety_factor
 from ..planning.registry import DEFAULT_PLANNER, planner_info
+from ..planning.settings import SampleValidity, is_safety_factor
 
 __all__ = [
     "EDGE_CREEP",

@@ -80,8 +80,8 @@ def parse_variant(text: str) -> Variant:
     """
     import re
 
-    from ..planning.settings import settings_with
     from ..planning.registry import planner_info, planner_names
+    from ..planning.settings import settings_with
 
     name, eq, rest = text.partition("=")
     planner, colon, changes = rest.partition(":")
@@ -191,10 +191,10 @@ def run_trial(trial: Trial) -> dict:
     planner and the shortcutter share, with the paper's settings (no goal margin): this is the
     paper's experiment.
     """
-    from ..planning.run import plan, shortcut
     from ..planning.problem import PlanningProblem
-    from ..planning.settings import experiment_settings, settings_with
     from ..planning.registry import planner_info
+    from ..planning.run import plan, shortcut
+    from ..planning.settings import experiment_settings, settings_with
     from ..scene import parse_yaml, scene_from_dict
 
     os.environ.setdefault("OMP_NUM_THREADS", "1")

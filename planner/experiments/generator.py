@@ -18,13 +18,13 @@ import numpy as np
 
 from ..collision import CollisionWorld
 from ..errors import RearrangementError
-from ..scene import PALETTE, MovableObject, ObjectGoal, RobotSpec, Scene, Table, build_robot, save_scene
+from ..scene import PALETTE, MovableObject, ObjectGoal, RobotSpec, Scene, ShapeKind, Table, build_robot, save_scene
 
 __all__ = ["MAX_OBJECTS", "GeneratorSettings", "random_scene", "generate_scenes", "write_scenes", "parse_range"]
 
 TABLE = Table(position=(0.5, 0.0), size=(0.6, 0.8), height=0.74)
 GOAL = ObjectGoal(object="target", position=(0.32, -0.22), radius=0.1)
-TARGET = MovableObject(name="target", shape="box", size=(0.08, 0.08, 0.18), pose=(0.0, 0.0, 0.0), mass=0.3,
+TARGET = MovableObject(name="target", shape=ShapeKind.BOX, size=(0.08, 0.08, 0.18), pose=(0.0, 0.0, 0.0), mass=0.3,
                        color=PALETTE[0])
 
 
@@ -67,10 +67,10 @@ def _random_object(rng: np.random.Generator, index: int) -> MovableObject:
     colour = PALETTE[index % len(PALETTE)]
     if rng.uniform() < 0.5:
         size = (float(rng.uniform(0.05, 0.12)), float(rng.uniform(0.05, 0.14)), float(rng.uniform(0.10, 0.20)))
-        return MovableObject(name=f"box{index}", shape="box", size=size, pose=(0.0, 0.0, 0.0),
+        return MovableObject(name=f"box{index}", shape=ShapeKind.BOX, size=size, pose=(0.0, 0.0, 0.0),
                              mass=float(rng.uniform(0.2, 0.8)), color=colour)
     size = (float(rng.uniform(0.03, 0.055)), float(rng.uniform(0.10, 0.20)))
-    return MovableObject(name=f"can{index}", shape="cylinder", size=size, pose=(0.0, 0.0, 0.0),
+    return MovableObject(name=f"can{index}", shape=ShapeKind.CYLINDER, size=size, pose=(0.0, 0.0, 0.0),
                          mass=float(rng.uniform(0.2, 0.8)), color=colour)
 
 

@@ -31,6 +31,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..scene.shapes import ShapeKind
+from ..scene.types import Pressure
+
 __all__ = ["LimitSurface", "polygon_mean_distance", "GRAVITY"]
 
 GRAVITY = 9.81
@@ -174,15 +177,15 @@ class LimitSurface:
         """
         shape, size, pressure = obj.shape, obj.size, obj.pressure  # type: ignore[attr-defined]
         f_max = max(obj.friction * obj.mass * gravity, 1e-12)  # type: ignore[attr-defined]
-        if pressure == "uniform" and shape == "box":
+        if pressure == Pressure.UNIFORM and shape == ShapeKind.BOX:
             return cls.rectangle(size[0], size[1], f_max)
-        if pressure == "uniform" and shape == "cylinder":
+        if pressure == Pressure.UNIFORM and shape == ShapeKind.CYLINDER:
             return cls.disc(size[0], f_max)
-        if pressure in ("rim", "corners") and shape == "cylinder":
+        if pressure in (Pressure.RIM, Pressure.CORNERS) and shape == ShapeKind.CYLINDER:
             return cls(float(size[0]), f_max)  # a ring; a disc has no corners, its rim is the support
         footprint = obj.geometry().footprint  # type: ignore[attr-defined]
-        if pressure == "uniform":
+        if pressure == Pressure.UNIFORM:
             return cls.from_polygon(footprint, f_max)
-        if pressure == "rim":
+        if pressure == Pressure.RIM:
             return cls.from_outline(footprint, f_max)
         return cls.from_points(footprint, f_max)

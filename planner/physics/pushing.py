@@ -27,7 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..collision import CollisionWorld, ContactKind
-from ..scene import Scene
+from ..scene import Scene, ShapeKind
 from ..scene.footprint import Footprint, FootprintError
 from .limit_surface import LimitSurface
 from .quasistatic import Jammed, PlanarContact, solve_quasistatic
@@ -85,7 +85,7 @@ def _se2_displacement(v: np.ndarray, omega: float) -> np.ndarray:
 def _support_footprint(obj, footprint: Footprint) -> Footprint:
     """The part of ``obj``'s base that stands on the table as a footprint (its geometry's ``base()``); its whole
     footprint when that base is too thin to stand on."""
-    if obj.shape != "mesh":
+    if obj.shape is not ShapeKind.MESH:
         return footprint
     try:
         return Footprint(obj.geometry().base())
@@ -154,7 +154,7 @@ class PushingModel:
         self._frame_of_link = {name: model.getFrameId(name) for name in set(world.link_geometry_names)}
         self._sin_max = math.sin(settings.max_push_angle)
         by_footprint = settings.contact_normals == ContactNormals.FOOTPRINT
-        footprints = [Footprint.of(o.shape, o.geometry().footprint, o.size[0] if o.shape == "cylinder" else 0.0)
+        footprints = [Footprint.of(o.shape, o.geometry().footprint, o.size[0] if o.shape is ShapeKind.CYLINDER else 0.0)
                       for o in scene.objects] if by_footprint or settings.tipping else None
         self._footprints = footprints if by_footprint else None
         # Tipping (settings.tipping): each object's footprint, support friction, centre of mass and height, the

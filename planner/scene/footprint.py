@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from ..util import StrEnum
+from .shapes import ShapeKind
 
 __all__ = ["Feature", "Footprint", "FootprintError", "MIN_FOOTPRINT_WIDTH"]
 
@@ -83,9 +84,10 @@ class Footprint:
         self._outward_rows = [(float(x), float(y)) for x, y in outward]
 
     @classmethod
-    def of(cls, kind: str, footprint: np.ndarray, radius: float = 0.0) -> Footprint:
-        """The footprint of a shape: ``kind`` ``"cylinder"`` gives the circle of ``radius``; others the polygon."""
-        if kind == "cylinder":
+    def of(cls, kind: ShapeKind | str, footprint: np.ndarray, radius: float = 0.0) -> Footprint:
+        """The footprint of a shape: :attr:`ShapeKind.CYLINDER` gives the circle of ``radius`` (m); others the
+        polygon ``footprint`` (N, 2)."""
+        if kind == ShapeKind.CYLINDER:
             return cls(np.zeros((0, 2)), float(radius))
         return cls(np.asarray(footprint, dtype=float))
 

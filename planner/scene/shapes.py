@@ -1,7 +1,7 @@
 """Solid shapes of scene objects and obstacles: display meshes, FCL geometry, footprints.
 
-A shape is described by plain values (``shape``, ``size``, ``mesh`` path, ``scale``) as in a
-scene file. This module turns them into geometry, in the shape's own frame:
+A shape is described by plain values (a :class:`ShapeKind`, ``size``, ``mesh`` path, ``scale``) as
+in a scene file; sizes in metres. This module turns them into geometry, in the shape's own frame:
 
 * movable objects stand on the table, so their frame has its origin **on the table top**
   below the object's reference point, z up: a box of height h spans z in [0, h];
@@ -22,7 +22,24 @@ import fcl
 import numpy as np
 import trimesh
 
-__all__ = ["ShapeGeometry", "shape_geometry", "load_mesh", "MeshLoadError"]
+from ..util import StrEnum
+
+__all__ = ["SHAPES", "MeshLoadError", "ShapeGeometry", "ShapeKind", "load_mesh", "shape_geometry"]
+
+
+class ShapeKind(StrEnum):
+    """The kinds of solid a scene's objects and obstacles are; a scene file names one by value (``shape: box``)."""
+
+    BOX = "box"
+    """A box of size ``(sx, sy, sz)`` (m), its sides along the shape frame's axes."""
+    CYLINDER = "cylinder"
+    """An upright cylinder of size ``(radius, height)`` (m), its axis along the shape frame's z."""
+    MESH = "mesh"
+    """A triangle mesh from a file, scaled; its convex hull is what collides."""
+
+
+SHAPES = tuple(ShapeKind)
+"""Every shape kind, in the order scene files list them."""
 
 
 class MeshLoadError(ValueError):
@@ -44,7 +61,7 @@ class ShapeGeometry:
             bounding box in its own frame.
     """
 
-    kind: str
+    kind: ShapeKind
     mesh: trimesh.Trimesh
     collision_offset: np.ndarray
     footprint: np.ndarray
@@ -56,8 +73,9 @@ class ShapeGeometry:
 
     @property
     def shape_args(self) -> tuple:
-        """The solid as ``(kind, *args)``: ``("box", sx, sy, sz)``, ``("cylinder", r, h)`` or ``("mesh", vertices, faces)``
-        of the convex hull, centred at ``collision_offset``; each collision library builds its own from it."""
+        """The solid as ``(kind, *args)``, ``kind`` a :class:`ShapeKind`: ``(BOX, sx, sy, sz)``, ``(CYLINDER, r, h)`` or
+        ``(MESH, vertices, faces)`` of the convex hull, centred at ``collision_offset``, in metres; each collision
+        library builds its own from it."""
         return self._fcl_args
 
     def base(self, tolerance: float = 1e-3) -> np.ndarray:
@@ -65,7 +83,7 @@ class ShapeGeometry:
         or cylinder's footprint; for a mesh the hull of its convex hull's vertices (the hull the collision
         libraries use) within ``tolerance`` (m) of its bottom, or its footprint when those span no area (a bowl
         stands on its 4.1 cm base ring, its footprint is its 8 cm rim)."""
-        if self.kind != "mesh":
+        if self.kind != ShapeKind.MESH:
             return self.footprint
         vertices = self._fcl_args[1]
         low = vertices[vertices[:, 2] <= vertices[:, 2].min() + tolerance, :2]
@@ -81,9 +99,9 @@ class ShapeGeometry:
     def fcl_geometry(self) -> fcl.CollisionGeometry:
         """Return a new FCL geometry of the shape, centred at ``collision_offset``."""
         kind, args = self._fcl_args[0], self._fcl_args[1:]
-        if kind == "box":
+        if kind == ShapeKind.BOX:
             return fcl.Box(*args)
-        if kind == "cylinder":
+        if kind == ShapeKind.CYLINDER:
             return fcl.Cylinder(*args)
         vertices, faces = args
         flat = np.hstack([np.full((len(faces), 1), 3), faces]).astype(np.int32).ravel()
@@ -115,37 +133,38 @@ def _ccw(poly: np.ndarray) -> np.ndarray:
 
 
 def shape_geometry(
-    shape: str, size: tuple[float, ...] | None = None, mesh: str | Path | None = None, scale: float = 1.0,
+    shape: ShapeKind | str, size: tuple[float, ...] | None = None, mesh: str | Path | None = None, scale: float = 1.0,
     *, centred: bool = False,
 ) -> ShapeGeometry:
     """Return the geometry of a box, cylinder or mesh.
 
     Args:
-        shape: ``"box"`` (size: sx, sy, sz), ``"cylinder"`` (size: radius, height) or ``"mesh"``.
+        shape: :attr:`ShapeKind.BOX` (size: sx, sy, sz), :attr:`ShapeKind.CYLINDER` (size: radius, height) or
+            :attr:`ShapeKind.MESH`, or its value.
         size: the shape's dimensions in metres (not used for meshes).
         mesh: path of the mesh file (meshes only).
         scale: uniform scale applied to the mesh's vertices.
         centred: put the origin at the shape's centre (obstacles) instead of on its base.
     """
-    if shape == "box":
+    if shape == ShapeKind.BOX:
         sx, sy, sz = (float(v) for v in size)  # type: ignore[union-attr]
         display = trimesh.creation.box(extents=(sx, sy, sz))
         offset = np.array([0.0, 0.0, 0.0 if centred else sz / 2])
         display.apply_translation(offset)
         hx, hy = sx / 2, sy / 2
         footprint = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
-        return ShapeGeometry("box", display, offset, footprint, sz, np.zeros(2), offset, np.array([hx, hy, sz / 2]),
-                             ("box", sx, sy, sz))
-    if shape == "cylinder":
+        return ShapeGeometry(ShapeKind.BOX, display, offset, footprint, sz, np.zeros(2), offset, np.array([hx, hy, sz / 2]),
+                             (ShapeKind.BOX, sx, sy, sz))
+    if shape == ShapeKind.CYLINDER:
         r, h = (float(v) for v in size)  # type: ignore[union-attr]
         display = trimesh.creation.cylinder(radius=r, height=h, sections=48)
         offset = np.array([0.0, 0.0, 0.0 if centred else h / 2])
         display.apply_translation(offset)
         angles = np.linspace(0.0, 2 * np.pi, 48, endpoint=False)
         footprint = np.column_stack([r * np.cos(angles), r * np.sin(angles)])
-        return ShapeGeometry("cylinder", display, offset, footprint, h, np.zeros(2), offset, np.array([r, r, h / 2]),
-                             ("cylinder", r, h))
-    if shape == "mesh":
+        return ShapeGeometry(ShapeKind.CYLINDER, display, offset, footprint, h, np.zeros(2), offset,
+                             np.array([r, r, h / 2]), (ShapeKind.CYLINDER, r, h))
+    if shape == ShapeKind.MESH:
         source = load_mesh(mesh)  # type: ignore[arg-type]
         source.apply_scale(float(scale))
         hull = source.convex_hull
@@ -164,8 +183,8 @@ def shape_geometry(
         footprint = _ccw(xy[ConvexHull(xy).vertices])
         com = hull.center_mass if hull.is_volume else hull.vertices.mean(axis=0)
         # FCL's Convex keeps its vertices in the shape frame: no offset.
-        return ShapeGeometry("mesh", source, np.zeros(3), footprint, float(hi[2] - lo[2]), np.asarray(com[:2]),
+        return ShapeGeometry(ShapeKind.MESH, source, np.zeros(3), footprint, float(hi[2] - lo[2]), np.asarray(com[:2]),
                              centre, (hi - lo) / 2,
-                             ("mesh", np.ascontiguousarray(hull.vertices, dtype=float),
+                             (ShapeKind.MESH, np.ascontiguousarray(hull.vertices, dtype=float),
                               np.ascontiguousarray(hull.faces, dtype=np.int64)))
     raise ValueError(f"unknown shape {shape!r}")
