@@ -9,7 +9,7 @@ trial by trial. Each rollout also draws every object's support pressure (uniform
 scene format's models: :func:`draw_pressures`): the planner's physics assumes one, the world (MuJoCo's
 contacts, a real table) follows none of them exactly, and a plan that only works under the assumed one
 is fragile: drawing the pressure makes the estimate rank plans by their MuJoCo open-loop success far
-better than replaying them under the assumed pressure alone (figures in the README). A rollout succeeds
+better than replaying them under the assumed pressure alone (``benchmarks/closed_loop.py``). A rollout succeeds
 when the goal object ends inside the goal region (its full radius, as executions are judged); steps
 the planner would refuse do not stop it (see :func:`rollout_succeeds`).
 
