@@ -3,12 +3,12 @@
 On ``scenes/high_clutter.yaml`` the workbench plans (the default planner, push_rrt, seed 0, one search,
 so its tree is drawn and dimmed once it solves), then:
 
-* ``docs/workbench.png``: the Player at the middle of the longest push, the tree, the contact timeline;
-* ``docs/workbench_scrub.gif``: the plan scrubbed from start to end (half size, about 3 s);
-* ``docs/workbench_run.png``: the plan executed in MuJoCo (open-loop), the run shown like a plan, its
+* ``docs/images/workbench.png``: the Player at the middle of the longest push, the tree, the contact timeline;
+* ``docs/images/workbench_scrub.gif``: the plan scrubbed from start to end (half size, about 3 s);
+* ``docs/images/workbench_run.png``: the plan executed in MuJoCo (open-loop), the run shown like a plan, its
   paths solid beside the planned ones dashed (needs the mujoco extra; skipped without it).
 
-Usage: ``.venv/bin/python docs/make_screenshot.py [--out docs] [--seed 0]``
+Usage: ``.venv/bin/python tools/make_screenshot.py [--out docs/images] [--seed 0]``
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ def _close_notices(page) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=ROOT / "docs")
+    parser.add_argument("--out", type=Path, default=ROOT / "docs" / "images")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--frames", type=int, default=24, help="frames of the scrubbing GIF")
     args = parser.parse_args()

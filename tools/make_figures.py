@@ -1,6 +1,6 @@
-"""Draw the shipped scenes from above (docs/scenes.png): ``python docs/make_figures.py``.
+"""Draw the shipped scenes from above (docs/images/scenes.png): ``python tools/make_figures.py``.
 
-``python docs/make_figures.py --set results/scenes35 --out results/scenes35.png`` draws a whole
+``python tools/make_figures.py --set results/scenes35 --out results/scenes35.png`` draws a whole
 scene set (e.g. the experiment's 35 scenes) as a grid, seven to a row.
 
 Needs matplotlib (``pip install -e .[docs]``). The arm is drawn in its start configuration as
@@ -91,7 +91,7 @@ def main() -> None:
         ax.set_xlabel("x (m)", fontsize=7)
     fig.suptitle("Shipped scenes from above: table, objects, goal region (dashed), arm at its start", fontsize=9)
     fig.tight_layout()
-    out = Path(__file__).resolve().parent / "scenes.png"
+    out = Path(__file__).resolve().parent.parent / "docs" / "images" / "scenes.png"
     fig.savefig(out, dpi=130)
     print(out)
 
