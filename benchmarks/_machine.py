@@ -17,6 +17,18 @@ def describe() -> str:
     return f"{cpu_name()}, {os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()} {platform.release()}"
 
 
+def plan_path(folder: Path | str, name: str) -> Path:
+    """The plan file ``name`` (without suffix) in ``folder``: ``name.json.gz`` where results/ keeps it compressed,
+    else ``name.json`` (also where a new one is written)."""
+    packed = Path(folder) / f"{name}.json.gz"
+    return packed if packed.exists() else Path(folder) / f"{name}.json"
+
+
+def plan_stem(path: Path) -> str:
+    """A plan file's name without ``.json`` or ``.json.gz``."""
+    return path.name.removesuffix(".gz").removesuffix(".json")
+
+
 def commit() -> str:
     """The checkout's short commit hash, with "+changes" when tracked files differ from it."""
     root = Path(__file__).resolve().parent.parent

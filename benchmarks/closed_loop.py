@@ -37,7 +37,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from _machine import describe  # noqa: E402
+from _machine import describe, plan_stem  # noqa: E402
 
 from planner.execution import STANDARD_PERTURBATION, Failure  # noqa: E402
 from planner.execution.robustness import perturbation_text  # noqa: E402
@@ -50,7 +50,7 @@ SHIPPED = ["low_clutter", "table_edge", "high_clutter", "seven_objects"]
 
 
 def _plan_meta(path: Path) -> tuple[str, int]:
-    name, _, seed = path.stem.rpartition("_seed")
+    name, _, seed = plan_stem(path).rpartition("_seed")
     return name, int(seed)
 
 
@@ -214,7 +214,7 @@ def main() -> None:
     rows = [json.loads(x) for x in args.out.read_text().splitlines() if x.strip()] if args.out.exists() else []
     done = {json.dumps([r["kind"], r.get("scene"), r.get("seed", r.get("case")), r.get("trial")]) for r in rows}
     jobs = []
-    plan_files = sorted(args.plans.glob("*.json"))
+    plan_files = sorted([*args.plans.glob("*.json"), *args.plans.glob("*.json.gz")])
     for f in plan_files:
         name, seed = _plan_meta(f)
         if "robust" in kinds and json.dumps(["robust", name, seed, None]) not in done:

@@ -31,7 +31,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from _machine import describe  # noqa: E402
+from _machine import describe, plan_path  # noqa: E402
 
 SHIPPED = ["low_clutter", "table_edge", "high_clutter", "seven_objects"]
 SCENES35 = ["scene_01_2obj", "scene_02_3obj", "scene_03_4obj", "scene_04_5obj", "scene_05_6obj", "scene_06_7obj"]
@@ -51,7 +51,7 @@ def run_job(job: tuple[str, int, float, int, str, str, str]) -> dict:
     from planner.planning.settings import settings_with
 
     name, seed, budget, trials, plans_dir, algorithm, changes = job
-    path = Path(plans_dir) / f"{name}_seed{seed}.json"
+    path = plan_path(plans_dir, f"{name}_seed{seed}")
     if path.exists():
         try:
             result = planner.load_plan(path)

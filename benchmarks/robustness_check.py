@@ -29,7 +29,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from _machine import describe  # noqa: E402
+from _machine import describe, plan_path  # noqa: E402
 
 TABLES = ["results/execution", "results/execution/push_rrt", "results/execution/push_rrt_tipping"]
 
@@ -63,7 +63,7 @@ def main() -> int:
             base = ROOT / folder
             table = json.loads((base / "table.json").read_text())
             rows = [r for r in table["rows"] if r.get("solved")]
-            futures = [pool.submit(estimate_job, str(base / "plans" / f"{r['scene']}_seed{r['seed']}.json"), r["seed"],
+            futures = [pool.submit(estimate_job, str(plan_path(base / "plans", f"{r['scene']}_seed{r['seed']}")), r["seed"],
                                    args.samples, table["perturbation"]) for r in rows]
             plans = []
             for r, f in zip(rows, futures):

@@ -29,7 +29,7 @@ def _workspace(tmp_path: Path) -> Path:
 
 
 def test_the_readme_has_python_blocks():
-    assert len(BLOCKS) >= 3
+    assert len(BLOCKS) >= 1   # the quickstart; the docs pages' blocks run in their own tests
 
 
 @pytest.mark.parametrize("index", range(len(BLOCKS)))
