@@ -1,4 +1,5 @@
-"""The README's code runs as written, and so does every numbered example (with small budgets)."""
+"""The README's code runs as written, and so does every docs page's Python and every numbered example (with small
+budgets)."""
 
 from __future__ import annotations
 
@@ -14,6 +15,21 @@ from conftest import ROOT
 
 PY_BLOCK = re.compile(r"^```python\n(.*?)^```", re.S | re.M)
 BLOCKS = PY_BLOCK.findall((ROOT / "README.md").read_text(encoding="utf-8"))
+NOT_RUN = "# not run"   # a docs block whose first line is this comment is shown, not run
+
+
+def _docs_blocks() -> list[tuple[str, str]]:
+    """``(page:number, code)`` of every Python block in docs/**/*.md, less those the README's tests run already
+    and those marked ``# not run``."""
+    blocks = []
+    for page in sorted((ROOT / "docs").rglob("*.md")):
+        for number, code in enumerate(PY_BLOCK.findall(page.read_text(encoding="utf-8")), 1):
+            if code not in BLOCKS and not code.lstrip().startswith(NOT_RUN):
+                blocks.append((f"{page.relative_to(ROOT / 'docs').as_posix()}:{number}", code))
+    return blocks
+
+
+DOCS_BLOCKS = _docs_blocks()
 
 
 def _run(args: list[str], cwd: Path, timeout: float = 600) -> subprocess.CompletedProcess:
@@ -38,6 +54,15 @@ def test_a_readme_python_block_runs_as_written(index, tmp_path):
     script.write_text(BLOCKS[index], encoding="utf-8")
     result = _run([str(script)], _workspace(tmp_path))
     assert result.returncode == 0, f"README block {index}:\n{BLOCKS[index]}\n{result.stderr[-3000:]}"
+
+
+@pytest.mark.parametrize("name,code", DOCS_BLOCKS, ids=[name for name, _ in DOCS_BLOCKS])
+def test_a_docs_python_block_runs_as_written(name, code, tmp_path):
+    script = tmp_path / "block.py"
+    script.write_text(code, encoding="utf-8")
+    result = _run([str(script)], _workspace(tmp_path))
+    page, number = name.rsplit(":", 1)
+    assert result.returncode == 0, f"docs/{page}, Python block {number}:\n{code}\n{result.stderr[-3000:]}"
 
 
 EXAMPLES = {

@@ -33,7 +33,13 @@ __all__ = [
 
 @dataclass(frozen=True)
 class Perturbation:
-    """Relative spreads of friction and mass, and the start-pose spread in metres (uniform, ±)."""
+    """How far a trial's world departs from the plan's: each draw is uniform in ± the spread.
+
+    Attributes:
+        friction: relative spread of every object's friction coefficients (0.2: scaled by 0.8 to 1.2).
+        mass: relative spread of every object's mass.
+        pose: m, the spread of every object's start position along x and along y.
+    """
 
     friction: float = 0.0
     mass: float = 0.0
