@@ -214,12 +214,12 @@ def test_every_plan_statistic_survives_a_plan_file():
     # Each scalar field by its own name: a field added to PlanStats and not to its file keys fails here.
     from dataclasses import fields
 
-    from planner.planning.types import PlanStats
+    from planner.planning.types import PlanStats, RunRecord
 
-    nested = {"planner", "shortcut", "robustness"}
+    nested = {"planner", "shortcut", "robustness", "run"}
     values = {f.name: (k + 1 if f.type == "int" else k + 0.25) for k, f in enumerate(fields(PlanStats))
               if f.name not in nested}
-    stats = PlanStats(**values, planner={"workers": 2})
+    stats = PlanStats(**values, planner={"workers": 2}, run=RunRecord(True, 0.5, "missed", 1, 2, 3, 40, 5))
     again = PlanStats.from_dict(json.loads(json.dumps(stats.to_dict())))
     assert again == stats
     assert PlanStats.from_dict(PlanStats().to_dict()) == PlanStats()

@@ -31,7 +31,7 @@ from .camera import frame_camera
 from .editor import EditError, SceneEditor
 from .files import Workspace
 from .files_tab import FilesTab
-from .jobs import BackgroundJob
+from .jobs import BackgroundJob, JobProcesses
 from .net import free_port
 from .plan_tab import PlanTab
 from .playback import Playback
@@ -84,6 +84,10 @@ class Workbench:
                 self.files = FilesTab(self)
             self.scene_tab.redraw()
         self.player.start()
+        # the first job's process, started now: it warms up (the planner imported, the compiled engine loaded, as
+        # many search workers started as the Plan tab says) while nobody waits, so the first plan reports at once
+        self.jobs = JobProcesses(lambda: self.plan_tab.settings["workers"])
+        self.jobs.prepare()
 
     # ------------------------------------------------------------------ read-only views of the state
     @property
@@ -102,15 +106,34 @@ class Workbench:
         return self.state.job
 
     def current_plan(self) -> PlanResult:
-        """The plan in the player (the last solved or opened one, or the one *Show* picks); EditError if none."""
-        plan = self.state.plan
+        """The plan in the player (the last solved or opened one, or the one *Show* picks), or the plan the shown
+        MuJoCo run executed: never a run. EditError if none, or if the player holds an opened run file."""
+        plan = self.state.planned
         if plan is None:
             raise EditError("there is no plan yet")
+        if plan.stats.run is not None:
+            raise EditError("the player holds a recorded MuJoCo run (an opened run file), not a plan: "
+                            "Download run saves it")
         return plan
 
+    def current_run(self) -> PlanResult:
+        """The MuJoCo run the player shows, else the last one (of a plan of the history); EditError if none."""
+        shown = self.state.plan
+        if shown is not None and shown.stats.run is not None:
+            return shown
+        if self.state.run is not None:
+            return self.state.run
+        raise EditError("there is no MuJoCo run yet: execute the plan in MuJoCo first (Player tab)")
+
     def plan_bytes(self) -> bytes:
-        """The plan in the player as a plan file (JSON, ``rearrangement-plan/1``), without its search tree."""
+        """The plan in the player as a plan file (JSON, ``rearrangement-plan/1``), without its search tree: the
+        plan, never a MuJoCo run (:meth:`current_plan`)."""
         return json.dumps(plan_to_dict(replace(self.current_plan(), tree=None)), indent=1).encode()
+
+    def run_bytes(self) -> bytes:
+        """The MuJoCo run (:meth:`current_run`) as a plan file marked as a run (``stats.mujoco_run``): its recorded
+        states and no actions."""
+        return json.dumps(plan_to_dict(replace(self.current_run(), tree=None)), indent=1).encode()
 
     # ------------------------------------------------------------------ what the tabs share
     def refuse_while_busy(self, what: str) -> None:
@@ -128,10 +151,11 @@ class Workbench:
                 on_message(report, value)
                 if report.final:
                     self.set_busy(False)
+                    self.jobs.prepare_next()   # the next job's process, warming up meanwhile
 
-        job = BackgroundJob(kind, payload, deliver)
+        job = self.jobs.take()
         self.state.start_job(kind, job)
-        job.start()
+        job.run(kind, payload, deliver)
         self.set_busy(True)
 
     def set_busy(self, busy: bool) -> None:
@@ -197,10 +221,17 @@ class Workbench:
         return self.ui.settle(max(0.0, deadline - time.monotonic()))
 
     # ------------------------------------------------------------------ lifetime
+    def wait_warm(self, timeout: float = 60.0) -> bool:
+        """Wait until the next job's process is warm (ready to plan at once); False if not within ``timeout``, or if
+        there is no such process now (a job runs)."""
+        return self.jobs.wait_warm(timeout)
+
     def close(self) -> None:
-        """Stop the player and the event thread, and end a running job's process (waiting until it is gone)."""
+        """Stop the player and the event thread, and end a running job's process and the one started ahead for the
+        next job (waiting until they are gone)."""
         self.player.close()
         self.ui.close()
+        self.jobs.close()
         job = self.state.job
         if job is not None:
             job.kill()

@@ -51,7 +51,7 @@ from planner import (
 )
 from planner.scene import ShapeKind
 
-__all__ = ["DECIMALS", "DEFAULT_SIZES", "EditError", "SceneEditor", "Validity", "rounded"]
+__all__ = ["DECIMALS", "DEFAULT_SIZES", "EditError", "SceneEditor", "Validity", "rounded", "scene_key"]
 
 DEFAULT_SIZES = {ShapeKind.BOX: [0.08, 0.08, 0.15], ShapeKind.CYLINDER: [0.04, 0.15]}
 """Sizes of new objects: box ``[sx, sy, sz]``, cylinder ``[radius, height]`` (m)."""
@@ -68,6 +68,14 @@ _OBJECT_FIELD = re.compile(r"objects\[(\d+)\]")
 def rounded(value: float, quantity: str) -> float:
     """``value`` rounded to the stored precision of ``quantity`` (a key of :data:`DECIMALS`); -0.0 becomes 0.0."""
     return float(round(float(value), DECIMALS[quantity])) + 0.0
+
+
+def scene_key(scene: Scene) -> str:
+    """What a plan's scene and the edited one are compared by (a stale plan): the scene as a file holds it, its name
+    left out (saving renames the scene, and changes nothing planned)."""
+    d = scene_to_dict(scene, portable=True)
+    d.pop("name", None)
+    return json.dumps(d, sort_keys=True, default=str)
 
 
 class EditError(RearrangementError):

@@ -2,18 +2,21 @@
 
 The planners offered are those of :func:`planner.planners` (by label); one whose optional
 extra is missing is marked so, and choosing it shows the install line instead of planning.
-While a plan runs, its progress and its growing tree are drawn; a refused, cancelled or crashed
-run leaves no progress line and no tree behind, and a tree stays only while the plan it grew
-is among the plans shown.
+While a plan runs, its progress and its growing tree are drawn (with several workers, the first
+search's; once another search wins the race, the winner's tree replaces it); a refused, cancelled,
+crashed or failed run leaves no progress line and no tree behind, and a tree stays (dimmed) only
+while the plan it grew is among the plans shown. A time budget under :data:`MIN_TIME_BUDGET` is
+refused with one line, before any job starts.
 """
 
 from __future__ import annotations
 
+import math
 import os
 import pickle
 from typing import TYPE_CHECKING, Any
 
-from planner import DEFAULT_PLANNER, DEFAULT_TIME_BUDGET, PlannerInfo, PlanResult, StopReason, planner_runner, planners, scene_to_dict
+from planner import DEFAULT_PLANNER, DEFAULT_TIME_BUDGET, PlannerInfo, PlanResult, planner_runner, planners, scene_to_dict
 
 from .state import JobKind
 from .worker import Report, TreeProgress
@@ -22,15 +25,29 @@ from .view import TREE_LEGEND
 if TYPE_CHECKING:
     from .app import Workbench
 
-__all__ = ["PlanTab", "planner_choices", "seconds"]
+__all__ = ["MIN_TIME_BUDGET", "PlanTab", "budget_problem", "planner_choices", "seconds"]
 
 UNAVAILABLE = " (not installed)"
 """Appended to the label of a planner whose optional extra is missing."""
+MIN_TIME_BUDGET = 1.0
+"""The smallest time budget (s) **Plan** accepts: a search of less shows next to nothing (a raced search's first
+progress report comes after 0.4 s)."""
 
 
 def seconds(t: float) -> str:
     """A duration for people: ``"6.4 s"``."""
     return f"{t:.1f} s"
+
+
+def budget_problem(budget: float) -> str | None:
+    """Why **Plan** refuses a time budget of ``budget`` seconds, in one line; None when it takes it."""
+    if not math.isfinite(budget):
+        return f"the time budget must be a number of seconds, at least {MIN_TIME_BUDGET:g} s"
+    if budget < 0:
+        return f"the time budget cannot be negative ({budget:g} s): give at least {MIN_TIME_BUDGET:g} s"
+    if budget < MIN_TIME_BUDGET:
+        return f"a time budget of {budget:g} s is too small: give at least {MIN_TIME_BUDGET:g} s"
+    return None
 
 
 def planner_choices(infos: tuple[PlannerInfo, ...]) -> dict[str, PlannerInfo]:
@@ -50,14 +67,18 @@ class PlanTab:
         self.algorithm = gui.add_dropdown("Algorithm", tuple(self.choices), initial_value=first,
                                           hint="the registered planners; those marked 'not installed' need an extra")
         ui.on_change(self.algorithm, self._on_algorithm)
-        self.budget = gui.add_number("Time budget (s)", DEFAULT_TIME_BUDGET, min=0.5, max=3600.0, step=1.0)
+        # no minimum here: the browser would clamp what is typed silently; Plan refuses a budget under the minimum
+        self.budget = gui.add_number("Time budget (s)", DEFAULT_TIME_BUDGET, max=3600.0, step=1.0,
+                                     hint=f"seconds of search (at least {MIN_TIME_BUDGET:g}); starting the search "
+                                          "processes is not counted")
         self.seed = gui.add_number("Seed", 0, min=0, max=2**31 - 1, step=1)
         self.k = gui.add_number("k (actions per extension)", self.choices[first].default_settings().k, min=1, max=20,
                                 step=1, hint="random actions tried per extension; each planner has its own default")
         cores = os.cpu_count() or 1
         self.workers = gui.add_number("Workers (cores)", cores, min=1, max=max(cores, 64), step=1,
                                       hint="searches raced on this many cores, each with its own seed; the first "
-                                           "to solve wins (the tree drawn is the first search's)")
+                                           "to solve wins (the first search's tree is drawn while they run, the "
+                                           "winner's once one solves)")
         self.object_contact = gui.add_checkbox("Object–object contact", True)
         self.plan_button = gui.add_button("Plan", color="green")
         ui.on_click(self.plan_button, lambda client: self.plan())
@@ -99,6 +120,10 @@ class PlanTab:
         if app.state.busy:
             self.status.content = f"A {app.state.job_kind.label} is already running: **Cancel** it first."  # type: ignore[union-attr]
             return
+        budget = float(self.budget.value)
+        if (why := budget_problem(budget)) is not None:
+            self._refuse(why)
+            return
         info = self._chosen()
         if not info.available():
             self._refuse(info.missing())
@@ -115,7 +140,6 @@ class PlanTab:
             self._refuse(f"{info.label} cannot run in the background process: register a module-level function")
             return
         scene = app.editor.current()
-        budget = float(self.budget.value)
         payload = {"scene": scene_to_dict(scene, app.editor.base_dir), "base_dir": str(app.editor.base_dir),
                    "algorithm": info.name, "registration": registration, "time_budget": budget, **self.settings}
         app.player.leave()
@@ -142,6 +166,8 @@ class PlanTab:
             self.progress.content = (
                 f"elapsed **{seconds(p.elapsed)}** · iterations {p.iterations} · tree {p.tree_size} nodes  \n"
                 f"{p.propagations_per_second:.0f} propagations/s · best goal distance {p.best_goal_distance * 100:.1f} cm")
+            if tree.restart:   # the winner's whole tree, in place of the first search's
+                self.app.view.clear_tree()
             if tree.new_hand is not None:
                 self.app.view.add_tree_points(tree.new_hand, tree.new_goal_xy, tree.hand_edges, tree.goal_edges)
                 if not self.show_tree.value:   # a new tree's frame: hidden as the boxes say
@@ -155,10 +181,12 @@ class PlanTab:
                 self._tree_plan = result
                 self.app.view.dim_tree()
                 self.app.show_plans([result])
-            else:
-                self.status.content = f"**Not solved** — {result.why()} after {seconds(result.plan_time)}."
-                if result.reason is StopReason.CANCELLED:
-                    self._clear_tree()
+            else:   # no tree or progress line of a failed search stays over the plan the player still holds
+                self.status.content = (f"**Not solved** — {result.why()} after {seconds(result.plan_time)} "
+                                       f"({result.stats.iterations} iterations, tree {result.stats.tree_size} nodes).")
+                self.progress.content = ""
+                self.progress_bar.value = 0.0
+                self._clear_tree()
         elif report is Report.REFUSED:
             self._refuse(f"invalid start: {value}")
             self._clear_tree()

@@ -13,6 +13,8 @@ import numpy as np
 
 from planner import ContactInterval, ObjectGoal, PlanResult, Robot, contact_intervals, plan_summary
 
+from .timeline import merge_gaps
+
 __all__ = ["Frame", "Playback"]
 
 
@@ -43,7 +45,11 @@ class Playback:
         links = set(self.link_names)
         self._links = [frozenset(n for c in s.contacts for n in c if n in links) for s in plan.states]
         self._objects = [frozenset(n for c in s.contacts for n in c if n in objects) for s in plan.states]
-        self.intervals: list[ContactInterval] = contact_intervals(plan.states)
+        self.is_run = plan.stats.run is not None
+        """Whether the plan is a MuJoCo run (``planner.execution.executed_plan``): its flickering contacts are merged
+        on the timeline (:func:`~workbench.timeline.merge_gaps`)."""
+        raw = contact_intervals(plan.states)
+        self.intervals: list[ContactInterval] = merge_gaps(raw) if self.is_run else raw
         self.summary = plan_summary(robot, plan.states)
         goal = plan.scene.goal
         self.goal_object: str | None = goal.object if isinstance(goal, ObjectGoal) else None
@@ -68,6 +74,11 @@ class Playback:
         """(M, N, 2) the objects' positions on the table over the plan."""
         return np.transpose(self.P[:, :, :2], (1, 0, 2)).copy()
 
+    def pushing_links(self) -> list[str]:
+        """The arm's links that touch an object in the plan, in the arm's order (an object pushing another is no link)."""
+        touching = set(self.summary["contact_links"])
+        return [n for n in self.link_names if n in touching]
+
     def stat_rows(self) -> list[tuple[str, str]]:
         """The plan's statistics as (name, value) rows: the Player's table and the HTML recording's."""
         s = self.summary
@@ -76,7 +87,7 @@ class Playback:
                 ("manipulator path (hand)", f"{s['path_length_hand']:.2f} m"),
                 ("object displacement", f"{s['object_displacement']:.3f} m"),
                 ("segments", f"{s['transit_segments']} transit · {s['transfer_segments']} transfer"),
-                ("links that push", ", ".join(s["contact_links"]) or "none")]
+                ("links that push", ", ".join(self.pushing_links()) or "none")]
         rb = self.plan.stats.robustness
         if rb is not None:  # estimated when it was planned (rearrange plan --robustness N)
             rows.append(("robustness", f"{rb.estimate:.0%} [95% {rb.low:.0%}–{rb.high:.0%}] of {rb.samples} perturbed "

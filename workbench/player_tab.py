@@ -19,12 +19,12 @@ from planner import DEFAULT_SHORTCUT_BUDGET, ExecutionSettings, PlanResult, Rear
 from planner.execution import STANDARD_PERTURBATION, divergence, executed_plan
 from planner.execution.robustness import perturbation_text
 
-from .editor import EditError
+from .editor import EditError, scene_key
 from .geometry import rgb_to_hex
 from .plan_tab import seconds
 from .playback import Playback
 from .state import JobKind, Mode
-from .timeline import MARK_SYMBOLS, Mark, link_rows, timeline_svg
+from .timeline import MARK_SYMBOLS, MERGED_NOTE, Mark, link_rows, timeline_svg
 from .worker import Report
 
 if TYPE_CHECKING:
@@ -44,6 +44,9 @@ OTHER_PATH_RGB = (120, 60, 170)
 _OTHER_PATH_HEX = rgb_to_hex(OTHER_PATH_RGB)
 TIMELINE_CAPTION = ("**Contacts per link** (bars in the object's colour; outlined: the goal object; hover a bar "
                     "for its interval; black line: now)")
+STALE = ("<span style='color:#d22'>**Stale plan**</span> — the scene was edited after this plan was made. The player "
+         "shows it in the scene it was planned in; plan again for the edited scene.")
+"""The Player's note while the scene edited differs from the shown plan's."""
 
 
 class PlayerTab:
@@ -52,6 +55,9 @@ class PlayerTab:
     def __init__(self, app: Workbench) -> None:
         self.app = app
         ui, gui = app.ui, app.server.gui
+        self.stale_note = gui.add_markdown(STALE, visible=False)
+        self._own_scene = False   # the view shows the (stale) plan's own scene, not the edited one
+        self._key: tuple[PlanResult, str] | None = None   # the last plan asked about, and its scene_key
         self.time_slider = gui.add_slider("Time", min=0.0, max=1.0, step=0.05, initial_value=0.0, disabled=True)
         ui.on_change(self.time_slider, lambda value, client: self.scrub(float(value)))
         self.play_button = gui.add_button("Play", disabled=True)
@@ -146,7 +152,9 @@ class PlayerTab:
         app.files.set_plan_available(True)
         app.plan_tab.keep_tree_for(st.history)
         app.view.clear_paths("/paths_executed")
+        self._draw_scene(pb.plan)
         self._marks = list(self._run_marks) if st.showing_run else []
+        self.timeline_caption.content = TIMELINE_CAPTION + (f"  \n{MERGED_NOTE}" if pb.is_run else "")
         self._draw_plan_paths()
         self._write_stats()
         app.scene_tab.place_gizmos()
@@ -163,8 +171,39 @@ class PlayerTab:
         app.view.clear_paths()
         app.view.clear_paths("/paths_before")
         app.view.clear_paths("/paths_executed")
+        if self._own_scene:   # the edited scene again
+            self._own_scene = False
+            app.scene_tab.redraw()
+            return
         app.scene_tab.show_edit_state()
         app.scene_tab.place_gizmos()
+
+    def is_stale(self) -> bool:
+        """Whether the scene edited differs from the scene the shown plan was made in (False without a plan)."""
+        plan = self.app.state.plan
+        if plan is None:
+            return False
+        if self._key is None or self._key[0] is not plan:
+            self._key = (plan, scene_key(plan.scene))
+        edited = self.app.editor.scene
+        return edited is None or scene_key(edited) != self._key[1]
+
+    def _draw_scene(self, plan: PlanResult) -> None:
+        """Draw the scene a stale plan was made in (never play it over the edited one), else the edited scene."""
+        if self.show_stale():
+            if self.app.view.scene is not plan.scene:
+                self.app.view.draw_scene(plan.scene)
+                self._own_scene = True
+        elif self._own_scene:
+            self._own_scene = False
+            self.app.scene_tab.redraw()
+
+    def show_stale(self) -> bool:
+        """Show the stale-plan note if the shown plan is stale (after each edit, and when a plan is shown); return it."""
+        stale = self.is_stale()
+        if self.stale_note.visible != stale:
+            self.stale_note.visible = stale
+        return stale
 
     def forget(self) -> None:
         """No plans any more (a new scene): the player is empty and says so."""
@@ -179,6 +218,7 @@ class PlayerTab:
         self.show_plan.disabled = True
         self.timeline.visible = self.timeline_caption.visible = False
         self.stats.content = NO_PLAN
+        self.stale_note.visible = False
         self.shortcut_status.content = self.execute_status.content = ""
         self.shortcut_bar.value = 0.0
 
@@ -273,12 +313,16 @@ class PlayerTab:
         def label(p: Playback, which: str) -> dict[str, str]:
             return {} if goal is None else {goal: f"{which}: hand {p.summary['path_length_hand']:.2f} m, "
                                                   f"arm {p.summary['path_length_joint']:.1f} rad"}
+        # The two plans' labels at one point, where the shown plan leaves the goal object: the shown one's above it,
+        # the other's below, so they stack on screen from every angle (view.draw_paths).
+        at = None if goal is None else tuple(pb.object_paths()[pb.plan.scene.object_names.index(goal)][-1])
+        shown, other_label = {"label_at": at, "label_anchor": "bottom-right"}, {"label_at": at, "label_anchor": "top-right"}
         with self.app.server.atomic():
             if st.showing_run and st.run_of is not None:   # executed (solid) beside planned (dashed)
                 planned = self._playback_of(st.run_of)
-                self.app.view.draw_paths(pb.object_paths(), labels=label(pb, "executed in MuJoCo (solid)"))
+                self.app.view.draw_paths(pb.object_paths(), labels=label(pb, "executed in MuJoCo (solid)"), **shown)
                 self.app.view.draw_paths(planned.object_paths(), "/paths_before", rgb=OTHER_PATH_RGB, dashed=True,
-                                         labels=label(planned, "planned (dashed)"))
+                                         labels=label(planned, "planned (dashed)"), **other_label)
                 return
             if st.run is not None and st.run_of is pb.plan:   # the plan's last run, dark beside it
                 self.app.view.draw_paths(self._playback_of(st.run).object_paths(), "/paths_executed", rgb=(40, 40, 40))
@@ -286,9 +330,9 @@ class PlayerTab:
                 shown_after = st.showing == len(st.history) - 1
                 other = self._playback_of(st.history[-2] if shown_after else st.history[-1])
                 here, there = ("after", "before") if shown_after else ("before", "after")
-                self.app.view.draw_paths(pb.object_paths(), labels=label(pb, f"{here} (shown, solid)"))
+                self.app.view.draw_paths(pb.object_paths(), labels=label(pb, f"{here} (shown, solid)"), **shown)
                 self.app.view.draw_paths(other.object_paths(), "/paths_before", rgb=OTHER_PATH_RGB, dashed=True,
-                                         labels=label(other, f"{there} (dashed)"))
+                                         labels=label(other, f"{there} (dashed)"), **other_label)
             else:
                 self.app.view.draw_paths(pb.object_paths())
                 self.app.view.clear_paths("/paths_before")

@@ -1,10 +1,11 @@
-"""A plan as one self-contained HTML page that plays it from disk, with no server.
+"""A plan, or a MuJoCo run of one, as one self-contained HTML page that plays it from disk, with no server.
 
 The plan is drawn on a private, short-lived viser server on loopback (no browser sees it
 happen) while viser's scene serializer records the frames; the page embeds the recording and
 viser's client, and a panel of our own: the plan's statistics, the legend of what is drawn, and
 the contact timeline (:mod:`.timeline`) whose cursor follows the recording's playback slider (a
-few lines of inline script; the recording runs in plan time, so its time is the plan's).
+few lines of inline script; the recording runs in plan time, so its time is the plan's). A run
+(``stats.run`` set: :func:`planner.execution.executed_plan`) is titled as a MuJoCo run of its plan.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from .playback import Playback
 from .timeline import link_rows, timeline_svg
 from .view import SceneView
 
-__all__ = ["export_recording"]
+__all__ = ["export_recording", "recording_title"]
 
 
 def export_recording(plan: PlanResult, rate: float = 20.0) -> str:
@@ -82,19 +83,34 @@ _PANEL_SCRIPT = """
 """
 
 
+def recording_title(plan: PlanResult) -> str:
+    """What the recording shows and how it ended: ``"push_rrt plan, solved"``, or for a MuJoCo run
+    ``"closed-loop MuJoCo run of its push_rrt plan, reached the goal"``."""
+    run = plan.stats.run
+    if run is None:
+        return f"{plan.algorithm} plan, {'solved' if plan.success else 'not solved'}"
+    verdict = "reached the goal" if plan.success else f"missed the goal by {100 * run.goal_distance:.1f} cm"
+    return f"{'closed' if run.closed_loop else 'open'}-loop MuJoCo run of its {plan.algorithm} plan, {verdict}"
+
+
 def _with_panel(page: str, plan: PlanResult, pb: Playback) -> str:
     """The recording's page with the plan's panel (statistics, legend, timeline) before its ``</body>``."""
     scene, goal = plan.scene, pb.goal_object
     svg = timeline_svg(pb.intervals, link_rows(pb.link_names, [pb.intervals]), pb.duration, 0.0, pb.colors, goal)
-    rows = "".join(f"<tr><td>{escape(k)}</td><td>{escape(v)}</td></tr>" for k, v in pb.stat_rows())
+    stat_rows, run = pb.stat_rows(), plan.stats.run
+    if run is not None:
+        stat_rows.insert(0, ("executed plan", f"{run.plan_states} states, {run.plan_actions} actions"))
+        if run.closed_loop:
+            stat_rows.insert(1, ("corrections", f"{run.repairs} repairs · {run.replans} replans · {run.retreats} retreats"))
+    rows = "".join(f"<tr><td>{escape(k)}</td><td>{escape(v)}</td></tr>" for k, v in stat_rows)
     objects = "".join(f"<span style='color:{escape(o.color)}'>■</span> {escape(o.name)}"
                       f"{' (goal object)' if o.name == goal else ''} " for o in scene.objects)
-    verdict = "solved" if plan.success else "not solved"
+    title = recording_title(plan)
     panel = (
         "<div id='plan-panel' style='position:fixed;right:8px;top:8px;z-index:1000;max-width:440px;"
         "background:rgba(255,255,255,0.93);border:1px solid #ccc;border-radius:6px;padding:6px 8px;"
         "font:12px sans-serif;color:#222'>"
-        f"<div><b>{escape(scene.name)}</b>: {escape(plan.algorithm)} plan, {verdict} "
+        f"<div><b>{escape(scene.name)}</b>: {escape(title)} "
         "<button id='plan-panel-toggle' style='float:right;font-size:11px'>hide / show</button></div>"
         "<div id='plan-panel-body'>"
         f"<table class='plan-stats' style='border-collapse:collapse;margin:4px 0'>{rows}</table>"
@@ -102,5 +118,6 @@ def _with_panel(page: str, plan: PlanResult, pb: Playback) -> str:
         "the disc: the goal region</div>"
         "<div style='margin-top:4px'><b>Contacts per link</b> (outlined: the goal object; hover a bar)</div>"
         f"{svg}</div></div><script>{_PANEL_SCRIPT}</script>")
+    page = page.replace("<title>Viser</title>", f"<title>{escape(f'{scene.name}: {title}')}</title>", 1)
     at = page.rfind("</body>")
     return page[:at] + panel + page[at:] if at >= 0 else page + panel

@@ -35,6 +35,47 @@ _LIFT = 0.02
 """Gizmos float this high above the table top (m), to be seen above the objects' bases."""
 
 
+NUMBER_GUARD_JS = """if (!window.__wbNumberGuard) { window.__wbNumberGuard = true;
+const isNum = (e) => e instanceof HTMLInputElement && e.closest('.mantine-NumberInput-root') !== null;
+const good = (t) => t.trim() !== '' && Number.isFinite(Number(t)), kept = new WeakMap();
+let note = null; const drop = () => { if (note) { note.remove(); note = null; } };
+const keep = (ev) => { if (isNum(ev.target) && good(ev.target.value)) kept.set(ev.target, ev.target.value); };
+const check = (input) => {
+  if (good(input.value) || !kept.has(input)) return;
+  const before = kept.get(input);
+  Object.getOwnPropertyDescriptor(HTMLInputElement.prototype, 'value').set.call(input, before);
+  input.dispatchEvent(new Event('input', {bubbles: true}));
+  let row = input; while (row && !row.querySelector('label')) row = row.parentElement;
+  const label = row ? row.querySelector('label').textContent.trim() : 'This field';
+  const inputs = row ? Array.from(row.querySelectorAll('input')).filter(isNum) : [input];
+  const m = label.match(/^(.*?)\\s*(\\S+(?:,\\s*\\S+)+)$/), parts = m ? m[2].split(/,\\s*/) : [];
+  const i = inputs.indexOf(input);
+  const name = inputs.length < 2 ? label : parts.length === inputs.length ? m[1] + ' ' + parts[i] : label + ' #' + (i + 1);
+  drop(); note = document.createElement('div'); note.className = 'wb-needs-number'; note.setAttribute('role', 'alert');
+  note.textContent = name + ' needs a number: kept ' + before + '.';
+  const r = input.getBoundingClientRect();
+  Object.assign(note.style, {position: 'fixed', left: r.left + 'px', top: r.bottom + 2 + 'px', zIndex: 10000,
+    background: '#fff', color: '#d22', font: '12px sans-serif', padding: '1px 4px', border: '1px solid #d22'});
+  document.body.appendChild(note); const mine = note; setTimeout(() => { if (note === mine) drop(); }, 6000);
+};
+document.addEventListener('focusin', keep, true); document.addEventListener('input', keep, true);
+document.addEventListener('focusout', (ev) => { if (isNum(ev.target)) check(ev.target); }, true);
+document.addEventListener('keydown', (ev) => { if (ev.key === 'Enter' && isNum(ev.target)) check(ev.target); }, true);
+document.addEventListener('scroll', drop, true); }"""
+"""Run in the browser (once per page): a number field left empty or holding no number (``abc``) shows again the last
+number it held, which the server still has, with one line under it saying the field needs a number. viser's number
+inputs send nothing for such text (they skip what is not a finite number), so the server never hears of it and
+the field stayed empty, silently (issue #29)."""
+
+
+def _script_html(js: str) -> str:
+    """HTML that runs ``js`` once it is on the page (viser's HTML element sets ``innerHTML``: a ``<script>`` in it
+    would not run, an image's ``onload`` does; ``js`` guards against running twice)."""
+    code = js.replace("&", "&amp;").replace('"', "&quot;")
+    pixel = "data:image/gif;base64,R0lGODlhAQABAIAAAAAAAP///yH5BAEAAAAALAAAAAABAAEAAAIBRAA7"   # 1x1, transparent
+    return f'<img alt="" style="display:none" src="{pixel}" onload="{code}" onerror="{code}">'
+
+
 def _object_gizmo(name: str) -> str:
     return f"/gizmos/objects/{name}"
 
@@ -95,9 +136,13 @@ class SceneTab:
             self.add_buttons = gui.add_button_group("Add", ("Box", "Cylinder"))
             ui.on_choice(self.add_buttons, self._on_add)
         with gui.add_folder("Goal region"):
+            self.goal_x = gui.add_number("Goal x (m)", 0.0, step=0.005)
+            ui.on_change(self.goal_x, lambda v, c: self._on_goal_field(0, v))
+            self.goal_y = gui.add_number("Goal y (m)", 0.0, step=0.005)
+            ui.on_change(self.goal_y, lambda v, c: self._on_goal_field(1, v))
             self.goal_radius = gui.add_number("Goal radius (m)", 0.1, min=0.01, step=0.01)
             ui.on_change(self.goal_radius, self._on_goal_radius)
-            gui.add_markdown("Drag the disc's gizmo to move the goal.")
+            gui.add_markdown("Type the centre, or drag the disc's gizmo.")
         with gui.add_folder("Arm start", expand_by_default=False):
             robot = editor.robot
             self.joint_sliders = []
@@ -108,6 +153,7 @@ class SceneTab:
                 self.joint_sliders.append(s)
             self.hand_toggle = gui.add_checkbox("Hand gizmo", True, hint="Drag the hand on the push plane")
             ui.on_change(self.hand_toggle, lambda v, c: self.place_gizmos())
+        gui.add_html(_script_html(NUMBER_GUARD_JS))
 
     # ------------------------------------------------------------------ drawing
     def redraw(self) -> None:
@@ -142,6 +188,7 @@ class SceneTab:
             self.invalid_note.set("Invalid scene", str(v.reason))
         elif v.checked:
             self.invalid_note.clear()
+        app.player.show_stale()
 
     def _on_select(self) -> None:
         self.sync_controls()
@@ -227,8 +274,15 @@ class SceneTab:
         goal = editor.data["goal"]
         if "radius" in goal or "object" in goal:
             self.goal_radius.value = float(goal.get("radius", 0.1))
+        self._sync_goal()
         self._sync_joints()
         self.app.files.plan_name.value = f"{editor.name}_plan"
+
+    def _sync_goal(self) -> None:
+        goal = self.app.editor.data["goal"]
+        for field, v in zip((self.goal_x, self.goal_y), goal.get("position", (0.0, 0.0))):
+            field.value = float(v)
+            field.disabled = "object" not in goal   # an arm-configuration goal has no region
 
     def _sync_joints(self) -> None:
         for s, v in zip(self.joint_sliders, self.app.editor.start):
@@ -292,6 +346,7 @@ class SceneTab:
         (x, y, _), _ = pose
         editor = self.app.editor
         self._dragged(phase, lambda: editor.move_goal(rounded(x, "length"), rounded(y, "length")))
+        self._sync_goal()
         if phase == "end":
             self.app.ui.place_gizmo(GOAL, self._goal_pose(), unless_dragged_after=count)
 
@@ -308,6 +363,13 @@ class SceneTab:
         self.app.editor.move_object(self._selected(), rounded(x, "length"), rounded(y, "length"), rounded(theta, "angle"))
         self._edited()
         self.sync_controls()
+
+    def _on_goal_field(self, axis: int, value: Any) -> None:
+        xy = list(self.app.editor.data["goal"].get("position", (0.0, 0.0)))
+        xy[axis] = value
+        self.app.editor.move_goal(rounded(xy[0], "length"), rounded(xy[1], "length"))
+        self._edited()
+        self._sync_goal()   # clamped onto the table: the field says where the goal went
 
     def _on_goal_radius(self, value: Any, _: Any) -> None:
         self.app.editor.set_goal_radius(rounded(value, "length"))

@@ -18,7 +18,17 @@ from html import escape
 
 from planner import ContactInterval
 
-__all__ = ["MARK_SYMBOLS", "Mark", "link_rows", "tick_step", "timeline_svg"]
+__all__ = ["MARK_SYMBOLS", "MERGED_NOTE", "MERGE_GAP_STEPS", "Mark", "link_rows", "merge_gaps", "tick_step",
+           "timeline_svg"]
+
+MERGE_GAP_STEPS = 5
+"""In a MuJoCo run's timeline, a pair's contacts less than this many recorded states apart are one bar. MuJoCo's
+contacts flicker: an open-loop run of the shipped high_clutter scene's plan (seed 0) had 104 contact intervals, 84 of
+them 1-4 states (25-100 ms of plan time, about a pixel of the timeline) after the same pair's previous one; merged,
+20 bars remain. Planned trajectories are drawn as they are."""
+MERGED_NOTE = (f"MuJoCo run: a link's contacts with an object less than {MERGE_GAP_STEPS} recorded steps apart "
+               "are drawn as one bar (its contacts flicker).")
+"""The timeline's legend says so when it shows a run."""
 
 MARK_SYMBOLS = {"repair": ("▲", "#2ca02c"), "replan": ("◆", "#d62728"), "retreat": ("▼", "#ff7f0e"),
                 "no-plan": ("✕", "#7f7f7f")}
@@ -42,6 +52,23 @@ def link_rows(link_names: Sequence[str], interval_sets: Iterable[Sequence[Contac
     of the interval sets (one per plan of the scene)."""
     touching = {c.a for intervals in interval_sets for c in intervals}
     return [n for n in link_names if n in touching]
+
+
+def merge_gaps(intervals: Iterable[ContactInterval], steps: int = MERGE_GAP_STEPS) -> list[ContactInterval]:
+    """``intervals`` with each pair's intervals joined where fewer than ``steps`` states separate them (a gap of
+    ``steps - 1`` states or less), sorted as :func:`planner.contact_intervals` sorts them."""
+    out: list[ContactInterval] = []
+    last: dict[tuple[str, str], int] = {}   # pair -> index in out of its latest interval
+    for c in sorted(intervals, key=lambda c: (c.start, c.a, c.b)):
+        k = last.get((c.a, c.b))
+        if k is not None and c.start - out[k].end - 1 < steps:
+            prev = out[k]
+            if c.end > prev.end:
+                out[k] = ContactInterval(prev.a, prev.b, prev.start, c.end, prev.t_start, c.t_end)
+            continue
+        last[(c.a, c.b)] = len(out)
+        out.append(c)
+    return out
 
 
 def tick_step(duration: float, most: int = 8) -> float:

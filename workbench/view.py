@@ -24,6 +24,18 @@ CONTACT_RGB = (40, 200, 60)
 INVALID_RGB = (230, 30, 30)
 """Anything in an invalid placement."""
 WHITE = (255, 255, 255)
+TABLE_RGB = (200, 180, 150)
+"""The table top."""
+GOAL_TINT = 0.45
+"""How much of its object's colour the goal disc shows over the table's (the rest is the table's)."""
+GOAL_Z = (0.001, 0.002)
+"""The goal disc's bottom and top above the table top (m): under the object paths (3 mm) and tree nodes (4 mm).
+
+The disc is opaque, its colour mixed with the table's to look translucent. Drawn translucent (``opacity``), it
+went into three.js's transparent pass, sorted back to front by the meshes' centres: wherever its centre was nearer
+the camera than the translucent push plane's (the table's centre, a push height up), the plane came first, wrote
+its depth over the whole table, and the disc below it failed the depth test and vanished (issue #29). Opaque
+meshes are drawn before any translucent one, from every angle."""
 TREE_HAND_RGB = (60, 110, 230)
 """Search-tree nodes: hand positions (and the edges between them)."""
 TREE_GOAL_RGB = (255, 140, 0)
@@ -73,7 +85,7 @@ class SceneView:
         self._object_state.clear()
         self.scene = scene
         t = scene.table
-        self.api.add_box("/scene/table", dimensions=(t.size[0], t.size[1], 0.04), color=(200, 180, 150),
+        self.api.add_box("/scene/table", dimensions=(t.size[0], t.size[1], 0.04), color=TABLE_RGB,
                          position=(t.position[0], t.position[1], t.height - 0.02))
         for leg, (sx, sy) in enumerate([(-1, -1), (-1, 1), (1, -1), (1, 1)]):
             self.api.add_box(f"/scene/table_leg{leg}", dimensions=(0.04, 0.04, t.height - 0.04), color=(150, 130, 105),
@@ -96,11 +108,10 @@ class SceneView:
             self._object_state[o.name] = rgb
         if isinstance(scene.goal, ObjectGoal):
             goal = scene.goal
-            disc = trimesh.creation.cylinder(radius=goal.radius, height=0.002, sections=64)
-            colour = self.object_rgb.get(goal.object, CONTACT_RGB)
+            disc = trimesh.creation.cylinder(radius=goal.radius, height=GOAL_Z[1] - GOAL_Z[0], sections=64)
             self.goal_handle = self.api.add_mesh_simple(
-                "/scene/goal", np.asarray(disc.vertices, np.float32), np.asarray(disc.faces, np.uint32), color=colour,
-                opacity=0.35, position=(goal.position[0], goal.position[1], t.height + 0.002), cast_shadow=False)
+                "/scene/goal", np.asarray(disc.vertices, np.float32), np.asarray(disc.faces, np.uint32),
+                color=self.goal_rgb(), position=(goal.position[0], goal.position[1], self._goal_z()), cast_shadow=False)
             height = scene.objects[scene.object_index(goal.object)].geometry().height
             self.api.add_label(f"/scene/objects/{goal.object}/label", "goal object", position=(0.0, 0.0, height + 0.03))
         else:
@@ -145,9 +156,19 @@ class SceneView:
         if self.goal_handle is None or self.scene is None or not isinstance(self.scene.goal, ObjectGoal):
             return
         drawn = self.scene.goal.radius
-        self.goal_handle.position = (position[0], position[1], self.scene.table.height + 0.002)
+        self.goal_handle.position = (position[0], position[1], self._goal_z())
         self.goal_handle.scale = (radius / drawn, radius / drawn, 1.0)
-        self.goal_handle.color = INVALID_RGB if invalid else self.object_rgb.get(self.scene.goal.object, CONTACT_RGB)
+        self.goal_handle.color = self.goal_rgb(invalid)
+
+    def goal_rgb(self, invalid: bool = False) -> tuple[int, int, int]:
+        """The goal disc's colour: its object's (red if invalid), mixed with the table's (:data:`GOAL_TINT`)."""
+        goal = self.scene.goal if self.scene is not None else None
+        rgb = INVALID_RGB if invalid or not isinstance(goal, ObjectGoal) else self.object_rgb.get(goal.object, CONTACT_RGB)
+        return mix(TABLE_RGB, rgb, GOAL_TINT)
+
+    def _goal_z(self) -> float:
+        assert self.scene is not None
+        return self.scene.table.height + (GOAL_Z[0] + GOAL_Z[1]) / 2
 
     def clear_tree(self) -> None:
         """Remove the drawn search tree."""
@@ -196,9 +217,16 @@ class SceneView:
                    if rgb == TREE_HAND_RGB and isinstance(h, viser.PointCloudHandle))
 
     def draw_paths(self, paths: np.ndarray, name: str = "/paths", rgb: tuple[int, int, int] | None = None, *,
-                   dashed: bool = False, labels: dict[str, str] | None = None) -> None:
+                   dashed: bool = False, labels: dict[str, str] | None = None, label_at: tuple[float, float] | None = None,
+                   label_anchor: str = "top-left") -> None:
         """Draw object paths (M, N, 2) on the table, each in its object's colour (or ``rgb``); ``dashed``: 1 cm dashes
-        (another plan's paths beside the shown one); ``labels``: object name → text put at that path's end."""
+        (another plan's paths beside the shown one); ``labels``: object name → text put at that path's end, or at
+        ``label_at`` (x, y), 2 cm over the table, its corner ``label_anchor`` there (viser's label anchors).
+
+        Two plans' labels stack on screen from every camera angle when they share ``label_at``, one anchored
+        ``"bottom-right"`` (above the point, to its left) and the other ``"top-right"`` (below it); put a few
+        centimetres apart in height instead, they overlapped in views from above (issue #29). Left of the point,
+        they also miss the goal object's label (anchored ``"top-left"`` above the object) when it ends there."""
         self.api.remove_by_name(name)
         if self.scene is None:
             return
@@ -214,9 +242,9 @@ class SceneView:
             colour = rgb or mix(self.object_rgb[obj], (0, 0, 0), 0.3)
             self.api.add_line_segments(f"{name}/{obj}", segs, colors=colour, thickness=3.0, thickness_units="screen")
             if labels and obj in labels:
-                end = p3[-1]
-                self.api.add_label(f"{name}/{obj}/label", labels[obj],
-                                   position=(float(end[0]), float(end[1]), float(end[2]) + (0.05 if dashed else 0.02)))
+                x, y = label_at if label_at is not None else (float(p3[-1][0]), float(p3[-1][1]))
+                self.api.add_label(f"{name}/{obj}/label", labels[obj], anchor=label_anchor,  # type: ignore[arg-type]
+                                   position=(float(x), float(y), self.scene.table.height + 0.02))
 
     def clear_paths(self, name: str = "/paths") -> None:
         """Remove the object paths drawn as ``name``."""

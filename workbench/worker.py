@@ -6,10 +6,15 @@ Pinocchio/FCL objects in the child, streams progress through ``emit`` and return
 :func:`child_main` sends each as a :class:`JobMessage`. The process is a
 :class:`planner.util.ChildProcess` (:mod:`workbench.jobs`): if the workbench dies without
 stopping it (SIGKILL, a crash), the child ends too instead of spending its budget for nobody.
+
+The process is started before its job (:func:`job_process_main`): it imports the planner, loads the
+compiled engine and starts the search workers a raced plan needs, says :attr:`Report.WARM`, and then
+waits for its one job, so that a plan's progress starts soon after **Plan** is pressed.
 """
 
 from __future__ import annotations
 
+import time
 import traceback
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -23,7 +28,8 @@ from planner.util import ParentLink, StrEnum
 
 from .state import JobKind
 
-__all__ = ["TASKS", "JobMessage", "Report", "TreeProgress", "child_main", "run_execute", "run_plan", "run_shortcut"]
+__all__ = ["TASKS", "JobMessage", "Report", "TreeProgress", "child_main", "job_process_main", "run_execute", "run_plan",
+           "run_shortcut"]
 
 
 class Report(StrEnum):
@@ -36,10 +42,13 @@ class Report(StrEnum):
     """A user's mistake (an invalid start): one line."""
     CRASHED = "crashed"
     """Anything else: a traceback, or why the process died."""
+    WARM = "warm"
+    """The process is ready for its job (planner imported, compiled engine loaded, search workers started), with
+    the seconds that took: sent once, before the job's messages, and kept by :mod:`workbench.jobs`."""
 
     @property
     def final(self) -> bool:
-        return self is not Report.PROGRESS
+        return self not in (Report.PROGRESS, Report.WARM)
 
 
 @dataclass(frozen=True)
@@ -67,6 +76,8 @@ class TreeProgress:
     segments from each new node's parent's hand position to its own, and ``goal_edges`` (F, 2, 3) the
     same for the goal object where an edge moved it (on the table top); None for a planner that does
     not stream its edges. ``progress`` is the planner's :class:`planner.Progress` without its arrays.
+    ``restart``: these nodes are a whole tree that replaces the one drawn so far (the winner's, once a
+    search other than the first, whose tree was streamed, won a race).
     """
 
     progress: Progress
@@ -74,6 +85,7 @@ class TreeProgress:
     new_goal_xy: np.ndarray | None = None
     hand_edges: np.ndarray | None = None
     goal_edges: np.ndarray | None = None
+    restart: bool = False
 
 
 class _TreeSoFar:
@@ -129,19 +141,38 @@ def run_plan(payload: dict, emit: Emit, cancel) -> planner.PlanResult:
 
     table_z = np.float32(scene.table.height + 0.004)
     drawn = _TreeSoFar()
+    last: list[Progress] = []
+
+    def hands(q: np.ndarray) -> np.ndarray:
+        return np.array([robot.frame_pose(robot.end_effector, c)[:3, 3] for c in q], dtype=np.float32)
 
     def progress(report: Progress) -> None:
         hand = goal_xy = hand_edges = goal_edges = None
         if report.new_q is not None and len(report.new_q):
-            hand = np.array([robot.frame_pose(robot.end_effector, q)[:3, 3] for q in report.new_q], dtype=np.float32)
+            hand = hands(report.new_q)
             goal_xy = None if report.new_goal_xy is None else np.asarray(report.new_goal_xy, dtype=np.float32)
             hand_edges, goal_edges = drawn.add(hand, goal_xy, report.new_parents, table_z)
-        emit(Report.PROGRESS, TreeProgress(replace(report, new_q=None, new_goal_xy=None, new_parents=None), hand, goal_xy,
-                                           hand_edges, goal_edges))
+        plain = replace(report, new_q=None, new_goal_xy=None, new_parents=None)
+        last[:] = [plain]
+        emit(Report.PROGRESS, TreeProgress(plain, hand, goal_xy, hand_edges, goal_edges))
 
-    return planner.plan(scene, payload["algorithm"], time_budget=float(payload["time_budget"]),
-                        seed=payload.get("seed"), settings=_settings(payload), progress=progress, cancel=cancel,
-                        workers=max(1, int(payload.get("workers", 1))))
+    result = planner.plan(scene, payload["algorithm"], time_budget=float(payload["time_budget"]),
+                          seed=payload.get("seed"), settings=_settings(payload), progress=progress, cancel=cancel,
+                          workers=max(1, int(payload.get("workers", 1))))
+    tree = result.tree
+    if result.success and result.stats.planner.get("winner", 0) != 0 and tree is not None and len(tree):
+        # another search than the first won the race: draw its tree instead of the streamed one
+        problem = planner.PlanningProblem(scene, result.settings or _settings(payload),
+                                          static_objects=planner.planner_info(result.algorithm).static_objects)
+        hand = hands(tree.q)
+        goal = problem.goal_xy(np.asarray(tree.poses))
+        goal_xy = None if goal is None else np.asarray(goal, dtype=np.float32)
+        hand_edges, goal_edges = _TreeSoFar().add(hand, goal_xy, tree.parent, table_z)
+        shown = last[0] if last else Progress(result.plan_time, result.stats.iterations, len(tree),
+                                              result.stats.propagations, 0.0, 0.0)
+        emit(Report.PROGRESS, TreeProgress(replace(shown, tree_size=len(tree)), hand, goal_xy, hand_edges, goal_edges,
+                                           restart=True))
+    return result
 
 
 def run_shortcut(payload: dict, emit: Emit, cancel) -> planner.PlanResult:
@@ -177,6 +208,30 @@ def run_execute(payload: dict, emit: Emit, cancel) -> Any:
 
 TASKS: dict[JobKind, Callable[[dict, Emit, Any], Any]] = {
     JobKind.PLAN: run_plan, JobKind.SHORTCUT: run_shortcut, JobKind.EXECUTE: run_execute}
+
+
+def job_process_main(link: ParentLink, workers: int = 0, workers_after: float = 0.0) -> None:
+    """A job process started before its job: warm up, say :attr:`Report.WARM`, then run the one job it is sent.
+
+    It loads the compiled engine and, for a plan raced on ``workers`` > 1 searches, starts them ahead
+    (:func:`planner.planning.parallel.prepare_workers`) unless its job arrives within ``workers_after``
+    seconds (another kind of job, perhaps: then the race starts its own). The parent sends ``(kind, payload)``,
+    or None to end it unused.
+    """
+    from planner.planning.parallel import prepare_workers, warm_up, workers_warm
+
+    started = time.perf_counter()
+    warm_up()
+    if workers > 1 and not (workers_after > 0 and link.connection.poll(workers_after)):
+        prepare_workers(workers)
+        workers_warm(timeout=300.0)
+    link.send(JobMessage(Report.WARM, time.perf_counter() - started))
+    try:
+        task = link.recv()
+    except EOFError:
+        return
+    if task is not None:
+        child_main(link, *task)
 
 
 def child_main(link: ParentLink, kind: JobKind, payload: dict) -> None:

@@ -204,8 +204,10 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
 
 def _cmd_shortcut(args: argparse.Namespace) -> int:
     from ..api import load_plan, save_plan, shortcut
+    from ..planning.replay import require_plan
 
     original = load_plan(args.plan)
+    require_plan(original)  # a recorded MuJoCo run: one line, whether or not it reached the goal
     if not original.success:
         print(f"error: {args.plan}: success: the plan does not reach its goal; there is nothing to shortcut", file=sys.stderr)
         return EXIT_BAD_INPUT

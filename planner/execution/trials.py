@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import RearrangementError
 from ..planning.problem import PlanningProblem
-from ..planning.types import Cancel, PlanResult, PlanStats, StopReason
+from ..planning.types import Cancel, PlanResult, PlanStats, RunRecord, StopReason
 from ..scene import Scene
 from ..util import wrap_angle
 from .closed_loop import ClosedLoop, Corrections
@@ -187,14 +187,21 @@ def run_trials(plan: PlanResult, trials: int, *, perturbation: Perturbation = Pe
 
 def executed_plan(plan: PlanResult, run: TrialResult) -> PlanResult:
     """A MuJoCo run of ``plan`` as a plan of its own, to scrub like one: its recorded states (every 50 ms of
-    simulated time, timed in plan time), no actions, ``success`` the run's verdict; ``algorithm`` is the plan's."""
+    simulated time, timed in plan time), no actions, ``success`` the run's verdict; ``algorithm`` is the plan's.
+
+    Its ``stats.run`` (:class:`~planner.planning.types.RunRecord`) marks it as a run, in memory and in its plan file:
+    :func:`planner.check_replay`, :func:`planner.replay` and :func:`planner.shortcut` refuse it."""
     if not run.trajectory:
         raise RearrangementError("this run recorded no trajectory")
     reason = StopReason.SOLVED if run.success else StopReason.NO_SOLUTION
     detail = "" if run.success else f"the goal object ended {100 * run.goal_distance:.1f} cm outside the goal region"
-    planning = run.corrections.planning_time if run.corrections is not None else 0.0
+    c = run.corrections
+    planning = c.planning_time if c is not None else 0.0
+    record = RunRecord(c is not None, float(run.goal_distance), "" if run.failure is None else str(run.failure.value),
+                       *((c.repairs, c.replans, c.retreats) if c is not None else (0, 0, 0)),
+                       len(plan.states), len(plan.actions))
     return PlanResult(run.success, reason, planning, plan.algorithm, plan.seed, plan.scene, list(run.trajectory),
-                      [], PlanStats(), None, detail, plan.settings)
+                      [], PlanStats(run=record), None, detail, plan.settings)
 
 
 def divergence(plan: PlanResult, run: TrialResult, threshold: float = 0.02) -> tuple[float, str, float] | None:

@@ -10,13 +10,14 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..errors import RearrangementError
 from .problem import PlanningProblem
 from .settings import PlannerSettings
 from .propagation import Action, PropagationEnd
 from .registry import require_replays
 from .types import PlanAction, PlanResult, PlanState
 
-__all__ = ["rollout", "replay_plan", "ReplayCheck", "check_replay", "REPLAY_TOLERANCE"]
+__all__ = ["rollout", "replay_plan", "ReplayCheck", "check_replay", "require_plan", "REPLAY_TOLERANCE"]
 
 REPLAY_TOLERANCE = 1e-9
 """The largest difference (m, rad) between a replayed and a recorded state that still confirms a plan."""
@@ -52,12 +53,25 @@ def rollout(problem: PlanningProblem, start: PlanState, actions: list[Action], *
     return states, spans, problem.reached(states[-1].q, states[-1].poses)
 
 
+def require_plan(plan: PlanResult) -> None:
+    """Raise unless ``plan`` is a plan: a recorded MuJoCo run (its ``stats.run`` set) has no actions to re-propagate.
+
+    Raises:
+        RearrangementError: one line saying what it is.
+    """
+    run = plan.stats.run
+    if run is not None:
+        raise RearrangementError(f"this is {run.describe()} of a {plan.algorithm} plan ({len(plan.states)} recorded "
+                                 "states), not a plan: it has no actions to replay or shortcut (replay the plan it executed)")
+
+
 def replay_plan(problem: PlanningProblem, plan: PlanResult) -> list[PlanState]:
     """Forward-propagate the plan's actions from its first state; return the states reached (in the scene).
 
     ``problem`` is the one the plan was made in (for its algorithm); a plan without states (an
-    unsolved search) replays to none.
+    unsolved search) replays to none. A recorded MuJoCo run is refused (:func:`require_plan`).
     """
+    require_plan(plan)
     if not plan.states:
         return []
     first = plan.states[0]
@@ -95,8 +109,10 @@ def check_replay(plan: PlanResult, tolerance: float = REPLAY_TOLERANCE) -> Repla
 
     Raises:
         PhysicsUnavailable: the plan was made with physics this release does not have.
-        RearrangementError: a plan whose planner's plans do not replay through the physics.
+        RearrangementError: a recorded MuJoCo run (:func:`require_plan`), or a plan whose planner's plans do not
+            replay through the physics.
     """
+    require_plan(plan)
     require_replays(plan.algorithm)
     check = None
     for settings in (plan.settings, *plan.alternatives):

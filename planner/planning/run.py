@@ -9,7 +9,6 @@ down to these; nothing here imports them.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import replace
 
@@ -17,7 +16,7 @@ from ..errors import PhysicsUnavailable, RearrangementError
 from .problem import PlanningProblem
 from .settings import DEFAULT_SHORTCUT_BUDGET, DEFAULT_TIME_BUDGET, PlannerSettings
 from .registry import DEFAULT_PLANNER, planner_info, planner_runner, require_replays
-from .replay import replay_plan
+from .replay import replay_plan, require_plan
 from .search import Budget, Search
 from .shortcut import shortcut_plan
 from .types import Cancel, PlanResult, PlanState, Progress, ShortcutProgress
@@ -56,6 +55,10 @@ def plan(scene: Scene | PlanningProblem, algorithm: str = DEFAULT_PLANNER, *, ti
     ``threading.Event``) stops the search within one extension. ``max_iterations`` makes the
     search reproducible: the same seed gives the same plan.
 
+    The time budget counts the search alone: its clock starts once the problem is built and its start
+    checked (with workers, once every worker has built its own), so building problems and starting
+    processes spend none of it; the result's ``plan_time`` is the search's time on that clock.
+
     ``workers`` > 1 races that many independent searches in worker processes and returns the
     winner's plan (:mod:`planner.planning.parallel`): with ``max_iterations``, the same seed and
     worker count still give the same plan; worker 0 is the one-worker search.
@@ -75,7 +78,6 @@ def plan(scene: Scene | PlanningProblem, algorithm: str = DEFAULT_PLANNER, *, ti
     target = scene.scene if isinstance(scene, PlanningProblem) else scene
     if info.object_goals_only and not isinstance(target.goal, ObjectGoal):
         raise RearrangementError(f"{algorithm} plans for object goals only (the goal names an object and a region)")
-    started = time.perf_counter()
     problem = _problem(scene, algorithm, settings)
     problem.check_start()
     if workers > 1 and _travels(algorithm):
@@ -85,7 +87,7 @@ def plan(scene: Scene | PlanningProblem, algorithm: str = DEFAULT_PLANNER, *, ti
                                   max_iterations=max_iterations, seed=seed, settings=problem.settings,
                                   progress=progress, cancel=cancel)
     else:
-        search = Search(problem, algorithm, seed, budget, progress=progress, cancel=cancel, started=started)
+        search = Search(problem, algorithm, seed, budget, progress=progress, cancel=cancel)  # the budget's clock starts
         result = planner_runner(algorithm)(problem, search)
     return replace(result, written_by=code_version())
 
@@ -123,9 +125,10 @@ def shortcut(scene: Scene | PlanningProblem, plan_result: PlanResult, *, time_bu
     under the settings it was made with (``plan_result.settings``) unless ``settings`` are given.
 
     Raises:
-        RearrangementError: a budget that is not positive, or a plan whose planner's plans do not
-            replay through the physics (DARRT's rigid pushes).
+        RearrangementError: a budget that is not positive, a recorded MuJoCo run (no actions), or a plan whose
+            planner's plans do not replay through the physics (DARRT's rigid pushes).
     """
+    require_plan(plan_result)
     budget = Budget(time_budget, max_attempts)
     problem = _problem(scene, plan_result.algorithm, _plan_settings(plan_result, settings), replaying=True)
     result = shortcut_plan(problem, replace(plan_result, scene=problem.scene), budget, seed=seed, progress=progress,
@@ -147,7 +150,9 @@ def replay(scene: Scene | PlanningProblem, plan_result: PlanResult, settings: Pl
     Under the settings the plan was made with (``plan_result.settings``) unless ``settings`` are given.
 
     Raises:
-        RearrangementError: a plan whose planner's plans do not replay through the physics.
+        RearrangementError: a recorded MuJoCo run (no actions), or a plan whose planner's plans do not replay
+            through the physics.
     """
+    require_plan(plan_result)
     problem = _problem(scene, plan_result.algorithm, _plan_settings(plan_result, settings), replaying=True)
     return replay_plan(problem, replace(plan_result, scene=problem.scene))

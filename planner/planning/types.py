@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     from .propagation import Action
 
 __all__ = ["State", "PlanState", "PlanAction", "PlanResult", "PlanStats", "ShortcutStats", "RobustnessStats", "SearchTree", "Progress",
-           "ShortcutProgress", "StopReason", "Cancel"]
+           "ShortcutProgress", "StopReason", "Cancel", "RunRecord", "RUN_KEY"]
 
 
 @dataclass(frozen=True)
@@ -129,6 +129,61 @@ class RobustnessStats:
 _ROBUSTNESS_FIELDS = ("samples", "successes", "estimate", "low", "high", "perturbation", "seed")
 _ROBUSTNESS_KEYS = tuple(f"robustness_{k}" for k in _ROBUSTNESS_FIELDS)
 
+
+@dataclass(frozen=True)
+class RunRecord:
+    """What marks a result as a recorded MuJoCo run of a plan, not a plan (:func:`planner.execution.executed_plan`).
+
+    A run holds the states MuJoCo went through (every 50 ms of simulated time, timed in plan time) and no
+    actions: it plays like a plan, but there is nothing to replay or shortcut. Its plan file holds this under
+    ``stats.mujoco_run`` (:data:`RUN_KEY`); plan files of plans have no such key.
+
+    Attributes:
+        closed_loop: the run was watched and corrected (repairs, replans, retreats); else followed open-loop.
+        goal_distance: m the goal object ended outside the goal region (0 inside).
+        failure: why the run failed (:class:`~planner.execution.simulation.Failure`'s value); "" when it reached the goal.
+        repairs: the closed loop's local repairs (0 open-loop).
+        replans: the closed loop's replans (0 open-loop).
+        retreats: the closed loop's retreats (0 open-loop).
+        plan_states: states of the plan it executed.
+        plan_actions: actions of the plan it executed.
+    """
+
+    closed_loop: bool = False
+    goal_distance: float = 0.0
+    failure: str = ""
+    repairs: int = 0
+    replans: int = 0
+    retreats: int = 0
+    plan_states: int = 0
+    plan_actions: int = 0
+
+    def describe(self) -> str:
+        """How people are told what it is: ``"a closed-loop MuJoCo run"``."""
+        return f"a{' closed' if self.closed_loop else 'n open'}-loop MuJoCo run"
+
+    def to_dict(self) -> dict[str, Any]:
+        return {k: getattr(self, k) for k in _RUN_FIELDS}
+
+    @classmethod
+    def from_dict(cls, d: Any) -> RunRecord | None:
+        """The record in a plan file's ``stats.mujoco_run`` (None unless it is an object; missing fields default)."""
+        if not isinstance(d, dict):
+            return None
+        kinds = {"closed_loop": bool, "goal_distance": float, "failure": str}
+        fields: dict[str, Any] = {}
+        for k in _RUN_FIELDS:
+            try:
+                fields[k] = kinds.get(k, int)(d[k])
+            except (KeyError, TypeError, ValueError):  # a field missing or malformed: its default (still a run)
+                pass
+        return cls(**fields)
+
+
+_RUN_FIELDS = ("closed_loop", "goal_distance", "failure", "repairs", "replans", "retreats", "plan_states", "plan_actions")
+RUN_KEY = "mujoco_run"
+"""The key of a :class:`RunRecord` in a plan file's ``stats``: its presence marks the file as a MuJoCo run."""
+
 _SHORTCUT_KEYS = ("path_length_joint_before", "path_length_hand_before", "object_displacement_before",
                   "shortcut_attempts", "shortcuts_accepted", "shortcut_time")
 
@@ -157,6 +212,7 @@ class PlanStats:
         planner: entries a planner adds of its own (OMPL's status and version), by name.
         shortcut: what shortcutting did, for a shortcut plan.
         robustness: its estimated chance of success under perturbation, when asked for.
+        run: set on a recorded MuJoCo run (:class:`RunRecord`), which is not a plan: it has no actions.
     """
 
     iterations: int = 0
@@ -170,6 +226,7 @@ class PlanStats:
     planner: dict[str, Any] = field(default_factory=dict)
     shortcut: ShortcutStats | None = None
     robustness: RobustnessStats | None = None
+    run: RunRecord | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """Plain values, as plan files hold them (``sample_failures`` only when there were any)."""
@@ -180,6 +237,8 @@ class PlanStats:
             out.update(self.shortcut.to_dict())
         if self.robustness is not None:
             out.update(self.robustness.to_dict())
+        if self.run is not None:
+            out[RUN_KEY] = self.run.to_dict()
         return out
 
     @classmethod
@@ -192,9 +251,11 @@ class PlanStats:
                                      float(d["object_displacement_before"]), int(d["shortcut_attempts"]),
                                      int(d["shortcuts_accepted"]), float(d["shortcut_time"]))
         robustness = RobustnessStats.from_dict(d)
+        run = RunRecord.from_dict(d.get(RUN_KEY))
         known = set(base) | (set(_SHORTCUT_KEYS) if shortcut else set()) | (set(_ROBUSTNESS_KEYS) if robustness else set())
+        known |= {RUN_KEY} if run is not None else set()
         return cls(**base, planner={k: v for k, v in d.items() if k not in known}, shortcut=shortcut,
-                   robustness=robustness)
+                   robustness=robustness, run=run)
 
 
 @dataclass(frozen=True)
