@@ -185,6 +185,15 @@ class ChildProcess(Generic[_Message]):
         return self._process.pid
 
     @property
+    def name(self) -> str:
+        """The child's name (``multiprocessing``'s, as process listings and logs show it)."""
+        return self._process.name
+
+    @name.setter
+    def name(self, value: str) -> None:
+        self._process.name = value
+
+    @property
     def alive(self) -> bool:
         """Whether the child has started and not yet ended."""
         return self._process.pid is not None and self._process.is_alive()

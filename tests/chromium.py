@@ -60,3 +60,21 @@ def workbench_page(app, tmp_path: Path, width: int = 1280, height: int = 760, **
                 raise
         finally:
             browser.close()
+
+
+def still_screenshot(page):
+    """A screenshot, as an (H, W, 3) int array, once the view stands still (two in a row alike: the scene fades in,
+    the camera glides); AssertionError if it does not within about 6 s."""
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    last = None
+    for _ in range(40):
+        page.wait_for_timeout(150)
+        now = np.asarray(Image.open(io.BytesIO(page.screenshot())).convert("RGB")).astype(int)
+        if last is not None and np.abs(now - last).max() <= 2:
+            return now
+        last = now
+    raise AssertionError("the view did not stand still for two screenshots in a row")

@@ -9,13 +9,12 @@ type the goal's x and y.
 
 from __future__ import annotations
 
-import io
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
-from chromium import needs_chromium, one_browser_at_a_time, workbench_page
+from chromium import needs_chromium, one_browser_at_a_time, still_screenshot, workbench_page
 from conftest import WORKBENCH_UI_TIMEOUT as UI_TIMEOUT
 from conftest import workbench_has_label as _has_label
 
@@ -31,20 +30,6 @@ ANGLES = [(225, 60), (300, 40), (270, 10), (330, 20), (0, 60), (90, 88)]
 MIN_SEEN = 0.25
 """Of the pixels inside the disc's outline on screen, at least this share must change when the disc is hidden
 (the target box and the arm cover part of it at some angles; the lost disc changed none)."""
-
-
-def _screenshot(page) -> np.ndarray:
-    """A screenshot once the view stands still (two in a row alike: the scene fades in, the camera glides)."""
-    from PIL import Image
-
-    last = None
-    for _ in range(40):
-        page.wait_for_timeout(150)
-        now = np.asarray(Image.open(io.BytesIO(page.screenshot())).convert("RGB")).astype(int)
-        if last is not None and np.abs(now - last).max() <= 2:
-            return now
-        last = now
-    raise AssertionError("the view did not stand still for two screenshots in a row")
 
 
 def _settle(page, client_handle, position, look) -> None:
@@ -92,10 +77,10 @@ def _share_seen(page, app, browser, azimuth: float, elevation: float, name: str,
     a, e = math.radians(azimuth), math.radians(elevation)
     _settle(page, browser, centre + 1.4 * np.array([math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e)]),
             centre)
-    shown = _screenshot(page)
+    shown = still_screenshot(page)
     goal.visible = False
     page.wait_for_function("() => window.__viserSceneTree.getState()['/scene/goal'].visibility === false", timeout=10_000)
-    hidden = _screenshot(page)
+    hidden = still_screenshot(page)
     goal.visible = True
     page.wait_for_function("() => window.__viserSceneTree.getState()['/scene/goal'].visibility !== false", timeout=10_000)
     Image.fromarray(shown.astype(np.uint8)).save(tmp_path / f"goal_{name}_{azimuth}_{elevation}.png")

@@ -8,14 +8,13 @@ Chromium ones (tests/chromium.py) what the user sees.
 from __future__ import annotations
 
 import importlib.util
-import io
 import math
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
-from chromium import labelled, needs_chromium, one_browser_at_a_time, workbench_page
+from chromium import labelled, needs_chromium, one_browser_at_a_time, still_screenshot, workbench_page
 from chromium import wait as _wait
 from conftest import WORKBENCH_UI_TIMEOUT as UI_TIMEOUT
 from conftest import workbench_solve as _solve
@@ -125,16 +124,6 @@ def test_the_planned_and_executed_labels_do_not_overlap_in_chromium(app, tmp_pat
     from PIL import Image
     from playwright.sync_api import expect
 
-    def screenshot() -> np.ndarray:
-        last = None
-        for _ in range(40):
-            page.wait_for_timeout(150)
-            now = np.asarray(Image.open(io.BytesIO(page.screenshot())).convert("RGB")).astype(int)
-            if last is not None and np.abs(now - last).max() <= 2:
-                return now
-            last = now
-        raise AssertionError("the view did not stand still")
-
     with workbench_page(app, tmp_path, width=1280, height=800) as page:
         page.get_by_role("tab", name="Plan", exact=True).click()
         page.get_by_role("button", name="Plan", exact=True).click()
@@ -158,15 +147,15 @@ def test_the_planned_and_executed_labels_do_not_overlap_in_chromium(app, tmp_pat
         pairs = [("executed", "planned"), ("executed", "goal object"), ("planned", "goal object")]
         for view, offset, check in (("above", (0.0, -0.01, 1.2), pairs), ("oblique", (1.0, 0.0, 0.7), pairs[:1])):
             browser.camera.position, browser.camera.look_at = tuple(end + np.array(offset)), tuple(end)
-            Image.fromarray(screenshot().astype(np.uint8)).save(tmp_path / f"labels_{view}.png")
+            Image.fromarray(still_screenshot(page).astype(np.uint8)).save(tmp_path / f"labels_{view}.png")
             shown = sorted({k for pair in check for k in pair})
             for k in shown:
                 handles[k].visible = False
-            none = screenshot()
+            none = still_screenshot(page)
             boxes = {}
             for k in shown:   # each label's text: what it alone adds to the view
                 handles[k].visible = True
-                boxes[k] = _label_box(screenshot(), none)
+                boxes[k] = _label_box(still_screenshot(page), none)
                 handles[k].visible = False
             for k in shown:
                 handles[k].visible = True

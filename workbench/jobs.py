@@ -102,7 +102,7 @@ class BackgroundJob:
             if self._given.is_set():
                 raise RuntimeError("a job process runs one job")
             self.kind, self._payload, self._on_message = kind, payload, on_message
-            self._child._process.name = f"workbench-{kind.value}"  # a job now, no longer a standby
+            self._child.name = f"workbench-{kind.value}"  # a job now, no longer a standby
             self.started = time.perf_counter()
             self._given.set()
         if self._child.pid is None:

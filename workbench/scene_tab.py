@@ -65,7 +65,7 @@ document.addEventListener('scroll', drop, true); }"""
 """Run in the browser (once per page): a number field left empty or holding no number (``abc``) shows again the last
 number it held, which the server still has, with one line under it saying the field needs a number. viser's number
 inputs send nothing for such text (they skip what is not a finite number), so the server never hears of it and
-the field stayed empty, silently (issue #29)."""
+the field would stay empty, silently."""
 
 
 def _script_html(js: str) -> str:

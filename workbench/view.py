@@ -31,11 +31,11 @@ GOAL_TINT = 0.45
 GOAL_Z = (0.001, 0.002)
 """The goal disc's bottom and top above the table top (m): under the object paths (3 mm) and tree nodes (4 mm).
 
-The disc is opaque, its colour mixed with the table's to look translucent. Drawn translucent (``opacity``), it
-went into three.js's transparent pass, sorted back to front by the meshes' centres: wherever its centre was nearer
-the camera than the translucent push plane's (the table's centre, a push height up), the plane came first, wrote
-its depth over the whole table, and the disc below it failed the depth test and vanished (issue #29). Opaque
-meshes are drawn before any translucent one, from every angle."""
+The disc is opaque, its colour mixed with the table's to look translucent. A translucent (``opacity``) mesh goes
+into three.js's transparent pass, sorted back to front by the meshes' centres: wherever the disc's centre were
+nearer the camera than the translucent push plane's (the table's centre, a push height up), the plane would come
+first, write its depth over the whole table, and hide the disc below it. Opaque meshes are drawn before any
+translucent one, from every angle."""
 TREE_HAND_RGB = (60, 110, 230)
 """Search-tree nodes: hand positions (and the edges between them)."""
 TREE_GOAL_RGB = (255, 140, 0)
@@ -224,8 +224,8 @@ class SceneView:
         ``label_at`` (x, y), 2 cm over the table, its corner ``label_anchor`` there (viser's label anchors).
 
         Two plans' labels stack on screen from every camera angle when they share ``label_at``, one anchored
-        ``"bottom-right"`` (above the point, to its left) and the other ``"top-right"`` (below it); put a few
-        centimetres apart in height instead, they overlapped in views from above (issue #29). Left of the point,
+        ``"bottom-right"`` (above the point, to its left) and the other ``"top-right"`` (below it); a few
+        centimetres apart in height instead, they would overlap in views from above. Left of the point,
         they also miss the goal object's label (anchored ``"top-left"`` above the object) when it ends there."""
         self.api.remove_by_name(name)
         if self.scene is None:
