@@ -125,7 +125,7 @@ def candidates_job(scene_name: str, case: int, trials: int, choose: int) -> dict
 
     scene = planner.load_scene(ROOT / "scenes" / f"{scene_name}.yaml")
     p = parse_perturbation(PERTURB)
-    plans = [planner.plan(scene, "push_rrt", time_budget=30, seed=10 * case + c) for c in range(4)]
+    plans = [planner.plan(scene, "push_rrt", time_budget=30, seed=10 * case + c, workers=1) for c in range(4)]
     solved = [x for x in plans if x.success]
     row = {"kind": "cand", "scene": scene_name, "case": case, "solved": len(solved), "trials": trials}
     if not solved:

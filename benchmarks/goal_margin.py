@@ -39,7 +39,7 @@ def run_job(job: tuple[str, float, int, float, int]) -> dict:
     name, margin, seed, budget, trials = job
     scene = planner.load_scene(ROOT / "scenes" / f"{name}.yaml")
     result = planner.plan(scene, "pc_rrt", time_budget=budget, seed=seed,
-                          settings=planner.PlannerSettings(goal_margin=margin))
+                          settings=planner.PlannerSettings(goal_margin=margin), workers=1)
     row = {"scene": name, "margin": margin, "seed": seed, "solved": result.success, "plan_time": result.plan_time}
     if result.success:
         nominal = run_trials(result, 1, seed=seed)

@@ -49,7 +49,7 @@ def run(scene: planner.Scene, algorithm: str, changes: str, iterations: int, pro
     t0 = time.perf_counter()
     if profiler:
         profiler.enable()
-    result = planner.plan(problem, algorithm, time_budget=1e6, seed=0, max_iterations=iterations)
+    result = planner.plan(problem, algorithm, time_budget=1e6, seed=0, max_iterations=iterations, workers=1)
     if profiler:
         profiler.disable()
     elapsed = time.perf_counter() - t0

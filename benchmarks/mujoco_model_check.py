@@ -20,6 +20,7 @@ Usage: ``.venv/bin/python benchmarks/mujoco_model_check.py [--length 0.08] [--sl
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 from dataclasses import dataclass
@@ -34,8 +35,10 @@ from _machine import describe  # noqa: E402
 
 import planner  # noqa: E402
 from planner import CollisionBackend, ContactNormals, MovableObject, ObjectGoal, PhysicsSettings, PlanResult, PlanState  # noqa: E402
-from planner.execution import ExecutionSettings, execute_plan  # noqa: E402
+from planner.execution import ExecutionSettings, Simulator, execute_plan  # noqa: E402
 from planner.physics import Engine  # noqa: E402
+from planner.planning.settings import settings_with  # noqa: E402
+from planner.util import atomic_write_text  # noqa: E402
 
 BOX, CAN = ("box", (0.08, 0.08, 0.15)), ("cylinder", (0.04, 0.15))
 
@@ -80,17 +83,22 @@ def push_plan(case: Case, length: float, settings: PhysicsSettings) -> PlanResul
     half = first_size[0] / 2 if first_shape == "box" else first_size[0]
     # The paddle's half thickness is 2 cm; turned, its leading corner reaches further forward.
     reach = 0.02 * math.cos(case.yaw) + 0.07 * math.sin(abs(case.yaw)) if case.reach is None else case.reach
-    start = np.array([first_xy[0] - half - reach - 0.01, first_xy[1] + case.offset])
     problem = planner.PlanningProblem(scene, planner.PlannerSettings(physics=settings))
-    q0, ok = problem.propagator.place_paddle(np.asarray(base.robot.start), start,
-                                             (math.cos(case.yaw), math.sin(case.yaw)))
-    if not ok:
-        raise RuntimeError(f"{case.label}: could not place the paddle behind the object")
+    # The paddle starts 1 cm behind the object, farther back while any link overlaps an object there (turned, the
+    # wrist reaches ahead of the paddle): a start in penetration is ejected by a simulator, not pushed.
+    for gap in np.arange(0.01, 0.1, 0.005):
+        start = np.array([first_xy[0] - half - reach - gap, first_xy[1] + case.offset])
+        q0, ok = problem.propagator.place_paddle(np.asarray(base.robot.start), start,
+                                                 (math.cos(case.yaw), math.sin(case.yaw)))
+        if ok and problem.world.is_valid(q0, problem.start.poses, edge_margin=0.0):
+            break
+    else:
+        raise RuntimeError(f"{case.label}: could not place the paddle behind the object with no link in it")
     robot = planner.RobotSpec(base.robot.model, None, base.robot.end_effector, base.robot.base, tuple(map(float, q0)))
     problem = planner.PlanningProblem(planner.Scene(name="push", robot=robot, table=base.table, objects=objects, goal=goal),
                                       planner.PlannerSettings(physics=settings))
     speed = 0.1
-    action = planner.Action((speed, 0.0), 0.0, (length + 0.01) / speed, (0.0,) * len(q0))
+    action = planner.Action((speed, 0.0), 0.0, (length + gap) / speed, (0.0,) * len(q0))
     prop = problem.propagator.propagate(q0, problem.start.poses, action)
     states = [PlanState(0.0, q0, problem.start.poses, ())]
     for s in prop.steps:
@@ -99,33 +107,81 @@ def push_plan(case: Case, length: float, settings: PhysicsSettings) -> PlanResul
                       settings=problem.settings)
 
 
+ENGINES = ("mujoco", "drake_point", "drake_hydroelastic")
+
+
+def _errors(a: np.ndarray, b: np.ndarray, length: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per object: the distance between the final positions of ``a`` and ``b`` (M, 3) over the push length, and
+    the difference of their headings (degrees)."""
+    disp = np.linalg.norm(a[:, :2] - b[:, :2], axis=1) / length
+    rot = np.degrees(np.abs([planner.wrap_angle(float(x - y)) for x, y in zip(a[:, 2], b[:, 2])]))
+    return disp, rot
+
+
+def run_case(case: Case, length: float, settings: PhysicsSettings, slowdown: float,
+             engines: tuple[str, ...]) -> dict:
+    """The planner's and each engine's final object poses (M, 3) for one case, as lists."""
+    plan = push_plan(case, length, settings)
+    out = {"case": case.label, "start": plan.states[0].poses.tolist(), "planner": plan.states[-1].poses.tolist()}
+    for engine in engines:
+        run = execute_plan(plan, settings=ExecutionSettings(slowdown=slowdown, simulator=Simulator(engine)))
+        out[engine] = run.final_poses.tolist()
+    return out
+
+
+def _motion(row: dict, key: str, i: int) -> str:
+    s, p = np.asarray(row["start"]), np.asarray(row[key])
+    return f"{100 * (p[i, 0] - s[i, 0]):6.2f} {100 * (p[i, 1] - s[i, 1]):6.2f} {math.degrees(p[i, 2]):7.2f}"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--length", type=float, default=0.08)
     parser.add_argument("--slowdown", type=float, default=2.0)
     parser.add_argument("--normals", choices=[c.value for c in ContactNormals], default=ContactNormals.FOOTPRINT.value)
     parser.add_argument("--backend", choices=[c.value for c in CollisionBackend], default=CollisionBackend.COAL.value)
+    parser.add_argument("--engines", default="mujoco", help=f"comma-separated, of {', '.join(ENGINES)} (drake_*: the "
+                        "extra 'drake')")
+    parser.add_argument("--set", default="", help="physics settings of the planner, e.g. 'physics.edge_contact=line'")
+    parser.add_argument("--cases", default="", help="only the cases whose label contains one of these (comma-separated)")
+    parser.add_argument("--out", type=Path, help="write every case's final poses here (JSON)")
     args = parser.parse_args()
-    settings = PhysicsSettings(contact_normals=ContactNormals(args.normals), collision_backend=CollisionBackend(args.backend),
-                               engine=Engine.REFERENCE)
+    engines = tuple(e.strip() for e in args.engines.split(",") if e.strip())
+    unknown = [e for e in engines if e not in ENGINES]
+    if unknown:
+        parser.error(f"--engines: {unknown[0]!r} is not one of {', '.join(ENGINES)}")
+    base = PhysicsSettings(contact_normals=ContactNormals(args.normals), collision_backend=CollisionBackend(args.backend),
+                           engine=Engine.REFERENCE)
+    settings = settings_with(planner.PlannerSettings(physics=base), args.set).physics if args.set else base
     print(describe())
-    print(f"push length {args.length * 100:.0f} cm at {0.1 / args.slowdown * 100:.0f} cm/s in MuJoCo "
-          f"(planner: 10 cm/s quasistatic, contact normals: {args.normals}, collision: {args.backend}); objects 0.4 kg, mu table 0.4, mu paddle 0.3")
-    print(f"{'case':32s} {'planner dx, dy (cm)':>20s} {'rot (deg)':>9s} {'MuJoCo dx, dy (cm)':>20s} {'rot (deg)':>9s} "
-          f"{'disp. err / length':>18s} {'rot err (deg)':>13s}")
-    worst_disp = worst_rot = 0.0
-    for case in CASES:
-        plan = push_plan(case, args.length, settings)
-        start, predicted = plan.states[0].poses, plan.states[-1].poses
-        got = execute_plan(plan, settings=ExecutionSettings(slowdown=args.slowdown)).final_poses
-        errors = np.linalg.norm(got[:, :2] - predicted[:, :2], axis=1) / args.length
-        rot_errors = np.degrees(np.abs([planner.wrap_angle(float(a - b)) for a, b in zip(got[:, 2], predicted[:, 2])]))
-        i = int(np.argmax(errors + rot_errors / 50.0))  # the worse object of the case
-        worst_disp, worst_rot = max(worst_disp, float(errors.max())), max(worst_rot, float(rot_errors.max()))
-        print(f"{case.label:32s} {100 * (predicted[i, 0] - start[i, 0]):9.2f} {100 * (predicted[i, 1] - start[i, 1]):9.2f} "
-              f"{math.degrees(predicted[i, 2]):9.2f} {100 * (got[i, 0] - start[i, 0]):9.2f} {100 * (got[i, 1] - start[i, 1]):9.2f} "
-              f"{math.degrees(got[i, 2]):9.2f} {100 * errors[i]:17.1f}% {rot_errors[i]:13.2f}")
-    print(f"worst: displacement error {100 * worst_disp:.1f}% of the push (target 10%), rotation {worst_rot:.1f}° (target 5°)")
+    print(f"push length {args.length * 100:.0f} cm at {0.1 / args.slowdown * 100:.0f} cm/s in the simulators "
+          f"(planner: 10 cm/s quasistatic, contact normals: {args.normals}, collision: {args.backend}"
+          f"{', ' + args.set if args.set else ''}); objects 0.4 kg, mu table 0.4, mu paddle 0.3")
+    print("final motion of the case's worse object: dx, dy (cm), heading (deg); errors: distance / push length, "
+          "heading difference (deg)")
+    rows, worst = [], {e: (0.0, 0.0) for e in engines}
+    chosen = [c for c in CASES if not args.cases or any(k.strip() in c.label for k in args.cases.split(","))]
+    for case in chosen:
+        row = run_case(case, args.length, settings, args.slowdown, engines)
+        rows.append(row)
+        pred = np.asarray(row["planner"])
+        errs = {e: _errors(np.asarray(row[e]), pred, args.length) for e in engines}
+        first = errs[engines[0]] if engines else (np.zeros(len(pred)), np.zeros(len(pred)))
+        i = int(np.argmax(first[0] + first[1] / 50.0))  # the worse object of the case
+        print(f"{case.label:32s} planner {_motion(row, 'planner', i)}")
+        for e in engines:
+            d, r = errs[e]
+            worst[e] = (max(worst[e][0], float(d.max())), max(worst[e][1], float(r.max())))
+            print(f"{'':32s} {e:18s} {_motion(row, e, i)}   planner off by {100 * d[i]:5.1f}% {r[i]:6.2f}°")
+        for a, b in zip(engines, engines[1:]):
+            d, r = _errors(np.asarray(row[a]), np.asarray(row[b]), args.length)
+            print(f"{'':32s} {a} against {b}: {100 * d[i]:5.1f}% {r[i]:6.2f}°")
+    for e in engines:
+        print(f"worst against {e}: displacement error {100 * worst[e][0]:.1f}% of the push (target 10%), "
+              f"rotation {worst[e][1]:.1f}° (target 5°)")
+    if args.out:
+        atomic_write_text(args.out, json.dumps({"machine": describe(), "length": args.length, "set": args.set,
+                                                       "slowdown": args.slowdown, "cases": rows}, indent=1))
 
 
 if __name__ == "__main__":

@@ -15,7 +15,7 @@ resumes where it stopped (delete the file to start over); plans are kept under
 push_rrt with and without ``physics.tipping=true``); give them their own ``--out``.
 
 Usage: ``.venv/bin/python benchmarks/mujoco_table.py [--trials 10] [--budget 60] [--workers 1]
-[--algorithm pc_rrt] [--set physics.tipping=true] [--out results/execution]``
+[--algorithm pc_rrt] [--set physics.tipping=true] [--scenes shipped] [--out results/execution]``
 """
 
 from __future__ import annotations
@@ -61,7 +61,7 @@ def run_job(job: tuple[str, int, float, int, str, str, str]) -> dict:
     else:
         settings = settings_with(planner.planner_info(algorithm).default_settings(), changes)
         result = planner.plan(planner.load_scene(scene_path(name)), algorithm, time_budget=budget, seed=seed,
-                              settings=settings)
+                              settings=settings, workers=1)
         if result.success:
             planner.save_plan(result, path)
     row = {"scene": name, "seed": seed, "solved": result.success, "plan_time": result.plan_time}
@@ -114,6 +114,8 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "execution")
     parser.add_argument("--algorithm", default="pc_rrt", help="the planner of the plans (default: the paper's)")
     parser.add_argument("--set", default="", help="field=value,... changes to its default settings")
+    parser.add_argument("--scenes", choices=["all", "shipped"], default="all",
+                        help="the shipped scenes and six of results/scenes35 (all), or the shipped scenes only")
     args = parser.parse_args()
     import planner
     from planner.planning.settings import settings_with
@@ -133,7 +135,8 @@ def main() -> None:
                 done[(r["scene"], r["seed"])] = r
     common = (args.budget, args.trials, str(plans), args.algorithm, args.set)
     jobs = [(n, s, *common) for n in SHIPPED for s in range(5)]
-    jobs += [(n, s, *common) for n in SCENES35 for s in range(2)]
+    if args.scenes == "all":
+        jobs += [(n, s, *common) for n in SCENES35 for s in range(2)]
     todo = [j for j in jobs if (j[0], j[1]) not in done]
     print(describe(), f"; {len(jobs) - len(todo)} of {len(jobs)} jobs already done", flush=True)
     from planner import exit_with_parent

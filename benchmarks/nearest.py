@@ -101,7 +101,7 @@ def main() -> None:
             next_report[0] += args.window
 
     t0 = time.perf_counter()
-    result = planner.plan(problem, args.algorithm, time_budget=1e6, seed=args.seed, progress=progress, cancel=cancel)
+    result = planner.plan(problem, args.algorithm, time_budget=1e6, seed=args.seed, progress=progress, cancel=cancel, workers=1)
     rrt.Tree.nearest = original  # type: ignore[method-assign]
     print(f"{args.algorithm} on {args.scene} (goal out of reach), seed {args.seed}: {result.stats.tree_size:,d} nodes, "
           f"{result.stats.iterations:,d} iterations in {time.perf_counter() - t0:.0f} s")

@@ -11,7 +11,7 @@ pressure draw; the push_rrt tables (4 trials per plan) were not looked at when i
 check it. Usage::
 
     .venv/bin/python benchmarks/robustness_check.py [--tables results/execution results/execution/push_rrt ...]
-                     [--samples 20] [--out results/execution/robustness_check.json]
+                     [--samples 20] [--support-load plan|fixed|push_moment] [--out results/execution/robustness_check.json]
 """
 
 from __future__ import annotations
@@ -34,16 +34,19 @@ from _machine import describe, plan_path  # noqa: E402
 TABLES = ["results/execution", "results/execution/push_rrt", "results/execution/push_rrt_tipping"]
 
 
-def estimate_job(plan_file: str, seed: int, samples: int, perturb: str) -> tuple[float, float]:
-    """The plan's estimate with each object's own pressure, and with the pressure drawn."""
+def estimate_job(plan_file: str, seed: int, samples: int, perturb: str, load: str) -> tuple[float, float]:
+    """The plan's estimate with each object's own pressure, and with the pressure drawn (``load``: the rollouts'
+    support load, or ``plan`` for the plan's own physics)."""
     import planner
     from planner.execution import parse_perturbation
     from planner.execution.robustness import estimate_robustness
+    from planner.physics import SupportLoad
 
     plan = planner.load_plan(plan_file)
     p = parse_perturbation(perturb)
-    own = estimate_robustness(plan, samples, perturbation=p, seed=seed, pressures=())
-    drawn = estimate_robustness(plan, samples, perturbation=p, seed=seed)
+    support = None if load == "plan" else SupportLoad(load)
+    own = estimate_robustness(plan, samples, perturbation=p, seed=seed, pressures=(), support_load=support)
+    drawn = estimate_robustness(plan, samples, perturbation=p, seed=seed, support_load=support)
     return own.estimate, drawn.estimate
 
 
@@ -54,17 +57,19 @@ def main() -> int:
     parser.add_argument("--tables", nargs="+", default=TABLES, help="table folders (each with table.json and plans/)")
     parser.add_argument("--samples", type=int, default=20, help="replays per plan and estimate (default 20)")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--support-load", choices=["plan", "fixed", "push_moment"], default="plan",
+                        help="the rollouts' support load (physics.support_load), or each plan's own (default)")
     parser.add_argument("--out", type=Path, default=ROOT / "results/execution/robustness_check.json")
     args = parser.parse_args()
     print(f"machine: {describe()}", flush=True)
-    report = {"machine": describe(), "samples": args.samples, "tables": []}
+    report = {"machine": describe(), "samples": args.samples, "support_load": args.support_load, "tables": []}
     with ProcessPoolExecutor(args.workers) as pool:
         for folder in args.tables:
             base = ROOT / folder
             table = json.loads((base / "table.json").read_text())
             rows = [r for r in table["rows"] if r.get("solved")]
             futures = [pool.submit(estimate_job, str(plan_path(base / "plans", f"{r['scene']}_seed{r['seed']}")), r["seed"],
-                                   args.samples, table["perturbation"]) for r in rows]
+                                   args.samples, table["perturbation"], args.support_load) for r in rows]
             plans = []
             for r, f in zip(rows, futures):
                 own, drawn = f.result()

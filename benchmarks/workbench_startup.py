@@ -20,8 +20,12 @@ the launch of that interpreter (``time.monotonic``, one clock for every process 
 the first progress then waits for it, but the plan's budget does not (its plan time is the budget,
 not the budget plus the warm-up).
 
+``--replans N [--gap S]`` then presses **Plan** N more times (seeds 1..N), each S seconds after the
+last one ended, and reports those re-plans' first progress (target: as soon as the first plan's; the
+job process and its search workers serve every plan).
+
 Usage: ``.venv/bin/python benchmarks/workbench_startup.py [--repeats 3] [--scene scenes/seven_objects.yaml]
-[--algorithm Push-RRT] [--budget 60] [--right-away]``
+[--algorithm Push-RRT] [--budget 60] [--right-away] [--replans 8 --gap 0.5]``
 """
 
 from __future__ import annotations
@@ -40,7 +44,26 @@ sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 
-def once(t0: float, scene: Path, algorithm: str, budget: float, right_away: bool) -> dict:
+def _replans(app, client, count: int, gap: float) -> list[float]:
+    """Press Plan ``count`` more times, ``gap`` s after each plan ended; the seconds from each click to its first
+    progress line."""
+    firsts = []
+    for seed in range(1, count + 1):
+        time.sleep(gap)
+        old = app.state.job
+        client.set_value("Seed", seed)
+        client.wait_for(lambda: app.plan_tab.seed.value == seed, 30, "the seed set")
+        pressed = time.monotonic()
+        client.click("Plan")
+        client.wait_for(lambda: app.state.job is not old and app.plan_tab.progress.content.startswith("elapsed"),
+                        300, "a re-plan's first progress line")
+        firsts.append(time.monotonic() - pressed)
+        app.state.job.wait(600)
+    return firsts
+
+
+def once(t0: float, scene: Path, algorithm: str, budget: float, right_away: bool, replans: int = 0,
+         gap: float = 0.5) -> dict:
     """One fresh workbench, one plan; seconds since ``t0`` (the interpreter's launch, ``time.monotonic``)."""
     import shutil
     import tempfile
@@ -74,6 +97,11 @@ def once(t0: float, scene: Path, algorithm: str, budget: float, right_away: bool
             out["status"] = re.sub(r"\*\*", "", text)
             seconds = re.search(r"(?:in|after) ([0-9.]+) s", text)
             out["plan_time"] = float(seconds.group(1)) if seconds else None
+            if replans:
+                app.state.job.wait(600)
+                firsts = _replans(app, client, replans, gap)
+                out["replan_first_progress"] = statistics.median(firsts)
+                out["replan_worst"] = max(firsts)
     finally:
         app.close()
         app.server.stop()
@@ -88,10 +116,13 @@ def main() -> None:
     parser.add_argument("--algorithm", default="Push-RRT", help="the label in the Algorithm list")
     parser.add_argument("--budget", type=float, default=60.0)
     parser.add_argument("--right-away", action="store_true", help="press Plan as soon as served, before the warm-up")
+    parser.add_argument("--replans", type=int, default=0, help="then plan N more times (seeds 1..N)")
+    parser.add_argument("--gap", type=float, default=0.5, help="seconds between a plan's end and the next Plan")
     parser.add_argument("--once", type=float, default=None, help=argparse.SUPPRESS)  # the launch time, in a repeat
     args = parser.parse_args()
     if args.once is not None:
-        print(json.dumps(once(args.once, args.scene.resolve(), args.algorithm, args.budget, args.right_away)), flush=True)
+        print(json.dumps(once(args.once, args.scene.resolve(), args.algorithm, args.budget, args.right_away,
+                              args.replans, args.gap)), flush=True)
         return
 
     from _machine import describe
@@ -100,9 +131,10 @@ def main() -> None:
     for i in range(args.repeats):
         launched = time.monotonic()
         command = [sys.executable, __file__, "--once", repr(launched), "--scene", str(args.scene), "--algorithm",
-                   args.algorithm, "--budget", str(args.budget)] + (["--right-away"] if args.right_away else [])
+                   args.algorithm, "--budget", str(args.budget), "--replans", str(args.replans), "--gap", str(args.gap)]
+        command += ["--right-away"] if args.right_away else []
         done = subprocess.run(command, check=False, capture_output=True, text=True, cwd=ROOT,
-                              timeout=args.budget + 600)
+                              timeout=(args.budget + 60) * (1 + args.replans) + 600)
         lines = [line for line in done.stdout.splitlines() if line.startswith("{")]
         if done.returncode != 0 or not lines:
             raise SystemExit(f"repeat {i + 1} failed:\n{done.stdout[-2000:]}\n{done.stderr[-4000:]}")
@@ -115,7 +147,9 @@ def main() -> None:
           f"{', Plan pressed as soon as served' if args.right_away else ''}:")
     for key, what in (("served", "start -> served"), ("warm", "start -> ready to plan, warm"),
                       ("first_progress", "Plan -> first progress line"), ("plan_time", "plan time (the status)"),
-                      ("wall", "Plan -> final status")):
+                      ("wall", "Plan -> final status"),
+                      ("replan_first_progress", f"re-plan -> first progress (median of {args.replans}, {args.gap:g} s after)"),
+                      ("replan_worst", "re-plan -> first progress, worst")):
         values = [r[key] for r in runs if r.get(key) is not None]
         if values:
             print(f"  {what:32s} median {statistics.median(values):6.2f} s   (min {min(values):.2f}, max {max(values):.2f})")

@@ -16,7 +16,15 @@ from here:
 
 from .api import ReplayCheck, check_replay, check_start, load_plan, plan, replay, save_plan, shortcut
 from .collision import CollisionBackend, CollisionSettings, CollisionWorld, Contact, ContactKind, Violation, ViolationKind
-from .errors import InvalidStateError, PhysicsUnavailable, RearrangementError, RobotModelError, SceneError
+from .errors import (
+    InvalidStateError,
+    MissingRobotFile,
+    MissingSceneFile,
+    PhysicsUnavailable,
+    RearrangementError,
+    RobotModelError,
+    SceneError,
+)
 from .execution import (
     ClosedLoopSettings,
     ExecutionSettings,
@@ -41,7 +49,7 @@ from .planning.analysis import (
     segments,
 )
 from .planning.metric import Metric
-from .planning.plan_file import LEGACY_SETTINGS, PlanFileError, plan_from_dict, plan_to_dict
+from .planning.plan_file import LEGACY_SETTINGS, MissingPlanFile, PlanFileError, plan_from_dict, plan_to_dict
 from .planning.problem import PlanningProblem, static_scene
 from .planning.propagation import Action, Propagation, PropagationEnd, Propagator
 from .planning.settings import (
@@ -91,7 +99,7 @@ from .scene import (
     scene_from_dict,
     scene_to_dict,
 )
-from .scene.robot import LinkShape, PrimitiveKind, link_shape
+from .scene.link_shapes import LinkShape, PrimitiveKind, link_shape
 
 __all__ = [
     # planning
@@ -103,7 +111,7 @@ __all__ = [
     "State", "PlanState", "PlanAction", "PlanResult", "PlanStats", "ShortcutStats", "SearchTree", "Progress",
     "ShortcutProgress", "StopReason", "Action", "ActionBounds", "Propagator", "Propagation", "PropagationEnd",
     # plan files
-    "save_plan", "load_plan", "plan_to_dict", "plan_from_dict", "PlanFileError",
+    "save_plan", "load_plan", "plan_to_dict", "plan_from_dict", "PlanFileError", "MissingPlanFile",
     # what happens along a plan
     "PathMetrics", "path_metrics", "ContactInterval", "Segment", "SegmentKind", "contact_intervals", "plan_summary",
     "segments",
@@ -121,7 +129,8 @@ __all__ = [
     # files shipped with the package
     "data_root", "scenes_dir", "shipped_scenes", "static_dir",
     # errors
-    "RearrangementError", "SceneError", "RobotModelError", "InvalidStateError", "PhysicsUnavailable",
+    "RearrangementError", "SceneError", "RobotModelError", "InvalidStateError", "PhysicsUnavailable", "MissingSceneFile",
+    "MissingRobotFile",
 ]
 
 __version__ = VERSION

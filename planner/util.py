@@ -22,12 +22,12 @@ if TYPE_CHECKING:
     from multiprocessing.connection import Connection
     from multiprocessing.synchronize import Event
 
-__all__ = ["atomic_write_text", "wrap_angle", "StrEnum", "exit_with_parent", "ChildProcess", "ParentLink", "wait_any",
+__all__ = ["atomic_write_bytes", "atomic_write_text", "wrap_angle", "StrEnum", "exit_with_parent", "ChildProcess", "ParentLink", "wait_any",
            "stop_all", "code_version", "VERSION", "sin_cos", "atan2", "hypot"]
 
 
-def atomic_write_text(path: str | Path, text: str, *, fsync: bool = True) -> Path:
-    """Write ``text`` to ``path`` atomically: a temporary file in the same folder, renamed over it.
+def atomic_write_bytes(path: str | Path, data: bytes, *, fsync: bool = True) -> Path:
+    """Write ``data`` to ``path`` atomically: a temporary file in the same folder, renamed over it.
 
     A reader never sees a half-written file, and a failure (a full disk, an interrupt) leaves the
     old file as it was. Raises ``OSError`` from the file system (callers turn it into their own
@@ -36,8 +36,8 @@ def atomic_write_text(path: str | Path, text: str, *, fsync: bool = True) -> Pat
     p = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
             if fsync:
                 fh.flush()
                 os.fsync(fh.fileno())
@@ -46,6 +46,11 @@ def atomic_write_text(path: str | Path, text: str, *, fsync: bool = True) -> Pat
         Path(tmp).unlink(missing_ok=True)
         raise
     return p
+
+
+def atomic_write_text(path: str | Path, text: str, *, fsync: bool = True) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically, as :func:`atomic_write_bytes` does."""
+    return atomic_write_bytes(path, text.encode("utf-8"), fsync=fsync)
 
 
 @overload
@@ -75,7 +80,16 @@ def wrap_angle(theta, out=None):
     return (theta + math.pi) % (2 * math.pi) - math.pi
 
 
-class StrEnum(str, enum.Enum):
+class _StrEnumType(enum.EnumMeta):
+    """The type of :class:`StrEnum`s: ``dir()`` of one lists its members and what it defines, not the hundred methods
+    of ``str`` (which ``help()`` would print for each enum: 460 lines, nearly all of them ``str``'s)."""
+
+    def __dir__(cls) -> list[str]:
+        own = {name for klass in cls.__mro__ if klass not in (str, object) for name in vars(klass)}
+        return sorted(name for name in super().__dir__() if name in own or not hasattr(str, name))
+
+
+class StrEnum(str, enum.Enum, metaclass=_StrEnumType):
     """An enum whose members are their string values: in f-strings, ``str()`` and JSON alike.
 
     (``enum.StrEnum`` needs Python 3.11; this package supports 3.10.)
@@ -196,12 +210,25 @@ class ChildProcess(Generic[_Message]):
     @property
     def alive(self) -> bool:
         """Whether the child has started and not yet ended."""
-        return self._process.pid is not None and self._process.is_alive()
+        return self._process.pid is not None and self.exitcode is None
 
     @property
     def exitcode(self) -> int | None:
-        """The child's exit code (negative: the signal that ended it), None while it runs."""
-        return self._process.exitcode if self._process.pid is not None else None
+        """The child's exit code (negative: the signal that ended it), None while it runs.
+
+        Safe from any thread: when two threads reap the child at once, ``multiprocessing`` gives the one whose
+        ``waitpid`` comes second None (ECHILD) until the first has stored the code; a child whose end the
+        process sentinel shows is waited for until its code is there.
+        """
+        if self._process.pid is None:
+            return None
+        code = self._process.exitcode
+        if code is None and _sentinel_ready(self._process.sentinel, 0.0):
+            deadline = time.monotonic() + 1.0
+            while code is None and time.monotonic() < deadline:
+                time.sleep(0.001)
+                code = self._process.exitcode
+        return code
 
     def send(self, message: object) -> None:
         """Send ``message`` (picklable) to the child. Raises ``OSError`` once the child has ended."""
@@ -219,6 +246,11 @@ class ChildProcess(Generic[_Message]):
         """Ask the child to stop: set the Event it polls (:attr:`ParentLink.cancel`)."""
         self._cancel.set()
 
+    def clear_cancel(self) -> None:
+        """Take back :meth:`cancel`, for a child that serves another task after the cancelled one: call it before
+        sending the next task, so that a cancel of that task, however soon, is never lost."""
+        self._cancel.clear()
+
     @property
     def cancelled(self) -> bool:
         """Whether :meth:`cancel` was called."""
@@ -227,7 +259,7 @@ class ChildProcess(Generic[_Message]):
     def join(self, timeout: float | None = None) -> int | None:
         """Wait up to ``timeout`` seconds for the child to end; return its exit code (None: still running)."""
         if self._process.pid is not None:
-            self._process.join(timeout)
+            _sentinel_ready(self._process.sentinel, timeout)
         return self.exitcode
 
     def kill(self, timeout: float | None = 5.0) -> int | None:
@@ -240,6 +272,13 @@ class ChildProcess(Generic[_Message]):
         """:func:`stop_all` for this child alone; return its exit code."""
         stop_all([self], grace, timeout)
         return self.exitcode
+
+
+def _sentinel_ready(sentinel: int, timeout: float | None) -> bool:
+    """Whether a process's sentinel shows it ended, waiting up to ``timeout`` seconds (None: until it does)."""
+    from multiprocessing.connection import wait
+
+    return bool(wait([sentinel], timeout))
 
 
 def wait_any(children: Sequence[ChildProcess], timeout: float | None) -> list[ChildProcess]:

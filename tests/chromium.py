@@ -42,7 +42,8 @@ def labelled(page, label: str, kind: str = "input[not(@type='hidden')]"):
 
 @contextlib.contextmanager
 def workbench_page(app, tmp_path: Path, width: int = 1280, height: int = 760, **page_options) -> Iterator:
-    """A Chromium page on ``app``'s address, connected; ``failure.png`` in ``tmp_path`` if the body raises."""
+    """A Chromium page on ``app``'s address, connected, the workbench's page script running (the number-field guard);
+    ``failure.png`` in ``tmp_path`` if the body raises."""
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as p:
@@ -52,7 +53,7 @@ def workbench_page(app, tmp_path: Path, width: int = 1280, height: int = 760, **
             page.set_default_timeout(ACTION_TIMEOUT_MS)
             try:
                 page.goto(f"http://127.0.0.1:{app.server.get_port()}")
-                page.wait_for_function("() => window.__viserSceneTree !== undefined"
+                page.wait_for_function("() => window.__viserSceneTree !== undefined && window.__wbNumberGuard"
                                        " && !document.body.innerText.includes('Connecting...')", timeout=30_000)
                 yield page
             except BaseException:

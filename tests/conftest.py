@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import os
 import subprocess
@@ -14,6 +15,10 @@ import yaml
 ROOT = Path(__file__).resolve().parent.parent
 SCENES = ROOT / "scenes"
 BOWL = ROOT / "static" / "meshes" / "bowl.stl"
+
+# One search per plan unless a test asks for more (planner.plan's and rearrange plan's default is one per core): the
+# suite's own workers already fill the cores. tests/test_defaults.py checks the default itself, without this.
+os.environ.setdefault("REARRANGE_WORKERS", "1")
 
 
 def pytest_sessionstart(session) -> None:
@@ -44,6 +49,22 @@ def pytest_collection_modifyitems(config, items) -> None:
     browser = one_browser_at_a_time.args[0]
     first = [item for item in items if item.get_closest_marker("xdist_group").args[0] == browser]
     items[:] = first + [item for item in items if item.get_closest_marker("xdist_group").args[0] != browser]
+
+
+def _arms_installed() -> bool:
+    from importlib import metadata
+
+    try:
+        metadata.distribution("example-robot-data")
+    except metadata.PackageNotFoundError:
+        return False
+    return True
+
+
+ARMS_INSTALLED = _arms_installed()
+"""Whether the extra ``arms`` (example-robot-data: the Franka Panda, UR arms) is installed."""
+ARMS_MISSING = "needs the extra 'arms' (example-robot-data): pip install -e '.[arms]'"
+"""The reason a test that needs the extra skips without it."""
 
 
 def base_scene_dict() -> dict:
@@ -121,14 +142,13 @@ WORKBENCH_UI_TIMEOUT = 30.0
 one; opening a saved plan took over 10 s on a fresh clone with both cores busy)."""
 
 
-@pytest.fixture
-def app(tmp_path: Path):
-    """The workbench serving tests/data/first_push.yaml on a free loopback port, scenes and plans in tmp_path."""
+@contextlib.contextmanager
+def served(scene: Path, tmp_path: Path):
+    """The workbench serving a copy of ``scene`` on a free loopback port, scenes and plans in tmp_path; closed after."""
     import shutil
 
     from workbench.app import free_port, serve
 
-    scene = Path(__file__).resolve().parent / "data" / "first_push.yaml"
     scenes, plans = tmp_path / "scenes", tmp_path / "plans"
     scenes.mkdir()
     plans.mkdir()
@@ -139,6 +159,13 @@ def app(tmp_path: Path):
     finally:
         app.close()
         app.server.stop()
+
+
+@pytest.fixture
+def app(tmp_path: Path):
+    """The workbench serving tests/data/first_push.yaml on a free loopback port, scenes and plans in tmp_path."""
+    with served(Path(__file__).resolve().parent / "data" / "first_push.yaml", tmp_path) as app:
+        yield app
 
 
 @pytest.fixture

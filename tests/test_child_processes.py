@@ -193,3 +193,19 @@ def test_a_workbench_job_sends_typed_messages_a_final_one_last() -> None:
     assert link.sent == [JobMessage(Report.REFUSED, link.sent[0].value)] and link.sent[0].report.final
     assert link.sent[0].value.startswith("format: needs 'rearrangement-scene/1'")
     assert f"plan:{link.sent[0].report}" == "plan:refused" == f"plan:{link.sent[0].report.value}"  # the app's events
+
+
+def test_threads_waiting_for_one_child_all_see_its_end():
+    """Several threads join one child at once (the workbench's monitor and its close() do): each sees the exit code.
+    ``multiprocessing`` alone gives the thread whose ``waitpid`` comes second None for a child that has ended."""
+    import threading
+
+    for _ in range(6):
+        child = ChildProcess(count, 0).start()
+        codes: list = []
+        threads = [threading.Thread(target=lambda: codes.append((child.join(30), child.alive))) for _ in range(8)]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join(60)
+        assert codes == [(0, False)] * 8

@@ -251,6 +251,21 @@ def test_an_object_that_starts_to_tip_makes_the_arm_back_off_and_it_stands_again
     assert np.abs(Q[0] - seen).max() < 1e-9, np.abs(Q[0] - seen).max()
 
 
+def test_a_missed_goal_reports_each_objects_error_from_where_the_plan_put_it(narrow_push):
+    """Issue #30: a closed-loop run that missed the goal printed "largest object error 0.0 cm": the errors were
+    measured against the last reference followed (here the retreat, whose objects stay where they were seen),
+    not against the plan."""
+    plan = narrow_push
+    r = execute_closed_loop(plan, loop=replace(ClosedLoopSettings(), replan_iterations=300, replan_budget=300.0,
+                                               max_replans=1))
+    assert not r.success and r.goal_distance > 0.0 and r.corrections.retreats == 1, (r.failure, r.goal_distance)
+    planned = np.asarray(plan.states[-1].poses)
+    for i, name in enumerate(plan.scene.object_names):
+        assert r.object_errors[name][0] == pytest.approx(float(np.linalg.norm(r.final_poses[i, :2] - planned[i, :2])))
+    # the plan ends the goal object inside the goal region: it is at least as far from there as from the region
+    assert r.object_errors[plan.scene.goal.object][0] >= r.goal_distance - 1e-9
+
+
 def test_after_a_tilt_replans_push_that_object_with_its_own_safety_factor_then_without(narrow_push, monkeypatch):
     # tilt_safety: the box MuJoCo showed tilting is pushed by the next replan only at 1/1.5 of its tipping
     # condition (physics.tipping_safety_of); that replan finds nothing, so the retry plans without the lesson.

@@ -12,7 +12,7 @@ import pytest
 from planner import CollisionSettings, CollisionWorld, load_scene, scene_from_dict
 from planner.collision.fcl_pairs import fcl_link_geometry, rotz as _rotz
 from planner.scene import ShapeKind
-from planner.scene.robot import link_shape
+from planner.scene.link_shapes import link_shape
 
 from conftest import SCENES, base_scene_dict
 

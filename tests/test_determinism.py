@@ -28,6 +28,8 @@ CASES = [
     ("table_edge", "static_rrt", 3, 1500),
     ("table_edge", "ompl_rrt", 3, 1500),
     ("table_edge", "darrt", 1, 150),
+    ("low_clutter", "robust_push_rrt", 3, 400),
+    ("table_edge", "robust_push_rrt", 3, 200),
 ]
 
 

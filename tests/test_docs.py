@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT
+from conftest import ARMS_INSTALLED, ARMS_MISSING, ROOT
 
 PY_BLOCK = re.compile(r"^```python\n(.*?)^```", re.S | re.M)
 BLOCKS = PY_BLOCK.findall((ROOT / "README.md").read_text(encoding="utf-8"))
@@ -73,6 +73,7 @@ EXAMPLES = {
     "04_small_benchmark.py": ["--scenes", "2", "--objects", "2", "--runs", "1", "--budget", "2", "--shortcut", "0.5",
                               "--workers", "2"],
     "05_workbench_from_python.py": ["--timeout", "120"],
+    "06_an_arm_from_a_package.py": ["--budget", "60"],
 }
 
 
@@ -83,6 +84,8 @@ def test_every_example_is_run_here():
 @pytest.mark.parametrize("name", sorted(EXAMPLES))
 def test_an_example_runs(name, tmp_path):
     path = ROOT / "examples" / name
+    if name.startswith("06_") and not ARMS_INSTALLED:
+        pytest.skip(ARMS_MISSING)
     doc = path.read_text(encoding="utf-8").split('"""')[1]
     assert "Shows:" in doc and "Run it:" in doc, "each example says what it shows and how to run it"
     result = _run([str(path), *EXAMPLES[name]], tmp_path)

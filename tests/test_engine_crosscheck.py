@@ -1,11 +1,12 @@
-"""The compiled engine against the reference engine, on every shipped scene.
+"""The compiled engine against the reference engine, on every shipped scene (the arms of the extra 'arms' too).
 
 Two questions, each at the level where its answer is exact:
 
-1. **The geometry**: on 10,000 random states per scene with the arm near an object, the engine finds coal's
-   contact pairs within the contact margin (a pair within 1e-6 m of the margin may be on either side), the same
-   validity verdict (a penetration within 2e-6 m of the tolerance may be judged either way: coal's EPA stops at
-   1e-6 m), and for each pair a depth within 2e-6 m of coal's and a normal near coal's (to 1e-5 between polytopes;
+1. **The geometry**: on 10,000 random states per scene with the arm near an object (more until 9,500 had a
+   contact), the engine finds coal's contact pairs within the contact margin (a pair within 1e-6 m of the margin
+   may be on either side), the same validity verdict (a penetration within 2e-6 m of the tolerance may be judged
+   either way: coal's EPA stops at 1e-6 m), and for each pair no deeper than :data:`DEEP` a depth within 2e-6 m of
+   coal's and a normal near coal's (to 1e-5 between polytopes;
    with a cylinder to 0.05: coal's EPA answers a curved penetration to 1e-6 m in depth, which the normal's
    direction only bounds loosely, see test_engine_parts.py).
 2. **The physics on those contacts**: along realistic pushes, each step's raw contacts from the engine are given
@@ -18,6 +19,7 @@ A wrong normal fails (1) (and (2) if it is made in the planar projection); a mis
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pinocchio as pin
@@ -25,16 +27,29 @@ import pytest
 
 from planner import ContactKind, PlannerSettings, PlanningProblem, load_scene, scenes_dir, shipped_scenes
 from planner.collision import Contact, coal_pairs
-from planner.physics import Engine, PhysicsSettings, PushingModel
+from planner.physics import Engine, PhysicsSettings, PushingModel, SupportLoad
 from planner.physics.pushing import KINDS_COUPLED as _KINDS_COUPLED
 from planner.planning.settings import ActionBounds
 from planner.planning.pushes import ObjectPushes
 from planner.scene import ShapeKind
 
-SCENES = [p.stem for p in shipped_scenes()]
+from conftest import ARMS_INSTALLED, ARMS_MISSING
+
+ARM_SCENES = [f"{p.parent.name}/{p.stem}" for arm in ("panda", "ur5") for p in sorted((scenes_dir() / arm).glob("*.yaml"))]
+"""The shipped scenes of the arms of the extra 'arms' (their own folders under scenes/)."""
+SCENES = [p.stem for p in shipped_scenes()] + [
+    pytest.param(name, marks=pytest.mark.skipif(not ARMS_INSTALLED, reason=ARMS_MISSING)) for name in ARM_SCENES]
 STATES = 10_000
 KIND = {0: ContactKind.LINK_OBJECT, 1: ContactKind.OBJECT_OBJECT, 4: ContactKind.OBJECT_OBSTACLE}
 CYLINDER = 2
+DEEP = 0.01
+"""m: pairs deeper than this (ten times the penetration tolerance) make a state invalid, so no physics uses their
+depth and normal; the test compares those of shallower pairs. An object placed inside an arm's base (the Panda's
+stands beside the table) overlaps it by up to its height, and there the minimum translation of coal's EPA and the
+engine's may differ by centimetres."""
+MIN_COMPARED = 1_000
+"""Fewest pairs no deeper than :data:`DEEP` whose depth and normal a scene compares (measured: WAM low_clutter 1,119,
+high_clutter 4,147; Panda low_clutter 5,208; UR5 low_clutter 9,053)."""
 
 
 @pytest.fixture(autouse=True)
@@ -48,9 +63,9 @@ def _reference(scene) -> PushingModel:
     return PushingModel(scene, settings=PhysicsSettings(engine=Engine.REFERENCE))
 
 
-def near_contact_states(model: PushingModel, rng: np.random.Generator, n: int):
-    """``n`` states ``(q, poses)``: the arm anywhere in its limits, the objects jittered about their start, one of
-    them moved to within a few cm of an arm geometry that is at its height."""
+def near_contact_states(model: PushingModel, rng: np.random.Generator, n: int | None):
+    """``n`` states ``(q, poses)`` (None: without end): the arm anywhere in its limits, the objects jittered about
+    their start, one of them moved to within a few cm of an arm geometry that is at its height."""
     world, scene = model.world, model.scene
     robot = world.robot
     gm = robot.collision_model
@@ -60,7 +75,9 @@ def near_contact_states(model: PushingModel, rng: np.random.Generator, n: int):
     reach = np.array([float(np.max(np.hypot(*o.geometry().footprint.T))) for o in scene.objects])
     heights = np.array([o.geometry().height for o in scene.objects])
     table_z = scene.table.height
-    for _ in range(n):
+    count = 0
+    while n is None or count < n:
+        count += 1
         q = robot.random_configuration(rng)
         pin.forwardKinematics(robot.model, data, q)
         pin.updateGeometryPlacements(robot.model, data, gm, gd)
@@ -95,8 +112,12 @@ def test_the_engine_finds_coals_contacts_and_verdicts_on_near_contact_states(sce
     curved_object = {o.name for o in scene.objects if o.shape == ShapeKind.CYLINDER}
     missed, extra, verdicts, excused = [], [], [], 0
     worst_depth = worst_polytope_normal = worst_curved_normal = 0.0
-    with_contacts = 0
-    for q, poses in near_contact_states(reference, np.random.default_rng(0), STATES):
+    with_contacts = states = compared = 0
+    # STATES states, and more until 95% of STATES had contacts (an arm of long, thin hulls misses more often).
+    for q, poses in near_contact_states(reference, np.random.default_rng(0), None):
+        if states >= STATES and with_contacts > 0.95 * STATES or states >= 3 * STATES:
+            break
+        states += 1
         raw, _ = world.query(q, poses, margin=margin, kinds=_KINDS_COUPLED, touching_patches=True)
         theirs: dict[tuple, Contact] = {}
         for c in raw:
@@ -114,6 +135,9 @@ def test_the_engine_finds_coals_contacts_and_verdicts_on_near_contact_states(sce
         for key in set(ours) & set(theirs):
             normal, depth = ours[key]
             c = theirs[key]
+            if c.depth > DEEP:   # an object inside a link: such a state is invalid to both (the verdicts below)
+                continue
+            compared += 1
             worst_depth = max(worst_depth, abs(depth - c.depth))
             curved = key[1] in curved_geometry or key[1] in curved_object or key[2] in curved_object
             dn = float(np.linalg.norm(normal - c.normal))
@@ -127,7 +151,7 @@ def test_the_engine_finds_coals_contacts_and_verdicts_on_near_contact_states(sce
                 excused += 1
             else:
                 verdicts.append((q, poses, world.first_violation(q, poses)))
-    assert with_contacts > 0.95 * STATES
+    assert with_contacts > 0.95 * STATES and compared >= MIN_COMPARED, (with_contacts, compared)
     assert not missed and not extra, (missed[:3], extra[:3])
     assert not verdicts and excused <= 5, (len(verdicts), excused, verdicts[:1])
     assert worst_depth < 2e-6, worst_depth
@@ -185,12 +209,25 @@ class _EngineContacts:
         return [c for c in raw if c.kind in kinds], violations
 
 
-@pytest.mark.parametrize("scene_name", SCENES)
-def test_the_engine_computes_the_reference_physics_on_the_same_contacts(scene_name):
+LOADED = PhysicsSettings(support_load=SupportLoad.PUSH_MOMENT)
+"""The push's moment on the supports (robust_push_rrt's physics): the engines must compute it alike too."""
+
+
+def _with_physics(name, physics: PhysicsSettings):
+    """A scene of :data:`SCENES` (a name, or a ``pytest.param`` of one with its marks) paired with ``physics``."""
+    if isinstance(name, str):
+        return pytest.param(name, physics, id=name)
+    return pytest.param(name.values[0], physics, marks=name.marks, id=name.values[0])
+
+
+@pytest.mark.parametrize("scene_name,physics", [_with_physics(name, PhysicsSettings()) for name in SCENES] + [
+    pytest.param("high_clutter", LOADED, id="high_clutter-push_moment"),
+    pytest.param("seven_objects", LOADED, id="seven_objects-push_moment")])
+def test_the_engine_computes_the_reference_physics_on_the_same_contacts(scene_name, physics):
     scene = load_scene(scenes_dir() / f"{scene_name}.yaml")
-    problem = PlanningProblem(scene, PlannerSettings())
+    problem = PlanningProblem(scene, PlannerSettings(physics=physics))
     engine = problem.physics.engine
-    reference = _reference(scene)
+    reference = PushingModel(scene, settings=replace(physics, engine=Engine.REFERENCE))
     reference.world = _EngineContacts(reference.world, engine)
     steps = _pushing_steps(problem, 40, seed=1)
     moved = verdicts = roundoff_moved = 0
@@ -206,7 +243,8 @@ def test_the_engine_computes_the_reference_physics_on_the_same_contacts(scene_na
         if e.valid != r.valid:   # the final check is coal's: a penetration at the tolerance may be judged either way
             verdicts += 1
             continue
-        assert e.contacts == r.contacts
+        # A refused step's pairs are for its message only, and the reference stops listing them at the first problem.
+        assert not e.valid or e.contacts == r.contacts
         if e.moved != r.moved:
             # An object of a coupled solve whose twist one engine computes as exactly 0 and the other as round-off
             # (1e-17 rad on twelve_objects) moves in neither: its pose stays the same to the bit in both.

@@ -22,7 +22,9 @@ import pytest
 import planner
 from planner.collision import CollisionBackend, ContactKind, PatchEnds, ViolationKind
 from planner.execution import Correction, CorrectionKind, Corrections, Failure, TrialResult
-from planner.physics import ContactNormals, Engine, Pseudoinverse, TippingModel
+from planner.execution import Simulator
+from planner.execution.drake_sim import DrakeContact
+from planner.physics import ContactNormals, Engine, Pseudoinverse, SupportLoad, TippingModel
 from planner.physics.quasistatic import QuasistaticSolve
 from planner.planning.analysis import SegmentKind
 from planner.planning.darrt import Extension
@@ -31,7 +33,7 @@ from planner.planning.settings import ArmSampling, SampleValidity
 from planner.planning.types import StopReason
 from planner.scene import Pressure, ShapeKind
 from planner.scene.footprint import Feature
-from planner.scene.robot import PrimitiveKind
+from planner.scene.link_shapes import PrimitiveKind
 
 DATA = Path(__file__).parent / "data"
 
@@ -46,6 +48,7 @@ PLAN_FILE = {
     PatchEnds: ("settings", "physics", "patch_ends"),
     Engine: ("settings", "physics", "engine"),
     QuasistaticSolve: ("settings", "physics", "quasistatic_solve"),
+    SupportLoad: ("settings", "physics", "support_load"),
     ArmSampling: ("settings", "arm_sampling"),
     SampleValidity: ("settings", "sample_validity"),
 }
@@ -54,7 +57,8 @@ PLAN_FILE = {
 REPORT = {Failure: ("trials", "*", "failure"), CorrectionKind: ("trials", "*", "events", "*", "kind")}
 """Enumerations ``rearrange execute --out`` records, and where."""
 
-INTERNAL = {ContactKind, ViolationKind, SegmentKind, Extension, PropagationEnd, Feature, PrimitiveKind}
+INTERNAL = {ContactKind, ViolationKind, SegmentKind, Extension, PropagationEnd, Feature, PrimitiveKind, Simulator,
+            DrakeContact}
 """Enumerations no file records (they type results in memory and messages)."""
 
 

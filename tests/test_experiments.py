@@ -22,6 +22,8 @@ from planner.experiments.bench import load_trials, run_bench
 from planner import ContactKind, PlanningProblem
 from planner.experiments.generator import GOAL, MAX_OBJECTS, generate_scenes, parse_range, write_scenes
 
+from conftest import ROOT
+
 DATA = Path(__file__).parent / "data"
 
 try:
@@ -303,3 +305,23 @@ def test_a_stopped_bench_leaves_no_process_behind_and_keeps_what_finished(small_
         for pid, start in tree.items():
             if alive(pid, start):
                 os.kill(pid, signal.SIGKILL)
+
+
+def test_bench_for_a_robot_generates_the_papers_scene_set_and_runs_it(run_cli, tmp_path):
+    out = tmp_path / "bench"
+    result = run_cli("bench", "--robot", "wam7", "--algorithms", "push_rrt", "--runs", "1", "--budget", "2",
+                     "--shortcut", "0", "--workers", "2", "--out", out)
+    assert result.returncode == 0, result.stderr
+    made = sorted((out / "scenes").glob("*.yaml"))
+    shipped = sorted((ROOT / "results" / "scenes35").glob("*.yaml"))
+    assert [p.name for p in made] == [p.name for p in shipped]          # the WAM's set is results/scenes35
+    assert all(a.read_bytes() == b.read_bytes() for a, b in zip(made, shipped))
+    assert len((out / "trials.jsonl").read_text().splitlines()) == 35
+    again = run_cli("bench", "--robot", "wam7", "--algorithms", "push_rrt", "--runs", "1", "--budget", "2",
+                    "--shortcut", "0", "--workers", "2", "--out", out)
+    assert again.returncode == 0 and "wrote the 35 scenes" not in again.stdout   # resumed: nothing left to run
+
+
+def test_bench_takes_scenes_or_a_robot_not_both(run_cli, tmp_path):
+    result = run_cli("bench", "--robot", "wam7", "--scenes", tmp_path, "--out", tmp_path / "b")
+    assert result.returncode == 2 and "not allowed with argument" in result.stderr

@@ -20,7 +20,7 @@ def test_planner_never_imports_viser():
 
 def test_resources_point_at_the_checkout():
     assert resources.data_root() == ROOT
-    assert resources.shipped_robot_names() == ["wam7"]
+    assert resources.shipped_robot_names() == ["panda", "ur5", "wam7"]
     assert [p.name for p in planner.shipped_scenes()] == ["high_clutter.yaml", "low_clutter.yaml", "seven_objects.yaml", "sixteen_objects.yaml",
                                                           "table_edge.yaml", "twelve_objects.yaml"]
 

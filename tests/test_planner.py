@@ -115,6 +115,16 @@ def test_a_goal_out_of_reach_is_a_clear_error():
         planner.plan(scene, time_budget=5)
 
 
+def test_a_goal_whose_far_edge_is_out_of_reach_is_a_clear_error():
+    d = base_scene_dict()
+    d["table"] = {"position": [0.8, 0.0], "size": [1.2, 0.8], "height": 0.74}
+    d["goal"] = {"object": "target", "position": [0.9, 0.0], "radius": 0.1}   # its centre is reached, 1.0 m is not
+    scene = scene_from_dict(d, source="edge.yaml")
+    with pytest.raises(InvalidStateError, match=r"goal.position: the goal region's far edge at \[1, 0\] is out of the "
+                                                r"arm's reach on the push plane"):
+        planner.check_start(scene)
+
+
 def test_a_start_off_the_push_plane_is_a_clear_error():
     d = base_scene_dict()
     d["robot"]["start"] = [0.0, 0.3, 0.0, 1.0, 0.0, 0.5, 0.0]

@@ -256,3 +256,43 @@ def test_import_does_not_load_matplotlib():
     code = "import sys, planner.experiments.report; assert 'matplotlib' not in sys.modules, 'matplotlib imported'"
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
     assert result.returncode == 0, result.stderr
+
+
+def test_unregistered_planners_get_colours_no_registered_planner_has_and_their_names_in_the_legend(tmp_path):
+    """Issue #30: the first spare colour was push_rrt's own red, so the two planners' bars could not be told apart."""
+    from matplotlib.colors import to_hex
+
+    import planner
+    from planner.experiments.report import load_results
+    from planner.experiments.report.figures import draw_figures, figure_class
+    from planner.experiments.report.labels import colors
+    from planner.experiments.report.summary import summary_of
+
+    drawn = []
+
+    class Recording(figure_class()):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            drawn.append(self)
+
+    algs = ["push_rrt", "greedy_push", "pc_rrt", "other_push"]
+    write_results(tmp_path / "results", algorithms=algs, truncate=False)
+    res = load_results(tmp_path / "results")
+    draw_figures(summary_of(res), res, Recording, tmp_path)
+    ax = drawn[0].axes[0]                        # Fig. 4, panel (a): one bar series per planner
+    shown = {c.get_label(): to_hex(c.patches[0].get_facecolor()) for c in ax.containers if hasattr(c, "patches")}
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    registered = {p.color.lower() for p in planner.planners()}
+    assert legend == [planner.planner_info("push_rrt").label, "greedy_push", planner.planner_info("pc_rrt").label,
+                      "other_push"]
+    assert shown["greedy_push"] not in registered and shown["other_push"] not in registered, shown
+    assert len(set(shown.values())) == len(algs), shown
+    # read from the registry when asked: a planner registered since takes its colour out of the spares
+    spare = colors(["greedy_push"])["greedy_push"]
+    planner.register(planner.PlannerInfo("spare_taker", "Spare taker", "takes a colour", color=spare), lambda p, s: None)
+    try:
+        many = colors([f"unregistered_{i}" for i in range(40)])
+        assert spare not in many.values() and len(set(many.values())) == 40
+        assert not registered & set(many.values())
+    finally:
+        planner.unregister("spare_taker")

@@ -119,8 +119,8 @@ def test_unknown_frame_and_bad_urdf_are_clear_errors(tmp_path):
         Robot(bad)
     with pytest.raises(RobotModelError, match="URDF file not found"):
         Robot(tmp_path / "missing.urdf")
-    with pytest.raises(RobotModelError, match="unknown robot model 'ur5'"):
-        load_robot_description("ur5")
+    with pytest.raises(RobotModelError, match="unknown robot model 'kuka_iiwa'"):
+        load_robot_description("kuka_iiwa")
 
 
 # ------------------------------------------------------------------ a second, different arm

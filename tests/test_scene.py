@@ -174,7 +174,7 @@ BAD_VALUES = [
     ("robot.start", [0, 0, 0, 0, 0, 0, 3.5], "robot.start", "joint j7 = 3.5 is outside its limits [-3, 3]"),
     ("robot.start", [0, 0, 0, 0, 0, "x", 0], "robot.start", "needs 7 joint values"),
     ("robot.base", [0, 0, 0], "robot.base", "needs 4 numbers"),
-    ("robot.model", "ur5", "robot.model", "no shipped robot called 'ur5'"),
+    ("robot.model", "kuka_iiwa", "robot.model", "no shipped robot called 'kuka_iiwa'"),
     ("robot.end_effector", "palm", "robot.end_effector", "no frame named 'palm'"),
     ("robot", {}, "robot", "exactly one of 'model'"),
     ("table.size", [0.6, 0], "table.size", "positive numbers"),
@@ -313,3 +313,38 @@ def test_located_errors_cross_a_process_boundary_whole():
         assert (back.source, back.field, back.reason) == (error.source, error.field, error.reason)
     with multiprocessing.get_context("fork").Pool(1) as pool, pytest.raises(SceneError, match="no-such-scene.yaml"):
         pool.apply_async(load_scene, ("/no-such-scene.yaml",)).get(timeout=60)
+
+
+def test_objects_built_in_code_get_the_palette_of_scene_files_and_keep_a_colour_given(scene_dict, tmp_path):
+    """Issue #30: objects built in code all had PALETTE[0], while a scene file's get the palette by their index."""
+    from dataclasses import replace
+
+    from planner import MovableObject, Scene
+
+    d = copy.deepcopy(scene_dict)
+    for o in d["objects"]:
+        o.pop("color", None)
+    from_file = scene_from_dict(d, source="mem.yaml")
+    extra = [MovableObject(f"box{i}", "box", (0.02, 0.02, 0.1), pose=(0.5 + 0.03 * (i % 4), 0.03 * (i // 4), 0.0))
+             for i in range(11)]
+    extra[3] = replace(extra[3], color="#123456")          # a colour the user gave
+    built = Scene(name="in_code", robot=from_file.robot, table=from_file.table,
+                  objects=tuple(_without_colour(o) for o in from_file.objects) + tuple(extra), goal=from_file.goal)
+    n = len(from_file.objects)
+    assert [o.color for o in built.objects[:n]] == [o.color for o in from_file.objects] == list(PALETTE[:n])
+    expected = [PALETTE[(n + i) % len(PALETTE)] for i in range(len(extra))]
+    expected[3] = "#123456"
+    assert [o.color for o in built.objects[n:]] == expected
+    assert len({o.color for o in built.objects[:len(PALETTE)]}) > 1
+    saved = load_scene(save_scene(built, tmp_path / "built.yaml"))
+    assert [o.color for o in saved.objects] == [o.color for o in built.objects]   # what a file keeps
+    moved = built.with_object_poses(built.start_poses())
+    assert [o.color for o in moved.objects] == [o.color for o in built.objects]
+
+
+def _without_colour(o):
+    """The object as code builds it: every field but its colour."""
+    from planner import MovableObject
+
+    return MovableObject(o.name, o.shape, o.size, o.pose, mass=o.mass, friction=o.friction,
+                         contact_friction=o.contact_friction, pressure=o.pressure, mesh=o.mesh, scale=o.scale)

@@ -176,7 +176,10 @@ def test_loading_a_scene_clears_the_plan_of_the_previous_one(app, client):
     client.wait_for(lambda: client.element(client.uuid("Time"))["props"]["disabled"] is True, WORKBENCH_UI_TIMEOUT,
                     "the player disabled")
     assert app.playback is None
-    assert not any(n.startswith(("/tree/", "/paths")) for n in list(client.scene))
+    # The browser hears of the removals over the websocket, after the server made them.
+    client.wait_for(lambda: not any(n.startswith(("/tree/", "/paths")) for n in list(client.scene)),
+                    WORKBENCH_UI_TIMEOUT, "the tree and paths removed")
+    assert app.view.tree_size() == 0 and app.server.scene.get_handle_by_name("/tree") is None
     client.wait_for(lambda: "Solved" not in client.markdown(status), WORKBENCH_UI_TIMEOUT, "the plan status cleared")
     assert client.element(client.uuid("Show"))["props"]["disabled"] is True
 

@@ -10,6 +10,7 @@ put-backs; the dragging tab is sent only the put-backs).
 from __future__ import annotations
 
 import math
+import os
 import time
 
 import numpy as np
@@ -35,6 +36,7 @@ def test_hundreds_of_fast_drags_while_planning_keep_the_last_pose_of_every_gizmo
     client.wait_for(lambda: app.editor.object("target")["pose"][:2] == pytest.approx([0.7, 0.3]), WORKBENCH_UI_TIMEOUT,
                     "the target moved away from the goal")
     client.set_value("Time budget (s)", 300.0)
+    client.set_value("Workers (cores)", os.cpu_count() or 1)   # every core busy, as a user's plan keeps them
     client.click("Plan")
     client.wait_for(lambda: app.job is not None and app.job.running, WORKBENCH_PLAN_TIMEOUT, "the planner running")
 

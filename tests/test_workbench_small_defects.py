@@ -54,17 +54,22 @@ def test_abc_in_a_number_field_keeps_the_number_and_says_it_needs_one(app, tmp_p
         pose.nth(0).fill("abc")
         assert pose.nth(0).input_value() == ""          # what viser's field shows while typing: nothing
         pose.nth(0).press("Tab")
-        page.wait_for_function(f"() => ({notes})().length === 1", timeout=10_000)
+        # What the page shows the moment the line appears, read in one go (the line goes after a few seconds).
+        seen = page.wait_for_function(f"""() => {{
+            const n = Array.from(document.querySelectorAll('.wb-needs-number'));
+            if (n.length === 0) return null;
+            const r = n[0].getBoundingClientRect();
+            return {{texts: ({notes})(), shown: r.width > 0 && r.bottom > 0 && r.top < window.innerHeight}};
+        }}""", timeout=UI_TIMEOUT * 1000).json_value()
+        assert seen["texts"] == ["Pose x needs a number: kept 0.42."] and seen["shown"]
         assert pose.nth(0).input_value() == "0.42"
-        assert page.evaluate(notes) == ["Pose x needs a number: kept 0.42."]
-        assert page.locator(".wb-needs-number").is_visible()
         assert app.editor.object("target")["pose"] == [0.42, -0.13, 0.0]
         page.screenshot(path=str(tmp_path / "needs_a_number.png"))
 
         radius = labelled(page, "Goal radius (m)")
         radius.fill("")
         radius.press("Enter")
-        page.wait_for_function(f"() => ({notes})()[0] === 'Goal radius (m) needs a number: kept 0.1.'", timeout=10_000)
+        page.wait_for_function(f"() => ({notes})()[0] === 'Goal radius (m) needs a number: kept 0.1.'", timeout=UI_TIMEOUT * 1000)
         assert radius.input_value() == "0.1"
 
         pose.nth(1).fill("-0.1")                          # a number still goes through, and the line goes
@@ -257,4 +262,22 @@ def test_a_plan_is_marked_stale_after_an_edit_and_plays_in_its_own_scene(app, cl
     assert visible()
     client.click("Back to editing")
     client.wait_for(lambda: client.node("/scene/objects/target") is None, UI_TIMEOUT, "the edited scene again")
-    assert client.node("/scene/objects/can") is not None and visible()
+    client.wait_for(lambda: client.node("/scene/objects/can") is not None, UI_TIMEOUT, "the edited scene's can")
+    assert visible()
+
+
+# ---------------------------------------------------------------------- a workbench others can reach
+def test_serving_beyond_loopback_says_so_in_one_line_and_loopback_does_not(tmp_path: Path, capfd):
+    from workbench.app import free_port, serve
+
+    scene = DATA / "first_push.yaml"
+    for host, warned in (("0.0.0.0", True), ("127.0.0.1", False)):
+        app = serve(scene, host=host, port=free_port(), scenes=DATA, plans=tmp_path / "plans", block=False)
+        try:
+            err = capfd.readouterr().err
+        finally:
+            app.close()
+            app.server.stop()
+        lines = [line for line in err.splitlines() if line.startswith("warning:")]
+        assert lines == ([f"warning: listening on {host}: anyone who can reach port {app.server.get_port()} can edit "
+                          "scenes and start plans on this machine"] if warned else [])

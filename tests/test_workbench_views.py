@@ -40,7 +40,7 @@ def test_a_deleted_object_comes_back_with_undo(app, client):
     client.wait_for(lambda: app.editor.object_names == ["target", "can"], UI_TIMEOUT, "the can back")
     assert app.editor.object("can")["pose"] == pose
     client.wait_for(lambda: client.value("Object") == "can", UI_TIMEOUT, "the can selected again")
-    assert client.node("/scene/objects/can") is not None
+    client.wait_for(lambda: client.node("/scene/objects/can") is not None, UI_TIMEOUT, "the can drawn again")
     client.wait_for(lambda: _has_label(client, "Undo delete"), UI_TIMEOUT, "the undo button plain again")
     undo = client.uuid("Undo delete")
     client.wait_for(lambda: client.element(undo)["props"]["disabled"] is True, UI_TIMEOUT, "nothing left to undo")

@@ -179,7 +179,9 @@ def test_a_plan_races_searches_on_several_cores_and_a_killed_one_leaves_no_worke
     from process_tree import alive, descendants, wait
 
     status = _plan_status(client)
-    assert app.plan_tab.workers.value == (os.cpu_count() or 1), "the default: every core"
+    from planner.planning.settings import default_workers
+
+    assert app.plan_tab.workers.value == default_workers(), "the default: as rearrange plan's"
     app.plan_tab.workers.value = 2
     app.plan_tab.budget.value = 300.0
     app.editor.move_object("target", 0.7, 0.3, 0.0)   # far from the goal: the search runs for a while
@@ -287,10 +289,11 @@ def test_execute_in_mujoco_shows_the_verdict_and_the_executed_paths(app, client)
     assert "the goal" in text and "tracking error" in text
     assert app.events[-1][0] == "execute:done"
     # The run opens in the player like a plan: executed paths solid, the planned ones dashed beside them.
-    client.wait_for(lambda: client.value("Show") == "Executed in MuJoCo", UI_TIMEOUT, "the run shown")
+    # (the server sets Show before it draws the paths: wait for both)
+    client.wait_for(lambda: client.value("Show") == "Executed in MuJoCo" and client.node("/paths/target") is not None
+                    and client.node("/paths_before/target") is not None, UI_TIMEOUT, "the run shown, with both paths")
     st = app.state
     assert st.showing_run and st.plan is st.run and st.run_of is st.history[-1]
-    assert client.node("/paths/target") is not None and client.node("/paths_before/target") is not None
     assert "executed in MuJoCo (solid)" in client.node("/paths/target/label")["props"]["text"]
     # It scrubs: the arm follows the run's recorded configurations, the timeline its MuJoCo contacts.
     run = st.run

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import planner
-from planner import PlanningProblem, PlanResult, PlanState, Search, StopReason
+from planner import PlanAction, PlanningProblem, PlanResult, PlanState, Search, StopReason
 
 INFO = planner.PlannerInfo("straight_push", "Straight push", "one push along +x", color="#123456")
 MISSED = "one straight push did not reach the goal"
@@ -21,4 +21,4 @@ def straight_push(problem: PlanningProblem, search: Search) -> PlanResult:
         states.append(PlanState(states[-1].t + problem.propagator.dt, s.q, s.poses, s.contacts))
     reached = problem.reached(states[-1].q, states[-1].poses)
     return search.finish(reason=StopReason.SOLVED if reached else StopReason.NO_SOLUTION, states=states,
-                         detail="" if reached else MISSED)
+                         actions=[PlanAction(action, 0, len(states) - 1)], detail="" if reached else MISSED)

@@ -30,7 +30,7 @@ import planner
 ROOT = Path(__file__).resolve().parent.parent
 CONTRACT = ROOT / "tests" / "data" / "behaviour_contract.json"
 SEED = 7
-ITERATIONS = {"push_rrt": 400, "pc_rrt": 400, "static_rrt": 800, "darrt": 80, "ompl_rrt": 1500}
+ITERATIONS = {"push_rrt": 400, "robust_push_rrt": 400, "pc_rrt": 400, "static_rrt": 800, "darrt": 80, "ompl_rrt": 1500}
 """Iterations per planner: at most a few seconds a case on the compiled engine."""
 SHORTCUT = ("low_clutter", "push_rrt", 1, 300, 40)
 """(scene, planner, seed, iterations, attempts) of the shortcut case: a plan solved within its budget."""

@@ -4,7 +4,7 @@ One :class:`Workbench` serves every browser tab the same scene and state (all GU
 handles are the server's, not a client's). It owns the explicit state
 (:class:`~workbench.state.WorkbenchState`), the scene editor, the 3D view and one controller per
 tab (:mod:`~workbench.scene_tab`, :mod:`~workbench.plan_tab`, :mod:`~workbench.player_tab`,
-:mod:`~workbench.files_tab`), starts the background jobs and routes their messages to the tab
+:mod:`~workbench.files_tab`, :mod:`~workbench.compare_tab`), starts the background jobs and routes their messages to the tab
 that started them. User events reach the tabs in order through :class:`~workbench.ui.Ui`; user
 mistakes become notifications and status lines and never reach the server loop.
 
@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import signal
+import sys
 import threading
 import time
 from collections.abc import Callable
@@ -29,6 +30,7 @@ from planner import PlanResult, Scene, load_scene, plan_to_dict, scenes_dir
 
 from .camera import frame_camera
 from .editor import EditError, SceneEditor
+from .compare_tab import CompareTab
 from .files import Workspace
 from .files_tab import FilesTab
 from .jobs import BackgroundJob, JobProcesses
@@ -42,7 +44,10 @@ from .ui import Ui
 from .view import SceneView
 from .worker import Report
 
-__all__ = ["Workbench", "free_port", "serve"]
+__all__ = ["LOOPBACK", "Workbench", "free_port", "serve"]
+
+LOOPBACK = ("127.0.0.1", "localhost", "::1")
+"""The addresses only this machine reaches; :func:`serve` warns in one line when it listens on any other."""
 
 
 class Workbench:
@@ -56,7 +61,7 @@ class Workbench:
         view: the 3D view.
         events: every job's final message, ``("plan:done", success)``, ``("shortcut:crashed", reason)``…,
             for tests and the soak check.
-        scene_tab, plan_tab, player, files: the tab controllers.
+        scene_tab, plan_tab, player, files, compare: the tab controllers.
     """
 
     def __init__(self, server: viser.ViserServer, scene: Scene, workspace: Workspace) -> None:
@@ -82,6 +87,8 @@ class Workbench:
                 self.player = PlayerTab(self)
             with tabs.add_tab("Files"):
                 self.files = FilesTab(self)
+            with tabs.add_tab("Compare"):
+                self.compare = CompareTab(self)
             self.scene_tab.redraw()
         self.player.start()
         # the first job's process, started now: it warms up (the planner imported, the compiled engine loaded, as
@@ -151,7 +158,7 @@ class Workbench:
                 on_message(report, value)
                 if report.final:
                     self.set_busy(False)
-                    self.jobs.prepare_next()   # the next job's process, warming up meanwhile
+                    self.jobs.prepare_next(job)   # the next job's process: this one's, kept, or a new one
 
         job = self.jobs.take()
         self.state.start_job(kind, job)
@@ -163,15 +170,16 @@ class Workbench:
         self.plan_tab.set_busy(busy)
         self.player.set_busy(busy)
         self.scene_tab.set_busy(busy)
+        self.compare.set_busy(busy)
 
     def open_scene(self, scene: Scene) -> None:
         """Replace the edited scene (and drop the plans of the previous one)."""
         editor = SceneEditor(scene, base_dir=scene.source.parent if scene.source else self.workspace.scenes)
+        self.plan_tab.forget()
+        self.player.forget()   # back to editing the old scene first: its arm is the one drawn until here
         if editor.robot.urdf != self.editor.robot.urdf:
             self.view.api.remove_by_name("/robot")
             self.view = SceneView(self.server.scene, editor.robot)
-        self.player.forget()
-        self.plan_tab.forget()
         self.editor = editor
         self.scene_tab.reload()
 
@@ -229,6 +237,7 @@ class Workbench:
     def close(self) -> None:
         """Stop the player and the event thread, and end a running job's process and the one started ahead for the
         next job (waiting until they are gone)."""
+        self.files.close()   # stop following the scenes and plans folders
         self.player.close()
         self.ui.close()
         self.jobs.close()
@@ -236,6 +245,7 @@ class Workbench:
         if job is not None:
             job.kill()
             job.wait(5)
+        self.compare.close()   # the comparison's temporary folder, once nothing writes to it
 
 
 def serve(scene_path: str | Path | None = None, *, host: str = "127.0.0.1", port: int = 8080,
@@ -253,6 +263,9 @@ def serve(scene_path: str | Path | None = None, *, host: str = "127.0.0.1", port
     server = viser.ViserServer(host=host, port=port, label="Rearrangement workbench", verbose=False)
     app = Workbench(server, scene, workspace)
     shown = "127.0.0.1" if host in ("0.0.0.0", "") else host
+    if host not in LOOPBACK:
+        print(f"warning: listening on {host or 'every address'}: anyone who can reach port {server.get_port()} can "
+              "edit scenes and start plans on this machine", file=sys.stderr, flush=True)
     if ready is not None:
         ready(app, f"http://{shown}:{server.get_port()}")
     if block:

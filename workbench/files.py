@@ -115,6 +115,10 @@ class Workspace:
         self._check_references(data, where)
         return plan_from_dict(data, where)
 
+    def listings(self) -> tuple[tuple[str, ...], tuple[str, ...]]:
+        """The scene file names and the plan file names, as the dropdowns list them (cheap: for a poll)."""
+        return tuple(self.scene_names()), tuple(self.plan_names())
+
     # ------------------------------------------------------------------ guards
     def _inside(self, folder: Path, filename: str) -> Path:
         path = (folder / filename).resolve()

@@ -21,6 +21,7 @@ import viser
 from planner import PlanResult
 
 from .editor import EditError
+from .folder_watch import FileLists, show_plan_files
 from .recording import export_recording
 
 if TYPE_CHECKING:
@@ -54,6 +55,11 @@ class FilesTab:
         self.export_button = gui.add_button("Export HTML recording", disabled=True)
         ui.on_click(self.export_button, self._on_export)
         gui.add_markdown(f"Scenes: `{workspace.scenes}`  \nPlans: `{workspace.plans}`")
+        self.lists = FileLists(app, self)   # the Scene and Saved plan dropdowns follow the folders on disk
+
+    def close(self) -> None:
+        """Stop following the folders (it also stops by itself when the server stops)."""
+        self.lists.close()
 
     def set_plan_available(self, available: bool) -> None:
         """Enable the buttons that need a plan (or, for *Download run*, a MuJoCo run) in the player."""
@@ -111,6 +117,8 @@ class FilesTab:
     def _on_open_plan(self, client: viser.ClientHandle | None) -> None:
         self.app.refuse_while_busy("open a plan")
         name = self.plan_file.value
+        if name not in self.app.workspace.plan_names():
+            raise EditError(f"no plan file {name!r} in the plans folder {self.app.workspace.plans}")
         plan = self.app.workspace.load_plan(name)
         self.app.scene_tab.replace_scene(client, f"open {name}", lambda: self._open(client, plan, name))
 
@@ -120,8 +128,7 @@ class FilesTab:
 
         def save(overwrite: bool) -> None:
             saved = self.app.workspace.save_plan(plan, name, overwrite=overwrite)
-            self.plan_file.options = self.app.workspace.plan_names()
-            self.plan_file.value = saved.name
+            show_plan_files(self, self.app.workspace.plan_names(), select=saved.name)
             self.app.ui.notify(client, "Saved", f"{saved.name} in {self.app.workspace.plans}")
 
         if path.exists():

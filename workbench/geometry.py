@@ -1,13 +1,15 @@
 """Display geometry for the workbench, from the same sources the planner uses.
 
 The arm is drawn from its Pinocchio visual model, one mesh per geometry object, so each link
-can be recoloured on its own (contact highlighting); objects and obstacles from
+can be recoloured on its own (contact highlighting), or from its collision model when a visual
+mesh cannot be read (a COLLADA file without pycollada, a missing file: one logged line says so); objects and obstacles from
 :meth:`planner.MovableObject.geometry`, the planner's own shapes. Also the small conversions
 the view and the gizmos share: yaw angles to and from quaternions, colours.
 """
 
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import dataclass
 
@@ -17,7 +19,7 @@ import trimesh
 
 from planner import LinkShape, PrimitiveKind, Robot, link_shape, load_mesh
 
-__all__ = ["LinkMesh", "VisualPlacements", "hex_to_rgb", "mix", "robot_link_meshes", "yaw_of", "yaw_wxyz"]
+__all__ = ["LinkMesh", "VisualPlacements", "display_geometry", "hex_to_rgb", "mix", "yaw_of", "yaw_wxyz"]
 
 
 @dataclass(frozen=True)
@@ -48,10 +50,9 @@ def _mesh_of(shape: LinkShape | None) -> trimesh.Trimesh | None:
     return mesh
 
 
-def robot_link_meshes(robot: Robot) -> list[LinkMesh]:
-    """Return a display mesh per visual geometry of the arm (frames: the geometry's own)."""
+def _link_meshes(robot: Robot, model: pin.GeometryModel) -> list[LinkMesh]:
     out = []
-    for g in robot.visual_model.geometryObjects:
+    for g in model.geometryObjects:
         mesh = _mesh_of(link_shape(g))
         if mesh is None:
             continue
@@ -61,19 +62,31 @@ def robot_link_meshes(robot: Robot) -> list[LinkMesh]:
     return out
 
 
-class VisualPlacements:
-    """World placements of the arm's visual geometries for a configuration (its own Pinocchio data)."""
+def display_geometry(robot: Robot) -> tuple[pin.GeometryModel, list[LinkMesh]]:
+    """The geometry model the arm is drawn from and a display mesh per geometry of it (frames: the geometry's own):
+    the visual model, or the collision model when a visual mesh cannot be read (logged once, in one line)."""
+    try:
+        return robot.visual_model, _link_meshes(robot, robot.visual_model)
+    except (ValueError, OSError) as exc:   # MeshLoadError, RobotModelError (ValueErrors), a missing file
+        logging.getLogger("workbench").warning(f"drawing {robot.name}'s collision geometry: its visual geometry "
+                                               f"cannot be drawn ({exc})")
+        return robot.collision_model, _link_meshes(robot, robot.collision_model)
 
-    def __init__(self, robot: Robot) -> None:
+
+class VisualPlacements:
+    """World placements of the arm's drawn geometries for a configuration (its own Pinocchio data)."""
+
+    def __init__(self, robot: Robot, model: pin.GeometryModel | None = None) -> None:
         self.robot = robot
+        self.model = robot.visual_model if model is None else model
         self.data = robot.model.createData()
-        self.geom_data = pin.GeometryData(robot.visual_model)
-        self.index = {g.name: i for i, g in enumerate(robot.visual_model.geometryObjects)}
+        self.geom_data = pin.GeometryData(self.model)
+        self.index = {g.name: i for i, g in enumerate(self.model.geometryObjects)}
 
     def __call__(self, q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """``{geometry name: (wxyz (4,), position (3,))}`` in the world at ``q``."""
         pin.forwardKinematics(self.robot.model, self.data, np.asarray(q, dtype=float))
-        pin.updateGeometryPlacements(self.robot.model, self.data, self.robot.visual_model, self.geom_data)
+        pin.updateGeometryPlacements(self.robot.model, self.data, self.model, self.geom_data)
         out = {}
         for name, i in self.index.items():
             M = self.geom_data.oMg[i]

@@ -11,21 +11,23 @@ process dies.
 A job's process may be started before its job (:meth:`BackgroundJob.standby`, kept by
 :class:`JobProcesses`): it imports the planner, loads the compiled engine and starts a raced plan's
 search workers while nobody waits (:func:`workbench.worker.job_process_main`), and takes its job when
-it is given one. The workbench keeps one such process ready from its start and after each job.
+it is given one. The workbench keeps one such process ready from its start and after each job: the
+process of the job that just ended, if it ended cleanly (:meth:`BackgroundJob.succeed`: a new
+:class:`BackgroundJob` for the next job, on the same process, warm again at once), else a new one.
 """
 
 from __future__ import annotations
 
-import os
 import threading
 import time
 from collections.abc import Callable
 from typing import Any
 
+from planner.planning.settings import default_workers
 from planner.util import ChildProcess
 
 from .state import JobKind
-from .worker import JobMessage, Report, job_process_main
+from .worker import STANDBY, JobMessage, Report, job_process_main
 
 __all__ = ["PARENT_POLL", "STANDBY_NAME", "WORKERS_AFTER", "BackgroundJob", "JobProcesses", "Report"]
 
@@ -49,23 +51,26 @@ class BackgroundJob:
     child died or failed).
 
     :meth:`standby` starts the process before the job (``kind`` and the rest are given later, to
-    :meth:`run`); ``warm`` is set once it is ready for it, ``warm_seconds`` how long that took.
+    :meth:`run`); ``warm`` is set once it is ready for it, ``warm_seconds`` how long that took. One job per
+    :class:`BackgroundJob`; its process may serve the next one (:meth:`succeed`).
     """
 
     def __init__(self, kind: JobKind | None, payload: dict | None, on_message: OnMessage | None, *, workers: int = 0,
-                 workers_after: float = 0.0) -> None:
+                 workers_after: float = 0.0, child: ChildProcess[JobMessage] | None = None) -> None:
         self.kind = kind
         self._payload = payload
         self._on_message = on_message
         # not a daemon: a plan on several cores starts worker processes of its own (daemons may not). It ends
         # with the workbench all the same: close() kills it, and it watches its parent
-        self._child: ChildProcess[JobMessage] = ChildProcess(
+        self._child: ChildProcess[JobMessage] = child or ChildProcess(
             job_process_main, workers, workers_after, name=STANDBY_NAME if kind is None else f"workbench-{kind.value}",
             daemon=False, parent_poll=PARENT_POLL)
         self._monitor = threading.Thread(target=self._watch, daemon=True, name="workbench-job-monitor")
         self._lock = threading.Lock()
         self._given = threading.Event()   # the job was given (or the process dismissed): the monitor may deliver
         self._gone = False                # the process ended before it was given its job
+        self._handing_over = False        # the final report is being delivered: the process may pass to a successor
+        self._handed_over = False         # it has: this job no longer cancels, stops or kills it
         self.spawned = 0.0
         self.started = 0.0
         self.warm = threading.Event()
@@ -81,9 +86,24 @@ class BackgroundJob:
 
     def _spawn(self) -> BackgroundJob:
         self.spawned = time.perf_counter()
-        self._child.start()
+        if self._child.pid is None:
+            self._child.start()
         self._monitor.start()
         return self
+
+    def succeed(self, workers: int = 0, workers_after: float = 0.0) -> BackgroundJob | None:
+        """The next job's :class:`BackgroundJob` on this job's process, as :meth:`standby` would start one (told to
+        have ``workers`` search workers, ``workers_after`` seconds on): only while this job's final report is being
+        delivered (the monitor calls ``on_message`` with it), and only if the job ended cleanly (``DONE`` or
+        ``REFUSED``) and its process is alive; else None, and the process ends as the job's monitor ends it."""
+        with self._lock:
+            if not (self._handing_over and self._child.alive):
+                return None
+            self._handing_over, self._handed_over = False, True
+        self._child.name = STANDBY_NAME
+        successor = BackgroundJob(None, None, None, child=self._child)._spawn()
+        successor._send((STANDBY, workers, workers_after))   # it says WARM to the successor's monitor
+        return successor
 
     def start(self) -> BackgroundJob:
         """Start the job given to the constructor."""
@@ -100,9 +120,10 @@ class BackgroundJob:
         """Give the process its job (starting the process if it was not started ahead); return self."""
         with self._lock:
             if self._given.is_set():
-                raise RuntimeError("a job process runs one job")
+                raise RuntimeError("a BackgroundJob runs one job (the next one on its process: succeed())")
             self.kind, self._payload, self._on_message = kind, payload, on_message
             self._child.name = f"workbench-{kind.value}"  # a job now, no longer a standby
+            self._child.clear_cancel()   # a cancel of the process's last job; a cancel of this one from now on holds
             self.started = time.perf_counter()
             self._given.set()
         if self._child.pid is None:
@@ -141,12 +162,17 @@ class BackgroundJob:
         return self._child.pid
 
     def cancel(self) -> None:
-        """Ask the child to stop; it returns its (unsuccessful) result within one extension."""
-        self._child.cancel()
+        """Ask the child to stop; it returns its (unsuccessful) result within one extension. Nothing once the
+        process serves the next job (:meth:`succeed`)."""
+        with self._lock:
+            if not self._handed_over:
+                self._child.cancel()
 
     def kill(self, timeout: float = 5.0) -> None:
-        """End the child at once and wait (up to ``timeout``) until it is gone (shutdown)."""
-        self._child.kill(timeout)
+        """End the child at once and wait (up to ``timeout``) until it is gone (shutdown); nothing once the process
+        serves the next job (its own :class:`BackgroundJob` ends it)."""
+        if not self._handed_over:
+            self._child.kill(timeout)
 
     def wait(self, timeout: float | None = None) -> bool:
         """Wait for the final message; return whether it came."""
@@ -180,9 +206,16 @@ class BackgroundJob:
         with self._lock:
             self._gone = not self._given.is_set()
         self._given.wait()   # a standby that ended unused reports to the job it is given, if any
-        self._child.stop(grace=5.0)
         self.final = final
-        self._deliver(*final)
+        with self._lock:
+            self._handing_over = final[0] in (Report.DONE, Report.REFUSED) and self._on_message is not None
+        self._deliver(*final)   # the user sees the result at once; meanwhile the process passes on, or ends
+        with self._lock:
+            self._handing_over = False
+            kept = self._handed_over
+        if not kept:
+            self._send(None)   # it waits for another job: it ends when told to
+            self._child.stop(grace=5.0)
         self.finished.set()
 
 
@@ -190,13 +223,13 @@ class JobProcesses:
     """The workbench's job processes: one started ahead (:meth:`BackgroundJob.standby`) for the next job.
 
     ``workers()`` says how many searches the next plan will race (the Plan tab's *Workers*; by
-    default, as many as there are cores, the tab's default): the process started ahead starts that
+    default, :func:`planner.planning.settings.default_workers`, the tab's default): the process started ahead starts that
     many search workers, at once at the workbench's start (:meth:`prepare`) and
     :data:`WORKERS_AFTER` seconds after a job (:meth:`prepare_next`).
     """
 
     def __init__(self, workers: Callable[[], int] | None = None) -> None:
-        self.workers: Callable[[], int] = workers or (lambda: os.cpu_count() or 1)
+        self.workers: Callable[[], int] = workers or default_workers
         self._lock = threading.Lock()
         self._ready: BackgroundJob | None = None
         self._closed = False
@@ -208,9 +241,15 @@ class JobProcesses:
                 return
             self._ready = BackgroundJob.standby(max(1, int(self.workers())), workers_after)
 
-    def prepare_next(self) -> None:
-        """After a job: start the next job's process ahead (its search workers a little later)."""
-        self.prepare(WORKERS_AFTER)
+    def prepare_next(self, previous: BackgroundJob | None = None) -> None:
+        """After a job (called with its final report, ``previous``): keep its process for the next job if it ended
+        cleanly (:meth:`BackgroundJob.succeed`), else start a new one ahead (its search workers a little later)."""
+        with self._lock:
+            if self._closed or (self._ready is not None and self._ready.usable):
+                return
+            workers = max(1, int(self.workers()))
+            kept = previous.succeed(workers, WORKERS_AFTER) if previous is not None else None
+            self._ready = kept or BackgroundJob.standby(workers, WORKERS_AFTER)
 
     def take(self) -> BackgroundJob:
         """The process for the next job: the one started ahead if it is still usable, else a new one (started when

@@ -16,17 +16,31 @@ import os
 import pickle
 from typing import TYPE_CHECKING, Any
 
-from planner import DEFAULT_PLANNER, DEFAULT_TIME_BUDGET, PlannerInfo, PlanResult, planner_runner, planners, scene_to_dict
+from planner import (
+    DEFAULT_PLANNER,
+    DEFAULT_TIME_BUDGET,
+    PlannerInfo,
+    PlanResult,
+    RearrangementError,
+    planner_runner,
+    planners,
+    scene_to_dict,
+)
+from planner.execution import STANDARD_PERTURBATION
+from planner.planning.settings import default_workers
+from planner.execution.robustness import perturbation_text
 
 from .state import JobKind
-from .worker import Report, TreeProgress
 from .view import TREE_LEGEND
+from .worker import Report, TreeProgress, plan_settings
 
 if TYPE_CHECKING:
     from .app import Workbench
 
 __all__ = ["MIN_TIME_BUDGET", "PlanTab", "budget_problem", "planner_choices", "seconds"]
 
+PERTURBATION = perturbation_text(STANDARD_PERTURBATION)
+"""The perturbation of the robustness replays (``planner.parse_perturbation``)."""
 UNAVAILABLE = " (not installed)"
 """Appended to the label of a planner whose optional extra is missing."""
 MIN_TIME_BUDGET = 1.0
@@ -74,12 +88,24 @@ class PlanTab:
         self.seed = gui.add_number("Seed", 0, min=0, max=2**31 - 1, step=1)
         self.k = gui.add_number("k (actions per extension)", self.choices[first].default_settings().k, min=1, max=20,
                                 step=1, hint="random actions tried per extension; each planner has its own default")
-        cores = os.cpu_count() or 1
-        self.workers = gui.add_number("Workers (cores)", cores, min=1, max=max(cores, 64), step=1,
+        cores = default_workers()   # as rearrange plan: one per core, or REARRANGE_WORKERS
+        self.workers = gui.add_number("Workers (cores)", cores, min=1, max=max(os.cpu_count() or 1, cores, 64), step=1,
                                       hint="searches raced on this many cores, each with its own seed; the first "
                                            "to solve wins (the first search's tree is drawn while they run, the "
                                            "winner's once one solves)")
         self.object_contact = gui.add_checkbox("Object–object contact", True)
+        with gui.add_folder("For MuJoCo or a robot", expand_by_default=False):
+            self.tipping = gui.add_checkbox("Refuse pushes that tip objects", False,
+                                            hint="the tipping check (physics.tipping): no push that would topple an "
+                                                 "object, as MuJoCo or a real one would (rearrange plan --set "
+                                                 "physics.tipping=true)")
+            self.robustness = gui.add_number("Robustness replays", 0, min=0, max=1000, step=1,
+                                             hint="after a solve, replay the plan this many times in the planner's "
+                                                  f"physics under {PERTURBATION}, and show the share that reaches "
+                                                  "the goal (rearrange plan --robustness N; 0: none)")
+            self.changes = gui.add_text("More settings", "",
+                                        hint="any planner setting, field=value,... dotted for nested ones, as "
+                                             "rearrange plan --set: e.g. goal_margin=0.03,physics.edge_margin=0.025")
         self.plan_button = gui.add_button("Plan", color="green")
         ui.on_click(self.plan_button, lambda client: self.plan())
         self.cancel_button = gui.add_button("Cancel", disabled=True)
@@ -94,9 +120,11 @@ class PlanTab:
 
     @property
     def settings(self) -> dict[str, Any]:
-        """The seed, k, workers and object contact, as the background tasks take them."""
+        """The seed, k, workers, object contact, tipping check, robustness replays and other setting changes, as the
+        background tasks take them (:func:`workbench.worker.plan_settings`)."""
         return {"seed": int(self.seed.value), "k": int(self.k.value), "workers": max(1, int(self.workers.value)),
-                "object_contact": bool(self.object_contact.value)}
+                "object_contact": bool(self.object_contact.value), "tipping": bool(self.tipping.value),
+                "robustness": max(0, int(self.robustness.value)), "changes": str(self.changes.value).strip()}
 
     def _chosen(self) -> PlannerInfo:
         return self.choices[self.algorithm.value]
@@ -132,6 +160,11 @@ class PlanTab:
         if not validity.ok:
             reason = validity.reason
             self._refuse(reason if reason.startswith("invalid start") else f"invalid start: {reason}")
+            return
+        try:
+            plan_settings({"algorithm": info.name, **self.settings})
+        except RearrangementError as exc:
+            self._refuse(str(exc))
             return
         registration = (info, planner_runner(info.name))
         try:
@@ -178,6 +211,10 @@ class PlanTab:
             result: PlanResult = value
             if result.success:
                 self.status.content = f"**Solved** in {seconds(result.plan_time)} ({len(result.states)} steps)."
+                rb = result.stats.robustness
+                if rb is not None:
+                    self.status.content += (f" Robustness: {rb.successes} of {rb.samples} perturbed replays reached the "
+                                            f"goal, {rb.estimate:.0%} [95% {rb.low:.0%}–{rb.high:.0%}].")
                 self._tree_plan = result
                 self.app.view.dim_tree()
                 self.app.show_plans([result])

@@ -15,13 +15,19 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from planner import DEFAULT_SHORTCUT_BUDGET, ExecutionSettings, PlanResult, RearrangementError, ShortcutProgress, planner_info
-from planner.execution import STANDARD_PERTURBATION, divergence, executed_plan
-from planner.execution.robustness import perturbation_text
+from planner import (
+    DEFAULT_SHORTCUT_BUDGET,
+    ExecutionSettings,
+    PlanResult,
+    RearrangementError,
+    ShortcutProgress,
+    planner_info,
+)
+from planner.execution import ClosedLoopSettings, divergence, executed_plan
 
 from .editor import EditError, scene_key
 from .geometry import rgb_to_hex
-from .plan_tab import seconds
+from .plan_tab import PERTURBATION, seconds
 from .playback import Playback
 from .state import JobKind, Mode
 from .timeline import MARK_SYMBOLS, MERGED_NOTE, Mark, link_rows, timeline_svg
@@ -37,8 +43,6 @@ PLAY_RATE = 30.0
 NO_PLAN = "No plan yet: plan one in the Plan tab, or load a plan file."
 AFTER, BEFORE, CURRENT, RUN = "After shortcut", "Before shortcut", "Current", "Executed in MuJoCo"
 """The entries of the **Show** dropdown."""
-PERTURBATION = perturbation_text(STANDARD_PERTURBATION)
-"""What *Perturb* perturbs in a MuJoCo execution (``planner.parse_perturbation``)."""
 OTHER_PATH_RGB = (120, 60, 170)
 """The other plan's object paths (before or after shortcutting), dashed beside the shown plan's solid ones."""
 _OTHER_PATH_HEX = rgb_to_hex(OTHER_PATH_RGB)
@@ -83,6 +87,15 @@ class PlayerTab:
             self.execute_closed = gui.add_checkbox("Closed loop (repair or replan on drift)", False,
                                                    hint="watch the objects; when one drifts 2 cm from the plan, "
                                                         "re-propagate the rest of the plan or replan from there")
+            loop = ClosedLoopSettings()
+            self.execute_drift = gui.add_number("Drift threshold (cm)", 100 * loop.threshold, min=0.1, max=50.0, step=0.1,
+                                                hint="closed loop: an object this far from the plan is corrected")
+            self.execute_tilt = gui.add_number("Tilt threshold (rad)", loop.tilt_threshold, min=0.005, max=1.0,
+                                               step=0.005, hint="closed loop: an object tilted this far makes the "
+                                                                "arm back off (rearrange execute --tilt-threshold)")
+            self.execute_tilt_safety = gui.add_number("Tilt safety", loop.tilt_safety, min=1.0, max=10.0, step=0.1,
+                                                      hint="closed loop: once an object tilted, replans push it only "
+                                                           "at 1/F of its tipping condition (1: no such lesson)")
             self.execute_button = gui.add_button("Execute in MuJoCo", disabled=True,
                                                  hint="follow the plan under full dynamics (mujoco extra)")
             ui.on_click(self.execute_button, lambda client: self.execute())
@@ -437,7 +450,10 @@ class PlayerTab:
         assert plan is not None
         closed = bool(self.execute_closed.value)
         payload = {"plan": replace(plan, tree=None), "seed": int(app.plan_tab.seed.value),
-                   "perturb": PERTURBATION if self.execute_perturb.value else None, "closed_loop": closed}
+                   "perturb": PERTURBATION if self.execute_perturb.value else None, "closed_loop": closed,
+                   "loop": {"threshold": float(self.execute_drift.value) / 100,
+                            "tilt_threshold": float(self.execute_tilt.value),
+                            "tilt_safety": float(self.execute_tilt_safety.value)}}
         app.start_job(JobKind.EXECUTE, payload, lambda report, value: self._on_execute_message(plan, report, value))
         self._mode = "closed-loop" if closed else "open-loop"
         self.execute_status.content = f"Executing {self._mode} in MuJoCo…"

@@ -11,17 +11,19 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import replace
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import viser
 
 from planner import PRESSURES, random_scene
+from planner.experiments.generator import scene_robots
 from planner.scene import Pressure, ShapeKind
 
-from .editor import DEFAULT_SIZES, rounded
+from .editor import DEFAULT_SIZES, EditError, rounded
+from .folder_watch import scene_file, show_scene_files
 from .geometry import yaw_of, yaw_wxyz
+from .page_script import NUMBER_GUARD_JS, script_html
 from .ui import PinnedNote, Pose
 
 if TYPE_CHECKING:
@@ -33,47 +35,6 @@ GOAL, HAND = "/gizmos/goal", "/gizmos/hand"
 """Gizmo names of the goal region and the hand (objects: ``/gizmos/objects/NAME``)."""
 _LIFT = 0.02
 """Gizmos float this high above the table top (m), to be seen above the objects' bases."""
-
-
-NUMBER_GUARD_JS = """if (!window.__wbNumberGuard) { window.__wbNumberGuard = true;
-const isNum = (e) => e instanceof HTMLInputElement && e.closest('.mantine-NumberInput-root') !== null;
-const good = (t) => t.trim() !== '' && Number.isFinite(Number(t)), kept = new WeakMap();
-let note = null; const drop = () => { if (note) { note.remove(); note = null; } };
-const keep = (ev) => { if (isNum(ev.target) && good(ev.target.value)) kept.set(ev.target, ev.target.value); };
-const check = (input) => {
-  if (good(input.value) || !kept.has(input)) return;
-  const before = kept.get(input);
-  Object.getOwnPropertyDescriptor(HTMLInputElement.prototype, 'value').set.call(input, before);
-  input.dispatchEvent(new Event('input', {bubbles: true}));
-  let row = input; while (row && !row.querySelector('label')) row = row.parentElement;
-  const label = row ? row.querySelector('label').textContent.trim() : 'This field';
-  const inputs = row ? Array.from(row.querySelectorAll('input')).filter(isNum) : [input];
-  const m = label.match(/^(.*?)\\s*(\\S+(?:,\\s*\\S+)+)$/), parts = m ? m[2].split(/,\\s*/) : [];
-  const i = inputs.indexOf(input);
-  const name = inputs.length < 2 ? label : parts.length === inputs.length ? m[1] + ' ' + parts[i] : label + ' #' + (i + 1);
-  drop(); note = document.createElement('div'); note.className = 'wb-needs-number'; note.setAttribute('role', 'alert');
-  note.textContent = name + ' needs a number: kept ' + before + '.';
-  const r = input.getBoundingClientRect();
-  Object.assign(note.style, {position: 'fixed', left: r.left + 'px', top: r.bottom + 2 + 'px', zIndex: 10000,
-    background: '#fff', color: '#d22', font: '12px sans-serif', padding: '1px 4px', border: '1px solid #d22'});
-  document.body.appendChild(note); const mine = note; setTimeout(() => { if (note === mine) drop(); }, 6000);
-};
-document.addEventListener('focusin', keep, true); document.addEventListener('input', keep, true);
-document.addEventListener('focusout', (ev) => { if (isNum(ev.target)) check(ev.target); }, true);
-document.addEventListener('keydown', (ev) => { if (ev.key === 'Enter' && isNum(ev.target)) check(ev.target); }, true);
-document.addEventListener('scroll', drop, true); }"""
-"""Run in the browser (once per page): a number field left empty or holding no number (``abc``) shows again the last
-number it held, which the server still has, with one line under it saying the field needs a number. viser's number
-inputs send nothing for such text (they skip what is not a finite number), so the server never hears of it and
-the field would stay empty, silently."""
-
-
-def _script_html(js: str) -> str:
-    """HTML that runs ``js`` once it is on the page (viser's HTML element sets ``innerHTML``: a ``<script>`` in it
-    would not run, an image's ``onload`` does; ``js`` guards against running twice)."""
-    code = js.replace("&", "&amp;").replace('"', "&quot;")
-    pixel = "data:image/gif;base64,R0lGODlhAQABAIAAAAAAAP///yH5BAEAAAAALAAAAAABAAEAAAIBRAA7"   # 1x1, transparent
-    return f'<img alt="" style="display:none" src="{pixel}" onload="{code}" onerror="{code}">'
 
 
 def _object_gizmo(name: str) -> str:
@@ -88,10 +49,13 @@ class SceneTab:
         self.status = status
         self.invalid_note = PinnedNote(app.server)
         ui, gui, editor = app.ui, app.server.gui, app.editor
+        # the edited scene's file in the scenes folder, None for a random scene or a plan's (folder_watch.scene_file)
+        self.edited_file = scene_file(app.workspace, editor.base_dir / f"{editor.name}.yaml")
+        self.file_gone = False
         with gui.add_folder("Scene file"):
             names = app.workspace.scene_names() or ["(none)"]
-            current = Path(editor.scene.source).name if editor.scene and editor.scene.source else names[0]
-            self.scene_file = gui.add_dropdown("Scene", names, initial_value=current if current in names else names[0])
+            current = self.edited_file if self.edited_file in names else names[0]
+            self.scene_file = gui.add_dropdown("Scene", names, initial_value=current)
             self.load_button = gui.add_button("Load scene")
             ui.on_click(self.load_button, self._on_load_scene)
             self.save_name = gui.add_text("Save as", initial_value=editor.name)
@@ -100,6 +64,9 @@ class SceneTab:
             self.random_objects = gui.add_slider("Random: objects", min=1, max=7, step=1, initial_value=4,
                                                  hint="movable objects, the goal object included")
             self.random_seed = gui.add_number("Random: seed", 0, min=0, max=2**31 - 1, step=1)
+            arms = scene_robots()
+            self.random_arm = gui.add_dropdown("Random: arm", arms, initial_value="wam7" if "wam7" in arms else arms[0],
+                                               hint="the arm a new random scene is laid out for, in its workspace")
             self.random_button = gui.add_button("New random scene")
             ui.on_click(self.random_button, self._on_random_scene)
         with gui.add_folder("Objects"):
@@ -143,17 +110,12 @@ class SceneTab:
             self.goal_radius = gui.add_number("Goal radius (m)", 0.1, min=0.01, step=0.01)
             ui.on_change(self.goal_radius, self._on_goal_radius)
             gui.add_markdown("Type the centre, or drag the disc's gizmo.")
-        with gui.add_folder("Arm start", expand_by_default=False):
-            robot = editor.robot
-            self.joint_sliders = []
-            for i, name in enumerate(robot.joint_names):
-                s = gui.add_slider(name, min=float(robot.lower[i]), max=float(robot.upper[i]), step=0.001,
-                                   initial_value=float(editor.start[i]))
-                ui.on_change(s, lambda v, c, i=i: self._on_joint(i, v))
-                self.joint_sliders.append(s)
+        with gui.add_folder("Arm start", expand_by_default=False) as self.arm_folder:
             self.hand_toggle = gui.add_checkbox("Hand gizmo", True, hint="Drag the hand on the push plane")
             ui.on_change(self.hand_toggle, lambda v, c: self.place_gizmos())
-        gui.add_html(_script_html(NUMBER_GUARD_JS))
+        self.joint_sliders: list[viser.GuiSliderHandle] = []
+        self._build_joint_sliders()
+        gui.add_html(script_html(NUMBER_GUARD_JS))
 
     # ------------------------------------------------------------------ drawing
     def redraw(self) -> None:
@@ -178,17 +140,26 @@ class SceneTab:
                 goal = app.editor.data["goal"]
                 if "object" in goal:
                     app.view.set_goal(tuple(goal["position"]), float(goal.get("radius", 0.1)), v.goal)
+        self.write_status()
+        app.player.show_stale()
+
+    def write_status(self) -> None:
+        """Write the status line (the validity, and whether the edited scene's file is gone) and the pinned note."""
+        v = self.app.editor.validity
         if v.ok:
-            self.status.content = "Scene **valid**."
+            text = "Scene **valid**."
         elif not v.checked:
-            self.status.content = "Checking the scene…"
+            text = "Checking the scene…"
         else:
-            self.status.content = f"<span style='color:#d22'>**Invalid scene** — {v.reason}</span>"
+            text = f"<span style='color:#d22'>**Invalid scene** — {v.reason}</span>"
+        if self.file_gone:
+            text += (f"  \n<span style='color:#b60'>`{self.edited_file}` is gone from the scenes folder: the edits "
+                     "are kept here, and **Save scene** writes the file again.</span>")
+        self.status.content = text
         if v.checked and not v.ok:   # pinned over the view too: the line above the tabs scrolls away
             self.invalid_note.set("Invalid scene", str(v.reason))
         elif v.checked:
             self.invalid_note.clear()
-        app.player.show_stale()
 
     def _on_select(self) -> None:
         self.sync_controls()
@@ -284,6 +255,22 @@ class SceneTab:
             field.value = float(v)
             field.disabled = "object" not in goal   # an arm-configuration goal has no region
 
+    def _build_joint_sliders(self) -> None:
+        """One slider per joint of the edited scene's arm, in the Arm start folder (built again for another arm)."""
+        robot, ui = self.app.editor.robot, self.app.ui
+        if [s.label for s in self.joint_sliders] == list(robot.joint_names) and all(
+                s.min == float(lo) and s.max == float(hi) for s, lo, hi in zip(self.joint_sliders, robot.lower, robot.upper)):
+            return
+        for s in self.joint_sliders:
+            s.remove()
+        self.joint_sliders = []
+        with self.arm_folder:
+            for i, name in enumerate(robot.joint_names):
+                s = self.app.server.gui.add_slider(name, min=float(robot.lower[i]), max=float(robot.upper[i]), step=0.001,
+                                                   initial_value=float(self.app.editor.start[i]))
+                ui.on_change(s, lambda v, c, i=i: self._on_joint(i, v))
+                self.joint_sliders.append(s)
+
     def _sync_joints(self) -> None:
         for s, v in zip(self.joint_sliders, self.app.editor.start):
             s.value = float(v)
@@ -291,9 +278,13 @@ class SceneTab:
     def reload(self) -> None:
         """A new scene is being edited: its name, its objects, everything drawn again."""
         editor = self.app.editor
+        self.edited_file, self.file_gone = None, False   # Load scene says which file it read, after this
         self.save_name.value = editor.name
         self.object_choice.options = editor.object_names
         self.object_choice.value = editor.object_names[0]
+        if editor.robot.name in self.random_arm.options:   # a random scene next: for this scene's arm
+            self.random_arm.value = editor.robot.name
+        self._build_joint_sliders()
         self._sync_undo()
         self.redraw()
 
@@ -441,14 +432,22 @@ class SceneTab:
                             refuse=f"cannot {what}: the edited scene has unsaved edits")
 
     def _on_load_scene(self, client: viser.ClientHandle | None) -> None:
-        name = self.scene_file.value
-        self.replace_scene(client, f"load {name}", lambda: self.app.open_scene(self.app.workspace.load_scene(name)))
+        name, workspace = self.scene_file.value, self.app.workspace
+        if name not in workspace.scene_names():
+            raise EditError(f"no scene file {name!r} in the scenes folder {workspace.scenes}")
+
+        def load() -> None:
+            self.app.open_scene(workspace.load_scene(name))
+            self.edited_file = workspace.scene_path(name).name
+
+        self.replace_scene(client, f"load {name}", load)
 
     def _on_random_scene(self, client: viser.ClientHandle | None) -> None:
-        n, seed = int(self.random_objects.value), int(self.random_seed.value)
+        n, seed, arm = int(self.random_objects.value), int(self.random_seed.value), str(self.random_arm.value)
+        name = f"random_{n}obj_seed{seed}" if arm == "wam7" else f"random_{arm}_{n}obj_seed{seed}"
 
         def make() -> None:
-            self.app.open_scene(random_scene(n, np.random.default_rng(seed), name=f"random_{n}obj_seed{seed}"))
+            self.app.open_scene(random_scene(n, np.random.default_rng(seed), name=name, robot=arm))
 
         self.replace_scene(client, "make a new random scene", make)
 
@@ -467,8 +466,8 @@ class SceneTab:
         stem = workspace.scene_path(name).stem
         path = workspace.save_scene(replace(editor.current(), name=stem), name, overwrite=overwrite)
         editor.mark_saved(stem)
-        self.scene_file.options = workspace.scene_names()
-        self.scene_file.value = path.name
+        self.edited_file = path.name
+        show_scene_files(self, workspace.scene_names(), select=path.name)
         self.save_name.value = stem
         self.app.files.plan_name.value = f"{stem}_plan"
         self.app.ui.notify(client, "Saved", f"{path.name} in {workspace.scenes}")

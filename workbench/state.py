@@ -37,11 +37,13 @@ class JobKind(enum.Enum):
     PLAN = "plan"
     SHORTCUT = "shortcut"
     EXECUTE = "execute"
+    COMPARE = "compare"
 
     @property
     def label(self) -> str:
         """How the job is named to people ("a … is already running")."""
-        return {JobKind.PLAN: "plan", JobKind.SHORTCUT: "shortcut", JobKind.EXECUTE: "MuJoCo execution"}[self]
+        return {JobKind.PLAN: "plan", JobKind.SHORTCUT: "shortcut", JobKind.EXECUTE: "MuJoCo execution",
+                JobKind.COMPARE: "comparison"}[self]
 
 
 @dataclass

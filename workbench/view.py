@@ -15,7 +15,7 @@ import viser
 
 from planner import ObjectGoal, Robot, Scene
 
-from .geometry import VisualPlacements, hex_to_rgb, mix, rgb_to_hex, robot_link_meshes, yaw_wxyz
+from .geometry import VisualPlacements, display_geometry, hex_to_rgb, mix, rgb_to_hex, yaw_wxyz
 
 __all__ = ["CONTACT_RGB", "INVALID_RGB", "SceneView"]
 
@@ -51,7 +51,8 @@ class SceneView:
     def __init__(self, scene_api: viser.SceneApi, robot: Robot) -> None:
         self.api = scene_api
         self.robot = robot
-        self.placements = VisualPlacements(robot)
+        self._model, self._meshes = display_geometry(robot)
+        self.placements = VisualPlacements(robot, self._model)
         self.links: dict[str, list[tuple[viser.MeshHandle, tuple[int, int, int]]]] = {}
         self.objects: dict[str, viser.MeshHandle] = {}
         self.object_rgb: dict[str, tuple[int, int, int]] = {}
@@ -72,7 +73,7 @@ class SceneView:
         if base[2] > 0.05:  # a stand from the floor to the arm's base, for the eye only (not in collision)
             self.api.add_cylinder("/robot_stand", radius=0.09, height=float(base[2]) - 0.01, color=(110, 112, 118),
                                   position=(float(base[0]), float(base[1]), (float(base[2]) - 0.01) / 2))
-        for mesh in robot_link_meshes(self.robot):
+        for mesh in self._meshes:
             h = self.api.add_mesh_simple(f"/robot/{mesh.name}", mesh.vertices, mesh.faces, color=mesh.color,
                                          flat_shading=False)
             self.links.setdefault(mesh.link, []).append((h, mesh.color))

@@ -9,7 +9,9 @@ stopping it (SIGKILL, a crash), the child ends too instead of spending its budge
 
 The process is started before its job (:func:`job_process_main`): it imports the planner, loads the
 compiled engine and starts the search workers a raced plan needs, says :attr:`Report.WARM`, and then
-waits for its one job, so that a plan's progress starts soon after **Plan** is pressed.
+waits for its job, so that a plan's progress starts soon after **Plan** is pressed. It serves many jobs:
+after each one's final message the workbench may keep it for the next job (:data:`STANDBY`), and it is warm
+again at once (its search workers are back in its pool), so a plan pressed again reports as soon as the first.
 """
 
 from __future__ import annotations
@@ -28,8 +30,12 @@ from planner.util import ParentLink, StrEnum
 
 from .state import JobKind
 
-__all__ = ["TASKS", "JobMessage", "Report", "TreeProgress", "child_main", "job_process_main", "run_execute", "run_plan",
-           "run_shortcut"]
+__all__ = ["STANDBY", "TASKS", "JobMessage", "Report", "TreeProgress", "child_main", "job_process_main",
+           "plan_settings", "run_compare", "run_execute", "run_plan", "run_shortcut"]
+
+STANDBY = "standby"
+"""The first item of the message that keeps a job process, after a job, for the next one: ``(STANDBY, workers,
+workers_after)``; it answers :attr:`Report.WARM` once it has as many search workers as ``workers`` asks."""
 
 
 class Report(StrEnum):
@@ -44,7 +50,8 @@ class Report(StrEnum):
     """Anything else: a traceback, or why the process died."""
     WARM = "warm"
     """The process is ready for its job (planner imported, compiled engine loaded, search workers started), with
-    the seconds that took: sent once, before the job's messages, and kept by :mod:`workbench.jobs`."""
+    the seconds that took: sent before a job's messages (once at the start, and again when the process is kept
+    for another job), and kept by :mod:`workbench.jobs`."""
 
     @property
     def final(self) -> bool:
@@ -117,25 +124,37 @@ class _TreeSoFar:
         return hand_edges.astype(np.float32), goal_edges
 
 
-def _settings(options: dict) -> PlannerSettings:
-    """The chosen planner's own settings, with the Plan tab's k and object contact."""
+def plan_settings(options: dict) -> PlannerSettings:
+    """The settings a plan from the Plan tab runs with: the chosen planner's own, with the tab's k and object
+    contact, its tipping check (``tipping``) and then its ``changes`` (``field=value,...``, as ``rearrange plan
+    --set`` reads them).
+
+    Raises:
+        RearrangementError: one line for a change the planner's settings refuse.
+    """
+    from planner.planning.settings import settings_with
+
     base = planner.planner_info(options["algorithm"]).default_settings() if options.get("algorithm") in \
         planner.planner_names() else PlannerSettings()
     physics = replace(base.physics, object_contact=bool(options.get("object_contact", base.physics.object_contact)))
-    return replace(base, k=int(options.get("k", base.k)), physics=physics)
+    if options.get("tipping"):
+        physics = replace(physics, tipping=True)
+    settings = replace(base, k=int(options.get("k", base.k)), physics=physics)
+    return settings_with(settings, str(options.get("changes") or ""), where="Settings")
 
 
 def run_plan(payload: dict, emit: Emit, cancel) -> planner.PlanResult:
-    """Plan from ``payload`` = {scene, base_dir, algorithm, registration, time_budget, seed, k, workers, object_contact}.
+    """Plan from ``payload`` = {scene, base_dir, algorithm, registration, time_budget, seed, k, workers, object_contact,
+    tipping, changes, robustness} (:func:`plan_settings`).
 
     ``registration`` (optional) is the planner's ``(PlannerInfo, function)``: a planner registered
     in the workbench's process at run time is registered here too (its function travels by
     reference, so it must be a module-level function). Reports :class:`TreeProgress`.
     """
     if payload.get("registration") is not None:
-        info, run = payload["registration"]
-        if info.name not in planner.planner_names():
-            planner.register(info, run)
+        from planner.planning.parallel import ensure_registered
+
+        ensure_registered(*payload["registration"])
     scene = scene_from_dict(payload["scene"], base_dir=payload["base_dir"])
     robot = planner.build_robot(scene)
 
@@ -157,12 +176,16 @@ def run_plan(payload: dict, emit: Emit, cancel) -> planner.PlanResult:
         emit(Report.PROGRESS, TreeProgress(plain, hand, goal_xy, hand_edges, goal_edges))
 
     result = planner.plan(scene, payload["algorithm"], time_budget=float(payload["time_budget"]),
-                          seed=payload.get("seed"), settings=_settings(payload), progress=progress, cancel=cancel,
+                          seed=payload.get("seed"), settings=plan_settings(payload), progress=progress, cancel=cancel,
                           workers=max(1, int(payload.get("workers", 1))))
+    samples = int(payload.get("robustness") or 0)
+    if samples > 0 and result.success and result.actions and not cancel.is_set():
+        # replays in the planner's own physics under the standard perturbation, as rearrange plan --robustness N
+        result = planner.choose_robust_plan([result], samples, seed=payload.get("seed") or 0)
     tree = result.tree
     if result.success and result.stats.planner.get("winner", 0) != 0 and tree is not None and len(tree):
         # another search than the first won the race: draw its tree instead of the streamed one
-        problem = planner.PlanningProblem(scene, result.settings or _settings(payload),
+        problem = planner.PlanningProblem(scene, result.settings or plan_settings(payload),
                                           static_objects=planner.planner_info(result.algorithm).static_objects)
         hand = hands(tree.q)
         goal = problem.goal_xy(np.asarray(tree.poses))
@@ -197,8 +220,10 @@ def run_execute(payload: dict, emit: Emit, cancel) -> Any:
 
     perturbation = planner.parse_perturbation(payload.get("perturb"))
     if payload.get("closed_loop"):
+        loop = replace(planner.ClosedLoopSettings(), **payload.get("loop", {}))
+        loop.check()   # a RearrangementError: one line, the execution refused
         result = planner.execute_closed_loop(payload["plan"], perturbation=perturbation, seed=payload.get("seed", 0),
-                                             progress=progress, cancel=cancel)
+                                             loop=loop, progress=progress, cancel=cancel)
         if cancel.is_set():   # a replan stopped by it ended the trial: not a verdict to show
             raise RearrangementError("cancelled")
         return replace(result, corrections=replace(result.corrections, executed=[]))  # the references followed stay here
@@ -206,32 +231,65 @@ def run_execute(payload: dict, emit: Emit, cancel) -> Any:
                                 progress=progress)
 
 
+def run_compare(payload: dict, emit: Emit, cancel) -> dict:
+    """Benchmark ``payload['scene']`` as ``rearrange bench`` does (:func:`planner.experiments.bench.run_bench`),
+    with ``payload`` = {scene, base_dir, algorithms, runs, budget, shortcut_budget, seed, workers, out}: the scene
+    file goes to ``out/scenes``, the results (with every run's plan) to ``out/results``. Reports each finished
+    run's record; returns ``{"cancelled": bool, "records": n}``."""
+    from pathlib import Path
+
+    from planner.experiments.bench import run_bench
+    scene = scene_from_dict(payload["scene"], base_dir=payload["base_dir"])
+    out = Path(payload["out"])
+    (out / "scenes").mkdir(parents=True, exist_ok=True)
+    planner.save_scene(scene, out / "scenes" / "scene.yaml")
+    records = run_bench(out / "scenes", payload["algorithms"], int(payload["runs"]), float(payload["budget"]),
+                        out / "results", shortcut_budget=float(payload["shortcut_budget"]), seed=int(payload["seed"]),
+                        workers=int(payload["workers"]), progress=False, save_plans=True, cancel=cancel,
+                        on_record=lambda record: emit(Report.PROGRESS, record))
+    return {"cancelled": bool(cancel.is_set()), "records": len(records)}
+
+
 TASKS: dict[JobKind, Callable[[dict, Emit, Any], Any]] = {
-    JobKind.PLAN: run_plan, JobKind.SHORTCUT: run_shortcut, JobKind.EXECUTE: run_execute}
+    JobKind.PLAN: run_plan, JobKind.SHORTCUT: run_shortcut, JobKind.EXECUTE: run_execute,
+    JobKind.COMPARE: run_compare}
 
 
 def job_process_main(link: ParentLink, workers: int = 0, workers_after: float = 0.0) -> None:
-    """A job process started before its job: warm up, say :attr:`Report.WARM`, then run the one job it is sent.
+    """A job process started before its job: warm up, say :attr:`Report.WARM`, then run each job it is sent.
 
-    It loads the compiled engine and, for a plan raced on ``workers`` > 1 searches, starts them ahead
-    (:func:`planner.planning.parallel.prepare_workers`) unless its job arrives within ``workers_after``
-    seconds (another kind of job, perhaps: then the race starts its own). The parent sends ``(kind, payload)``,
-    or None to end it unused.
+    The parent sends ``(kind, payload)`` for a job; after the job's final message, ``(STANDBY, workers,
+    workers_after)`` to keep the process for the next job (it warms up again, :func:`_standby`, and says WARM);
+    None to end it.
     """
-    from planner.planning.parallel import prepare_workers, warm_up, workers_warm
+    _standby(link, workers, workers_after)
+    while True:
+        try:
+            task = link.recv()
+        except EOFError:
+            return
+        if task is None:
+            return
+        if task[0] == STANDBY:
+            _standby(link, *task[1:])
+        else:
+            child_main(link, *task)
+
+
+def _standby(link: ParentLink, workers: int, workers_after: float) -> None:
+    """Get ready for a job and say :attr:`Report.WARM`: load the compiled engine and, for a plan raced on ``workers``
+    > 1 searches, have that many search workers in the pool (:func:`planner.planning.parallel.prepare_workers`
+    starts those missing: none after a raced plan, whose workers are back in the pool) unless the job arrives within
+    ``workers_after`` seconds (another kind of job, perhaps: then a race starts its own)."""
+    from planner.planning.parallel import pooled_workers, prepare_workers, warm_up, workers_warm
 
     started = time.perf_counter()
     warm_up()
-    if workers > 1 and not (workers_after > 0 and link.connection.poll(workers_after)):
-        prepare_workers(workers)
+    missing = workers - pooled_workers() if workers > 1 else 0
+    if missing > 0 and not (workers_after > 0 and link.connection.poll(workers_after)):
+        prepare_workers(missing)
         workers_warm(timeout=300.0)
     link.send(JobMessage(Report.WARM, time.perf_counter() - started))
-    try:
-        task = link.recv()
-    except EOFError:
-        return
-    if task is not None:
-        child_main(link, *task)
 
 
 def child_main(link: ParentLink, kind: JobKind, payload: dict) -> None:

@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 
 from ..errors import RearrangementError
-from ..execution import ClosedLoopSettings, ExecutionSettings
+from ..execution import ClosedLoopSettings, ExecutionSettings, Simulator
 from ..physics import Engine, TippingCheck, TippingModel
 from ..planning.settings import SampleValidity
 from ..util import atomic_write_text
@@ -23,7 +23,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                                    "N times with optional perturbations. Exit 0 when every trial reached the goal, "
                                    "1 otherwise, 2 on bad input.")
     x.add_argument("plan", type=Path, metavar="PLAN")
-    x.add_argument("--engine", choices=["mujoco"], default="mujoco")
+    x.add_argument("--engine", choices=[e.value for e in Simulator], default=Simulator.MUJOCO.value,
+                   help="the simulator: MuJoCo, or Drake's point or hydroelastic contact (open-loop; the extra 'drake')")
     x.add_argument("--trials", type=int, default=1)
     x.add_argument("--perturb", default=None, metavar="friction=F,mass=M,pose=P",
                    help="per trial: friction and mass scaled by 1 +- U(F), U(M); start positions moved by +- U(P) m")
@@ -103,9 +104,16 @@ def _cmd_execute(args: argparse.Namespace) -> int:
                                   replan_sampling=None if args.replan_sampling is None
                                   else SampleValidity(args.replan_sampling))
         loop.check()
+        if args.engine != Simulator.MUJOCO:
+            raise RearrangementError(f"--engine {args.engine}: the closed loop runs in MuJoCo only (--engine mujoco)")
     if args.out is not None and not args.out.resolve().parent.is_dir():
         raise RearrangementError(f"--out {args.out}: folder does not exist")
-    require_mujoco()
+    if args.engine == Simulator.MUJOCO:
+        require_mujoco()
+    else:
+        from ..execution.drake_sim import require_drake
+
+        require_drake()
     plan = load_plan(args.plan)
     if not plan.success:
         raise RearrangementError(f"{args.plan}: the plan does not reach its goal (success: false); nothing to execute")
@@ -114,7 +122,7 @@ def _cmd_execute(args: argparse.Namespace) -> int:
         worst = max(t.object_errors.items(), key=lambda kv: kv[1][0])
         line = (f"trial {i + 1}: {'reached the goal' if t.success else 'MISSED the goal'}"
                 f"{'' if t.success else f' by {t.goal_distance * 100:.1f} cm'}; largest object error {worst[1][0] * 100:.1f} cm "
-                f"({worst[0]}); arm tracking error median {t.median_tracking_error:.4f} rad, "
+                f"({worst[0]}, from where the plan put it); arm tracking error median {t.median_tracking_error:.4f} rad, "
                 f"max {t.max_tracking_error:.4f} rad")
         c = t.corrections
         if c is not None:
@@ -123,9 +131,11 @@ def _cmd_execute(args: argparse.Namespace) -> int:
         print(line, flush=True)
 
     trials = run_trials(plan, args.trials, perturbation=perturbation, seed=args.seed,
-                        settings=ExecutionSettings(slowdown=args.slowdown, velocity_blend=args.velocity_blend), loop=loop, progress=show)
+                        settings=ExecutionSettings(slowdown=args.slowdown, velocity_blend=args.velocity_blend,
+                                                   simulator=Simulator(args.engine)), loop=loop, progress=show)
     ok = sum(t.success for t in trials)
-    print(f"{ok} of {len(trials)} trials reached the goal {'closed' if loop else 'open'}-loop in MuJoCo")
+    where = "MuJoCo" if args.engine == Simulator.MUJOCO else f"Drake ({args.engine.split('_')[1]} contact)"
+    print(f"{ok} of {len(trials)} trials reached the goal {'closed' if loop else 'open'}-loop in {where}")
     if args.out is not None:
         report = {"plan": str(args.plan), "engine": args.engine, "perturbation": vars(perturbation), "seed": args.seed,
                   "slowdown": args.slowdown, "velocity_blend": args.velocity_blend, "successes": ok, "trials": [t.to_dict() for t in trials]}

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from ..errors import RearrangementError
@@ -40,10 +39,6 @@ def _cmd_workbench(args: argparse.Namespace) -> int:
     except ImportError as exc:
         raise RearrangementError(f"the workbench needs viser ({exc.name} is missing): "
                                  "pip install 'whole-arm-rearrangement[workbench]'") from None
-    if args.host not in ("127.0.0.1", "localhost", "::1"):
-        print(f"warning: listening on {args.host}: anyone who can reach port {args.port} can edit scenes "
-              f"and start plans on this machine", file=sys.stderr)
-
     def ready(app, url: str) -> None:
         print(f"workbench ready at {url}  (scene: {app.editor.name}; Ctrl-C to stop)", flush=True)
         if args.open:
@@ -53,6 +48,8 @@ def _cmd_workbench(args: argparse.Namespace) -> int:
 
     try:
         serve(args.scene, host=args.host, port=args.port, scenes=args.scenes, plans=args.plans, ready=ready)
+    except RearrangementError:   # a missing file is an OSError too (FileNotFoundError): it says so itself
+        raise
     except OSError as exc:
         raise RearrangementError(f"--port {args.port}: cannot listen on {args.host}:{args.port} ({exc.strerror or exc})") from None
     return EXIT_OK

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
@@ -11,7 +10,7 @@ from ..errors import RearrangementError
 from ..execution import STANDARD_PERTURBATION
 from ..execution.robustness import perturbation_text
 from ..planning.registry import DEFAULT_PLANNER, planner_info, planner_names
-from ..planning.settings import DEFAULT_SHORTCUT_BUDGET, DEFAULT_TIME_BUDGET
+from ..planning.settings import DEFAULT_SHORTCUT_BUDGET, DEFAULT_TIME_BUDGET, WORKERS_VARIABLE
 from ..scene import load_scene
 from ..util import code_version
 from .common import (
@@ -59,9 +58,9 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--set", default="", metavar="FIELD=VALUE,...",
                    help="change any planner setting, dotted for nested ones (e.g. physics.tipping=true: refuse "
                         "pushes that would tip an object over, for plans meant for MuJoCo or a robot)")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, metavar="N",
-                   help="independent searches raced on N cores, the first to solve wins (default: the number "
-                        "of cores; 1: the plain search)")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="independent searches raced on N cores, the first to solve wins (default: "
+                        f"planner.plan's, one per core, or ${WORKERS_VARIABLE}; 1: the plain search)")
     p.add_argument("--robustness", type=int, default=0, metavar="N",
                    help="estimate the plan's chance of success under --perturb from N replays in the planner's "
                         "physics (in its statistics; default 0: none)")

@@ -18,7 +18,8 @@ import pinocchio as pin
 
 from ..errors import RobotModelError
 from ..scene import Scene, build_robot
-from ..scene.robot import LinkShape, PrimitiveKind, Robot, link_shape
+from ..scene.link_shapes import LinkShape, PrimitiveKind, link_shape
+from ..scene.robot import Robot
 from ..scene.shapes import load_mesh
 from ..util import sin_cos
 from .types import CollisionBackend, CollisionSettings, Contact, ContactKind, Violation, ViolationKind
@@ -87,18 +88,7 @@ class BroadPhase:
         self._link_joint = np.array(joints, dtype=int)
         self._link_placement = np.array(placements).reshape(-1, 4, 4)
         self._link_radius = np.array(radii, dtype=float)
-        # Self-collision pairs: geometries on different, non-adjacent bodies not disabled.
-        parents = list(model.parents)
-        disabled = {frozenset(p) for p in robot.disable_collisions}
-        pairs = []
-        for i in range(len(links)):
-            for j in range(i + 1, len(links)):
-                ji, jj = joints[i], joints[j]
-                if ji == jj or parents[ji] == jj or parents[jj] == ji:
-                    continue
-                if frozenset((links[i], links[j])) in disabled or links[i] == links[j]:
-                    continue
-                pairs.append((i, j))
+        pairs = robot.self_collision_pairs()   # on different, non-adjacent bodies, not disabled
         self._self_pairs = np.array(pairs, dtype=int).reshape(-1, 2)
 
     def _build_statics(self) -> None:

@@ -34,8 +34,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import RobotModelError
-from ..scene.robot import PrimitiveKind, link_shape
-from ..scene.shapes import ShapeKind, load_mesh
+from ..scene.link_shapes import PrimitiveKind, link_hull, link_shape
+from ..scene.shapes import ShapeKind
 from ..util import sin_cos
 from .types import Contact, ContactKind, PatchEnds
 
@@ -72,11 +72,10 @@ def _link_geometry(g: pin.GeometryObject, where: str):
     if shape.kind is not PrimitiveKind.MESH:
         return g.geometry.clone()
     try:
-        mesh = load_mesh(shape.mesh_path)
+        hull = link_hull(shape)
     except Exception as exc:
         raise RobotModelError(shape.mesh_path, f"cannot load the mesh of {where} ({exc})") from None
-    mesh.apply_scale(np.asarray(shape.mesh_scale, dtype=float))
-    return _hull(mesh.convex_hull.vertices)
+    return _hull(hull.vertices)
 
 
 def _mean(points: list[np.ndarray]) -> np.ndarray:

@@ -14,7 +14,7 @@ import fcl
 import numpy as np
 
 from ..errors import RobotModelError
-from ..scene.robot import LinkShape, PrimitiveKind, link_shape
+from ..scene.link_shapes import LinkShape, PrimitiveKind, link_shape
 from ..scene.shapes import load_mesh
 from .types import Contact, ContactKind
 

@@ -209,7 +209,9 @@ class CompiledEngine:
             heights=p(m.heights), gbox_lo=p(m.gbox_lo), gbox_hi=p(m.gbox_hi), tfp_radius=p(m.tfp[0]),
             tfp_count=p(m.tfp[1], i64), tfp_verts=p(m.tfp[2]), tfp_edges=p(m.tfp[3]), tfp_len=p(m.tfp[4]),
             tfp_out=p(m.tfp[5]), portable_math=int(m.portable_math),
-            coal_touch=int(m.coal_touch), epa_repair=int(m.epa_repair))
+            coal_touch=int(m.coal_touch), epa_repair=int(m.epa_repair),
+            support_load=int(m.support_load), load_refinements=int(m.load_refinements), ls_kmax=m.ls_samples.shape[1],
+            ls_count=p(m.ls_count, i64), ls_samples=p(m.ls_samples))
         model_in = ModelIn(**fields)
         model_in._keep = keep
         return model_in

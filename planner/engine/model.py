@@ -143,6 +143,13 @@ class EngineModel(NamedTuple):
     """(G, 3) each arm geometry's local bounding box (a link's push height)."""
     tfp: tuple
     """The footprints an object pivots on: ``(radius, count, verts, edges, len, out)`` as the ``fp_*`` fields."""
+    # the push's moment on the supports (PhysicsSettings.support_load): no samples when it is off
+    support_load: bool
+    load_refinements: int
+    ls_count: np.ndarray
+    """(M,) how many support samples each object has."""
+    ls_samples: np.ndarray
+    """(M, K, 2) each object's support samples (:func:`~planner.physics.support_load.support_samples`), object frame."""
 
 
 def _solid_of(geometry) -> tuple[int, tuple[float, float, float], np.ndarray]:
@@ -281,21 +288,27 @@ def _tipping_fields(physics, G: int, M: int) -> dict:
     """
     scene, robot = physics.scene, physics.world.robot
     tipping = bool(physics.settings.tipping)
+    load = physics._load is not None
     gbox_lo, gbox_hi = np.zeros((G, 3)), np.zeros((G, 3))
-    if tipping:
-        tfp = _footprints(scene.objects, physics._tip_footprints)
+    tfp = _footprints(scene.objects, physics._tip_footprints) if tipping else _footprints([], [])
+    table = physics._tip_table if tipping else None
+    tip = dict(mu_support=np.zeros(M), tip_safety=np.zeros(M), heights=np.zeros(M))
+    if tipping or load:   # what push heights need
         for k, g in enumerate(robot.collision_model.geometryObjects):
             geo = g.geometry
             geo.computeLocalAABB()
             gbox_lo[k], gbox_hi[k] = np.asarray(geo.aabb_local.min_), np.asarray(geo.aabb_local.max_)
-        table = physics._tip_table
-        tip = dict(mu_support=np.asarray(physics._mu_support, float), tip_safety=np.asarray(physics._tip_safety, float),
-                   heights=np.asarray(physics._heights, float))
-    else:
-        tfp = _footprints([], [])
-        table = None
-        tip = dict(mu_support=np.zeros(M), tip_safety=np.zeros(M), heights=np.zeros(M))
+        tip.update(mu_support=np.asarray(physics._mu_support, float), heights=np.asarray(physics._heights, float))
+    if tipping:
+        tip.update(tip_safety=np.asarray(physics._tip_safety, float))
+    samples = physics._load or []
+    kmax = max((len(x) for x in samples), default=1)
+    ls_samples = np.zeros((M, kmax, 2))
+    for i, x in enumerate(samples):
+        ls_samples[i, :len(x)] = x
     return dict(
+        support_load=load, load_refinements=int(physics.settings.load_refinements) if load else 0,
+        ls_count=np.array([len(x) for x in samples] if load else [0] * M, dtype=np.int64), ls_samples=ls_samples,
         tipping=tipping, judge_objects=bool(tipping and physics._judge_object_pushes), tip_table=table is not None,
         table_pos=_floats(table.position if table is not None else (0.0, 0.0), (2,)),
         table_size=_floats(table.size if table is not None else (0.0, 0.0), (2,)),

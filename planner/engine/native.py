@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
+import logging
 import os
 import platform
 import shutil
@@ -57,6 +58,7 @@ class ModelIn(ctypes.Structure):
         ("tipping", _I), ("judge_objects", _I), ("tip_table", _I), ("table_pos", _P), ("table_size", _P), ("mu_support", _P),
         ("tip_safety", _P), ("heights", _P), ("gbox_lo", _P), ("gbox_hi", _P), ("tfp_radius", _P), ("tfp_count", _P),
         ("tfp_verts", _P), ("tfp_edges", _P), ("tfp_len", _P), ("tfp_out", _P), ("portable_math", _I), ("coal_touch", _I), ("epa_repair", _I),
+        ("support_load", _I), ("load_refinements", _I), ("ls_kmax", _I), ("ls_count", _P), ("ls_samples", _P),
     ]
 
 
@@ -137,8 +139,14 @@ def build_command(compiler: str, output: Path) -> list[str]:
     return [compiler, *FLAGS, "-o", str(output), str(SOURCE_DIR / "engine.cpp")]
 
 
+BUILD_NOTICE = "building the compiled physics engine for this machine, once (about 10 s; cached in {folder})"
+"""The one line logged (``planner.engine``, level WARNING: printed to stderr unless logging is configured) before the
+library is built; the build happens before any search's clock starts."""
+
+
 def _build(compiler: str, target: Path) -> None:
     target.parent.mkdir(parents=True, exist_ok=True)
+    logging.getLogger("planner.engine").warning(BUILD_NOTICE.format(folder=target.parent))
     fd, tmp = tempfile.mkstemp(prefix=target.stem + ".", suffix=".tmp.so", dir=target.parent)
     os.close(fd)
     try:

@@ -7,7 +7,8 @@ how often a plan survives a perturbation).
 """
 
 from .closed_loop import ClosedLoop, Correction, CorrectionKind, Corrections
-from .settings import STANDARD_PERTURBATION, ClosedLoopSettings, ExecutionSettings, Perturbation, parse_perturbation
+from .settings import (STANDARD_PERTURBATION, ClosedLoopSettings, ExecutionSettings, Perturbation, Simulator,
+                       parse_perturbation)
 from .simulation import Failure, PerturbationDraw, Simulation, require_mujoco
 from .trials import (
            TrialResult,
@@ -22,4 +23,4 @@ from .trials import (
 __all__ = ["STANDARD_PERTURBATION", "ClosedLoop", "ClosedLoopSettings", "Correction", "CorrectionKind", "Corrections",
            "ExecutionSettings", "Failure", "Perturbation", "PerturbationDraw", "Simulation", "TrialResult", "divergence",
            "draw_perturbation", "execute_closed_loop", "execute_plan", "executed_plan", "parse_perturbation",
-           "require_mujoco", "run_trials"]
+           "require_mujoco", "run_trials", "Simulator"]

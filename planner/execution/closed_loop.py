@@ -209,7 +209,9 @@ class ClosedLoop:
             if j is not None and self._look(j, tilted, q_ref):
                 break
         tracking = np.asarray(self.tracking) if self.tracking else np.zeros(1)
-        run = Run(self.trajectory, tracking, sim.poses(), np.asarray(self.ref.plan.states[-1].poses, dtype=float),
+        # judged against where the plan given puts the objects, not the last reference followed (a repair's
+        # prediction, a replan or a retreat from the observed state): else a missed goal reads as no error at all
+        run = Run(self.trajectory, tracking, sim.poses(), np.asarray(self.plan.states[-1].poses, dtype=float),
                   self.failure, self.detail)
         return run, Corrections(self.events, self.repairs, self.replans, self.retreats, self.spent, self.executed)
 
@@ -361,7 +363,7 @@ class ClosedLoop:
             try:
                 result = planning.plan(observed_scene, loop.algorithm, time_budget=budget,
                                        max_iterations=loop.replan_iterations, seed=seed, settings=settings_try,
-                                       cancel=self.cancel)
+                                       cancel=self.cancel, workers=1)
             except InvalidStateError as exc:
                 unplannable = str(exc).rsplit(": ", 1)[-1]
                 break

@@ -3,9 +3,9 @@
 The model is written from the same sources the planner uses (one truth):
 
 * **the arm** from the Pinocchio model (joint placements, axes, limits, link inertias) and its collision
-  geometry (cylinders, spheres, boxes, capsules), with a position servo per joint (and, with
-  :attr:`~.settings.ExecutionSettings.velocity_feedforward`, a velocity servo) and gravity compensation
-  (an arm controller would provide it);
+  geometry (cylinders, spheres, boxes, capsules; meshes as the convex hulls planning collides), with a
+  position servo per joint (and, with :attr:`~.settings.ExecutionSettings.velocity_feedforward`, a velocity
+  servo) and gravity compensation (an arm controller would provide it);
 * **the table** as a box; **obstacles** as fixed geoms;
 * **each movable object** as a free body with its mass, standing on a set of small support spheres laid
   out as the planner's pressure model assumes (:func:`support_layout`). A box resting on its face touches
@@ -27,10 +27,10 @@ import numpy as np
 
 from ..errors import RearrangementError
 from ..scene import Pressure, Robot, Scene, ShapeKind
-from ..scene.robot import LinkShape, PrimitiveKind, link_shape
+from ..scene.link_shapes import LinkShape, PrimitiveKind, link_hull, link_shape
 from .settings import ExecutionSettings
 
-__all__ = ["build_mjcf", "hex_rgba", "support_layout"]
+__all__ = ["build_mjcf", "hex_rgba", "joint_axis", "object_inertia", "support_layout"]
 
 _ARM, _OBJECT, _SUPPORT = 2, 4, 1   # contype bits: arm links, object solids, the table's support contacts
 
@@ -46,11 +46,22 @@ def _quat(R: np.ndarray) -> str:
     return _f((q.w, q.x, q.y, q.z))
 
 
-def _geom_xml(shape: LinkShape | None, placement, name: str, extra: str) -> str | None:
-    """The MJCF geom of a link's shape (meshes are not executed: None)."""
-    if shape is None or shape.kind is PrimitiveKind.MESH:
+def _hull_asset(name: str, vertices: np.ndarray, faces: np.ndarray) -> str:
+    """An MJCF mesh asset of a convex hull (vertices (V, 3) m, faces (F, 3) indices)."""
+    return (f'<mesh name="{name}" vertex="{_f(np.asarray(vertices).ravel())}" '
+            f'face="{" ".join(str(int(i)) for i in np.asarray(faces).ravel())}"/>')
+
+
+def _geom_xml(shape: LinkShape | None, placement, name: str, extra: str, assets: list[str]) -> str | None:
+    """The MJCF geom of a link's shape (None for a kind this package does not use). A mesh is its convex hull, as
+    coal collides it in planning (:mod:`planner.collision.coal_pairs`), added to ``assets``."""
+    if shape is None:
         return None
     pos, quat = _f(placement.translation), _quat(placement.rotation)
+    if shape.kind is PrimitiveKind.MESH:
+        hull = link_hull(shape)
+        assets.append(_hull_asset(f"mesh_{name}", hull.vertices, hull.faces))
+        return f'<geom name="{name}" type="mesh" mesh="mesh_{name}" pos="{pos}" quat="{quat}" {extra}/>'
     if shape.kind is PrimitiveKind.SPHERE:
         size = f"{shape.radius:.9g}"
     elif shape.kind is PrimitiveKind.BOX:
@@ -60,8 +71,28 @@ def _geom_xml(shape: LinkShape | None, placement, name: str, extra: str) -> str 
     return f'<geom name="{name}" type="{shape.kind}" size="{size}" pos="{pos}" quat="{quat}" {extra}/>'
 
 
-def _arm_xml(robot: Robot, settings: ExecutionSettings) -> tuple[str, list[str]]:
-    """Nested bodies of the arm (joint frames from Pinocchio), and the joint names in order."""
+def joint_axis(robot: Robot, j: int) -> tuple[str, tuple[float, float, float]]:
+    """Pinocchio joint ``j``'s kind (``"hinge"`` or ``"slide"``) and unit axis in its own frame; a one-line error for
+    a joint type a simulator cannot take."""
+    model = robot.model
+    short = model.joints[j].shortname()
+    kind = "slide" if "Prismatic" in short or short.startswith("JointModelP") else "hinge"
+    if short.endswith("X"):
+        return kind, (1.0, 0.0, 0.0)
+    if short.endswith("Y"):
+        return kind, (0.0, 1.0, 0.0)
+    if short.endswith("Z"):
+        return kind, (0.0, 0.0, 1.0)
+    axis = getattr(model.joints[j], "axis", None)
+    if axis is None:
+        raise RearrangementError(f"{robot.urdf}: joint {model.names[j]}: type {short} cannot be simulated "
+                                 "(revolute and prismatic joints can)")
+    return kind, tuple(float(a) for a in axis)  # type: ignore[return-value]
+
+
+def _arm_xml(robot: Robot, settings: ExecutionSettings, assets: list[str]) -> tuple[str, list[str]]:
+    """Nested bodies of the arm (joint frames from Pinocchio), and the joint names in order (mesh hulls go to
+    ``assets``)."""
     model = robot.model
     children: dict[int, list[int]] = {}
     for j in range(1, model.njoints):
@@ -72,23 +103,9 @@ def _arm_xml(robot: Robot, settings: ExecutionSettings) -> tuple[str, list[str]]
     names = []
     arm_geom = f'contype="{_ARM}" conaffinity="{_OBJECT}" friction="0 0.005 0.0001" rgba="0.8 0.8 0.8 1"'
 
-    def axis_of(j: int) -> tuple[str, tuple[float, float, float]]:
-        short = model.joints[j].shortname()
-        kind = "slide" if "Prismatic" in short or short.startswith("JointModelP") else "hinge"
-        if short.endswith("X"):
-            return kind, (1.0, 0.0, 0.0)
-        if short.endswith("Y"):
-            return kind, (0.0, 1.0, 0.0)
-        if short.endswith("Z"):
-            return kind, (0.0, 0.0, 1.0)
-        axis = getattr(model.joints[j], "axis", None)
-        if axis is None:
-            raise RearrangementError(f"{robot.urdf}: joint {model.names[j]}: type {short} cannot be executed in MuJoCo")
-        return kind, tuple(float(a) for a in axis)  # type: ignore[return-value]
-
     def body(j: int) -> str:
         M = model.jointPlacements[j]
-        kind, axis = axis_of(j)
+        kind, axis = joint_axis(robot, j)
         names.append(model.names[j])
         I = model.inertias[j]
         inertia = np.asarray(I.inertia)
@@ -101,7 +118,7 @@ def _arm_xml(robot: Robot, settings: ExecutionSettings) -> tuple[str, list[str]]
                   f'limited="true" damping="2" armature="0.1"/>'),
                  f'<inertial pos="{_f(I.lever)}" mass="{mass:.9g}" fullinertia="{full}"/>']
         for g in geoms.get(j, []):
-            xml = _geom_xml(link_shape(g), g.placement, f"arm_{g.name}", arm_geom)
+            xml = _geom_xml(link_shape(g), g.placement, f"arm_{g.name}", arm_geom, assets)
             if xml is not None:
                 parts.append(xml)
         for c in children.get(j, []):
@@ -110,7 +127,7 @@ def _arm_xml(robot: Robot, settings: ExecutionSettings) -> tuple[str, list[str]]
         return "\n".join(parts)
 
     bodies = "\n".join(body(j) for j in children.get(0, []))
-    base = [_geom_xml(link_shape(g), g.placement, f"arm_{g.name}", arm_geom) for g in geoms.get(0, [])]
+    base = [_geom_xml(link_shape(g), g.placement, f"arm_{g.name}", arm_geom, assets) for g in geoms.get(0, [])]
     return "\n".join([x for x in base if x] + [bodies]), names
 
 
@@ -184,6 +201,19 @@ def _grid_support(fp: np.ndarray, settings: ExecutionSettings, inset: float | No
     return pts[inside]
 
 
+def object_inertia(obj, mass: float) -> tuple[float, float, float]:
+    """The principal moments (kg m², about the centre of mass, body axes) of a movable object of ``mass`` kg: its
+    box or cylinder, or a mesh's bounding box."""
+    if obj.shape is ShapeKind.BOX:
+        sx, sy, sz = obj.size
+        return mass / 12 * (sy**2 + sz**2), mass / 12 * (sx**2 + sz**2), mass / 12 * (sx**2 + sy**2)
+    if obj.shape is ShapeKind.CYLINDER:
+        rad, height = obj.size
+        return mass * (3 * rad**2 + height**2) / 12, mass * (3 * rad**2 + height**2) / 12, mass * rad**2 / 2
+    ext = np.asarray(obj.geometry().half_extents) * 2
+    return mass / 12 * (ext[1]**2 + ext[2]**2), mass / 12 * (ext[0]**2 + ext[2]**2), mass / 12 * (ext[0]**2 + ext[1]**2)
+
+
 def _object_xml(scene: Scene, index: int, pose: np.ndarray, mass_scale: float, friction_scale: float,
                 settings: ExecutionSettings, assets: list[str]) -> str:
     o = scene.objects[index]
@@ -196,19 +226,15 @@ def _object_xml(scene: Scene, index: int, pose: np.ndarray, mass_scale: float, f
     if o.shape is ShapeKind.BOX:
         sx, sy, sz = o.size  # type: ignore[misc]
         shape = f'<geom name="{o.name}" type="box" size="{sx / 2:.9g} {sy / 2:.9g} {sz / 2:.9g}" pos="0 0 {sz / 2:.9g}" rgba="{r}" {solid}/>'
-        inertia = (mass / 12 * (sy**2 + sz**2), mass / 12 * (sx**2 + sz**2), mass / 12 * (sx**2 + sy**2))
     elif o.shape is ShapeKind.CYLINDER:
         rad, height = o.size  # type: ignore[misc]
         shape = (f'<geom name="{o.name}" type="cylinder" size="{rad:.9g} {height / 2:.9g}" pos="0 0 {height / 2:.9g}" '
                  f'rgba="{r}" {solid}/>')
-        inertia = (mass * (3 * rad**2 + height**2) / 12, mass * (3 * rad**2 + height**2) / 12, mass * rad**2 / 2)
     else:
         hull = g.mesh.convex_hull
-        assets.append(f'<mesh name="mesh_{o.name}" vertex="{_f(np.asarray(hull.vertices).ravel())}" '
-                      f'face="{" ".join(str(int(i)) for i in np.asarray(hull.faces).ravel())}"/>')
+        assets.append(_hull_asset(f"mesh_{o.name}", hull.vertices, hull.faces))
         shape = f'<geom name="{o.name}" type="mesh" mesh="mesh_{o.name}" rgba="{r}" {solid}/>'
-        ext = np.asarray(g.half_extents) * 2
-        inertia = (mass / 12 * (ext[1]**2 + ext[2]**2), mass / 12 * (ext[0]**2 + ext[2]**2), mass / 12 * (ext[0]**2 + ext[1]**2))
+    inertia = object_inertia(o, mass)
     pts = support_layout(o, settings)
     support = "\n".join(f'<geom name="{o.name}_support{k}" type="sphere" size="{gcol:.9g}" pos="{p[0]:.9g} {p[1]:.9g} {gcol:.9g}" '
                         f'contype="0" conaffinity="{_SUPPORT}" friction="{mu:.9g} 0.005 0.0001" mass="0" rgba="0.2 0.2 0.2 1"/>'
@@ -237,9 +263,9 @@ def build_mjcf(scene: Scene, robot: Robot, *, poses: np.ndarray | None = None, m
     poses = scene.start_poses() if poses is None else np.asarray(poses, dtype=float)
     mass_scales = [1.0] * m if mass_scales is None else list(mass_scales)
     friction_scales = [1.0] * m if friction_scales is None else list(friction_scales)
-    arm, joints = _arm_xml(robot, settings)
-    t = scene.table
     assets: list[str] = []
+    arm, joints = _arm_xml(robot, settings, assets)
+    t = scene.table
     objects = "\n".join(_object_xml(scene, i, poses[i], mass_scales[i], friction_scales[i], settings, assets) for i in range(m))
     obstacles = []
     for ob in scene.obstacles:
@@ -256,11 +282,13 @@ def build_mjcf(scene: Scene, robot: Robot, *, poses: np.ndarray | None = None, m
         else:
             raise RearrangementError(f"obstacle {ob.name!r}: a {ob.shape} obstacle is not supported in MuJoCo execution "
                                      "(boxes and cylinders are)")
+    kp = robot.servo.kp if settings.kp is None else settings.kp
+    kv = robot.servo.kv if settings.kv is None else settings.kv
     if settings.velocity_feedforward:  # controls: the joints' positions, then their velocities
-        actuators = "\n".join([f'<position name="servo_{j}" joint="{j}" kp="{settings.kp:.9g}"/>' for j in joints]
-                              + [f'<velocity name="damper_{j}" joint="{j}" kv="{settings.kv:.9g}"/>' for j in joints])
+        actuators = "\n".join([f'<position name="servo_{j}" joint="{j}" kp="{kp:.9g}"/>' for j in joints]
+                              + [f'<velocity name="damper_{j}" joint="{j}" kv="{kv:.9g}"/>' for j in joints])
     else:
-        actuators = "\n".join(f'<position name="servo_{j}" joint="{j}" kp="{settings.kp:.9g}" kv="{settings.kv:.9g}"/>'
+        actuators = "\n".join(f'<position name="servo_{j}" joint="{j}" kp="{kp:.9g}" kv="{kv:.9g}"/>'
                               for j in joints)
     xml = f"""<mujoco model="{scene.name}">
 <compiler angle="radian" autolimits="true"/>

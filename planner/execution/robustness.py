@@ -31,6 +31,7 @@ import numpy as np
 from ..errors import RearrangementError
 from ..planning.problem import PlanningProblem
 from ..planning.registry import planner_info
+from ..physics import PushingModel, SupportLoad
 from ..planning.types import PlanResult, RobustnessStats
 from ..scene import PRESSURES, ObjectGoal, Scene
 from .settings import STANDARD_PERTURBATION, Perturbation
@@ -88,39 +89,54 @@ def perturbed_scene(scene: Scene, draw: PerturbationDraw, pressures: Sequence[st
     return replace(scene, objects=objects)
 
 
-def _problem_for(plan: PlanResult, scene: Scene) -> PlanningProblem:
+def _problem_for(plan: PlanResult, scene: Scene, support_load: SupportLoad | None = None) -> PlanningProblem:
     info = planner_info(plan.algorithm)
     if not info.replays:
         raise RearrangementError(f"a {plan.algorithm} plan holds no actions to re-propagate: its robustness "
                                  "cannot be estimated by replays")
-    return PlanningProblem.for_plan(plan, scene)
+    if plan.unavailable or support_load is None or plan.settings.physics.support_load == support_load:
+        return PlanningProblem.for_plan(plan, scene)
+    settings = replace(plan.settings, physics=replace(plan.settings.physics, support_load=support_load))
+    return PlanningProblem.for_algorithm(scene, plan.algorithm, settings)
 
 
-def rollout_succeeds(plan: PlanResult, draw: PerturbationDraw, pressures: Sequence[str] | None = None) -> bool:
+def rollout_succeeds(plan: PlanResult, draw: PerturbationDraw, pressures: Sequence[str] | None = None,
+                     support_load: SupportLoad | None = None, base: PlanningProblem | None = None) -> bool:
     """Whether the goal object ends inside the goal region (full radius) when the plan's joint trajectory is
     followed step by step from the start perturbed by ``draw``, in the planner's physics, each object's
-    support pressure ``pressures[i]`` (default: its own).
+    support pressure ``pressures[i]`` (default: its own); ``support_load``: the physics' support load in place of
+    the plan's own (None: the plan's). ``base``: the plan's problem under those physics, already built (its
+    collision world is shared: a perturbation changes no geometry).
 
     As in an execution, the arm follows its recorded configurations whatever the objects do: a step the
     planner would refuse (a penetration left behind, an object over the edge) carries on from the poses
     it computed, and one that cannot move anything (a link pressing from above, a jam) leaves them.
     """
     scene = perturbed_scene(plan.scene, draw, pressures)
-    problem = _problem_for(plan, scene)
-    step = problem.physics.step
-    poses = problem.to_search(scene.start_poses())
-    q_prev = np.asarray(plan.states[0].q, dtype=float)
-    for state in plan.states[1:]:
-        q = np.asarray(state.q, dtype=float)
-        result = step(q_prev, q, poses)
-        if result.valid:
-            poses = result.poses
-        elif result.attempted is not None:
-            poses = result.attempted
-        q_prev = q
+    if base is not None and base.search_scene is base.scene:
+        physics = PushingModel(scene, base.world, base.settings.physics)
+        to_search = to_scene = np.asarray
+    else:
+        problem = _problem_for(plan, scene, support_load)
+        physics, to_search, to_scene = problem.physics, problem.to_search, problem.to_scene
+    poses = to_search(scene.start_poses())
+    qs = np.array([s.q for s in plan.states], dtype=float)
+    engine = physics.engine
+    if engine is not None:   # the whole path in one call, carrying on as below
+        rollout = engine.follow(qs, poses, carry_on=True)
+        if len(rollout.poses):
+            poses = rollout.poses[-1]
+    else:
+        step = physics.step
+        for q_prev, q in zip(qs[:-1], qs[1:]):
+            result = step(q_prev, q, poses)
+            if result.valid:
+                poses = result.poses
+            elif result.attempted is not None:
+                poses = result.attempted
     goal = scene.goal
     assert isinstance(goal, ObjectGoal)
-    final = problem.to_scene(poses)
+    final = to_scene(poses)
     gi = scene.object_index(goal.object)
     return bool(math.hypot(*(final[gi, :2] - np.asarray(goal.position))) <= goal.radius)
 
@@ -145,11 +161,13 @@ def _stats(successes: int, samples: int, perturbation: Perturbation, seed: int |
 
 def estimate_robustness(plan: PlanResult, samples: int = 20, *, perturbation: Perturbation = STANDARD_PERTURBATION,
                         seed: int | None = 0, pressures: Sequence[str] = PRESSURES,
-                        progress: Callable[[int, bool], None] | None = None) -> RobustnessStats:
+                        progress: Callable[[int, bool], None] | None = None,
+                        support_load: SupportLoad | None = None) -> RobustnessStats:
     """The plan's estimated chance of success: ``samples`` rollouts, draw ``i`` for rollout ``i``.
 
     ``pressures``: the support pressure models each rollout draws each object's from (:func:`draw_pressures`);
     ``()``: each object's own (the estimate before the draw). ``progress(i, success)`` after each rollout.
+    ``support_load``: the rollouts' support load in place of the plan's own physics' (None: the plan's).
     Raises :class:`RearrangementError` (one line) for a sample count below 1, an unsolved plan, a plan
     without actions to replay, an arm goal, or an unknown pressure model.
     """
@@ -157,9 +175,10 @@ def estimate_robustness(plan: PlanResult, samples: int = 20, *, perturbation: Pe
     m = len(plan.scene.objects)
     _check_pressures(pressures)
     successes = 0
+    base = _problem_for(plan, plan.scene, support_load)
     for i in range(samples):
         ok = rollout_succeeds(plan, draw_perturbation(perturbation, m, seed, i),
-                              draw_pressures(plan.scene, pressures, seed, i))
+                              draw_pressures(plan.scene, pressures, seed, i), support_load, base)
         successes += ok
         if progress is not None:
             progress(i, ok)
@@ -198,10 +217,14 @@ def most_robust(plans: Sequence[PlanResult], budget: int, *, perturbation: Pertu
     wins = [0] * K
     alive = list(range(K))
 
+    bases: dict[int, PlanningProblem] = {}
+
     def replay_to(c: int, n: int) -> None:
+        if c not in bases:
+            bases[c] = _problem_for(plans[c], plans[c].scene)
         while done[c] < n:
             ok = rollout_succeeds(plans[c], draw_perturbation(perturbation, m, seed, done[c]),
-                                  draw_pressures(plans[c].scene, pressures, seed, done[c]))
+                                  draw_pressures(plans[c].scene, pressures, seed, done[c]), base=bases[c])
             if progress is not None:
                 progress(c, done[c], ok)
             wins[c] += ok

@@ -15,6 +15,7 @@ from ..errors import RearrangementError
 from ..physics import Engine, TippingCheck
 from ..planning.registry import DEFAULT_PLANNER, planner_info
 from ..planning.settings import SampleValidity, is_safety_factor
+from ..util import StrEnum
 
 __all__ = [
     "EDGE_CREEP",
@@ -27,6 +28,7 @@ __all__ = [
     "ClosedLoopSettings",
     "ExecutionSettings",
     "Perturbation",
+    "Simulator",
     "parse_perturbation",
 ]
 
@@ -75,6 +77,14 @@ def parse_perturbation(text: str | None) -> Perturbation:
     return Perturbation(**values)
 
 
+class Simulator(StrEnum):
+    """The engine that executes a plan."""
+
+    MUJOCO = "mujoco"
+    DRAKE_POINT = "drake_point"
+    DRAKE_HYDROELASTIC = "drake_hydroelastic"
+
+
 @dataclass(frozen=True)
 class ExecutionSettings:
     """How a plan is followed in MuJoCo (SI units)."""
@@ -82,8 +92,8 @@ class ExecutionSettings:
     slowdown: float = 2.0          # the plan's timing is stretched this much (quasistatic: slow)
     settle: float = 1.0            # s of simulated time held at the end before the run is judged
     timestep: float = 0.002        # s, MuJoCo's timestep
-    kp: float = 20000.0            # N m / rad, the servos' stiffness (a stiff position-controlled arm)
-    kv: float = 600.0              # N m s / rad, the servos' damping
+    kp: float | None = None        # N m / rad, the servos' stiffness; None: the arm's (its robot file's servo, else 20000)
+    kv: float | None = None        # N m s / rad, the servos' damping; None: the arm's (its robot file's servo, else 600)
     # Damp the velocity error (a velocity servo fed the plan's joint velocities beside each position servo):
     # without it the damping acts on the joint velocity itself and the arm lags the plan by kv / kp · q̇.
     velocity_feedforward: bool = True
@@ -98,6 +108,9 @@ class ExecutionSettings:
     # The support's outline on the footprint's outline, so that objects tip about their footprint's edge
     # (:func:`~.mjcf.support_layout`); False: inset by the spheres' radius and scaled with the rest.
     support_outline: bool = True
+    # The engine that executes: MuJoCo (the default), or Drake's point or hydroelastic contact
+    # (:mod:`.drake_sim`, the second engine of the model check; the extra ``drake``).
+    simulator: Simulator = Simulator.MUJOCO
 
 
 MAX_SKIPS = 8

@@ -30,6 +30,7 @@ __all__ = [
     "check_executable",
     "hold",
     "interpolate",
+    "named_pairs",
     "reference_at",
     "require_mujoco",
     "sampled_paths",
@@ -189,17 +190,9 @@ class Simulation:
 
     def contacts(self) -> tuple[tuple[str, str], ...]:
         """The pairs in contact now, as a plan's states name them: (link, object) and (object, object), sorted."""
-        data, owner, links = self.data, self._owner, self._links
-        pairs = set()
-        for i in range(data.ncon):
-            c = data.contact[i]
-            a, b = owner.get(int(c.geom1)), owner.get(int(c.geom2))
-            if a is None or b is None or a == b or (a in links and b in links):
-                continue
-            if b in links or (a not in links and b < a):
-                a, b = b, a
-            pairs.add((a, b))
-        return tuple(sorted(pairs))
+        data = self.data
+        return named_pairs(self._owner, self._links,
+                           ((int(data.contact[i].geom1), int(data.contact[i].geom2)) for i in range(data.ncon)))
 
     def sample(self, slowdown: float) -> PlanState:
         """The simulation now as a plan state: plan time (s, the simulated time over ``slowdown``), the arm's
@@ -209,6 +202,20 @@ class Simulation:
     def q(self) -> np.ndarray:
         """The arm's joint positions (rad)."""
         return self.data.qpos[self.qadr].copy()
+
+
+def named_pairs(owner: dict, links: set[str], geometry_pairs) -> tuple[tuple[str, str], ...]:
+    """The pairs in contact as a plan's states name them, (link, object) and (object, object), sorted, from a
+    simulator's touching geometry pairs; ``owner`` names each geometry's arm link or object, ``links`` the links."""
+    pairs = set()
+    for ga, gb in geometry_pairs:
+        a, b = owner.get(ga), owner.get(gb)
+        if a is None or b is None or a == b or (a in links and b in links):
+            continue
+        if b in links or (a not in links and b < a):
+            a, b = b, a
+        pairs.add((a, b))
+    return tuple(sorted(pairs))
 
 
 class Failure(StrEnum):
@@ -231,8 +238,9 @@ class Run:
     ``trajectory``: the run every 50 ms of simulated time as plan states (their ``t`` in plan time, simulated
     over the slowdown); ``tracking`` (S,): the arm's largest joint error from its reference after each step
     (rad); ``final_poses`` (M, 3): the objects' world poses at the end; ``planned_final`` (M, 3): where the
-    reference followed last has them at its end; ``failure``: set when the run ended early
-    (:attr:`Failure.FELL_OFF`, :attr:`Failure.TOPPLED`, :attr:`Failure.NO_PLAN`), with ``detail`` saying why.
+    plan executed has them at its end (the plan given, even when a closed loop followed corrections of it);
+    ``failure``: set when the run ended early (:attr:`Failure.FELL_OFF`, :attr:`Failure.TOPPLED`,
+    :attr:`Failure.NO_PLAN`), with ``detail`` saying why.
     """
 
     trajectory: list[PlanState]

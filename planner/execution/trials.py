@@ -20,7 +20,7 @@ from ..scene import Scene
 from ..util import wrap_angle
 from .closed_loop import ClosedLoop, Corrections
 from .open_loop import follow_open_loop
-from .settings import ClosedLoopSettings, ExecutionSettings, Perturbation
+from .settings import ClosedLoopSettings, ExecutionSettings, Perturbation, Simulator
 from .simulation import Failure, PerturbationDraw, Run, Simulation, check_executable, sampled_paths
 
 __all__ = [
@@ -63,7 +63,8 @@ def judge(plan_scene: Scene, final: np.ndarray, planned: np.ndarray) -> tuple[bo
 class TrialResult:
     """One execution: the verdict and how far things ended from the plan.
 
-    ``object_errors``: name → (position m, heading rad) against where the plan has the object at its end;
+    ``object_errors``: name → (position m, heading rad) from where the plan executed (the one given, not a closed
+    loop's corrections of it) has the object at its end;
     ``max_tracking_error``: rad, the largest |q - q_reference| over the run (any joint, any step);
     ``median_tracking_error``: rad, the median over the steps of the largest joint error; ``perturbation``: the
     draw (:meth:`~.simulation.PerturbationDraw.to_dict`); ``final_poses`` (M, 3) and ``paths`` (M, K, 2): the
@@ -124,7 +125,13 @@ def trial_result(scene: Scene, run: Run, draw: PerturbationDraw, corrections: Co
 def _simulation(plan: PlanResult, problem: PlanningProblem, perturbation: Perturbation, seed: int | None, trial: int,
                 settings: ExecutionSettings) -> tuple[Simulation, PerturbationDraw]:
     draw = draw_perturbation(perturbation, len(plan.scene.objects), seed, trial)
-    return Simulation(plan.scene, problem.robot, draw, settings, np.asarray(plan.states[0].q, dtype=float)), draw
+    q0 = np.asarray(plan.states[0].q, dtype=float)
+    if settings.simulator is Simulator.MUJOCO:
+        return Simulation(plan.scene, problem.robot, draw, settings, q0), draw
+    from .drake_sim import DrakeContact, DrakeSimulation
+
+    contact = DrakeContact.POINT if settings.simulator is Simulator.DRAKE_POINT else DrakeContact.HYDROELASTIC
+    return DrakeSimulation(plan.scene, problem.robot, draw, settings, q0, contact), draw
 
 
 def execute_plan(plan: PlanResult, *, perturbation: Perturbation = Perturbation(), seed: int | None = 0,

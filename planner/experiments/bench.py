@@ -12,7 +12,15 @@ Results live in one folder:
   definition is kept in ``config.json`` under ``variants``, and a folder refuses the same NAME
   with other changes.
 * ``trials.jsonl`` — one JSON line per finished trial, appended (and flushed to disk) the moment
-  it finishes, so an interrupted run loses nothing and a new one skips what is done.
+  it finishes, so an interrupted run loses nothing and a new one skips what is done. A record's
+  ``plan_file`` and ``short_plan_file`` are its plans' paths relative to the folder (``plans/...``),
+  or None when not saved.
+* ``plans/`` — with ``save_plans`` (``rearrange bench --save-plans``), each trial's plan, solved or
+  not, as a gzip-compressed plan file (``rearrangement-plan/1``, no search tree; :func:`planner.load_plan`
+  reads it) named after the trial (``SCENE.PLANNER.RUN.plan.json.gz``), and its shortcut plan beside
+  it (``.short.plan.json.gz``) when one was made. A plan file is complete before its record is
+  written: a file that no record names is a trial that did not finish (a later run writes it again).
+  Saving plans or not is no setting of the folder: a run may turn it on or off.
 
 Seeds are paired: every planner gets the same seed for the same (scene, run), derived from the
 base seed, so planners can be compared trial by trial.
@@ -25,20 +33,29 @@ import hashlib
 import json
 import math
 import os
+import re
 import sys
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..errors import RearrangementError
 from ..util import atomic_write_text, code_version
 from .pools import make_pool
 
-__all__ = ["BENCH_FORMAT", "Trial", "Variant", "parse_variant", "plan_trials", "run_trial", "run_bench", "load_trials"]
+if TYPE_CHECKING:
+    from ..planning.types import Cancel, PlanResult
+
+__all__ = ["BENCH_FORMAT", "PLANS_DIR", "Trial", "Variant", "load_trials", "parse_variant", "plan_trials", "run_bench",
+           "run_trial", "summary_lines"]
 
 BENCH_FORMAT = "rearrangement-bench/1"
+PLANS_DIR = "plans"
+"""The results folder's subfolder for the trials' plan files (with ``save_plans``)."""
+_POLL = 0.2
+"""How long, s, the runner waits for a trial to finish before it looks at ``cancel`` (and the progress bar) again."""
 
 
 @dataclass(frozen=True)
@@ -59,6 +76,8 @@ class Trial:
     """The registered planner that runs (``algorithm`` itself, unless ``algorithm`` names a variant)."""
     changes: str = ""
     """``field=value,...`` applied to the planner's default settings (a variant's; empty otherwise)."""
+    plan_dir: str = ""
+    """The folder (absolute) :func:`run_trial` writes the trial's plan files to; empty: none written."""
 
 
 @dataclass(frozen=True)
@@ -189,7 +208,10 @@ def run_trial(trial: Trial) -> dict:
 
     The scene is built into one :class:`~planner.planning.problem.PlanningProblem`, which the
     planner and the shortcutter share, with the paper's settings (no goal margin): this is the
-    paper's experiment.
+    paper's experiment. With ``trial.plan_dir``, the plan (solved or not) and the shortcut plan are
+    written there (gzip-compressed plan files, as the module's ``plans/`` tells); the record's
+    ``plan_file`` and ``short_plan_file`` name them relative to the results folder (None when not
+    written; a failed write is told in ``plan_error``).
     """
     from ..planning.problem import PlanningProblem
     from ..planning.registry import planner_info
@@ -211,7 +233,7 @@ def run_trial(trial: Trial) -> dict:
         # the paper's experiment's conditions, each planner with its own search settings (pc_rrt: PAPER_SETTINGS)
         own = settings_with(info.default_settings(), trial.changes, where=f"--variant {trial.algorithm}:")
         problem = PlanningProblem.for_algorithm(scene, planner, experiment_settings(own))
-        result = plan(problem, planner, time_budget=trial.budget, seed=trial.seed)
+        result = plan(problem, planner, time_budget=trial.budget, seed=trial.seed, workers=1)   # one core a run
         stats = result.stats
         record.update(success=bool(result.success), reason=result.detail or result.reason.value,
                       plan_time=float(result.plan_time), iterations=stats.iterations, tree_size=stats.tree_size,
@@ -219,19 +241,63 @@ def run_trial(trial: Trial) -> dict:
         for k in keys:
             record[k] = float(getattr(stats, k)) if result.success else None
         record.update({f"short_{k}": None for k in keys}, shortcut_time=None)
+        record.update(plan_file=_save_plan(result, trial, ".plan.json.gz", record), short_plan_file=None)
         if result.success and trial.shortcut_budget > 0 and info.shortcuts and result.actions:
             started = time.perf_counter()
             short = shortcut(problem, result, time_budget=trial.shortcut_budget, seed=trial.seed)
             record["shortcut_time"] = time.perf_counter() - started
             for k in keys:
                 record[f"short_{k}"] = float(getattr(short.stats, k))
+            record["short_plan_file"] = _save_plan(short, trial, ".short.plan.json.gz", record)
     except RearrangementError as exc:
         record.update(success=False, reason=f"error: {exc}", plan_time=0.0, iterations=0, tree_size=0, propagations=0,
                       **{k: None for k in keys}, **{f"short_{k}": None for k in keys}, shortcut_time=None)
+        record.setdefault("plan_file", None)  # a plan written before the error stays named
+        record.setdefault("short_plan_file", None)
     record["machine"] = _machine()
     record["code"] = code_version()
     record["finished"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
     return record
+
+
+_PLAIN_NAME = re.compile(r"[a-z0-9_+-]{1,100}")
+
+
+def _plan_stem(trial: Trial) -> str:
+    """The trial's plan files' name without suffix: ``SCENE.PLANNER.RUN``, safe on any file system.
+
+    A scene or planner name with other characters than ``a-z0-9_+-`` (or over 100) has them replaced by
+    ``_`` and the name gets ``-`` and a hash of the trial id after the run, so that two trials never share a name
+    (not even on a file system that ignores case).
+    """
+    parts = (trial.scene, trial.algorithm)
+    if all(_PLAIN_NAME.fullmatch(p) for p in parts):
+        return f"{trial.scene}.{trial.algorithm}.{trial.run}"
+    safe = [re.sub(r"[^A-Za-z0-9_+-]", "_", p)[:100] for p in parts]
+    return f"{safe[0]}.{safe[1]}.{trial.run}-{hashlib.sha256(trial.trial.encode()).hexdigest()[:12]}"
+
+
+def _save_plan(result: PlanResult, trial: Trial, suffix: str, record: dict) -> str | None:
+    """Write ``result`` into ``trial.plan_dir`` as a gzip-compressed plan file, synced to disk; return its path
+    relative to the results folder.
+
+    It is :func:`~planner.planning.plan_file.save_plan`'s file (never the search tree), so
+    :func:`~planner.planning.plan_file.load_plan` reads it. None when ``trial.plan_dir`` is empty, or when the
+    file cannot be written (a Dask worker without the folder, a full disk): the trial's result stands and
+    ``record["plan_error"]`` says why. The folder is run_bench's, never made here (on a Dask worker it would
+    be the worker's own disk).
+    """
+    if not trial.plan_dir:
+        return None
+    from ..planning.plan_file import save_plan
+
+    path = Path(trial.plan_dir) / (_plan_stem(trial) + suffix)
+    try:   # complete and on disk before the runner writes the record that names it
+        save_plan(result, path, fsync=True)
+    except (OSError, RearrangementError) as exc:
+        record["plan_error"] = f"{path}: not written ({exc})"
+        return None
+    return f"{PLANS_DIR}/{path.name}"
 
 
 def load_trials(out_dir: str | Path) -> tuple[list[dict], int]:
@@ -303,7 +369,7 @@ class _ProgressBar:
 
     @staticmethod
     def _clock(seconds: float) -> str:
-        s = int(round(seconds))
+        s = round(seconds)
         return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60}:{s % 60:02d}"
 
     def show(self, running: int, force: bool = False) -> None:
@@ -328,12 +394,20 @@ class _ProgressBar:
 def run_bench(scenes_dir: str | Path, algorithms: Iterable[str], runs: int, budget: float, out_dir: str | Path, *,
               shortcut_budget: float = 5.0, seed: int = 0, executor: str = "local", scheduler: str | None = None,
               workers: int | None = None, progress: bool = True, variants: Iterable[Variant] = (),
-              on_record: Callable[[dict], None] | None = None) -> list[dict]:
+              on_record: Callable[[dict], None] | None = None, cancel: Cancel | None = None,
+              save_plans: bool = False) -> list[dict]:
     """Run every unfinished trial; append each result to ``out_dir/trials.jsonl`` as it finishes.
 
     Returns the records finished by this call. Everything that can be wrong with the input (no
     scenes, an unknown planner, an unreachable scheduler, results of other settings in
     ``out_dir``) raises :class:`RearrangementError` before anything is written.
+
+    ``cancel`` (anything with ``is_set()``: a ``threading.Event``, a ``multiprocessing`` Event) stops the
+    run within about a second of being set (it is looked at every 0.2 s): the running trials are ended
+    (the local workers killed, the Dask futures cancelled), nothing is written for them, and the records
+    finished so far are returned; the folder stays valid and a later run does the rest. ``save_plans``
+    writes each trial's plans into ``out_dir/plans/`` (:func:`run_trial`); it is not one of the folder's
+    settings, so it can differ from run to run.
     """
     config, trials = plan_trials(scenes_dir, algorithms, runs, budget, shortcut_budget, seed, variants)
     out = Path(out_dir)
@@ -345,23 +419,21 @@ def run_bench(scenes_dir: str | Path, algorithms: Iterable[str], runs: int, budg
     pool = make_pool(executor, scheduler, workers)  # may refuse: nothing written yet
     out.mkdir(parents=True, exist_ok=True)
     _write_config(out, stored)
+    if save_plans:
+        (out / PLANS_DIR).mkdir(exist_ok=True)
+        todo = [replace(t, plan_dir=str((out / PLANS_DIR).resolve())) for t in todo]
     bar = _ProgressBar(len(trials), len(trials) - len(todo), pool.parallel) if progress else None
+    stopped = cancel.is_set if cancel is not None else (lambda: False)
     finished: list[dict] = []
     pending: dict[Any, Trial] = {}
     queue = list(todo)
     results = out / "trials.jsonl"
-    if results.exists() and results.stat().st_size:
-        with open(results, "rb") as fh:
-            fh.seek(-1, os.SEEK_END)
-            torn = fh.read(1) != b"\n"
-        if torn:  # an interrupted write left half a line: end it, so it stays one unreadable line
-            with open(results, "a", encoding="utf-8") as fh:
-                fh.write("\n")
-    interrupted = True  # until the loop finishes: Ctrl-C, SIGTERM (the CLI makes it Ctrl-C) or an error
+    _end_torn_line(results)
     try:
-        pool.start()
+        if not stopped():
+            pool.start()
         with open(results, "a", encoding="utf-8") as fh:
-            while queue or pending:
+            while (queue or pending) and not stopped():
                 submitted = False
                 while queue and len(pending) < pool.parallel:
                     t = queue.pop(0)
@@ -369,7 +441,7 @@ def run_bench(scenes_dir: str | Path, algorithms: Iterable[str], runs: int, budg
                     submitted = True
                 if bar:
                     bar.show(len(pending), force=submitted)  # "running N" counts the refilled pool
-                for handle in pool.wait_one(pending):
+                for handle in pool.wait_one(pending, timeout=_POLL):
                     pending.pop(handle)
                     record = pool.result(handle)
                     fh.write(json.dumps(record) + "\n")
@@ -382,21 +454,33 @@ def run_bench(scenes_dir: str | Path, algorithms: Iterable[str], runs: int, budg
                         bar.done += 1
                         bar.finished_here += 1
                         bar.show(len(pending), force=True)
-        interrupted = False
     finally:
-        pool.close(interrupted)
+        # trials left: cancelled, or Ctrl-C, SIGTERM (the CLI makes it Ctrl-C) or an error: end the running ones
+        pool.close(interrupted=bool(queue or pending))
         if bar and bar.tty:
             sys.stderr.write("\n")
     return finished
 
 
+def _end_torn_line(results: Path) -> None:
+    """End a last line of ``results`` that an interrupted write left half written, so that it stays one unreadable line."""
+    if results.exists() and results.stat().st_size:
+        with open(results, "rb") as fh:
+            fh.seek(-1, os.SEEK_END)
+            torn = fh.read(1) != b"\n"
+        if torn:
+            with open(results, "a", encoding="utf-8") as fh:
+                fh.write("\n")
+
+
 def summary_lines(records: list[dict]) -> list[str]:
-    """A few lines: per planner, trials, solved %, median plan time of the solved."""
+    """A few lines: per planner (:func:`~planner.experiments.report.planner_summaries`), trials, solved %, and the
+    median plan time of the solved (s)."""
+    from .report import planner_summaries
+
     lines = []
-    for alg in dict.fromkeys(r["algorithm"] for r in records):
-        rs = [r for r in records if r["algorithm"] == alg]
-        solved = sorted(r["plan_time"] for r in rs if r["success"])
-        med = solved[len(solved) // 2] if solved else math.nan
-        lines.append(f"{alg:11s} {len(rs):4d} trials  {100 * len(solved) / len(rs):5.1f}% solved  median plan time "
+    for s in planner_summaries(records):
+        med = s.median_plan_time if s.median_plan_time is not None else math.nan
+        lines.append(f"{s.algorithm:11s} {s.trials:4d} trials  {100 * s.success:5.1f}% solved  median plan time "
                      f"{med:6.2f} s")
     return lines

@@ -1,7 +1,8 @@
 """Random scene sets like the paper's 35-scene data set (Sec. V).
 
 Every generated scene has the same table (the only static obstacle), the same arm in the same
-start configuration, the same goal object (the green target box) with a random start pose,
+start configuration (the paper's WAM, or any shipped robot whose ``robot.yaml`` gives a
+``workspace``: the table and goal it reaches), the same goal object (the green target box) with a random start pose,
 the goal region at the same place (radius 0.1 m), and between 1 and 7 movable objects in all
 (the goal object included; up to MAX_OBJECTS for larger scenes) standing in the arm's reach. Every scene is valid: each object's
 footprint lies on the table, nothing penetrates anything at the start, and the goal object
@@ -20,7 +21,8 @@ from ..collision import CollisionWorld
 from ..errors import RearrangementError
 from ..scene import PALETTE, MovableObject, ObjectGoal, RobotSpec, Scene, ShapeKind, Table, build_robot, save_scene
 
-__all__ = ["MAX_OBJECTS", "GeneratorSettings", "random_scene", "generate_scenes", "write_scenes", "parse_range"]
+__all__ = ["MAX_OBJECTS", "GeneratorSettings", "random_scene", "generate_scenes", "write_scenes", "parse_range",
+           "scene_robots"]
 
 TABLE = Table(position=(0.5, 0.0), size=(0.6, 0.8), height=0.74)
 GOAL = ObjectGoal(object="target", position=(0.32, -0.22), radius=0.1)
@@ -55,12 +57,40 @@ def parse_range(text: str) -> tuple[int, int]:
     return parts[0], parts[1]
 
 
-def _robot() -> RobotSpec:
+def scene_robots() -> list[str]:
+    """The shipped robots scenes can be generated for here: their robot file gives a workspace and a ready
+    configuration, and their URDF is installed (the Panda's and the UR5's come with the extra 'arms')."""
+    from ..errors import RobotModelError
+    from ..resources import shipped_robot_names
     from ..scene.robot import load_robot_description
 
-    d = load_robot_description("wam7")
-    return RobotSpec(model="wam7", urdf=None, end_effector=d.end_effector, base=tuple(d.base),  # type: ignore[arg-type]
+    names = []
+    for name in shipped_robot_names():
+        try:
+            d = load_robot_description(name)
+        except RobotModelError:   # MissingRobotFile too: its package is not installed
+            continue
+        if d.workspace is not None and d.ready is not None:
+            names.append(name)
+    return names
+
+
+def _layout(robot: str) -> tuple[RobotSpec, Table, ObjectGoal, float]:
+    """The shipped robot ``robot`` at its ready configuration, and the table, goal and push height of its workspace."""
+    from ..resources import shipped_robot_names
+    from ..scene.robot import load_robot_description
+
+    if robot not in shipped_robot_names():
+        raise RearrangementError(f"--robot: no shipped robot called {robot!r} (shipped: {', '.join(shipped_robot_names())})")
+    d = load_robot_description(robot)
+    w = d.workspace
+    if w is None or d.ready is None:
+        raise RearrangementError(f"--robot {robot}: its robot.yaml gives no workspace and ready configuration to "
+                                 "generate scenes for")
+    spec = RobotSpec(model=robot, urdf=None, end_effector=d.end_effector or "", base=tuple(d.base),  # type: ignore[arg-type]
                      start=tuple(float(v) for v in d.ready))
+    table = Table(position=w.table_position, size=w.table_size, height=w.table_height)
+    return spec, table, replace(GOAL, position=w.goal, radius=w.goal_radius), w.push_height
 
 
 def _random_object(rng: np.random.Generator, index: int) -> MovableObject:
@@ -92,13 +122,13 @@ def _overlap(a: np.ndarray, b: np.ndarray) -> bool:
 
 
 def random_scene(n_objects: int, rng: np.random.Generator, name: str = "random",
-                 settings: GeneratorSettings = GeneratorSettings()) -> Scene:
-    """One valid scene with ``n_objects`` movable objects (the goal object among them)."""
+                 settings: GeneratorSettings = GeneratorSettings(), robot: str = "wam7") -> Scene:
+    """One valid scene with ``n_objects`` movable objects (the goal object among them), for the shipped ``robot``."""
     if n_objects < 1:
         raise RearrangementError(f"a scene needs at least one movable object (the goal object), got {n_objects}")
-    robot = _robot()
+    spec, table, goal, push_height = _layout(robot)
     arm = None  # the arm's Pinocchio model, built once for every placement's collision check
-    (cx, cy), (sx, sy) = TABLE.position, TABLE.size
+    (cx, cy), (sx, sy) = table.position, table.size
     for _ in range(50):
         objects: list[MovableObject] = []
         outlines: list[np.ndarray] = []  # the placed objects' footprints in the world frame
@@ -108,20 +138,21 @@ def random_scene(n_objects: int, rng: np.random.Generator, name: str = "random",
             for _attempt in range(settings.max_attempts):
                 pose = (float(rng.uniform(cx - sx / 2, cx + sx / 2)), float(rng.uniform(cy - sy / 2, cy + sy / 2)),
                         float(rng.uniform(-math.pi, math.pi)))
-                if obj.name == TARGET.name and math.dist(pose[:2], GOAL.position) < GOAL.radius + settings.target_clearance:
+                if obj.name == TARGET.name and math.dist(pose[:2], goal.position) < goal.radius + settings.target_clearance:
                     continue
                 outline = _outline(footprint, pose)
-                if not np.all(TABLE.contains(outline, margin=settings.edge_margin)):
+                if not np.all(table.contains(outline, margin=settings.edge_margin)):
                     continue
                 # Objects all stand on the table: overlapping footprints collide, and the collision
                 # world need not be built to say so. It decides every other placement.
                 if any(_overlap(outline, other) for other in outlines):
                     continue
                 placed = replace(obj, pose=pose)
-                trial = Scene(name=name, robot=robot, table=TABLE, objects=tuple(objects + [placed]), goal=GOAL)
+                trial = Scene(name=name, robot=spec, table=table, objects=tuple(objects + [placed]), goal=goal,
+                              push_height=push_height)
                 arm = arm or build_robot(trial)
                 world = CollisionWorld(trial, robot=arm)
-                q, poses = np.asarray(robot.start), trial.start_poses()
+                q, poses = np.asarray(spec.start), trial.start_poses()
                 if world.is_valid(q, poses) and not world.contacts(q, poses, margin=settings.gap):
                     objects.append(placed)
                     outlines.append(outline)
@@ -129,19 +160,20 @@ def random_scene(n_objects: int, rng: np.random.Generator, name: str = "random",
             else:
                 break  # this object found no place: draw the whole scene again
         if len(objects) == n_objects:
-            return Scene(name=name, robot=robot, table=TABLE, objects=tuple(objects), goal=GOAL)
+            return Scene(name=name, robot=spec, table=table, objects=tuple(objects), goal=goal, push_height=push_height)
     raise RearrangementError(f"could not place {n_objects} objects on the table without overlaps")
 
 
-def generate_scenes(count: int, objects: tuple[int, int] = (1, 7), seed: int = 0) -> list[Scene]:
-    """``count`` scenes; the object counts cycle through ``objects`` (35 scenes of 1–7: five of each)."""
+def generate_scenes(count: int, objects: tuple[int, int] = (1, 7), seed: int = 0, robot: str = "wam7") -> list[Scene]:
+    """``count`` scenes for the shipped ``robot``; the object counts cycle through ``objects`` (35 scenes of 1–7: five
+    of each)."""
     if count < 1:
         raise RearrangementError(f"--count: needs at least 1, got {count}")
     lo, hi = objects
     rng = np.random.default_rng(seed)
     counts = [lo + i % (hi - lo + 1) for i in range(count)]
     width = len(str(count))
-    return [random_scene(n, rng, name=f"scene_{i:0{width}d}_{n}obj") for i, n in enumerate(counts)]
+    return [random_scene(n, rng, name=f"scene_{i:0{width}d}_{n}obj", robot=robot) for i, n in enumerate(counts)]
 
 
 def write_scenes(scenes: list[Scene], out_dir: str | Path) -> list[Path]:

@@ -1,8 +1,8 @@
 """Where the benchmark's trials run: worker processes on this machine, or an existing Dask cluster.
 
 Both pools have one interface: :meth:`start`, :meth:`submit` ``(fn, arg)`` for a handle,
-:meth:`wait_one` (the handles that have finished), :meth:`result` and :meth:`close`; ``parallel``
-is how many trials they run at once.
+:meth:`wait_one` (the handles that have finished, waiting at most ``timeout`` seconds for one),
+:meth:`result` and :meth:`close`; ``parallel`` is how many trials they run at once.
 """
 
 from __future__ import annotations
@@ -74,13 +74,19 @@ class LocalPool:
         self._busy[handle] = w
         return handle
 
-    def wait_one(self, pending: Iterable[int]) -> list[int]:
+    def wait_one(self, pending: Iterable[int], timeout: float | None = None) -> list[int]:
+        """The handles of ``pending`` whose trial has finished (or whose worker has ended), waiting up to
+        ``timeout`` seconds for one (None: until one has); [] if none has by then."""
         owner = {id(self._workers[self._busy[h]]): h for h in pending}
         busy = [self._workers[self._busy[h]] for h in pending]
+        deadline = None if timeout is None else time.monotonic() + timeout
         while True:
-            ready = wait_any(busy, 0.5)
+            step = 0.5 if deadline is None else min(0.5, max(0.0, deadline - time.monotonic()))
+            ready = wait_any(busy, step)
             if ready:
                 return [owner[id(worker)] for worker in ready]
+            if deadline is not None and time.monotonic() >= deadline:
+                return []
 
     def result(self, handle: int) -> dict:
         w = self._busy.pop(handle)
@@ -106,7 +112,11 @@ class LocalPool:
 
 
 class DaskPool:
-    """Trials on an existing Dask cluster; ``close(interrupted=True)`` cancels the unfinished ones there."""
+    """Trials on an existing Dask cluster; ``close(interrupted=True)`` cancels the unfinished ones there.
+
+    A cancelled trial that a worker has begun is dropped, not stopped: Dask cannot interrupt the thread
+    that runs it, which computes on until the trial's budget ends (its result is discarded).
+    """
 
     def __init__(self, scheduler: str | None) -> None:
         try:
@@ -132,10 +142,16 @@ class DaskPool:
         self._futures.append(future)
         return future
 
-    def wait_one(self, pending: Iterable[Any]) -> list[Any]:
+    def wait_one(self, pending: Iterable[Any], timeout: float | None = None) -> list[Any]:
+        """The futures of ``pending`` that are done, waiting up to ``timeout`` seconds for one (None: until one
+        is); [] if none is by then."""
+        from distributed import TimeoutError as DaskTimeoutError
         from distributed import wait as dask_wait
 
-        return list(dask_wait(list(pending), return_when="FIRST_COMPLETED").done)
+        try:
+            return list(dask_wait(list(pending), timeout=timeout, return_when="FIRST_COMPLETED").done)
+        except (TimeoutError, DaskTimeoutError):   # the same class since Python 3.11; dask's own before
+            return []
 
     @staticmethod
     def result(handle: Any) -> dict:

@@ -13,6 +13,7 @@ from .limit_surface import GRAVITY, LimitSurface, polygon_mean_distance
 from ..scene.footprint import Feature, Footprint, FootprintError
 from .pushing import PushingModel, StepResult
 from .settings import ContactNormals, Engine, PhysicsSettings, Pseudoinverse, TippingCheck, TippingModel
+from .support_load import SupportLoad
 from .quasistatic import Contact, Jammed, PlanarContact, QuasistaticSolve, motion_cone_twist, object_twist, object_twist_and_forces, solve_quasistatic
 
 __all__ = [
@@ -33,6 +34,7 @@ __all__ = [
     "Engine",
     "QuasistaticSolve",
     "TippingCheck",
+    "SupportLoad",
     "TippingModel",
     "Pseudoinverse",
     "Footprint",

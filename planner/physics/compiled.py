@@ -384,13 +384,39 @@ def _rescale(static, gains, calibrated, active, na, e, moving):
             static[j] = True
 
 
-def warm_up() -> None:
-    """Compile (or load from numba's cache) every kernel now, on a problem of one contact.
+COMPILE_NOTICE = "compiling the reference physics kernels once (about 15 s; numba caches them)"
+"""The one line logged (``planner.physics``, level WARNING) before :func:`warm_up` compiles kernels numba has not
+cached."""
 
-    The first call on a machine compiles them (seconds); later processes load them in a fraction
-    of a second. Without it, the first pushing step pays that, inside whatever
-    time budget runs then.
+_warm = False
+
+
+def _cached() -> bool:
+    """Whether numba's cache holds this module's kernels (an index file per kernel beside the module, or under
+    ``NUMBA_CACHE_DIR``)."""
+    import os
+    from pathlib import Path
+
+    here = Path(__file__).resolve()
+    folders = [here.parent / "__pycache__"]
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        folders.append(Path(os.environ["NUMBA_CACHE_DIR"]))
+    return any(any(f.rglob(f"{here.stem}.*.nbi")) for f in folders if f.is_dir())
+
+
+def warm_up() -> None:
+    """Compile (or load from numba's cache) every kernel now, on a problem of one contact; once per process.
+
+    The first call on a machine compiles them (seconds) and says so in one line; later processes load them in a
+    fraction of a second. Without it, the first pushing step pays that, inside whatever time budget runs then.
     """
+    global _warm
+    if _warm:
+        return
+    if not _cached():
+        import logging
+
+        logging.getLogger("planner.physics").warning(COMPILE_NOTICE)
     centres = np.zeros((2, 2))
     A = np.ones((2, 3))
     a = np.array([-1, 0], np.int64)
@@ -402,3 +428,4 @@ def warm_up() -> None:
     gap = np.zeros(2)
     island(centres[:1], A[:1], np.ones(1), a[:1], b[:1], point[:1], normal[:1], mu[:1], motion[:1], gap[:1])
     coupled(centres, A, a, b, point, normal, mu, motion, gap, 60, 1e-7)
+    _warm = True

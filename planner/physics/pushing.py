@@ -32,6 +32,7 @@ from ..scene.footprint import Footprint, FootprintError
 from .limit_surface import LimitSurface
 from .quasistatic import Jammed, PlanarContact, solve_quasistatic
 from .settings import ContactNormals, Engine, PhysicsSettings, TippingModel
+from .support_load import SupportLoad, loaded_solve, support_samples
 
 __all__ = ["KINDS_COUPLED", "KINDS_PAPER", "PushingModel", "StepResult"]
 
@@ -165,13 +166,17 @@ class PushingModel:
         self._object_pushes: list[tuple[int, int, float, float, float]] = []   # (a, b, nx, ny, z) of patch points
         support = settings.tipping_model == TippingModel.SUPPORT
         self._judge_object_pushes = settings.tipping and support
+        # The push's moment on the supports (settings.support_load): each object's support samples, else None.
+        self._load = [support_samples(o) for o in scene.objects] \
+            if settings.support_load == SupportLoad.PUSH_MOMENT else None
         if settings.tipping:
             self._tip_footprints = [_support_footprint(o, fp) for o, fp in zip(scene.objects, footprints)] \
                 if support else footprints
             self._tip_table = scene.table if support else None
-            self._mu_support = [float(o.friction) for o in scene.objects]
             own = dict(settings.tipping_safety_of)
             self._tip_safety = [float(own.get(o.name, settings.tipping_safety)) for o in scene.objects]
+        if settings.tipping or self._load is not None:
+            self._mu_support = [float(o.friction) for o in scene.objects]
             self._com = [np.asarray(o.geometry().com_xy, dtype=float) for o in scene.objects]
             self._heights = [float(o.geometry().height) for o in scene.objects]
             self._table_z = float(scene.table.height)
@@ -185,6 +190,10 @@ class PushingModel:
 
         if settings.engine == Engine.COMPILED:
             self.engine = _compiled_engine(self)
+        else:  # the reference physics runs numba kernels: compile them now, not in the first push of a search
+            from .compiled import warm_up
+
+            warm_up()
 
     # ------------------------------------------------------------------ helpers
     def centres_of_pressure(self, poses: np.ndarray) -> np.ndarray:
@@ -209,7 +218,7 @@ class PushingModel:
         pushes.clear()
         object_pushes = self._object_pushes
         object_pushes.clear()
-        judge_objects = self._judge_object_pushes
+        judge_objects = self._judge_object_pushes or self._load is not None
         raw, violations = self.world.query(q_new, poses, margin=settings.margin, kinds=kinds,
                                            touching_patches=settings.contact_normals == ContactNormals.FOOTPRINT)
         # The arm's own problems (table, obstacles, itself, joint limits) do not depend on how
@@ -344,7 +353,7 @@ class PushingModel:
             why = self._tips(b, self._push_height(link, b), nx, ny, poses)
             if why:
                 return f"link {link!r} would tip {why}"
-        if not self._object_pushes:
+        if not (self._judge_object_pushes and self._object_pushes):
             return ""
         patches: dict[tuple[int, int], list[tuple[float, float, float]]] = {}
         for a, b, nx, ny, pz in self._object_pushes:
@@ -403,6 +412,13 @@ class PushingModel:
             except Jammed:
                 who = ", ".join(f"{a}-{b}" for a, b in touching) or "contacts"
                 return StepResult(poses, False, f"jammed: no quasistatic motion for {who}", tuple(touching))
+            cops = self._cop
+            if self._load is not None:
+                try:
+                    twists, centres, cops = loaded_solve(self, poses, contacts, touching, twists)
+                except Jammed:
+                    who = ", ".join(f"{a}-{b}" for a, b in touching) or "contacts"
+                    return StepResult(poses, False, f"jammed: no quasistatic motion for {who}", tuple(touching))
             moving = np.nonzero(np.any(twists != 0.0, axis=1))[0]
             if len(moving):
                 new = poses.copy()
@@ -410,7 +426,7 @@ class PushingModel:
                     v, omega = twists[i, :2], float(twists[i, 2])
                     cop = centres[i] + _se2_displacement(v, omega)
                     theta = poses[i, 2] + omega
-                    new[i, :2] = cop - _rot(theta) @ self._cop[i]
+                    new[i, :2] = cop - _rot(theta) @ cops[i]
                     new[i, 2] = theta
                 moved = tuple(int(i) for i in moving)
         if moved and self.settings.tipping:

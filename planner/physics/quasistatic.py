@@ -33,12 +33,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from enum import StrEnum
 from typing import Sequence
 
 import numpy as np
 
 from .lcp import FAILURES
+from ..util import StrEnum
 from .limit_surface import LimitSurface
 
 __all__ = ["Contact", "PlanarContact", "Jammed", "QuasistaticSolve", "object_twist", "object_twist_and_forces",

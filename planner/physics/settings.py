@@ -20,8 +20,9 @@ from ..collision import (
 from ..util import StrEnum
 from .limit_surface import GRAVITY
 from .quasistatic import QuasistaticSolve
+from .support_load import SupportLoad
 
-__all__ = ["ContactNormals", "Engine", "PhysicsSettings", "Pseudoinverse", "TippingModel"]
+__all__ = ["ContactNormals", "Engine", "PhysicsSettings", "Pseudoinverse", "SupportLoad", "TippingModel"]
 
 
 class Engine(StrEnum):
@@ -170,6 +171,13 @@ class PhysicsSettings:
         epa_repair: in the compiled engine, an EPA expansion that round-off breaks (a new face turning its back
             on the origin) is undone and tried again on the connected faces, else EPA stops at the last
             polytope, whose depth can be far off; default ``True``. ``False``: kept (older plans).
+        support_load: how a pushed object's support pressure responds to the push
+            (:class:`~planner.physics.support_load.SupportLoad`): fixed, the pressure model's own (the default: the
+            paper's model, and older plans); or tipped towards the push by its moment about the table, the centre
+            of pressure moving by ``F h / (m g)`` (:mod:`planner.physics.support_load`), as MuJoCo's and Drake's
+            objects do.
+        load_refinements: with the push moment, how many times a step is solved again with the supports loaded
+            by its last twists (default 2).
     """
 
     step_length: float = 0.005
@@ -196,6 +204,8 @@ class PhysicsSettings:
     portable_math: bool = True
     coal_touch: bool = True
     epa_repair: bool = True
+    support_load: SupportLoad = SupportLoad.FIXED
+    load_refinements: int = 2
 
     def with_tipping(self, check: TippingCheck) -> PhysicsSettings:
         """These settings with the tipping check on, as ``check`` says."""

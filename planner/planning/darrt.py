@@ -29,8 +29,12 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+import pinocchio as pin
 
 from ..collision import ContactKind
+from ..scene import Robot
+from ..scene.link_shapes import LinkShape, PrimitiveKind, link_shape
+from ..scene.shapes import load_mesh
 from ..util import sin_cos, wrap_angle
 from .problem import PlanningProblem
 from .registry import PlannerInfo, register
@@ -119,11 +123,48 @@ def rrt_connect(q_start: np.ndarray, q_goal: np.ndarray, valid: Callable[[np.nda
     return None
 
 
+def _support(shape: LinkShape, u: np.ndarray, vertices: np.ndarray | None) -> float:
+    """The largest ``u · p`` over the points ``p`` of a shape in its own frame (cylinders and capsules along z)."""
+    if shape.kind is PrimitiveKind.SPHERE:
+        return shape.radius
+    if shape.kind is PrimitiveKind.BOX:
+        return float(np.abs(u) @ np.asarray(shape.half_extents))
+    if shape.kind is PrimitiveKind.CYLINDER:
+        return abs(u[2]) * shape.half_length + shape.radius * math.hypot(u[0], u[1])
+    if shape.kind is PrimitiveKind.CAPSULE:
+        return abs(u[2]) * shape.half_length + shape.radius
+    return float((vertices @ u).max()) if vertices is not None and len(vertices) else 0.0
+
+
+def hand_half_thickness(robot: Robot, face_local: tuple[float, float, float]) -> float:
+    """How far the hand's collision geometry reaches from the end-effector frame along its face normal ``face_local``
+    (either way, the larger; m): the geometry of the frame's link and of the links fixed to it."""
+    model = robot.model
+    ee = model.frames[robot.end_effector]
+    own = ee.name if ee.type == pin.FrameType.BODY else model.frames[ee.parentFrame].name
+    links = {own} | {f.name for f in model.frames if f.type == pin.FrameType.BODY and f.parentJoint == ee.parentJoint
+                     and model.frames[f.parentFrame].name == own}
+    face = np.asarray(face_local, dtype=float)
+    M_ee = ee.placement                      # the end-effector frame in its joint's frame
+    reach = 0.0
+    for g in robot.collision_model.geometryObjects:
+        if g.parentJoint != ee.parentJoint or model.frames[g.parentFrame].name not in links:
+            continue
+        shape = link_shape(g)
+        if shape is None:
+            continue
+        vertices = None
+        if shape.kind is PrimitiveKind.MESH:
+            vertices = load_mesh(shape.mesh_path).vertices * np.asarray(shape.mesh_scale)
+        M = M_ee.inverse() * g.placement      # the geometry in the end-effector frame
+        for sign in (1.0, -1.0):
+            u = M.rotation.T @ (sign * face)
+            reach = max(reach, sign * float(face @ M.translation) + _support(shape, u, vertices))
+    return reach
+
+
 class _Darrt:
     """One DARRT search: the tree of primitives and the primitives themselves."""
-
-    FACE_LOCAL = (0.0, 1.0, 0.0)   # the paddle's face normal in the hand frame (its thin axis)
-    HAND_HALF = 0.02               # half the paddle's thickness along its face normal
 
     def __init__(self, problem: PlanningProblem, search: Search, settings: DarrtSettings) -> None:
         self.problem, self.search, self.settings = problem, search, settings
@@ -133,6 +174,9 @@ class _Darrt:
         self.goal_index = problem.goal_index
         self.footprints = [o.geometry().footprint for o in scene.objects]
         self.up_local = tuple(problem.propagator.up_axis)
+        self.face_local = tuple(problem.propagator.face_axis)   # the paddle's face normal in the hand frame
+        self.hand_half = hand_half_thickness(self.robot, self.face_local)
+        """How far the hand reaches along its face normal from its frame (the WAM's paddle: 0.02 m, half its 4 cm)."""
         start = problem.start
         self.nodes = [_Node(start.q, start.poses, -1)]
         # every node's arm and object poses in arrays (grown by doubling), for the nearest-node scans
@@ -212,7 +256,7 @@ class _Darrt:
 
     def hand_target(self, i: int, pose: np.ndarray, d: np.ndarray) -> np.ndarray:
         r = self.support(i, pose[2], -d)
-        centre = pose[:2] - d * (r + self.HAND_HALF + self.settings.standoff)
+        centre = pose[:2] - d * (r + self.hand_half + self.settings.standoff)
         return np.array([centre[0], centre[1], self.scene.push_plane_z])
 
     def cage(self, node: _Node, i: int, d: np.ndarray) -> np.ndarray | None:
@@ -225,7 +269,7 @@ class _Darrt:
             for sign in (1.0, -1.0):
                 q, ok = robot.inverse_kinematics(robot.end_effector, target, seed_q,
                                                  axes=[(self.up_local, (0, 0, 1)),
-                                                       (tuple(sign * v for v in self.FACE_LOCAL), face)],
+                                                       (tuple(sign * v for v in self.face_local), face)],
                                                  max_iterations=100, tolerance=1e-4)
                 if ok and self.problem.is_valid(q, node.poses):
                     return q
@@ -258,7 +302,7 @@ class _Darrt:
             for sign in (1.0, -1.0):
                 cand, ok = robot.inverse_kinematics(robot.end_effector, target, q,
                                                     axes=[(self.up_local, (0, 0, 1)),
-                                                          (tuple(sign * v for v in self.FACE_LOCAL), (face[0], face[1], 0.0))],
+                                                          (tuple(sign * v for v in self.face_local), (face[0], face[1], 0.0))],
                                                     max_iterations=30, tolerance=1e-4)
                 if ok and np.abs(cand - q).max() < 0.3:
                     q_new = cand
@@ -286,7 +330,7 @@ class _Darrt:
     # ------------------------------------------------------------------ the search
     def iterate(self) -> int:
         """One DARRT iteration; returns the node that reached the goal, or -1."""
-        rng, robot, world, nodes, scene = self.rng, self.robot, self.world, self.nodes, self.scene
+        rng, robot, nodes, scene = self.rng, self.robot, self.nodes, self.scene
         choice = int(rng.integers(3))
         if choice == 0:  # a new arm configuration: Transit, else RRTTransit
             q_rand = robot.random_configuration(rng)

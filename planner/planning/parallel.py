@@ -16,8 +16,15 @@ parent collects their results:
 
 Progress reports are those of worker 0 (its tree is the one streamed), with the iterations and
 propagations of all workers summed; the plan returned carries the winner's own tree. Cancelling
-stops every worker. Each worker is a :class:`planner.util.ChildProcess`: it ends with its parent
-(SIGTERM, Ctrl-C or SIGKILL of the parent).
+stops every worker's search. Each worker is a :class:`planner.util.ChildProcess`: it ends with its
+parent (SIGTERM, Ctrl-C or SIGKILL of the parent).
+
+A worker serves many races: one that ended its search cleanly goes back to this process's pool of
+ready workers (:data:`_POOL`), and the next race takes it, with no imports to repeat (the next plan of
+``rearrange plan --candidates C``, of a script, or of the workbench's job process, reports at once). A
+worker that failed, or did not end its search within :data:`RECYCLE_GRACE` seconds, is stopped; the
+pool's workers are told to end when this process exits. Whether a worker is fresh or reused changes
+nothing of its search: each race builds its own problem, from the parent's scene and settings.
 
 A process that will plan later can start its workers ahead (:func:`prepare_workers`, as the
 workbench's job process does while it waits for its job): they import the planner and load the
@@ -32,8 +39,10 @@ in the calling process alone.
 
 from __future__ import annotations
 
+import atexit
 import multiprocessing as mp
 import os
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import replace
@@ -43,27 +52,33 @@ import numpy as np
 
 from ..errors import RearrangementError
 from ..util import ChildProcess, ParentLink, stop_all, wait_any
-from .registry import planner_info, planner_runner
+from .registry import PlannerInfo, planner_info, planner_runner
 from .types import Cancel, PlanResult, Progress
 
-__all__ = ["UNGUARDED", "SearchMessage", "plan_in_parallel", "prepare_workers", "warm_up", "worker_seed",
-           "workers_warm"]
+__all__ = ["RECYCLE_GRACE", "UNGUARDED", "SearchMessage", "ensure_registered", "plan_in_parallel", "pooled_workers",
+           "prepare_workers", "release_workers", "warm_up", "worker_seed", "workers_warm"]
 
 _POLL = 0.05  # s between the parent's looks at its workers and at cancel
+RECYCLE_GRACE = 2.0
+"""Seconds a race's end waits for a worker still searching (cancelled) to send its last message, to keep it for the
+next race; a cancelled search returns within one extension. One that does not is stopped."""
 _UNGUARDED_EXIT = 3  # a worker's exit code when the caller's script planned again while the worker imported it
 UNGUARDED = ("planning with workers > 1 ran the script's top-level code again in each worker process: put it "
              "under `if __name__ == \"__main__\":`, or plan with workers=1")
 """The one-line error of a script that plans with several workers from its top level, unguarded."""
 
 SearchMessage = tuple[str, Any]
-"""What a worker sends: ("warm", None) once started, ("ready", None) once its problem is built, then ("progress",
-Progress) now and then and ("done", PlanResult) or ("error", text). The parent sends it ``(w, job)`` (or None: not
-needed), then "go"."""
+"""What a worker sends: ("warm", None) once started; then for each race ("ready", None) once its problem is built,
+("progress", Progress) now and then and, last, ("done", PlanResult) or ("error", text). The parent sends it ``(w,
+job)`` for each race, then "go" (anything else ends the worker), and None to end it while it waits for a race."""
 
 _POOL: list[ChildProcess[SearchMessage]] = []
-"""Workers started ahead by :func:`prepare_workers`, waiting for the next race's job (this process's own)."""
+"""Workers waiting for the next race's job (this process's own): started ahead by :func:`prepare_workers`, or back
+from a race they ended cleanly."""
 _WARM: set[int] = set()
 """The process ids of those of :data:`_POOL` that have said they are warm."""
+_LOCK = threading.RLock()   # the pool's: races may run in several threads of one process
+_AT_EXIT: list[bool] = []   # whether the exit hook is registered
 
 
 def worker_seed(seed: int | None, worker: int) -> int | None:
@@ -90,74 +105,168 @@ def warm_up(reference: bool = False) -> None:
         compile_kernels()
 
 
+def ensure_registered(info: PlannerInfo, run: Callable) -> None:
+    """Register the planner ``(info, run)`` of another process (a planner registered there at run time) in this one,
+    unless it is registered here already as it is; one of its name registered otherwise (by an earlier task of this
+    process) is replaced."""
+    from .registry import planner_names, register, unregister
+
+    if info.name in planner_names():
+        if planner_info(info.name) == info and planner_runner(info.name) is run:
+            return
+        unregister(info.name)
+    register(info, run)
+
+
 def _search(link: ParentLink) -> None:
-    """A worker's life in its child process: warm up, take one race's job, build the problem, search once told to go."""
+    """A worker's life in its child process: warm up, then run each race the parent sends, until told to end."""
     warm_up()
     link.send(("warm", None))
-    try:
-        task = link.recv()
-    except EOFError:
-        return
-    if task is None:   # started ahead, and not needed
-        return
-    w, job = task
-    from .registry import planner_names, register
+    while True:
+        try:
+            task = link.recv()
+        except EOFError:
+            return
+        if task is None or not _race(link, *task):   # None: started ahead and not needed, or no longer needed
+            return
+
+
+def _race(link: ParentLink, w: int, job: dict) -> bool:
+    """Worker ``w``'s part in one race: build the problem, search once told to go, send the result (or the error);
+    return whether to wait for another race."""
     from .run import _problem, plan
 
-    info, run = job["registration"]
-    if info.name not in planner_names():  # a planner registered at run time in the parent
-        register(info, run)
     try:
+        ensure_registered(*job["registration"])
         problem = _problem(job["scene"], job["algorithm"], job["settings"])
         link.send(("ready", None))
         if link.recv() != "go":
-            return
+            return False
         result = plan(problem, job["algorithm"], time_budget=job["time_budget"], max_iterations=job["max_iterations"],
                       seed=worker_seed(job["seed"], w),
                       progress=lambda p: link.send(("progress", replace(p, new_q=None, new_goal_xy=None, new_parents=None)
                                                     if w else p)),
-                      cancel=link.cancel)
+                      cancel=link.cancel, workers=1)
         link.send(("done", result))
     except EOFError:   # the parent is gone or gave up on the race
-        return
+        return False
     except RearrangementError as exc:
         link.send(("error", str(exc)))
-    except BaseException as exc:  # noqa: BLE001 - reported to the parent, which raises it
+    except BaseException as exc:  # noqa: BLE001 - reported to the parent, which raises it (and ends this worker)
         link.send(("error", f"worker {w} failed: {type(exc).__name__}: {exc}"))
+    return True
 
 
 def prepare_workers(count: int) -> None:
-    """Start ``count`` workers now (beside any started before), to warm up while this process waits: the next
+    """Start ``count`` workers now (beside any in the pool), to warm up while this process waits: the next
     race takes them instead of starting its own. Those a race does not need are told to end."""
-    _POOL.extend(ChildProcess(_search).start() for _ in range(count))
+    started = [ChildProcess(_search).start() for _ in range(count)]
+    with _LOCK:
+        _POOL.extend(started)
+    _end_at_exit()
+
+
+def pooled_workers() -> int:
+    """How many workers wait in the pool for the next race (started ahead, or back from a race), alive."""
+    with _LOCK:
+        return sum(1 for child in _POOL if child.alive)
+
+
+def release_workers() -> None:
+    """Tell the workers in the pool to end: this process will not race (its cores are wanted elsewhere)."""
+    with _LOCK:
+        released = _POOL[:]
+        _POOL.clear()
+    for child in released:
+        _WARM.discard(child.pid)  # type: ignore[arg-type]
+        _post(child, None)
+
+
+def _end_at_exit() -> None:
+    """Once: at this process's exit, tell the pool's workers to end and give them a moment (they are daemons, so
+    multiprocessing terminates those left; a spawned process's own exit ends them the same way)."""
+    with _LOCK:
+        if _AT_EXIT:
+            return
+        _AT_EXIT.append(True)
+
+    def end() -> None:
+        with _LOCK:
+            pooled = _POOL[:]
+        release_workers()
+        deadline = time.monotonic() + 0.5
+        for child in pooled:
+            child.join(max(0.0, deadline - time.monotonic()))
+
+    atexit.register(end)   # after multiprocessing's own hook, so it runs first
 
 
 def workers_warm(timeout: float) -> bool:
-    """Wait up to ``timeout`` seconds until every worker :func:`prepare_workers` started is warm; return whether
-    all are (one that ended meanwhile is dropped)."""
+    """Wait up to ``timeout`` seconds until every worker in the pool is warm; return whether all are (one that
+    ended meanwhile is dropped). Not while a race runs in another thread of this process."""
     deadline = time.monotonic() + timeout
-    waiting = [c for c in _POOL if c.pid not in _WARM]
+    with _LOCK:
+        waiting = [c for c in _POOL if c.pid not in _WARM]
     while waiting and (left := deadline - time.monotonic()) > 0:
         for child in wait_any(waiting, left):
             try:
                 child.recv()   # its first message: ("warm", None)
                 _WARM.add(child.pid)  # type: ignore[arg-type]
             except EOFError:
-                _POOL.remove(child)
+                with _LOCK:
+                    if child in _POOL:
+                        _POOL.remove(child)
             waiting.remove(child)
     return not waiting
 
 
 def _workers(count: int) -> list[ChildProcess[SearchMessage]]:
-    """``count`` workers for a race: those started ahead first (the rest of them told to end), then new ones."""
+    """``count`` workers for a race: those in the pool first (the rest of them told to end), then new ones."""
     taken: list[ChildProcess[SearchMessage]] = []
-    while _POOL:
-        child = _POOL.pop(0)
+    with _LOCK:
+        pooled = _POOL[:]
+        _POOL.clear()
+    for child in pooled:
         if len(taken) < count and child.alive:
             taken.append(child)
         else:
+            _WARM.discard(child.pid)  # type: ignore[arg-type]
             _post(child, None)
     return taken + [ChildProcess(_search).start() for _ in range(count - len(taken))]
+
+
+def _recycle(children: list[ChildProcess[SearchMessage]], race: _Race) -> None:
+    """After a race: put back into the pool each worker that ended its search cleanly, once its last message of
+    the race is read (a worker still searching is cancelled and given :data:`RECYCLE_GRACE` seconds for it); tell
+    the others to end, and stop them."""
+    searching = [c for w, c in enumerate(children) if race.went and w not in race.ended_search]
+    for child in searching:
+        child.cancel()
+    deadline = time.monotonic() + RECYCLE_GRACE
+    while searching and (left := deadline - time.monotonic()) > 0:
+        for child in wait_any(searching, left):
+            w = children.index(child)
+            try:
+                kind = child.recv()[0]
+            except EOFError:
+                kind = "error"
+            if kind in ("done", "error"):
+                race.ended_search.add(w)
+                if kind == "error":
+                    race.failed.add(w)
+                searching.remove(child)
+    clean = [c for w, c in enumerate(children) if w in race.ended_search and w not in race.failed and c.alive]
+    ending = [c for c in children if c not in clean]
+    for child in ending:
+        _WARM.discard(child.pid)  # type: ignore[arg-type]
+        _post(child, None)   # one waiting for a race, or for "go", ends at once; one still searching, once cancelled
+    stop_all(ending, grace=3.0)
+    for child in clean:
+        _WARM.add(child.pid)  # type: ignore[arg-type]
+    with _LOCK:
+        _POOL.extend(clean)
+    if clean:
+        _end_at_exit()
 
 
 def _post(child: ChildProcess, message: object) -> bool:
@@ -170,25 +279,36 @@ def _post(child: ChildProcess, message: object) -> bool:
 
 
 class _Race:
-    """The parent's view of the race: each worker's counts and result, the best solution so far, the first error."""
+    """The parent's view of the race: each worker's counts and result, the best solution so far, the first error,
+    and which workers have ended their part of it (for :func:`_recycle`)."""
 
     def __init__(self, workers: int, max_iterations: int | None, progress: Callable[[Progress], None] | None) -> None:
         self.workers, self.max_iterations, self.progress = workers, max_iterations, progress
         self.started = 0.0   # when the workers were told to go: the budget's clock
+        self.ended = 0.0
         self.results: dict[int, PlanResult] = {}
         self.iterations = [0] * workers
         self.propagations = [0] * workers
         self.best: tuple[int, int] | None = None  # (iterations, worker) of the best solution so far
         self.error: str | None = None
+        self.went = False                  # every worker was told to go
+        self.ended_search: set[int] = set()   # the workers whose last message of the race was read
+        self.failed: set[int] = set()      # the workers that sent an error or ended
 
     @property
     def over(self) -> bool:
         return len(self.results) == self.workers or self.error is not None
 
+    def fail(self, w: int, error: str) -> None:
+        """Worker ``w`` failed (``error``: why); the race is over."""
+        self.error = self.error or error
+        self.ended_search.add(w)
+        self.failed.add(w)
+
     def take(self, w: int, kind: str, value: Any) -> None:
         """Worker ``w``'s message."""
         if kind == "error":
-            self.error = value
+            self.fail(w, value)
         elif kind == "progress":
             self.iterations[w], self.propagations[w] = value.iterations, value.propagations
             if w == 0 and self.progress is not None:
@@ -196,7 +316,8 @@ class _Race:
                 total = sum(self.propagations)
                 self.progress(replace(value, elapsed=elapsed, iterations=sum(self.iterations), propagations=total,
                                       propagations_per_second=total / max(elapsed, 1e-9)))
-        else:
+        elif kind == "done":
+            self.ended_search.add(w)
             self.results[w] = value
             self.iterations[w] = value.stats.iterations
             if value.success and (self.best is None or (value.stats.iterations, w) < self.best):
@@ -226,57 +347,72 @@ def plan_in_parallel(scene: Any, algorithm: str, workers: int, *, time_budget: f
            "seed": seed, "settings": settings}
     children = _workers(workers)
     race = _Race(workers, max_iterations, progress)
-    ended = 0.0
     try:
-        for w, child in enumerate(children):
-            if not _post(child, (w, job)):
-                race.error = _ended(w, child)
-                break
-        ready: set[int] = set()
-        while race.error is None and len(ready) < workers:   # each worker builds its problem: not the budget's time
-            if cancel is not None and cancel.is_set():
-                for child in children:
-                    child.cancel()
-            for child in wait_any([c for w, c in enumerate(children) if w not in ready], _POLL):
-                w = children.index(child)
-                try:
-                    kind, value = child.recv()
-                except EOFError:
-                    race.error = _ended(w, child)
-                    break
-                if kind == "ready":
-                    ready.add(w)
-                elif kind == "error":
-                    race.error = value
-                    break
+        _prepare(race, children, job, cancel)
         if race.error is None:
-            race.started = time.monotonic()
-            for w, child in enumerate(children):
-                if not _post(child, "go"):
-                    race.error = _ended(w, child)
-        while not race.over:
-            if cancel is not None and cancel.is_set():
-                for child in children:
-                    child.cancel()
-            for child in wait_any([c for w, c in enumerate(children) if w not in race.results], _POLL):
-                w = children.index(child)
-                try:
-                    race.take(w, *child.recv())
-                except EOFError:
-                    race.error = _ended(w, child)
-                if race.over:
-                    break
-                for i in race.beaten():
-                    children[i].cancel()  # it cannot win any more
-        ended = time.monotonic()
-    finally:
+            _run(race, children, cancel)
+    except BaseException:   # an interrupt, or a progress callback that failed: no worker is kept
+        for child in children:
+            _post(child, None)   # one waiting for "go" ends at once, one searching once cancelled
         stop_all(children, grace=5.0)
+        raise
+    _recycle(children, race)
     if race.error is not None:
         raise RearrangementError(race.error)
     winner = race.best[1] if race.best is not None else 0
     chosen = race.results[winner]
     stats = replace(chosen.stats, planner={**chosen.stats.planner, "workers": workers, "winner": winner})
-    return replace(chosen, stats=stats, plan_time=ended - race.started)
+    return replace(chosen, stats=stats, plan_time=race.ended - race.started)
+
+
+def _prepare(race: _Race, children: list[ChildProcess[SearchMessage]], job: dict, cancel: Cancel | None) -> None:
+    """Give each worker the race's job and wait until every one has built its problem (not the budget's time)."""
+    for w, child in enumerate(children):
+        child.clear_cancel()   # a worker's cancel of its last race; cleared before the job, so a cancel now holds
+        if not _post(child, (w, job)):
+            race.fail(w, _ended(w, child))
+            return
+    ready: set[int] = set()
+    while race.error is None and len(ready) < race.workers:
+        if cancel is not None and cancel.is_set():
+            for child in children:
+                child.cancel()
+        for child in wait_any([c for w, c in enumerate(children) if w not in ready], _POLL):
+            w = children.index(child)
+            try:
+                kind, value = child.recv()
+            except EOFError:
+                race.fail(w, _ended(w, child))
+                return
+            if kind == "ready":
+                ready.add(w)
+            elif kind == "error":
+                race.fail(w, value)
+                return
+
+
+def _run(race: _Race, children: list[ChildProcess[SearchMessage]], cancel: Cancel | None) -> None:
+    """Tell every worker to go, and collect their messages until the race is over."""
+    race.started = time.monotonic()
+    for w, child in enumerate(children):
+        if not _post(child, "go"):
+            race.fail(w, _ended(w, child))
+    race.went = race.error is None
+    while not race.over:
+        if cancel is not None and cancel.is_set():
+            for child in children:
+                child.cancel()
+        for child in wait_any([c for w, c in enumerate(children) if w not in race.ended_search], _POLL):
+            w = children.index(child)
+            try:
+                race.take(w, *child.recv())
+            except EOFError:
+                race.fail(w, _ended(w, child))
+            if race.over:
+                break
+            for i in race.beaten():
+                children[i].cancel()  # it cannot win any more
+    race.ended = time.monotonic()
 
 
 def _ended(w: int, child: ChildProcess) -> str:

@@ -22,21 +22,32 @@ from typing import Any
 import numpy as np
 
 from ..collision import CollisionBackend, PatchEnds
-from ..errors import PhysicsUnavailable, RearrangementError
+from ..errors import PhysicsUnavailable, RearrangementError, _NotFound
 from ..physics import ContactNormals, Engine, PhysicsSettings, Pseudoinverse, QuasistaticSolve
 from ..scene import Scene, joint_names, scene_from_dict, scene_to_dict
-from ..util import atomic_write_text, code_version
+from ..util import atomic_write_bytes, code_version
 from .propagation import Action
 from .settings import PlannerSettings, settings_from_dict, settings_to_dict
 from .types import PlanAction, PlanResult, PlanState, PlanStats, StopReason
 
-__all__ = ["LEGACY_SETTINGS", "PLAN_FORMAT", "PlanFileError", "save_plan", "load_plan", "plan_to_dict", "plan_from_dict"]
+__all__ = ["LEGACY_SETTINGS", "PLAN_FORMAT", "PlanFileError", "MissingPlanFile", "save_plan", "load_plan", "plan_to_dict", "plan_from_dict"]
 
 PLAN_FORMAT = "rearrangement-plan/1"
 
 
 class PlanFileError(RearrangementError):
-    """A plan file is missing, not JSON, of another format, or malformed."""
+    """A plan file is missing, not JSON, of another format, or malformed (a :class:`ValueError`)."""
+
+
+class MissingPlanFile(PlanFileError, _NotFound):
+    """A plan file that does not exist: a :class:`PlanFileError` and a :class:`FileNotFoundError`."""
+
+    def __init__(self, message: str, filename: str | Path) -> None:
+        super().__init__(message)
+        self._not_found(filename)
+
+    def __reduce__(self):
+        return type(self), (self.args[0], self.filename)
 
 
 def plan_to_dict(plan: PlanResult) -> dict:
@@ -66,15 +77,17 @@ def plan_to_dict(plan: PlanResult) -> dict:
     }
 
 
-def save_plan(plan: PlanResult, path: str | Path) -> Path:
-    """Write the plan to ``path`` as JSON, atomically; return the path."""
+def save_plan(plan: PlanResult, path: str | Path, *, fsync: bool = False) -> Path:
+    """Write the plan to ``path`` as JSON, atomically (gzip-compressed when ``path`` ends in ``.gz``, with no time
+    stamp, so the same plan gives the same bytes); return the path. ``fsync``: on disk before it returns."""
     p = Path(path)
     folder = p.parent.resolve()
     if not folder.is_dir():
         raise PlanFileError(f"{p}: folder does not exist: {folder}")
     text = json.dumps(plan_to_dict(plan), indent=1)
+    data = gzip.compress(text.encode("utf-8"), mtime=0) if p.suffix == ".gz" else text.encode("utf-8")
     try:
-        atomic_write_text(p, text, fsync=False)
+        atomic_write_bytes(p, data, fsync=fsync)
     except OSError as exc:
         raise PlanFileError(f"{p}: cannot write the file ({exc.strerror or type(exc).__name__})") from None
     return p
@@ -240,7 +253,9 @@ def load_plan(path: str | Path) -> PlanResult:
     """Return the plan in the JSON file ``path`` (gzip-compressed or not), validated (one-line :class:`PlanFileError` otherwise)."""
     p = Path(path)
     if not p.is_file():
-        raise PlanFileError(f"{p}: no such file" if not p.exists() else f"{p}: is a folder, not a plan file")
+        if not p.exists():
+            raise MissingPlanFile(f"{p}: no such file", p)
+        raise PlanFileError(f"{p}: is a folder, not a plan file")
     raw = p.read_bytes()
     if raw[:2] == b"\x1f\x8b":
         try:

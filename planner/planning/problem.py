@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import replace
+from os import PathLike
 
 import numpy as np
 
@@ -23,6 +24,7 @@ from ..collision import CollisionWorld
 from ..errors import InvalidStateError, PhysicsUnavailable, RearrangementError
 from ..physics import PushingModel
 from ..scene import ObjectGoal, Obstacle, RobotGoal, Scene
+from ..scene.format import scene_argument
 from ..util import hypot, sin_cos
 from .analysis import PathMetrics, path_metrics
 from .metric import Metric
@@ -33,8 +35,10 @@ from .types import PlanResult, PlanState, State
 __all__ = ["PlanningProblem", "static_scene"]
 
 
-def static_scene(scene: Scene, portable_math: bool = True) -> Scene:
-    """Return the scene with every object but the goal object made a static obstacle (Static RRT)."""
+def static_scene(scene: Scene | str | PathLike, portable_math: bool = True) -> Scene:
+    """Return the scene (a Scene, or a scene file's path) with every object but the goal object made a static
+    obstacle (Static RRT)."""
+    scene = scene_argument(scene, "static_scene")
     if not isinstance(scene.goal, ObjectGoal):
         return replace(scene, objects=(), obstacles=scene.obstacles + tuple(_as_obstacle(scene, o, portable_math) for o in scene.objects))
     keep = tuple(o for o in scene.objects if o.name == scene.goal.object)
@@ -70,7 +74,9 @@ class PlanningProblem:
     :meth:`to_scene` and :meth:`to_search` convert (M, 3) poses between the two scenes.
     """
 
-    def __init__(self, scene: Scene, settings: PlannerSettings = PlannerSettings(), *, static_objects: bool = False) -> None:
+    def __init__(self, scene: Scene | str | PathLike, settings: PlannerSettings = PlannerSettings(), *,
+                 static_objects: bool = False) -> None:
+        scene = scene_argument(scene, "PlanningProblem")   # a scene file's path is loaded; another type, a TypeError
         self.scene = scene
         self.settings = settings
         self.static_objects = static_objects
@@ -87,6 +93,7 @@ class PlanningProblem:
         self.robot = self.world.robot
         self.physics = PushingModel(search, self.world, settings.physics)
         self.propagator = Propagator(search, self.physics)
+        _load_library()
         goal = search.goal
         self.goal_index: int | None = search.object_index(goal.object) if isinstance(goal, ObjectGoal) else None
         size = goal.radius if isinstance(goal, ObjectGoal) else goal.tolerance
@@ -202,19 +209,35 @@ class PlanningProblem:
             raise InvalidStateError(scene.source, "robot.start", "the hand is not on the push plane with its paddle "
                                     f"upright (off by {err:.3g}); start from a configuration on the plane")
         if isinstance(scene.goal, ObjectGoal):
-            robot = self.robot
-            target = (scene.goal.position[0], scene.goal.position[1], scene.push_plane_z)
-            rng = np.random.default_rng(0)
-            seeds = [q0] + [robot.random_configuration(rng) for _ in range(30)]
-            for seed in seeds:
-                _, ok = robot.inverse_kinematics(robot.end_effector, target, seed,
-                                                 axes=[(tuple(propagator.up_axis), (0, 0, 1))], max_iterations=100,
-                                                 tolerance=1e-4)
-                if ok:
-                    return
-            raise InvalidStateError(scene.source, "goal.position", f"the goal region at [{scene.goal.position[0]:g}, "
-                                    f"{scene.goal.position[1]:g}] is out of the arm's reach on the push plane")
+            self._check_goal_reach(q0)
+
+    def _check_goal_reach(self, q0: np.ndarray) -> None:
+        """Raise :class:`InvalidStateError` unless the hand reaches, on the push plane and upright, the object goal's
+        centre and the far edge of its region (the point farthest from the arm's base)."""
+        scene, robot, propagator = self.search_scene, self.robot, self.propagator
+        goal = scene.goal
+        centre = np.asarray(goal.position, dtype=float)
+        away = centre - np.asarray(robot.base[:2], dtype=float)
+        edge = centre + goal.radius * away / max(float(np.linalg.norm(away)), 1e-9)
+        rng = np.random.default_rng(0)
+        seeds = [q0] + [robot.random_configuration(rng) for _ in range(30)]
+        for what, xy in (("the goal region", centre), ("the goal region's far edge", edge)):
+            target = (float(xy[0]), float(xy[1]), scene.push_plane_z)
+            if robot.reach_upright(target, seeds, up_axis=propagator.up_axis) is None:
+                raise InvalidStateError(scene.source, "goal.position", f"{what} at [{xy[0]:.3g}, {xy[1]:.3g}] is out "
+                                        "of the arm's reach on the push plane")
 
     def path_metrics(self, states: list[PlanState]) -> PathMetrics:
         """Path lengths of states of the scene (not the search scene): :func:`~.analysis.path_metrics`."""
         return path_metrics(self.robot, states)
+
+
+def _load_library() -> None:
+    """Build (once per machine) and load the compiled library now, before any search's clock starts: the search's
+    nearest-neighbour index runs in it whichever physics engine is chosen."""
+    from ..engine.native import NativeUnavailable, library
+
+    try:
+        library()
+    except NativeUnavailable:  # the index falls back to a scan, and says nothing here
+        pass

@@ -96,16 +96,19 @@ class Propagation:
 class Propagator:
     """Applies actions on the push plane through the pushing physics (Alg. 2)."""
 
-    def __init__(self, scene: Scene, model: PushingModel | None = None, *, up_axis: tuple[float, float, float] = (1.0, 0.0, 0.0),
-                 face_axis: tuple[float, float, float] = (0.0, 1.0, 0.0), projection_tolerance: float = 1e-4,
+    def __init__(self, scene: Scene, model: PushingModel | None = None, *,
+                 up_axis: tuple[float, float, float] | None = None, face_axis: tuple[float, float, float] | None = None,
+                 projection_tolerance: float = 1e-4,
                  settings: PhysicsSettings = PhysicsSettings()) -> None:
         self.scene = scene
         self.model = model if model is not None else PushingModel(scene, settings=settings)
         self.settings = self.model.settings
         self.robot = self.model.robot
         self.plane_z = scene.push_plane_z
-        self.up_axis = np.asarray(up_axis, dtype=float)
-        self.face_axis = np.asarray(face_axis, dtype=float)
+        self.up_axis = np.asarray(self.robot.push_up_axis if up_axis is None else up_axis, dtype=float)
+        """The hand frame's local axis held along world +z (the robot's push frame convention unless given)."""
+        self.face_axis = np.asarray(self.robot.push_face_axis if face_axis is None else face_axis, dtype=float)
+        """The hand frame's local axis normal to its pushing face."""
         self.tolerance = float(projection_tolerance)
         self.dt = self.settings.step_duration
         self._data = self.robot.model.createData()

@@ -16,27 +16,48 @@ extra it needs) with the function that runs it, a :data:`PlannerFn`:
     register(PlannerInfo("straight_line", "Straight line", "pushes the goal object straight"), straight_line)
 
 >>> [p.name for p in planners()]                                      # doctest: +SKIP
-['pc_rrt', 'static_rrt', 'push_rrt', 'darrt', 'ompl_rrt']
+['pc_rrt', 'static_rrt', 'push_rrt', 'darrt', 'ompl_rrt', 'robust_push_rrt']
+
+Plug-ins: the first time the planners are listed or looked up, the registry imports, once per process,
+each module named by an entry point of the group ``rearrange.planners`` (an installed package's
+``[project.entry-points."rearrange.planners"] NAME = "MODULE"``; importing the module registers its
+planners) and each module of the environment variable ``REARRANGE_PLUGINS`` (comma-separated;
+``rearrange --plugin MODULE`` adds to it, so spawned workers load the same). The built-in planners
+come first; a plug-in that fails to import is told in one line on stderr and left out.
 """
 
 from __future__ import annotations
 
 import importlib.util
-from collections.abc import Callable
+import os
+import sys
+import threading
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-
 from typing import TYPE_CHECKING
 
 from ..errors import RearrangementError
 
 if TYPE_CHECKING:
     from .problem import PlanningProblem
-    from .settings import PlannerSettings
     from .search import Search
+    from .settings import PlannerSettings
     from .types import PlanResult
 
-__all__ = ["PlannerInfo", "PlannerFn", "register", "unregister", "planners", "planner_info", "planner_names",
-           "planner_runner"]
+__all__ = [
+    "ENTRY_POINT_GROUP",
+    "PLUGINS_ENV",
+    "PlannerFn",
+    "PlannerInfo",
+    "load_plugins",
+    "planner_info",
+    "planner_names",
+    "planner_runner",
+    "planners",
+    "plugin_errors",
+    "register",
+    "unregister",
+]
 
 PlannerFn = Callable[["PlanningProblem", "Search"], "PlanResult"]
 """A planner: grows its search in the problem, within the search's budget, and returns ``search.finish(...)``."""
@@ -99,6 +120,89 @@ DEFAULT_PLANNER = "push_rrt"
 
 _REGISTRY: dict[str, tuple[PlannerInfo, PlannerFn]] = {}
 
+ENTRY_POINT_GROUP = "rearrange.planners"
+"""The entry-point group of plug-in planners: each entry point's value names a module to import."""
+PLUGINS_ENV = "REARRANGE_PLUGINS"
+"""The environment variable naming plug-in modules that are not installed (comma-separated)."""
+
+_PLUGINS_LOCK = threading.RLock()   # the workbench lists planners from several threads
+_PLUGINS: dict[str, bool] = {"loaded": False, "loading": False}
+_ERRORS: list[str] = []
+_TRIED: set[str] = set()   # the plug-in modules imported, or tried, in this process
+
+
+def plugin_errors() -> tuple[str, ...]:
+    """The one-line reports of the plug-ins that failed to load in this process (also printed on stderr)."""
+    return tuple(_ERRORS)
+
+
+def _failed(what: str, exc: BaseException) -> None:
+    import multiprocessing
+
+    message = f"rearrange: plug-in {what} failed to load and is left out: {type(exc).__name__}: {exc}"
+    _ERRORS.append(message)
+    if multiprocessing.parent_process() is None:   # told once, by the process the user started, not by its workers
+        print(message, file=sys.stderr)
+
+
+def _import_plugin(module: str, what: str) -> None:
+    """Import ``module``, once: a second attempt (the same module from an entry point and by name) does nothing."""
+    if module in _TRIED:
+        return
+    _TRIED.add(module)
+    for attempt in (1, 2):
+        try:
+            importlib.import_module(module)
+        except ModuleNotFoundError as exc:
+            if attempt == 1 and exc.name == module.partition(".")[0] and os.getcwd() not in sys.path:
+                sys.path.append(os.getcwd())   # a module in the current directory (spawned workers inherit sys.path)
+                continue
+            _failed(what, exc)
+        except Exception as exc:  # noqa: BLE001 - a broken plug-in must not break the rest
+            _failed(what, exc)
+        return
+
+
+def load_plugins(modules: Iterable[str] = ()) -> None:
+    """Load the plug-ins once: every entry point of :data:`ENTRY_POINT_GROUP`, then every module of
+    :data:`PLUGINS_ENV`; then import each of ``modules`` (one imported already: nothing happens). Called by
+    every function here that lists or looks up planners; a plug-in may call them while it is imported."""
+    if not _PLUGINS["loaded"]:
+        with _PLUGINS_LOCK:
+            if not (_PLUGINS["loaded"] or _PLUGINS["loading"]):
+                _PLUGINS["loading"] = True
+                try:
+                    _load_installed()
+                finally:
+                    _PLUGINS.update(loaded=True, loading=False)
+    named = [m.strip() for m in modules if m.strip()]
+    if named:
+        with _PLUGINS_LOCK:
+            for module in named:
+                _import_plugin(module, repr(module))
+
+
+def _load_installed() -> None:
+    from importlib.metadata import entry_points
+
+    try:
+        found = sorted(entry_points(group=ENTRY_POINT_GROUP), key=lambda ep: (ep.name, ep.value))
+    except Exception as exc:  # noqa: BLE001 - broken package metadata
+        found = []
+        _failed(f"entry points of {ENTRY_POINT_GROUP}", exc)
+    for ep in found:
+        what = f"{ep.name!r} (entry point {ep.name} = {ep.value} of {ENTRY_POINT_GROUP})"
+        if ep.attr:   # "module:callable": the callable registers
+            try:
+                ep.load()()
+            except Exception as exc:  # noqa: BLE001 - a broken plug-in must not break the rest
+                _failed(what, exc)
+        else:
+            _import_plugin(ep.module, what)
+    for module in os.environ.get(PLUGINS_ENV, "").split(","):
+        if module.strip():
+            _import_plugin(module.strip(), f"{module.strip()!r} (of {PLUGINS_ENV})")
+
 
 def register(info: PlannerInfo, run: PlannerFn) -> PlannerInfo:
     """Add a planner; ``run`` is called by :func:`planner.plan`. A name may be registered once."""
@@ -118,7 +222,8 @@ def unregister(name: str) -> None:
 
 
 def planners() -> tuple[PlannerInfo, ...]:
-    """Every registered planner, in registration order (the paper's first)."""
+    """Every registered planner, in registration order (the paper's first, then the plug-ins')."""
+    load_plugins()
     return tuple(info for info, _ in _REGISTRY.values())
 
 
@@ -129,6 +234,7 @@ def planner_names() -> tuple[str, ...]:
 
 def planner_info(name: str) -> PlannerInfo:
     """The registered planner called ``name``; :class:`RearrangementError` naming the known ones otherwise."""
+    load_plugins()
     if name not in _REGISTRY:
         raise RearrangementError(f"unknown algorithm {name!r} (known: {', '.join(_REGISTRY)})")
     return _REGISTRY[name][0]

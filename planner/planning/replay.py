@@ -17,7 +17,7 @@ from .propagation import Action, PropagationEnd
 from .registry import require_replays
 from .types import PlanAction, PlanResult, PlanState
 
-__all__ = ["rollout", "replay_plan", "ReplayCheck", "check_replay", "require_plan", "REPLAY_TOLERANCE"]
+__all__ = ["rollout", "replay_plan", "ReplayCheck", "check_replay", "require_plan", "require_actions", "REPLAY_TOLERANCE"]
 
 REPLAY_TOLERANCE = 1e-9
 """The largest difference (m, rad) between a replayed and a recorded state that still confirms a plan."""
@@ -65,13 +65,28 @@ def require_plan(plan: PlanResult) -> None:
                                  "states), not a plan: it has no actions to replay or shortcut (replay the plan it executed)")
 
 
+def require_actions(plan: PlanResult) -> None:
+    """Raise unless ``plan``'s states come with the actions that reach them: a plan of several states and no
+    actions (a planner registered as replaying that returned none) would replay to its first state alone.
+
+    Raises:
+        RearrangementError: one line saying so.
+    """
+    if len(plan.states) > 1 and not plan.actions:
+        raise RearrangementError(f"this {plan.algorithm} plan has {len(plan.states)} states but no actions, so it cannot be "
+                                 "replayed or shortcut (a planner registered with replays=True returns its actions: "
+                                 "search.finish(actions=...))")
+
+
 def replay_plan(problem: PlanningProblem, plan: PlanResult) -> list[PlanState]:
     """Forward-propagate the plan's actions from its first state; return the states reached (in the scene).
 
     ``problem`` is the one the plan was made in (for its algorithm); a plan without states (an
-    unsolved search) replays to none. A recorded MuJoCo run is refused (:func:`require_plan`).
+    unsolved search) replays to none. A recorded MuJoCo run is refused (:func:`require_plan`), and so is a plan
+    whose states have no actions (:func:`require_actions`).
     """
     require_plan(plan)
+    require_actions(plan)
     if not plan.states:
         return []
     first = plan.states[0]

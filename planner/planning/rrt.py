@@ -167,11 +167,12 @@ def plan_rrt(problem: PlanningProblem, search: Search) -> PlanResult:
     search.new_nodes = new_nodes
 
     def propagate(node: int, action: Action) -> Propagation:
-        """Apply ``action`` from tree node ``node``, counted in the search's statistics."""
+        """Apply ``action`` from tree node ``node``, counted in the search's statistics (a robust search refuses a
+        push of the goal object whose outcome its sampled models scatter: it reaches nothing)."""
         prop = propagator.propagate(tree.q[node], tree.poses[node], action, stop=problem.goal_test)
         search.propagations += 1
         search.physics_steps += len(prop.steps)
-        return prop
+        return goals.checked(node, prop)
 
     def grow(parent: int, action: Action, prop: Propagation) -> int:
         """Add the node ``prop`` (with steps) reached from ``parent``; return its index."""
@@ -185,8 +186,11 @@ def plan_rrt(problem: PlanningProblem, search: Search) -> PlanResult:
     pushes = ObjectPushes(problem) if settings.object_pushes > 0 and problem.goal_index is not None else None
     pushed = 0  # extensions that were object-centric pushes
     goal_node = -1
+    from .robust import goal_test   # robust.py imports this module to register robust_push_rrt
+
+    goals = goal_test(problem, search, tree)
     while True:
-        reason = search.interrupted() or search.exhausted()
+        reason = search.interrupted() or search.exhausted() or goals.out_of_patience()
         if reason is not None:
             break
         search.iterations += 1
@@ -204,7 +208,7 @@ def plan_rrt(problem: PlanningProblem, search: Search) -> PlanResult:
                         break
                     node = grow(node, action, prop)
                     if prop.end == PropagationEnd.GOAL:
-                        goal_node = node
+                        goal_node = goals.accepted(node)
                         break
                     if prop.end != PropagationEnd.COMPLETED:
                         break
@@ -229,15 +233,15 @@ def plan_rrt(problem: PlanningProblem, search: Search) -> PlanResult:
             continue
         _, action, prop = best
         node = grow(near, action, prop)
-        if prop.end == PropagationEnd.GOAL:
-            goal_node = node
-            reason = StopReason.SOLVED
+        if prop.end == PropagationEnd.GOAL and goals.accepted(node) >= 0:
+            goal_node, reason = node, StopReason.SOLVED
             break
 
+    goal_node, reason = goals.settled(goal_node, reason)
     states, actions = tree.path_to(goal_node, propagator.dt) if goal_node >= 0 else ([], [])
     extra = {"object_pushes": pushed, "ik_failures": sampler.ik_failures} if pushes is not None or \
         settings.arm_sampling != ArmSampling.JOINT_SPACE else {}
-    return search.finish(reason=reason, states=states, actions=actions, tree=tree.frozen(), **extra)
+    return search.finish(reason=reason, states=states, actions=actions, tree=tree.frozen(), **extra, **goals.stats())
 
 
 register(PlannerInfo("pc_rrt", "PC-RRT", "the paper's planner: a kinodynamic RRT through the pushing physics (Alg. 1)",

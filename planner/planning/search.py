@@ -41,10 +41,14 @@ class Budget:
     iterations: int | None = None
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.seconds, (int, float)) and self.seconds > 0):
-            raise RearrangementError(f"the time budget must be positive, got {self.seconds!r}")
+        from .arguments import seconds_argument, whole_number_argument
+
+        seconds_argument(self.seconds, "Budget.seconds")      # TypeError for a string, a bool, None
+        if not self.seconds > 0:
+            raise RearrangementError(f"Budget.seconds: the time budget must be positive, got {self.seconds!r}")
+        whole_number_argument(self.iterations, "Budget.iterations", optional=True)
         if self.iterations is not None and self.iterations <= 0:
-            raise RearrangementError(f"the iteration budget must be positive, got {self.iterations!r}")
+            raise RearrangementError(f"Budget.iterations: the iteration budget must be positive, got {self.iterations!r}")
 
 
 class Run:

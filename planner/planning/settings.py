@@ -5,24 +5,27 @@ model's :class:`~planner.physics.PhysicsSettings`, defined beside the physics it
 re-exported here); :class:`ActionBounds` the actions a search draws; :class:`DarrtSettings` the
 DARRT baseline's primitives. :data:`PAPER_SETTINGS` and :data:`PUSH_RRT_SETTINGS` are the named
 presets; :data:`DEFAULT_TIME_BUDGET` and :data:`DEFAULT_SHORTCUT_BUDGET` the budgets every entry point
-(the API, the command line, the workbench) starts from. :func:`settings_with` applies a command line's
+(the API, the command line, the workbench) starts from, and :func:`default_workers` the worker count. :func:`settings_with` applies a command line's
 ``--set field=value,...``. Units: metres, radians, seconds.
 """
 
 from __future__ import annotations
 
 import enum
+import functools
 import math
+import os
 from dataclasses import asdict, dataclass, fields, replace
+from pathlib import Path
 from typing import Any
 
 from ..collision import CollisionSettings
 from ..errors import RearrangementError
-from ..physics import PhysicsSettings
+from ..physics import PhysicsSettings, SupportLoad
 from ..scene import Scene
 from ..util import StrEnum
 
-__all__ = ["DEFAULT_GOAL_MARGIN", "DEFAULT_SHORTCUT_BUDGET", "DEFAULT_TIME_BUDGET", "PAPER_SETTINGS", "PUSH_RRT_SETTINGS",
+__all__ = ["DEFAULT_GOAL_MARGIN", "DEFAULT_SHORTCUT_BUDGET", "DEFAULT_TIME_BUDGET", "WORKERS_VARIABLE", "default_workers", "PAPER_SETTINGS", "PUSH_RRT_SETTINGS", "ROBUST_PUSH_RRT_SETTINGS",
            "ActionBounds", "ArmSampling", "CollisionSettings", "DarrtSettings", "PhysicsSettings", "PlannerSettings",
            "SampleValidity", "check_search_settings", "check_tipping_safety", "experiment_settings", "is_safety_factor",
            "settings_from_dict", "settings_to_dict", "settings_with"]
@@ -33,6 +36,66 @@ DEFAULT_TIME_BUDGET = 60.0
 DEFAULT_SHORTCUT_BUDGET = 15.0
 """s: the time budget of one shortcut unless told otherwise (``planner.shortcut``, ``rearrange shortcut``, the
 workbench)."""
+
+WORKERS_VARIABLE = "REARRANGE_WORKERS"
+"""The environment variable that sets the default worker count of ``planner.plan`` and ``rearrange plan``."""
+
+
+def default_workers() -> int:
+    """How many searches ``planner.plan`` and ``rearrange plan`` race when not told: ``REARRANGE_WORKERS`` if set,
+    else one per core this process may use, except 1 in a script whose top-level code is not under
+    ``if __name__ == "__main__":`` (worker processes are spawned, and would run that code again) and in a
+    daemonic process (a search worker itself: it may not start processes).
+
+    Raises:
+        RearrangementError: ``REARRANGE_WORKERS`` is set to anything but a whole number >= 1.
+    """
+    text = os.environ.get(WORKERS_VARIABLE, "").strip()
+    if text:
+        try:
+            value = int(text)
+        except ValueError:
+            value = 0
+        if value < 1:
+            raise RearrangementError(f"{WORKERS_VARIABLE}: needs a whole number >= 1, got {text!r}")
+        return value
+    import multiprocessing
+
+    if multiprocessing.current_process().daemon or not _main_is_guarded():
+        return 1
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def _main_is_guarded() -> bool:
+    """Whether spawning workers is safe for this process's ``__main__``: it has no source file (an interpreter,
+    ``python -c``, a notebook), or its file has an ``if __name__ == "__main__":`` block at top level."""
+    import sys
+
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    if not path or getattr(main, "__spec__", None) is not None:  # no file, or run as a module (-m, console scripts)
+        return True
+    return _file_is_guarded(str(path))
+
+
+@functools.lru_cache(maxsize=8)
+def _file_is_guarded(path: str) -> bool:
+    """Whether a script has an ``if __name__ == "__main__":`` block at top level (read once per process)."""
+    import ast
+
+    try:
+        tree = ast.parse(Path(path).read_text(encoding="utf-8"))
+    except (OSError, SyntaxError, UnicodeDecodeError):
+        return False
+    for node in tree.body:
+        if isinstance(node, ast.If) and isinstance(node.test, ast.Compare) and len(node.test.comparators) == 1:
+            names = {ast.unparse(node.test.left), ast.unparse(node.test.comparators[0])}
+            if names == {"__name__", "'__main__'"}:
+                return True
+    return False
 
 
 class ArmSampling(StrEnum):
@@ -107,6 +170,16 @@ class PlannerSettings:
             object towards the goal, an object near its route away from it), both as ordinary actions through the
             same physics (0: the paper).
         sample_validity: what a random state must satisfy (the paper: the whole state).
+        robust_models: physics models sampled for the robust goal test (:mod:`.robust`); 0: none, the first path
+            to the goal is the plan (the paper, ``push_rrt``).
+        robust_accept: the share of the models a path must reach the goal in to be the plan.
+        robust_patience: after the first path to the goal, how much longer (a multiple of its iterations) the
+            search looks for one robust enough before it returns the most robust found.
+        robust_friction: the models' relative spread of every object's friction coefficients (0.2: ± 20 %).
+        robust_pose: m, the models' spread of every object's start position along x and along y.
+        robust_spread: m; above 0, an extension that moves the goal object is rolled out in every model from its
+            parent's state, and refused when one leaves the goal object farther than this from where the nominal
+            model does (0: extensions are not checked).
     """
 
     k: int = 3
@@ -124,6 +197,12 @@ class PlannerSettings:
     arm_sampling: ArmSampling = ArmSampling.JOINT_SPACE
     object_pushes: float = 0.0
     sample_validity: SampleValidity = SampleValidity.STATE
+    robust_models: int = 0
+    robust_accept: float = 0.8
+    robust_patience: float = 1.0
+    robust_friction: float = 0.2
+    robust_pose: float = 0.005
+    robust_spread: float = 0.0
 DEFAULT_GOAL_MARGIN = 0.3
 """The default goal margin as a share of the goal region's radius (:attr:`PlannerSettings.goal_margin`)."""
 
@@ -144,6 +223,13 @@ PUSH_RRT_SETTINGS = PlannerSettings(k=1, goal_bias=0.2, target_bias=0.2, arm_sam
 """``push_rrt``'s settings, chosen by measurement on the shipped and generated scenes (``benchmarks/planning.py``;
 the figures are in the docs' benchmark pages): one action per extension, goal and target bias 0.2, object-centric
 pushes in 3 extensions of 10, the arm sampled in joint space, and samples that need only their arm valid."""
+
+ROBUST_PUSH_RRT_SETTINGS = replace(PUSH_RRT_SETTINGS, physics=replace(PUSH_RRT_SETTINGS.physics,
+                                                                      support_load=SupportLoad.PUSH_MOMENT),
+                                   robust_models=16, robust_spread=0.01)
+"""``robust_push_rrt``'s settings (:mod:`.robust`): ``push_rrt``'s on the push-moment contact model
+(``physics.support_load``), whose pushes of the goal object must land within 1 cm of each other in 16 sampled
+physics models, and whose path must reach the goal in 80 % of them (``benchmarks/robust_planning.py``)."""
 
 
 @dataclass(frozen=True)
@@ -227,6 +313,17 @@ def check_search_settings(settings: PlannerSettings, where: str = "") -> None:
             raise RearrangementError(f"{where}{name}: needs a probability in [0, 1], got {value!r}")
     if not (isinstance(settings.k, int) and not isinstance(settings.k, bool) and settings.k >= 1):
         raise RearrangementError(f"{where}k: needs a whole number >= 1, got {settings.k!r}")
+    for name in ("robust_accept", "robust_friction"):
+        value = getattr(settings, name)
+        if not (isinstance(value, (int, float)) and not isinstance(value, bool) and 0.0 <= value <= 1.0):
+            raise RearrangementError(f"{where}{name}: needs a number in [0, 1], got {value!r}")
+    for name in ("robust_patience", "robust_pose", "robust_spread"):
+        value = getattr(settings, name)
+        if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value >= 0):
+            raise RearrangementError(f"{where}{name}: needs a number >= 0, got {value!r}")
+    if not (isinstance(settings.robust_models, int) and not isinstance(settings.robust_models, bool)
+            and settings.robust_models >= 0):
+        raise RearrangementError(f"{where}robust_models: needs a whole number >= 0, got {settings.robust_models!r}")
     lo, hi = settings.actions.duration
     if not (0.0 < lo <= hi and math.isfinite(hi)):
         raise RearrangementError(f"{where}actions.duration: needs 0 < min <= max seconds, got {settings.actions.duration!r}")

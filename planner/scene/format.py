@@ -7,10 +7,11 @@ angles in radians. A scene file users write by hand::
     name: high_clutter
     robot:
       model: wam7              # a robot shipped in static/robots/, by name; or instead
-      # urdf: arm.urdf         # any URDF, path relative to the scene file
+      # urdf: arm.urdf         # any URDF, path relative to the scene file, or package://PKG/...
       end_effector: hand       # frame held on the push plane (default: the model's)
       base: [x, y, z, yaw]     # base pose in the world (default: the model's)
-      start: [q1, ..., qn]     # start configuration (default: the model's ready one)
+      start: [q1, ..., qn]     # start configuration (default: the model's ready one, else found by IK)
+      # package_path, locked_joints, srdf, disable_collisions, push_frame: see RobotOptions
     table: {position: [x, y], size: [sx, sy], height: 0.74}   # top surface at z = height
     push_height: 0.08          # height of the push plane above the table top
     objects:                   # movable objects standing on the table
@@ -35,17 +36,22 @@ scene files into the dataclasses of :mod:`.types`; :mod:`.writing` writes them b
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Sequence
+from dataclasses import replace
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..errors import RobotModelError, SceneError
+from ..errors import MissingRobotFile, MissingSceneFile, RobotModelError, SceneError
 from ..resources import robots_dir, shipped_robot_names, static_dir
 from .footprint import Footprint, FootprintError
-from .robot import Robot, RobotDescription, load_robot_description
+from .packages import PACKAGE_SCHEME
+from .description import (OPTION_KEYS, RobotDescription, RobotOptions, load_robot_description, parse_robot_options,
+                          resolve_robot_path)
+from .robot import Robot
 from .shapes import SHAPES, MeshLoadError, ShapeGeometry, ShapeKind, shape_geometry
 from .types import (
     DEFAULT_CONTACT_FRICTION,
@@ -68,7 +74,7 @@ from .types import (
 )
 from .validation import FieldReader, parse_yaml, show_value
 
-__all__ = ["FORMAT", "STATIC_PREFIX", "build_robot", "joint_names", "load_scene", "scene_from_dict"]
+__all__ = ["FORMAT", "STATIC_PREFIX", "build_robot", "joint_names", "load_scene", "scene_argument", "scene_from_dict"]
 
 FORMAT = "rearrangement-scene/1"
 """The ``format`` a scene file declares: this module reads that version."""
@@ -88,74 +94,132 @@ def _read_path(r: FieldReader, value: Any, where: str, base_dir: Path) -> Path:
 
 # --------------------------------------------------------------------------- robots
 @lru_cache(maxsize=16)
-def _validation_robot(urdf: str, mtime: float, end_effector: str | None) -> Robot:
-    """The arm of a URDF file, to check a scene's values against; one per file and modification time."""
-    return Robot(urdf, end_effector=end_effector)
+def _validation_robot(urdf: str, mtime: float, end_effector: str | None, options: RobotOptions) -> Robot:
+    """The arm of a URDF file, to check a scene's values against; one per file, modification time and options."""
+    return Robot(urdf, end_effector=end_effector, options=options)
 
 
-def _robot_for_checks(urdf: Path, end_effector: str | None) -> Robot:
-    return _validation_robot(str(urdf), urdf.stat().st_mtime if urdf.is_file() else 0.0, end_effector)
+def _robot_for_checks(urdf: Path, end_effector: str | None, options: RobotOptions = RobotOptions()) -> Robot:
+    return _validation_robot(str(urdf), urdf.stat().st_mtime if urdf.is_file() else 0.0, end_effector, options)
+
+
+def _spec_options(spec: RobotSpec) -> tuple[Path, RobotOptions]:
+    """The URDF file of a scene's arm and the options it loads with (a shipped model's own, the scene's on top)."""
+    if spec.model is not None:
+        description = load_robot_description(spec.model)
+        return description.urdf, description.options.merged(spec.options)
+    assert spec.urdf is not None
+    return spec.urdf, spec.options
 
 
 def joint_names(spec: RobotSpec) -> tuple[str, ...]:
     """The arm's joint names, in configuration order (read once per URDF file, not per call)."""
-    urdf = load_robot_description(spec.model).urdf if spec.model is not None else spec.urdf
-    assert urdf is not None
-    return _robot_for_checks(urdf, None).joint_names
+    urdf, options = _spec_options(spec)
+    return _robot_for_checks(urdf, None, options).joint_names
 
 
-def build_robot(scene: Scene) -> Robot:
-    """Return a new :class:`~planner.scene.robot.Robot` for the scene's arm, placed at its base pose."""
+def scene_argument(scene: Any, function: str, *, paths: bool = True) -> Scene:
+    """``scene`` as the public function ``function`` takes it: a :class:`Scene` as it is, a scene file's path (str or
+    :class:`os.PathLike`) loaded with :func:`load_scene` if ``paths`` (else named as such).
+
+    Raises:
+        TypeError: ``FUNCTION(scene=...): needs a planner.Scene ..., got TYPE``.
+    """
+    if isinstance(scene, Scene):
+        return scene
+    if isinstance(scene, (str, os.PathLike)):
+        if paths:
+            return load_scene(scene)
+        raise TypeError(f"{function}(scene=...): needs a planner.Scene (a scene file: load it with planner.load_scene), "
+                        f"got {type(scene).__name__}")
+    wanted = "a planner.Scene or a scene file path" if paths else "a planner.Scene"
+    raise TypeError(f"{function}(scene=...): needs {wanted}, got {type(scene).__name__}")
+
+
+def build_robot(scene: Scene | str | os.PathLike) -> Robot:
+    """Return a new :class:`~planner.scene.robot.Robot` for the scene's arm (a Scene, or a scene file's path), placed
+    at its base pose."""
+    scene = scene_argument(scene, "build_robot")
     spec = scene.robot
     if spec.model is not None:
         description = load_robot_description(spec.model)
-        return Robot.from_description(description, base=spec.base, end_effector=spec.end_effector)
+        return Robot.from_description(description, base=spec.base, end_effector=spec.end_effector, options=spec.options)
     assert spec.urdf is not None
-    return Robot(spec.urdf, base=spec.base, end_effector=spec.end_effector)
+    return Robot(spec.urdf, base=spec.base, end_effector=spec.end_effector, options=spec.options)
 
 
-def _parse_robot(r: FieldReader, raw: Any, base_dir: Path) -> tuple[RobotSpec, Robot]:
-    """The scene's arm, and a robot of it (at the origin) to check configurations with."""
-    raw = r.mapping(raw, "robot", ("model", "urdf", "end_effector", "base", "start"))
+_ROBOT_KEYS = ("model", "urdf", "end_effector", "base", "start", *OPTION_KEYS)
+
+
+def _parse_robot(r: FieldReader, raw: Any, base_dir: Path) -> tuple[RobotSpec, Robot, bool]:
+    """The scene's arm, a robot of it (at the origin) to check configurations with, and whether its start is still
+    to be found (the scene gives none and the model has no ready configuration)."""
+    raw = r.mapping(raw, "robot", _ROBOT_KEYS)
     if ("model" in raw) == ("urdf" in raw):
         raise r.fail("robot", "needs exactly one of 'model' (a shipped robot) or 'urdf' (a file)")
+    try:
+        own_options = parse_robot_options(raw, r.source, base_dir, prefix="robot.")
+    except RobotModelError as exc:
+        raise r.fail(exc.field, exc.reason) from None
+    options = own_options
     description: RobotDescription | None = None
+    urdf_uri: str | None = None
     if "model" in raw:
         model = r.string(raw["model"], "robot.model")
         if model not in shipped_robot_names():
             known = ", ".join(shipped_robot_names())
             raise r.fail("robot.model", f"no shipped robot called {show_value(model)} (shipped: {known}; see {robots_dir()})")
-        description = load_robot_description(model)
+        try:
+            description = load_robot_description(model)
+        except MissingRobotFile as exc:   # a robot of an extra that is not installed
+            raise MissingSceneFile(r.source, "robot.model", f"{show_value(model)}: {exc.reason}",
+                                   filename=exc.source) from None
         urdf = description.urdf
         default_ee, default_base = description.end_effector, description.base
+        options = description.options.merged(own_options)
     else:
         model = None
-        urdf = _read_path(r, raw["urdf"], "robot.urdf", base_dir)
+        text = r.string(raw["urdf"], "robot.urdf")
+        if text.startswith(PACKAGE_SCHEME):
+            urdf_uri = text
+            try:
+                urdf = resolve_robot_path(text, options.package_path)
+            except MissingRobotFile as exc:
+                raise MissingSceneFile(r.source, "robot.urdf", exc.reason, filename=text) from None
+        else:
+            urdf = _read_path(r, raw["urdf"], "robot.urdf", base_dir)
         if not urdf.is_file():
-            raise r.fail("robot.urdf", f"file not found: {urdf}")
+            raise MissingSceneFile(r.source, "robot.urdf", f"file not found: {urdf}", filename=urdf)
         default_ee, default_base = None, (0.0, 0.0, 0.0, 0.0)
     end_effector = raw.get("end_effector", default_ee)
     if end_effector is not None:
         end_effector = r.string(end_effector, "robot.end_effector")
     try:
-        robot = _robot_for_checks(urdf, None)
+        robot = _robot_for_checks(urdf, None, options)
     except RobotModelError as exc:
-        raise r.fail("robot.urdf" if model is None else "robot.model", f"{urdf.name}: {exc.reason}") from None
+        option = exc.field is not None and exc.field.split(".")[0] in OPTION_KEYS
+        where = f"robot.{exc.field}" if option else ("robot.urdf" if model is None else "robot.model")
+        raise r.fail(where, f"{urdf.name}: {exc.reason}") from None
     if end_effector is None:
         end_effector = robot.end_effector_name
     elif not robot.model.existFrame(end_effector):
         raise r.fail("robot.end_effector", f"no frame named {show_value(end_effector)} in {urdf.name} (links: {', '.join(robot.link_names)})")
     base = r.vector(raw.get("base", list(default_base)), "robot.base", 4, "needs 4 numbers [x, y, z, yaw]")
+    to_find = False
     if "start" in raw:
         start = r.vector(raw["start"], "robot.start", None, f"needs {robot.nq} joint values (radians)")
         where = "robot.start"
-    else:
-        start = tuple(description.ready) if description is not None and description.ready else tuple(robot.ready)
+    elif description is not None and description.ready:
+        start = tuple(description.ready)
         where = "robot.start (the model's ready configuration)"
+    else:
+        start, where, to_find = tuple(robot.ready), "robot.start", True
     why = robot.check_configuration(start)
     if why is not None:
         raise r.fail(where, f"{why}, got {show_value(list(start))}")
-    return RobotSpec(model=model, urdf=None if model else urdf, end_effector=end_effector, base=base, start=start), robot
+    spec = RobotSpec(model=model, urdf=None if model else urdf, end_effector=end_effector, base=base, start=start,
+                     options=own_options, urdf_uri=urdf_uri)
+    return spec, robot, to_find
 
 
 # --------------------------------------------------------------------------- the scene
@@ -189,6 +253,8 @@ def _parse_shape(r: FieldReader, raw: dict, where: str,
     try:
         geometry = shape_geometry(shape, size, mesh, scale)
     except MeshLoadError as exc:
+        if isinstance(exc, FileNotFoundError):
+            raise MissingSceneFile(r.source, f"{where}.mesh", f"{exc}: {mesh}", filename=mesh) from None
         raise r.fail(f"{where}.mesh", f"{exc}: {mesh}") from None
     return shape, size, mesh, scale, geometry
 
@@ -235,7 +301,7 @@ def scene_from_dict(data: Any, *, source: str | Path | None = None, base_dir: st
             raise r.fail(key, "missing")
     name = r.string(raw.get("name", src.stem if src else "scene"), "name")
 
-    robot_spec, robot = _parse_robot(r, raw["robot"], base)
+    robot_spec, robot, find_start = _parse_robot(r, raw["robot"], base)
 
     t = r.mapping(raw["table"], "table", ("position", "size", "height"), required=("position", "size", "height"))
     table = Table(
@@ -255,8 +321,17 @@ def scene_from_dict(data: Any, *, source: str | Path | None = None, base_dir: st
     obstacles = [_parse_obstacle(r, item, i, base, seen) for i, item in enumerate(raw_obstacles)]
 
     goal = _parse_goal(r, raw["goal"], objects, table, robot)
-    return Scene(name=name, robot=robot_spec, table=table, objects=tuple(objects), goal=goal,
-                 push_height=push_height, obstacles=tuple(obstacles), source=src)
+    scene = Scene(name=name, robot=robot_spec, table=table, objects=tuple(objects), goal=goal,
+                  push_height=push_height, obstacles=tuple(obstacles), source=src)
+    if find_start:
+        from .start import find_start_configuration
+
+        q = find_start_configuration(scene)
+        if q is None:
+            raise r.fail("robot.start", "missing, and no start was found by inverse kinematics with the hand on the "
+                         "push plane over the table, upright and touching nothing; give robot.start")
+        scene = replace(scene, robot=replace(robot_spec, start=q))
+    return scene
 
 
 def _parse_object(r: FieldReader, item: Any, i: int, table: Table, base_dir: Path, seen: dict[str, str]) -> MovableObject:
@@ -325,7 +400,7 @@ def load_scene(path: str | Path) -> Scene:
     """
     p = Path(path)
     if not p.exists():
-        raise SceneError(p, None, "no such file")
+        raise MissingSceneFile(p, None, "no such file")
     if p.is_dir():
         raise SceneError(p, None, "is a folder, not a scene file")
     try:

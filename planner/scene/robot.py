@@ -7,6 +7,11 @@ folded into the model once, at construction, so ``data.oMi`` / ``data.oMf`` are 
 Shipped robots live in ``static/robots/<name>/`` as a URDF plus a ``robot.yaml`` that gives
 the defaults a scene may leave out (end-effector frame, base pose, ready configuration) and
 the link pairs never checked for self-collision (like an SRDF's ``disable_collisions``).
+
+Any URDF arm loads by configuration, with no edits to its files (:class:`RobotOptions`): the
+folders its ``package://`` meshes are searched in, joints locked at fixed values (a gripper's
+fingers), collision pairs read from an SRDF, and the push frame placed on a parent frame with
+its axis convention (:class:`PushFrame`).
 """
 
 from __future__ import annotations
@@ -15,87 +20,20 @@ import contextlib
 import math
 import os
 import sys
-from dataclasses import dataclass, field
-from functools import lru_cache
 from pathlib import Path
 from typing import Iterator, Sequence
 
 import numpy as np
 import pinocchio as pin
-import yaml
 
-from ..errors import RobotModelError
-from ..resources import robots_dir, shipped_robot_names
-from ..util import StrEnum
+from ..errors import MissingRobotFile, RobotModelError
+from .description import (AXES, PushFrame, RobotDescription, RobotOptions, ServoGains, load_robot_description,
+                          parse_robot_options, read_srdf_disabled_pairs, resolve_robot_path)
+from .packages import package_search_path
 
-__all__ = ["RobotDescription", "Robot", "load_robot_description", "base_transform", "PrimitiveKind", "LinkShape",
-           "link_shape"]
-
-_DESCRIPTION_KEYS = {"name", "urdf", "description", "end_effector", "base", "ready", "disable_collisions"}
-
-
-@dataclass(frozen=True)
-class RobotDescription:
-    """What a scene needs to know about a robot before loading it.
-
-    Attributes:
-        name: the robot's name (``wam7``), or the URDF file's stem for a custom URDF.
-        urdf: absolute path of the URDF file.
-        end_effector: default frame held on the push plane.
-        base: default base pose in the world, ``(x, y, z, yaw)``.
-        ready: default start configuration, or ``None`` (then the joint-range midpoint
-            clipped towards zero is used).
-        disable_collisions: link pairs never checked for self-collision, beyond adjacent links.
-    """
-
-    name: str
-    urdf: Path
-    end_effector: str | None = None
-    base: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
-    ready: tuple[float, ...] | None = None
-    disable_collisions: tuple[tuple[str, str], ...] = field(default=())
-
-
-def _number_list(value: object, n: int | None, source: Path, key: str) -> tuple[float, ...]:
-    ok = isinstance(value, list) and all(
-        isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value
-    )
-    if not ok or (n is not None and len(value) != n):  # type: ignore[arg-type]
-        want = f"{n} numbers" if n is not None else "a list of numbers"
-        raise RobotModelError(source, f"needs {want}, got {value!r}", field=key)
-    return tuple(float(v) for v in value)  # type: ignore[union-attr]
-
-
-@lru_cache(maxsize=None)
-def load_robot_description(name: str) -> RobotDescription:
-    """Return the description of the shipped robot ``name`` (``static/robots/<name>/robot.yaml``).
-
-    Raises:
-        RobotModelError: no such robot, or its ``robot.yaml`` is malformed.
-    """
-    path = robots_dir() / name / "robot.yaml"
-    if not path.is_file():
-        known = ", ".join(shipped_robot_names()) or "none"
-        raise RobotModelError(None, f"unknown robot model {name!r} (shipped: {known})")
-    raw = yaml.safe_load(path.read_text())
-    if not isinstance(raw, dict):
-        raise RobotModelError(path, "expected a mapping")
-    unknown = set(raw) - _DESCRIPTION_KEYS
-    if unknown:
-        raise RobotModelError(path, f"unknown keys {sorted(unknown)}")
-    urdf = (path.parent / str(raw.get("urdf", f"{name}.urdf"))).resolve()
-    pairs = raw.get("disable_collisions", []) or []
-    if not (isinstance(pairs, list) and all(isinstance(p, list) and len(p) == 2 for p in pairs)):
-        raise RobotModelError(path, f"needs a list of [link, link] pairs, got {pairs!r}", field="disable_collisions")
-    ready = raw.get("ready")
-    return RobotDescription(
-        name=str(raw.get("name", name)),
-        urdf=urdf,
-        end_effector=raw.get("end_effector"),
-        base=_number_list(raw.get("base", [0, 0, 0, 0]), 4, path, "base"),  # type: ignore[arg-type]
-        ready=None if ready is None else _number_list(ready, None, path, "ready"),
-        disable_collisions=tuple((str(a), str(b)) for a, b in pairs),
-    )
+__all__ = ["RobotDescription", "RobotOptions", "PushFrame", "ServoGains", "AXES", "Robot", "load_robot_description",
+           "parse_robot_options", "base_transform",
+           "read_srdf_disabled_pairs", "resolve_robot_path"]
 
 
 def base_transform(base: Sequence[float]) -> np.ndarray:
@@ -126,15 +64,83 @@ def _silenced_stderr() -> Iterator[None]:
         os.close(saved)
 
 
-def _load_pinocchio_models(urdf: Path) -> tuple[pin.Model, pin.GeometryModel, pin.GeometryModel]:
+def _package_folders(urdf: Path, package_path: Sequence[Path]) -> list[str]:
+    return [str(f) for f in dict.fromkeys([*package_path, urdf.parent, *package_search_path()])]
+
+
+def _load_pinocchio_models(urdf: Path, package_path: Sequence[Path] = ()) -> tuple[pin.Model, pin.GeometryModel]:
+    """The kinematic model and the collision geometry of a URDF (the visual geometry loads when first drawn)."""
     if not urdf.is_file():
-        raise RobotModelError(urdf, "URDF file not found")
+        raise MissingRobotFile(urdf, "URDF file not found")
+    folders = _package_folders(urdf, package_path)
     try:
         with _silenced_stderr():
-            return pin.buildModelsFromUrdf(str(urdf), str(urdf.parent))
+            model = pin.buildModelFromUrdf(str(urdf))
+            return model, pin.buildGeomFromUrdf(model, str(urdf), pin.GeometryType.COLLISION, None, folders)
     except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with multi-line text
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise RobotModelError(urdf, f"not a URDF Pinocchio can load ({first})") from None
+        raise _load_error(urdf, exc, folders, "not a URDF Pinocchio can load") from None
+
+
+def _load_error(urdf: Path, exc: Exception, folders: Sequence[str], what: str) -> RobotModelError:
+    """The one-line error of a URDF Pinocchio could not load: a missing mesh names the folders searched."""
+    first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+    if "could not be found" in first:
+        return MissingRobotFile(urdf, f"{first.rstrip('.')} (folders searched: {', '.join(folders)}; add the folder "
+                                "that holds the package to robot.package_path or ROS_PACKAGE_PATH)")
+    return RobotModelError(urdf, f"{what} ({first})")
+
+
+def _locked_joint_ids(urdf: Path, model: pin.Model, locked: Sequence[tuple[str, float]]) -> tuple[list[int], np.ndarray]:
+    """The joint indices of ``locked`` joints and the configuration of ``model`` that holds them at their values."""
+    q = pin.neutral(model)
+    ids = []
+    for name, value in locked:
+        if not model.existJointName(name):
+            names = ", ".join(model.names[j] for j in range(1, model.njoints))
+            raise RobotModelError(urdf, f"no joint named {name!r} to lock (joints: {names})", field="locked_joints")
+        j = model.getJointId(name)
+        if model.joints[j].nq != 1:
+            raise RobotModelError(urdf, f"joint {name!r} has {model.joints[j].nq} coordinates; only one-coordinate "
+                                  "joints can be locked", field="locked_joints")
+        i = model.joints[j].idx_q
+        lo, hi = model.lowerPositionLimit[i], model.upperPositionLimit[i]
+        if not lo - 1e-9 <= value <= hi + 1e-9:
+            raise RobotModelError(urdf, f"{name} = {value:g} is outside its limits [{lo:g}, {hi:g}]",
+                                  field="locked_joints")
+        q[i] = value
+        ids.append(j)
+    return ids, q
+
+
+PADDLE = "paddle"
+"""The geometry name of a push frame's paddle (on its parent link)."""
+
+
+def _add_paddle(model: pin.Model, geometry: pin.GeometryModel, push_frame: PushFrame) -> None:
+    """Add the push frame's paddle, a box, to ``geometry`` on the push frame's parent link (``model`` holds the frame)."""
+    import coal
+
+    assert push_frame.paddle is not None
+    frame = model.frames[model.getFrameId(push_frame.name)]
+    box = pin.GeometryObject(PADDLE, frame.parentJoint, model.getFrameId(push_frame.parent), frame.placement,
+                             coal.Box(*push_frame.paddle))
+    box.meshColor = np.array([0.25, 0.25, 0.28, 1.0])
+    geometry.addGeometryObject(box)
+
+
+def _add_push_frame(urdf: Path, model: pin.Model, push_frame: PushFrame) -> None:
+    """Add the push frame to ``model`` as an operational frame on its parent frame."""
+    if not model.existFrame(push_frame.parent):
+        names = ", ".join(f.name for f in model.frames if f.type == pin.FrameType.BODY)
+        raise RobotModelError(urdf, f"no frame named {push_frame.parent!r} (links: {names})", field="push_frame.parent")
+    if model.existFrame(push_frame.name):
+        raise RobotModelError(urdf, f"the URDF already has a frame named {push_frame.name!r}; name the push frame "
+                              "otherwise", field="push_frame.name")
+    pid = model.getFrameId(push_frame.parent)
+    parent = model.frames[pid]
+    local = pin.SE3(pin.rpy.rpyToMatrix(*push_frame.rpy), np.asarray(push_frame.xyz, dtype=float))
+    model.addFrame(pin.Frame(push_frame.name, parent.parentJoint, pid, parent.placement * local,
+                             pin.FrameType.OP_FRAME))
 
 
 class Robot:
@@ -157,9 +163,23 @@ class Robot:
         name: str | None = None,
         ready: Sequence[float] | None = None,
         disable_collisions: Sequence[tuple[str, str]] = (),
+        options: RobotOptions = RobotOptions(),
+        servo: ServoGains | None = None,
     ) -> None:
-        self.urdf = Path(urdf).resolve()
-        model, collision_model, visual_model = _load_pinocchio_models(self.urdf)
+        self.options = options
+        self.servo: ServoGains = servo or ServoGains()
+        """The gains of the position servos MuJoCo drives each joint with."""
+        self.urdf = resolve_robot_path(urdf, options.package_path).resolve()
+        full_model, collision_model = _load_pinocchio_models(self.urdf, options.package_path)
+        self._full_model = pin.Model(full_model)   # untouched: the visual geometry is built on it later
+        self._locked = _locked_joint_ids(self.urdf, full_model, options.locked_joints)
+        model = full_model
+        if self._locked[0]:
+            model, collision_model = pin.buildReducedModel(full_model, collision_model, *self._locked)
+        if options.push_frame is not None:
+            _add_push_frame(self.urdf, model, options.push_frame)
+            if options.push_frame.paddle is not None:
+                _add_paddle(model, collision_model, options.push_frame)
         if model.nq != model.nv or model.nq == 0:
             raise RobotModelError(
                 self.urdf, "only revolute and prismatic joints are supported (a continuous or floating joint was found)"
@@ -167,11 +187,11 @@ class Robot:
         self.name = name or model.name or self.urdf.stem
         self.T_world_base = base_transform(base)
         self.base = tuple(float(v) for v in base)
-        _place_base(model, collision_model, visual_model, self.T_world_base)
+        _place_base(model, [collision_model], self.T_world_base)
         self.model: pin.Model = model
         self.data: pin.Data = model.createData()
         self.collision_model: pin.GeometryModel = collision_model
-        self.visual_model: pin.GeometryModel = visual_model
+        self._visual_model: pin.GeometryModel | None = None
 
         self.nq: int = model.nq
         self.joint_names: tuple[str, ...] = tuple(model.names[j] for j in range(1, model.njoints))
@@ -182,31 +202,72 @@ class Robot:
         )
 
         if end_effector is None:
-            end_effector = self._default_end_effector()
+            end_effector = options.push_frame.name if options.push_frame is not None else self._default_end_effector()
         self.end_effector = self._frame_id_checked(end_effector, field_name="end_effector")
         self.end_effector_name: str = end_effector
+        pf = options.push_frame if options.push_frame is not None and options.push_frame.name == end_effector else None
+        self.push_up_axis: tuple[float, float, float] = AXES[pf.up] if pf else AXES["+x"]
+        """The end effector's local axis held along world +z while pushing."""
+        self.push_face_axis: tuple[float, float, float] = AXES[pf.face] if pf else AXES["+y"]
+        """The end effector's local axis normal to its pushing face (a paddle's thin axis)."""
 
         self.ready: np.ndarray = self._ready_configuration(ready)
-        self.disable_collisions: tuple[tuple[str, str], ...] = tuple(disable_collisions)
+        srdf_pairs: tuple[tuple[str, str], ...] = ()
+        if options.srdf is not None:
+            srdf_pairs = read_srdf_disabled_pairs(resolve_robot_path(options.srdf, options.package_path))
+        self.disable_collisions: tuple[tuple[str, str], ...] = tuple(
+            dict.fromkeys((*disable_collisions, *options.disable_collisions, *srdf_pairs)))
         for a, b in self.disable_collisions:
             for link in (a, b):
                 if link not in self.link_names:
-                    raise RobotModelError(self.urdf, f"no link named {link!r}", field="disable_collisions")
+                    where = "srdf" if (a, b) in srdf_pairs else "disable_collisions"
+                    raise RobotModelError(self.urdf, f"no link named {link!r}", field=where)
+
+    @property
+    def visual_model(self) -> pin.GeometryModel:
+        """The URDF's visual geometry, on the same joints as :attr:`collision_model` (loaded when first asked for:
+        visual meshes can take a second to read)."""
+        if self._visual_model is None:
+            folders = _package_folders(self.urdf, self.options.package_path)
+            try:
+                with _silenced_stderr():
+                    visual = pin.buildGeomFromUrdf(self._full_model, str(self.urdf), pin.GeometryType.VISUAL, None,
+                                                   folders)
+            except Exception as exc:  # Pinocchio's ValueError/RuntimeError: a missing mesh, an unreadable file
+                raise _load_error(self.urdf, exc, folders, "its visual geometry cannot be loaded") from None
+            if self._locked[0]:
+                _, visual = pin.buildReducedModel(self._full_model, visual, *self._locked)
+            pf = self.options.push_frame
+            if pf is not None and pf.paddle is not None:
+                _add_paddle(self.model, visual, pf)
+            _place_base(self.model, [visual], self.T_world_base, frames=False)
+            self._visual_model = visual
+        return self._visual_model
 
     # ------------------------------------------------------------------ construction helpers
     @classmethod
     def from_description(
-        cls, description: RobotDescription, *, base: Sequence[float] | None = None, end_effector: str | None = None
+        cls, description: RobotDescription, *, base: Sequence[float] | None = None, end_effector: str | None = None,
+        options: RobotOptions | None = None,
     ) -> "Robot":
-        """Return the robot of a description, with the base and end effector optionally overridden."""
-        return cls(
+        """Return the robot of a description, with the base and end effector optionally overridden and ``options``
+        put on top of the description's."""
+        robot = cls(
             description.urdf,
             base=description.base if base is None else base,
             end_effector=end_effector or description.end_effector,
             name=description.name,
             ready=description.ready,
-            disable_collisions=description.disable_collisions,
+            options=description.options if options is None else description.options.merged(options),
+            servo=description.servo,
         )
+        limits = description.joint_speed_limits
+        if limits is not None:
+            if len(limits) != robot.nq:
+                raise RobotModelError(description.source or robot.urdf, f"needs {robot.nq} speeds, one per joint, got "
+                                      f"{len(limits)}", field="joint_speed_limits")
+            robot.model.velocityLimit = np.asarray(limits, dtype=float)
+        return robot
 
     @classmethod
     def shipped(cls, name: str, **overrides: object) -> "Robot":
@@ -280,9 +341,42 @@ class Robot:
         return pin.computeFrameJacobian(self.model, self.data, np.asarray(q, dtype=float), self.frame_id(frame),
                                         pin.LOCAL_WORLD_ALIGNED)
 
+    def self_collision_pairs(self) -> list[tuple[int, int]]:
+        """Index pairs ``(i, j)``, ``i < j``, of :attr:`collision_model` geometries checked against each other: on
+        different, non-adjacent bodies (joints), of different links, and not a disabled pair."""
+        geometries = self.collision_model.geometryObjects
+        joints = [g.parentJoint for g in geometries]
+        links = [self.model.frames[g.parentFrame].name for g in geometries]
+        parents = list(self.model.parents)
+        disabled = {frozenset(p) for p in self.disable_collisions}
+        pairs = []
+        for i in range(len(links)):
+            for j in range(i + 1, len(links)):
+                ji, jj = joints[i], joints[j]
+                if ji == jj or parents[ji] == jj or parents[jj] == ji:
+                    continue
+                if links[i] == links[j] or frozenset((links[i], links[j])) in disabled:
+                    continue
+                pairs.append((i, j))
+        return pairs
+
     def random_configuration(self, rng: np.random.Generator) -> np.ndarray:
         """Return a configuration drawn uniformly within the joint limits."""
         return rng.uniform(self.lower, self.upper)
+
+    def reach_upright(self, point: Sequence[float], seeds: Sequence[np.ndarray], *,
+                      up_axis: Sequence[float] | None = None, accept=None, max_iterations: int = 100,
+                      tolerance: float = 1e-4) -> np.ndarray | None:
+        """The first IK solution, trying ``seeds`` in order, with the end effector's origin at a world ``point`` and its
+        ``up_axis`` (default :attr:`push_up_axis`) along world +z that ``accept(q)`` takes (default: any); None if
+        no seed gives one."""
+        axes = [(tuple(self.push_up_axis if up_axis is None else up_axis), (0.0, 0.0, 1.0))]
+        for seed in seeds:
+            q, ok = self.inverse_kinematics(self.end_effector, point, seed, axes=axes, max_iterations=max_iterations,
+                                            tolerance=tolerance)
+            if ok and (accept is None or accept(q)):
+                return q
+        return None
 
     def inverse_kinematics(
         self,
@@ -326,68 +420,18 @@ class Robot:
         return q, False
 
 
-class PrimitiveKind(StrEnum):
-    """The kinds of solid a link's geometry is made of."""
-
-    SPHERE = "sphere"
-    CYLINDER = "cylinder"
-    CAPSULE = "capsule"
-    BOX = "box"
-    MESH = "mesh"
-
-
-@dataclass(frozen=True)
-class LinkShape:
-    """One geometry of an arm link as plain values, in its geometry frame (cylinders and capsules along z).
-
-    Each consumer (collision, MuJoCo, the workbench's display) builds its own solid from this;
-    only :func:`link_shape` knows Pinocchio's (coal's) geometry classes.
-
-    Attributes:
-        kind: the solid.
-        radius: sphere, cylinder, capsule (m).
-        half_length: half the height of a cylinder or a capsule's cylindrical part (m).
-        half_extents: a box's half sides (m).
-        mesh_path: a mesh's file; ``mesh_scale`` its (3,) scale.
-    """
-
-    kind: PrimitiveKind
-    radius: float = 0.0
-    half_length: float = 0.0
-    half_extents: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    mesh_path: str = ""
-    mesh_scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
-
-
-def link_shape(geometry_object: pin.GeometryObject) -> LinkShape | None:
-    """The plain description of a Pinocchio geometry object, or None for a kind this package does not use."""
-    import coal
-
-    g = geometry_object.geometry
-    if isinstance(g, coal.Sphere):
-        return LinkShape(PrimitiveKind.SPHERE, radius=float(g.radius))
-    if isinstance(g, coal.Cylinder):
-        return LinkShape(PrimitiveKind.CYLINDER, radius=float(g.radius), half_length=float(g.halfLength))
-    if isinstance(g, coal.Capsule):
-        return LinkShape(PrimitiveKind.CAPSULE, radius=float(g.radius), half_length=float(g.halfLength))
-    if isinstance(g, coal.Box):
-        return LinkShape(PrimitiveKind.BOX, half_extents=tuple(float(v) for v in g.halfSide))  # type: ignore[arg-type]
-    if geometry_object.meshPath:
-        return LinkShape(PrimitiveKind.MESH, mesh_path=str(geometry_object.meshPath),
-                         mesh_scale=tuple(float(v) for v in np.asarray(geometry_object.meshScale)))  # type: ignore[arg-type]
-    return None
-
-
-def _place_base(model: pin.Model, collision: pin.GeometryModel, visual: pin.GeometryModel, T: np.ndarray) -> None:
-    """Fold the world-from-base transform into everything attached to the model's root."""
+def _place_base(model: pin.Model, geometry: Sequence[pin.GeometryModel], T: np.ndarray, *, frames: bool = True) -> None:
+    """Fold the world-from-base transform into everything attached to the model's root (with ``frames=False`` only
+    into the ``geometry`` models: the kinematic model already holds it)."""
     M = pin.SE3(T[:3, :3].copy(), T[:3, 3].copy())
-    for j in range(1, model.njoints):
-        if model.parents[j] == 0:
-            model.jointPlacements[j] = M * model.jointPlacements[j]
-    for f in model.frames:
-        if f.parentJoint == 0 and f.name != "universe":
-            f.placement = M * f.placement
-    for geometry_model in (collision, visual):
+    if frames:
+        for j in range(1, model.njoints):
+            if model.parents[j] == 0:
+                model.jointPlacements[j] = M * model.jointPlacements[j]
+        for f in model.frames:
+            if f.parentJoint == 0 and f.name != "universe":
+                f.placement = M * f.placement
+    for geometry_model in geometry:
         for g in geometry_model.geometryObjects:
             if g.parentJoint == 0:
                 g.placement = M * g.placement

@@ -22,9 +22,10 @@ import fcl
 import numpy as np
 import trimesh
 
+from ..errors import _NotFound
 from ..util import StrEnum
 
-__all__ = ["SHAPES", "MeshLoadError", "ShapeGeometry", "ShapeKind", "load_mesh", "shape_geometry"]
+__all__ = ["SHAPES", "MeshLoadError", "MissingMeshFile", "ShapeGeometry", "ShapeKind", "load_mesh", "shape_geometry"]
 
 
 class ShapeKind(StrEnum):
@@ -44,6 +45,17 @@ SHAPES = tuple(ShapeKind)
 
 class MeshLoadError(ValueError):
     """A mesh file is missing, unreadable or holds no triangles."""
+
+
+class MissingMeshFile(MeshLoadError, _NotFound):
+    """A mesh file that does not exist: a :class:`MeshLoadError` and a :class:`FileNotFoundError`."""
+
+    def __init__(self, message: str, filename: str | Path) -> None:
+        super().__init__(message)
+        self._not_found(filename)
+
+    def __reduce__(self):
+        return type(self), (self.args[0], self.filename)
 
 
 @dataclass(frozen=True, eq=False)
@@ -112,6 +124,8 @@ class ShapeGeometry:
 def _load_mesh_cached(path: str, mtime: float) -> trimesh.Trimesh:
     try:
         mesh = trimesh.load(path, force="mesh")
+    except ImportError as exc:  # a format whose reader trimesh imports on demand (COLLADA: pycollada)
+        raise MeshLoadError(f"trimesh cannot read {Path(path).suffix} files here ({exc})") from None
     except Exception as exc:  # trimesh raises many types for unreadable files
         raise MeshLoadError(f"not a mesh file trimesh can read ({type(exc).__name__})") from None
     if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
@@ -123,7 +137,7 @@ def load_mesh(path: str | Path) -> trimesh.Trimesh:
     """Return the triangle mesh in ``path`` (cached by path and modification time)."""
     p = Path(path)
     if not p.is_file():
-        raise MeshLoadError("mesh file not found")
+        raise MissingMeshFile("mesh file not found", p)
     return _load_mesh_cached(str(p.resolve()), p.stat().st_mtime).copy()
 
 
@@ -133,6 +147,35 @@ def _ccw(poly: np.ndarray) -> np.ndarray:
 
 
 def shape_geometry(
+    shape: ShapeKind | str, size: tuple[float, ...] | None = None, mesh: str | Path | None = None, scale: float = 1.0,
+    *, centred: bool = False,
+) -> ShapeGeometry:
+    """Return the geometry of a box, cylinder or mesh (:func:`_shape_geometry`; computed once per shape, size, mesh
+    file and scale, and handed out as a copy, so that a caller may change what it gets)."""
+    try:
+        key_size = None if size is None else tuple(float(v) for v in size)
+        kind = ShapeKind(shape)
+        key_mesh: tuple[str, float] | None = None
+        if kind == ShapeKind.MESH:
+            p = Path(mesh)  # type: ignore[arg-type]
+            if not p.is_file():
+                raise MissingMeshFile("mesh file not found", p)
+            key_mesh = (str(p.resolve()), p.stat().st_mtime)
+        hash((key_size, key_mesh, float(scale)))
+    except (TypeError, ValueError):   # not a shape this caches: the uncached function gives its own error
+        return _shape_geometry(shape, size, mesh, scale, centred=centred)
+    g = _cached_geometry(kind, key_size, key_mesh, float(scale), bool(centred))
+    return ShapeGeometry(g.kind, g.mesh.copy(), g.collision_offset.copy(), g.footprint.copy(), g.height, g.com_xy.copy(),
+                         g.box_center.copy(), g.half_extents.copy(), g._fcl_args)
+
+
+@lru_cache(maxsize=256)
+def _cached_geometry(kind: ShapeKind, size: tuple[float, ...] | None, mesh: tuple[str, float] | None, scale: float,
+                     centred: bool) -> ShapeGeometry:
+    return _shape_geometry(kind, size, None if mesh is None else mesh[0], scale, centred=centred)
+
+
+def _shape_geometry(
     shape: ShapeKind | str, size: tuple[float, ...] | None = None, mesh: str | Path | None = None, scale: float = 1.0,
     *, centred: bool = False,
 ) -> ShapeGeometry:

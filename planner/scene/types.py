@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..util import StrEnum
+from .description import RobotOptions
 from .shapes import ShapeGeometry, ShapeKind, shape_geometry
 
 __all__ = [
@@ -79,7 +80,8 @@ class RobotSpec:
     """The arm of a scene. Exactly one of ``model`` (a shipped robot) and ``urdf`` is set.
 
     ``base`` is ``(x, y, z, yaw)`` of the arm's base in the world (m, rad); ``start`` its start configuration
-    (joint values, rad or m).
+    (joint values, rad or m). ``options`` say how the URDF loads (on top of a shipped model's own), and
+    ``urdf_uri`` is the ``package://`` URI the scene named ``urdf`` by, if it did.
     """
 
     model: str | None
@@ -87,6 +89,8 @@ class RobotSpec:
     end_effector: str
     base: tuple[float, float, float, float]
     start: tuple[float, ...]
+    options: RobotOptions = field(default=RobotOptions())
+    urdf_uri: str | None = None
 
 
 @dataclass(frozen=True)
@@ -113,7 +117,8 @@ class MovableObject:
 
     ``size`` is a box's ``(sx, sy, sz)`` or a cylinder's ``(radius, height)`` in metres, ``None`` for a mesh
     (``mesh``, a file, scaled by ``scale``). ``mass`` in kg; ``friction`` object–table and ``contact_friction``
-    robot–object Coulomb coefficients.
+    robot–object Coulomb coefficients. ``color`` ``"#rrggbb"``; None (not given): the one a scene file's object
+    gets, :data:`PALETTE` by the object's index, set when the :class:`Scene` holding it is built.
     """
 
     name: str
@@ -124,7 +129,7 @@ class MovableObject:
     friction: float = DEFAULT_FRICTION
     contact_friction: float = DEFAULT_CONTACT_FRICTION
     pressure: Pressure = DEFAULT_PRESSURE
-    color: str = PALETTE[0]
+    color: str | None = None
     mesh: Path | None = None
     scale: float = 1.0
 
@@ -186,7 +191,8 @@ class Scene:
     """A whole rearrangement problem, as in a scene file (see :mod:`planner.scene.format`).
 
     ``push_height`` is the push plane's height above the table top (m). ``source`` is the file it was loaded
-    from; it takes no part in equality.
+    from; it takes no part in equality. An object without a colour (``color=None``) is given
+    ``PALETTE[i % len(PALETTE)]`` by its index ``i``, as a scene file's is; a colour given is kept.
     """
 
     name: str
@@ -197,6 +203,12 @@ class Scene:
     push_height: float = DEFAULT_PUSH_HEIGHT
     obstacles: tuple[Obstacle, ...] = ()
     source: Path | None = field(default=None, compare=False)
+
+    def __post_init__(self) -> None:   # objects built in code without a colour: the scene files' palette
+        if any(o.color is None for o in self.objects):
+            object.__setattr__(self, "objects", tuple(
+                o if o.color is not None else replace(o, color=PALETTE[i % len(PALETTE)])
+                for i, o in enumerate(self.objects)))
 
     @property
     def object_names(self) -> tuple[str, ...]:

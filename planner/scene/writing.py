@@ -17,7 +17,9 @@ import yaml
 from ..errors import SceneError
 from ..resources import static_dir
 from ..util import atomic_write_text
-from .format import FORMAT, STATIC_PREFIX, scene_from_dict
+from .format import FORMAT, STATIC_PREFIX, scene_argument, scene_from_dict
+from .packages import PACKAGE_SCHEME
+from .robot import RobotOptions
 from .shapes import ShapeKind
 from .types import MovableObject, ObjectGoal, Obstacle, Scene
 
@@ -46,6 +48,27 @@ def _rel(path: Path, base_dir: Path | None, portable: bool = False) -> str:
         return str(path)
 
 
+def _options_dict(options: RobotOptions, base_dir: Path | None, portable: bool) -> dict[str, Any]:
+    """The robot options a scene gives, as its ``robot:`` section writes them (only those that are set)."""
+    d: dict[str, Any] = {}
+    if options.package_path:
+        d["package_path"] = [_rel(p, base_dir, portable) for p in options.package_path]
+    if options.locked_joints:
+        d["locked_joints"] = {name: value for name, value in options.locked_joints}
+    if options.srdf is not None:
+        d["srdf"] = options.srdf if options.srdf.startswith(PACKAGE_SCHEME) else _rel(Path(options.srdf), base_dir,
+                                                                                       portable)
+    if options.disable_collisions:
+        d["disable_collisions"] = [[a, b] for a, b in options.disable_collisions]
+    pf = options.push_frame
+    if pf is not None:
+        d["push_frame"] = {"parent": pf.parent, "xyz": list(pf.xyz), "rpy": list(pf.rpy), "up": pf.up, "face": pf.face,
+                           "name": pf.name}
+        if pf.paddle is not None:
+            d["push_frame"]["paddle"] = list(pf.paddle)
+    return d
+
+
 def _shape_dict(item: MovableObject | Obstacle, base_dir: Path | None, portable: bool) -> dict:
     """The name, shape and pose of an object or obstacle, as a scene file writes them."""
     d: dict[str, Any] = {"name": item.name, "shape": str(item.shape)}
@@ -64,15 +87,20 @@ def scene_to_dict(scene: Scene, base_dir: str | Path | None = None, *, portable:
 
     With ``portable``, files are named so that the document loads wherever it is moved (a plan file):
     shipped assets by resource name, others by absolute path (:func:`portable_path`); ``base_dir`` is unused.
+    A ``scene`` that is not a Scene is a :class:`TypeError`.
     """
+    scene = scene_argument(scene, "scene_to_dict", paths=False)
     bd = None if base_dir is None else Path(base_dir).resolve()
     robot: dict[str, Any] = {}
     if scene.robot.model is not None:
         robot["model"] = scene.robot.model
+    elif scene.robot.urdf_uri is not None:
+        robot["urdf"] = scene.robot.urdf_uri
     else:
         assert scene.robot.urdf is not None
         robot["urdf"] = _rel(scene.robot.urdf, bd, portable)
     robot.update(end_effector=scene.robot.end_effector, base=list(scene.robot.base), start=list(scene.robot.start))
+    robot.update(_options_dict(scene.robot.options, bd, portable))
     objects = []
     for o in scene.objects:
         d = _shape_dict(o, bd, portable)
@@ -127,8 +155,10 @@ def save_scene(scene: Scene, path: str | Path) -> Path:
     a half-written scene and a failure leaves the old file as it was.
 
     Raises:
+        TypeError: ``scene`` is not a Scene.
         SceneError: the scene is invalid, or the folder cannot be written.
     """
+    scene = scene_argument(scene, "save_scene", paths=False)
     p = Path(path)
     folder = p.parent.resolve()
     if not folder.is_dir():

@@ -59,6 +59,9 @@ struct ModelIn {
   int64_t portable_math;  // PhysicsSettings.portable_math
   int64_t coal_touch;     // PhysicsSettings.coal_touch
   int64_t epa_repair;     // PhysicsSettings.epa_repair
+  int64_t support_load, load_refinements, ls_kmax;  // PhysicsSettings.support_load (support_load.hpp)
+  const int64_t* ls_count;
+  const double* ls_samples;
 };
 
 // The propagator's constants (planner/planning/propagation.py): the physics step's duration (s), the push plane's
@@ -196,13 +199,23 @@ void* engine_new(const ModelIn* in) {
   w->tipping = in->tipping != 0;
   w->judge_objects = in->judge_objects != 0;
   w->tip_table = in->tip_table != 0;
+  w->support_load = in->support_load != 0;
+  w->load_refinements = (int)in->load_refinements;
+  if (w->support_load)
+    for (int i = 0; i < M; ++i) {
+      w->ls_count.push_back((int)in->ls_count[i]);
+      const double* p = in->ls_samples + 2 * in->ls_kmax * i;
+      w->ls_samples.emplace_back(p, p + 2 * in->ls_count[i]);
+    }
   if (w->tipping) {
     for (int a = 0; a < 2; ++a) {
       w->table_pos[a] = in->table_pos[a];
       w->table_size[a] = in->table_size[a];
     }
-    w->mu_support.assign(in->mu_support, in->mu_support + M);
     w->tip_safety.assign(in->tip_safety, in->tip_safety + M);
+  }
+  if (w->tipping || w->support_load) {
+    w->mu_support.assign(in->mu_support, in->mu_support + M);
     w->heights.assign(in->heights, in->heights + M);
     for (int g = 0; g < G; ++g) {
       w->gbox_lo.push_back({in->gbox_lo[3 * g], in->gbox_lo[3 * g + 1], in->gbox_lo[3 * g + 2]});

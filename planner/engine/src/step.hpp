@@ -21,6 +21,7 @@
 #include "kinematics.hpp"
 #include "patch.hpp"
 #include "solve.hpp"
+#include "support_load.hpp"
 
 namespace engine {
 
@@ -102,6 +103,9 @@ struct World {
     solver.init(M, kMaxContacts);
     solver.adiag = adiag;
     solver.ls_c = ls_c;
+    step_cop.assign(2 * M, 0.0);
+    load_dx.assign(M, 0.0);
+    load_dy.assign(M, 0.0);
   }
 
   int fail(int code, int kind, int a, int b, double depth, double extra = 0) {
@@ -175,6 +179,22 @@ struct World {
     return !(tip_safety[b] * mu_support[b] * h <= rch);
   }
 
+  // The height (m above the table) of object push p's pair (a, b): the mean of their patch points' heights; -1
+  // when an earlier push is of the same pair (each pair counts once).
+  double pair_height(size_t p) const {
+    int a = opush_a[p], b = opush_b[p];
+    for (size_t q = 0; q < p; ++q)
+      if (opush_a[q] == a && opush_b[q] == b) return -1.0;
+    double z = 0;
+    int n = 0;
+    for (size_t q = p; q < opush_a.size(); ++q)
+      if (opush_a[q] == a && opush_b[q] == b) {
+        z += opush_z[q];
+        ++n;
+      }
+    return fmax_(0.0, z / n - table_z);
+  }
+
   // TIPPED (info: kind 0 a link push / 1 an object's, the pusher, the pushed object, the height, the reach) or OK.
   int tipping_check(const double* poses, const double* out) {
     double r;
@@ -188,20 +208,11 @@ struct World {
       double h = push_height(link, b);
       if (tips(b, h, push_nx[p], push_ny[p], poses, &r)) return fail(TIPPED, 0, link, b, h, r);
     }
-    for (size_t p = 0; p < opush_a.size(); ++p) {  // each touching pair once, at its patch's mean height
+    for (size_t p = 0; judge_objects && p < opush_a.size(); ++p) {  // each touching pair once, at its patch's mean height
       int a = opush_a[p], b = opush_b[p];
-      bool seen = false;
-      for (size_t q = 0; q < p; ++q)
-        if (opush_a[q] == a && opush_b[q] == b) seen = true;
-      if (seen) continue;
-      double z = 0;
-      int n = 0;
-      for (size_t q = p; q < opush_a.size(); ++q)
-        if (opush_a[q] == a && opush_b[q] == b) {
-          z += opush_z[q];
-          ++n;
-        }
-      double h = fmax_(0.0, z / n - table_z), nx = opush_nx[p], ny = opush_ny[p];
+      double h = pair_height(p);
+      if (h < 0) continue;
+      double nx = opush_nx[p], ny = opush_ny[p];
       for (int side = 0; side < 2; ++side) {  // the force on each, away from the other
         int pushed = side == 0 ? b : a, pusher = side == 0 ? a : b;
         double sx = side == 0 ? nx : -nx, sy = side == 0 ? ny : -ny;
@@ -212,6 +223,71 @@ struct World {
       }
     }
     return OK;
+  }
+
+  // ------------------------------------------------------------------ the push's moment (PhysicsSettings.support_load)
+  bool support_load = false;
+  int load_refinements = 0;
+  std::vector<int> ls_count;
+  std::vector<std::vector<double>> ls_samples;  // each object's support samples (K, 2), object frame
+  std::vector<double> load_h, load_n, step_cop, load_dx, load_dy;  // scratch: (M) heights, counts; (M, 2) cops
+
+  // Each object's push height in this step (support_load.push_heights): the mean over its pushers.
+  void push_heights() {
+    load_h.assign(M, 0.0);
+    load_n.assign(M, 0.0);
+    for (size_t t = 0; t < touching.size(); t += 2) {
+      int b = touching[t + 1];
+      load_h[b] += push_height(touching[t], b);
+      load_n[b] += 1;
+    }
+    for (size_t p = 0; p < opush_a.size(); ++p) {  // each touching pair once, at its patch's mean height
+      int a = opush_a[p], b = opush_b[p];
+      double h = pair_height(p);
+      if (h < 0) continue;
+      load_h[a] += h;
+      load_n[a] += 1;
+      load_h[b] += h;
+      load_n[b] += 1;
+    }
+    for (int i = 0; i < M; ++i) load_h[i] = load_n[i] > 0 ? load_h[i] / load_n[i] : 0.0;
+  }
+
+  // The step solved again load_refinements times with each pushed object's support loaded by its last twist
+  // (support_load.loaded_solve): the solver's twists and centres, and step_cop, the centres in the objects' frames.
+  // The solver's limit surfaces are the unloaded ones again after it. SOLVED or the solve's failure.
+  int loaded_solve(const double* poses) {
+    push_heights();
+    std::vector<double>& C = solver.ls_c;
+    std::vector<double>& A = solver.adiag;
+    int status = SOLVED;
+    for (int r = 0; r < load_refinements && status == SOLVED; ++r) {
+      for (int i = 0; i < M; ++i) {
+        double vx = solver.twists[3 * i], vy = solver.twists[3 * i + 1], om = solver.twists[3 * i + 2];
+        load_dx[i] = load_dy[i] = 0;
+        if (load_h[i] > 0 && (vx != 0 || vy != 0 || om != 0))
+          load_shift(vx, vy, om, C[i], load_h[i], mu_support[i], &load_dx[i], &load_dy[i]);
+      }
+      for (int i = 0; i < M; ++i) {
+        double th = poses[3 * i + 2], c = cos_(th), s = sin_(th), ox = 0, oy = 0, ratio = 1.0;
+        if (load_dx[i] != 0 || load_dy[i] != 0)
+          loaded_support(ls_samples[i], c * load_dx[i] + s * load_dy[i], -s * load_dx[i] + c * load_dy[i], &ox, &oy, &ratio);
+        step_cop[2 * i] = cop[2 * i] + ox;
+        step_cop[2 * i + 1] = cop[2 * i + 1] + oy;
+        bool loaded = load_dx[i] != 0 || load_dy[i] != 0;
+        C[i] = loaded ? ls_c[i] * ratio : ls_c[i];
+        A[3 * i + 2] = loaded ? A[3 * i] / (C[i] * C[i]) : adiag[3 * i + 2];
+        solver.centres[2 * i] = poses[3 * i] + c * step_cop[2 * i] - s * step_cop[2 * i + 1];
+        solver.centres[2 * i + 1] = poses[3 * i + 1] + s * step_cop[2 * i] + c * step_cop[2 * i + 1];
+      }
+      ++solves;
+      status = solver.solve(planar);
+    }
+    for (int i = 0; i < M; ++i) {
+      C[i] = ls_c[i];
+      A[3 * i + 2] = adiag[3 * i + 2];
+    }
+    return status;
   }
 
   // ------------------------------------------------------------------ placing solids
@@ -503,7 +579,7 @@ struct World {
       nx /= nn;
       ny /= nn;
       footprint_normal(a, b, p.x, p.y, nx, ny, -gap, poses);
-      if (judge_objects && a >= 0 && gap <= kTouching) {  // an object pushes another: each point of the patch
+      if ((judge_objects || support_load) && a >= 0 && gap <= kTouching) {  // an object pushes another: each point of the patch
         opush_a.push_back(a); opush_b.push_back(b); opush_nx.push_back(nx); opush_ny.push_back(ny); opush_z.push_back(p.z);
       }
       if (tipping && tangential && gap <= kTouching) {
@@ -594,6 +670,11 @@ struct World {
       }
       ++solves;
       int status = solver.solve(planar);
+      const double* step_cops = cop.data();
+      if (status == SOLVED && support_load) {
+        status = loaded_solve(poses);
+        step_cops = step_cop.data();
+      }
       if (status != SOLVED) return fail(JAMMED, 0, status, 0, 0.0);
       for (int i = 0; i < M; ++i) {
         double vx = solver.twists[3 * i], vy = solver.twists[3 * i + 1], om = solver.twists[3 * i + 2];
@@ -612,8 +693,8 @@ struct World {
         }
         double cx = solver.centres[2 * i] + dx, cy = solver.centres[2 * i + 1] + dy;
         double theta = poses[3 * i + 2] + om, c = cos_(theta), s = sin_(theta);
-        out[3 * i] = cx - (c * cop[2 * i] - s * cop[2 * i + 1]);
-        out[3 * i + 1] = cy - (s * cop[2 * i] + c * cop[2 * i + 1]);
+        out[3 * i] = cx - (c * step_cops[2 * i] - s * step_cops[2 * i + 1]);
+        out[3 * i + 1] = cy - (s * step_cops[2 * i] + c * step_cops[2 * i + 1]);
         out[3 * i + 2] = theta;
       }
     }

@@ -17,6 +17,10 @@ runner) and writes into ``out_dir``:
 * ``README.md``: settings, tables, the statistical tests (named and explained), the figures and a
   comparison with the paper's numbers. Its path is returned.
 
+``planner_summaries(records)`` gives, per planner, the trials, the fraction solved and the medians of
+the solved trials' plan time (s), hand path length and object displacement (m), as :class:`PlannerSummary`
+values for a table, computed as the report computes them.
+
 Statistics use numpy and scipy only. Matplotlib (the ``experiments`` or ``docs`` extra) is imported
 only when :func:`make_report` draws the figures, so ``import planner.experiments.report`` works without it.
 
@@ -37,12 +41,13 @@ from .stats import (
     wilcoxon_paired,
     wilson_interval,
 )
-from .summary import PAPER
+from .summary import PAPER, PlannerSummary, planner_summaries
 
 __all__ = [
     "FORMAT",
     "PAPER",
     "BenchResults",
+    "PlannerSummary",
     "bootstrap_median_ci",
     "cochran_q",
     "expected_success",
@@ -50,6 +55,7 @@ __all__ = [
     "load_results",
     "make_report",
     "mcnemar_exact",
+    "planner_summaries",
     "wilcoxon_paired",
     "wilson_interval",
 ]

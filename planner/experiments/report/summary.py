@@ -3,6 +3,8 @@
 :func:`summary_of` computes every number the figures, ``summary.json`` and ``README.md`` show:
 per-planner success and plan time (overall and per number of objects), the expected-success
 curves, the between-planner and shortcut tests, and the rows comparing with the paper.
+:func:`planner_summaries` gives a few of them per planner, typed, for a table (``rearrange bench``'s
+closing lines, the workbench): the report's own success rate and medians, computed the same way.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ import math
 import zlib
 from collections import Counter
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -29,7 +32,8 @@ from .stats import (
 )
 from .text import general, p_is, percent
 
-__all__ = ["PAPER", "SHORTCUT_METRICS", "TESTED_METRICS", "shortcut_pairs", "summary_of"]
+__all__ = ["PAPER", "SHORTCUT_METRICS", "TESTED_METRICS", "PlannerSummary", "planner_summaries", "shortcut_pairs",
+           "summary_of"]
 
 # The paper's numbers (King et al., ICRA 2015, Sec. V), used by the "compare with the paper" table.
 PAPER = {
@@ -60,7 +64,7 @@ def summary_of(res: BenchResults) -> dict:
     budget = res.budget
     by_alg = {a: res.trials_of(a) for a in res.algorithms}
     counts = sorted({int(t["objects"]) for t in res.trials})
-    planners = {a: _group_stats(ts, budget, _rng(seed, f"{a}/all")) for a, ts in by_alg.items()}
+    planners = {a: _group_stats(a, ts, budget, _rng(seed, f"{a}/all")) for a, ts in by_alg.items()}
     by_objects: dict[str, dict] = {}
     curves = {a: {"all": _curve(ts, budget), "by_objects": {}} for a, ts in by_alg.items()}
     for c in counts:
@@ -68,7 +72,7 @@ def summary_of(res: BenchResults) -> dict:
         for a, ts in by_alg.items():
             sub = [t for t in ts if int(t["objects"]) == c]
             if sub:
-                by_objects[str(c)][a] = _group_stats(sub, budget, _rng(seed, f"{a}/{c}"))
+                by_objects[str(c)][a] = _group_stats(a, sub, budget, _rng(seed, f"{a}/{c}"))
                 curves[a]["by_objects"][str(c)] = _curve(sub, budget)
     summary = {
         "format": "rearrangement-report/1", "results": str(res.folder), "settings": _settings(res, counts),
@@ -78,6 +82,55 @@ def summary_of(res: BenchResults) -> dict:
     }
     summary["paper"] = _paper_rows(summary)
     return summary
+
+
+@dataclass(frozen=True)
+class PlannerSummary:
+    """One planner's trials in a few numbers (:func:`planner_summaries`); the medians are over its solved trials,
+    before shortcutting, and None when none was solved."""
+
+    algorithm: str
+    """The planner's name as the records give it (a variant's name for a variant)."""
+    trials: int
+    solved: int
+    success: float
+    """The fraction of the trials solved, 0..1."""
+    median_plan_time: float | None
+    """s."""
+    median_path_length: float | None
+    """The hand's path length (``path_length_hand``), m."""
+    median_object_displacement: float | None
+    """The objects' displacement (``object_displacement``), m."""
+    solve_times: tuple[float, ...]
+    """The solved trials' plan times, s, sorted: the fraction solved within t is (how many are <= t) / ``trials``."""
+
+
+def planner_summaries(records: list[dict]) -> list[PlannerSummary]:
+    """A :class:`PlannerSummary` per planner in ``records`` (trial records as ``trials.jsonl`` holds them), in the
+    order the planners first appear. Every record counts (a trial recorded twice counts twice)."""
+    by_alg: dict[str, list[dict]] = {}
+    for r in records:
+        by_alg.setdefault(r["algorithm"], []).append(r)
+    return [_summary(a, ts) for a, ts in by_alg.items()]
+
+
+def _solved_values(trials: list[dict], key: str) -> np.ndarray:
+    """``key`` of the solved trials that record it as a number, in their order, as an (n,) array."""
+    return np.array([float(t[key]) for t in trials if t["success"] and is_number(t.get(key))], float)
+
+
+def _median(x: np.ndarray) -> float | None:
+    """The median of ``x`` (the mean of the two middle values for an even count); None when empty."""
+    return float(np.median(x)) if x.size else None
+
+
+def _summary(algorithm: str, trials: list[dict]) -> PlannerSummary:
+    """The :class:`PlannerSummary` of these trials of ``algorithm`` (success NaN when there are none)."""
+    times = _solved_values(trials, "plan_time")
+    solved = sum(bool(t["success"]) for t in trials)
+    return PlannerSummary(algorithm, len(trials), solved, solved / len(trials) if trials else math.nan,
+                          _median(times), _median(_solved_values(trials, "path_length_hand")),
+                          _median(_solved_values(trials, "object_displacement")), tuple(sorted(times.tolist())))
 
 
 def shortcut_pairs(trials: list[dict], metric: str) -> tuple[np.ndarray, np.ndarray]:
@@ -131,19 +184,18 @@ def _relative_change(b: np.ndarray, a: np.ndarray) -> float:
     return float(np.mean(a[keep] / b[keep] - 1.0)) if keep.any() else math.nan
 
 
-def _group_stats(trials: list[dict], budget: float, rng: np.random.Generator) -> dict:
-    """Success, plan time and shortcut means of one group of trials (a planner, maybe one object count)."""
-    n = len(trials)
-    solved_times = np.array([float(t["plan_time"]) for t in trials if t["success"]])
-    k = int(solved_times.size)
-    lo, hi = wilson_interval(k, n)
+def _group_stats(algorithm: str, trials: list[dict], budget: float, rng: np.random.Generator) -> dict:
+    """Success, plan time and shortcut means of one group of trials of ``algorithm`` (maybe of one object count)."""
+    s = _summary(algorithm, trials)
+    solved_times = _solved_values(trials, "plan_time")  # in file order, as the bootstrap has always resampled them
+    lo, hi = wilson_interval(s.solved, s.trials)
     med_lo, med_hi = bootstrap_median_ci(solved_times, rng)
     out = {
-        "trials": n, "errors": sum(_is_error(t) for t in trials), "successes": k,
-        "success_rate": k / n if n else math.nan, "success_ci": [lo, hi],
-        "median_plan_time": float(np.median(solved_times)) if k else math.nan,
+        "trials": s.trials, "errors": sum(_is_error(t) for t in trials), "successes": s.solved,
+        "success_rate": s.success, "success_ci": [lo, hi],
+        "median_plan_time": s.median_plan_time if s.median_plan_time is not None else math.nan,
         "median_plan_time_ci": [med_lo, med_hi],
-        "mean_plan_time": float(np.mean(solved_times)) if k else math.nan,
+        "mean_plan_time": float(np.mean(solved_times)) if solved_times.size else math.nan,
     }
     shortcut = {}
     for name in SHORTCUT_METRICS:

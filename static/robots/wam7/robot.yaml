@@ -15,3 +15,6 @@ ready: [1.372009, 1.603093, -0.294131, 2.153389, -1.253575, 1.050114, 0.450333]
 # uniform random configurations no non-adjacent pair collided in more than 1.2% of them (link3
 # and hand, a real fold of the wrist onto the upper arm), so no pair collides by construction.
 disable_collisions: []
+# Where generated scenes put the table and the goal region (the paper's: rearrange scenes generate).
+workspace: {table_position: [0.5, 0.0], table_size: [0.6, 0.8], table_height: 0.74, push_height: 0.08,
+            goal: [0.32, -0.22], goal_radius: 0.1}

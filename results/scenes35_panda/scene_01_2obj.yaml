@@ -1,0 +1,35 @@
+format: rearrangement-scene/1
+name: scene_01_2obj
+robot:
+  model: panda
+  end_effector: push_frame
+  base: [0.0, 0.0, 0.74, 0.0]
+  start: [0.248403, 0.015913, 0.395164, -2.364603, -0.008869, 2.379274, 1.565239]
+table:
+  position: [0.475, 0.0]
+  size: [0.45, 0.8]
+  height: 0.74
+push_height: 0.12
+objects:
+- name: target
+  shape: box
+  size: [0.08, 0.08, 0.18]
+  pose: [0.4933949068002775, 0.0885279507728921, 1.5625859096536567]
+  mass: 0.3
+  friction: 0.4
+  contact_friction: 0.3
+  pressure: uniform
+  color: '#2ca02c'
+- name: can1
+  shape: cylinder
+  size: [0.04985676465501575, 0.1873204542174307]
+  pose: [0.4897287593260636, -0.2767958491407921, -0.9101153601625951]
+  mass: 0.20897039984611332
+  friction: 0.4
+  contact_friction: 0.3
+  pressure: uniform
+  color: '#1f77b4'
+goal:
+  object: target
+  position: [0.35, -0.22]
+  radius: 0.1
