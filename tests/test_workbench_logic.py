@@ -236,9 +236,9 @@ def test_playback_of_a_real_plan_highlights_the_pushing_link() -> None:
 
 
 # ---------------------------------------------------------------------- background jobs
-def _payload(scene_path: Path, budget: float, seed: int = 0) -> dict:
+def _payload(scene_path: Path, budget: float, seed: int = 0, algorithm: str = "pc_rrt") -> dict:
     scene = load_scene(scene_path)
-    return {"scene": scene_to_dict(scene, scene_path.parent), "base_dir": str(scene_path.parent), "algorithm": "pc_rrt",
+    return {"scene": scene_to_dict(scene, scene_path.parent), "base_dir": str(scene_path.parent), "algorithm": algorithm,
             "time_budget": budget, "seed": seed, "k": 3, "object_contact": True}
 
 
@@ -274,7 +274,10 @@ def test_a_plan_job_streams_progress_and_tree_nodes_then_its_result() -> None:
 
 def test_cancel_stops_a_plan_within_a_second() -> None:
     messages: list = []
-    job = BackgroundJob(JobKind.PLAN, _payload(ROOT / "scenes" / "high_clutter.yaml", 300.0, seed=5), lambda k, v: messages.append((k, v)))
+    # Static RRT cannot solve high_clutter (its goal object is walled in and may push nothing), so the plan is
+    # still searching when it is cancelled, however fast the machine.
+    job = BackgroundJob(JobKind.PLAN, _payload(ROOT / "scenes" / "high_clutter.yaml", 300.0, algorithm="static_rrt"),
+                        lambda k, v: messages.append((k, v)))
     job.start()
     deadline = time.time() + 60
     while not any(k is Report.PROGRESS for k, _ in messages) and time.time() < deadline:
@@ -300,7 +303,8 @@ def test_an_invalid_start_is_refused_with_the_reason(tmp_path: Path) -> None:
 
 def test_a_killed_planner_process_is_reported_as_crashed() -> None:
     messages: list = []
-    job = BackgroundJob(JobKind.PLAN, _payload(ROOT / "scenes" / "high_clutter.yaml", 300.0), lambda k, v: messages.append((k, v)))
+    job = BackgroundJob(JobKind.PLAN, _payload(ROOT / "scenes" / "high_clutter.yaml", 300.0, algorithm="static_rrt"),
+                        lambda k, v: messages.append((k, v)))
     job.start()
     deadline = time.time() + 60
     while not any(k is Report.PROGRESS for k, _ in messages) and time.time() < deadline:
