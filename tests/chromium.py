@@ -23,6 +23,10 @@ needs_chromium = pytest.mark.skipif(not CHROMIUM.exists(), reason=f"{CHROMIUM} i
 one_browser_at_a_time = pytest.mark.xdist_group("chromium")
 # Playwright's time-out for each action (click, screenshot) on a page: generous, for a loaded machine.
 ACTION_TIMEOUT_MS = 90_000
+# viser's page sends every GUI input's changes through one sender throttled to 50 ms that keeps only the latest
+# message: a second input changed within 50 ms of another replaces the first one's change, which the server then never
+# hears of. A person cannot edit two fields that fast; Playwright can, so a test pauses this long after each edit.
+GUI_THROTTLE_PAUSE_MS = 120
 
 
 def wait(predicate, timeout: float, what: str) -> None:

@@ -21,7 +21,7 @@ import shutil
 import time
 from pathlib import Path
 
-from chromium import labelled, needs_chromium, one_browser_at_a_time, wait, workbench_page
+from chromium import GUI_THROTTLE_PAUSE_MS, labelled, needs_chromium, one_browser_at_a_time, wait, workbench_page
 
 import planner
 from planner import scenes_dir
@@ -43,6 +43,7 @@ def _type(page, label: str, text: str) -> None:
     box = labelled(page, label).first
     box.fill(text)
     box.press("Tab")
+    page.wait_for_timeout(GUI_THROTTLE_PAUSE_MS)
 
 
 def _download(page, button: str, folder: Path) -> Path:
@@ -149,9 +150,14 @@ def _compare(page, app) -> None:
         if info.available():
             box = labelled(page, info.label, "input[@type='checkbox']").first
             box.set_checked(info.name == "push_rrt")
+            page.wait_for_timeout(GUI_THROTTLE_PAUSE_MS)
     _type(page, "Seeds per planner", "2")
     _type(page, "Budget per run (s)", "10")
-    wait(lambda: app.compare.algorithms() == ["push_rrt"] and app.compare.runs.value == 2, 30, "the choices")
+    try:
+        wait(lambda: app.compare.algorithms() == ["push_rrt"] and app.compare.runs.value == 2, 30, "the choices")
+    except AssertionError as exc:
+        raise AssertionError(f"{exc}: the server has {app.compare.algorithms()} ticked and "
+                             f"{app.compare.runs.value!r} seeds") from None
     _button(page, "Compare")
     expect(page.get_by_text("Compared", exact=True)).to_be_visible(timeout=STEP_MS)
     expect(page.get_by_role("cell", name="2/2 (100%)")).to_be_visible()

@@ -156,7 +156,8 @@ def test_a_killed_planner_process_is_reported_and_the_app_keeps_working(app, cli
 
     status = _plan_status(client)
     app.plan_tab.budget.value = 300.0
-    app.editor.move_object("target", 0.7, 0.3, 0.0)   # far from the goal: the search runs for a while
+    # A goal 10 µm across (the margin just under the region's 0.1 m radius): the search runs until it is killed.
+    app.plan_tab.changes.value = "goal_margin=0.09999"
     client.click("Plan")
     client.wait_for(lambda: app.job is not None and app.job.running and "elapsed" in app.plan_tab.progress.content,
                     PLAN_TIMEOUT, "the plan running and reporting progress")
@@ -165,7 +166,7 @@ def test_a_killed_planner_process_is_reported_and_the_app_keeps_working(app, cli
     assert client.markdown(status).startswith("**Not solved**")
     assert app.events[-1][0] == "plan:crashed"
     # The app still plans.
-    app.editor.move_object("target", 0.42, -0.13, 0.0)
+    app.plan_tab.changes.value = ""
     app.plan_tab.budget.value = 30.0
     client.click("Plan")
     client.wait_for(lambda: "Solved" in client.markdown(status) and not client.markdown(status).startswith("**Not"),
@@ -184,7 +185,8 @@ def test_a_plan_races_searches_on_several_cores_and_a_killed_one_leaves_no_worke
     assert app.plan_tab.workers.value == default_workers(), "the default: as rearrange plan's"
     app.plan_tab.workers.value = 2
     app.plan_tab.budget.value = 300.0
-    app.editor.move_object("target", 0.7, 0.3, 0.0)   # far from the goal: the search runs for a while
+    # A goal 10 µm across (the margin just under the region's 0.1 m radius): the search runs until it is killed.
+    app.plan_tab.changes.value = "goal_margin=0.09999"
     client.click("Plan")
     client.wait_for(lambda: "2 searches raced" in client.markdown(status), UI_TIMEOUT, "the status naming two searches")
     client.wait_for(lambda: app.job is not None and app.job.running and "elapsed" in app.plan_tab.progress.content
@@ -196,7 +198,7 @@ def test_a_plan_races_searches_on_several_cores_and_a_killed_one_leaves_no_worke
     wait(lambda: not any(alive(pid, start) for pid, start in workers.items()), 10.0, "the killed job's workers to end")
 
     # Two searches solve, and the plan says which one won.
-    app.editor.move_object("target", 0.42, -0.13, 0.0)
+    app.plan_tab.changes.value = ""
     app.plan_tab.budget.value = 30.0
     client.click("Plan")
     client.wait_for(lambda: "Solved" in client.markdown(status) and not client.markdown(status).startswith("**Not"),
