@@ -206,6 +206,23 @@ def workbench_solve(app, client) -> str:
     return status
 
 
+WORKBENCH_FAR = (0.7, 0.3)
+"""A target pose (x, y, m) far from first_push.yaml's goal: PC-RRT on two workers (seed 0) does not solve it in 4 s
+(one worker: in 7 s)."""
+WORKBENCH_NEAR = (0.42, -0.13)
+"""A target pose the default planner solves from in a few seconds."""
+
+
+def workbench_pc_rrt_on_two_workers(app, client, target: tuple[float, float], budget: float) -> None:
+    """Set up a PC-RRT plan on two workers, of ``budget`` seconds, for the target at ``target`` (x, y in m)."""
+    app.editor.move_object("target", *target, 0.0)
+    client.set_value("Algorithm", "PC-RRT")
+    client.set_value("Workers (cores)", 2)
+    client.set_value("Time budget (s)", budget)
+    client.wait_for(lambda: app.plan_tab.budget.value == budget and app.plan_tab.algorithm.value == "PC-RRT"
+                    and app.plan_tab.settings["workers"] == 2, WORKBENCH_UI_TIMEOUT, f"PC-RRT, two workers, {budget} s")
+
+
 def assert_actions_tile_states(result) -> None:
     """A plan's actions are consecutive and each spans its duration in physics steps (one state per step)."""
     import planner

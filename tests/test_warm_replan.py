@@ -21,7 +21,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import WORKBENCH_FAR as FAR
+from conftest import WORKBENCH_NEAR as NEAR
 from conftest import WORKBENCH_PLAN_TIMEOUT, WORKBENCH_UI_TIMEOUT, easy_scene, workbench_plan_status
+from conftest import workbench_pc_rrt_on_two_workers
 from process_tree import alive, cmdline, descendants, wait
 
 import planner
@@ -34,23 +37,9 @@ WARM_TIMEOUT = 120.0
 REPLAN_PROGRESS_TIMEOUT = 5.0
 """Seconds from pressing Plan again to the plan's first progress line (typically 0.5-0.7 s, as the first plan's;
 about 3 s when each plan started a new job process and new search workers)."""
-FAR = (0.7, 0.3)
-"""A target pose far from the goal: PC-RRT on two workers (seed 0) does not solve it in 4 s."""
-NEAR = (0.42, -0.13)
-"""A target pose the default planner solves from in a few seconds."""
 
 
 # ---------------------------------------------------------------------- the workbench
-def _set_up(app, client, target: tuple[float, float], budget: float) -> None:
-    """PC-RRT on two workers, ``budget`` seconds, the target at ``target``."""
-    app.editor.move_object("target", *target, 0.0)
-    client.set_value("Algorithm", "PC-RRT")
-    client.set_value("Workers (cores)", 2)
-    client.set_value("Time budget (s)", budget)
-    client.wait_for(lambda: app.plan_tab.budget.value == budget and app.plan_tab.algorithm.value == "PC-RRT"
-                    and app.plan_tab.settings["workers"] == 2, WORKBENCH_UI_TIMEOUT, f"PC-RRT, two workers, {budget} s")
-
-
 def _search_workers(pid: int) -> set[int]:
     """The spawned processes under the job process ``pid``: its raced search workers."""
     return {p for p in descendants(pid) if "spawn_main" in cmdline(p)}
@@ -76,7 +65,7 @@ def _ended(app, count: int) -> tuple[str, object]:
 def test_a_plan_pressed_again_runs_in_the_same_process_on_the_same_workers_and_reports_at_once(app, client):
     status = workbench_plan_status(client)
     assert app.wait_warm(WARM_TIMEOUT)
-    _set_up(app, client, FAR, 30.0)
+    workbench_pc_rrt_on_two_workers(app, client, FAR, 30.0)
     first, _ = _press_plan(app, client)
     workers = wait(lambda: len(ws := _search_workers(first.pid)) >= 2 and ws, WORKBENCH_UI_TIMEOUT, "two search workers")
     client.click("Cancel")
@@ -110,7 +99,7 @@ def test_a_plan_pressed_again_runs_in_the_same_process_on_the_same_workers_and_r
 def test_after_a_crashed_job_the_next_job_gets_a_fresh_process_and_plans(app, client):
     status = workbench_plan_status(client)
     assert app.wait_warm(WARM_TIMEOUT)
-    _set_up(app, client, FAR, 300.0)
+    workbench_pc_rrt_on_two_workers(app, client, FAR, 300.0)
     job, _ = _press_plan(app, client)
     tree = descendants(job.pid)
     os.kill(job.pid, signal.SIGKILL)

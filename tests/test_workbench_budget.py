@@ -15,7 +15,9 @@ import time
 
 import numpy as np
 import pytest
-from conftest import WORKBENCH_PLAN_TIMEOUT, WORKBENCH_UI_TIMEOUT, workbench_plan_status, workbench_solve
+from conftest import WORKBENCH_FAR as FAR
+from conftest import WORKBENCH_PLAN_TIMEOUT, WORKBENCH_UI_TIMEOUT, workbench_pc_rrt_on_two_workers
+from conftest import workbench_plan_status, workbench_solve
 from process_tree import descendants
 
 import planner
@@ -28,18 +30,6 @@ WARM_TIMEOUT = 120.0
 FIRST_PROGRESS_TIMEOUT = 5.0
 """Seconds from pressing Plan, once warm, to the first progress line (typically 0.6-0.9 s; about 5 s before the
 warm-up, when the job process and its two workers were started on the click)."""
-FAR = (0.7, 0.3)
-"""A target pose far from the goal: PC-RRT on two workers (seed 0) does not solve it in 4 s (one worker: in 7 s)."""
-
-
-def _search_far(app, client, budget: float) -> None:
-    """Set up a PC-RRT plan on two workers, of ``budget`` seconds, for the target at :data:`FAR`."""
-    app.editor.move_object("target", *FAR, 0.0)
-    client.set_value("Algorithm", "PC-RRT")
-    client.set_value("Workers (cores)", 2)
-    client.set_value("Time budget (s)", budget)
-    client.wait_for(lambda: app.plan_tab.budget.value == budget and app.plan_tab.algorithm.value == "PC-RRT"
-                    and app.plan_tab.settings["workers"] == 2, WORKBENCH_UI_TIMEOUT, f"PC-RRT, two workers, {budget} s")
 
 
 def _progress_lines(client) -> list[str]:
@@ -94,7 +84,7 @@ def test_the_job_process_is_warm_before_the_first_plan_and_the_plan_reports_at_o
     assert app.job is None and standby.running and standby.pid is not None    # warm, before any plan
     if workers > 1:   # the searches a raced plan needs are running already, under the job process
         assert len(descendants(standby.pid)) >= workers
-    _search_far(app, client, 30.0)
+    workbench_pc_rrt_on_two_workers(app, client, FAR, 30.0)
     pressed = time.monotonic()
     client.click("Plan")
     first = client.wait_for(lambda: _progress_lines(client), WORKBENCH_PLAN_TIMEOUT, "the first progress line")[0]
@@ -147,7 +137,7 @@ def test_a_raced_plan_spends_its_budget_on_the_search_not_on_starting_workers():
 def test_a_failed_search_leaves_no_tree_and_the_player_keeps_the_previous_plan(app, client):
     status = workbench_solve(app, client)
     solved = app.current_plan()
-    _search_far(app, client, 2.0)
+    workbench_pc_rrt_on_two_workers(app, client, FAR, 2.0)
     client.click("Plan")
     client.wait_for(lambda: _tree_nodes(client) and _progress_lines(client), WORKBENCH_PLAN_TIMEOUT,
                     "the failing search's tree and progress drawn")
