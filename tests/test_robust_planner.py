@@ -64,8 +64,24 @@ def test_without_patience_the_first_path_to_the_goal_is_the_plan():
     assert result.success and result.stats.planner["robust_checks"] == 1
 
 
+def test_the_spread_checked_in_all_the_models_is_the_default_and_in_fewer_checks_less():
+    scene = planner.load_scene(SCENE)
+    s = planner.planner_info("robust_push_rrt").default_settings()
+    runs = {n: planner.plan(scene, "robust_push_rrt", max_iterations=600, seed=5, workers=1,
+                            settings=replace(s, robust_spread_models=n)) for n in (0, 16, 1)}
+    every, sixteen, one = runs[0], runs[16], runs[1]
+    assert every.stats.planner["robust_extension_checks"] > 0
+    assert len(every.states) == len(sixteen.states)
+    assert all(np.array_equal(x.q, y.q) and np.array_equal(x.poses, y.poses) for x, y in zip(every.states, sixteen.states))
+    assert every.stats.planner == sixteen.stats.planner
+    # In one model an extension is refused only when that model scatters it: never more often than in all 16.
+    share = {n: r.stats.planner["robust_scattered"] / r.stats.planner["robust_extension_checks"] for n, r in runs.items()}
+    assert share[1] <= share[0] and one.stats.planner["robust_models"] == 16
+
+
 @pytest.mark.parametrize("change,field", [("robust_accept=1.5", "robust_accept"), ("robust_models=-1", "robust_models"),
-                                          ("robust_patience=-2", "robust_patience"), ("robust_pose=-0.1", "robust_pose")])
+                                          ("robust_patience=-2", "robust_patience"), ("robust_pose=-0.1", "robust_pose"),
+                                          ("robust_spread_models=-1", "robust_spread_models")])
 def test_bad_robust_settings_are_one_line(change, field):
     with pytest.raises(planner.RearrangementError, match=field) as info:
         settings_with(planner.planner_info("robust_push_rrt").default_settings(), change)

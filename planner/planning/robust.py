@@ -125,6 +125,7 @@ class RobustGoal(AnyPath):
         self.models = SampledModels(problem, s.robust_models, s.robust_friction, s.robust_pose, search.seed)
         self.search, self.tree, self.dt = search, tree, problem.propagator.dt
         self.accept, self.patience, self.spread = s.robust_accept, s.robust_patience, s.robust_spread
+        self.spread_models = self.models.models[:s.robust_spread_models or None]
         self.goal_index = problem.goal_index
         self.best, self.best_rate, self.checks = -1, -1.0, 0
         self.extension_checks = self.scattered = 0
@@ -138,7 +139,8 @@ class RobustGoal(AnyPath):
     def consistent(self, parent: int, prop: Propagation) -> bool:
         """Whether an extension from ``parent`` lands the goal object alike in every sampled model: True when it does
         not move it, or when ``robust_spread`` is 0; else its steps are rolled out from ``parent``'s state in each
-        model, and the goal object's final positions must lie within ``robust_spread`` of the nominal one."""
+        model (the first ``robust_spread_models`` of them, when set), and the goal object's final positions must lie
+        within ``robust_spread`` of the nominal one."""
         gi = self.goal_index
         final = prop.steps[-1].poses
         start = self.tree.poses[parent]
@@ -146,7 +148,7 @@ class RobustGoal(AnyPath):
             return True
         qs = np.array([self.tree.q[parent]] + [s.q for s in prop.steps])
         self.extension_checks += 1
-        for model in self.models.models:
+        for model in self.spread_models:
             rollout = model.engine.follow(qs, start, carry_on=True) if model.engine is not None else None
             got = rollout.poses[-1] if rollout is not None and len(rollout.poses) else start
             if math.hypot(got[gi, 0] - final[gi, 0], got[gi, 1] - final[gi, 1]) > self.spread:

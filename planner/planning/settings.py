@@ -180,6 +180,8 @@ class PlannerSettings:
         robust_spread: m; above 0, an extension that moves the goal object is rolled out in every model from its
             parent's state, and refused when one leaves the goal object farther than this from where the nominal
             model does (0: extensions are not checked).
+        robust_spread_models: how many of the models (the first ones drawn) that extension check rolls out in;
+            0: all ``robust_models`` of them. The goal test always uses all of them.
     """
 
     k: int = 3
@@ -203,6 +205,7 @@ class PlannerSettings:
     robust_friction: float = 0.2
     robust_pose: float = 0.005
     robust_spread: float = 0.0
+    robust_spread_models: int = 0
 DEFAULT_GOAL_MARGIN = 0.3
 """The default goal margin as a share of the goal region's radius (:attr:`PlannerSettings.goal_margin`)."""
 
@@ -321,9 +324,10 @@ def check_search_settings(settings: PlannerSettings, where: str = "") -> None:
         value = getattr(settings, name)
         if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value >= 0):
             raise RearrangementError(f"{where}{name}: needs a number >= 0, got {value!r}")
-    if not (isinstance(settings.robust_models, int) and not isinstance(settings.robust_models, bool)
-            and settings.robust_models >= 0):
-        raise RearrangementError(f"{where}robust_models: needs a whole number >= 0, got {settings.robust_models!r}")
+    for name in ("robust_models", "robust_spread_models"):
+        value = getattr(settings, name)
+        if not (isinstance(value, int) and not isinstance(value, bool) and value >= 0):
+            raise RearrangementError(f"{where}{name}: needs a whole number >= 0, got {value!r}")
     lo, hi = settings.actions.duration
     if not (0.0 < lo <= hi and math.isfinite(hi)):
         raise RearrangementError(f"{where}actions.duration: needs 0 < min <= max seconds, got {settings.actions.duration!r}")
