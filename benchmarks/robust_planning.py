@@ -7,7 +7,8 @@ standard perturbation with every object's support pressure drawn, from draws the
 
 * ``push_rrt``: the default planner (fixed pressure); ``push_moment``: the same on the push-moment model;
 * ``robust K=… spread=… patience=…``: ``robust_push_rrt`` with those settings (its defaults: K=16, spread 1 cm,
-  patience 1); ``… in 4``: the spread checked in 4 of the 16 models (``robust_spread_models=4``);
+  patience 1); ``… in 4``: the spread checked in 4 of the 16 models (``robust_spread_models=4``); ``… all objects``:
+  every extension that moves an object checked, every object's landing (``robust_spread_all=true``);
 * ``candidates C=4``: the most robust of four ``push_moment`` plans (seeds 4s..4s+3) chosen by successive rejects with
   ``--candidate-samples`` rollouts per candidate on average (:func:`planner.execution.robustness.choose_robust_plan`),
   its time the four searches' and the choice's.
@@ -48,6 +49,8 @@ VARIANTS = {
     "robust K=16 spread=2cm": ("robust_push_rrt", "robust_spread=0.02"),
     "robust K=16 spread=1cm patience=3": ("robust_push_rrt", "robust_patience=3"),
     "robust K=16 spread=1cm in 4": ("robust_push_rrt", "robust_spread_models=4"),
+    "robust K=16 spread=1cm all objects": ("robust_push_rrt", "robust_spread_all=true"),
+    "robust K=16 spread=1cm all objects in 4": ("robust_push_rrt", "robust_spread_all=true,robust_spread_models=4"),
     "candidates C=4": ("push_rrt", "physics.support_load=push_moment"),
 }
 

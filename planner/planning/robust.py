@@ -126,6 +126,7 @@ class RobustGoal(AnyPath):
         self.search, self.tree, self.dt = search, tree, problem.propagator.dt
         self.accept, self.patience, self.spread = s.robust_accept, s.robust_patience, s.robust_spread
         self.spread_models = self.models.models[:s.robust_spread_models or None]
+        self.spread_all = s.robust_spread_all
         self.goal_index = problem.goal_index
         self.best, self.best_rate, self.checks = -1, -1.0, 0
         self.extension_checks = self.scattered = 0
@@ -140,18 +141,28 @@ class RobustGoal(AnyPath):
         """Whether an extension from ``parent`` lands the goal object alike in every sampled model: True when it does
         not move it, or when ``robust_spread`` is 0; else its steps are rolled out from ``parent``'s state in each
         model (the first ``robust_spread_models`` of them, when set), and the goal object's final positions must lie
-        within ``robust_spread`` of the nominal one."""
-        gi = self.goal_index
-        final = prop.steps[-1].poses
+        within ``robust_spread`` of the nominal one. With ``robust_spread_all``, an extension that moves any object
+        is checked, and every object's final position must lie within ``robust_spread`` of its nominal one."""
+        final = prop.steps[-1].poses          # (m, 3): x, y in m, θ in rad
         start = self.tree.poses[parent]
-        if self.spread <= 0.0 or np.array_equal(final[gi], start[gi]):
+        if self.spread <= 0.0:
             return True
+        if self.spread_all:
+            if np.array_equal(final, start):
+                return True
+            watched = slice(None)
+        else:
+            gi = self.goal_index
+            if np.array_equal(final[gi], start[gi]):
+                return True
+            watched = slice(gi, gi + 1)
         qs = np.array([self.tree.q[parent]] + [s.q for s in prop.steps])
         self.extension_checks += 1
         for model in self.spread_models:
             rollout = model.engine.follow(qs, start, carry_on=True) if model.engine is not None else None
             got = rollout.poses[-1] if rollout is not None and len(rollout.poses) else start
-            if math.hypot(got[gi, 0] - final[gi, 0], got[gi, 1] - final[gi, 1]) > self.spread:
+            miss = np.hypot(got[watched, 0] - final[watched, 0], got[watched, 1] - final[watched, 1])
+            if float(miss.max()) > self.spread:
                 self.scattered += 1
                 return False
         return True

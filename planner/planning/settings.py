@@ -182,6 +182,8 @@ class PlannerSettings:
             model does (0: extensions are not checked).
         robust_spread_models: how many of the models (the first ones drawn) that extension check rolls out in;
             0: all ``robust_models`` of them. The goal test always uses all of them.
+        robust_spread_all: with ``robust_spread``, check every extension that moves any object, and every object's
+            landing in it (False: only the extensions that move the goal object, and only its landing).
     """
 
     k: int = 3
@@ -206,6 +208,7 @@ class PlannerSettings:
     robust_pose: float = 0.005
     robust_spread: float = 0.0
     robust_spread_models: int = 0
+    robust_spread_all: bool = False
 DEFAULT_GOAL_MARGIN = 0.3
 """The default goal margin as a share of the goal region's radius (:attr:`PlannerSettings.goal_margin`)."""
 
@@ -324,6 +327,8 @@ def check_search_settings(settings: PlannerSettings, where: str = "") -> None:
         value = getattr(settings, name)
         if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value >= 0):
             raise RearrangementError(f"{where}{name}: needs a number >= 0, got {value!r}")
+    if not isinstance(settings.robust_spread_all, bool):
+        raise RearrangementError(f"{where}robust_spread_all: needs true or false, got {settings.robust_spread_all!r}")
     for name in ("robust_models", "robust_spread_models"):
         value = getattr(settings, name)
         if not (isinstance(value, int) and not isinstance(value, bool) and value >= 0):
