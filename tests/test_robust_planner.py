@@ -86,3 +86,36 @@ def test_bad_robust_settings_are_one_line(change, field):
     with pytest.raises(planner.RearrangementError, match=field) as info:
         settings_with(planner.planner_info("robust_push_rrt").default_settings(), change)
     assert "\n" not in str(info.value)
+
+
+def _pushes(problem, result):
+    """Each action of ``result`` propagated again from its start state: (q, poses, propagation)."""
+    out = []
+    for action in result.actions:
+        state = result.states[action.start]
+        out.append((state.q, state.poses, problem.propagator.propagate(state.q, state.poses, action.action)))
+    return out
+
+
+def test_the_spread_of_every_object_is_checked_only_when_asked():
+    from types import SimpleNamespace
+
+    from planner.planning.robust import RobustGoal
+    from planner.planning.rrt import Tree
+
+    scene = planner.load_scene(planner.scenes_dir() / "seven_objects.yaml")
+    plan = planner.plan(scene, "push_rrt", max_iterations=3000, seed=1, workers=1)
+    s = planner.planner_info("robust_push_rrt").default_settings()
+    problem = planner.PlanningProblem(scene, s)
+    gi = problem.goal_index
+    others = [(q, p, prop) for q, p, prop in _pushes(problem, plan) if prop.steps
+              and np.array_equal(prop.steps[-1].poses[gi], p[gi]) and not np.array_equal(prop.steps[-1].poses, p)]
+    assert others, "the plan pushes some object other than the goal object on its own"
+    q, poses, prop = others[0]
+    for spread_all, checks in ((False, 0), (True, 1)):
+        settings = replace(s, robust_spread_all=spread_all)
+        tree = Tree(len(q), len(poses))
+        tree.add(q, poses, -1, None)
+        goal = RobustGoal(planner.PlanningProblem(scene, settings), SimpleNamespace(seed=0), tree)
+        goal.consistent(0, prop)
+        assert goal.extension_checks == checks
