@@ -213,14 +213,30 @@ WORKBENCH_NEAR = (0.42, -0.13)
 """A target pose the default planner solves from in a few seconds."""
 
 
-def workbench_pc_rrt_on_two_workers(app, client, target: tuple[float, float], budget: float) -> None:
-    """Set up a PC-RRT plan on two workers, of ``budget`` seconds, for the target at ``target`` (x, y in m)."""
+WORKBENCH_ENDLESS = "goal_margin=0.09999"
+"""*More settings* for first_push.yaml that keep a search running until it is stopped: the goal region (0.1 m radius)
+shrunk to 10 µm across, which no search reaches, however fast the machine."""
+
+
+def workbench_endless(app, client, endless: bool = True) -> None:
+    """Type :data:`WORKBENCH_ENDLESS` into the Plan tab's *More settings* (or clear them, ``endless=False``)."""
+    text = WORKBENCH_ENDLESS if endless else ""
+    client.set_value("More settings", text)
+    client.wait_for(lambda: app.plan_tab.changes.value == text, WORKBENCH_UI_TIMEOUT, f"More settings {text!r}")
+
+
+def workbench_pc_rrt_on_two_workers(app, client, target: tuple[float, float], budget: float,
+                                    endless: bool = False) -> None:
+    """Set up a PC-RRT plan on two workers, of ``budget`` seconds, for the target at ``target`` (x, y in m); with
+    ``endless``, one that does not reach the goal (:data:`WORKBENCH_ENDLESS`)."""
     app.editor.move_object("target", *target, 0.0)
     client.set_value("Algorithm", "PC-RRT")
     client.set_value("Workers (cores)", 2)
     client.set_value("Time budget (s)", budget)
     client.wait_for(lambda: app.plan_tab.budget.value == budget and app.plan_tab.algorithm.value == "PC-RRT"
                     and app.plan_tab.settings["workers"] == 2, WORKBENCH_UI_TIMEOUT, f"PC-RRT, two workers, {budget} s")
+    if endless:
+        workbench_endless(app, client)
 
 
 def assert_actions_tile_states(result) -> None:

@@ -24,7 +24,7 @@ import pytest
 from conftest import WORKBENCH_FAR as FAR
 from conftest import WORKBENCH_NEAR as NEAR
 from conftest import WORKBENCH_PLAN_TIMEOUT, WORKBENCH_UI_TIMEOUT, easy_scene, workbench_plan_status
-from conftest import workbench_pc_rrt_on_two_workers
+from conftest import workbench_endless, workbench_pc_rrt_on_two_workers
 from process_tree import alive, cmdline, descendants, wait
 
 import planner
@@ -65,7 +65,7 @@ def _ended(app, count: int) -> tuple[str, object]:
 def test_a_plan_pressed_again_runs_in_the_same_process_on_the_same_workers_and_reports_at_once(app, client):
     status = workbench_plan_status(client)
     assert app.wait_warm(WARM_TIMEOUT)
-    workbench_pc_rrt_on_two_workers(app, client, FAR, 30.0)
+    workbench_pc_rrt_on_two_workers(app, client, FAR, 30.0, endless=True)
     first, _ = _press_plan(app, client)
     workers = wait(lambda: len(ws := _search_workers(first.pid)) >= 2 and ws, WORKBENCH_UI_TIMEOUT, "two search workers")
     client.click("Cancel")
@@ -89,6 +89,7 @@ def test_a_plan_pressed_again_runs_in_the_same_process_on_the_same_workers_and_r
 
     # A third, solved, in the same process still.
     app.editor.move_object("target", *NEAR, 0.0)
+    workbench_endless(app, client, False)
     client.set_value("Time budget (s)", 30.0)
     client.wait_for(lambda: app.plan_tab.budget.value == 30.0, WORKBENCH_UI_TIMEOUT, "a budget of 30 s")
     client.click("Plan")
@@ -99,7 +100,7 @@ def test_a_plan_pressed_again_runs_in_the_same_process_on_the_same_workers_and_r
 def test_after_a_crashed_job_the_next_job_gets_a_fresh_process_and_plans(app, client):
     status = workbench_plan_status(client)
     assert app.wait_warm(WARM_TIMEOUT)
-    workbench_pc_rrt_on_two_workers(app, client, FAR, 300.0)
+    workbench_pc_rrt_on_two_workers(app, client, FAR, 300.0, endless=True)
     job, _ = _press_plan(app, client)
     tree = descendants(job.pid)
     os.kill(job.pid, signal.SIGKILL)
@@ -110,6 +111,7 @@ def test_after_a_crashed_job_the_next_job_gets_a_fresh_process_and_plans(app, cl
     assert standby.pid != job.pid and app.wait_warm(WARM_TIMEOUT)
     assert not _search_workers(standby.pid) & set(tree)
     app.editor.move_object("target", *NEAR, 0.0)
+    workbench_endless(app, client, False)
     client.set_value("Time budget (s)", 30.0)
     client.wait_for(lambda: app.plan_tab.budget.value == 30.0, WORKBENCH_UI_TIMEOUT, "a budget of 30 s")
     client.click("Plan")

@@ -84,7 +84,7 @@ def test_the_job_process_is_warm_before_the_first_plan_and_the_plan_reports_at_o
     assert app.job is None and standby.running and standby.pid is not None    # warm, before any plan
     if workers > 1:   # the searches a raced plan needs are running already, under the job process
         assert len(descendants(standby.pid)) >= workers
-    workbench_pc_rrt_on_two_workers(app, client, FAR, 30.0)
+    workbench_pc_rrt_on_two_workers(app, client, FAR, 30.0, endless=True)
     pressed = time.monotonic()
     client.click("Plan")
     first = client.wait_for(lambda: _progress_lines(client), WORKBENCH_PLAN_TIMEOUT, "the first progress line")[0]
@@ -137,7 +137,7 @@ def test_a_raced_plan_spends_its_budget_on_the_search_not_on_starting_workers():
 def test_a_failed_search_leaves_no_tree_and_the_player_keeps_the_previous_plan(app, client):
     status = workbench_solve(app, client)
     solved = app.current_plan()
-    workbench_pc_rrt_on_two_workers(app, client, FAR, 2.0)
+    workbench_pc_rrt_on_two_workers(app, client, FAR, 2.0, endless=True)
     client.click("Plan")
     client.wait_for(lambda: _tree_nodes(client) and _progress_lines(client), WORKBENCH_PLAN_TIMEOUT,
                     "the failing search's tree and progress drawn")

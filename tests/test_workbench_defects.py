@@ -19,6 +19,7 @@ import yaml
 from conftest import (
     WORKBENCH_PLAN_TIMEOUT,
     WORKBENCH_UI_TIMEOUT,
+    workbench_endless,
     workbench_has_label,
     workbench_plan_status,
     workbench_scene_status,
@@ -80,6 +81,7 @@ def _solve_then_cancel_a_second_run(app, client: ViserClient) -> tuple[str, str]
     status = workbench_solve(app, client)
     _drag(client, app, "target", 0.7, 0.3)
     client.set_value("Time budget (s)", 300.0)
+    workbench_endless(app, client)
     client.click("Plan")
     client.wait_for(lambda: "elapsed" in client.markdown(status) or any(
         "elapsed" in str(e["props"].get("_markdown", "")) for e in list(client.gui.values())), WORKBENCH_PLAN_TIMEOUT,

@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 import pytest
-from conftest import WORKBENCH_PLAN_TIMEOUT, WORKBENCH_UI_TIMEOUT
+from conftest import WORKBENCH_PLAN_TIMEOUT, WORKBENCH_UI_TIMEOUT, workbench_endless
 from viser_protocol import ViserClient, yaw_wxyz
 
 DRAGS = 250
@@ -37,6 +37,7 @@ def test_hundreds_of_fast_drags_while_planning_keep_the_last_pose_of_every_gizmo
                     "the target moved away from the goal")
     client.set_value("Time budget (s)", 300.0)
     client.set_value("Workers (cores)", os.cpu_count() or 1)   # every core busy, as a user's plan keeps them
+    workbench_endless(app, client)
     client.click("Plan")
     client.wait_for(lambda: app.job is not None and app.job.running, WORKBENCH_PLAN_TIMEOUT, "the planner running")
 
