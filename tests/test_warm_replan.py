@@ -62,6 +62,16 @@ def _ended(app, count: int) -> tuple[str, object]:
     return app.events[count - 1]
 
 
+def _solve_near(app, client, status: str, what: str) -> None:
+    """Plan for the target at :data:`NEAR` (no endless settings, 30 s) and wait until it is solved."""
+    app.editor.move_object("target", *NEAR, 0.0)
+    workbench_endless(app, client, False)
+    client.set_value("Time budget (s)", 30.0)
+    client.wait_for(lambda: app.plan_tab.budget.value == 30.0, WORKBENCH_UI_TIMEOUT, "a budget of 30 s")
+    client.click("Plan")
+    client.wait_for(lambda: client.markdown(status).startswith("**Solved**"), WORKBENCH_PLAN_TIMEOUT, what)
+
+
 def test_a_plan_pressed_again_runs_in_the_same_process_on_the_same_workers_and_reports_at_once(app, client):
     status = workbench_plan_status(client)
     assert app.wait_warm(WARM_TIMEOUT)
@@ -88,12 +98,7 @@ def test_a_plan_pressed_again_runs_in_the_same_process_on_the_same_workers_and_r
     assert result.reason == planner.StopReason.TIME_BUDGET and result.plan_time >= 2.0 and result.stats.iterations > 20
 
     # A third, solved, in the same process still.
-    app.editor.move_object("target", *NEAR, 0.0)
-    workbench_endless(app, client, False)
-    client.set_value("Time budget (s)", 30.0)
-    client.wait_for(lambda: app.plan_tab.budget.value == 30.0, WORKBENCH_UI_TIMEOUT, "a budget of 30 s")
-    client.click("Plan")
-    client.wait_for(lambda: client.markdown(status).startswith("**Solved**"), WORKBENCH_PLAN_TIMEOUT, "a third plan solved")
+    _solve_near(app, client, status, "a third plan solved")
     assert app.state.job.pid == first.pid and app.events[-1] == ("plan:done", True)
 
 
@@ -110,12 +115,7 @@ def test_after_a_crashed_job_the_next_job_gets_a_fresh_process_and_plans(app, cl
     standby = wait(lambda: app.jobs.ready, WORKBENCH_UI_TIMEOUT, "a new process for the next job")
     assert standby.pid != job.pid and app.wait_warm(WARM_TIMEOUT)
     assert not _search_workers(standby.pid) & set(tree)
-    app.editor.move_object("target", *NEAR, 0.0)
-    workbench_endless(app, client, False)
-    client.set_value("Time budget (s)", 30.0)
-    client.wait_for(lambda: app.plan_tab.budget.value == 30.0, WORKBENCH_UI_TIMEOUT, "a budget of 30 s")
-    client.click("Plan")
-    client.wait_for(lambda: client.markdown(status).startswith("**Solved**"), WORKBENCH_PLAN_TIMEOUT, "a plan solved")
+    _solve_near(app, client, status, "a plan solved")
     assert app.state.job.pid == standby.pid
 
 

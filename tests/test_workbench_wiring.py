@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import WORKBENCH_ENDLESS
 from conftest import WORKBENCH_PLAN_TIMEOUT as PLAN_TIMEOUT
 from conftest import WORKBENCH_UI_TIMEOUT as UI_TIMEOUT
+from conftest import workbench_endless
 from conftest import workbench_has_label as _has_label
 from conftest import workbench_plan_status as _plan_status
 from conftest import workbench_scene_status as _scene_status
@@ -158,7 +158,7 @@ def test_a_killed_planner_process_is_reported_and_the_app_keeps_working(app, cli
     status = _plan_status(client)
     app.plan_tab.budget.value = 300.0
     # A goal 10 µm across (the margin just under the region's 0.1 m radius): the search runs until it is killed.
-    app.plan_tab.changes.value = WORKBENCH_ENDLESS
+    workbench_endless(app, client)
     client.click("Plan")
     client.wait_for(lambda: app.job is not None and app.job.running and "elapsed" in app.plan_tab.progress.content,
                     PLAN_TIMEOUT, "the plan running and reporting progress")
@@ -167,7 +167,7 @@ def test_a_killed_planner_process_is_reported_and_the_app_keeps_working(app, cli
     assert client.markdown(status).startswith("**Not solved**")
     assert app.events[-1][0] == "plan:crashed"
     # The app still plans.
-    app.plan_tab.changes.value = ""
+    workbench_endless(app, client, False)
     app.plan_tab.budget.value = 30.0
     client.click("Plan")
     client.wait_for(lambda: "Solved" in client.markdown(status) and not client.markdown(status).startswith("**Not"),
@@ -187,7 +187,7 @@ def test_a_plan_races_searches_on_several_cores_and_a_killed_one_leaves_no_worke
     app.plan_tab.workers.value = 2
     app.plan_tab.budget.value = 300.0
     # A goal 10 µm across (the margin just under the region's 0.1 m radius): the search runs until it is killed.
-    app.plan_tab.changes.value = WORKBENCH_ENDLESS
+    workbench_endless(app, client)
     client.click("Plan")
     client.wait_for(lambda: "2 searches raced" in client.markdown(status), UI_TIMEOUT, "the status naming two searches")
     client.wait_for(lambda: app.job is not None and app.job.running and "elapsed" in app.plan_tab.progress.content
@@ -199,7 +199,7 @@ def test_a_plan_races_searches_on_several_cores_and_a_killed_one_leaves_no_worke
     wait(lambda: not any(alive(pid, start) for pid, start in workers.items()), 10.0, "the killed job's workers to end")
 
     # Two searches solve, and the plan says which one won.
-    app.plan_tab.changes.value = ""
+    workbench_endless(app, client, False)
     app.plan_tab.budget.value = 30.0
     client.click("Plan")
     client.wait_for(lambda: "Solved" in client.markdown(status) and not client.markdown(status).startswith("**Not"),

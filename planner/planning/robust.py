@@ -126,8 +126,9 @@ class RobustGoal(AnyPath):
         self.search, self.tree, self.dt = search, tree, problem.propagator.dt
         self.accept, self.patience, self.spread = s.robust_accept, s.robust_patience, s.robust_spread
         self.spread_models = self.models.models[:s.robust_spread_models or None]
-        self.spread_all = s.robust_spread_all
-        self.goal_index = problem.goal_index
+        self.goal_index = gi = problem.goal_index
+        # The objects whose landing the spread rule compares: every one, or the goal object's alone.
+        self.watched = slice(None) if s.robust_spread_all else slice(gi, gi + 1)
         self.best, self.best_rate, self.checks = -1, -1.0, 0
         self.extension_checks = self.scattered = 0
         self.first: int | None = None   # the search's iterations when the first path reached the goal
@@ -145,17 +146,9 @@ class RobustGoal(AnyPath):
         is checked, and every object's final position must lie within ``robust_spread`` of its nominal one."""
         final = prop.steps[-1].poses          # (m, 3): x, y in m, θ in rad
         start = self.tree.poses[parent]
-        if self.spread <= 0.0:
+        watched = self.watched
+        if self.spread <= 0.0 or np.array_equal(final[watched], start[watched]):
             return True
-        if self.spread_all:
-            if np.array_equal(final, start):
-                return True
-            watched = slice(None)
-        else:
-            gi = self.goal_index
-            if np.array_equal(final[gi], start[gi]):
-                return True
-            watched = slice(gi, gi + 1)
         qs = np.array([self.tree.q[parent]] + [s.q for s in prop.steps])
         self.extension_checks += 1
         for model in self.spread_models:
